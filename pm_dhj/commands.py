@@ -1,0 +1,127 @@
+"""What each ``pm-dhj`` subcommand does (argument parsing lives in :mod:`pm_dhj.cli`)."""
+import sys
+
+import numpy as np
+
+from .engines import default_selection, make_engine, pose_vector, require_reachable
+from .errors import SelectionError
+from .motion import TWIST_NAMES
+from .pipeline import evaluate
+from .selection import candidate_rows, square_selections
+from .units import POSE_COORDS, parse_pose
+
+_RUNNERS = {}
+
+
+def subcommand(name):
+    def register(func):
+        _RUNNERS[name] = func
+        return func
+    return register
+
+
+def add_subcommands(sub):
+    """Hook for subcommands defined outside :mod:`pm_dhj.cli` (model, info, sweep, ...)."""
+    from . import cli_extra
+
+    cli_extra.add_parsers(sub)
+
+
+def run(args):
+    return _RUNNERS[args.command](args) or 0
+
+
+def _engine_and_pose(args):
+    engine = make_engine(args.engine, args.unit, args.model, args.ra, args.rb, args.l)
+    return engine, pose_vector(parse_pose(args.pose), args.unit)
+
+
+def jacobian_report(engine, pose, selection, unit, allow_singular=False):
+    """Everything ``pm-dhj jacobian --json`` prints, as a dict (lengths in ``unit``)."""
+    ev = evaluate(engine, pose[None], selection, allow_singular=allow_singular)
+    require_reachable(ev)
+    if ev.status[0] == "invalid-selection":
+        raise SelectionError(f"selection {selection!r} at this pose: {ev.problems[0]}")
+    return {
+        "engine": "analytic" if engine.__class__.__name__ == "Pm2PUS2PRS" else "generic",
+        "model": getattr(engine, "name", ""),
+        "unit": unit,
+        "pose": dict(zip(POSE_COORDS, ev.state.pose[0])),
+        "q": ev.state.q[0],
+        "points": ev.state.points[0],
+        "GT": ev.GT[0], "Ja": ev.Ja[0], "Vp": ev.Vp[0], "S": ev.S[0], "Jdh": ev.Jdh[0],
+        "cond_G": ev.cond_G[0], "cond_Jdh": ev.cond_Jdh[0], "cond_fro_Jdh": ev.cond_fro_Jdh[0],
+        "lci_Jdh": ev.lci[0], "manipulability_Jdh": ev.manipulability[0],
+        "singular_values_G": ev.sv_G[0], "singular_values_Jdh": ev.sv_Jdh[0],
+        "singular": bool(ev.singular[0]), "status": str(ev.status[0]), "problem": ev.problems[0],
+        "selection": str(ev.selection.spec),
+        "motion": engine.motion.name,
+    }
+
+
+@subcommand("jacobian")
+def run_jacobian(args):
+    engine, pose = _engine_and_pose(args)
+    report = jacobian_report(engine, pose, args.selection or default_selection(engine), args.unit,
+                             args.allow_singular)
+    if args.json:
+        from .cli import print_json
+
+        print_json(report)
+    else:
+        print(format_jacobian_report(report))
+
+
+def _matrix_text(name, mat, row_names=None):
+    mat = np.atleast_2d(mat)
+    lines = [f"{name} ({mat.shape[0]}x{mat.shape[1]}):"]
+    for i, row in enumerate(mat):
+        label = f"{row_names[i]:>5} " if row_names else "  "
+        lines.append(label + " ".join(f"{v:12.6g}" for v in row))
+    return "\n".join(lines)
+
+
+def format_jacobian_report(r):
+    """Human-readable text of :func:`jacobian_report`."""
+    u = r["unit"]
+    pose = ", ".join(f"{k}={v:.6g}{u if k in ('x', 'y', 'z') else 'rad'}" for k, v in r["pose"].items())
+    parts = [
+        f"model: {r['model']} ({r['engine']} engine), motion {r['motion']}, lengths in {u}",
+        f"pose: {pose}",
+        "q: " + ", ".join(f"{v:.6g}" for v in r["q"]) + f" {u}",
+        f"selection: {r['selection']}",
+        _matrix_text("G^T (rows: actuation, then constraint; columns v, w at the platform centre)", r["GT"]),
+        _matrix_text("J_a", r["Ja"], list(TWIST_NAMES)),
+        _matrix_text("S", r["S"]),
+        _matrix_text("J_dh = S V_p J_a", r["Jdh"]),
+        f"cond(G)    = {r['cond_G']:.6g}   (depends on the length unit)",
+        f"cond(J_dh) = {r['cond_Jdh']:.6g}   (unit-free); Frobenius {r['cond_fro_Jdh']:.6g}, "
+        f"LCI {r['lci_Jdh']:.6g}",
+        "singular values of J_dh: " + ", ".join(f"{v:.6g}" for v in r["singular_values_Jdh"]),
+        f"status: {r['status']}" + (f" ({r['problem']})" if r["problem"] else ""),
+    ]
+    return "\n".join(parts)
+
+
+@subcommand("selections")
+def run_selections(args):
+    engine, pose = _engine_and_pose(args)
+    ev = evaluate(engine, pose[None], default_selection(engine), allow_singular=True)
+    require_reachable(ev)
+    points, ja = ev.state.points[0], ev.Ja[0]
+    rows = [text for text, _ in candidate_rows(points, engine.motion)]
+    selections = square_selections(points, engine.motion, None if ev.singular[0] else ja)
+    if args.top:
+        selections = selections[: args.top]
+    if args.json:
+        from .cli import print_json
+
+        print_json({"pose": dict(zip(POSE_COORDS, ev.state.pose[0])), "unit": args.unit, "rows": rows,
+                    "selections": [{k: v for k, v in s.items() if k != "rows"} for s in selections]})
+        return
+    print(f"valid rows ({len(rows)}): " + "; ".join(rows))
+    print(f"valid square selections: {len(selections)}" + (" (pose is singular: no cond)" if ev.singular[0] else ""))
+    for s in selections:
+        cond = f"{s['cond_Jdh']:12.6g}" if "cond_Jdh" in s else ""
+        print(f"{cond}  {s['selection']}")
+    sys.stdout.flush()

@@ -1,0 +1,105 @@
+"""One pose batch through the whole pipeline: engine state -> J_a -> S -> J_dh -> indices.
+
+Engines (the analytic model, the generic URDF model) only provide a
+:class:`~pm_dhj.state.KinematicState`; everything after ``G^T`` is common and lives here.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dhj import (condition_number, dimensionally_homogeneous_jacobian, frobenius_condition_number,
+                  local_conditioning_index, manipulability)
+from .forward_jacobian import forward_jacobian, is_singular, singular_values
+from .screws import point_velocity_matrix
+from .selection import compile_selection
+
+STATUS_OK, STATUS_UNREACHABLE, STATUS_SINGULAR, STATUS_BAD_SELECTION = (
+    "ok", "unreachable", "singular", "invalid-selection")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Every matrix and index at a batch of N poses, in the engine's length unit.
+
+    Matrices refer the twist to the platform centre in world axes. ``status`` is one of
+    ``ok``, ``unreachable``, ``singular`` (``G^T`` or ``J_dh`` singular: type II) or
+    ``invalid-selection``; ``problems`` says why in words.
+    """
+
+    state: object
+    selection: object
+    GT: np.ndarray
+    Ja: np.ndarray
+    Vp: np.ndarray
+    S: np.ndarray
+    Jdh: np.ndarray
+    sv_G: np.ndarray
+    sv_Jdh: np.ndarray
+    cond_G: np.ndarray
+    cond_Jdh: np.ndarray
+    cond_fro_Jdh: np.ndarray
+    lci: np.ndarray
+    manipulability: np.ndarray
+    status: np.ndarray
+    problems: list
+
+    @property
+    def singular(self):
+        return self.status == STATUS_SINGULAR
+
+    @property
+    def reachable(self):
+        return self.status != STATUS_UNREACHABLE
+
+
+def evaluate(engine, poses, selection, allow_singular=False):
+    """Evaluate ``engine`` at ``poses`` (N, 6) with the selection spec ``selection``.
+
+    Never raises for a bad pose: unreachable or singular poses are marked in ``status``.
+    Raises :class:`~pm_dhj.errors.SelectionError` only for a malformed spec or one with the
+    wrong number of rows.
+    """
+    state = engine.evaluate(poses)
+    return evaluate_state(state, engine.n_actuated, engine.motion, selection, allow_singular)
+
+
+def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
+    """The common part of :func:`evaluate` from an engine's :class:`KinematicState`."""
+    reach = state.reachable
+    gt = np.where(reach[:, None, None], state.inverse_jacobian_t, np.eye(6))
+    sv_g = singular_values(gt)
+    sing_g = is_singular(sv_g) | ~reach
+    ja = forward_jacobian(gt, n_actuated, singular=sing_g)
+    points = np.where(reach[:, None, None], state.points, 0.0)
+    points = np.where(np.isfinite(points), points, 0.0)
+    compiled = compile_selection(selection, points, motion, allow_singular=True)
+    vp = point_velocity_matrix(points)
+    jdh = dimensionally_homogeneous_jacobian(compiled.matrix, vp, np.where(sing_g[:, None, None], 0.0, ja))
+    sv_j = singular_values(jdh)
+    sing = sing_g | is_singular(sv_j)
+    cond_j = np.where(sing, np.inf, condition_number(sv_j))
+    status, problems = _status(state, compiled, sing, allow_singular)
+    nan_rows = ~reach
+    sv_g[nan_rows], sv_j[nan_rows], jdh[nan_rows] = np.nan, np.nan, np.nan
+    return Evaluation(
+        state=state, selection=compiled, GT=state.inverse_jacobian_t, Ja=ja, Vp=vp, S=compiled.matrix,
+        Jdh=jdh, sv_G=sv_g, sv_Jdh=sv_j,
+        cond_G=np.where(reach, np.where(is_singular(sv_g), np.inf, condition_number(sv_g)), np.nan),
+        cond_Jdh=np.where(reach, cond_j, np.nan),
+        cond_fro_Jdh=np.where(reach, np.where(sing, np.inf, frobenius_condition_number(sv_j)), np.nan),
+        lci=np.where(reach, local_conditioning_index(cond_j), np.nan),
+        manipulability=np.where(reach, np.where(sing, 0.0, manipulability(sv_j)), np.nan),
+        status=status, problems=problems)
+
+
+def _status(state, compiled, singular, allow_singular):
+    """Per-pose status; an invalid selection counts as such unless ``allow_singular``."""
+    bad_sel = ~compiled.valid & ~np.asarray(allow_singular, dtype=bool)
+    status = np.select([~state.reachable, bad_sel, singular],
+                       [STATUS_UNREACHABLE, STATUS_BAD_SELECTION, STATUS_SINGULAR], STATUS_OK)
+    problems = [
+        state.problems[i] if not state.reachable[i]
+        else compiled.problems[i] or ("singular: G^T or J_dh loses rank (parallel singularity)"
+                                      if singular[i] else "")
+        for i in range(len(status))]
+    return status, problems

@@ -1,0 +1,108 @@
+"""Quantities with units at the edges of the library (CLI options, outputs).
+
+Inside the library everything is SI (metres, radians). A *length unit* (``"m"`` or ``"mm"``)
+only chooses the scale in which a model, its poses and its results are expressed.
+"""
+import math
+import re
+
+import numpy as np
+
+from .errors import InputError
+
+LENGTH_SCALE = {"m": 1.0, "mm": 1000.0}
+"""How many of each unit make one metre."""
+
+_LENGTH_SUFFIX = {"m": 1.0, "mm": 1e-3, "cm": 1e-2}
+_ANGLE_SUFFIX = {"rad": 1.0, "deg": math.pi / 180.0}
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*([a-z]*)\s*$")
+
+LENGTH_COORDS = ("x", "y", "z")
+ANGLE_COORDS = ("rx", "ry", "rz")
+POSE_COORDS = LENGTH_COORDS + ANGLE_COORDS
+
+
+def length_scale(unit):
+    """Scale factor from metres to ``unit`` (``"m"`` -> 1, ``"mm"`` -> 1000).
+
+    >>> length_scale("mm")
+    1000.0
+    """
+    try:
+        return LENGTH_SCALE[unit]
+    except KeyError:
+        raise InputError(f"unknown length unit {unit!r}; use one of {sorted(LENGTH_SCALE)}") from None
+
+
+def parse_quantity(text, kind, what="value"):
+    """Parse ``"150mm"``, ``"20deg"`` or a bare SI number into SI (m or rad).
+
+    ``kind`` is ``"length"`` or ``"angle"``; ``what`` names the option in error messages.
+
+    >>> parse_quantity("150mm", "length")
+    0.15
+    >>> round(parse_quantity("90deg", "angle"), 6)
+    1.570796
+    """
+    match = _QUANTITY.match(str(text))
+    if not match:
+        raise InputError(f"{what}: cannot read {text!r} as a number with an optional unit")
+    value, suffix = float(match.group(1)), match.group(2)
+    table = _LENGTH_SUFFIX if kind == "length" else _ANGLE_SUFFIX
+    if suffix and suffix not in table:
+        article = "an" if kind == "angle" else "a"
+        raise InputError(f"{what}: unit {suffix!r} is not {article} {kind} unit (use {', '.join(table)})")
+    if not math.isfinite(value):
+        raise InputError(f"{what}: {text!r} is not finite")
+    return value * table.get(suffix, 1.0)
+
+
+def coord_kind(name):
+    """``"length"`` for x, y, z and ``"angle"`` for rx, ry, rz."""
+    if name in LENGTH_COORDS:
+        return "length"
+    if name in ANGLE_COORDS:
+        return "angle"
+    raise InputError(f"unknown pose coordinate {name!r}; use {', '.join(POSE_COORDS)}")
+
+
+def parse_pose(text):
+    """Parse ``"y=0,z=150mm,rx=20deg,ry=-30deg"`` into a dict of SI values.
+
+    >>> parse_pose("z=150mm,rx=0")
+    {'z': 0.15, 'rx': 0.0}
+    """
+    pose = {}
+    for item in filter(None, (s.strip() for s in str(text).split(","))):
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep:
+            raise InputError(f"pose: item {item!r} is not of the form name=value")
+        if name in pose:
+            raise InputError(f"pose: coordinate {name!r} given twice")
+        pose[name] = parse_quantity(value, coord_kind(name), what=f"pose {name}")
+    if not pose:
+        raise InputError("pose: empty; give e.g. y=0,z=150mm,rx=20deg,ry=-30deg")
+    return pose
+
+
+def parse_range(text, kind, what="range"):
+    """Parse ``"-50deg:50deg:101"`` (start:stop:count, inclusive) or a single value into SI.
+
+    >>> parse_range("0:1:3", "length").tolist()
+    [0.0, 0.5, 1.0]
+    """
+    parts = str(text).split(":")
+    if len(parts) == 1:
+        return np.array([parse_quantity(parts[0], kind, what)])
+    if len(parts) != 3:
+        raise InputError(f"{what}: {text!r} is neither a value nor start:stop:count")
+    start, stop = (parse_quantity(p, kind, what) for p in parts[:2])
+    try:
+        count = int(parts[2])
+    except ValueError:
+        raise InputError(f"{what}: count {parts[2]!r} is not a whole number") from None
+    if count < 1:
+        raise InputError(f"{what}: count must be at least 1, got {count}")
+    return np.linspace(start, stop, count)

@@ -1,0 +1,78 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from pm_dhj.cli import main
+
+POSE = "y=0,z=150mm,rx=20deg,ry=-30deg"
+
+
+def run_json(capsys, *args):
+    assert main(list(args) + ["--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_jacobian_json_keys_and_unit_invariance(capsys):
+    m = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE)
+    mm = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE, "--unit", "mm")
+    for key in ("unit", "pose", "q", "GT", "Ja", "Vp", "S", "Jdh", "cond_G", "cond_Jdh",
+                "singular_values_Jdh", "selection"):
+        assert key in m, key
+    assert set(m["pose"]) == {"x", "y", "z", "rx", "ry", "rz"}
+    assert m["unit"] == "m" and mm["unit"] == "mm"
+    assert np.isclose(mm["pose"]["z"], 1000 * m["pose"]["z"]) and mm["pose"]["rx"] == m["pose"]["rx"]
+    assert np.allclose(mm["q"], np.array(m["q"]) * 1000)
+    assert np.isclose(mm["cond_Jdh"], m["cond_Jdh"], rtol=1e-9)
+    assert mm["cond_G"] / m["cond_G"] > 10
+    assert np.array(m["GT"]).shape == (6, 6) and np.array(m["Jdh"]).shape == (4, 4)
+
+
+def test_bare_numbers_are_si_and_geometry_options(capsys):
+    a = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", "z=0.15,rx=0.3,ry=0.1,y=0.01")
+    b = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", "z=150mm,rx=0.3rad,ry=0.1,y=10mm")
+    assert a["cond_Jdh"] == b["cond_Jdh"]
+    c = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE, "--ra", "250mm")
+    assert c["cond_Jdh"] != run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE)["cond_Jdh"]
+
+
+def test_singular_pose_reports_inf_as_null(capsys):
+    r = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", "y=0,z=150mm,rx=0,ry=10deg")
+    assert r["singular"] is True and r["cond_Jdh"] is None and r["status"] == "singular"
+
+
+def test_papers_selection_needs_allow_singular(capsys):
+    paper = "z@1+y@(1,2); z@2+y@(2,3); z@3+y@(3,4); z@1+y@(1,4)"
+    with pytest.raises(SystemExit) as info:
+        main(["jacobian", "--engine", "analytic", "--pose", POSE, "--selection", paper])
+    assert info.value.code == 2
+    assert "columns v_y and v_z of S V_p coincide" in capsys.readouterr().err
+    r = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE, "--selection", paper,
+                 "--allow-singular")
+    assert r["singular"] is True
+
+
+def test_selections_command_sorted(capsys):
+    r = run_json(capsys, "selections", "--engine", "analytic", "--pose", POSE)
+    conds = [s["cond_Jdh"] for s in r["selections"]]
+    assert conds == sorted(conds) and len(conds) > 10
+    assert "y@(1,3)" in r["rows"]
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--pose", "y=0,z=150mm,rx=20dg"], "pose rx"),
+    (["--pose", "y=0,zz=1"], "unknown pose coordinate 'zz'"),
+    (["--pose", "y"], "not of the form name=value"),
+    (["--pose", "y=0.9,z=150mm"], "limb 1"),
+    (["--pose", POSE, "--selection", "z@1; z@2"], "2 rows"),
+    (["--pose", POSE, "--ra", "-3"], "--ra"),
+])
+def test_bad_input_is_one_line_error_no_traceback(args, needle):
+    proc = subprocess.run([sys.executable, "-m", "pm_dhj.cli", "jacobian", "--engine", "analytic"] + args,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode != 0
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("pm-dhj: error:") and needle in lines[0], proc.stderr
