@@ -13,7 +13,7 @@ from . import commands
 from .errors import PmDhjError
 
 
-def _add_model_options(parser, engine_default="analytic"):
+def _add_model_options(parser, engine_default="generic"):
     parser.add_argument("--engine", choices=("generic", "analytic"), default=engine_default,
                         help="generic: URDF + Pinocchio (default); analytic: closed-form 2PUS-2PRS")
     parser.add_argument("--model", default=None, help="closed-loop URDF (default: bundled 2PUS-2PRS)")

@@ -4,7 +4,7 @@ import sys
 import numpy as np
 
 from .engines import default_selection, make_engine, pose_vector, require_reachable
-from .errors import SelectionError
+from .errors import SelectionError, UnreachablePoseError
 from .motion import TWIST_NAMES
 from .pipeline import evaluate
 from .selection import candidate_rows, square_selections
@@ -33,17 +33,30 @@ def run(args):
 
 def _engine_and_pose(args):
     engine = make_engine(args.engine, args.unit, args.model, args.ra, args.rb, args.l)
-    return engine, pose_vector(parse_pose(args.pose), args.unit)
+    given = parse_pose(args.pose)
+    return engine, pose_vector(given, args.unit), tuple(given)
 
 
-def jacobian_report(engine, pose, selection, unit, allow_singular=False):
+def check_dependent_coordinates(engine, pose, solved, given):
+    """A dependent coordinate the user set must equal the value the loops force."""
+    for c in engine.motion.dependent_coords:
+        k = POSE_COORDS.index(c)
+        tol = 1e-8 * (1.0 if k >= 3 else engine.size)
+        if c in given and abs(solved[k] - pose[k]) > tol:
+            raise UnreachablePoseError(
+                f"pose: {c} is dependent for motion {engine.motion.name}; the loops force {c}={solved[k]:.12g}, "
+                f"not {pose[k]:.12g} (leave it out)", pose=pose)
+
+
+def jacobian_report(engine, pose, selection, unit, allow_singular=False, given=()):
     """Everything ``pm-dhj jacobian --json`` prints, as a dict (lengths in ``unit``)."""
     ev = evaluate(engine, pose[None], selection, allow_singular=allow_singular)
     require_reachable(ev)
+    check_dependent_coordinates(engine, pose, ev.state.pose[0], given)
     if ev.status[0] == "invalid-selection":
         raise SelectionError(f"selection {selection!r} at this pose: {ev.problems[0]}")
     return {
-        "engine": "analytic" if engine.__class__.__name__ == "Pm2PUS2PRS" else "generic",
+        "engine": "generic" if hasattr(engine, "constraint_models") else "analytic",
         "model": getattr(engine, "name", ""),
         "unit": unit,
         "pose": dict(zip(POSE_COORDS, ev.state.pose[0])),
@@ -61,9 +74,9 @@ def jacobian_report(engine, pose, selection, unit, allow_singular=False):
 
 @subcommand("jacobian")
 def run_jacobian(args):
-    engine, pose = _engine_and_pose(args)
+    engine, pose, given = _engine_and_pose(args)
     report = jacobian_report(engine, pose, args.selection or default_selection(engine), args.unit,
-                             args.allow_singular)
+                             args.allow_singular, given)
     if args.json:
         from .cli import print_json
 
@@ -105,9 +118,10 @@ def format_jacobian_report(r):
 
 @subcommand("selections")
 def run_selections(args):
-    engine, pose = _engine_and_pose(args)
+    engine, pose, given = _engine_and_pose(args)
     ev = evaluate(engine, pose[None], default_selection(engine), allow_singular=True)
     require_reachable(ev)
+    check_dependent_coordinates(engine, pose, ev.state.pose[0], given)
     points, ja = ev.state.points[0], ev.Ja[0]
     rows = [text for text, _ in candidate_rows(points, engine.motion)]
     selections = square_selections(points, engine.motion, None if ev.singular[0] else ja)

@@ -79,8 +79,8 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
     sing = sing_g | is_singular(sv_j)
     cond_j = np.where(sing, np.inf, condition_number(sv_j))
     status, problems = _status(state, compiled, sing, allow_singular)
-    nan_rows = ~reach
-    sv_g[nan_rows], sv_j[nan_rows], jdh[nan_rows] = np.nan, np.nan, np.nan
+    # Where G^T is singular J_a does not exist: J_dh and its singular values are undefined.
+    sv_g[~reach], sv_j[sing_g], jdh[sing_g] = np.nan, np.nan, np.nan
     return Evaluation(
         state=state, selection=compiled, GT=state.inverse_jacobian_t, Ja=ja, Vp=vp, S=compiled.matrix,
         Jdh=jdh, sv_G=sv_g, sv_Jdh=sv_j,

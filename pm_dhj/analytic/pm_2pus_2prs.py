@@ -39,6 +39,11 @@ class Pm2PUS2PRS:
         """The same mechanism with every length multiplied by ``factor`` (m -> mm: 1000)."""
         return replace(self, ra=self.ra * factor, rb=self.rb * factor, l=self.l * factor)
 
+    @property
+    def size(self):
+        """Characteristic length of the mechanism (its largest dimension)."""
+        return max(self.ra, self.rb, self.l)
+
     def base_points(self):
         """Rail points ``A_i``, shape (4, 3)."""
         return self.rb * np.stack([np.cos(_PHI), np.sin(_PHI), np.zeros(4)], axis=-1)
@@ -75,8 +80,7 @@ class Pm2PUS2PRS:
         return {"q": q, "A": base, "B": b, "C": c, "a": a, "reachable": reachable, "problems": problems}
 
     def _problem(self, pose, rise_sq):
-        scale = max(self.ra, self.rb, self.l)
-        if abs(pose[0]) > DEPENDENT_TOL * scale or abs(pose[5]) > DEPENDENT_TOL:
+        if abs(pose[0]) > DEPENDENT_TOL * self.size or abs(pose[5]) > DEPENDENT_TOL:
             return ("pose: x and rz are dependent and must be 0 (limbs 2 and 4 are P-R-S and keep "
                     f"B2, B4 in the plane x = 0); got x={pose[0]:g}, rz={pose[5]:g}")
         bad = np.flatnonzero(~(rise_sq > 0))
