@@ -39,7 +39,7 @@ def run_model(args):
 def describe(clm):
     """A dict describing a loaded model (what ``pm-dhj info`` prints)."""
     model = clm.model
-    locked = _locked_mobility(clm)
+    locked = locked_mobility(clm, clm.q_home)
     return {
         "file": str(clm.path), "name": clm.name, "unit": clm.length_unit,
         "links": [f.name for f in model.frames if f.type == pin.FrameType.BODY],
@@ -60,10 +60,11 @@ def describe(clm):
     }
 
 
-def _locked_mobility(clm):
-    """DoF left when the actuated joints are locked (0 for a well-actuated mechanism)."""
+def locked_mobility(clm, q):
+    """DoF left at ``q`` when the actuated joints are locked: 0 for a well-actuated mechanism
+    away from singularities; > 0 at a parallel (type II) singularity or with idle joints."""
     data, cdatas = clm.new_data()
-    _, jac = constraint_residual(clm, data, cdatas, clm.q_home)
+    _, jac = constraint_residual(clm, data, cdatas, q)
     selector = np.zeros((clm.n_actuated, clm.model.nv))
     selector[np.arange(clm.n_actuated), clm.actuated_idx_v] = 1.0
     full = np.vstack([jac, selector])
@@ -73,7 +74,11 @@ def _locked_mobility(clm):
 
 def _mobility_verdict(clm, locked):
     if clm.motion is not None:
-        return f"ok: mobility {clm.mobility} = {clm.motion.dof} DoF of {clm.motion.name}"
+        verdict = f"ok: mobility {clm.mobility} = {clm.motion.dof} DoF of {clm.motion.name}"
+        if locked:
+            verdict += (f"; the home configuration is a parallel singularity ({locked} DoF remain with the "
+                        "actuators locked)")
+        return verdict
     verdict = f"mobility {clm.mobility} with {clm.n_actuated} actuated joints"
     if locked:
         verdict += f"; {locked} DoF remain with the actuators locked (idle or unactuated motion)"

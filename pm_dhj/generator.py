@@ -86,11 +86,11 @@ def pm_2pus_2prs_urdf(ra=Pm2PUS2PRS.ra, rb=Pm2PUS2PRS.rb, l=Pm2PUS2PRS.l, home_z
         rod_vec = b_pt - c_pt
         _visual(platform, ("sphere", {"radius": 0.015}), "joint", xyz=b_pt - home_pose[:3])
         _visual(base, ("cylinder", {"radius": 0.008, "length": 2 * l}), "base", xyz=a_pt)
-        slider = _link(robot, f"slider_{n}")
+        slider = _link(robot, f"carriage_{n}")
         _visual(slider, ("box", {"size": (0.04, 0.04, 0.03)}), "slider")
-        _joint(robot, f"slider_{n}", "prismatic", "base", f"slider_{n}", xyz=a_pt, axis=(0, 0, 1),
+        _joint(robot, f"slider_{n}", "prismatic", "base", f"carriage_{n}", xyz=a_pt, axis=(0, 0, 1),
                limit=(-2 * l, 2 * l))
-        parent = f"slider_{n}"
+        parent = f"carriage_{n}"
         if i in (0, 2):
             _link(robot, f"ucross_{n}", mass=0.01)
             _joint(robot, f"u_{n}_x", "revolute", parent, f"ucross_{n}", axis=(1, 0, 0), limit=(-3.0, 3.0))

@@ -224,13 +224,14 @@ def evaluate_poses(clm, poses, progress=None):
     solved = poses.copy()
     reachable = np.zeros(n, dtype=bool)
     problems = [""] * n
-    guess = clm.q_home
+    guess, previous = clm.q_home, None
     for i, pose in enumerate(poses):
         try:
-            q, solved[i] = _close_with_retry(clm, pose, guess, work)
+            q, solved[i] = _close_with_retry(clm, _predict(clm, poses, i, guess, previous), pose, guess, work)
         except ClosureError as exc:
-            problems[i] = str(exc)
+            problems[i], previous = str(exc), None
         else:
+            previous = guess if i and reachable[i - 1] else None
             guess, reachable[i] = q, True
             jac[i], centre[i], closures[i], points[i] = _pose_kinematics(clm, work[0], q)
             q_act[i] = q[clm.actuated_idx_q]
@@ -244,10 +245,23 @@ def evaluate_poses(clm, poses, progress=None):
     return KinematicState(solved, reachable, q_act, points, gt, problems)
 
 
-def _close_with_retry(clm, pose, guess, work):
-    try:
-        return closure.close_at_pose(clm, pose, guess, work)
-    except ClosureError:
-        if guess is clm.q_home:
-            raise
-        return closure.close_at_pose(clm, pose, clm.q_home, work)
+def _predict(clm, poses, i, guess, previous):
+    """First-order continuation: where the last two poses were solved and the pose steps the
+    same way again, extrapolate the joint step (halves Newton iterations along a grid line)."""
+    if previous is None or i < 2 or not np.allclose(poses[i] - poses[i - 1], poses[i - 1] - poses[i - 2]):
+        return guess
+    return pin.integrate(clm.model, guess, pin.difference(clm.model, previous, guess))
+
+
+def _close_with_retry(clm, start, pose, guess, work):
+    """Close from the predicted start, else from the last solution, else from home."""
+    tried = []
+    for q0 in (start, guess, clm.q_home):
+        if any(q0 is t for t in tried):
+            continue
+        tried.append(q0)
+        try:
+            return closure.close_at_pose(clm, pose, q0, work)
+        except ClosureError as exc:
+            error = exc
+    raise error

@@ -5,6 +5,10 @@ reads them. With ``length_unit="mm"`` every length of the model (joint and frame
 prismatic joint values and limits, loop and platform points, home pose) is rescaled, so that
 every result is in mm.
 """
+import contextlib
+import os
+import sys
+import tempfile
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -184,26 +188,51 @@ def load(path, length_unit="m"):
     return clm
 
 
+@contextlib.contextmanager
+def captured_native_stderr():
+    """Collect what C++ code (urdfdom) writes to file descriptor 2, instead of the terminal."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), 2)
+        lines = []
+        try:
+            yield lines
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            lines.extend(ln.strip() for ln in sink.read().decode(errors="replace").splitlines() if ln.strip())
+
+
 def _build_pinocchio(path):
-    try:
-        return pin.buildModelFromUrdf(str(path))
-    except (RuntimeError, ValueError) as exc:
-        raise ModelError(f"{path}: Pinocchio cannot build the kinematic tree: {exc}") from None
+    with captured_native_stderr() as messages:
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except (RuntimeError, ValueError) as exc:
+            model, error = None, exc
+    if model is None:
+        detail = next((m for m in messages if m.startswith("Error:")), "").replace("Error:", "").strip()
+        raise ModelError(f"{path}: Pinocchio cannot build the kinematic tree: {detail or error}") from None
+    return model
 
 
 def _build_visual(path, model):
-    try:
-        return pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL), []
-    except (RuntimeError, ValueError) as exc:
-        return None, [f"visual geometry not loaded ({str(exc).splitlines()[0][:120]})"]
+    with captured_native_stderr():
+        try:
+            return pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL), []
+        except (RuntimeError, ValueError) as exc:
+            return None, [f"visual geometry not loaded ({str(exc).splitlines()[0][:120]})"]
 
 
 def _frame_id(path, model, name, what):
-    if not model.existFrame(name):
-        known = sorted({f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.JOINT)})
-        raise ModelError(f"{path}: {what} names {name!r}, which is no link or joint of the model "
-                         f"(known: {', '.join(known[:12])}{', ...' if len(known) > 12 else ''})")
-    return model.getFrameId(name)
+    """Frame of a link (preferred) or joint named ``name``; URDF keeps the two namespaces apart."""
+    for kind in (pin.FrameType.BODY, pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT, pin.FrameType.OP_FRAME):
+        if model.existFrame(name, kind):
+            return model.getFrameId(name, kind)
+    known = sorted({f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.JOINT)})
+    raise ModelError(f"{path}: {what} names {name!r}, which is no link or joint of the model "
+                     f"(known: {', '.join(known[:12])}{', ...' if len(known) > 12 else ''})")
 
 
 def _constraints(path, model, spec, scale):

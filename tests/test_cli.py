@@ -76,3 +76,43 @@ def test_bad_input_is_one_line_error_no_traceback(args, needle):
     assert "Traceback" not in proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("pm-dhj: error:") and needle in lines[0], proc.stderr
+
+
+def test_generic_engine_is_default_and_matches_analytic(capsys):
+    gen = run_json(capsys, "jacobian", "--pose", POSE)
+    ana = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE)
+    assert gen["engine"] == "generic" and ana["engine"] == "analytic"
+    assert set(gen) == set(ana)
+    for key in ("GT", "Ja", "Jdh", "S", "Vp", "q"):
+        assert np.allclose(gen[key], ana[key], rtol=1e-8, atol=1e-10), key
+    assert np.isclose(gen["cond_Jdh"], ana["cond_Jdh"], rtol=1e-8)
+    mm = run_json(capsys, "jacobian", "--engine", "generic", "--pose", POSE, "--unit", "mm")
+    assert np.isclose(mm["cond_Jdh"], gen["cond_Jdh"], rtol=1e-9) and mm["cond_G"] / gen["cond_G"] > 10
+
+
+def test_generic_engine_with_explicit_model_and_dependent_coordinate(capsys, tmp_path):
+    from pm_dhj.engines import BUNDLED_MODEL
+
+    r = run_json(capsys, "jacobian", "--engine", "generic", "--model", str(BUNDLED_MODEL), "--pose", POSE + ",x=0")
+    assert r["pose"]["x"] == pytest.approx(0, abs=1e-12)
+    with pytest.raises(SystemExit):
+        main(["jacobian", "--pose", POSE + ",x=5mm"])
+    assert "x is dependent" in capsys.readouterr().err
+
+
+def test_info_reports_mobility(capsys):
+    from pm_dhj.engines import BUNDLED_MODEL
+
+    info = run_json(capsys, "info", str(BUNDLED_MODEL))
+    assert info["mobility"] == 4 and info["motion"] == "TyTzRxRy"
+    # The bundled home (y = rx = 0) lies on the type II singular line: one DoF is left with the
+    # actuators locked there, and none at a regular pose.
+    assert info["mobility_with_actuators_locked"] == 1 and "parallel singularity" in info["mobility_check"]
+    from pm_dhj.cli_extra import locked_mobility
+    from pm_dhj.closure import close_at_pose
+    from pm_dhj.loader import load
+
+    clm = load(BUNDLED_MODEL)
+    q, _ = close_at_pose(clm, np.array([0, 0.02, 0.15, 0.3, 0.1, 0]), clm.q_home)
+    assert locked_mobility(clm, q) == 0
+    assert [lp["type"] for lp in info["loops"]] == ["spherical"] * 4

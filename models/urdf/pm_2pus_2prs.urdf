@@ -110,7 +110,7 @@
     <parent link="base"/>
     <child link="platform"/>
   </joint>
-  <link name="slider_1">
+  <link name="carriage_1">
     <inertial>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.1"/>
@@ -129,7 +129,7 @@
   <joint name="slider_1" type="prismatic">
     <origin xyz="0.45 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="base"/>
-    <child link="slider_1"/>
+    <child link="carriage_1"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-1.374" upper="1.374" effort="1000.0" velocity="10.0"/>
   </joint>
@@ -142,7 +142,7 @@
   </link>
   <joint name="u_1_x" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
-    <parent link="slider_1"/>
+    <parent link="carriage_1"/>
     <child link="ucross_1"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit lower="-3.0" upper="3.0" effort="1000.0" velocity="10.0"/>
@@ -170,7 +170,7 @@
       </material>
     </visual>
   </link>
-  <link name="slider_2">
+  <link name="carriage_2">
     <inertial>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.1"/>
@@ -189,13 +189,13 @@
   <joint name="slider_2" type="prismatic">
     <origin xyz="0.0 0.45 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="base"/>
-    <child link="slider_2"/>
+    <child link="carriage_2"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-1.374" upper="1.374" effort="1000.0" velocity="10.0"/>
   </joint>
   <joint name="r_2" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
-    <parent link="slider_2"/>
+    <parent link="carriage_2"/>
     <child link="rod_2"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit lower="-3.0" upper="3.0" effort="1000.0" velocity="10.0"/>
@@ -216,7 +216,7 @@
       </material>
     </visual>
   </link>
-  <link name="slider_3">
+  <link name="carriage_3">
     <inertial>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.1"/>
@@ -235,7 +235,7 @@
   <joint name="slider_3" type="prismatic">
     <origin xyz="-0.45 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="base"/>
-    <child link="slider_3"/>
+    <child link="carriage_3"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-1.374" upper="1.374" effort="1000.0" velocity="10.0"/>
   </joint>
@@ -248,7 +248,7 @@
   </link>
   <joint name="u_3_x" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
-    <parent link="slider_3"/>
+    <parent link="carriage_3"/>
     <child link="ucross_3"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit lower="-3.0" upper="3.0" effort="1000.0" velocity="10.0"/>
@@ -276,7 +276,7 @@
       </material>
     </visual>
   </link>
-  <link name="slider_4">
+  <link name="carriage_4">
     <inertial>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.1"/>
@@ -295,13 +295,13 @@
   <joint name="slider_4" type="prismatic">
     <origin xyz="0.0 -0.45 0.0" rpy="0.0 0.0 0.0"/>
     <parent link="base"/>
-    <child link="slider_4"/>
+    <child link="carriage_4"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit lower="-1.374" upper="1.374" effort="1000.0" velocity="10.0"/>
   </joint>
   <joint name="r_4" type="revolute">
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
-    <parent link="slider_4"/>
+    <parent link="carriage_4"/>
     <child link="rod_4"/>
     <axis xyz="1.0 0.0 0.0"/>
     <limit lower="-3.0" upper="3.0" effort="1000.0" velocity="10.0"/>
