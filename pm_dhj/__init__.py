@@ -9,10 +9,12 @@ from .errors import (ClosureError, InputError, ModelError, PmDhjError, Selection
 from .motion import MotionType
 from .pipeline import Evaluation, evaluate
 from .selection import SelectionSpec, compile_selection
+from .sweep import Grid, SweepResult, sweep
+from .loader import ClosedLoopModel, load
 
 __all__ = [
     "Pm2PUS2PRS", "ClosureError", "InputError", "ModelError", "PmDhjError", "SelectionError",
     "UnreachablePoseError", "MotionType", "Evaluation", "evaluate", "SelectionSpec",
-    "compile_selection",
+    "compile_selection", "Grid", "SweepResult", "sweep", "ClosedLoopModel", "load",
 ]
 __version__ = "0.1.0"

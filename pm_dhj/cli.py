@@ -48,9 +48,26 @@ def build_parser():
     return parser
 
 
+VALUE_OPTIONS = {"--pose", "--rx", "--ry", "--y", "--z", "--ra", "--rb", "--l", "--selection"}
+"""Options whose values may start with '-' (``--rx -50deg:50deg:101``)."""
+
+
+def _join_negative_values(argv):
+    """argparse takes ``-50deg:...`` for an option; glue such values to their option."""
+    out, i = [], 0
+    while i < len(argv):
+        if argv[i] in VALUE_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-"):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
 def main(argv=None):
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_negative_values(sys.argv[1:] if argv is None else list(argv)))
     try:
         return commands.run(args)
     except PmDhjError as exc:

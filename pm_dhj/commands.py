@@ -97,7 +97,12 @@ def _matrix_text(name, mat, row_names=None):
 def format_jacobian_report(r):
     """Human-readable text of :func:`jacobian_report`."""
     u = r["unit"]
-    pose = ", ".join(f"{k}={v:.6g}{u if k in ('x', 'y', 'z') else 'rad'}" for k, v in r["pose"].items())
+    tiny = 1e-12 * max(abs(v) for v in r["pose"].values())  # round-off of solved dependent coordinates
+
+    def shown(name, value):
+        return f"{name}={value if abs(value) > tiny else 0.0:.6g}{u if name in ('x', 'y', 'z') else 'rad'}"
+
+    pose = ", ".join(shown(k, v) for k, v in r["pose"].items())
     parts = [
         f"model: {r['model']} ({r['engine']} engine), motion {r['motion']}, lengths in {u}",
         f"pose: {pose}",
@@ -125,6 +130,7 @@ def run_selections(args):
     points, ja = ev.state.points[0], ev.Ja[0]
     rows = [text for text, _ in candidate_rows(points, engine.motion)]
     selections = square_selections(points, engine.motion, None if ev.singular[0] else ja)
+    total = len(selections)
     if args.top:
         selections = selections[: args.top]
     if args.json:
@@ -134,7 +140,8 @@ def run_selections(args):
                     "selections": [{k: v for k, v in s.items() if k != "rows"} for s in selections]})
         return
     print(f"valid rows ({len(rows)}): " + "; ".join(rows))
-    print(f"valid square selections: {len(selections)}" + (" (pose is singular: no cond)" if ev.singular[0] else ""))
+    shown = f", best {len(selections)} by cond(J_dh)" if len(selections) < total else ""
+    print(f"valid square selections: {total}{shown}" + (" (pose is singular: no cond)" if ev.singular[0] else ""))
     for s in selections:
         cond = f"{s['cond_Jdh']:12.6g}" if "cond_Jdh" in s else ""
         print(f"{cond}  {s['selection']}")

@@ -208,8 +208,9 @@ def _pose_kinematics(clm, data, q):
     return data.J[None].copy(), centre[None], closures[None], points
 
 
-def evaluate_poses(clm, poses, progress=None):
-    """Close the loops pose by pose (warm start from the previous one), then ``G^T`` batched."""
+def evaluate_poses(clm, poses, progress=None, warm_start=None):
+    """Close the loops pose by pose (warm start from the previous one, the first from
+    ``warm_start`` or the home configuration), then ``G^T`` batched."""
     if clm.platform is None:
         raise ModelError(f"{clm.path}: no platform declared; only loading and mobility are available")
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
@@ -221,10 +222,11 @@ def evaluate_poses(clm, poses, progress=None):
     closures = np.zeros((n, len(clm.limbs), 3))
     points = np.full((n, len(clm.point_frames), 3), np.nan)
     q_act = np.full((n, clm.n_actuated), np.nan)
+    configurations = np.full((n, clm.model.nq), np.nan)
     solved = poses.copy()
     reachable = np.zeros(n, dtype=bool)
     problems = [""] * n
-    guess, previous = clm.q_home, None
+    guess, previous = (clm.q_home if warm_start is None else warm_start), None
     for i, pose in enumerate(poses):
         try:
             q, solved[i] = _close_with_retry(clm, _predict(clm, poses, i, guess, previous), pose, guess, work)
@@ -234,7 +236,7 @@ def evaluate_poses(clm, poses, progress=None):
             previous = guess if i and reachable[i - 1] else None
             guess, reachable[i] = q, True
             jac[i], centre[i], closures[i], points[i] = _pose_kinematics(clm, work[0], q)
-            q_act[i] = q[clm.actuated_idx_q]
+            q_act[i], configurations[i] = q[clm.actuated_idx_q], q
         if progress is not None:
             progress(1)
     gt = np.full((n, 6, 6), np.nan)
@@ -242,7 +244,7 @@ def evaluate_poses(clm, poses, progress=None):
         twists = limb_twists(jac[reachable], centre[reachable], closures[reachable], clm.limbs)
         length = np.full(reachable.sum(), _characteristic_length(clm))
         gt[reachable] = inverse_jacobian_from_twists(twists, clm.limbs, counts, length)
-    return KinematicState(solved, reachable, q_act, points, gt, problems)
+    return KinematicState(solved, reachable, q_act, points, gt, problems, configurations)
 
 
 def _predict(clm, poses, i, guess, previous):

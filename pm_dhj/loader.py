@@ -102,6 +102,9 @@ class ClosedLoopModel:
     limbs: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
 
+    needs_warm_start = True
+    """Loop closure is numerical: poses are solved in order, each from its neighbour's solution."""
+
     @property
     def n_actuated(self):
         return len(self.actuated)
@@ -156,11 +159,11 @@ class ClosedLoopModel:
                 return k + 1
         return None
 
-    def evaluate(self, poses, progress=None):
+    def evaluate(self, poses, progress=None, warm_start=None):
         """Engine interface: close the loops at each pose, then the generic ``G^T``."""
         from .generic_screws import evaluate_poses
 
-        return evaluate_poses(self, poses, progress=progress)
+        return evaluate_poses(self, poses, progress=progress, warm_start=warm_start)
 
 
 def load(path, length_unit="m"):

@@ -24,7 +24,8 @@ from .screws import point_velocity_matrix, point_velocity_rows
 
 DIRECTIONS = "xyz"
 ZERO_TOL = 1e-9
-RANK_RCOND = 1e-9
+RANK_RCOND = 1e-7
+"""Smallest singular-value ratio of the reduced block of S V_p (scaled) for a valid selection."""
 _NUMBER = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _TERM = re.compile(
     rf"\s*(?P<sign>[+-])?\s*(?:(?P<coef>{_NUMBER})\s*\*)?\s*(?P<dir>[a-z]+)\s*@\s*"
@@ -156,9 +157,24 @@ def virtual_point_weights(points, term, dependent):
                              np.swapaxes(coeffs, 1, 2)], axis=1)
     rhs = np.zeros(system.shape[:2])
     rhs[:, 0] = 1.0
-    weights = np.einsum("nij,nj->ni", np.linalg.pinv(system), rhs)
+    weights = _minimum_norm_solution(system, rhs)
     exact = np.linalg.norm(np.einsum("nij,nj->ni", system, weights) - rhs, axis=-1) < ZERO_TOL
     return weights, exact
+
+
+def _minimum_norm_solution(system, rhs):
+    """``pinv(A) b`` batched; via the normal equations ``A^T (A A^T)^-1 b`` where ``A A^T`` is
+    well conditioned (fast), via the pseudo-inverse elsewhere (e.g. coincident offsets)."""
+    gram = system @ np.swapaxes(system, -1, -2)
+    eig = np.linalg.eigvalsh(gram)
+    regular = eig[:, 0] > 1e-10 * np.maximum(eig[:, -1], 1e-300)
+    out = np.empty(system.shape[::2])
+    if regular.any():
+        y = np.linalg.solve(gram[regular], rhs[regular][..., None])
+        out[regular] = (np.swapaxes(system[regular], -1, -2) @ y)[..., 0]
+    if (~regular).any():
+        out[~regular] = np.einsum("nij,nj->ni", np.linalg.pinv(system[~regular]), rhs[~regular])
+    return out
 
 
 def compile_selection(spec, points, motion, allow_singular=False):
@@ -253,9 +269,9 @@ def _reduced_ok(reduced, points, motion):
     with np.errstate(invalid="ignore"):
         no_leak = np.all(np.abs(scaled[..., list(motion.dependent)]) < ZERO_TOL, axis=(-2, -1))
         finite = np.all(np.isfinite(scaled), axis=(-2, -1))
-        sv = np.linalg.svd(np.where(finite[:, None, None], scaled, 0.0)[..., list(motion.independent)],
-                           compute_uv=False)
-        full_rank = sv[:, -1] >= RANK_RCOND * np.maximum(sv[:, 0], 1e-300)
+        block = np.where(finite[:, None, None], scaled, 0.0)[..., list(motion.independent)]
+        eig = np.linalg.eigvalsh(np.swapaxes(block, -1, -2) @ block)  # squared singular values
+        full_rank = eig[:, 0] >= RANK_RCOND**2 * np.maximum(eig[:, -1], 1e-300)
     return no_leak & finite & full_rank
 
 
@@ -330,6 +346,20 @@ def candidate_rows(points, motion):
             continue
         found.append((term.label(), row))
     return found
+
+
+def term_row(points, text, motion):
+    """The ``S V_p`` row (N, 6) of a single-term row spec at a batch of poses, NaN where the
+    term's virtual point does not exist or a dependent component does not drop out."""
+    points = np.asarray(points, dtype=float)
+    (term,), = SelectionSpec.parse(text, points.shape[-2]).rows
+    weights, exact = _term_weights(points, term, motion.dependent)
+    rows = np.einsum("nk,nkj->nj", weights,
+                     point_velocity_rows(points[:, list(term.points)])[:, :, term.direction, :])
+    dep = list(motion.dependent)
+    leak = np.any(np.abs(rows[:, dep] * _column_scale(points)[:, dep]) >= ZERO_TOL, axis=-1)
+    rows[~exact | leak] = np.nan
+    return rows
 
 
 def square_selections(points, motion, forward_jac=None):

@@ -21,6 +21,8 @@ class KinematicState:
         ``G^T`` at the platform centre, actuation rows first; NaN where unreachable.
     problems : list of str
         One message per pose ("" where reachable).
+    configurations : array (N, nq), optional
+        Full joint configuration per pose (generic engine), e.g. to warm-start the next batch.
     """
 
     pose: np.ndarray
@@ -29,3 +31,4 @@ class KinematicState:
     points: np.ndarray
     inverse_jacobian_t: np.ndarray
     problems: list
+    configurations: np.ndarray = None

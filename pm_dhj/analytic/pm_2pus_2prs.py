@@ -75,8 +75,11 @@ class Pm2PUS2PRS:
         with np.errstate(invalid="ignore"):
             q = b[..., 2] - np.sqrt(rise_sq)
         c = base + q[..., None] * np.array([0.0, 0.0, 1.0])
-        problems = [self._problem(p, r) for p, r in zip(pose, rise_sq)]
-        reachable = np.array([not msg for msg in problems], dtype=bool)
+        dependent = (np.abs(pose[:, 0]) > DEPENDENT_TOL * self.size) | (np.abs(pose[:, 5]) > DEPENDENT_TOL)
+        reachable = ~dependent & np.all(rise_sq > 0, axis=-1)
+        problems = [""] * len(pose)
+        for i in np.flatnonzero(~reachable):
+            problems[i] = self._problem(pose[i], rise_sq[i])
         return {"q": q, "A": base, "B": b, "C": c, "a": a, "reachable": reachable, "problems": problems}
 
     def _problem(self, pose, rise_sq):
@@ -84,10 +87,8 @@ class Pm2PUS2PRS:
             return ("pose: x and rz are dependent and must be 0 (limbs 2 and 4 are P-R-S and keep "
                     f"B2, B4 in the plane x = 0); got x={pose[0]:g}, rz={pose[5]:g}")
         bad = np.flatnonzero(~(rise_sq > 0))
-        if bad.size:
-            return (f"limb {bad[0] + 1}: rod of length {self.l:g} cannot reach its spherical joint "
-                    f"(horizontal distance {np.sqrt(self.l**2 - rise_sq[bad[0]]):g} > l)")
-        return ""
+        return (f"limb {bad[0] + 1}: rod of length {self.l:g} cannot reach its spherical joint "
+                f"(horizontal distance {np.sqrt(self.l**2 - rise_sq[bad[0]]):g} > l)")
 
     @staticmethod
     def passive_angles(ik):
@@ -115,8 +116,11 @@ class Pm2PUS2PRS:
         constraint = force_wrench(e_x, ik["a"][:, list(_CONSTRAINT_LIMBS)])
         return np.concatenate([actuation, constraint], axis=1)
 
-    def evaluate(self, pose):
-        """Engine interface: IK + ``G^T`` for a batch of poses -> :class:`KinematicState`."""
+    def evaluate(self, pose, warm_start=None):
+        """Engine interface: IK + ``G^T`` for a batch of poses -> :class:`KinematicState`.
+
+        ``warm_start`` is accepted for interface parity with the generic engine and ignored.
+        """
         ik = self.inverse_kinematics(pose)
         pose = np.atleast_2d(np.asarray(pose, dtype=float))
         gt = self.inverse_jacobian_t(ik)
