@@ -22,9 +22,6 @@ def add_parsers(sub):
     info.add_argument("path")
     info.add_argument("--unit", choices=("m", "mm"), default="m")
     info.add_argument("--json", action="store_true")
-    from . import cli_sweep
-
-    cli_sweep.add_parsers(sub)
 
 
 @subcommand("model")

@@ -19,6 +19,10 @@ def add_parsers(sub):
     sw.add_argument("--jobs", type=int, default=1, help="worker processes")
     sw.add_argument("--out", default="sweep_out", help="output folder (default ./sweep_out)")
     sw.add_argument("--no-progress", action="store_true")
+    sw.add_argument("--meshcat", action="store_true",
+                    help="show the sweep as a Meshcat animation + point cloud (live viewer, or --html)")
+    sw.add_argument("--html", default=None, help="with --meshcat: write a self-contained page instead of serving")
+    sw.add_argument("--meshcat-frames", type=int, default=300, help="animation frames at most (default 300)")
 
 
 def grid_from_args(args):
@@ -57,6 +61,10 @@ def run_sweep(args):
         print(f"unit invariance: cond(J_dh) max rel diff mm vs m {ui['cond_Jdh_max_rel_diff_mm_vs_m']:.3g}; "
               f"cond(G) mm/m ratio {ui['cond_G_ratio_mm_over_m']['min']:.4g}..{ui['cond_G_ratio_mm_over_m']['max']:.4g}")
     print(f"wrote {', '.join(summary['files'])} to {args.out}")
+    if args.meshcat and not result.interrupted:
+        from .cli_view import show_sweep
+
+        show_sweep(result, args)
     if result.interrupted:
         print("interrupted: partial results written (poses not computed are marked 'skipped')", file=sys.stderr)
         return 130

@@ -21,10 +21,11 @@ def subcommand(name):
 
 
 def add_subcommands(sub):
-    """Hook for subcommands defined outside :mod:`pm_dhj.cli` (model, info, sweep, ...)."""
-    from . import cli_extra
+    """Hook for subcommands defined outside :mod:`pm_dhj.cli` (model, info, sweep, show)."""
+    from . import cli_extra, cli_sweep, cli_view
 
-    cli_extra.add_parsers(sub)
+    for module in (cli_extra, cli_sweep, cli_view):
+        module.add_parsers(sub)
 
 
 def run(args):

@@ -13,8 +13,8 @@ from .analytic import Pm2PUS2PRS
 from .closed_loop_format import NS, NSMAP
 
 HOME_Z = 0.15
-_COLORS = {"base": "0.35 0.35 0.4 1", "slider": "0.9 0.6 0.1 1", "rod": "0.6 0.6 0.65 1",
-           "platform": "0.2 0.45 0.8 1", "joint": "0.8 0.2 0.2 1"}
+_COLORS = {"base": "0.35 0.35 0.4 0.35", "rail": "0.3 0.3 0.35 1", "slider": "0.9 0.6 0.1 1", "rod": "0.6 0.6 0.65 1",
+           "platform": "0.75 0.75 0.78 1", "joint": "0.8 0.2 0.2 1"}
 
 
 def _fmt(values):
@@ -85,7 +85,7 @@ def pm_2pus_2prs_urdf(ra=Pm2PUS2PRS.ra, rb=Pm2PUS2PRS.rb, l=Pm2PUS2PRS.l, home_z
         a_pt, b_pt, c_pt = ik["A"][i], ik["B"][0, i], ik["C"][0, i]
         rod_vec = b_pt - c_pt
         _visual(platform, ("sphere", {"radius": 0.015}), "joint", xyz=b_pt - home_pose[:3])
-        _visual(base, ("cylinder", {"radius": 0.008, "length": 2 * l}), "base", xyz=a_pt)
+        _visual(base, ("cylinder", {"radius": 0.008, "length": 2 * l}), "rail", xyz=a_pt)
         slider = _link(robot, f"carriage_{n}")
         _visual(slider, ("box", {"size": (0.04, 0.04, 0.03)}), "slider")
         _joint(robot, f"slider_{n}", "prismatic", "base", f"carriage_{n}", xyz=a_pt, axis=(0, 0, 1),

@@ -13,7 +13,7 @@
         <cylinder radius="0.49500000000000005" length="0.01"/>
       </geometry>
       <material name="base">
-        <color rgba="0.35 0.35 0.4 1"/>
+        <color rgba="0.35 0.35 0.4 0.35"/>
       </material>
     </visual>
     <visual>
@@ -21,8 +21,8 @@
       <geometry>
         <cylinder radius="0.008" length="1.374"/>
       </geometry>
-      <material name="base">
-        <color rgba="0.35 0.35 0.4 1"/>
+      <material name="rail">
+        <color rgba="0.3 0.3 0.35 1"/>
       </material>
     </visual>
     <visual>
@@ -30,8 +30,8 @@
       <geometry>
         <cylinder radius="0.008" length="1.374"/>
       </geometry>
-      <material name="base">
-        <color rgba="0.35 0.35 0.4 1"/>
+      <material name="rail">
+        <color rgba="0.3 0.3 0.35 1"/>
       </material>
     </visual>
     <visual>
@@ -39,8 +39,8 @@
       <geometry>
         <cylinder radius="0.008" length="1.374"/>
       </geometry>
-      <material name="base">
-        <color rgba="0.35 0.35 0.4 1"/>
+      <material name="rail">
+        <color rgba="0.3 0.3 0.35 1"/>
       </material>
     </visual>
     <visual>
@@ -48,8 +48,8 @@
       <geometry>
         <cylinder radius="0.008" length="1.374"/>
       </geometry>
-      <material name="base">
-        <color rgba="0.35 0.35 0.4 1"/>
+      <material name="rail">
+        <color rgba="0.3 0.3 0.35 1"/>
       </material>
     </visual>
   </link>
@@ -65,7 +65,7 @@
         <cylinder radius="0.2" length="0.01"/>
       </geometry>
       <material name="platform">
-        <color rgba="0.2 0.45 0.8 1"/>
+        <color rgba="0.75 0.75 0.78 1"/>
       </material>
     </visual>
     <visual>
