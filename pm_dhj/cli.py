@@ -16,12 +16,19 @@ from .errors import PmDhjError
 def _add_model_options(parser, engine_default="generic"):
     parser.add_argument("--engine", choices=("generic", "analytic"), default=engine_default,
                         help="generic: URDF + Pinocchio (default); analytic: closed-form 2PUS-2PRS")
-    parser.add_argument("--model", default=None, help="closed-loop URDF (default: bundled 2PUS-2PRS)")
-    parser.add_argument("--ra", default=None, help="analytic engine: platform radius (e.g. 200mm)")
-    parser.add_argument("--rb", default=None, help="analytic engine: base radius (e.g. 450mm)")
-    parser.add_argument("--l", default=None, help="analytic engine: rod length (e.g. 687mm)")
+    parser.add_argument("--model", default=None,
+                        help="closed-loop URDF or bundled mechanism name (2pus-2prs, 2rus-2rrs, 3-prs, 3-rps, "
+                             "6-ups); default 2pus-2prs")
+    add_geometry_options(parser, "analytic engine: ")
     parser.add_argument("--unit", choices=("m", "mm"), default="m",
                         help="length unit of the model, the inputs and every output")
+
+
+def add_geometry_options(parser, prefix=""):
+    parser.add_argument("--ra", default=None, help=prefix + "platform radius (e.g. 200mm)")
+    parser.add_argument("--rb", default=None, help=prefix + "base radius (e.g. 450mm)")
+    parser.add_argument("--l", default=None, help=prefix + "rod length (e.g. 687mm)")
+    parser.add_argument("--h", default=None, help=prefix + "crank length of 2rus-2rrs (e.g. 200mm)")
 
 
 def _add_pose_options(parser):
@@ -48,7 +55,7 @@ def build_parser():
     return parser
 
 
-VALUE_OPTIONS = {"--pose", "--rx", "--ry", "--y", "--z", "--ra", "--rb", "--l", "--selection"}
+VALUE_OPTIONS = {"--pose", "--rx", "--ry", "--y", "--z", "--ra", "--rb", "--l", "--h", "--selection"}
 """Options whose values may start with '-' (``--rx -50deg:50deg:101``)."""
 
 

@@ -5,18 +5,17 @@ import numpy as np
 import pinocchio as pin
 
 from .commands import subcommand
-from .engines import analytic_engine
-from .generator import pm_2pus_2prs_urdf
+from .cli import add_geometry_options
+from .engines import ANALYTIC, geometry_values
+from .generator import MECHANISMS
 from .closure import constraint_residual
 from .loader import load
 
 
 def add_parsers(sub):
     gen = sub.add_parser("model", help="generate a bundled mechanism's closed-loop URDF")
-    gen.add_argument("mechanism", choices=("2pus-2prs",))
-    gen.add_argument("--ra", default=None, help="platform radius (default 200mm)")
-    gen.add_argument("--rb", default=None, help="base radius (default 450mm)")
-    gen.add_argument("--l", default=None, help="rod length (default 687mm)")
+    gen.add_argument("mechanism", choices=tuple(MECHANISMS))
+    add_geometry_options(gen)
     gen.add_argument("-o", "--output", required=True, help="URDF file to write")
     info = sub.add_parser("info", help="links, joints, loops, actuation, motion and mobility of a URDF")
     info.add_argument("path")
@@ -26,11 +25,13 @@ def add_parsers(sub):
 
 @subcommand("model")
 def run_model(args):
-    geometry = analytic_engine("m", args.ra, args.rb, args.l)
-    text = pm_2pus_2prs_urdf(geometry.ra, geometry.rb, geometry.l)
+    generate = MECHANISMS[args.mechanism][0]
+    values = geometry_values(ANALYTIC[args.mechanism], args.mechanism, ra=args.ra, rb=args.rb, l=args.l, h=args.h)
+    text = generate(**values)
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)
     Path(args.output).write_text(text)
-    print(f"wrote {args.output} (ra={geometry.ra:g} m, rb={geometry.rb:g} m, l={geometry.l:g} m)")
+    shown = ", ".join(f"{k}={v:g} m" for k, v in values.items()) or "default geometry"
+    print(f"wrote {args.output} ({args.mechanism}, {shown})")
 
 
 def describe(clm):

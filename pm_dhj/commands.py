@@ -22,9 +22,9 @@ def subcommand(name):
 
 def add_subcommands(sub):
     """Hook for subcommands defined outside :mod:`pm_dhj.cli` (model, info, sweep, show)."""
-    from . import cli_extra, cli_sweep, cli_view
+    from . import cli_compare, cli_extra, cli_sweep, cli_view
 
-    for module in (cli_extra, cli_sweep, cli_view):
+    for module in (cli_extra, cli_sweep, cli_view, cli_compare):
         module.add_parsers(sub)
 
 
@@ -33,7 +33,7 @@ def run(args):
 
 
 def _engine_and_pose(args):
-    engine = make_engine(args.engine, args.unit, args.model, args.ra, args.rb, args.l)
+    engine = make_engine(args.engine, args.unit, args.model, args.ra, args.rb, args.l, args.h)
     given = parse_pose(args.pose)
     return engine, pose_vector(given, args.unit), tuple(given)
 

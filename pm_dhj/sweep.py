@@ -59,9 +59,10 @@ class EngineSpec:
     ra: float = None
     rb: float = None
     l: float = None
+    h: float = None
 
     def build(self, unit):
-        return make_engine(self.kind, unit, self.model, self.ra, self.rb, self.l)
+        return make_engine(self.kind, unit, self.model, self.ra, self.rb, self.l, self.h)
 
 
 FIELDS = ("status", "pose", "q", "cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability",
@@ -184,13 +185,14 @@ def _store(data, problems, index, unit, row):
 
 
 def sweep(model=None, grid=None, units=("m", "mm"), selection=None, engine="generic", jobs=1,
-          progress=True, study_selections=False, ra=None, rb=None, l=None):
+          progress=True, study_selections=False, ra=None, rb=None, l=None, h=None):
     """Sweep ``grid`` (default: the paper's Table 1) with the model in each of ``units``.
 
     Parameters
     ----------
     model : str or Path, optional
-        Closed-loop URDF for ``engine="generic"`` (default: the bundled 2PUS-2PRS).
+        Closed-loop URDF or bundled mechanism name (default: the 2PUS-2PRS); the analytic
+        engine takes names only.
     grid : Grid, optional
     units : tuple of "m" / "mm"
     selection : str, optional
@@ -207,7 +209,7 @@ def sweep(model=None, grid=None, units=("m", "mm"), selection=None, engine="gene
         is not propagated; callers decide what to do.
     """
     grid = grid or Grid()
-    spec = EngineSpec(engine, None if model is None else str(model), ra, rb, l)
+    spec = EngineSpec(engine, None if model is None else str(model), ra, rb, l, h)
     probe = _engine(spec, units[0])
     selection = selection or default_selection(probe) or DEFAULT_SELECTION
     data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names))

@@ -116,3 +116,36 @@ def test_info_reports_mobility(capsys):
     q, _ = close_at_pose(clm, np.array([0, 0.02, 0.15, 0.3, 0.1, 0]), clm.q_home)
     assert locked_mobility(clm, q) == 0
     assert [lp["type"] for lp in info["loops"]] == ["spherical"] * 4
+
+
+@pytest.mark.parametrize("name", ["3-prs", "6-ups", "2rus-2rrs", "3-rps"])
+def test_other_mechanisms_by_name_in_both_engines(capsys, name):
+    pose = {"3-prs": "z=0.45,rx=5deg,ry=3deg", "6-ups": "x=1cm,z=0.5,rz=4deg,ry=2deg",
+            "2rus-2rrs": "y=1cm,z=0.3,rx=5deg", "3-rps": "z=0.35,rx=4deg,ry=-6deg"}[name]
+    gen = run_json(capsys, "jacobian", "--model", name, "--pose", pose)
+    ana = run_json(capsys, "jacobian", "--engine", "analytic", "--model", name, "--pose", pose)
+    assert np.allclose(gen["GT"], ana["GT"], atol=1e-9) and np.isclose(gen["cond_Jdh"], ana["cond_Jdh"], rtol=1e-8)
+
+
+def test_compare_command_measures_invariance(capsys):
+    from pm_dhj.formulations import FORMULATIONS
+
+    for extra in (["--pose", "y=5mm,rx=10deg,ry=-15deg"], ["--rx", "-20deg:20deg:3", "--ry", "-20deg:20deg:3",
+                                                            "--y", "5mm"]):
+        out = run_json(capsys, "compare", "--model", "2pus-2prs", *extra)
+        rows = {r["formulation"]: r for r in out["formulations"]}
+        assert set(rows) == set(FORMULATIONS)
+        for r in rows.values():
+            assert r["unit_invariant_measured"] == r["unit_invariant_expected"], r["formulation"]
+    assert main(["compare", "--model", "3-prs", "--engine", "analytic"]) == 0
+    assert "char_length_opt" in capsys.readouterr().out
+
+
+def test_model_command_for_every_mechanism_and_bad_geometry(tmp_path, capsys):
+    from pm_dhj.generator import MECHANISMS
+
+    for name in MECHANISMS:
+        assert main(["model", name, "-o", str(tmp_path / f"{name}.urdf")]) == 0
+    with pytest.raises(SystemExit):
+        main(["model", "6-ups", "--l", "1", "-o", str(tmp_path / "x.urdf")])
+    assert "--l does not apply to 6-ups" in capsys.readouterr().err

@@ -1,108 +1,112 @@
-"""Closed-form kinematics of the 4-DoF 2PUS-2PRS (TyTzRxRy) reference mechanism.
+"""Closed-form kinematics of the 4-DoF TyTzRxRy reference mechanism and its rotary variant.
 
 Geometry and conventions are those of ``MODEL_2PUS_2PRS.md``: limb ``i`` at
-``phi_i = (i-1) 90 deg``, rails along world z through ``A_i = rb (cos phi_i, sin phi_i, 0)``,
-spherical joints at ``B_i = p + R a'_i`` with ``a'_i = ra (cos phi_i, sin phi_i, 0)``, rods of
-length ``l`` from ``C_i = A_i + q_i e_z`` to ``B_i``. Limbs 1, 3 are P-U-S, limbs 2, 4 P-R-S.
-Lengths are in whatever unit ``ra, rb, l`` are given in; every output is in that unit.
+``phi_i = (i-1) 90 deg``, ``A_i = rb (cos phi_i, sin phi_i, 0)``, spherical joints at
+``B_i = p + R a'_i`` with ``a'_i = ra (cos phi_i, sin phi_i, 0)``, rods of length ``l`` from
+``C_i`` to ``B_i``. Limbs 1, 3 carry a universal joint at ``C_i``, limbs 2, 4 a revolute along
+world x (so ``B_2``, ``B_4`` stay in the plane x = 0: x and rz are dependent and 0).
+
+* :class:`Pm2PUS2PRS` — the paper's mechanism: sliders along z, ``C_i = A_i + q_i e_z``.
+* :class:`Pm2RUS2RRS` — the paper's case 2 (rotary actuators): a crank of length ``h`` turns
+  about the tangent at ``A_i``, ``C_i = A_i + h (cos q_i e_r + sin q_i e_z)``; ``J_dh`` then has
+  units of length, and its condition number is still unit-free.
+
+Lengths are in whatever unit the fields are given in; every output is in that unit.
 """
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..motion import MotionType
-from ..rotations import euler_xyz_to_matrix
-from ..screws import force_wrench
-from ..state import KinematicState
+from .base import AnalyticModel, actuation_force_rows, platform_points, ring
 
 PAPER_RA, PAPER_RB, PAPER_L = 0.200, 0.450, 0.687
 """Table 1 of the seed paper, in metres."""
 
 _PHI = np.arange(4) * np.pi / 2
-_CONSTRAINT_LIMBS = (1, 3)  # 0-based indices of the P-R-S limbs 2 and 4
+_CONSTRAINT_LIMBS = [1, 3]  # 0-based indices of the limbs 2 and 4 (revolute along x at C_i)
 DEPENDENT_TOL = 1e-9
+_E_Z = np.array([0.0, 0.0, 1.0])
+
+
+class _TyTzRxRyFamily(AnalyticModel):
+    """What the two variants share: points, the x = rz = 0 check, the constraint rows."""
+
+    def base_points(self):
+        """``A_i``, shape (4, 3)."""
+        return ring(self.rb, _PHI)
+
+    def platform_points_local(self):
+        """``a'_i`` in the platform frame, shape (4, 3)."""
+        return ring(self.ra, _PHI)
+
+    def _dependent_problem(self, pose):
+        return (np.abs(pose[:, 0]) > DEPENDENT_TOL * self.size) | (np.abs(pose[:, 5]) > DEPENDENT_TOL)
+
+    @staticmethod
+    def _dependent_message(pose):
+        return lambda i: ("pose: x and rz are dependent and must be 0 (limbs 2 and 4 keep B2, B4 in the "
+                          f"plane x = 0); got x={pose[i, 0]:g}, rz={pose[i, 5]:g}")
+
+    @staticmethod
+    def constraint_rows(a):
+        """Unit forces along x through ``B_2``, ``B_4``: ``[e_x, a_i x e_x]`` (N, 2, 6)."""
+        e_x = np.broadcast_to([1.0, 0.0, 0.0], a[:, _CONSTRAINT_LIMBS].shape)
+        return np.concatenate([e_x, np.cross(a[:, _CONSTRAINT_LIMBS], e_x)], axis=-1)
 
 
 @dataclass(frozen=True)
-class Pm2PUS2PRS:
+class Pm2PUS2PRS(_TyTzRxRyFamily):
     """Analytic 2PUS-2PRS model; ``ra, rb, l`` in one length unit (SI by default)."""
 
     ra: float = PAPER_RA
     rb: float = PAPER_RB
     l: float = PAPER_L
+    home_z: float = 0.15
     name: str = "2PUS-2PRS (analytic)"
     motion: MotionType = MotionType.parse("TyTzRxRy")
     n_actuated: int = 4
     point_names: tuple = ("B1", "B2", "B3", "B4")
-
-    def scaled(self, factor):
-        """The same mechanism with every length multiplied by ``factor`` (m -> mm: 1000)."""
-        return replace(self, ra=self.ra * factor, rb=self.rb * factor, l=self.l * factor)
-
-    @property
-    def size(self):
-        """Characteristic length of the mechanism (its largest dimension)."""
-        return max(self.ra, self.rb, self.l)
-
-    def base_points(self):
-        """Rail points ``A_i``, shape (4, 3)."""
-        return self.rb * np.stack([np.cos(_PHI), np.sin(_PHI), np.zeros(4)], axis=-1)
-
-    def platform_points_local(self):
-        """``a'_i`` in the platform frame, shape (4, 3)."""
-        return self.ra * np.stack([np.cos(_PHI), np.sin(_PHI), np.zeros(4)], axis=-1)
+    default_selection: str = "y@(1,3); z@1; z@2; z@3"
 
     def inverse_kinematics(self, pose):
-        """Closed-form IK of a batch of poses (``MODEL_2PUS_2PRS.md``, working mode).
+        """Closed-form IK (``MODEL_2PUS_2PRS.md``, working mode: sliders below the platform).
 
         Parameters
         ----------
         pose : array, shape (N, 6)
-            ``x, y, z, rx, ry, rz``; ``x`` and ``rz`` must be 0 (the P-R-S limbs force it).
+            ``x, y, z, rx, ry, rz``; ``x`` and ``rz`` must be 0.
 
         Returns
         -------
         dict of arrays: ``q`` (N, 4), ``A`` (4, 3), ``B``, ``C``, ``a`` (N, 4, 3),
-        ``reachable`` (N,), ``problems`` (list of str).
+        ``pose``, ``reachable`` (N,), ``problems`` (list of str).
         """
-        pose = np.atleast_2d(np.asarray(pose, dtype=float))
-        rot = euler_xyz_to_matrix(pose[:, 3], pose[:, 4], pose[:, 5])
-        a = np.einsum("nij,kj->nki", rot, self.platform_points_local())
-        b = pose[:, None, :3] + a
+        a, b = platform_points(pose, self.platform_points_local())
         base = self.base_points()
-        horizontal = b[..., :2] - base[:, :2]
-        rise_sq = self.l**2 - np.sum(horizontal**2, axis=-1)
-        with np.errstate(invalid="ignore"):
-            q = b[..., 2] - np.sqrt(rise_sq)
-        c = base + q[..., None] * np.array([0.0, 0.0, 1.0])
-        dependent = (np.abs(pose[:, 0]) > DEPENDENT_TOL * self.size) | (np.abs(pose[:, 5]) > DEPENDENT_TOL)
-        reachable = ~dependent & np.all(rise_sq > 0, axis=-1)
-        problems = [""] * len(pose)
-        for i in np.flatnonzero(~reachable):
-            problems[i] = self._problem(pose[i], rise_sq[i])
-        return {"q": q, "A": base, "B": b, "C": c, "a": a, "reachable": reachable, "problems": problems}
+        q, rise_sq = self.actuator_positions(b)
+        dependent, short = self._dependent_problem(pose), ~(rise_sq > 0)
+        problems = self.problems_from([dependent, short.any(axis=1)], [self._dependent_message(pose), lambda i: (
+            f"limb {int(np.argmax(short[i])) + 1}: rod of length {self.l:g} cannot reach its spherical joint "
+            f"(horizontal distance {np.sqrt(self.l**2 - rise_sq[i, np.argmax(short[i])]):g} > l)")])
+        return {"pose": pose.copy(), "q": q, "A": base, "B": b, "C": base + q[..., None] * _E_Z, "a": a,
+                "reachable": ~dependent & ~short.any(axis=1), "problems": problems}
 
-    def _problem(self, pose, rise_sq):
-        if abs(pose[0]) > DEPENDENT_TOL * self.size or abs(pose[5]) > DEPENDENT_TOL:
-            return ("pose: x and rz are dependent and must be 0 (limbs 2 and 4 are P-R-S and keep "
-                    f"B2, B4 in the plane x = 0); got x={pose[0]:g}, rz={pose[5]:g}")
-        bad = np.flatnonzero(~(rise_sq > 0))
-        return (f"limb {bad[0] + 1}: rod of length {self.l:g} cannot reach its spherical joint "
-                f"(horizontal distance {np.sqrt(self.l**2 - rise_sq[bad[0]]):g} > l)")
+    def actuator_positions(self, b):
+        """Slider positions that put the rods' ends at the points ``b`` (N, 4, 3), and the
+        squared rise ``l^2 - horizontal^2`` (negative where a rod cannot reach)."""
+        rise_sq = self.l**2 - np.sum((b[..., :2] - self.base_points()[:, :2]) ** 2, axis=-1)
+        with np.errstate(invalid="ignore"):
+            return b[..., 2] - np.sqrt(rise_sq), rise_sq
 
     @staticmethod
     def passive_angles(ik):
-        """Passive joint angles from an IK result, each shape (N, 4).
-
-        ``alpha``: first U axis (world x) / R axis; ``beta``: second U axis (0 for P-R-S);
-        ``sph``: (N, 4, 3) x-y-z Euler angles of the platform relative to the rod.
-        """
+        """Passive joint angles from an IK result: ``alpha`` (first U axis, world x, or the R
+        axis) and ``beta`` (second U axis; 0 for limbs 2, 4), each (N, 4)."""
         u = (ik["B"] - ik["C"]) / np.linalg.norm(ik["B"] - ik["C"], axis=-1, keepdims=True)
-        alpha = np.arctan2(-u[..., 1], u[..., 2])
         beta = np.arcsin(np.clip(u[..., 0], -1, 1))
-        beta[:, list(_CONSTRAINT_LIMBS)] = 0.0
-        rod = euler_xyz_to_matrix(alpha, beta, 0.0)
-        return {"alpha": alpha, "beta": beta, "rod_rotation": rod}
+        beta[:, _CONSTRAINT_LIMBS] = 0.0
+        return {"alpha": np.arctan2(-u[..., 1], u[..., 2]), "beta": beta}
 
     def inverse_jacobian_t(self, ik):
         """Analytic ``G^T`` (N, 6, 6) at the platform centre (``MODEL_2PUS_2PRS.md``, erratum 1).
@@ -111,18 +115,56 @@ class Pm2PUS2PRS:
         ``B_i``); constraint rows of limbs 2, 4: ``[e_x, a_i x e_x]``.
         """
         rod = ik["B"] - ik["C"]
-        actuation = force_wrench(rod, ik["a"]) / rod[..., 2:3]
-        e_x = np.broadcast_to([1.0, 0.0, 0.0], rod[:, list(_CONSTRAINT_LIMBS)].shape)
-        constraint = force_wrench(e_x, ik["a"][:, list(_CONSTRAINT_LIMBS)])
-        return np.concatenate([actuation, constraint], axis=1)
+        return np.concatenate([actuation_force_rows(rod, ik["a"], rod[..., 2]), self.constraint_rows(ik["a"])],
+                              axis=1)
 
-    def evaluate(self, pose, warm_start=None):
-        """Engine interface: IK + ``G^T`` for a batch of poses -> :class:`KinematicState`.
 
-        ``warm_start`` is accepted for interface parity with the generic engine and ignored.
-        """
-        ik = self.inverse_kinematics(pose)
-        pose = np.atleast_2d(np.asarray(pose, dtype=float))
-        gt = self.inverse_jacobian_t(ik)
-        gt[~ik["reachable"]] = np.nan
-        return KinematicState(pose.copy(), ik["reachable"], ik["q"], ik["a"], gt, ik["problems"])
+@dataclass(frozen=True)
+class Pm2RUS2RRS(_TyTzRxRyFamily):
+    """The 2PUS-2PRS with rotary actuators (paper's case 2): cranks of length ``h``."""
+
+    ra: float = 0.2
+    rb: float = 0.45
+    h: float = 0.2
+    l: float = 0.5
+    home_z: float = 0.3
+    name: str = "2RUS-2RRS (analytic)"
+    motion: MotionType = MotionType.parse("TyTzRxRy")
+    n_actuated: int = 4
+    point_names: tuple = ("B1", "B2", "B3", "B4")
+    default_selection: str = "y@(1,3); z@1; z@2; z@3"
+
+    def crank_axes(self):
+        """Unit axes ``-t_i`` of the actuated revolutes (a positive angle lifts the crank)."""
+        return -np.stack([-np.sin(_PHI), np.cos(_PHI), np.zeros(4)], axis=-1)
+
+    def inverse_kinematics(self, pose):
+        """Closed-form IK, crank "elbow out": ``q = atan2(d_z, d_r) - acos(K / rho)``."""
+        a, b = platform_points(pose, self.platform_points_local())
+        base, radial = self.base_points(), ring(1.0, _PHI)
+        q, margin = self.actuator_positions(b)
+        c = base + self.h * (np.cos(q)[..., None] * radial + np.sin(q)[..., None] * _E_Z)
+        dependent, short = self._dependent_problem(pose), ~(margin > 0)
+        problems = self.problems_from([dependent, short.any(axis=1)], [self._dependent_message(pose), lambda i: (
+            f"limb {int(np.argmax(short[i])) + 1}: crank {self.h:g} and rod {self.l:g} cannot reach the spherical "
+            "joint")])
+        return {"pose": pose.copy(), "q": q, "A": base, "B": b, "C": c, "a": a,
+                "reachable": ~dependent & ~short.any(axis=1), "problems": problems}
+
+    def actuator_positions(self, b):
+        """Crank angles putting the rods' ends at ``b`` (N, 4, 3), and ``rho - |K|`` (negative
+        where crank and rod cannot reach)."""
+        radial = ring(1.0, _PHI)
+        d = b - self.base_points()
+        d_r, d_z = np.einsum("nki,ki->nk", d, radial), d[..., 2]
+        k = (np.sum(d**2, axis=-1) + self.h**2 - self.l**2) / (2 * self.h)
+        rho = np.hypot(d_r, d_z)
+        with np.errstate(invalid="ignore"):
+            return np.arctan2(d_z, d_r) - np.arccos(k / rho), rho - np.abs(k)
+
+    def inverse_jacobian_t(self, ik):
+        """Actuation row: the rod force ``[l_i, a_i x l_i]`` over its moment about the crank
+        axis, ``k_i . ((C_i - A_i) x l_i)``; constraint rows as for the 2PUS-2PRS."""
+        rod = ik["B"] - ik["C"]
+        lever = np.einsum("ki,nki->nk", self.crank_axes(), np.cross(ik["C"] - ik["A"], rod))
+        return np.concatenate([actuation_force_rows(rod, ik["a"], lever), self.constraint_rows(ik["a"])], axis=1)
