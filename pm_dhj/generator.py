@@ -181,7 +181,7 @@ def _axis_rotation(axis, angle):
 
 def pm_3prs_urdf(ra=Pm3PRS.ra, rb=Pm3PRS.rb, l=Pm3PRS.l, home_z=Pm3PRS.home_z):
     """3-PRS: sliders along z, revolutes with tangential axes, spherical joints on the platform."""
-    model = Pm3PRS(ra, rb, l, home_z)
+    model = Pm3PRS(ra=ra, rb=rb, l=l, home_z=home_z)
     home = model.home_pose
     ik = _home(model, home)
     b = UrdfBuilder("pm_3prs", f"3-prs ra={ra!r} rb={rb!r} l={l!r} (m)", ra, rb, "TzRxRy", "z@1; z@2; z@3")
@@ -199,7 +199,7 @@ def pm_3prs_urdf(ra=Pm3PRS.ra, rb=Pm3PRS.rb, l=Pm3PRS.l, home_z=Pm3PRS.home_z):
 
 def pm_3rps_urdf(ra=Pm3RPS.ra, rb=Pm3RPS.rb, home_z=Pm3RPS.home_z):
     """3-RPS (Lee & Shah): tangential revolutes at the base, actuated legs, spherical joints."""
-    model = Pm3RPS(ra, rb, home_z)
+    model = Pm3RPS(ra=ra, rb=rb, home_z=home_z)
     home = model.home_pose
     ik = _home(model, home)
     b = UrdfBuilder("pm_3rps", f"3-rps ra={ra!r} rb={rb!r} (m)", ra, rb, "TzRxRy", "z@1; z@2; z@3")

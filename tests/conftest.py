@@ -19,3 +19,12 @@ def random_poses(rng, n, y=(-0.05, 0.05), z=(0.1, 0.2), rx=(-0.8, 0.8), ry=(-0.8
     for col, (lo, hi) in zip((1, 2, 3, 4), (y, z, rx, ry)):
         poses[:, col] = rng.uniform(lo, hi, n)
     return poses
+
+
+def rodrigues(w):
+    """Rotation matrix of the rotation vector ``w`` (an independent exponential map)."""
+    angle = np.linalg.norm(w)
+    if angle == 0:
+        return np.eye(3)
+    k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / angle
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k

@@ -8,7 +8,7 @@ from pm_dhj import Pm2PUS2PRS, evaluate
 from pm_dhj.forward_jacobian import forward_jacobian
 from pm_dhj.rotations import euler_rate_matrix, euler_xyz_to_matrix
 
-from conftest import pose_of, random_poses
+from conftest import pose_of, random_poses, rodrigues
 
 SEL = "y@(1,3); z@1; z@2; z@3"
 
@@ -23,18 +23,10 @@ def fd_actuation_rows(model, pose, h=1e-6):
         for sign in (1, -1):
             p = pose[:3] + sign * h * twist[:3]
             w = sign * h * twist[3:]
-            r = _rodrigues(w) @ rot
+            r = rodrigues(w) @ rot
             qs.append(_ik_q_from_position_rotation(model, p, r))
         rows[:, k] = (qs[0] - qs[1]) / (2 * h)
     return rows
-
-
-def _rodrigues(w):
-    angle = np.linalg.norm(w)
-    if angle == 0:
-        return np.eye(3)
-    k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / angle
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
 
 
 def _ik_q_from_position_rotation(model, p, rot):

@@ -12,6 +12,8 @@ from pm_dhj.loader import load
 from pm_dhj.rotations import euler_rate_matrix, euler_xyz_to_matrix
 from pm_dhj.screws import point_velocity_matrix
 
+from conftest import rodrigues
+
 NAMES = list(MECHANISMS)
 MM = np.array([1e3, 1e3, 1e3, 1, 1, 1])
 
@@ -62,14 +64,6 @@ def test_generic_equals_analytic(mechanism, unit):
     assert np.allclose(gen.state.q[ok], ana.state.q[ok], atol=1e-9 * scale)
 
 
-def _rodrigues(w):
-    angle = np.linalg.norm(w)
-    if angle == 0:
-        return np.eye(3)
-    k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / angle
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
-
-
 def test_actuation_rows_match_finite_differences_of_the_actuator_law(mechanism):
     name, model, _, _ = mechanism
     pose = random_poses(name, np.random.default_rng(8), 1)[0]
@@ -83,7 +77,7 @@ def test_actuation_rows_match_finite_differences_of_the_actuator_law(mechanism):
         qs = []
         for sign in (1, -1):
             t = sign * h * np.eye(6)[k]
-            b = (pose[:3] + t[:3]) + local @ (_rodrigues(t[3:]) @ rot).T
+            b = (pose[:3] + t[:3]) + local @ (rodrigues(t[3:]) @ rot).T
             q = model.actuator_positions(b[None])
             qs.append((q[0] if isinstance(q, tuple) else q)[0])
         fd[:, k] = (qs[0] - qs[1]) / (2 * h)

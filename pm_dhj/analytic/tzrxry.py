@@ -30,14 +30,13 @@ def _constraint_rows(tangent, a):
 
 
 @dataclass(frozen=True)
-class Pm3PRS(AnalyticModel):
-    """Analytic 3-PRS; ``ra, rb, l`` in one length unit (SI by default)."""
+class _ThreeLegs(AnalyticModel):
+    """What the 3-PRS and 3-RPS share: rings 120 deg apart, legs in the radial planes."""
 
     ra: float = 0.2
     rb: float = 0.4
-    l: float = 0.6
     home_z: float = 0.45
-    name: str = "3-PRS (analytic)"
+    name: str = ""
     motion: MotionType = MotionType.parse("TzRxRy")
     n_actuated: int = 3
     point_names: tuple = ("B1", "B2", "B3")
@@ -49,9 +48,21 @@ class Pm3PRS(AnalyticModel):
     def platform_points_local(self):
         return ring(self.ra, _PHI)
 
-    def inverse_kinematics(self, pose):
+    def _platform(self, pose):
+        """Solved pose (parasitic x, y, rz) and ``a_i``, ``B_i``."""
         pose = solve_planar_legs(pose, self.platform_points_local(), tangents(_PHI))
-        a, b = platform_points(pose, self.platform_points_local())
+        return (pose, *platform_points(pose, self.platform_points_local()))
+
+
+@dataclass(frozen=True)
+class Pm3PRS(_ThreeLegs):
+    """Analytic 3-PRS; ``ra, rb, l`` in one length unit (SI by default)."""
+
+    name: str = "3-PRS (analytic)"
+    l: float = 0.6
+
+    def inverse_kinematics(self, pose):
+        pose, a, b = self._platform(pose)
         q, rise_sq = self.actuator_positions(b)
         c = self.base_points() + q[..., None] * np.array([0.0, 0.0, 1.0])
         bad = ~(rise_sq > 0)
@@ -72,30 +83,17 @@ class Pm3PRS(AnalyticModel):
 
 
 @dataclass(frozen=True)
-class Pm3RPS(AnalyticModel):
+class Pm3RPS(_ThreeLegs):
     """Analytic 3-RPS (Lee & Shah 1988 architecture); ``ra, rb`` in one length unit."""
 
-    ra: float = 0.2
     rb: float = 0.35
     home_z: float = 0.35
     name: str = "3-RPS (analytic)"
-    motion: MotionType = MotionType.parse("TzRxRy")
-    n_actuated: int = 3
-    point_names: tuple = ("B1", "B2", "B3")
-    default_selection: str = "z@1; z@2; z@3"
-
-    def base_points(self):
-        return ring(self.rb, _PHI)
-
-    def platform_points_local(self):
-        return ring(self.ra, _PHI)
 
     def inverse_kinematics(self, pose):
-        pose = solve_planar_legs(pose, self.platform_points_local(), tangents(_PHI))
-        a, b = platform_points(pose, self.platform_points_local())
-        leg = b - self.base_points()
+        pose, a, b = self._platform(pose)
         q = self.actuator_positions(b)
-        low = (leg[..., 2] <= 0).any(axis=1)
+        low = ((b - self.base_points())[..., 2] <= 0).any(axis=1)
         problems = self.problems_from([low], [lambda i: "a leg would pass below its base revolute (B_z <= 0)"])
         return {"pose": pose, "q": q, "a": a, "B": b, "A": self.base_points(), "reachable": ~low,
                 "problems": problems}
