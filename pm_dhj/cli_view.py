@@ -2,7 +2,7 @@
 import numpy as np
 
 from .commands import subcommand
-from .engines import BUNDLED_MODEL, DEFAULT_SELECTION, default_selection, pose_vector, require_reachable
+from .engines import default_selection, pose_vector, require_reachable, resolve_model
 from .errors import InputError
 from .pipeline import evaluate
 from .units import parse_pose
@@ -51,7 +51,7 @@ def run_show(args):
     from .viewer import draw_pose, legend_html
 
     scale = parse_cond_range(args.cond_range)
-    clm = load(args.model or BUNDLED_MODEL)
+    clm = load(resolve_model(args.model))
     pose = pose_vector(parse_pose(args.pose), "m")
     ev = evaluate(clm, pose[None], args.selection or default_selection(clm))
     require_reachable(ev)
@@ -93,7 +93,7 @@ def show_sweep(result, args):
 
     if args.meshcat_frames < 1:
         raise InputError("--meshcat-frames must be at least 1")
-    clm = load(args.model or BUNDLED_MODEL)
+    clm = load(resolve_model(args.model))
     indices, poses = _sweep_frames(result, args.meshcat_frames)
     state = clm.evaluate(poses)
     unit = result.units[0]

@@ -7,7 +7,7 @@ from .engines import default_selection, make_engine, pose_vector, require_reacha
 from .errors import SelectionError, UnreachablePoseError
 from .motion import TWIST_NAMES
 from .pipeline import evaluate
-from .selection import candidate_rows, square_selections
+from .selection import candidate_rows, selection_candidates, square_selections
 from .units import POSE_COORDS, parse_pose
 
 _RUNNERS = {}
@@ -130,17 +130,20 @@ def run_selections(args):
     check_dependent_coordinates(engine, pose, ev.state.pose[0], given)
     points, ja = ev.state.points[0], ev.Ja[0]
     rows = [text for text, _ in candidate_rows(points, engine.motion)]
-    selections = square_selections(points, engine.motion, None if ev.singular[0] else ja)
+    cands, note = selection_candidates(points, engine.motion)
+    selections = square_selections(points, engine.motion, None if ev.singular[0] else ja, cands)
     total = len(selections)
     if args.top:
         selections = selections[: args.top]
     if args.json:
         from .cli import print_json
 
-        print_json({"pose": dict(zip(POSE_COORDS, ev.state.pose[0])), "unit": args.unit, "rows": rows,
+        print_json({"pose": dict(zip(POSE_COORDS, ev.state.pose[0])), "unit": args.unit, "rows": rows, "note": note,
                     "selections": [{k: v for k, v in s.items() if k != "rows"} for s in selections]})
         return
     print(f"valid rows ({len(rows)}): " + "; ".join(rows))
+    if note:
+        print(note)
     shown = f", best {len(selections)} by cond(J_dh)" if len(selections) < total else ""
     print(f"valid square selections: {total}{shown}" + (" (pose is singular: no cond)" if ev.singular[0] else ""))
     for s in selections:

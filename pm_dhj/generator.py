@@ -234,7 +234,7 @@ def gough_stewart_urdf(ra=GoughStewart6UPS.ra, rb=GoughStewart6UPS.rb, home_z=Go
     home = model.home_pose
     ik = _home(model, home)
     b = UrdfBuilder("pm_6ups", f"6-ups ra={ra!r} rb={rb!r} (m)", ra, rb, "TxTyTzRxRyRz",
-                    "x@1; y@1; z@1; x@3; z@3; z@5")
+                    "x@3; y@1; y@3; z@1; z@3; z@5")
     for i in range(6):
         u = ik["B"][0, i] - ik["A"][i]
         first = np.cross([0, 0, 1.0], u)

@@ -131,6 +131,7 @@ def _selection_summary(result):
         "best": study[0]["selection"] if study else None, "worst": study[-1]["selection"] if study else None,
         "same_result_claim_holds": bool(len(study) < 2 or np.ptp(gcis) <= 1e-6 * np.abs(gcis).max()),
         "each_unit_invariant_max_rel_diff": max(diffs) if diffs else None,
+        "note": study[0].get("note", "") if study else "",
     }
 
 
@@ -275,7 +276,8 @@ def report_markdown(summary, files):
                   f"{sel['n_valid_selections']} valid square selections (enumerated at a regular pose). Over the "
                   f"workspace their GCI ranges from {_fmt(sel['gci']['min'])} to {_fmt(sel['gci']['max'])} and their "
                   f"median cond(J_dh) from {_fmt(sel['median_cond_Jdh']['min'])} to "
-                  f"{_fmt(sel['median_cond_Jdh']['max'])}. Best: `{sel['best']}`; worst: `{sel['worst']}`.",
+                  f"{_fmt(sel['median_cond_Jdh']['max'])}. Best: `{sel['best']}`; worst: `{sel['worst']}`."
+                  + (f" ({sel['note']}.)" if sel.get("note") else ""),
                   "", "The paper's claim that another choice gives the same result "
                   + ("**holds** here." if sel["same_result_claim_holds"] else
                      "**does not hold**: valid selections give different condition numbers (erratum 4). "

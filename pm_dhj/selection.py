@@ -13,6 +13,7 @@ A selection is valid at a pose when every dependent column of ``S V_p`` vanishes
 reduced ``f x f`` block on the independent columns is nonsingular.
 """
 import itertools
+import math
 import re
 from dataclasses import dataclass
 
@@ -362,7 +363,29 @@ def term_row(points, text, motion):
     return rows
 
 
-def square_selections(points, motion, forward_jac=None):
+MAX_COMBINATIONS = 100_000
+"""Square selections enumerated at most; beyond it only single-component rows are combined."""
+
+
+def selection_candidates(points, motion, max_combinations=MAX_COMBINATIONS):
+    """The rows :func:`square_selections` combines, and a note if pair rows had to be left out.
+
+    With ``n`` candidate rows there are ``C(n, f)`` square selections: 66 million for a 6-UPS
+    with its pair virtual points. Past ``max_combinations`` only single components are used.
+    """
+    cands = candidate_rows(points, motion)
+    total = math.comb(len(cands), motion.dof)
+    if total <= max_combinations:
+        return cands, ""
+    singles = [c for c in cands if "(" not in c[0]]
+    if math.comb(len(singles), motion.dof) > max_combinations:
+        raise SelectionError(f"{len(singles)} single-component rows give {math.comb(len(singles), motion.dof):,} "
+                             f"square selections, more than {max_combinations:,}; give a selection spec instead")
+    return singles, (f"pair virtual points left out: {len(cands)} rows would give {total:,} square selections "
+                     f"(more than {max_combinations:,}); the {len(singles)} single components are combined")
+
+
+def square_selections(points, motion, forward_jac=None, candidates=None):
     """Every valid square selection built from :func:`candidate_rows` at one pose.
 
     Parameters
@@ -372,12 +395,14 @@ def square_selections(points, motion, forward_jac=None):
     forward_jac : array (6, f), optional
         ``J_a`` at the pose; when given, each selection carries ``cond(J_dh)`` and the list is
         sorted by it.
+    candidates : list, optional
+        Rows to combine (default: :func:`selection_candidates`).
 
     Returns
     -------
     list of dict with ``selection`` (spec text), ``rows`` and, with ``forward_jac``, ``cond_Jdh``.
     """
-    cands = candidate_rows(points, motion)
+    cands = selection_candidates(points, motion)[0] if candidates is None else candidates
     if len(cands) < motion.dof:
         return []
     rows = np.array([r for _, r in cands])

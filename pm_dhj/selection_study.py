@@ -9,7 +9,7 @@ import numpy as np
 from .dhj import condition_number, global_conditioning_index
 from .forward_jacobian import forward_jacobian, is_singular, singular_values
 from .motion import MotionType
-from .selection import square_selections, term_row
+from .selection import selection_candidates, square_selections, term_row
 
 
 def reference_index(result, unit):
@@ -31,7 +31,8 @@ def study(result, spec):
         return []
     d0 = result.data[unit0]
     ja0 = forward_jacobian(d0["GT"][ref][None], result.n_actuated)[0]
-    selections = square_selections(d0["points"][ref], motion, ja0)
+    cands, note = selection_candidates(d0["points"][ref], motion)
+    selections = square_selections(d0["points"][ref], motion, ja0, cands)
     texts = [s["selection"] for s in selections]
     per_unit = {unit: _conds_per_selection(result.data[unit], result.valid(unit), motion, texts,
                                            result.n_actuated) for unit in result.units}
@@ -49,6 +50,7 @@ def study(result, spec):
             a, b = per_unit[result.units[0]][k], per_unit[result.units[1]][k]
             both = np.isfinite(a) & np.isfinite(b)
             item["max_rel_diff_units"] = float(np.max(np.abs(a[both] - b[both]) / a[both])) if both.any() else None
+        item["note"] = note
         out.append(item)
     out.sort(key=lambda it: -(it[unit0]["gci"] if np.isfinite(it[unit0]["gci"]) else -1))
     return out

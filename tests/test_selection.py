@@ -109,3 +109,17 @@ def test_motion_type_parsing():
     for bad in ("TyTq", "TyTy", "", "tyTz"):
         with pytest.raises(ValueError):
             MotionType.parse(bad)
+
+
+def test_enumeration_stays_bounded_for_six_dof():
+    """63 candidate rows of a 6-UPS would give 68 million selections: only singles are combined."""
+    from pm_dhj.analytic import GoughStewart6UPS
+    from pm_dhj.selection import MAX_COMBINATIONS, selection_candidates
+
+    gs = GoughStewart6UPS()
+    pts = gs.evaluate(gs.home_pose[None] + [0.01, 0, 0, 0.1, 0, 0]).points[0]
+    cands, note = selection_candidates(pts, gs.motion)
+    assert "pair virtual points left out" in note and all("(" not in text for text, _ in cands)
+    assert len(square_selections(pts, gs.motion, candidates=cands)) <= MAX_COMBINATIONS
+    with pytest.raises(SelectionError, match="give a selection spec instead"):
+        selection_candidates(pts, gs.motion, max_combinations=100)

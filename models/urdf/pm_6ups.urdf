@@ -452,7 +452,7 @@
     <axis xyz="-0.4991499299211394 -0.23825364524699388 0.8331173674736598"/>
     <limit lower="0.0" upper="1.80046660718236" effort="1000.0" velocity="10.0"/>
   </joint>
-  <pm:parallel_manipulator platform="platform" motion="TxTyTzRxRyRz" selection="x@1; y@1; z@1; x@3; z@3; z@5">
+  <pm:parallel_manipulator platform="platform" motion="TxTyTzRxRyRz" selection="x@3; y@1; y@3; z@1; z@3; z@5">
     <pm:actuated joint="leg_1"/>
     <pm:loop name="sph_1" type="spherical">
       <pm:frame link="piston_1" xyz="0.0 0.0 0.0"/>

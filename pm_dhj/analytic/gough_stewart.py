@@ -37,7 +37,7 @@ class GoughStewart6UPS(AnalyticModel):
     motion: MotionType = MotionType.parse("TxTyTzRxRyRz")
     n_actuated: int = 6
     point_names: tuple = ("B1", "B2", "B3", "B4", "B5", "B6")
-    default_selection: str = "x@1; y@1; z@1; x@3; z@3; z@5"
+    default_selection: str = "x@3; y@1; y@3; z@1; z@3; z@5"
     _not_lengths = ("beta_b", "beta_p")
 
     def base_points(self):
