@@ -59,8 +59,8 @@ def run_show(args):
     note = f"pose {args.pose}; selection {ev.selection.spec}"
     legend = legend_html(scale, "cond(J_dh)", cond, status, note)
     q = ev.state.configurations[0]
+    print(f"cond(J_dh) = {cond:.6g} ({status})", flush=True)
     _deliver(lambda window: draw_pose(clm, window, q, cond, status, scale), legend, args.html, "pose")
-    print(f"cond(J_dh) = {cond:.6g} ({status})")
 
 
 def _sweep_frames(result, max_frames):

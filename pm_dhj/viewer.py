@@ -15,7 +15,9 @@ explained by a legend overlaid on the page. Nothing here calls meshcat's ``get_i
 blocks forever without a browser).
 """
 import base64
+import contextlib
 import html
+import io
 import os
 import signal
 import subprocess
@@ -290,7 +292,8 @@ class LocalMeshcatServer:
         self.process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             self.zmq_url, self.web_url = self._read_urls()
-            self.window = _TimeoutWindow(self.zmq_url, start_server=False, server_args=[])
+            with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its own URL banner
+                self.window = _TimeoutWindow(self.zmq_url, start_server=False, server_args=[])
         except BaseException:
             self.close()
             raise
