@@ -151,7 +151,8 @@ def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_forc
     gram = np.einsum("nik,nij->nkj", keys, np.where(is_force[..., None, :], constraints[..., :3, :],
                                                      constraints[..., 3:, :]))
     rhs = np.einsum("nik,nik->nk", keys, own)
-    alpha = np.linalg.solve(gram, rhs[..., None])[..., 0]
+    # pinv, not solve: one degenerate pose (a limb at a serial singularity) must not fail the batch
+    alpha = np.einsum("nkj,nj->nk", np.linalg.pinv(gram), rhs)
     return wrench - np.einsum("nij,nj->ni", constraints, alpha)
 
 

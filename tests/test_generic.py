@@ -127,3 +127,27 @@ def test_gepetto_fixtures_load_close_and_report_mobility(name, nv, mobility):
     start, _ = constraint_residual(clm, *clm.new_data(), pin.neutral(clm.model))
     closed, _ = constraint_residual(clm, *clm.new_data(), clm.q_home)
     assert np.abs(start).max() > 1e-3 and np.abs(closed).max() <= 1e-10
+
+
+def test_closure_jacobians_match_finite_differences(urdf_m):
+    """The Newton system's Jacobian (Pinocchio loop constraints + Euler-rate task rows) against
+    central differences of its residual, at a closed configuration."""
+    import pinocchio as pin
+
+    from pm_dhj.closure import _pose_residual
+
+    pose = np.array([0, 0.02, 0.14, 0.3, -0.2, 0])
+    q, _ = close_at_pose(urdf_m, pose, urdf_m.q_home)
+    data, cdatas = urdf_m.new_data()
+    residual = _pose_residual(urdf_m, data, cdatas, pose, np.array(urdf_m.motion.independent))
+    _, jac = residual(q)
+    jac = jac.copy()
+    h = 1e-6
+    fd = np.zeros_like(jac)
+    for k in range(urdf_m.model.nv):
+        step = np.zeros(urdf_m.model.nv)
+        step[k] = h
+        r_plus = residual(pin.integrate(urdf_m.model, q, step))[0].copy()
+        r_minus = residual(pin.integrate(urdf_m.model, q, -step))[0].copy()
+        fd[:, k] = (r_plus - r_minus) / (2 * h)
+    assert np.abs(fd - jac).max() <= 1e-6 * np.abs(jac).max()
