@@ -25,8 +25,10 @@ def main():
     t_gen, gen = timed(engine="generic", jobs=args.jobs)
     ok = ana.valid("m")
     same = all(np.array_equal(ana.data[u]["status"], gen.data[u]["status"]) for u in ("m", "mm"))
-    rel = np.max(np.abs(gen.data["mm"]["cond_Jdh"][ok] - ana.data["mm"]["cond_Jdh"][ok]) / ana.data["mm"]["cond_Jdh"][ok])
-    print(f"{ana.grid.size} poses x 2 units; generic vs analytic: same status {same}, max rel diff cond(J_dh) {rel:.2e}")
+    a, g = ana.data["mm"]["cond_Jdh"][ok], gen.data["mm"]["cond_Jdh"][ok]
+    rel = np.max(np.abs(g - a) / a)
+    print(f"{ana.grid.size} poses x 2 units; generic vs analytic: same status {same}, "
+          f"max rel diff cond(J_dh) {rel:.2e}")
     print(f"analytic {t_ana:.3f} s (1 process), generic {t_gen:.2f} s ({args.jobs} jobs)")
     print(f"analytic_s={t_ana:.3f} generic_s={t_gen:.2f}")
 

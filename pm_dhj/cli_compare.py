@@ -2,7 +2,7 @@
 import numpy as np
 
 from .commands import subcommand
-from .engines import default_selection, make_engine, pose_vector, require_reachable
+from .engines import default_selection, make_engine, require_reachable
 from .formulations import FORMULATIONS, compare
 from .pipeline import evaluate
 from .units import length_scale, parse_pose, parse_range

@@ -58,8 +58,9 @@ def run_sweep(args):
               f"cond(G) median {pu['cond_G']['median']:.4g}")
     ui = summary.get("unit_invariance")
     if ui:
+        ratio = ui["cond_G_ratio_mm_over_m"]
         print(f"unit invariance: cond(J_dh) max rel diff mm vs m {ui['cond_Jdh_max_rel_diff_mm_vs_m']:.3g}; "
-              f"cond(G) mm/m ratio {ui['cond_G_ratio_mm_over_m']['min']:.4g}..{ui['cond_G_ratio_mm_over_m']['max']:.4g}")
+              f"cond(G) mm/m ratio {ratio['min']:.4g}..{ratio['max']:.4g}")
     print(f"wrote {', '.join(summary['files'])} to {args.out}")
     if args.meshcat and not result.interrupted:
         from .cli_view import show_sweep

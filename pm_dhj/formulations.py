@@ -85,11 +85,14 @@ def char_length_matrix(ja, motion, length):
 def optimal_char_length(ja, motion, guess):
     """Per pose, ``L*`` minimising cond(diag(I, L I) J_a) (1-D search over log L)."""
     out = np.full(ja.shape[0], np.nan)
-    for i in range(ja.shape[0]):
-        if not np.all(np.isfinite(ja[i])):
+    for i, pose_ja in enumerate(ja):
+        if not np.all(np.isfinite(pose_ja)):
             continue
-        res = minimize_scalar(lambda s: float(np.log(_cond(char_length_matrix(ja[i], motion, np.exp(s))))),
-                              bounds=(np.log(guess) - 8, np.log(guess) + 8), method="bounded",
+
+        def log_cond(log_length, pose_ja=pose_ja):
+            return float(np.log(_cond(char_length_matrix(pose_ja, motion, np.exp(log_length)))))
+
+        res = minimize_scalar(log_cond, bounds=(np.log(guess) - 8, np.log(guess) + 8), method="bounded",
                               options={"xatol": 1e-10})
         out[i] = np.exp(res.x)
     return out

@@ -70,7 +70,8 @@ def build_limbs(path, clm):
             raise ModelError(f"{path}: actuated joint {name!r} lies on {len(owners)} limbs that close onto "
                              "the platform; each actuated joint needs exactly one")
         chain, loop, k, side, kind = owners[0]
-        idx_v = tuple(v for j in chain for v in range(model.joints[j].idx_v, model.joints[j].idx_v + model.joints[j].nv))
+        idx_v = tuple(v for j in chain
+                      for v in range(model.joints[j].idx_v, model.joints[j].idx_v + model.joints[j].nv))
         limbs.append(Limb(name, tuple(chain), idx_v, idx_v.index(model.joints[jid].idx_v), loop, k, side,
                           "spherical" if kind == "spherical" else "rigid"))
     return limbs

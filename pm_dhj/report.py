@@ -209,7 +209,8 @@ def _plot_selections(result, folder):
     med = [s[unit]["median"] for s in study]
     gci = [s[unit]["gci"] for s in study]
     ax.scatter(med, gci, s=10)
-    k = [s["selection"] for s in study].index(result.selection) if result.selection in [s["selection"] for s in study] else None
+    texts = [s["selection"] for s in study]
+    k = texts.index(result.selection) if result.selection in texts else None
     if k is not None:
         ax.scatter([med[k]], [gci[k]], s=60, facecolors="none", edgecolors="red", label=f"default: {result.selection}")
         ax.legend(fontsize=8)
