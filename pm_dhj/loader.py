@@ -18,7 +18,7 @@ import pinocchio as pin
 
 from . import closure
 from .closed_loop_format import LOOP_TYPES, read_spec, read_urdf_tree
-from .errors import ClosureError, InputError, ModelError, PmDhjError
+from .errors import ClosureError, InputError, ModelError
 from .motion import MotionType
 from .rotations import euler_xyz_to_matrix
 from .units import length_scale
@@ -348,4 +348,4 @@ def mobility(clm, q):
     return clm.model.nv - rank
 
 
-__all__ = ["load", "ClosedLoopModel", "mobility", "PmDhjError"]
+__all__ = ["load", "ClosedLoopModel", "length_q_mask", "mobility"]
