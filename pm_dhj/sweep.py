@@ -13,6 +13,7 @@ import numpy as np
 from tqdm import tqdm
 
 from .engines import DEFAULT_SELECTION, default_selection, make_engine
+from .errors import InputError
 from .pipeline import evaluate_state
 from .units import length_scale
 
@@ -60,13 +61,38 @@ class EngineSpec:
     rb: float = None
     l: float = None
     h: float = None
+    instance: object = None  # an analytic model in SI, used as given
 
     def build(self, unit):
+        if self.instance is not None:
+            return self.instance.scaled(length_scale(unit))
         return make_engine(self.kind, unit, self.model, self.ra, self.rb, self.l, self.h)
 
+    @classmethod
+    def of(cls, model, engine="generic", ra=None, rb=None, l=None, h=None):
+        """From a URDF path, a bundled name, a loaded model, or an analytic model (in SI)."""
+        from .analytic.base import AnalyticModel
+        from .loader import ClosedLoopModel
 
-FIELDS = ("status", "pose", "q", "cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability",
-          "sv_Jdh", "GT", "points")
+        if isinstance(model, ClosedLoopModel):
+            return cls("generic", str(model.path))
+        if isinstance(model, AnalyticModel):
+            return cls("analytic", instance=model)
+        return cls(engine, None if model is None else str(model), ra, rb, l, h)
+
+
+def as_grid(grid):
+    """A :class:`Grid` from a Grid, None (the paper's workspace) or a mapping of SI arrays."""
+    if grid is None or isinstance(grid, Grid):
+        return grid or Grid()
+    unknown = set(grid) - {"y", "z", "rx", "ry"}
+    if unknown:
+        raise InputError(f"grid: unknown axes {sorted(unknown)}; use y, z, rx, ry (SI: m, rad)")
+    axes = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in grid.items()}
+    for k, v in axes.items():
+        if v.ndim != 1 or not v.size or not np.all(np.isfinite(v)):
+            raise InputError(f"grid: axis {k!r} must be a non-empty 1-D array of finite values")
+    return Grid(**axes)
 
 
 def _row_result(engine, poses_si, unit, selection, warm):
@@ -190,10 +216,12 @@ def sweep(model=None, grid=None, units=("m", "mm"), selection=None, engine="gene
 
     Parameters
     ----------
-    model : str or Path, optional
-        Closed-loop URDF or bundled mechanism name (default: the 2PUS-2PRS); the analytic
-        engine takes names only.
-    grid : Grid, optional
+    model : str, Path, ClosedLoopModel or analytic model, optional
+        Closed-loop URDF, bundled mechanism name (default: the 2PUS-2PRS), a model from
+        :func:`pm_dhj.load` (re-loaded in each unit from its file) or a closed-form model in SI
+        (then ``engine`` is ``analytic``); the analytic engine takes names.
+    grid : Grid or dict, optional
+        Default: the paper's Table 1 workspace; a dict gives axes ``y, z, rx, ry`` in SI.
     units : tuple of "m" / "mm"
     selection : str, optional
         Extended selection spec; default the model's declared one.
@@ -208,12 +236,12 @@ def sweep(model=None, grid=None, units=("m", "mm"), selection=None, engine="gene
         On Ctrl-C the rows finished so far are kept (``interrupted=True``) and the exception
         is not propagated; callers decide what to do.
     """
-    grid = grid or Grid()
-    spec = EngineSpec(engine, None if model is None else str(model), ra, rb, l, h)
+    grid = as_grid(grid)
+    spec = EngineSpec.of(model, engine, ra, rb, l, h)
     probe = _engine(spec, units[0])
     selection = selection or default_selection(probe) or DEFAULT_SELECTION
     data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names))
-    result = SweepResult(grid, tuple(units), selection, engine, str(getattr(probe, "path", probe.name)),
+    result = SweepResult(grid, tuple(units), selection, spec.kind, str(getattr(probe, "path", probe.name)),
                          probe.motion.name, probe.n_actuated, data, problems)
     rows = list(grid.rows())
     bar = tqdm(total=len(rows) * len(units), unit="row", desc="sweep", disable=not progress, leave=False)

@@ -185,3 +185,17 @@ def test_examples_run(tmp_path, capsys):
     summary = reproduce_paper.main(["--coarse", "--out", str(tmp_path)])
     assert summary["unit_invariance"]["cond_Jdh_max_rel_diff_mm_vs_m"] < 1e-9
     assert (tmp_path / "cond_Jdh.png").exists()
+
+
+def test_python_api_takes_loaded_and_analytic_models_and_dict_grids():
+    from pm_dhj.engines import BUNDLED_MODEL
+
+    grid = {"z": [0.15], "rx": np.radians([-20.0, 15.0]), "ry": np.radians([-10.0, 25.0]), "y": [0.01]}
+    loaded = pm_dhj.sweep(pm_dhj.load(BUNDLED_MODEL, length_unit="mm"), grid, progress=False)
+    ana = pm_dhj.sweep(pm_dhj.Pm2PUS2PRS(), grid, progress=False)
+    assert loaded.engine == "generic" and ana.engine == "analytic"
+    for unit in ("m", "mm"):
+        assert np.allclose(loaded.data[unit]["cond_Jdh"], ana.data[unit]["cond_Jdh"], rtol=1e-9)
+    assert loaded.data["mm"]["q"][0, 0, 0, 0, 0] == pytest.approx(1e3 * loaded.data["m"]["q"][0, 0, 0, 0, 0])
+    with pytest.raises(pm_dhj.InputError, match="unknown axes"):
+        pm_dhj.sweep(grid={"x": [0.0]}, progress=False)
