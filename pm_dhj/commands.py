@@ -1,5 +1,6 @@
 """What each ``pm-dhj`` subcommand does (argument parsing lives in :mod:`pm_dhj.cli`)."""
 import sys
+from dataclasses import asdict
 
 import numpy as np
 
@@ -56,21 +57,11 @@ def jacobian_report(engine, pose, selection, unit, allow_singular=False, given=(
     check_dependent_coordinates(engine, pose, ev.state.pose[0], given)
     if ev.status[0] == "invalid-selection":
         raise SelectionError(f"selection {selection!r} at this pose: {ev.problems[0]}")
-    return {
-        "engine": "generic" if hasattr(engine, "constraint_models") else "analytic",
-        "model": getattr(engine, "name", ""),
-        "unit": unit,
-        "pose": dict(zip(POSE_COORDS, ev.state.pose[0])),
-        "q": ev.state.q[0],
-        "points": ev.state.points[0],
-        "GT": ev.GT[0], "Ja": ev.Ja[0], "Vp": ev.Vp[0], "S": ev.S[0], "Jdh": ev.Jdh[0],
-        "cond_G": ev.cond_G[0], "cond_Jdh": ev.cond_Jdh[0], "cond_fro_Jdh": ev.cond_fro_Jdh[0],
-        "lci_Jdh": ev.lci[0], "manipulability_Jdh": ev.manipulability[0],
-        "singular_values_G": ev.sv_G[0], "singular_values_Jdh": ev.sv_Jdh[0],
-        "singular": bool(ev.singular[0]), "status": str(ev.status[0]), "problem": ev.problems[0],
-        "selection": str(ev.selection.spec),
-        "motion": engine.motion.name,
-    }
+    report = asdict(ev.at(0))
+    report.update(engine="generic" if hasattr(engine, "constraint_models") else "analytic",
+                  model=getattr(engine, "name", ""), unit=unit, motion=engine.motion.name,
+                  pose=dict(zip(POSE_COORDS, report["pose"])))
+    return report
 
 
 @subcommand("jacobian")

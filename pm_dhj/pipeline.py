@@ -51,6 +51,43 @@ class Evaluation:
     def reachable(self):
         return self.status != STATUS_UNREACHABLE
 
+    def at(self, i):
+        """The results of pose ``i`` as a :class:`PoseJacobians` value object."""
+        return PoseJacobians(
+            pose=self.state.pose[i], q=self.state.q[i], points=self.state.points[i], GT=self.GT[i], Ja=self.Ja[i],
+            Vp=self.Vp[i], S=self.S[i], Jdh=self.Jdh[i], cond_G=float(self.cond_G[i]),
+            cond_Jdh=float(self.cond_Jdh[i]), cond_fro_Jdh=float(self.cond_fro_Jdh[i]), lci_Jdh=float(self.lci[i]),
+            manipulability_Jdh=float(self.manipulability[i]), singular_values_G=self.sv_G[i],
+            singular_values_Jdh=self.sv_Jdh[i], singular=bool(self.singular[i]), status=str(self.status[i]),
+            problem=self.problems[i], selection=str(self.selection.spec))
+
+
+@dataclass(frozen=True)
+class PoseJacobians:
+    """Everything at one pose: pose ``(x, y, z, rx, ry, rz)`` with the dependent coordinates
+    solved, actuated joints ``q``, platform points, ``G^T``, ``J_a``, ``V_p``, ``S``, ``J_dh``
+    (twist at the platform centre, world axes; the engine's length unit) and the indices."""
+
+    pose: np.ndarray
+    q: np.ndarray
+    points: np.ndarray
+    GT: np.ndarray
+    Ja: np.ndarray
+    Vp: np.ndarray
+    S: np.ndarray
+    Jdh: np.ndarray
+    cond_G: float
+    cond_Jdh: float
+    cond_fro_Jdh: float
+    lci_Jdh: float
+    manipulability_Jdh: float
+    singular_values_G: np.ndarray
+    singular_values_Jdh: np.ndarray
+    singular: bool
+    status: str
+    problem: str
+    selection: str
+
 
 def evaluate(engine, poses, selection, allow_singular=False):
     """Evaluate ``engine`` at ``poses`` (N, 6) with the selection spec ``selection``.
@@ -61,6 +98,45 @@ def evaluate(engine, poses, selection, allow_singular=False):
     """
     state = engine.evaluate(poses)
     return evaluate_state(state, engine.n_actuated, engine.motion, selection, allow_singular)
+
+
+def query(engine, pose=None, actuated=None, selection=None, allow_singular=False):
+    """``J_dh`` (and ``G``, ``J_a``, indices) at one configuration -> :class:`PoseJacobians`.
+
+    Give either the ``pose`` (6,) — its dependent coordinates are solved — or the ``actuated``
+    joint values (generic engine: the forward closure from the home configuration finds the
+    pose; the working and assembly modes are the home's). ``selection`` defaults to the model's.
+
+    Raises :class:`~pm_dhj.errors.UnreachablePoseError` if the pose cannot be reached.
+    """
+    from .engines import default_selection, require_reachable
+    from .errors import InputError
+
+    if (pose is None) == (actuated is None):
+        raise InputError("query: give exactly one of pose= and actuated=")
+    if actuated is not None:
+        pose = _pose_from_actuators(engine, actuated)
+    ev = evaluate(engine, np.asarray(pose, dtype=float)[None], selection or default_selection(engine),
+                  allow_singular)
+    require_reachable(ev)
+    return ev.at(0)
+
+
+def _pose_from_actuators(engine, actuated):
+    from .closure import close_at_actuators
+    from .errors import ClosureError, InputError, UnreachablePoseError
+
+    if not hasattr(engine, "q_home"):
+        raise InputError("query(actuated=...) needs the generic engine (a loaded URDF): closed-form models "
+                         "here have no forward kinematics")
+    actuated = np.asarray(actuated, dtype=float)
+    if actuated.shape != (engine.n_actuated,):
+        raise InputError(f"query: actuated has shape {actuated.shape}, the model has {engine.n_actuated} "
+                         f"actuated joints ({', '.join(engine.actuated)})")
+    try:
+        return close_at_actuators(engine, actuated, engine.q_home)[1]
+    except ClosureError as exc:
+        raise UnreachablePoseError(f"actuated joints {actuated.tolist()}: {exc}") from None
 
 
 def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):

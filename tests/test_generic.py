@@ -151,3 +151,21 @@ def test_closure_jacobians_match_finite_differences(urdf_m):
         r_minus = residual(pin.integrate(urdf_m.model, q, -step))[0].copy()
         fd[:, k] = (r_plus - r_minus) / (2 * h)
     assert np.abs(fd - jac).max() <= 1e-6 * np.abs(jac).max()
+
+
+def test_query_at_a_pose_and_at_actuator_values(urdf_m):
+    import pm_dhj
+
+    pose = np.array([0, 0.02, 0.15, 0.3, -0.2, 0])
+    by_pose = pm_dhj.query(urdf_m, pose=pose)
+    assert by_pose.status == "ok" and by_pose.Jdh.shape == (4, 4) and by_pose.selection == SEL
+    ref = pm_dhj.query(Pm2PUS2PRS(), pose=pose)
+    assert np.isclose(by_pose.cond_Jdh, ref.cond_Jdh, rtol=1e-9)
+    by_q = pm_dhj.query(urdf_m, actuated=by_pose.q)
+    assert np.allclose(by_q.pose, pose, atol=1e-9) and np.isclose(by_q.cond_Jdh, by_pose.cond_Jdh, rtol=1e-8)
+    with pytest.raises(pm_dhj.InputError, match="exactly one"):
+        pm_dhj.query(urdf_m)
+    with pytest.raises(pm_dhj.InputError, match="4 actuated joints"):
+        pm_dhj.query(urdf_m, actuated=[0.1, 0.2])
+    with pytest.raises(pm_dhj.UnreachablePoseError):
+        pm_dhj.query(urdf_m, pose=[0, 0.9, 0.15, 0, 0, 0])
