@@ -104,6 +104,7 @@ def show_sweep(result, args):
     scale = ColorScale(10 ** np.floor(np.log10(finite.min())), 10 ** np.ceil(np.log10(np.percentile(finite, 99)))) \
         if finite.size else ColorScale()
     legend = legend_html(scale, "cond(J_dh)", note=f"{len(poses)} animated poses (z = {poses[0, 2] * 1000:g} mm), "
-                         f"{len(points)} visited poses as points above the platform; selection {result.selection}")
+                         f"{len(points)} visited poses as points above the platform; selection {result.selection}",
+                         frame_values=[c if s == "ok" else np.nan for c, s in zip(conds, statuses)])
     _deliver(lambda window: draw_sweep(clm, window, state.configurations, conds, statuses, points, cloud_conds,
                                        cloud_status, scale), legend, args.html, "sweep")

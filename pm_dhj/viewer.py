@@ -118,10 +118,27 @@ class RecordingWindow:
                 "  viewer.handle_command_bytearray(bytes);\n}\n")
 
 
-def legend_html(scale, title, value=None, status="ok", note=""):
-    """An overlay: title, value (if any), the colour bar with its end labels, and the key for
-    singular / unreachable poses."""
+def frame_value_script(values, fps):
+    """JavaScript that shows, in the legend, ``cond(J_dh)`` of the animation frame on screen."""
+    data = ",".join("null" if not np.isfinite(v) else f"{v:.6g}" for v in values)
+    return (
+        "<script>\n(function() {\n"
+        f"  const values = [{data}];\n  const fps = {fps};\n"
+        "  setInterval(() => {\n"
+        "    const action = viewer.animator.actions[0];\n"
+        '    const el = document.getElementById("pm-frame-value");\n'
+        "    if (!action || !el) return;\n"
+        "    const k = Math.min(values.length - 1, Math.max(0, Math.round(action.time * fps)));\n"
+        '    el.textContent = values[k] === null ? "singular / unreachable" : values[k].toPrecision(4);\n'
+        "  }, 100);\n})();\n</script>")
+
+
+def legend_html(scale, title, value=None, status="ok", note="", frame_values=None, fps=10):
+    """An overlay: title, value (if any, or that of the animation frame on screen), the colour
+    bar with its end labels, and the key for singular / unreachable poses."""
     shown = ""
+    if frame_values is not None:
+        shown = f'<div>{html.escape(title)} at this frame = <b id="pm-frame-value">-</b></div>'
     if value is not None:
         text = "singular" if status == "singular" else ("unreachable" if status != "ok" else f"{value:.4g}")
         swatch = "#%02x%02x%02x" % tuple(int(round(255 * c)) for c in scale.rgb(value, status))
@@ -139,7 +156,7 @@ def legend_html(scale, title, value=None, status="ok", note=""):
   <div style="margin-top:4px"><span style="color:#ff00ff">&#9632;</span> singular
     &nbsp;<span style="color:#999">&#9632;</span> unreachable</div>
   <div style="margin-top:4px;color:#444">{html.escape(note)}</div>
-</div>"""
+</div>""" + (frame_value_script(frame_values, fps) if frame_values is not None else "")
 
 
 def page_html(script, legend, live=False):
@@ -199,15 +216,28 @@ def _set_camera(vis, target=(0.0, 0.0, -0.15)):
     vis["/Background"].set_property("bottom_color", [0.88, 0.88, 0.88])
 
 
+def platform_plate_nodes(viz, clm):
+    """Viewer nodes of the platform's own plate visuals (cylinders on the platform body)."""
+    import coal
+
+    joint = clm.model.frames[clm.platform_frame].parentJoint
+    return [viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in clm.visual_model.geometryObjects
+            if g.parentJoint == joint and isinstance(g.geometry, coal.Cylinder)]
+
+
 def draw_pose(clm, window, q, cond, status, scale):
-    """Draw the closed configuration ``q`` with the indicator in the colour of ``cond``."""
+    """Draw the closed configuration ``q``; the platform plate (shaded) and the indicator disc
+    (unlit: exactly the colour-map colour) in the colour of ``cond``."""
     viz = _visualizer(clm, window)
     viz.display(q)
     data = clm.model.createData()
     pin.framesForwardKinematics(clm.model, data, q)
+    rgb = scale.rgb(cond, status)
     node = viz.viewer[INDICATOR]
-    node.set_object(_indicator_object(clm), mg.MeshBasicMaterial(color=rgb_int(scale.rgb(cond, status))))
+    node.set_object(_indicator_object(clm), mg.MeshBasicMaterial(color=rgb_int(rgb)))
     node.set_transform(_platform_transform(clm, data))
+    for plate in platform_plate_nodes(viz, clm):
+        viz.viewer[plate].set_property("color", list(rgb) + [1.0])
     _set_camera(viz.viewer)
     return viz
 
@@ -221,6 +251,7 @@ def draw_sweep(clm, window, configurations, conds, statuses, cloud_points, cloud
     real = viz.viewer
     anim = Animation(default_framerate=fps)
     data = clm.model.createData()
+    painted = [INDICATOR] + platform_plate_nodes(viz, clm)
     for frame, (q, cond, status) in enumerate(zip(configurations, conds, statuses)):
         if not np.all(np.isfinite(q)):
             continue
@@ -228,7 +259,8 @@ def draw_sweep(clm, window, configurations, conds, statuses, cloud_points, cloud
         viz.display(q)
         pin.framesForwardKinematics(clm.model, data, q)
         viz.viewer[INDICATOR].set_transform(_platform_transform(clm, data))
-        viz.viewer[INDICATOR]["<object>"].set_property("material.color", "color", list(scale.rgb(cond, status)))
+        for node in painted:
+            viz.viewer[node]["<object>"].set_property("material.color", "color", list(scale.rgb(cond, status)))
     viz.viewer = real
     colors = np.array([scale.rgb(c, s) for c, s in zip(cloud_conds, cloud_status)]).T
     real["pm_dhj/visited_poses"].set_object(mg.PointCloud(np.asarray(cloud_points).T, colors, size=0.012))

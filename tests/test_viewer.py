@@ -86,10 +86,14 @@ def test_browser_plays_the_sweep_animation_with_per_pose_colours(tmp_path):
         const obj = viewer.scene_tree.find(["meshcat", "pm_dhj", "platform_indicator", "<object>"]).object;
         let hex = "none"; obj.traverse(o => { if (o.material) hex = o.material.color.getHexString(); });
         out.push(hex); }
-      document.title = "PROBE " + out.join(" "); }, 1000);</script></body>"""
+      viewer.animator.seek(2.0);
+      setTimeout(() => { document.title = "PROBE " + out.join(" ") + " VALUE "
+        + document.getElementById("pm-frame-value").textContent; }, 400); }, 1000);</script></body>"""
     probed = tmp_path / "probe.html"
     probed.write_text(html.read_text().replace("</body>", probe))
-    seen = re.search(r"PROBE ([0-9a-f ]+)<", dump_dom(probed)).group(1).split()
+    dom = dump_dom(probed)
+    seen = re.search(r"PROBE ([0-9a-f ]+) VALUE", dom).group(1).split()
+    shown_value = float(re.search(r"VALUE ([0-9.e+]+)<", dom).group(1))
     import json
     from pm_dhj.cli_view import _sweep_frames
     import pm_dhj
@@ -109,6 +113,8 @@ def test_browser_plays_the_sweep_animation_with_per_pose_colours(tmp_path):
         got = np.array([int(hexcolor[k:k + 2], 16) for k in (0, 2, 4)]) / 255
         assert np.abs(got - expected).max() <= 1.5 / 255, (frame, hexcolor, expected)
     assert len(set(seen)) > 1
+    # the legend follows the animation: frame 20 (t = 2 s at 10 fps) shows that pose's cond(J_dh)
+    assert shown_value == pytest.approx(result.data["m"]["cond_Jdh"][indices[20]], rel=1e-3)
 
 
 def _listening_addresses(port):
