@@ -106,6 +106,11 @@ class ClosedLoopModel:
     """Loop closure is numerical: poses are solved in order, each from its neighbour's solution."""
 
     @property
+    def points(self):
+        """Platform points of ``V_p``: name -> (frame id, offset in that frame, model unit)."""
+        return {n: (f, o) for n, f, o in zip(self.point_names, self.point_frames, self.point_offsets)}
+
+    @property
     def n_actuated(self):
         return len(self.actuated)
 
