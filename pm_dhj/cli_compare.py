@@ -2,6 +2,7 @@
 import numpy as np
 
 from .commands import subcommand
+from .dhj import global_conditioning_index
 from .engines import default_selection, make_engine, require_reachable
 from .formulations import FORMULATIONS, compare
 from .pipeline import evaluate
@@ -76,9 +77,9 @@ def _median(values):
     return float(np.median(finite)) if finite.size else float("nan")
 
 
-def _gci(values):
-    finite = values[np.isfinite(values)]
-    return float(np.mean(1.0 / finite)) if finite.size else float("nan")
+def _gci(conds):
+    with np.errstate(divide="ignore"):
+        return global_conditioning_index(1.0 / conds)
 
 
 @subcommand("compare")

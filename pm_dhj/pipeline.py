@@ -94,10 +94,27 @@ def evaluate(engine, poses, selection, allow_singular=False):
 
     Never raises for a bad pose: unreachable or singular poses are marked in ``status``.
     Raises :class:`~pm_dhj.errors.SelectionError` only for a malformed spec or one with the
-    wrong number of rows.
+    wrong number of rows, :class:`~pm_dhj.errors.InputError` for poses that are not (N, 6)
+    finite numbers.
     """
-    state = engine.evaluate(poses)
+    state = engine.evaluate(check_poses(poses))
     return evaluate_state(state, engine.n_actuated, engine.motion, selection, allow_singular)
+
+
+def check_poses(poses):
+    """``poses`` as a float array (N, 6) of finite ``x, y, z, rx, ry, rz``, or an InputError."""
+    from .errors import InputError
+
+    try:
+        poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    except (TypeError, ValueError):
+        raise InputError("poses: not an array of numbers; give shape (N, 6): x, y, z, rx, ry, rz") from None
+    if poses.ndim != 2 or poses.shape[1] != 6:
+        raise InputError(f"poses: shape {poses.shape}; give (N, 6): x, y, z, rx, ry, rz")
+    bad = np.flatnonzero(~np.all(np.isfinite(poses), axis=1))
+    if bad.size:
+        raise InputError(f"poses: pose {bad[0]} is not finite: {poses[bad[0]].tolist()}")
+    return poses
 
 
 def query(engine, pose=None, actuated=None, selection=None, allow_singular=False):

@@ -1,4 +1,6 @@
 """The analytic 2PUS-2PRS against finite differences of its own kinematics."""
+import re
+
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -181,3 +183,12 @@ def test_passive_angles_rebuild_the_rods_and_the_platform(model):
     assert np.all(angles["beta"][:, [1, 3]] == 0)
     platform = rod @ euler_xyz_to_matrix(*(angles["spherical"][..., k] for k in range(3)))
     assert np.allclose(platform, euler_xyz_to_matrix(poses[:, None, 3], poses[:, None, 4], poses[:, None, 5]))
+
+
+def test_bad_pose_arrays_are_typed_errors(model):
+    from pm_dhj import InputError
+
+    for bad, needle in [(np.zeros((3, 5)), "shape (3, 5)"), ([[0, 0, np.nan, 0, 0, 0]], "pose 0 is not finite"),
+                        ("abc", "not an array of numbers")]:
+        with pytest.raises(InputError, match=re.escape(needle)):
+            evaluate(model, bad, SEL)
