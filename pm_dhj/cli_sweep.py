@@ -40,9 +40,14 @@ def units_from_args(text):
     return units
 
 
+def _first_problem(result, unit):
+    problems = result.problems[unit]
+    return next(iter(problems.values()), "see sweep.csv") if problems else "see sweep.csv"
+
+
 @subcommand("sweep")
 def run_sweep(args):
-    from .report import write_outputs
+    from .report import fmt, write_outputs
     from .sweep import sweep
 
     if args.jobs < 1:
@@ -54,13 +59,15 @@ def run_sweep(args):
     for unit, pu in summary["per_unit"].items():
         c = pu["cond_Jdh"]
         print(f"[{unit}] {pu['n_ok']}/{pu['n_poses']} poses ok, {100 * pu['share_singular']:.2f} % singular; "
-              f"cond(J_dh) min {c['min']:.4g} median {c['median']:.4g}; GCI {pu['gci']:.4g}; "
-              f"cond(G) median {pu['cond_G']['median']:.4g}")
+              f"cond(J_dh) min {fmt(c['min'])} median {fmt(c['median'])}; GCI {fmt(pu['gci'])}; "
+              f"cond(G) median {fmt(pu['cond_G']['median'])}")
+        if not pu["n_ok"] and pu["n_poses"]:
+            print(f"[{unit}] no regular pose: {_first_problem(result, unit)}", file=sys.stderr)
     ui = summary.get("unit_invariance")
     if ui:
         ratio = ui["cond_G_ratio_mm_over_m"]
-        print(f"unit invariance: cond(J_dh) max rel diff mm vs m {ui['cond_Jdh_max_rel_diff_mm_vs_m']:.3g}; "
-              f"cond(G) mm/m ratio {ratio['min']:.4g}..{ratio['max']:.4g}")
+        print(f"unit invariance: cond(J_dh) max rel diff mm vs m {fmt(ui['cond_Jdh_max_rel_diff_mm_vs_m'], 3)}; "
+              f"cond(G) mm/m ratio {fmt(ratio['min'])}..{fmt(ratio['max'])}")
     print(f"wrote {', '.join(summary['files'])} to {args.out}")
     if args.meshcat and not result.interrupted:
         from .cli_view import show_sweep

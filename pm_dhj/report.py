@@ -235,7 +235,8 @@ def write_selection_csv(result, path):
                             + [item.get("max_rel_diff_units")])
 
 
-def _fmt(v, digits=4):
+def fmt(v, digits=4):
+    """A number for people: ``n/a`` for missing or non-finite values."""
     return "n/a" if v is None or (isinstance(v, float) and not np.isfinite(v)) else f"{v:.{digits}g}"
 
 
@@ -255,35 +256,35 @@ def report_markdown(summary, files):
     for unit, pu in summary["per_unit"].items():
         for name in ("cond_G", "cond_Jdh", "lci"):
             st = pu[name]
-            lines.append(f"| {name} | {unit} | {_fmt(st['min'])} | {_fmt(st['median'])} | {_fmt(st['max'])} |")
+            lines.append(f"| {name} | {unit} | {fmt(st['min'])} | {fmt(st['median'])} | {fmt(st['max'])} |")
     lines += ["", "| unit | poses | GCI (mean LCI of J_dh) | singular | unreachable |", "|---|---|---|---|---|"]
     for unit, pu in summary["per_unit"].items():
-        lines.append(f"| {unit} | {pu['n_poses']} | {_fmt(pu['gci'])} | {100 * pu['share_singular']:.2f} % | "
+        lines.append(f"| {unit} | {pu['n_poses']} | {fmt(pu['gci'])} | {100 * pu['share_singular']:.2f} % | "
                      f"{100 * pu['share_unreachable']:.2f} % |")
     ui = summary.get("unit_invariance")
     if ui:
         ratio = ui["cond_G_ratio_mm_over_m"]
         lines += ["", "## Unit invariance", "",
                   f"- cond(J_dh): largest relative difference mm vs m over all regular poses: "
-                  f"**{_fmt(ui['cond_Jdh_max_rel_diff_mm_vs_m'], 3)}** (round-off): J_dh is dimensionally homogeneous.",
-                  f"- cond(G): the ratio mm/m ranges from {_fmt(ratio['min'])} to {_fmt(ratio['max'])} "
-                  f"(median {_fmt(ratio['median'])}): the conventional index depends on the length unit."]
+                  f"**{fmt(ui['cond_Jdh_max_rel_diff_mm_vs_m'], 3)}** (round-off): J_dh is dimensionally homogeneous.",
+                  f"- cond(G): the ratio mm/m ranges from {fmt(ratio['min'])} to {fmt(ratio['max'])} "
+                  f"(median {fmt(ratio['median'])}): the conventional index depends on the length unit."]
     if summary.get("z_invariance_max_rel_diff_cond_Jdh") is not None:
         lines += [f"- z changes no Jacobian: cond(J_dh) differs across z slices by at most "
-                  f"{_fmt(summary['z_invariance_max_rel_diff_cond_Jdh'], 3)} (relative)."]
+                  f"{fmt(summary['z_invariance_max_rel_diff_cond_Jdh'], 3)} (relative)."]
     sel = summary.get("selection_study")
     if sel:
         lines += ["", "## Choice of the extended selection", "",
                   f"{sel['n_valid_selections']} valid square selections (enumerated at a regular pose). Over the "
-                  f"workspace their GCI ranges from {_fmt(sel['gci']['min'])} to {_fmt(sel['gci']['max'])} and their "
-                  f"median cond(J_dh) from {_fmt(sel['median_cond_Jdh']['min'])} to "
-                  f"{_fmt(sel['median_cond_Jdh']['max'])}. Best: `{sel['best']}`; worst: `{sel['worst']}`."
+                  f"workspace their GCI ranges from {fmt(sel['gci']['min'])} to {fmt(sel['gci']['max'])} and their "
+                  f"median cond(J_dh) from {fmt(sel['median_cond_Jdh']['min'])} to "
+                  f"{fmt(sel['median_cond_Jdh']['max'])}. Best: `{sel['best']}`; worst: `{sel['worst']}`."
                   + (f" ({sel['note']}.)" if sel.get("note") else ""),
                   "", "The paper's claim that another choice gives the same result "
                   + ("**holds** here." if sel["same_result_claim_holds"] else
                      "**does not hold**: valid selections give different condition numbers (erratum 4). "
                      f"Each is unit-invariant (max relative difference mm vs m "
-                     f"{_fmt(sel['each_unit_invariant_max_rel_diff'], 3)}).")]
+                     f"{fmt(sel['each_unit_invariant_max_rel_diff'], 3)}).")]
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in files if f.endswith(".png")]
     lines += ["", "Magenta: singular poses (G^T or J_dh loses rank); grey: unreachable; orange: selection invalid. "
               "Maps show the middle z slice (z does not change any Jacobian).", ""]

@@ -199,3 +199,14 @@ def test_python_api_takes_loaded_and_analytic_models_and_dict_grids():
     assert loaded.data["mm"]["q"][0, 0, 0, 0, 0] == pytest.approx(1e3 * loaded.data["m"]["q"][0, 0, 0, 0, 0])
     with pytest.raises(pm_dhj.InputError, match="unknown axes"):
         pm_dhj.sweep(grid={"x": [0.0]}, progress=False)
+
+
+def test_sweep_without_a_regular_pose_still_reports(tmp_path):
+    paper = "z@1+y@(1,2); z@2+y@(2,3); z@3+y@(3,4); z@1+y@(1,4)"
+    proc = subprocess.run([sys.executable, "-m", "pm_dhj.cli", "sweep", "--engine", "analytic", "--rx",
+                           "-10deg:10deg:3", "--ry", "0", "--z", "150mm", "--selection", paper, "--out",
+                           str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr
+    assert "columns v_y and v_z of S V_p coincide" in proc.stderr and "n/a" in proc.stdout
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["per_unit"]["m"]["share_invalid_selection"] == 1.0
