@@ -58,7 +58,11 @@ def formulations_table(model, engine_kind, poses_si, selection=None, units=("m",
 
 
 def summarize(table, status):
+    """One row per formulation; medians over the regular poses (over all reachable ones where
+    none is regular, so that a singular pose shows its ``inf``)."""
     ok = status == "ok"
+    if not ok.any():
+        ok = status != "unreachable"
     rows = []
     for name, spec in FORMULATIONS.items():
         m, mm = table["m"][name][ok], table["mm"][name][ok]
@@ -66,15 +70,15 @@ def summarize(table, status):
         rel = float(np.max(np.abs(mm[both] - m[both]) / m[both])) if both.any() else float("nan")
         rows.append({"formulation": name, "median_m": _median(m), "median_mm": _median(mm),
                      "gci_m": _gci(m), "gci_mm": _gci(mm), "max_rel_diff_mm_vs_m": rel,
-                     "unit_invariant_measured": bool(rel <= INVARIANCE_RTOL),
+                     "unit_invariant_measured": bool(rel <= INVARIANCE_RTOL) if np.isfinite(rel) else None,
                      "unit_invariant_expected": spec["unit_invariant"], "formula": spec["formula"],
                      "units": spec["units"], "invariant_to": spec["invariant_to"]})
     return rows
 
 
 def _median(values):
-    finite = values[np.isfinite(values)]
-    return float(np.median(finite)) if finite.size else float("nan")
+    values = values[~np.isnan(values)]
+    return float(np.median(values)) if values.size else float("nan")
 
 
 def _gci(conds):
@@ -99,5 +103,7 @@ def run_compare(args):
     print(f"{args.model or '2pus-2prs'} ({args.engine}), selection {selection}, {what}")
     print(f"{'formulation':18s} {value + ' (m)':>16s} {value + ' (mm)':>16s}  unit-invariant  formula")
     for r in rows:
-        verdict = "yes" if r["unit_invariant_measured"] else f"NO ({r['max_rel_diff_mm_vs_m']:.2g})"
+        measured = r["unit_invariant_measured"]
+        verdict = "n/a (singular)" if measured is None else "yes" if measured else \
+            f"NO ({r['max_rel_diff_mm_vs_m']:.2g})"
         print(f"{r['formulation']:18s} {r['median_m']:16.6g} {r['median_mm']:16.6g}  {verdict:14s}  {r['formula']}")

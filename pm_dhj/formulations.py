@@ -70,9 +70,11 @@ FORMULATIONS = {
 
 
 def _cond(matrices):
-    sv = singular_values(matrices)
-    return np.where(is_singular(sv) | ~np.all(np.isfinite(matrices), axis=(-2, -1)), np.inf,
-                    condition_number(np.where(np.isfinite(sv), sv, 1.0)))
+    """cond per matrix; ``inf`` where singular or undefined (J_a does not exist where G^T is
+    singular, so those matrices hold NaN)."""
+    finite = np.all(np.isfinite(matrices), axis=(-2, -1))
+    sv = singular_values(np.where(finite[..., None, None], matrices, 0.0))
+    return np.where(is_singular(sv) | ~finite, np.inf, condition_number(sv))
 
 
 def char_length_matrix(ja, motion, length):

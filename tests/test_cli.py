@@ -149,3 +149,9 @@ def test_model_command_for_every_mechanism_and_bad_geometry(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["model", "6-ups", "--l", "1", "-o", str(tmp_path / "x.urdf")])
     assert "--l does not apply to 6-ups" in capsys.readouterr().err
+
+
+def test_compare_at_a_singular_pose_reports_inf(capsys):
+    out = run_json(capsys, "compare", "--pose", "y=0,rx=0,ry=5deg")
+    rows = {r["formulation"]: r for r in out["formulations"]}
+    assert rows["extended"]["median_m"] is None or not np.isfinite(rows["extended"]["median_m"])
