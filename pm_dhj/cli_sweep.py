@@ -52,6 +52,10 @@ def run_sweep(args):
 
     if args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}")
+    if args.html and not args.meshcat:
+        raise InputError("--html writes the Meshcat view of the sweep: give --meshcat too")
+    if args.meshcat_frames < 1:
+        raise InputError(f"--meshcat-frames must be at least 1, got {args.meshcat_frames}")
     study = args.selection == "all"
     result = sweep(args.model, grid_from_args(args), units_from_args(args.units),
                    None if study else args.selection, args.engine, args.jobs, not args.no_progress, study)

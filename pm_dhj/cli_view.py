@@ -91,8 +91,6 @@ def show_sweep(result, args):
     from .loader import load
     from .viewer import ColorScale, draw_sweep, legend_html
 
-    if args.meshcat_frames < 1:
-        raise InputError("--meshcat-frames must be at least 1")
     clm = load(resolve_model(args.model))
     indices, poses = _sweep_frames(result, args.meshcat_frames)
     state = clm.evaluate(poses)
