@@ -23,9 +23,9 @@ def subcommand(name):
 
 def add_subcommands(sub):
     """Hook for subcommands defined outside :mod:`pm_dhj.cli` (model, info, sweep, show)."""
-    from . import cli_compare, cli_extra, cli_sweep, cli_view
+    from . import cli_compare, cli_extra, cli_optimize, cli_sweep, cli_view
 
-    for module in (cli_extra, cli_sweep, cli_view, cli_compare):
+    for module in (cli_extra, cli_sweep, cli_view, cli_compare, cli_optimize):
         module.add_parsers(sub)
 
 
