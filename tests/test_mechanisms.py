@@ -85,10 +85,9 @@ def test_actuation_rows_match_finite_differences_of_the_actuator_law(mechanism):
     assert np.abs(gt - fd).max() <= 1e-6 * np.abs(gt).max()
 
 
-def test_constraint_rows_annihilate_feasible_motion(mechanism):
-    name, model, _, _ = mechanism
-    if model.n_actuated == 6:
-        pytest.skip("6-UPS has no constraint wrench")
+@pytest.mark.parametrize("name", [n for n in NAMES if ANALYTIC[n]().n_actuated < 6])  # the 6-UPS has none
+def test_constraint_rows_annihilate_feasible_motion(name):
+    model = ANALYTIC[name]()
     pose = random_poses(name, np.random.default_rng(9), 1)[0]
     state = model.evaluate(pose[None])
     h = 1e-6
