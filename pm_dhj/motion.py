@@ -46,10 +46,6 @@ class MotionType:
         return tuple(i for i in range(6) if i not in self.independent)
 
     @property
-    def independent_coords(self):
-        """Pose coordinates (x, y, z, rx, ry, rz) the user controls."""
-        return tuple(POSE_NAMES[i] for i in self.independent)
-
-    @property
     def dependent_coords(self):
+        """Pose coordinates (of x, y, z, rx, ry, rz) that the loops fix."""
         return tuple(POSE_NAMES[i] for i in self.dependent)

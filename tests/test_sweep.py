@@ -210,3 +210,9 @@ def test_sweep_without_a_regular_pose_still_reports(tmp_path):
     assert "columns v_y and v_z of S V_p coincide" in proc.stderr and "n/a" in proc.stdout
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["per_unit"]["m"]["share_invalid_selection"] == 1.0
+
+
+def test_to_csv_writes_the_same_table_as_the_outputs(outputs, generic_result, tmp_path):
+    out, _ = outputs
+    generic_result.to_csv(tmp_path / "again.csv")
+    assert (tmp_path / "again.csv").read_text() == (out / "sweep.csv").read_text()
