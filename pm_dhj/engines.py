@@ -1,5 +1,4 @@
 """Choosing and building an engine (analytic or generic) from user options."""
-from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -23,14 +22,13 @@ ANALYTIC = {"2pus-2prs": Pm2PUS2PRS, "2rus-2rrs": Pm2RUS2RRS, "3-prs": Pm3PRS, "
 
 def geometry_values(cls, name, **given):
     """Geometry fields of ``cls`` from option strings (SI or with units); defaults elsewhere."""
-    known = {f.name for f in fields(cls)}
+    known = cls.geometry_fields()
     values = {}
     for key, text in given.items():
         if text is None:
             continue
         if key not in known:
-            raise InputError(f"--{key} does not apply to {name} (its geometry: "
-                             f"{', '.join(k for k in ('ra', 'rb', 'h', 'l') if k in known)})")
+            raise InputError(f"--{key} does not apply to {name} (its geometry: {', '.join(known)})")
         values[key] = parse_quantity(text, "length", what=f"--{key}")
         if not values[key] > 0:
             raise InputError(f"--{key}: must be a positive length, got {values[key]:g} m")

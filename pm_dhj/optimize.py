@@ -7,7 +7,7 @@ count 0). The GCI of ``G`` is computed alongside to show what a unit-dependent i
 the ranking: its best design may change with the unit, the one of ``J_dh`` cannot.
 """
 import itertools
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from tqdm import tqdm
@@ -44,18 +44,12 @@ class DesignStudy:
         return dict(zip(self.parameters, self.designs[k].tolist()))
 
 
-def geometry_fields(cls):
-    """The length parameters a closed-form model can be designed over."""
-    return tuple(f.name for f in fields(cls) if f.type is float and f.name not in cls._not_lengths
-                 and f.name != "home_z")
-
-
 def design_grid(mechanism, parameters):
     """Cartesian product of ``parameters`` (name -> values in SI) for ``mechanism``."""
     cls = ANALYTIC.get(mechanism)
     if cls is None:
         raise InputError(f"no closed-form model named {mechanism!r}; use one of {', '.join(ANALYTIC)}")
-    allowed = geometry_fields(cls)
+    allowed = cls.geometry_fields()
     if not parameters:
         raise InputError(f"give at least one parameter range to study; {mechanism} has {', '.join(allowed)}")
     for name, values in parameters.items():

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from tqdm import tqdm
 
-from .engines import DEFAULT_SELECTION, default_selection, make_engine
+from .engines import default_selection, make_engine
 from .errors import InputError
 from .pipeline import evaluate_state
 from .units import length_scale
@@ -239,7 +239,7 @@ def sweep(model=None, grid=None, units=("m", "mm"), selection=None, engine="gene
     grid = as_grid(grid)
     spec = EngineSpec.of(model, engine, ra, rb, l, h)
     probe = _engine(spec, units[0])
-    selection = selection or default_selection(probe) or DEFAULT_SELECTION
+    selection = selection or default_selection(probe)
     data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names))
     result = SweepResult(grid, tuple(units), selection, spec.kind, str(getattr(probe, "path", probe.name)),
                          probe.motion.name, probe.n_actuated, data, problems)

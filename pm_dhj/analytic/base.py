@@ -62,10 +62,20 @@ class AnalyticModel:
     _not_lengths = ()
     needs_warm_start = False
 
+    @classmethod
+    def length_fields(cls):
+        """Names of the fields that are lengths (geometry and ``home_z``)."""
+        return tuple(f.name for f in fields(cls) if f.type in (float, "float") and f.name not in cls._not_lengths)
+
+    @classmethod
+    def geometry_fields(cls):
+        """The architecture lengths (``ra``, ``rb``, ``l``, ``h`` where present): what options
+        and design studies may set."""
+        return tuple(name for name in cls.length_fields() if name != "home_z")
+
     def scaled(self, factor):
         """The same mechanism with every length multiplied by ``factor`` (m -> mm: 1000)."""
-        return replace(self, **{f.name: getattr(self, f.name) * factor for f in fields(self)
-                                if f.type in (float, "float") and f.name not in self._not_lengths})
+        return replace(self, **{name: getattr(self, name) * factor for name in self.length_fields()})
 
     @property
     def home_pose(self):
@@ -74,8 +84,7 @@ class AnalyticModel:
 
     @property
     def size(self):
-        return max(getattr(self, f.name) for f in fields(self)
-                   if f.type in (float, "float") and f.name not in self._not_lengths + ("home_z",))
+        return max(getattr(self, name) for name in self.geometry_fields())
 
     def evaluate(self, pose, warm_start=None):
         """Engine interface: closed-form IK + ``G^T`` -> :class:`KinematicState`.
