@@ -147,11 +147,13 @@ def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_forc
     wrench = np.einsum("nij,nj->ni", passive_null_scaled, coef) * d
     if constraints.shape[-1] == 0:
         return wrench
-    keys = np.where(is_force[..., None, :], constraints[..., :3, :], constraints[..., 3:, :])
-    own = np.where(is_force[..., None, :], wrench[..., :3, None], wrench[..., 3:, None])
-    gram = np.einsum("nik,nij->nkj", keys, np.where(is_force[..., None, :], constraints[..., :3, :],
-                                                     constraints[..., 3:, :]))
-    rhs = np.einsum("nik,nik->nk", keys, own)
+    # Condition k compares force parts if constraint k is a force, moment parts if a couple:
+    # key_k(W_a - sum_j alpha_j W_j) . key_k(W_k) = 0 for every k.
+    forces, moments = constraints[..., :3, :], constraints[..., 3:, :]
+    gram = np.where(is_force[..., :, None], np.einsum("nik,nij->nkj", forces, forces),
+                    np.einsum("nik,nij->nkj", moments, moments))
+    rhs = np.where(is_force, np.einsum("nik,ni->nk", forces, wrench[..., :3]),
+                   np.einsum("nik,ni->nk", moments, wrench[..., 3:]))
     # pinv, not solve: one degenerate pose (a limb at a serial singularity) must not fail the batch
     alpha = np.einsum("nkj,nj->nk", np.linalg.pinv(gram), rhs)
     return wrench - np.einsum("nij,nj->ni", constraints, alpha)

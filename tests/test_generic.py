@@ -169,3 +169,22 @@ def test_query_at_a_pose_and_at_actuator_values(urdf_m):
         pm_dhj.query(urdf_m, actuated=[0.1, 0.2])
     with pytest.raises(pm_dhj.UnreachablePoseError):
         pm_dhj.query(urdf_m, pose=[0, 0.9, 0.15, 0, 0, 0])
+
+
+def test_actuation_wrench_with_a_force_and_a_couple_constraint():
+    """A limb whose constraints are one force and one couple: the actuation wrench's force part
+    is orthogonal to the constraint force, its moment part to the constraint couple."""
+    from pm_dhj.generic_screws import actuation_wrench
+
+    rng = np.random.default_rng(3)
+    force = np.r_[rng.normal(size=3), rng.normal(size=3)]
+    couple = np.r_[np.zeros(3), rng.normal(size=3)]
+    guess = rng.normal(size=6)
+    rows = np.array([force, couple, guess])
+    twist = np.linalg.lstsq(rows, [0.0, 0.0, 1.0], rcond=None)[0]  # reciprocal to both constraints
+    basis = np.linalg.qr(rows.T)[0]
+    out = actuation_wrench(basis[None], twist[None], np.stack([force, couple], axis=1)[None],
+                           np.array([[True, False]]), np.ones((1, 6)))[0]
+    assert np.isclose(out @ twist, 1.0)
+    assert abs(out[:3] @ force[:3]) < 1e-12 and abs(out[3:] @ couple[3:]) < 1e-12
+    assert np.linalg.matrix_rank(np.c_[basis, out], tol=1e-9) == 3
