@@ -11,8 +11,9 @@ import time
 import numpy as np
 
 from pm_dhj import Pm2PUS2PRS, evaluate
-from pm_dhj.engines import BUNDLED_MODEL, DEFAULT_SELECTION
-from pm_dhj.loader import load
+from pm_dhj.model import BUNDLED_MODEL, load
+
+DEFAULT_SELECTION = "y@(1,3); z@1; z@2; z@3"
 
 
 def serpentine_grid(n_rx, n_ry, z=0.15, y=0.01):

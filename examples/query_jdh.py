@@ -5,7 +5,7 @@ Run: python examples/query_jdh.py
 import numpy as np
 
 import pm_dhj
-from pm_dhj.engines import BUNDLED_MODEL
+from pm_dhj.model import BUNDLED_MODEL
 
 
 def main():

@@ -1,20 +1,25 @@
 """pm_dhj: dimensionally homogeneous Jacobians of parallel manipulators.
 
-Pipeline: model (URDF + loops) -> closure -> screws (G_a, G_c) -> J_a -> selection (S) ->
-dhj (J_dh, indices) -> sweep -> report. See README.md for the conventions.
+The pipeline a pose travels through, one sub-package per stage: ``model`` (URDF + loops,
+registry) -> ``kinematics`` (engines: loop closure, screws ``G_a``/``G_c``, closed forms) ->
+``dhj`` (``J_a``, selection ``S``, ``J_dh``, indices) -> ``study`` (sweeps, designs) -> ``io``
+(tables, reports) and ``viz`` (Meshcat); ``cli`` is the command line. See README.md for the
+conventions.
 """
-from .analytic import Pm2PUS2PRS
+from .conventions import MotionType
+from .dhj import (Evaluation, PoseJacobians, SelectionSpec, compile_selection, evaluate, query,
+                  selections_at)
 from .errors import (ClosureError, InputError, ModelError, PmDhjError, SelectionError,
                      UnreachablePoseError)
-from .motion import MotionType
-from .pipeline import Evaluation, PoseJacobians, evaluate, query
-from .selection import SelectionSpec, compile_selection
-from .sweep import Grid, SweepResult, sweep
-from .loader import ClosedLoopModel, load
+from .kinematics import Engine, KinematicState, Pm2PUS2PRS
+from .model import ClosedLoopModel, load, make_engine
+from .study import Grid, SweepResult, design_study, sweep
+
+__version__ = "0.1.0"
 
 __all__ = [
-    "Pm2PUS2PRS", "ClosureError", "InputError", "ModelError", "PmDhjError", "SelectionError",
-    "UnreachablePoseError", "MotionType", "Evaluation", "evaluate", "SelectionSpec",
-    "compile_selection", "PoseJacobians", "query", "Grid", "SweepResult", "sweep", "ClosedLoopModel", "load",
+    "ClosedLoopModel", "ClosureError", "Engine", "Evaluation", "Grid", "InputError", "KinematicState",
+    "ModelError", "MotionType", "PmDhjError", "Pm2PUS2PRS", "PoseJacobians", "SelectionError",
+    "SelectionSpec", "SweepResult", "UnreachablePoseError", "compile_selection", "design_study",
+    "evaluate", "load", "make_engine", "query", "selections_at", "sweep",
 ]
-__version__ = "0.1.0"

@@ -1,7 +1,8 @@
-"""Typed errors of pm_dhj.
+"""Typed errors and per-pose problems of pm_dhj: every failure names its culprit as data.
 
 Every error a user can provoke derives from :class:`PmDhjError`, so a caller (or the CLI)
-catches one class and prints a one-line message that names the offending thing.
+catches one class and prints a one-line message that names the offending thing. The fields
+(``limb``, ``loop``, ``row``, ...) carry the culprit, so no caller parses a message.
 """
 
 
@@ -11,6 +12,25 @@ class PmDhjError(Exception):
 
 class InputError(PmDhjError, ValueError):
     """A malformed value given by the user (pose string, unit, range, option)."""
+
+
+class Problem(str):
+    """Why one pose of a batch failed, in words, with the culprit as fields.
+
+    ``limb`` is the 1-based limb, ``loop`` the loop name, ``row`` the 1-based selection row,
+    ``rows`` the selection rows that are jointly dependent (each ``None`` where it does not
+    apply). It is a ``str``, so it prints and compares as
+    its text.
+
+    >>> p = Problem("limb 2: rod too short", limb=2)
+    >>> p, p.limb
+    ('limb 2: rod too short', 2)
+    """
+
+    def __new__(cls, text, limb=None, loop=None, row=None, rows=None):
+        out = super().__new__(cls, text)
+        out.limb, out.loop, out.row, out.rows = limb, loop, row, rows
+        return out
 
 
 class UnreachablePoseError(PmDhjError):
@@ -40,9 +60,14 @@ class ModelError(PmDhjError):
 
 
 class ClosureError(PmDhjError):
-    """Loop closure did not converge; carries the final residual (in model units) and the loop."""
+    """Loop closure did not converge: the final residual (model units), the loop and its limb."""
 
-    def __init__(self, message, residual=None, loop=None):
+    def __init__(self, message, residual=None, loop=None, limb=None):
         super().__init__(message)
         self.residual = residual
         self.loop = loop
+        self.limb = limb
+
+    def problem(self):
+        """This failure as the :class:`Problem` of one pose of a batch."""
+        return Problem(str(self), limb=self.limb, loop=self.loop)

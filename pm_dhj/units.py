@@ -1,4 +1,4 @@
-"""Quantities with units at the edges of the library (CLI options, outputs).
+"""Units at the edges: parsing quantities, poses and ranges; the length unit of a model.
 
 Inside the library everything is SI (metres, radians). A *length unit* (``"m"`` or ``"mm"``)
 only chooses the scale in which a model, its poses and its results are expressed.
@@ -8,6 +8,7 @@ import re
 
 import numpy as np
 
+from .conventions import ANGLE_COORDS, LENGTH_COORDS, POSE_COORDS, length_weights
 from .errors import InputError
 
 LENGTH_SCALE = {"m": 1.0, "mm": 1000.0}
@@ -17,10 +18,6 @@ _LENGTH_SUFFIX = {"m": 1.0, "mm": 1e-3, "cm": 1e-2}
 _ANGLE_SUFFIX = {"rad": 1.0, "deg": math.pi / 180.0}
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*([a-z]*)\s*$")
-
-LENGTH_COORDS = ("x", "y", "z")
-ANGLE_COORDS = ("rx", "ry", "rz")
-POSE_COORDS = LENGTH_COORDS + ANGLE_COORDS
 
 
 def length_scale(unit):
@@ -106,3 +103,32 @@ def parse_range(text, kind, what="range"):
     if count < 1:
         raise InputError(f"{what}: count must be at least 1, got {count}")
     return np.linspace(start, stop, count)
+
+
+def pose_vector(pose, unit="m"):
+    """A pose dict in SI (from :func:`parse_pose`) -> array (6,) in ``unit``; missing
+    coordinates are 0.
+
+    >>> pose_vector({"z": 0.15, "rx": 0.5}, "mm").tolist()
+    [0.0, 0.0, 150.0, 0.5, 0.0, 0.0]
+    """
+    return np.array([pose.get(c, 0.0) for c in POSE_COORDS]) * length_weights(length_scale(unit))
+
+
+def parse_units(units):
+    """Length units of a study: ``"m,mm"``, ``"mm"`` or a sequence such as ``("m", "mm")`` ->
+    a tuple of distinct known units.
+
+    >>> parse_units("m,mm"), parse_units("mm"), parse_units(["mm"])
+    (('m', 'mm'), ('mm',), ('mm',))
+    """
+    items = units.split(",") if isinstance(units, str) else units
+    try:
+        parsed = tuple(str(u).strip() for u in items)
+    except TypeError:
+        raise InputError(f"units: {units!r} is neither a text such as 'm,mm' nor a sequence") from None
+    bad = [u for u in parsed if u not in LENGTH_SCALE]
+    if bad or not parsed or len(set(parsed)) != len(parsed):
+        raise InputError(f"units: {units!r}; give distinct units of {', '.join(LENGTH_SCALE)}, "
+                         "e.g. m,mm")
+    return parsed

@@ -207,7 +207,7 @@
       <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 -0.125 0.31994882403284436" rpy="0.37245265454468907 0.0 0.0"/>
+      <origin xyz="0.0 -0.125 0.31994882403284436" rpy="0.3724526545446891 0.0 0.0"/>
       <geometry>
         <cylinder radius="0.006" length="0.687"/>
       </geometry>
@@ -313,7 +313,7 @@
       <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 0.125 0.31994882403284436" rpy="-0.37245265454468907 0.0 0.0"/>
+      <origin xyz="0.0 0.125 0.31994882403284436" rpy="-0.3724526545446891 0.0 0.0"/>
       <geometry>
         <cylinder radius="0.006" length="0.687"/>
       </geometry>

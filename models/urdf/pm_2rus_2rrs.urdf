@@ -88,7 +88,7 @@
       <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/>
     </inertial>
     <visual>
-      <origin xyz="0.1 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
+      <origin xyz="0.1 0.0 0.0" rpy="0.0 1.5707963267948963 0.0"/>
       <geometry>
         <cylinder radius="0.012" length="0.2"/>
       </geometry>
@@ -148,7 +148,7 @@
       <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 0.1 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
+      <origin xyz="0.0 0.1 0.0" rpy="-1.5707963267948963 0.0 0.0"/>
       <geometry>
         <cylinder radius="0.012" length="0.2"/>
       </geometry>
@@ -171,7 +171,7 @@
       <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 -0.17187499999999994 0.18154609435347266" rpy="0.7580407654262358 0.0 0.0"/>
+      <origin xyz="0.0 -0.17187499999999994 0.18154609435347266" rpy="0.7580407654262356 0.0 0.0"/>
       <geometry>
         <cylinder radius="0.006" length="0.4999999999999999"/>
       </geometry>
@@ -194,7 +194,7 @@
       <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/>
     </inertial>
     <visual>
-      <origin xyz="-0.1 0.0 0.0" rpy="-1.5707963267948966 -1.5707963267948966 0.0"/>
+      <origin xyz="-0.1 0.0 0.0" rpy="-0.5040185628252035 -1.5707963267948963 0.5040185628252034"/>
       <geometry>
         <cylinder radius="0.012" length="0.2"/>
       </geometry>
@@ -254,7 +254,7 @@
       <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 -0.1 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <origin xyz="0.0 -0.1 0.0" rpy="1.5707963267948963 0.0 0.0"/>
       <geometry>
         <cylinder radius="0.012" length="0.2"/>
       </geometry>
@@ -277,7 +277,7 @@
       <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/>
     </inertial>
     <visual>
-      <origin xyz="0.0 0.17187499999999994 0.18154609435347266" rpy="-0.7580407654262358 0.0 0.0"/>
+      <origin xyz="0.0 0.17187499999999994 0.18154609435347266" rpy="-0.7580407654262356 0.0 0.0"/>
       <geometry>
         <cylinder radius="0.006" length="0.4999999999999999"/>
       </geometry>

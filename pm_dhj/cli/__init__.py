@@ -1,0 +1,37 @@
+"""CLI: ``pm-dhj`` parses options, calls the library and prints; nothing in the library imports it.
+
+Every error a user can cause ends in one line ``pm-dhj: error: ...`` and exit code 2, never a
+traceback. Each subcommand is one module with ``add_parser(subparsers)``, dispatched by
+argparse's ``set_defaults(func=...)``.
+"""
+import sys
+
+from .. import __version__
+from ..errors import PmDhjError
+from . import compare, info, jacobian, model, optimize, selections, show, sweep
+from .options import Parser
+
+SUBCOMMANDS = (jacobian, selections, sweep, show, model, info, compare, optimize)
+
+
+def build_parser():
+    parser = Parser(prog="pm-dhj", description="Dimensionally homogeneous Jacobians (extended selection "
+                    "matrix) of parallel manipulators from closed-loop URDFs.")
+    parser.add_argument("--version", action="version", version=f"pm-dhj {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for module in SUBCOMMANDS:
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(sys.argv[1:] if argv is None else list(argv))
+    try:
+        return args.func(args) or 0
+    except PmDhjError as exc:
+        parser.exit(2, f"pm-dhj: error: {exc}\n")
+    except OSError as exc:
+        parser.exit(2, f"pm-dhj: error: {exc.filename or ''}: {exc.strerror or exc}\n")
+    except KeyboardInterrupt:
+        parser.exit(130, "pm-dhj: interrupted\n")

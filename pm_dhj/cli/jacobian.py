@@ -1,0 +1,79 @@
+"""CLI, ``pm-dhj jacobian``: G, J_a, S, J_dh and the indices at one pose."""
+import numpy as np
+
+from ..conventions import LENGTH_COORDS, POSE_COORDS, TWIST_NAMES
+from ..dhj.evaluate import query
+from ..io.jsonable import print_json
+from ..model.registry import make_engine
+from ..units import parse_pose, pose_vector
+from .options import add_engine_options, add_json_option, add_selection_option, add_unit_option, geometry_of
+
+
+def add_parser(sub):
+    p = sub.add_parser("jacobian", help="G, J_a, S, J_dh and indices at one pose")
+    add_engine_options(p)
+    add_unit_option(p)
+    add_pose_option(p)
+    add_selection_option(p)
+    add_json_option(p)
+    p.add_argument("--allow-singular", action="store_true",
+                   help="build an invalid selection anyway (e.g. the paper's printed S)")
+    p.set_defaults(func=run)
+
+
+def add_pose_option(parser):
+    parser.add_argument("--pose", required=True,
+                        help="e.g. y=0,z=150mm,rx=20deg,ry=-30deg; bare numbers are SI (m, rad); "
+                             "unspecified coordinates are 0, dependent ones are solved")
+
+
+def engine_and_pose(args):
+    """The engine of ``--engine/--model/--unit`` and ``--pose`` as a dict in that unit."""
+    engine = make_engine(args.engine, args.unit, args.model, **geometry_of(args))
+    given = parse_pose(args.pose)
+    vector = pose_vector(given, args.unit)
+    return engine, {c: vector[POSE_COORDS.index(c)] for c in given}
+
+
+def run(args):
+    engine, pose = engine_and_pose(args)
+    result = query(engine, pose=pose, selection=args.selection, allow_singular=args.allow_singular)
+    record = result.as_record(engine)
+    if args.json:
+        print_json(record)
+    else:
+        print(format_report(record))
+
+
+def _matrix_text(name, mat, row_names=None):
+    mat = np.atleast_2d(mat)
+    lines = [f"{name} ({mat.shape[0]}x{mat.shape[1]}):"]
+    for i, row in enumerate(mat):
+        label = f"{row_names[i]:>5} " if row_names else "  "
+        lines.append(label + " ".join(f"{v:12.6g}" for v in row))
+    return "\n".join(lines)
+
+
+def format_report(r):
+    """Human-readable text of a :meth:`PoseJacobians.as_record` dict."""
+    u = r["unit"]
+    tiny = 1e-12 * max(abs(v) for v in r["pose"].values())  # round-off of solved dependent coordinates
+
+    def shown(name, value):
+        return f"{name}={value if abs(value) > tiny else 0.0:.6g}{u if name in LENGTH_COORDS else 'rad'}"
+
+    return "\n".join([
+        f"model: {r['model']} ({r['engine']} engine), motion {r['motion']}, lengths in {u}",
+        "pose: " + ", ".join(shown(k, v) for k, v in r["pose"].items()),
+        "q: " + ", ".join(f"{v:.6g}" for v in r["q"]) + f" {u}",
+        f"selection: {r['selection']}",
+        _matrix_text("G^T (rows: actuation, then constraint; columns v, w at the platform centre)", r["GT"]),
+        _matrix_text("J_a", r["Ja"], list(TWIST_NAMES)),
+        _matrix_text("S", r["S"]),
+        _matrix_text("J_dh = S V_p J_a", r["Jdh"]),
+        f"cond(G)    = {r['cond_G']:.6g}   (depends on the length unit)",
+        f"cond(J_dh) = {r['cond_Jdh']:.6g}   (unit-free); Frobenius {r['cond_fro_Jdh']:.6g}, "
+        f"LCI {r['lci_Jdh']:.6g}",
+        "singular values of J_dh: " + ", ".join(f"{v:.6g}" for v in r["singular_values_Jdh"]),
+        f"status: {r['status']}" + (f" ({r['problem']})" if r["problem"] else ""),
+    ])

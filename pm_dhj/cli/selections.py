@@ -1,0 +1,38 @@
+"""CLI, ``pm-dhj selections``: valid selection rows and square selections at a pose."""
+from ..conventions import POSE_COORDS
+from ..dhj.enumerate import selections_at
+from ..io.jsonable import print_json
+from .jacobian import add_pose_option, engine_and_pose
+from .options import add_engine_options, add_json_option, add_unit_option
+
+
+def add_parser(sub):
+    p = sub.add_parser("selections", help="valid selection rows and square selections at a pose")
+    add_engine_options(p)
+    add_unit_option(p)
+    add_pose_option(p)
+    add_json_option(p)
+    p.add_argument("--top", type=int, default=None, help="list only the N best selections")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    engine, pose = engine_and_pose(args)
+    found = selections_at(engine, pose)
+    selections, total = found["selections"], len(found["selections"])
+    if args.top:
+        selections = selections[: args.top]
+    if args.json:
+        print_json({"pose": dict(zip(POSE_COORDS, found["pose"])), "unit": args.unit, "rows": found["rows"],
+                    "note": found["note"],
+                    "selections": [{k: v for k, v in s.items() if k != "rows"} for s in selections]})
+        return
+    print(f"valid rows ({len(found['rows'])}): " + "; ".join(found["rows"]))
+    if found["note"]:
+        print(found["note"])
+    shown = f", best {len(selections)} by cond(J_dh)" if len(selections) < total else ""
+    print(f"valid square selections: {total}{shown}"
+          + (" (pose is singular: no cond)" if found["singular"] else ""))
+    for s in selections:
+        cond = f"{s['cond_Jdh']:12.6g}" if "cond_Jdh" in s else ""
+        print(f"{cond}  {s['selection']}")

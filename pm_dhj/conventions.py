@@ -1,0 +1,154 @@
+"""Conventions: pose and twist names, motion types, Euler angles and the length scaling of poses.
+
+Binding project-wide (``MODEL_2PUS_2PRS.md``):
+
+* pose ``(x, y, z, rx, ry, rz)``: position of the platform centre (world axes, model length
+  unit) and orientation ``R = Rx(rx) @ Ry(ry) @ Rz(rz)`` (intrinsic x-y'-z'', rad);
+* twist ``[v; w]`` (``v_x v_y v_z w_x w_y w_z``): velocity of the platform centre and angular
+  velocity, world axes; a *motion type* such as ``TyTzRxRy`` lists the independent components,
+  the others are dependent (parasitic);
+* a length unit only scales the length coordinates: ``[L, L, L, 1, 1, 1]``.
+"""
+import re
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.spatial.transform import Rotation
+
+from .errors import InputError
+
+LENGTH_COORDS = ("x", "y", "z")
+ANGLE_COORDS = ("rx", "ry", "rz")
+POSE_COORDS = LENGTH_COORDS + ANGLE_COORDS
+"""Names of the six pose coordinates, in array order."""
+
+TWIST_NAMES = ("v_x", "v_y", "v_z", "w_x", "w_y", "w_z")
+"""Names of the six twist components, in array order."""
+
+_TOKEN = re.compile(r"([TR])([xyz])")
+
+
+def length_weights(scale):
+    """``[s, s, s, 1, 1, 1]``: multiplies a pose (or a twist) to express its lengths ``s``-fold.
+
+    >>> length_weights(1000.0).tolist()
+    [1000.0, 1000.0, 1000.0, 1.0, 1.0, 1.0]
+    """
+    return np.array([scale, scale, scale, 1.0, 1.0, 1.0])
+
+
+def scale_poses(poses, scale):
+    """Poses ``(..., 6)`` with their length coordinates multiplied by ``scale`` (m -> mm: 1000)."""
+    return np.asarray(poses, dtype=float) * length_weights(scale)
+
+
+@dataclass(frozen=True)
+class MotionType:
+    """Independent and dependent twist components of a mechanism.
+
+    >>> m = MotionType.parse("TyTzRxRy")
+    >>> m.independent, m.dependent
+    ((1, 2, 3, 4), (0, 5))
+    """
+
+    name: str
+    independent: tuple
+
+    @classmethod
+    def parse(cls, text):
+        """``"TyTzRxRy"`` -> MotionType; an :class:`InputError` names a malformed text."""
+        text = str(text).strip()
+        tokens = _TOKEN.findall(text)
+        if not tokens or "".join(a + b for a, b in tokens) != text:
+            raise InputError(
+                f"motion type {text!r}: write it as e.g. TyTzRxRy (T/R followed by x/y/z)"
+            )
+        indices = [(0 if kind == "T" else 3) + "xyz".index(axis) for kind, axis in tokens]
+        if len(set(indices)) != len(indices):
+            raise InputError(f"motion type {text!r}: a component is listed twice")
+        return cls(text, tuple(sorted(indices)))
+
+    @property
+    def dof(self):
+        return len(self.independent)
+
+    @property
+    def dependent(self):
+        return tuple(i for i in range(6) if i not in self.independent)
+
+    @property
+    def dependent_coords(self):
+        """Pose coordinates (of x, y, z, rx, ry, rz) that the loops fix."""
+        return tuple(POSE_COORDS[i] for i in self.dependent)
+
+
+def euler_xyz_to_matrix(rx, ry, rz):
+    """Rotation matrix ``Rx(rx) @ Ry(ry) @ Rz(rz)`` (intrinsic x-y'-z'', SciPy's ``"XYZ"``).
+
+    Parameters
+    ----------
+    rx, ry, rz : array_like, broadcastable shapes (...), rad
+
+    Returns
+    -------
+    array, shape (..., 3, 3)
+
+    >>> np.round(euler_xyz_to_matrix(0.0, 0.0, np.pi / 2) @ [1.0, 0, 0], 12)
+    array([0., 1., 0.])
+    """
+    angles = np.stack(np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (rx, ry, rz))), -1)
+    flat = Rotation.from_euler("XYZ", angles.reshape(-1, 3)).as_matrix()
+    return flat.reshape(angles.shape[:-1] + (3, 3))
+
+
+def matrix_to_euler_xyz(rot):
+    """Inverse of :func:`euler_xyz_to_matrix` on the branch ``|ry| <= pi/2``.
+
+    Parameters
+    ----------
+    rot : array, shape (..., 3, 3)
+
+    Returns
+    -------
+    array, shape (..., 3): ``(rx, ry, rz)``
+
+    One matrix goes through Pinocchio (a hot path of the loop closure): ``R^T = Rz(-rz) Ry(-ry)
+    Rx(-rx)`` is URDF's roll-pitch-yaw of ``(-rx, -ry, -rz)``. Batches go through SciPy.
+
+    >>> np.round(matrix_to_euler_xyz(euler_xyz_to_matrix(0.1, -0.2, 0.3)), 12).tolist()
+    [0.1, -0.2, 0.3]
+    """
+    rot = np.asarray(rot, dtype=float)
+    if rot.ndim == 2:
+        return -pin.rpy.matrixToRpy(rot.T)
+    flat = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_euler("XYZ")
+    return flat.reshape(rot.shape[:-2] + (3,))
+
+
+def euler_rate_matrix(rx, ry):
+    """Matrix ``E`` with ``w = E @ (rx_dot, ry_dot, rz_dot)``, ``w`` in world axes.
+
+    For ``R = Rx Ry Rz`` the columns are ``e_x``, ``Rx e_y`` and ``Rx Ry e_z``.
+
+    Returns
+    -------
+    array, shape (..., 3, 3)
+    """
+    rx, ry = np.broadcast_arrays(np.asarray(rx, float), np.asarray(ry, float))
+    out = np.zeros(rx.shape + (3, 3))
+    out[..., 0, 0] = 1.0
+    out[..., 1, 1], out[..., 2, 1] = np.cos(rx), np.sin(rx)
+    out[..., 0, 2] = np.sin(ry)
+    out[..., 1, 2] = -np.sin(rx) * np.cos(ry)
+    out[..., 2, 2] = np.cos(rx) * np.cos(ry)
+    return out
+
+
+def euler_rate_inverse(rx, ry):
+    """``E^-1`` of :func:`euler_rate_matrix` for one pose (3, 3): ``w -> angle rates``.
+
+    Closed form (the lower 2x2 block of ``E`` has determinant ``cos(ry)``).
+    """
+    sx, cx, sy, cy = np.sin(rx), np.cos(rx), np.sin(ry), np.cos(ry)
+    return np.array([[1.0, sy * sx / cy, -sy * cx / cy], [0.0, cx, sx], [0.0, -sx / cy, cx / cy]])

@@ -1,0 +1,131 @@
+"""DHJ stage, enumeration: every valid selection row and square selection at a pose."""
+import itertools
+import math
+
+import numpy as np
+
+from ..errors import SelectionError
+from ..spatial import point_velocity_rows
+from .grammar import SelectionSpec, Term
+from .evaluate import query
+from .selection import RANK_RCOND, ZERO_TOL, column_scale, term_weights
+
+def candidate_rows(points, motion):
+    """Every valid single-term row at one pose: single components and pair virtual points.
+
+    Parameters
+    ----------
+    points : array, shape (m, 3)
+
+    Returns
+    -------
+    list of (str, array (6,)): the row's spec text and its row of ``S V_p``; rows that give the
+    same ``S V_p`` row as an earlier one (e.g. ``y@(1,2)`` when it collapses onto point 2) are
+    dropped.
+    """
+    points = np.asarray(points, dtype=float)
+    m = points.shape[0]
+    terms = [Term(d, pts) for d in range(3)
+             for pts in [(p,) for p in range(m)] + list(itertools.combinations(range(m), 2))]
+    found = []
+    scale = column_scale(points[None])[0]
+    for term in terms:
+        weights, exact = term_weights(points[None], term, motion.dependent)
+        if not exact[0]:
+            continue
+        rows = point_velocity_rows(points[list(term.points)])[:, term.direction, :]
+        row = weights[0] @ rows
+        if np.any(np.abs(row[list(motion.dependent)] * scale[list(motion.dependent)]) >= ZERO_TOL):
+            continue
+        if any(np.abs((row - other) * scale).max() < 1e-9 for _, other in found):
+            continue
+        found.append((term.label(), row))
+    return found
+
+
+def term_row(points, text, motion):
+    """The ``S V_p`` row (N, 6) of a single-term row spec at a batch of poses, NaN where the
+    term's virtual point does not exist or a dependent component does not drop out."""
+    points = np.asarray(points, dtype=float)
+    (term,), = SelectionSpec.parse(text, points.shape[-2]).rows
+    weights, exact = term_weights(points, term, motion.dependent)
+    rows = np.einsum("nk,nkj->nj", weights,
+                     point_velocity_rows(points[:, list(term.points)])[:, :, term.direction, :])
+    dep = list(motion.dependent)
+    leak = np.any(np.abs(rows[:, dep] * column_scale(points)[:, dep]) >= ZERO_TOL, axis=-1)
+    rows[~exact | leak] = np.nan
+    return rows
+
+
+MAX_COMBINATIONS = 100_000
+"""Square selections enumerated at most; beyond it only single-component rows are combined."""
+
+
+def selection_candidates(points, motion, max_combinations=MAX_COMBINATIONS):
+    """The rows :func:`square_selections` combines, and a note if pair rows had to be left out.
+
+    With ``n`` candidate rows there are ``C(n, f)`` square selections: 66 million for a 6-UPS
+    with its pair virtual points. Past ``max_combinations`` only single components are used.
+    """
+    cands = candidate_rows(points, motion)
+    total = math.comb(len(cands), motion.dof)
+    if total <= max_combinations:
+        return cands, ""
+    singles = [c for c in cands if "(" not in c[0]]
+    if math.comb(len(singles), motion.dof) > max_combinations:
+        raise SelectionError(f"{len(singles)} single-component rows give {math.comb(len(singles), motion.dof):,} "
+                             f"square selections, more than {max_combinations:,}; give a selection spec instead")
+    return singles, (f"pair virtual points left out: {len(cands)} rows would give {total:,} square selections "
+                     f"(more than {max_combinations:,}); the {len(singles)} single components are combined")
+
+
+def square_selections(points, motion, forward_jac=None, candidates=None):
+    """Every valid square selection built from :func:`candidate_rows` at one pose.
+
+    Parameters
+    ----------
+    points : array (m, 3)
+    motion : MotionType
+    forward_jac : array (6, f), optional
+        ``J_a`` at the pose; when given, each selection carries ``cond(J_dh)`` and the list is
+        sorted by it.
+    candidates : list, optional
+        Rows to combine (default: :func:`selection_candidates`).
+
+    Returns
+    -------
+    list of dict with ``selection`` (spec text), ``rows`` and, with ``forward_jac``, ``cond_Jdh``.
+    """
+    cands = selection_candidates(points, motion)[0] if candidates is None else candidates
+    if len(cands) < motion.dof:
+        return []
+    rows = np.array([r for _, r in cands])
+    combos = np.array(list(itertools.combinations(range(len(cands)), motion.dof)))
+    scale = column_scale(np.asarray(points, float)[None])[0]
+    blocks = (rows * scale)[combos][..., list(motion.independent)]
+    sv = np.linalg.svd(blocks, compute_uv=False)
+    keep = sv[:, -1] >= RANK_RCOND * sv[:, 0]
+    out = [{"selection": "; ".join(cands[k][0] for k in combo), "rows": rows[combo]}
+           for combo in combos[keep]]
+    if forward_jac is not None:
+        jdh = rows[combos[keep]] @ forward_jac
+        svj = np.linalg.svd(jdh, compute_uv=False)
+        for item, s in zip(out, svj):
+            item["cond_Jdh"] = float(s[0] / s[-1])
+        out.sort(key=lambda item: item["cond_Jdh"])
+    return out
+
+
+def selections_at(engine, pose):
+    """Every valid row and square selection of ``engine`` at one pose (dict or (6,), as for
+    :func:`~pm_dhj.dhj.evaluate.query`), best ``cond(J_dh)`` first.
+
+    Returns a dict: ``pose`` (6,) solved, ``rows`` (spec texts), ``note`` (why pair rows were
+    left out, or ""), ``selections`` (list of dicts with ``selection``, ``rows`` and, where
+    the pose is regular, ``cond_Jdh``) and ``singular``.
+    """
+    at = query(engine, pose=pose, allow_singular=True)
+    rows = [text for text, _ in candidate_rows(at.points, engine.motion)]
+    cands, note = selection_candidates(at.points, engine.motion)
+    found = square_selections(at.points, engine.motion, None if at.singular else at.Ja, cands)
+    return {"pose": at.pose, "rows": rows, "note": note, "selections": found, "singular": at.singular}

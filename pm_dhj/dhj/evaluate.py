@@ -1,0 +1,251 @@
+"""DHJ stage, evaluation: a pose batch from an engine's ``G^T`` to ``J_a``, ``S``, ``J_dh``, indices.
+
+Engines only provide a :class:`~pm_dhj.kinematics.engine.KinematicState`; everything after
+``G^T`` is common and lives here. :func:`query` is the one-configuration front door.
+"""
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..conventions import POSE_COORDS
+from ..errors import InputError, SelectionError, UnreachablePoseError
+from ..spatial import point_velocity_matrix
+from .forward_jacobian import forward_jacobian, is_singular, singular_values
+from .indices import (condition_number, dimensionally_homogeneous_jacobian,
+                      frobenius_condition_number, local_conditioning_index, manipulability)
+from .selection import compile_selection
+
+STATUS_OK, STATUS_UNREACHABLE, STATUS_SINGULAR, STATUS_BAD_SELECTION = (
+    "ok", "unreachable", "singular", "invalid-selection")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Every matrix and index at a batch of N poses, in the engine's length unit.
+
+    Matrices refer the twist to the platform centre in world axes. ``status`` is one of
+    ``ok``, ``unreachable``, ``singular`` (``G^T`` or ``J_dh`` singular: type II) or
+    ``invalid-selection``; ``problems`` says why in words.
+    """
+
+    state: object
+    selection: object
+    GT: np.ndarray
+    Ja: np.ndarray
+    Vp: np.ndarray
+    S: np.ndarray
+    Jdh: np.ndarray
+    sv_G: np.ndarray
+    sv_Jdh: np.ndarray
+    cond_G: np.ndarray
+    cond_Jdh: np.ndarray
+    cond_fro_Jdh: np.ndarray
+    lci: np.ndarray
+    manipulability: np.ndarray
+    status: np.ndarray
+    problems: list
+
+    @property
+    def singular(self):
+        return self.status == STATUS_SINGULAR
+
+    @property
+    def reachable(self):
+        return self.status != STATUS_UNREACHABLE
+
+    def require_reachable(self):
+        """Raise :class:`UnreachablePoseError` for the first unreachable pose (naming its limb)."""
+        for i in np.flatnonzero(~self.state.reachable)[:1]:
+            problem = self.state.problems[i]
+            raise UnreachablePoseError(str(problem), limb=getattr(problem, "limb", None),
+                                       pose=self.state.pose[i])
+
+    def at(self, i):
+        """The results of pose ``i`` as a :class:`PoseJacobians` value object."""
+        return PoseJacobians(
+            pose=self.state.pose[i], q=self.state.q[i], points=self.state.points[i], GT=self.GT[i], Ja=self.Ja[i],
+            Vp=self.Vp[i], S=self.S[i], Jdh=self.Jdh[i], cond_G=float(self.cond_G[i]),
+            cond_Jdh=float(self.cond_Jdh[i]), cond_fro_Jdh=float(self.cond_fro_Jdh[i]), lci_Jdh=float(self.lci[i]),
+            manipulability_Jdh=float(self.manipulability[i]), singular_values_G=self.sv_G[i],
+            singular_values_Jdh=self.sv_Jdh[i], singular=bool(self.singular[i]), status=str(self.status[i]),
+            problem=self.problems[i], selection=str(self.selection.spec))
+
+
+@dataclass(frozen=True)
+class PoseJacobians:
+    """Everything at one pose: pose ``(x, y, z, rx, ry, rz)`` with the dependent coordinates
+    solved, actuated joints ``q``, platform points (m, 3), ``G^T`` (6, 6), ``J_a`` (6, f),
+    ``V_p`` (3m, 6), ``S`` (f, 3m), ``J_dh`` (f, f) (twist ``[v; w]`` at the platform centre,
+    world axes; the engine's length unit) and the indices."""
+
+    pose: np.ndarray
+    q: np.ndarray
+    points: np.ndarray
+    GT: np.ndarray
+    Ja: np.ndarray
+    Vp: np.ndarray
+    S: np.ndarray
+    Jdh: np.ndarray
+    cond_G: float
+    cond_Jdh: float
+    cond_fro_Jdh: float
+    lci_Jdh: float
+    manipulability_Jdh: float
+    singular_values_G: np.ndarray
+    singular_values_Jdh: np.ndarray
+    singular: bool
+    status: str
+    problem: str
+    selection: str
+
+    def as_record(self, engine):
+        """A flat dict of this result (what ``pm-dhj jacobian --json`` prints), with the
+        engine's kind, name, unit and motion, and the pose by coordinate name."""
+        record = asdict(self)
+        record.update(engine=engine.kind, model=engine.name, unit=engine.length_unit,
+                      motion=engine.motion.name, pose=dict(zip(POSE_COORDS, self.pose)))
+        return record
+
+
+def selection_of(engine, selection=None):
+    """``selection``, else the engine's default; a SelectionError if neither exists."""
+    chosen = selection if selection is not None else engine.default_selection
+    if not chosen:
+        raise SelectionError(f"{engine.name}: the model declares no default selection; give one, "
+                             "e.g. 'y@(1,3); z@1; z@2; z@3'")
+    return chosen
+
+
+def evaluate(engine, poses, selection=None, allow_singular=False):
+    """Evaluate ``engine`` at ``poses`` with an extended selection spec (default: the model's).
+
+    Parameters
+    ----------
+    engine : Engine
+    poses : array (N, 6)
+        ``x, y, z, rx, ry, rz`` in the engine's length unit and rad.
+    selection : str, optional
+
+    Never raises for a bad pose: unreachable or singular poses are marked in ``status``.
+    Raises :class:`~pm_dhj.errors.SelectionError` only for a malformed spec or one with the
+    wrong number of rows, :class:`~pm_dhj.errors.InputError` for poses that are not (N, 6)
+    finite numbers.
+    """
+    selection = selection_of(engine, selection)
+    state = engine.evaluate(check_poses(poses))
+    return evaluate_state(state, engine.n_actuated, engine.motion, selection, allow_singular)
+
+
+def check_poses(poses):
+    """``poses`` as a float array (N, 6) of finite ``x, y, z, rx, ry, rz``, or an InputError."""
+    try:
+        poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    except (TypeError, ValueError):
+        raise InputError("poses: not an array of numbers; give shape (N, 6): x, y, z, rx, ry, rz") from None
+    if poses.ndim != 2 or poses.shape[1] != 6:
+        raise InputError(f"poses: shape {poses.shape}; give (N, 6): x, y, z, rx, ry, rz")
+    bad = np.flatnonzero(~np.all(np.isfinite(poses), axis=1))
+    if bad.size:
+        raise InputError(f"poses: pose {bad[0]} is not finite: {poses[bad[0]].tolist()}")
+    return poses
+
+
+def query(engine, pose=None, actuated=None, selection=None, allow_singular=False):
+    """``J_dh`` (and ``G``, ``J_a``, indices) at one configuration -> :class:`PoseJacobians`.
+
+    Parameters
+    ----------
+    pose : array (6,) or dict, optional
+        ``x, y, z, rx, ry, rz`` (engine's length unit, rad), or a dict of some of them (the
+        others 0). Dependent coordinates are solved by the loops; one that is given (a dict key,
+        or a non-zero entry of the array) must agree with the solution.
+    actuated : array (f,), optional
+        Actuated joint values instead of a pose (forward closure; the home's assembly mode).
+    selection : str, optional
+        Default: the model's.
+
+    Raises :class:`~pm_dhj.errors.UnreachablePoseError` if the pose cannot be reached or a
+    given dependent coordinate disagrees with the loops.
+    """
+    if (pose is None) == (actuated is None):
+        raise InputError("query: give exactly one of pose= and actuated=")
+    if actuated is not None:
+        pose, given = engine.pose_from_actuators(actuated), ()
+    else:
+        pose, given = _pose_and_given(pose)
+    ev = evaluate(engine, pose[None], selection, allow_singular)
+    ev.require_reachable()
+    check_dependent_coordinates(engine, pose, ev.state.pose[0], given)
+    if ev.status[0] == STATUS_BAD_SELECTION:
+        problem = ev.problems[0]
+        raise SelectionError(f"selection {str(ev.selection.spec)!r} at this pose: {problem}",
+                             row=getattr(problem, "row", None), rows=getattr(problem, "rows", None))
+    return ev.at(0)
+
+
+def _pose_and_given(pose):
+    """A pose (dict or array) -> array (6,) and the names of the coordinates it sets."""
+    if isinstance(pose, dict):
+        unknown = set(pose) - set(POSE_COORDS)
+        if unknown:
+            raise InputError(f"pose: unknown coordinates {sorted(unknown)}; use {', '.join(POSE_COORDS)}")
+        array = np.array([pose.get(c, 0.0) for c in POSE_COORDS], dtype=float)
+        return check_poses(array)[0], tuple(pose)
+    array = check_poses(pose)
+    if len(array) != 1:
+        raise InputError(f"pose: {len(array)} poses given; query takes one (use evaluate for a batch)")
+    return array[0], tuple(c for c, v in zip(POSE_COORDS, array[0]) if v != 0.0)
+
+
+def check_dependent_coordinates(engine, pose, solved, given):
+    """A dependent coordinate the user set must equal the value the loops force (relative to the
+    model's size for lengths)."""
+    for c in engine.motion.dependent_coords:
+        k = POSE_COORDS.index(c)
+        tol = 1e-8 * (1.0 if k >= 3 else engine.size)
+        if c in given and abs(solved[k] - pose[k]) > tol:
+            raise UnreachablePoseError(
+                f"pose: {c} is dependent for motion {engine.motion.name}; the loops force "
+                f"{c}={solved[k]:.12g}, not {pose[k]:.12g} (leave it out)", pose=pose)
+
+
+def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
+    """The common part of :func:`evaluate` from an engine's :class:`KinematicState`."""
+    reach = state.reachable
+    gt = np.where(reach[:, None, None], state.inverse_jacobian_t, np.eye(6))
+    sv_g = singular_values(gt)
+    sing_g = is_singular(sv_g) | ~reach
+    ja = forward_jacobian(gt, n_actuated, singular=sing_g)
+    points = np.where(reach[:, None, None], state.points, 0.0)
+    points = np.where(np.isfinite(points), points, 0.0)
+    compiled = compile_selection(selection, points, motion, allow_singular=True)
+    vp = point_velocity_matrix(points)
+    jdh = dimensionally_homogeneous_jacobian(compiled.matrix, vp, np.where(sing_g[:, None, None], 0.0, ja))
+    sv_j = singular_values(jdh)
+    sing = sing_g | is_singular(sv_j)
+    cond_j = np.where(sing, np.inf, condition_number(sv_j))
+    status, problems = _status(state, compiled, sing, allow_singular)
+    # Where G^T is singular J_a does not exist: J_dh and its singular values are undefined.
+    sv_g[~reach], sv_j[sing_g], jdh[sing_g] = np.nan, np.nan, np.nan
+    return Evaluation(
+        state=state, selection=compiled, GT=state.inverse_jacobian_t, Ja=ja, Vp=vp, S=compiled.matrix,
+        Jdh=jdh, sv_G=sv_g, sv_Jdh=sv_j,
+        cond_G=np.where(reach, np.where(is_singular(sv_g), np.inf, condition_number(sv_g)), np.nan),
+        cond_Jdh=np.where(reach, cond_j, np.nan),
+        cond_fro_Jdh=np.where(reach, np.where(sing, np.inf, frobenius_condition_number(sv_j)), np.nan),
+        lci=np.where(reach, local_conditioning_index(cond_j), np.nan),
+        manipulability=np.where(reach, np.where(sing, 0.0, manipulability(sv_j)), np.nan),
+        status=status, problems=problems)
+
+
+def _status(state, compiled, singular, allow_singular):
+    """Per-pose status; an invalid selection counts as such unless ``allow_singular``."""
+    bad_sel = ~compiled.valid & ~np.asarray(allow_singular, dtype=bool)
+    status = np.select([~state.reachable, bad_sel, singular],
+                       [STATUS_UNREACHABLE, STATUS_BAD_SELECTION, STATUS_SINGULAR], STATUS_OK)
+    problems = [
+        state.problems[i] if not state.reachable[i]
+        else compiled.problems[i] or ("singular: G^T or J_dh loses rank (parallel singularity)"
+                                      if singular[i] else "")
+        for i in range(len(status))]
+    return status, problems

@@ -1,0 +1,50 @@
+"""DHJ stage, forward Jacobian: constraint-compatible ``J_a`` from the screw-based ``G^T``.
+
+Seed eq. (irk_std): ``[q_dot; 0] = G^T x_dot`` with ``G^T = [G_a^T; G_c^T]`` (actuation rows
+first). Seed eq. (frk_std): ``x_dot = J [q_dot; 0]`` with ``J = (G^T)^-1``, so ``J_a`` is the
+first ``f`` columns of ``J``. It is found by a linear solve, never an explicit inverse, and does
+not depend on which basis of the constraint rows ``G_c^T`` is used.
+"""
+import numpy as np
+
+RCOND_SINGULAR = 1e-12
+"""Reciprocal condition number below which a matrix is treated as singular."""
+
+
+def singular_values(matrices):
+    """Singular values, descending, of a batch of matrices, shape ``(..., min(r, c))``."""
+    return np.linalg.svd(matrices, compute_uv=False)
+
+
+def is_singular(sv, rcond=RCOND_SINGULAR):
+    """True where ``sv_min / sv_max < rcond`` (or the matrix is zero / not finite)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = sv[..., -1] / sv[..., 0]
+    return ~(ratio >= rcond)
+
+
+def forward_jacobian(inverse_jacobian_t, n_actuated, singular=None):
+    """``J_a`` = first ``n_actuated`` columns of ``(G^T)^-1`` (seed eq. frk_std, frk_simp).
+
+    Parameters
+    ----------
+    inverse_jacobian_t : array, shape (..., 6, 6)
+        ``G^T``, actuation rows first, twist ``[v; w]`` at the platform centre.
+    n_actuated : int
+        Number ``f`` of actuation rows.
+    singular : bool array, shape (...), optional
+        Poses already known to be singular; their ``J_a`` is NaN instead of raising.
+
+    Returns
+    -------
+    array, shape (..., 6, f)
+        ``x_dot = J_a q_dot``.
+    """
+    gt = np.asarray(inverse_jacobian_t, dtype=float)
+    if singular is None:
+        singular = is_singular(singular_values(gt))
+    safe = np.where(singular[..., None, None], np.eye(6), gt)
+    rhs = np.broadcast_to(np.eye(6)[:, :n_actuated], gt.shape[:-2] + (6, n_actuated))
+    ja = np.linalg.solve(safe, rhs)
+    ja[singular] = np.nan
+    return ja

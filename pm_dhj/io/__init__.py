@@ -1,0 +1,6 @@
+"""Output stage: CSV tables, JSON, sweep and design reports (PNG, Markdown), atomic writes."""
+from .atomic import atomic_folder, atomic_write_text
+from .jsonable import dumps, print_json, to_jsonable
+from .tables import write_csv
+
+__all__ = ["atomic_folder", "atomic_write_text", "dumps", "print_json", "to_jsonable", "write_csv"]

@@ -1,0 +1,43 @@
+"""Output stage, design report: ``designs.csv``, ``design_summary.json`` and ``designs.png``."""
+import matplotlib
+import matplotlib.pyplot as plt
+
+from ..study.designs import summarize
+from .atomic import atomic_folder
+from .jsonable import dumps
+from .tables import write_design_csv
+
+matplotlib.use("Agg")  # files only, never a window
+FILES = ["designs.csv", "designs.png", "design_summary.json"]
+
+
+def write_outputs(study, out, min_reach=1.0):
+    """Write the design study's files into ``out`` atomically. Returns the summary."""
+    with atomic_folder(out, prefix=".designs-") as tmp:
+        write_design_csv(study, tmp / "designs.csv")
+        plot_designs(study, tmp / "designs.png")
+        summary = summarize(study, min_reach)
+        summary["files"] = list(FILES)
+        (tmp / "design_summary.json").write_text(dumps(summary))
+    return summary
+
+
+def plot_designs(study, path):
+    """GCI of J_dh against GCI of G, one panel per unit, best designs by each circled."""
+    fig, axes = plt.subplots(1, len(study.units), figsize=(5.2 * len(study.units), 4.4), dpi=100,
+                             squeeze=False, layout="constrained")
+    for ax, unit in zip(axes[0], study.units):
+        m = study.metrics[unit]
+        ax.scatter(m["gci_G"], m["gci_Jdh"], s=12)
+        for index, color, label in (("gci_Jdh", "red", "best by GCI(J_dh)"),
+                                    ("gci_G", "orange", "best by GCI(G)")):
+            k = study.best(unit, index)
+            if k is not None:
+                ax.scatter([m["gci_G"][k]], [m["gci_Jdh"][k]], s=90, facecolors="none",
+                           edgecolors=color, label=label)
+        ax.set_xlabel(f"GCI of G, lengths in {unit}")
+        ax.set_ylabel("GCI of J_dh (unit-free)")
+        ax.set_title(f"{len(study.designs)} designs of {study.mechanism} ({unit})")
+        ax.legend(fontsize=8)
+    fig.savefig(path)
+    plt.close(fig)

@@ -1,0 +1,259 @@
+"""Output stage, sweep report: ``summary.json``, PNG heat maps and ``report.md`` (plus the CSVs).
+
+Everything is first written into a temporary folder inside ``out`` and then moved into place
+(:func:`~pm_dhj.io.atomic.atomic_folder`), so a crash never leaves half a file; an interrupted
+sweep still writes what it computed.
+"""
+from pathlib import Path
+
+import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.colors import ListedColormap, LogNorm
+from matplotlib.patches import Patch
+
+from ..dhj.indices import global_conditioning_index
+from .atomic import atomic_folder
+from .jsonable import dumps
+from .tables import CSV_NAME, SELECTIONS_NAME, write_csv, write_selection_csv
+
+matplotlib.use("Agg")  # files only, never a window
+SUMMARY_NAME, REPORT_NAME = "summary.json", "report.md"
+SINGULAR_COLOR, UNREACHABLE_COLOR, INVALID_COLOR = "#ff00ff", "#c8c8c8", "#ffa500"
+
+
+def _stats(values):
+    finite = values[np.isfinite(values)]
+    if not finite.size:
+        return {"min": None, "median": None, "max": None}
+    return {"min": float(finite.min()), "median": float(np.median(finite)), "max": float(finite.max())}
+
+
+def summarize(result):
+    """The numbers ``summary.json`` and ``report.md`` state."""
+    per_unit = {}
+    for unit in result.units:
+        d, status = result.data[unit], result.data[unit]["status"]
+        ok = status == "ok"
+        computed = status != "skipped"
+        n = max(int(computed.sum()), 1)
+        per_unit[unit] = {
+            "n_poses": int(computed.sum()), "n_ok": int(ok.sum()),
+            "share_singular": float((status == "singular").sum() / n),
+            "share_unreachable": float((status == "unreachable").sum() / n),
+            "share_invalid_selection": float((status == "invalid-selection").sum() / n),
+            "cond_G": _stats(d["cond_G"][ok]), "cond_Jdh": _stats(d["cond_Jdh"][ok]),
+            "cond_fro_Jdh": _stats(d["cond_fro_Jdh"][ok]), "lci": _stats(d["lci"][ok]),
+            "gci": global_conditioning_index(d["lci"], computed & (status != "unreachable")),
+        }
+    out = {"model": result.model, "engine": result.engine, "motion": result.motion, "selection": result.selection,
+           "units": list(result.units), "interrupted": result.interrupted, "grid": _grid_summary(result.grid),
+           "per_unit": per_unit, "z_invariance_max_rel_diff_cond_Jdh": _z_invariance(result)}
+    if {"m", "mm"} <= set(result.units):
+        out["unit_invariance"] = _unit_invariance(result)
+    if result.selection_study is not None:
+        out["selection_study"] = _selection_summary(result)
+    return out
+
+
+def _grid_summary(grid):
+    def axis(values, scale=1.0):
+        return {"min": float(values.min() * scale), "max": float(values.max() * scale), "count": len(values)}
+    return {"y_m": axis(grid.y), "z_m": axis(grid.z), "rx_deg": axis(grid.rx, 180 / np.pi),
+            "ry_deg": axis(grid.ry, 180 / np.pi), "n_poses": grid.size}
+
+
+def _unit_invariance(result):
+    m, mm = result.data["m"], result.data["mm"]
+    both = (m["status"] == "ok") & (mm["status"] == "ok")
+    rel = np.abs(mm["cond_Jdh"][both] - m["cond_Jdh"][both]) / m["cond_Jdh"][both]
+    ratio = mm["cond_G"][both] / m["cond_G"][both]
+    return {"cond_Jdh_max_rel_diff_mm_vs_m": float(rel.max()) if rel.size else None,
+            "cond_G_ratio_mm_over_m": _stats(ratio),
+            "status_identical": bool(np.array_equal(m["status"], mm["status"]))}
+
+
+def _z_invariance(result):
+    d = result.data[result.units[0]]
+    cond = np.where(d["status"] == "ok", d["cond_Jdh"], np.nan)
+    if cond.shape[1] < 2:
+        return None
+    ref = cond[:, :1]
+    with np.errstate(invalid="ignore"):
+        rel = np.abs(cond - ref) / ref
+    return float(np.nanmax(rel)) if np.isfinite(rel).any() else None
+
+
+def _selection_summary(result):
+    unit = result.units[0]
+    study = result.selection_study
+    gcis = np.array([s[unit]["gci"] for s in study])
+    medians = np.array([s[unit]["median"] for s in study])
+    diffs = [s.get("max_rel_diff_units") for s in study if s.get("max_rel_diff_units") is not None]
+    return {
+        "n_valid_selections": len(study), "unit": unit,
+        "gci": _stats(gcis), "median_cond_Jdh": _stats(medians),
+        "best": study[0]["selection"] if study else None, "worst": study[-1]["selection"] if study else None,
+        "same_result_claim_holds": bool(len(study) < 2 or np.ptp(gcis) <= 1e-6 * np.abs(gcis).max()),
+        "each_unit_invariant_max_rel_diff": max(diffs) if diffs else None,
+        "note": study[0].get("note", "") if study else "",
+    }
+
+
+def _slice(result, unit, name):
+    """(rx, ry) map at the middle z and the first y."""
+    iz = len(result.grid.z) // 2
+    return result.data[unit][name][0, iz], result.data[unit]["status"][0, iz]
+
+
+def _heat_map(ax, result, unit, name, norm, label):
+    values, status = _slice(result, unit, name)
+    rx, ry = np.degrees(result.grid.rx), np.degrees(result.grid.ry)
+    shown = np.ma.masked_where(status != "ok", values)
+    mesh = ax.pcolormesh(ry, rx, shown, norm=norm, cmap="viridis", shading="nearest")
+    for state, color in (("singular", SINGULAR_COLOR), ("unreachable", UNREACHABLE_COLOR),
+                         ("invalid-selection", INVALID_COLOR)):
+        mask = status == state
+        if mask.any():
+            ax.pcolormesh(ry, rx, np.ma.masked_where(~mask, np.ones_like(values)), cmap=ListedColormap([color]),
+                          shading="nearest")
+    ax.set_xlabel("ry = psi (deg)")
+    ax.set_ylabel("rx = theta (deg)")
+    ax.set_title(label)
+    return mesh
+
+
+def _legend(fig):
+    fig.legend(handles=[Patch(color=SINGULAR_COLOR, label="singular"),
+                        Patch(color=UNREACHABLE_COLOR, label="unreachable"),
+                        Patch(color=INVALID_COLOR, label="selection invalid")],
+               loc="outside lower center", ncol=3, frameon=False, fontsize=8)
+
+
+def _norm(result, names_units):
+    values = np.concatenate([_slice(result, u, n)[0][_slice(result, u, n)[1] == "ok"] for n, u in names_units])
+    values = values[np.isfinite(values) & (values > 0)]
+    if not values.size:
+        return LogNorm(1, 10)
+    return LogNorm(values.min(), max(values.max(), values.min() * 1.0001))
+
+
+def plot_maps(result, folder):
+    """PNG heat maps: cond(G) per unit, cond(J_dh) of all units side by side. Returns file names."""
+    z_mid = result.grid.z[len(result.grid.z) // 2]
+    files = []
+    for unit in result.units:
+        fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=100, layout="constrained")
+        mesh = _heat_map(ax, result, unit, "cond_G", _norm(result, [("cond_G", unit)]),
+                         f"cond(G), lengths in {unit}  (z = {z_mid * 1000:g} mm)")
+        fig.colorbar(mesh, ax=ax, label=f"cond(G) [{unit}] (log scale)")
+        _legend(fig)
+        name = f"cond_G_{unit}.png"
+        fig.savefig(Path(folder) / name)
+        plt.close(fig)
+        files.append(name)
+    fig, axes = plt.subplots(1, len(result.units), figsize=(5.6 * len(result.units), 5.2), dpi=100, squeeze=False,
+                             layout="constrained")
+    norm = _norm(result, [("cond_Jdh", u) for u in result.units])
+    for ax, unit in zip(axes[0], result.units):
+        mesh = _heat_map(ax, result, unit, "cond_Jdh", norm, f"cond(J_dh), lengths in {unit}")
+    fig.colorbar(mesh, ax=list(axes[0]), label="cond(J_dh) (unit-free, log scale)")
+    _legend(fig)
+    fig.savefig(Path(folder) / "cond_Jdh.png")
+    plt.close(fig)
+    files.append("cond_Jdh.png")
+    if result.selection_study:
+        files.append(_plot_selections(result, folder))
+    return files
+
+
+def _plot_selections(result, folder):
+    unit = result.units[0]
+    study = result.selection_study
+    fig, ax = plt.subplots(figsize=(7.5, 4.5), dpi=100, layout="constrained")
+    med = [s[unit]["median"] for s in study]
+    gci = [s[unit]["gci"] for s in study]
+    ax.scatter(med, gci, s=10)
+    texts = [s["selection"] for s in study]
+    k = texts.index(result.selection) if result.selection in texts else None
+    if k is not None:
+        ax.scatter([med[k]], [gci[k]], s=60, facecolors="none", edgecolors="red", label=f"default: {result.selection}")
+        ax.legend(fontsize=8)
+    ax.set_xscale("log")
+    ax.set_xlabel("median cond(J_dh) over the workspace")
+    ax.set_ylabel("GCI (mean LCI)")
+    ax.set_title(f"{len(study)} valid extended selections: GCI vs median cond(J_dh)")
+    fig.savefig(Path(folder) / "selections.png")
+    plt.close(fig)
+    return "selections.png"
+
+
+def fmt(v, digits=4):
+    """A number for people: ``n/a`` for missing or non-finite values."""
+    return "n/a" if v is None or (isinstance(v, float) and not np.isfinite(v)) else f"{v:.{digits}g}"
+
+
+def report_markdown(summary, files):
+    """``report.md``: the figures and the numbers of the study in words."""
+    lines = [f"# Workspace sweep of {Path(summary['model']).name}", "",
+             f"Engine `{summary['engine']}`, motion {summary['motion']}, extended selection `{summary['selection']}`. "
+             f"Grid: rx {summary['grid']['rx_deg']['min']:g}..{summary['grid']['rx_deg']['max']:g} deg "
+             f"({summary['grid']['rx_deg']['count']}), ry {summary['grid']['ry_deg']['min']:g}.."
+             f"{summary['grid']['ry_deg']['max']:g} deg ({summary['grid']['ry_deg']['count']}), "
+             f"y {summary['grid']['y_m']['min'] * 1000:g}..{summary['grid']['y_m']['max'] * 1000:g} mm, "
+             f"z {summary['grid']['z_m']['min'] * 1000:g}..{summary['grid']['z_m']['max'] * 1000:g} mm "
+             f"({summary['grid']['z_m']['count']}): {summary['grid']['n_poses']} poses per unit."]
+    if summary["interrupted"]:
+        lines += ["", "**The sweep was interrupted: poses marked `skipped` were not computed.**"]
+    lines += ["", "| index | unit | min | median | max |", "|---|---|---|---|---|"]
+    for unit, pu in summary["per_unit"].items():
+        for name in ("cond_G", "cond_Jdh", "lci"):
+            st = pu[name]
+            lines.append(f"| {name} | {unit} | {fmt(st['min'])} | {fmt(st['median'])} | {fmt(st['max'])} |")
+    lines += ["", "| unit | poses | GCI (mean LCI of J_dh) | singular | unreachable |", "|---|---|---|---|---|"]
+    for unit, pu in summary["per_unit"].items():
+        lines.append(f"| {unit} | {pu['n_poses']} | {fmt(pu['gci'])} | {100 * pu['share_singular']:.2f} % | "
+                     f"{100 * pu['share_unreachable']:.2f} % |")
+    ui = summary.get("unit_invariance")
+    if ui:
+        ratio = ui["cond_G_ratio_mm_over_m"]
+        lines += ["", "## Unit invariance", "",
+                  f"- cond(J_dh): largest relative difference mm vs m over all regular poses: "
+                  f"**{fmt(ui['cond_Jdh_max_rel_diff_mm_vs_m'], 3)}** (round-off): J_dh is dimensionally homogeneous.",
+                  f"- cond(G): the ratio mm/m ranges from {fmt(ratio['min'])} to {fmt(ratio['max'])} "
+                  f"(median {fmt(ratio['median'])}): the conventional index depends on the length unit."]
+    if summary.get("z_invariance_max_rel_diff_cond_Jdh") is not None:
+        lines += [f"- z changes no Jacobian: cond(J_dh) differs across z slices by at most "
+                  f"{fmt(summary['z_invariance_max_rel_diff_cond_Jdh'], 3)} (relative)."]
+    sel = summary.get("selection_study")
+    if sel:
+        lines += ["", "## Choice of the extended selection", "",
+                  f"{sel['n_valid_selections']} valid square selections (enumerated at a regular pose). Over the "
+                  f"workspace their GCI ranges from {fmt(sel['gci']['min'])} to {fmt(sel['gci']['max'])} and their "
+                  f"median cond(J_dh) from {fmt(sel['median_cond_Jdh']['min'])} to "
+                  f"{fmt(sel['median_cond_Jdh']['max'])}. Best: `{sel['best']}`; worst: `{sel['worst']}`."
+                  + (f" ({sel['note']}.)" if sel.get("note") else ""),
+                  "", "The paper's claim that another choice gives the same result "
+                  + ("**holds** here." if sel["same_result_claim_holds"] else
+                     "**does not hold**: valid selections give different condition numbers (erratum 4). "
+                     f"Each is unit-invariant (max relative difference mm vs m "
+                     f"{fmt(sel['each_unit_invariant_max_rel_diff'], 3)}).")]
+    lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in files if f.endswith(".png")]
+    lines += ["", "Magenta: singular poses (G^T or J_dh loses rank); grey: unreachable; orange: selection invalid. "
+              "Maps show the middle z slice (z does not change any Jacobian).", ""]
+    return "\n".join(lines)
+
+
+def write_outputs(result, out):
+    """Write CSV, summary.json, PNGs and report.md into ``out`` atomically. Returns the summary."""
+    with atomic_folder(out, prefix=".sweep-") as tmp:
+        write_csv(result, tmp / CSV_NAME)
+        files = [CSV_NAME] + plot_maps(result, tmp)
+        if result.selection_study:
+            write_selection_csv(result, tmp / SELECTIONS_NAME)
+            files.append(SELECTIONS_NAME)
+        summary = summarize(result)
+        summary["files"] = files + [SUMMARY_NAME, REPORT_NAME]
+        (tmp / SUMMARY_NAME).write_text(dumps(summary))
+        (tmp / REPORT_NAME).write_text(report_markdown(summary, files))
+    return summary

@@ -1,0 +1,67 @@
+"""Output stage, tables: the CSV files of sweeps, selection studies and design studies."""
+import csv
+
+import numpy as np
+
+CSV_NAME, SELECTIONS_NAME = "sweep.csv", "selections.csv"
+
+
+def _cell(value):
+    """Full precision for floats (``repr``), text otherwise."""
+    return repr(float(value)) if isinstance(value, (float, np.floating)) else value
+
+
+def csv_columns(n_act):
+    """Column names of ``sweep.csv`` (documented in the README)."""
+    return (["unit", "y", "z", "rx", "ry", "rx_deg", "ry_deg", "x", "rz", "status", "singular"]
+            + [f"q{k + 1}" for k in range(n_act)]
+            + ["cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability"]
+            + [f"sv{k + 1}_Jdh" for k in range(n_act)] + ["problem"])
+
+
+def _csv_rows(result):
+    for unit in result.units:
+        d = result.data[unit]
+        for idx in np.ndindex(result.grid.shape):
+            iy, iz, irx, iry = idx
+            scale = 1000.0 if unit == "mm" else 1.0
+            pose = d["pose"][idx]
+            y, z = result.grid.y[iy] * scale, result.grid.z[iz] * scale
+            rx, ry = result.grid.rx[irx], result.grid.ry[iry]
+            yield ([unit, y, z, rx, ry, np.degrees(rx), np.degrees(ry), pose[0], pose[5], d["status"][idx],
+                    int(d["status"][idx] == "singular")] + list(d["q"][idx])
+                   + [d[k][idx] for k in ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability")]
+                   + list(d["sv_Jdh"][idx]) + [result.problems[unit].get(idx, "")])
+
+
+def write_csv(result, path):
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(csv_columns(result.n_actuated))
+        for row in _csv_rows(result):
+            writer.writerow([_cell(v) for v in row])
+
+
+def write_selection_csv(result, path):
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        cols = ["selection"] + [f"{stat}_{u}" for u in result.units
+                                for stat in ("min", "median", "max", "gci", "invalid_poses")] + ["max_rel_diff_units"]
+        writer.writerow(cols)
+        for item in result.selection_study:
+            writer.writerow([item["selection"]] + [item[u][s] for u in result.units
+                                                   for s in ("min", "median", "max", "gci", "invalid_poses")]
+                            + [item.get("max_rel_diff_units")])
+
+
+
+
+def write_design_csv(study, path):
+    """``designs.csv``: one row per design, parameters in m, then every metric per unit."""
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow([f"{p}_m" for p in study.parameters]
+                        + [f"{m}_{u}" for u in study.units for m in study.metric_names])
+        for k, values in enumerate(study.designs):
+            writer.writerow([_cell(v) for v in values]
+                            + [_cell(study.metrics[u][m][k]) for u in study.units for m in study.metric_names])

@@ -1,0 +1,141 @@
+"""Closed-form engines, shared part: ring geometry, batched Newton for parasitic motion, and
+the :class:`~pm_dhj.kinematics.engine.Engine` interface of every closed-form model."""
+from dataclasses import fields, replace
+from functools import partial
+
+import numpy as np
+
+from ...conventions import euler_xyz_to_matrix
+from ...errors import InputError, Problem
+from ...units import length_scale
+from ..engine import ClosedFormIK, KinematicState
+
+
+def ring(radius, angles):
+    """Points ``radius (cos a, sin a, 0)``, shape (len(angles), 3)."""
+    angles = np.asarray(angles, dtype=float)
+    return radius * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=-1)
+
+
+def tangents(angles):
+    """Unit tangents ``(-sin a, cos a, 0)`` of a ring, shape (len(angles), 3)."""
+    angles = np.asarray(angles, dtype=float)
+    return np.stack([-np.sin(angles), np.cos(angles), np.zeros_like(angles)], axis=-1)
+
+
+def platform_points(pose, local):
+    """``a_i = R a'_i`` (N, m, 3) and ``B_i = p + a_i`` for poses (N, 6) and platform-frame
+    points ``local`` (m, 3); world axes, the model's length unit."""
+    rot = euler_xyz_to_matrix(pose[:, 3], pose[:, 4], pose[:, 5])
+    a = np.einsum("nij,kj->nki", rot, local)
+    return a, pose[:, None, :3] + a
+
+
+def solve_planar_legs(pose, local, tangent, iterations=30, tol=1e-14):
+    """Parasitic ``x, y, rz`` of a 3-leg TzRxRy mechanism whose legs stay in the radial planes:
+    ``(p + R a'_i) . t_i = 0`` for i = 1..3 (batched Newton from 0; R = Rx Ry Rz).
+
+    Returns the full poses (N, 6).
+    """
+    pose = np.array(pose, dtype=float)
+    pose[:, [0, 1, 5]] = 0.0
+    for _ in range(iterations):
+        a, b = platform_points(pose, local)
+        residual = np.einsum("nki,ki->nk", b, tangent)
+        if np.max(np.abs(residual)) < tol:
+            break
+        # d a_i / d rz = R (e_z x a'_i) = (R e_z) x a_i
+        rz_axis = euler_xyz_to_matrix(pose[:, 3], pose[:, 4], pose[:, 5])[:, :, 2]
+        d_rz = np.einsum("nki,ki->nk", np.cross(rz_axis[:, None, :], a), tangent)
+        jac = np.stack([np.broadcast_to(tangent[:, 0], d_rz.shape), np.broadcast_to(tangent[:, 1], d_rz.shape),
+                        d_rz], axis=-1)
+        step = np.linalg.solve(jac, -residual[..., None])[..., 0]
+        pose[:, [0, 1, 5]] += step
+    return pose
+
+
+def actuation_force_rows(force, a, scale):
+    """``[f, a x f] / scale`` per limb (seed eq. irk): wrench rows (N, k, 6) at the platform
+    centre of forces ``f`` (N, k, 3) through the points at offsets ``a`` (N, k, 3)."""
+    return np.concatenate([force, np.cross(a, force)], axis=-1) / scale[..., None]
+
+
+def batched(points, n):
+    """Fixed points (m, 3) repeated for a batch of n poses: (n, m, 3)."""
+    return np.broadcast_to(points, (n,) + np.shape(points))
+
+
+class AnalyticModel:
+    """Closed-form engine: a frozen dataclass whose float fields are lengths (except those in
+    ``_not_lengths``), all in ``length_unit``. Subclasses define ``inverse_kinematics(poses)
+    -> ClosedFormIK`` and ``inverse_jacobian_t(ik) -> (N, 6, 6)``."""
+
+    _not_lengths = ()
+    kind = "analytic"
+    continuation = False
+    registry_name = ""
+
+    @classmethod
+    def length_fields(cls):
+        """Names of the fields that are lengths (geometry and ``home_z``)."""
+        return tuple(f.name for f in fields(cls)
+                     if f.type in (float, "float") and f.name not in cls._not_lengths)
+
+    @classmethod
+    def geometry_fields(cls):
+        """The architecture lengths (``ra``, ``rb``, ``l``, ``h`` where present): what options
+        and design studies may set."""
+        return tuple(name for name in cls.length_fields() if name != "home_z")
+
+    def scaled(self, factor):
+        """The same mechanism with every length multiplied by ``factor`` (m -> mm: 1000)."""
+        return replace(self, **{name: getattr(self, name) * factor for name in self.length_fields()})
+
+    def in_unit(self, unit):
+        """The same mechanism with its lengths expressed in ``unit``."""
+        factor = length_scale(unit) / length_scale(self.length_unit)
+        return replace(self.scaled(factor), length_unit=unit)
+
+    def recipe(self):
+        return partial(AnalyticModel.in_unit, self)
+
+    @property
+    def source(self):
+        return self.registry_name or self.name
+
+    @property
+    def home_pose(self):
+        """The symmetric reference pose ``(0, 0, home_z, 0, 0, 0)`` (also the URDF's home)."""
+        return np.array([0.0, 0.0, self.home_z, 0.0, 0.0, 0.0])
+
+    @property
+    def size(self):
+        return max(getattr(self, name) for name in self.geometry_fields())
+
+    def evaluate(self, poses, warm_start=None, progress=None):
+        """Closed-form IK + ``G^T`` -> :class:`KinematicState` (``warm_start`` is not needed)."""
+        ik = self.inverse_kinematics(np.atleast_2d(np.asarray(poses, dtype=float)))
+        gt = self.inverse_jacobian_t(ik)
+        gt[~ik.reachable] = np.nan
+        if progress is not None:
+            progress(len(ik.pose))
+        return KinematicState(ik.pose, ik.reachable, ik.q, ik.offsets, gt, ik.problems)
+
+    def pose_from_actuators(self, q_actuated):
+        raise InputError(f"{self.name}: the closed form has no forward kinematics; load the URDF "
+                         "(generic engine) to query by actuated joints")
+
+    def limb_geometry(self, pose, q, base, platform, offsets, masks, messages, rod_start=None):
+        """A :class:`ClosedFormIK` whose per-pose problems come from ``masks`` (N,) or (N, m)
+        (per limb: the first failing limb is named) and ``messages(i, limb)``."""
+        n = len(pose)
+        problems = [Problem("")] * n
+        for mask, message in zip(masks, messages):
+            per_limb = np.asarray(mask).ndim == 2
+            for i in np.flatnonzero(np.any(mask, axis=-1) if per_limb else mask):
+                if not problems[i]:
+                    limb = int(np.argmax(mask[i])) + 1 if per_limb else None
+                    problems[i] = Problem(message(i, limb), limb=limb)
+        reachable = np.array([not p for p in problems], dtype=bool)
+        return ClosedFormIK(pose, q, batched(base, n) if np.ndim(base) == 2 else base, platform,
+                            offsets, reachable, problems, rod_start)

@@ -1,0 +1,189 @@
+"""Kinematics stage, loop closure: damped Gauss-Newton on Pinocchio's constraint residuals.
+
+Two problems share one solver (:func:`gauss_newton`):
+
+* inverse (:func:`close_at_pose`): the platform's independent pose coordinates are given;
+  every joint and the dependent coordinates are solved so that all loops close;
+* forward (:func:`close_at_actuators`): the actuated joints are given; the platform pose
+  and every passive joint are solved.
+
+The working mode is the one of the initial guess (warm start from a neighbouring solution).
+"""
+import numpy as np
+import pinocchio as pin
+
+from ..conventions import euler_rate_inverse, matrix_to_euler_xyz
+from ..errors import ClosureError
+
+MAX_ITERATIONS = 50
+TOLERANCE_M = 1e-10
+"""Closure tolerance in metres (scaled with the model's length unit); angles in rad."""
+
+
+def constraint_residual(clm, data, cdatas, q, extra_rows=0):
+    """Stacked loop residuals and their Jacobian (rows: loops in order; columns: nv).
+
+    Runs the kinematics that the constraint calls need (joint placements, joint Jacobians,
+    frame placements) on ``data``. ``extra_rows`` leaves room below for a caller's own rows.
+    """
+    pin.computeJointJacobians(clm.model, data, q)
+    pin.updateFramePlacements(clm.model, data)
+    rows = clm.n_constraint_rows
+    res = np.empty(rows + extra_rows)
+    jac = np.empty((rows + extra_rows, clm.model.nv))
+    for cm, cd, (a, b) in zip(clm.constraint_models, cdatas, clm.loop_rows):
+        cm.calc(clm.model, data, cd)
+        res[a:b] = cd.constraint_position_error
+        jac[a:b] = cm.jacobian(clm.model, data, cd)
+    return res, jac
+
+
+def loop_residuals(clm, residual):
+    """Split a stacked residual into one norm per loop."""
+    return [float(np.linalg.norm(residual[a:b])) for a, b in clm.loop_rows]
+
+
+def gauss_newton(evaluate, q0, integrate, tolerance, weights, step_weights, square=False,
+                 max_iterations=MAX_ITERATIONS):
+    """Minimise ``|W r(q)|`` from ``q0`` by least-squares steps with backtracking.
+
+    ``evaluate(q) -> (r, J)``; ``integrate(q, dq) -> q'``; ``weights`` makes the residual
+    unit-free (1/L on length rows, 1 on angle rows) so that mm and m models take the same steps.
+    ``step_weights`` likewise over the tangent space (1/L on lengths).
+    ``square``: the problem is well-posed (as many independent rows as unknowns), so plain
+    Newton solves are used; otherwise minimum-norm least-squares steps (redundant loops).
+    Returns ``(q, r, iterations)``; the caller decides whether ``r`` is small enough.
+    """
+    q = q0
+    r, jac = evaluate(q)
+    for it in range(max_iterations):
+        if np.max(np.abs(r)) <= tolerance:
+            return q, r, it
+        step = _newton_step(weights[:, None] * jac, -weights * r, square, step_weights)
+        alpha, merit = 1.0, np.linalg.norm(weights * r)
+        while True:
+            q_new = integrate(q, alpha * step)
+            r_new, jac_new = evaluate(q_new)
+            if np.linalg.norm(weights * r_new) < merit or alpha < 1e-3:
+                break
+            alpha *= 0.5
+        q, r, jac = q_new, r_new, jac_new
+    return q, r, max_iterations
+
+
+def _newton_step(jac, rhs, square, step_weights):
+    """A plain solve for a well-posed square system (fast); a truncated minimum-norm lstsq step
+    where the system is redundant, or so ill-conditioned (a singular start) that the plain step
+    would move more than one model size or one radian."""
+    if square and jac.shape[0] == jac.shape[1]:
+        try:
+            step = np.linalg.solve(jac, rhs)
+            if np.max(np.abs(step_weights * step)) <= 1.0:
+                return step
+        except np.linalg.LinAlgError:
+            pass
+    try:
+        return np.linalg.lstsq(jac, rhs, rcond=1e-9)[0]
+    except np.linalg.LinAlgError:
+        return np.zeros(jac.shape[1])
+
+
+def _integrate(clm):
+    return lambda q, dq: pin.integrate(clm.model, q, dq)
+
+
+def _fail(clm, r, what):
+    per_loop = loop_residuals(clm, r[: clm.n_constraint_rows])
+    worst = int(np.argmax(per_loop)) if per_loop else None
+    loop = clm.loops[worst].name if worst is not None else None
+    limb = clm.limb_of_loop(loop) if loop else None
+    where = f"limb {limb} (loop {loop})" if limb else f"loop {loop}"
+    raise ClosureError(f"{where}: {what} does not close: residual {max(per_loop or [0]):.3g} "
+                       f"{clm.length_unit} after {MAX_ITERATIONS} iterations", residual=r, loop=loop,
+                       limb=limb)
+
+
+def close_loops(clm, q0):
+    """Close every loop from ``q0`` with nothing else imposed (minimum-norm steps)."""
+    data, cdatas = clm.new_data()
+    q, r, _ = gauss_newton(lambda q: constraint_residual(clm, data, cdatas, q), q0, _integrate(clm),
+                           clm.tolerance, clm.constraint_weights,
+                           clm.step_weights)
+    if np.max(np.abs(r)) > clm.tolerance:
+        _fail(clm, r, "the home configuration")
+    return q
+
+
+def pose_coordinates(clm, data):
+    """``(x, y, z, rx, ry, rz)`` of the platform frame (after frame placements are updated)."""
+    placement = data.oMf[clm.platform_frame]
+    return np.concatenate([placement.translation, matrix_to_euler_xyz(placement.rotation)])
+
+
+def _pose_residual(clm, data, cdatas, target, indices):
+    rows = clm.n_constraint_rows
+    angular = indices >= 3
+
+    def evaluate(q):
+        res, jac = constraint_residual(clm, data, cdatas, q, extra_rows=len(indices))
+        placement = data.oMf[clm.platform_frame]
+        angles = matrix_to_euler_xyz(placement.rotation)
+        rate_inv = euler_rate_inverse(angles[0], angles[1])
+        coords = np.concatenate([placement.translation, angles])
+        j6 = pin.getFrameJacobian(clm.model, data, clm.platform_frame, pin.LOCAL_WORLD_ALIGNED)
+        j6[3:] = rate_inv @ j6[3:]
+        err = coords[indices] - target[indices]
+        err[angular] = (err[angular] + np.pi) % (2 * np.pi) - np.pi
+        res[rows:] = err
+        jac[rows:] = j6[indices]
+        return res, jac
+    return evaluate
+
+
+def close_at_pose(clm, pose, q0, work=None):
+    """Inverse closure: joints ``q`` with the platform at ``pose``'s independent coordinates.
+
+    Parameters
+    ----------
+    pose : array (6,)
+        Target ``x, y, z, rx, ry, rz`` (model units); the dependent coordinates are solved.
+    q0 : array (nq,)
+        Initial guess (sets the working mode).
+
+    work : (Data, constraint datas), optional
+        Scratch space from ``clm.new_data()``, reused across calls in a sweep.
+
+    Returns
+    -------
+    (q, pose) with ``pose`` the full solved pose. Raises :class:`ClosureError`.
+    """
+    data, cdatas = work or clm.new_data()
+    indices = np.array(clm.motion.independent)
+    evaluate = _pose_residual(clm, data, cdatas, np.asarray(pose, float), indices)
+    weights = np.concatenate([clm.constraint_weights, np.where(indices < 3, 1 / clm.size, 1.0)])
+    q, r, _ = gauss_newton(evaluate, q0, _integrate(clm), clm.tolerance, weights, clm.step_weights, square=True)
+    if np.max(np.abs(r)) > clm.tolerance:
+        _fail(clm, r, "the pose")
+    return q, pose_coordinates(clm, data)
+
+
+def close_at_actuators(clm, q_actuated, q0, work=None):
+    """Forward closure: platform pose and passive joints for given actuated joint values."""
+    data, cdatas = work or clm.new_data()
+    selector = np.zeros((clm.n_actuated, clm.model.nv))
+    selector[np.arange(clm.n_actuated), clm.actuated_idx_v] = 1.0
+    target = np.asarray(q_actuated, float)
+
+    rows = clm.n_constraint_rows
+
+    def evaluate(q):
+        res, jac = constraint_residual(clm, data, cdatas, q, extra_rows=clm.n_actuated)
+        res[rows:], jac[rows:] = q[clm.actuated_idx_q] - target, selector
+        return res, jac
+
+    act_weights = np.where(clm.length_q[clm.actuated_idx_q], 1 / clm.size, 1.0)
+    weights = np.concatenate([clm.constraint_weights, act_weights])
+    q, r, _ = gauss_newton(evaluate, q0, _integrate(clm), clm.tolerance, weights, clm.step_weights, square=True)
+    if np.max(np.abs(r)) > clm.tolerance:
+        _fail(clm, r, "the actuator position")
+    return q, pose_coordinates(clm, data)

@@ -1,0 +1,144 @@
+"""Kinematics stage: the one interface every engine implements, and the results it returns.
+
+An *engine* turns platform poses into what the DHJ stage needs: the solved pose, the actuated
+joints, the platform points and the screw-based inverse Jacobian ``G^T``. Two implement it:
+
+* the closed forms (:mod:`pm_dhj.kinematics.analytic`), batched NumPy, for testing and speed;
+* the generic URDF engine (:class:`pm_dhj.model.loader.ClosedLoopModel`): Pinocchio closes the
+  loops pose by pose and the screw layer (:mod:`pm_dhj.kinematics.screws`) builds ``G^T``.
+
+Code outside an engine talks only to :class:`Engine`; it never asks which engine it has.
+"""
+from dataclasses import dataclass
+from typing import Callable, Optional, Protocol, runtime_checkable
+
+import numpy as np
+
+from ..conventions import MotionType
+
+
+@dataclass(frozen=True)
+class KinematicState:
+    """What an engine returns for a batch of N poses (lengths in the engine's unit).
+
+    Attributes
+    ----------
+    pose : array (N, 6)
+        ``x, y, z, rx, ry, rz`` (length unit, rad) with the dependent coordinates solved.
+    reachable : bool array (N,)
+    q : array (N, f)
+        Actuated joint values (length unit for prismatic joints, rad for revolute ones).
+    points : array (N, m, 3)
+        Offsets ``a_i`` of the platform points from the platform centre, world axes.
+    inverse_jacobian_t : array (N, 6, 6)
+        ``G^T`` (seed eq. irk_std): actuation rows first, twist ``[v; w]`` at the platform
+        centre, world axes; NaN where unreachable.
+    problems : list of :class:`~pm_dhj.errors.Problem`
+        One per pose ("" where reachable); ``limb`` / ``loop`` name the culprit.
+    configurations : array (N, nq), optional
+        Full joint configuration per pose where the engine has one (URDF engine), to draw the
+        pose or to warm-start the next batch.
+    """
+
+    pose: np.ndarray
+    reachable: np.ndarray
+    q: np.ndarray
+    points: np.ndarray
+    inverse_jacobian_t: np.ndarray
+    problems: list
+    configurations: Optional[np.ndarray] = None
+
+    def last_solution(self):
+        """The configuration of the last reachable pose (a warm start), or ``None``."""
+        if self.configurations is None or not self.reachable.any():
+            return None
+        return self.configurations[np.flatnonzero(self.reachable)[-1]]
+
+
+@dataclass(frozen=True)
+class ClosedFormIK:
+    """Closed-form inverse kinematics of a batch of N poses, limbs ``i = 1..m``.
+
+    Every array is batched: ``(N, ...)``; lengths in the model's unit, world axes.
+
+    Attributes
+    ----------
+    pose : array (N, 6)
+        Solved pose (dependent coordinates filled in).
+    q : array (N, m)
+        Actuated joint values.
+    base : array (N, m, 3)
+        Base joint centres ``A_i``.
+    platform : array (N, m, 3)
+        Platform joint centres ``B_i = p + a_i``.
+    offsets : array (N, m, 3)
+        ``a_i = R a'_i``, from the platform centre to ``B_i``.
+    rod_start : array (N, m, 3) or None
+        ``C_i``, where a rod of fixed length starts (slider or crank end), if the limb has one.
+    reachable : bool array (N,)
+    problems : list of Problem
+    """
+
+    pose: np.ndarray
+    q: np.ndarray
+    base: np.ndarray
+    platform: np.ndarray
+    offsets: np.ndarray
+    reachable: np.ndarray
+    problems: list
+    rod_start: Optional[np.ndarray] = None
+
+
+@runtime_checkable
+class Engine(Protocol):
+    """The interface of a kinematic engine (in the spirit of Pinocchio's ``BaseVisualizer``).
+
+    An engine is an immutable description of one mechanism in one length unit; every
+    evaluation returns new arrays and changes nothing in it.
+
+    Attributes
+    ----------
+    name : str
+        Human-readable name of the mechanism.
+    kind : str
+        ``"analytic"`` or ``"generic"``: reported in outputs, never branched on.
+    source : str
+        Where it came from (a URDF path or a bundled mechanism name), for reports.
+    length_unit : str
+        ``"m"`` or ``"mm"``: every length in and out is in it.
+    motion : MotionType
+        Independent and dependent twist components.
+    n_actuated : int
+    point_names : tuple of str
+        The platform points of ``V_p``, numbered 1.. in selection specs.
+    default_selection : str
+        Extended selection spec used when none is given.
+    home_pose : array (6,)
+        Reference pose (length unit, rad).
+    size : float
+        Characteristic length of the mechanism (length unit): makes tolerances unit-free.
+    continuation : bool
+        True where poses are solved numerically, each from its neighbour's solution: callers
+        then evaluate grid rows in order and pass :meth:`KinematicState.last_solution` on.
+    """
+
+    name: str
+    kind: str
+    source: str
+    length_unit: str
+    motion: MotionType
+    n_actuated: int
+    point_names: tuple
+    default_selection: str
+    home_pose: np.ndarray
+    size: float
+    continuation: bool
+
+    def evaluate(self, poses, warm_start=None, progress=None) -> KinematicState:
+        """Kinematic state at ``poses`` (N, 6); never raises for an unreachable pose."""
+
+    def pose_from_actuators(self, q_actuated) -> np.ndarray:
+        """Forward kinematics: the pose (6,) at actuated joint values ``q_actuated`` (f,)."""
+
+    def recipe(self) -> Callable[[str], "Engine"]:
+        """A picklable callable ``unit -> Engine`` that rebuilds this engine (worker processes)."""

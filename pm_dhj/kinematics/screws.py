@@ -1,0 +1,273 @@
+"""Kinematics stage, generic screw layer: ``G_a`` / ``G_c`` from Pinocchio's joint screws.
+
+For every limb (the chain of joints from the base to a loop that closes onto the platform),
+the limb's twist system is its joints' unit twists (world axes, referred to the platform
+centre) plus the closure's (a spherical loop adds the three rotations about its centre; a
+rigid loop adds none). Then (seed eq. irk_std):
+
+* constraint wrenches = the wrenches reciprocal to every twist of the limb, expressed as unit
+  forces (or unit couples where no force is reciprocal), sign: largest force component > 0;
+* actuation wrench = reciprocal to every passive twist, scaled to unit reciprocal product with
+  the actuated joint's twist, and made orthogonal to the limb's constraint forces (the
+  representative ``MODEL_2PUS_2PRS.md`` fixes: for a P-R-S limb the force along the rod).
+
+Nothing here knows a particular mechanism; the math is batched over poses.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ClosureError, ModelError, Problem
+from ..spatial import skew
+from . import closure
+from .engine import KinematicState
+
+NULL_RCOND = 1e-9
+FORCE_TOL = 1e-6
+
+
+@dataclass(frozen=True)
+class Limb:
+    """One limb: its joints (ids, in order from the base) and the loop closing it."""
+
+    actuated: str
+    joint_ids: tuple
+    idx_v: tuple
+    actuated_column: int
+    loop: str = None
+    loop_index: int = None
+    platform_side: int = None  # 0 or 1: which side of the loop is on the platform
+    closure_kind: str = "rigid"
+
+    @property
+    def n_closure_twists(self):
+        return 3 if self.closure_kind == "spherical" else 0
+
+
+def build_limbs(path, clm):
+    """Find the limb of every actuated joint (raises :class:`ModelError` if one has none)."""
+    model = clm.model
+    platform_joint = model.frames[clm.platform_frame].parentJoint
+    platform_support = set(model.supports[platform_joint])
+    candidates = []
+    for k, loop in enumerate(clm.loops):
+        on_platform = [j == platform_joint for j in loop.joints]
+        if on_platform.count(True) != 1:
+            raise ModelError(f"{path}: loop {loop.name!r} does not join a limb to the platform "
+                             f"{clm.platform!r}; the screw layer needs limb-to-platform loops")
+        side = on_platform.index(True)
+        chain = [j for j in model.supports[loop.joints[1 - side]] if j not in platform_support]
+        candidates.append((chain, loop.name, k, side, loop.kind))
+    serial = [j for j in model.supports[platform_joint][1:] if model.joints[j].shortname() != "JointModelFreeFlyer"]
+    if serial:
+        candidates.append((serial, None, None, None, "rigid"))
+    limbs = []
+    for name in clm.actuated:
+        jid = model.getJointId(name)
+        owners = [c for c in candidates if jid in c[0]]
+        if len(owners) != 1:
+            raise ModelError(f"{path}: actuated joint {name!r} lies on {len(owners)} limbs that close onto "
+                             "the platform; each actuated joint needs exactly one")
+        chain, loop, k, side, kind = owners[0]
+        idx_v = tuple(v for j in chain
+                      for v in range(model.joints[j].idx_v, model.joints[j].idx_v + model.joints[j].nv))
+        limbs.append(Limb(name, tuple(chain), idx_v, idx_v.index(model.joints[jid].idx_v), loop, k, side,
+                          "spherical" if kind == "spherical" else "rigid"))
+    return limbs
+
+
+def _scale_matrix(length):
+    """``D = diag(1/L, 1/L, 1/L, 1, 1, 1)`` per pose: makes twists (and wrenches via D^-1) unit-free."""
+    d = np.ones(length.shape + (6,))
+    d[..., :3] = 1.0 / length[..., None]
+    return d
+
+
+def limb_twists(joint_jacobian, centre, closure_points, limbs):
+    """Unit twists of every limb's joints and closure, world axes, at the platform centre.
+
+    Parameters
+    ----------
+    joint_jacobian : array (N, 6, nv)
+        Pinocchio's ``data.J`` (WORLD: twists at the world origin).
+    centre : array (N, 3)
+        Platform centre.
+    closure_points : array (N, n_limbs, 3)
+        Centre of each limb's spherical closure (ignored for rigid ones).
+
+    Returns
+    -------
+    list of arrays (N, 6, n_k), one per limb.
+    """
+    shifted = joint_jacobian.copy()
+    shifted[:, :3] -= skew(centre) @ joint_jacobian[:, 3:]
+    out = []
+    for k, limb in enumerate(limbs):
+        twists = shifted[:, :, list(limb.idx_v)]
+        if limb.n_closure_twists:
+            offset = closure_points[:, k] - centre
+            eye = np.broadcast_to(np.eye(3), offset.shape[:-1] + (3, 3))
+            twists = np.concatenate([twists, np.concatenate([skew(offset), eye], axis=-2)], axis=-1)
+        out.append(twists)
+    return out
+
+
+def null_space(matrix_t, count):
+    """Last ``count`` right singular vectors of ``matrix_t`` (..., n, 6): shape (..., 6, count)."""
+    _, _, vh = np.linalg.svd(matrix_t, full_matrices=True)
+    return np.swapaxes(vh[..., 6 - count:, :], -1, -2)
+
+
+def canonical_constraints(basis_scaled, d):
+    """Constraint wrench basis -> unit forces (or unit couples), largest force component > 0.
+
+    ``basis_scaled``: (N, 6, c) orthonormal in scaled wrench coordinates ``[L f; m]``.
+    Returns (N, 6, c) wrenches ``[f; m]`` and a bool (N, c) telling which are forces.
+    """
+    wrench = basis_scaled * d[..., :, None]
+    forces_scaled = basis_scaled[..., :3, :]
+    _, sv, vt = np.linalg.svd(forces_scaled, full_matrices=True)
+    c = basis_scaled.shape[-1]
+    sv_full = np.zeros(sv.shape[:-1] + (c,))
+    sv_full[..., : sv.shape[-1]] = sv
+    mixed = wrench @ np.swapaxes(vt, -1, -2)
+    is_force = sv_full > FORCE_TOL
+    norm = np.where(is_force, np.linalg.norm(mixed[..., :3, :], axis=-2), np.linalg.norm(mixed[..., 3:, :], axis=-2))
+    mixed = mixed / norm[..., None, :]
+    key = np.where(is_force[..., None, :], mixed[..., :3, :], mixed[..., 3:, :])
+    biggest = np.take_along_axis(key, np.argmax(np.abs(key), axis=-2)[..., None, :], axis=-2)
+    return mixed * np.sign(biggest), is_force
+
+
+def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_force, d):
+    """Unit-reciprocal actuation wrench, orthogonal to the limb's constraint forces/couples."""
+    recip = np.einsum("nij,ni->nj", passive_null_scaled, act_twist_scaled)
+    coef = recip / np.sum(recip**2, axis=-1, keepdims=True)
+    wrench = np.einsum("nij,nj->ni", passive_null_scaled, coef) * d
+    if constraints.shape[-1] == 0:
+        return wrench
+    # Condition k compares force parts if constraint k is a force, moment parts if a couple:
+    # key_k(W_a - sum_j alpha_j W_j) . key_k(W_k) = 0 for every k.
+    forces, moments = constraints[..., :3, :], constraints[..., 3:, :]
+    gram = np.where(is_force[..., :, None], np.einsum("nik,nij->nkj", forces, forces),
+                    np.einsum("nik,nij->nkj", moments, moments))
+    rhs = np.where(is_force, np.einsum("nik,ni->nk", forces, wrench[..., :3]),
+                   np.einsum("nik,ni->nk", moments, wrench[..., 3:]))
+    # pinv, not solve: one degenerate pose (a limb at a serial singularity) must not fail the batch
+    alpha = np.einsum("nkj,nj->nk", np.linalg.pinv(gram), rhs)
+    return wrench - np.einsum("nij,nj->ni", constraints, alpha)
+
+
+def inverse_jacobian_from_twists(twists, limbs, n_constraints, length):
+    """``G^T`` (N, 6, 6) from each limb's twists (list of (N, 6, n_k)) — the generic seed eq. irk."""
+    d = _scale_matrix(length)
+    actuation, constraint_rows = [], []
+    for limb, tw, c in zip(limbs, twists, n_constraints):
+        scaled = tw * d[..., :, None]
+        cons, is_force = canonical_constraints(null_space(np.swapaxes(scaled, -1, -2), c), d) if c else (
+            np.zeros(tw.shape[:-2] + (6, 0)), np.zeros(tw.shape[:-2] + (0,), bool))
+        passive = np.delete(scaled, limb.actuated_column, axis=-1)
+        p_null = null_space(np.swapaxes(passive, -1, -2), c + 1)
+        actuation.append(actuation_wrench(p_null, scaled[..., limb.actuated_column], cons, is_force, d))
+        constraint_rows.extend(np.moveaxis(cons, -1, 0))
+    return np.stack(actuation + constraint_rows, axis=-2)
+
+
+def nominal_constraint_counts(clm):
+    """Constraint wrenches per limb at the home configuration; must total ``6 - f``."""
+    data, _ = clm.new_data()
+    twists = limb_twists(*_pose_kinematics(clm, data, clm.q_home)[:3], clm.limbs)
+    d = _scale_matrix(np.array([_characteristic_length(clm)]))
+    counts = []
+    for t in twists:
+        sv = np.linalg.svd(t * d[:, :, None], compute_uv=False)[0]
+        counts.append(6 - int(np.sum(sv > NULL_RCOND * sv[0])))
+    if sum(counts) != 6 - clm.n_actuated:
+        raise ModelError(f"{clm.path}: the limbs give {sum(counts)} constraint wrenches {counts} but the "
+                         f"motion {clm.motion.name} needs {6 - clm.n_actuated}")
+    return counts
+
+
+def _characteristic_length(clm):
+    return max(float(np.max(np.linalg.norm(clm.point_offsets, axis=-1))), 1e-300)
+
+
+def _closure_point(clm, data, limb):
+    if not limb.n_closure_twists:
+        return np.zeros(3)
+    cm = clm.constraint_models[limb.loop_index]
+    joint, placement = ((cm.joint1_id, cm.joint1_placement) if limb.platform_side == 0
+                        else (cm.joint2_id, cm.joint2_placement))
+    return data.oMi[joint].act(placement.translation)
+
+
+def _pose_kinematics(clm, data, q):
+    """(data.J, centre, closure points, platform points) at a closed configuration, batch of 1."""
+    pin.computeJointJacobians(clm.model, data, q)
+    pin.updateFramePlacements(clm.model, data)
+    centre = data.oMf[clm.platform_frame].translation.copy()
+    closures = np.array([_closure_point(clm, data, limb) for limb in clm.limbs])
+    points = np.array([data.oMf[f].act(off) - centre for f, off in zip(clm.point_frames, clm.point_offsets)])
+    return data.J[None].copy(), centre[None], closures[None], points
+
+
+def evaluate_poses(clm, poses, progress=None, warm_start=None):
+    """Close the loops pose by pose (warm start from the previous one, the first from
+    ``warm_start`` or the home configuration), then ``G^T`` batched."""
+    if clm.platform is None:
+        raise ModelError(f"{clm.path}: no platform declared; only loading and mobility are available")
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    n = len(poses)
+    counts = nominal_constraint_counts(clm)
+    work = clm.new_data()
+    jac = np.zeros((n, 6, clm.model.nv))
+    centre = np.zeros((n, 3))
+    closures = np.zeros((n, len(clm.limbs), 3))
+    points = np.full((n, len(clm.point_frames), 3), np.nan)
+    q_act = np.full((n, clm.n_actuated), np.nan)
+    configurations = np.full((n, clm.model.nq), np.nan)
+    solved = poses.copy()
+    reachable = np.zeros(n, dtype=bool)
+    problems = [Problem("")] * n
+    guess, previous = (clm.q_home if warm_start is None else warm_start), None
+    for i, pose in enumerate(poses):
+        try:
+            q, solved[i] = _close_with_retry(clm, _predict(clm, poses, i, guess, previous), pose, guess, work)
+        except ClosureError as exc:
+            problems[i], previous = exc.problem(), None
+        else:
+            previous = guess if i and reachable[i - 1] else None
+            guess, reachable[i] = q, True
+            jac[i], centre[i], closures[i], points[i] = _pose_kinematics(clm, work[0], q)
+            q_act[i], configurations[i] = q[clm.actuated_idx_q], q
+        if progress is not None:
+            progress(1)
+    gt = np.full((n, 6, 6), np.nan)
+    if reachable.any():
+        twists = limb_twists(jac[reachable], centre[reachable], closures[reachable], clm.limbs)
+        length = np.full(reachable.sum(), _characteristic_length(clm))
+        gt[reachable] = inverse_jacobian_from_twists(twists, clm.limbs, counts, length)
+    return KinematicState(solved, reachable, q_act, points, gt, problems, configurations)
+
+
+def _predict(clm, poses, i, guess, previous):
+    """First-order continuation: where the last two poses were solved and the pose steps the
+    same way again, extrapolate the joint step (halves Newton iterations along a grid line)."""
+    if previous is None or i < 2 or not np.allclose(poses[i] - poses[i - 1], poses[i - 1] - poses[i - 2]):
+        return guess
+    return pin.integrate(clm.model, guess, pin.difference(clm.model, previous, guess))
+
+
+def _close_with_retry(clm, start, pose, guess, work):
+    """Close from the predicted start, else from the last solution, else from home."""
+    tried = []
+    for q0 in (start, guess, clm.q_home):
+        if any(q0 is t for t in tried):
+            continue
+        tried.append(q0)
+        try:
+            return closure.close_at_pose(clm, pose, q0, work)
+        except ClosureError as exc:
+            error = exc
+    raise error

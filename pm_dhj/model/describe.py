@@ -1,0 +1,55 @@
+"""Model stage, inspection: what ``pm-dhj info`` reports about a loaded model (mobility included)."""
+import numpy as np
+import pinocchio as pin
+
+from ..kinematics.closure import constraint_residual
+
+
+def locked_mobility(clm, q):
+    """DoF left at ``q`` when the actuated joints are locked: 0 for a well-actuated mechanism
+    away from singularities; > 0 at a parallel (type II) singularity or with idle joints."""
+    data, cdatas = clm.new_data()
+    _, jac = constraint_residual(clm, data, cdatas, q)
+    selector = np.zeros((clm.n_actuated, clm.model.nv))
+    selector[np.arange(clm.n_actuated), clm.actuated_idx_v] = 1.0
+    sv = np.linalg.svd(np.vstack([jac, selector]), compute_uv=False)
+    return clm.model.nv - int(np.sum(sv > 1e-9 * sv[0]))
+
+
+def mobility_verdict(clm, locked):
+    """One sentence: the mobility against the declared motion, and what stays with the
+    actuators locked."""
+    if clm.motion is not None:
+        verdict = f"ok: mobility {clm.mobility} = {clm.motion.dof} DoF of {clm.motion.name}"
+        if locked:
+            verdict += (f"; the home configuration is a parallel singularity ({locked} DoF remain "
+                        "with the actuators locked)")
+        return verdict
+    verdict = f"mobility {clm.mobility} with {clm.n_actuated} actuated joints"
+    if locked:
+        verdict += f"; {locked} DoF remain with the actuators locked (idle or unactuated motion)"
+    return verdict
+
+
+def describe(clm):
+    """A dict describing a loaded model: links, joints, loops, actuation, task and mobility."""
+    model = clm.model
+    locked = locked_mobility(clm, clm.q_home)
+    return {
+        "file": str(clm.path), "name": clm.name, "unit": clm.length_unit,
+        "links": [f.name for f in model.frames if f.type == pin.FrameType.BODY],
+        "joints": [{"name": model.names[j], "type": model.joints[j].shortname().replace("JointModel", ""),
+                    "nq": model.joints[j].nq, "nv": model.joints[j].nv} for j in range(1, model.njoints)],
+        "loops": [{"name": lp.name, "type": lp.kind, "frames": list(lp.frames)} for lp in clm.loops],
+        "actuated": list(clm.actuated),
+        "platform": clm.platform,
+        "motion": clm.motion.name if clm.motion else None,
+        "points": list(clm.point_names),
+        "nv": model.nv,
+        "constraint_rows": clm.n_constraint_rows,
+        "mobility": clm.mobility,
+        "mobility_with_actuators_locked": locked,
+        "mobility_check": mobility_verdict(clm, locked),
+        "home_pose": clm.home_pose,
+        "warnings": list(clm.warnings),
+    }

@@ -1,0 +1,211 @@
+"""Model stage, file format: the closed-loop declarations that ride along in a URDF (or a YAML).
+
+Two layouts are read:
+
+* **pm_dhj format** — inside the URDF, in the namespace :data:`NS` that ordinary URDF tools
+  ignore::
+
+      <pm:parallel_manipulator platform="platform" motion="TyTzRxRy" selection="y@(1,3); z@1; z@2; z@3">
+        <pm:actuated joint="slider_1"/>
+        <pm:loop name="sph_1" type="spherical">        <!-- or type="rigid" (6D weld) -->
+          <pm:frame link="rod_1" xyz="0.25 0 0.64"/>   <!-- closure point on each side -->
+          <pm:frame link="platform" xyz="0.2 0 0"/>    <!-- link= or frame= (any Pinocchio frame) -->
+        </pm:loop>
+        <pm:point name="B1" link="platform" xyz="0.2 0 0"/>
+        <pm:home x="0" y="0" z="0.15" rx="0" ry="0" rz="0">
+          <pm:joint name="slider_1" value="-0.49"/>
+        </pm:home>
+      </pm:parallel_manipulator>
+
+* **Gepetto "URDF + YAML"** (``robot.yaml`` beside ``robot.urdf``): ``closed_loop`` (pairs of
+  frame names), ``type`` (``6d`` rigid / ``3d`` spherical) and ``name_mot`` (actuated joints).
+"""
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+from lxml import etree
+
+from ..errors import ModelError
+
+NS = "https://github.com/pm-dhj/closed-loop-urdf"
+NSMAP = {"pm": NS}
+LOOP_TYPES = {"spherical": 3, "rigid": 6, "3d": 3, "6d": 6}
+
+
+@dataclass(frozen=True)
+class LoopSide:
+    """One side of a loop: a frame and the closure point's placement in it (SI; ``rpy`` is
+    URDF's fixed-axis roll-pitch-yaw, R = Rz(yaw) Ry(pitch) Rx(roll))."""
+
+    frame: str
+    xyz: tuple = (0.0, 0.0, 0.0)
+    rpy: tuple = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class LoopSpec:
+    name: str
+    kind: str  # "spherical" or "rigid"
+    sides: tuple  # two LoopSide
+
+
+@dataclass(frozen=True)
+class PointSpec:
+    name: str
+    frame: str
+    xyz: tuple
+
+
+@dataclass(frozen=True)
+class ClosedLoopSpec:
+    """Everything a URDF tree lacks to be a parallel manipulator."""
+
+    source: str
+    loops: tuple
+    actuated: tuple
+    platform: str = None
+    motion: str = None
+    points: tuple = ()
+    selection: str = None
+    home_pose: dict = None
+    home_joints: dict = field(default_factory=dict)
+
+
+def read_urdf_tree(path):
+    """Parse the URDF at ``path`` with lxml; malformed XML -> :class:`ModelError` naming the file."""
+    path = Path(path)
+    try:
+        return etree.parse(str(path), etree.XMLParser(remove_comments=True, resolve_entities=False))
+    except OSError as exc:
+        raise ModelError(f"{path}: cannot read the file ({exc})") from None
+    except etree.XMLSyntaxError as exc:
+        raise ModelError(f"{path}: malformed XML: {exc}") from None
+
+
+def read_spec(path, tree):
+    """The closed-loop declaration of the URDF at ``path``: in-file, else a Gepetto YAML beside it."""
+    path = Path(path)
+    root = tree.getroot()
+    if root.tag != "robot":
+        raise ModelError(f"{path}: root element is <{root.tag}>, not <robot>")
+    ext = root.findall(f"{{{NS}}}parallel_manipulator")
+    if len(ext) > 1:
+        raise ModelError(f"{path}: more than one <pm:parallel_manipulator> element")
+    if ext:
+        return _read_pm(path, ext[0])
+    for yaml_path in (path.with_suffix(".yaml"), path.with_name("robot.yaml")):
+        if yaml_path.exists():
+            return read_gepetto_yaml(yaml_path)
+    raise ModelError(f"{path}: no closed-loop declaration (<pm:parallel_manipulator> in the file, or a "
+                     f"Gepetto {path.with_suffix('.yaml').name} beside it)")
+
+
+def _where(path, element):
+    return f"{path}:{element.sourceline}: <{etree.QName(element).localname}>"
+
+
+def _floats(path, element, name, count, default=None):
+    text = element.get(name)
+    if text is None:
+        if default is None:
+            raise ModelError(f"{_where(path, element)} lacks the attribute {name!r}")
+        return default
+    try:
+        values = tuple(float(v) for v in text.split())
+    except ValueError:
+        raise ModelError(f"{_where(path, element)}: {name}={text!r} is not {count} numbers") from None
+    if len(values) != count or not np.all(np.isfinite(values)):
+        raise ModelError(f"{_where(path, element)}: {name}={text!r} is not {count} finite numbers")
+    return values
+
+
+def _required(path, element, name):
+    value = element.get(name)
+    if not value:
+        raise ModelError(f"{_where(path, element)} lacks the attribute {name!r}")
+    return value
+
+
+def _side(path, element):
+    frame = element.get("link") or element.get("frame")
+    if not frame:
+        raise ModelError(f"{_where(path, element)} needs link= or frame=")
+    return LoopSide(frame, _floats(path, element, "xyz", 3, (0.0, 0.0, 0.0)),
+                    _floats(path, element, "rpy", 3, (0.0, 0.0, 0.0)))
+
+
+def _read_loop(path, element):
+    name = _required(path, element, "name")
+    kind = element.get("type", "spherical")
+    if kind not in ("spherical", "rigid"):
+        raise ModelError(f"{_where(path, element)} {name!r}: type {kind!r} is not spherical or rigid")
+    sides = element.findall(f"{{{NS}}}frame")
+    if len(sides) != 2:
+        raise ModelError(f"{_where(path, element)} {name!r}: needs exactly two <pm:frame>, has {len(sides)}")
+    return LoopSpec(name, kind, tuple(_side(path, s) for s in sides))
+
+
+def _read_home(path, ext):
+    home = ext.find(f"{{{NS}}}home")
+    if home is None:
+        return None, {}
+    pose = {k: _floats(path, home, k, 1, (0.0,))[0] for k in ("x", "y", "z", "rx", "ry", "rz")}
+    joints = {}
+    for j in home.findall(f"{{{NS}}}joint"):
+        joints[_required(path, j, "name")] = _floats(path, j, "value", 1)[0]
+    return pose, joints
+
+
+def _read_pm(path, ext):
+    loops = tuple(_read_loop(path, e) for e in ext.findall(f"{{{NS}}}loop"))
+    names = [lp.name for lp in loops]
+    if len(set(names)) != len(names):
+        raise ModelError(f"{_where(path, ext)}: two loops share a name")
+    actuated = tuple(_required(path, e, "joint") for e in ext.findall(f"{{{NS}}}actuated"))
+    points = tuple(PointSpec(_required(path, e, "name"), e.get("link") or _required(path, e, "frame"),
+                             _floats(path, e, "xyz", 3)) for e in ext.findall(f"{{{NS}}}point"))
+    home_pose, home_joints = _read_home(path, ext)
+    return ClosedLoopSpec(source=str(path), loops=loops, actuated=actuated, platform=ext.get("platform"),
+                          motion=ext.get("motion"), points=points, selection=ext.get("selection"),
+                          home_pose=home_pose, home_joints=home_joints)
+
+
+def _yaml_mapping(path):
+    """A Gepetto ``robot.yaml`` as a mapping, read by PyYAML."""
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise ModelError(f"{path}: cannot read the file ({exc})") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
+        raise ModelError(f"{where}: malformed YAML: {getattr(exc, 'problem', exc)}") from None
+    if not isinstance(data, dict):
+        raise ModelError(f"{path}: expected a mapping (closed_loop, type, name_mot), got "
+                         f"{type(data).__name__}")
+    return data
+
+
+def read_gepetto_yaml(path):
+    """A Gepetto ``robot.yaml`` (``closed_loop``, ``type``, ``name_mot``) as a :class:`ClosedLoopSpec`."""
+    data = _yaml_mapping(path)
+    pairs, kinds = data.get("closed_loop") or [], data.get("type") or []
+    if not isinstance(pairs, list) or not isinstance(kinds, list):
+        raise ModelError(f"{path}: 'closed_loop' and 'type' must be lists")
+    if not pairs:
+        raise ModelError(f"{path}: no 'closed_loop' entries")
+    if len(kinds) != len(pairs):
+        raise ModelError(f"{path}: {len(pairs)} closed_loop entries but {len(kinds)} 'type' entries")
+    loops = []
+    for k, (pair, kind) in enumerate(zip(pairs, kinds)):
+        if not (isinstance(pair, (list, tuple)) and len(pair) == 2) or str(kind).lower() not in ("3d", "6d"):
+            raise ModelError(f"{path}: closed_loop[{k}] = {pair!r} / type {kind!r}: need two frame names "
+                             "and type 3d or 6d")
+        loops.append(LoopSpec(f"loop_{k + 1}", "rigid" if str(kind).lower() == "6d" else "spherical",
+                              (LoopSide(str(pair[0])), LoopSide(str(pair[1])))))
+    actuated = data.get("name_mot") or []
+    if not isinstance(actuated, list):
+        raise ModelError(f"{path}: 'name_mot' must be a list of joint names")
+    return ClosedLoopSpec(source=str(path), loops=tuple(loops), actuated=tuple(str(a) for a in actuated))

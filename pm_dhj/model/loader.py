@@ -1,0 +1,370 @@
+"""Model stage, loading: a closed-loop URDF -> :class:`ClosedLoopModel`, the URDF engine.
+
+Pinocchio builds the tree (it ignores the closed-loop elements); :mod:`pm_dhj.model.format`
+reads them. With ``length_unit="mm"`` every length of the model (joint and frame placements,
+prismatic joint values and limits, loop and platform points, home pose) is rescaled, so that
+every result is in mm.
+"""
+import contextlib
+import os
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from functools import cached_property, partial
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ..conventions import POSE_COORDS, MotionType, euler_xyz_to_matrix
+from ..errors import ClosureError, InputError, ModelError, UnreachablePoseError
+from ..kinematics import closure
+from ..kinematics.screws import build_limbs, evaluate_poses
+from ..units import length_scale
+from .format import LOOP_TYPES, read_spec, read_urdf_tree
+
+_LENGTH_Q = {"JointModelFreeFlyer": 3, "JointModelPlanar": 2, "JointModelTranslation": 3}
+
+
+def _length_q_count(joint):
+    """How many leading q components of ``joint`` are lengths."""
+    name = joint.shortname()
+    if name.startswith("JointModelP") and name != "JointModelPlanar" or "Prismatic" in name:
+        return joint.nq
+    return _LENGTH_Q.get(name, 0)
+
+
+def length_q_mask(model):
+    """Bool mask over q: True where the component is a length (prismatic, free-flyer position)."""
+    mask = np.zeros(model.nq, dtype=bool)
+    for joint in model.joints[1:]:
+        mask[joint.idx_q: joint.idx_q + _length_q_count(joint)] = True
+    return mask
+
+
+def _scale_model(model, s):
+    for i in range(model.njoints):
+        m = model.jointPlacements[i]
+        model.jointPlacements[i] = pin.SE3(m.rotation, m.translation * s)
+        inertia = model.inertias[i]
+        model.inertias[i] = pin.Inertia(inertia.mass, inertia.lever * s, inertia.inertia * s**2)
+    for i in range(model.nframes):
+        frame = model.frames[i]
+        frame.placement = pin.SE3(frame.placement.rotation, frame.placement.translation * s)
+        model.frames[i] = frame
+    mask = length_q_mask(model)
+    lower, upper = model.lowerPositionLimit.copy(), model.upperPositionLimit.copy()
+    lower[mask] *= s
+    upper[mask] *= s
+    model.lowerPositionLimit, model.upperPositionLimit = lower, upper
+
+
+def _side_placement(spec, s):
+    """A loop side's placement in its frame; ``rpy`` as URDF reads it (R = Rz Ry Rx)."""
+    return pin.SE3(pin.rpy.rpyToMatrix(*spec.rpy), np.array(spec.xyz) * s)
+
+
+@dataclass
+class Loop:
+    name: str
+    kind: str
+    frames: tuple
+    joints: tuple
+
+
+@dataclass
+class ClosedLoopModel:
+    """A loaded parallel manipulator: Pinocchio model, loop constraints and task description.
+
+    It is the URDF :class:`~pm_dhj.kinematics.engine.Engine`: loops closed numerically pose by
+    pose (``continuation``), ``G^T`` from the generic screw layer. Treat it as immutable;
+    per-evaluation scratch space comes from :meth:`new_data`. Lengths are in ``length_unit``.
+    """
+
+    path: Path
+    name: str
+    length_unit: str
+    model: pin.Model
+    visual_model: object
+    loops: list
+    constraint_models: list
+    actuated: tuple
+    actuated_idx_q: np.ndarray
+    actuated_idx_v: np.ndarray
+    platform: str = None
+    platform_frame: int = None
+    motion: MotionType = None
+    point_names: tuple = ()
+    point_frames: tuple = ()
+    point_offsets: np.ndarray = None
+    default_selection: str = None
+    q_home: np.ndarray = None
+    home_pose: np.ndarray = None
+    mobility: int = None
+    limbs: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
+
+    kind = "generic"
+    continuation = True
+    """Loop closure is numerical: poses are solved in order, each from its neighbour's solution."""
+
+    @property
+    def source(self):
+        return str(self.path)
+
+    @property
+    def n_actuated(self):
+        return len(self.actuated)
+
+    @property
+    def tolerance(self):
+        return closure.TOLERANCE_M * length_scale(self.length_unit)
+
+    @cached_property
+    def loop_rows(self):
+        rows, start = [], 0
+        for cm in self.constraint_models:
+            rows.append((start, start + cm.residualSize()))
+            start += cm.residualSize()
+        return rows
+
+    @cached_property
+    def n_constraint_rows(self):
+        return sum(cm.residualSize() for cm in self.constraint_models)
+
+    @cached_property
+    def size(self):
+        """Characteristic length of the model (largest joint offset), for unit-free weighting."""
+        offsets = [np.linalg.norm(m.translation) for m in self.model.jointPlacements]
+        return max(max(offsets), 1e-300)
+
+    @cached_property
+    def length_q(self):
+        return length_q_mask(self.model)
+
+    @cached_property
+    def step_weights(self):
+        """1/size on the tangent (velocity) components that are lengths, 1 on angles."""
+        mask = np.zeros(self.model.nv, dtype=bool)
+        for joint in self.model.joints[1:]:
+            mask[joint.idx_v: joint.idx_v + _length_q_count(joint)] = True
+        return np.where(mask, 1 / self.size, 1.0)
+
+    @cached_property
+    def constraint_weights(self):
+        """1/size on the length rows of the loop residual, 1 on its angle rows."""
+        rows = [np.full(3, 1 / self.size) if cm.residualSize() == 3 else
+                np.r_[np.full(3, 1 / self.size), np.ones(3)] for cm in self.constraint_models]
+        return np.concatenate(rows)
+
+    def new_data(self):
+        return self.model.createData(), [cm.createData() for cm in self.constraint_models]
+
+    def limb_of_loop(self, loop_name):
+        for k, limb in enumerate(self.limbs):
+            if limb.loop == loop_name:
+                return k + 1
+        return None
+
+    def evaluate(self, poses, warm_start=None, progress=None):
+        """Close the loops at each pose (N, 6), then the generic ``G^T`` -> KinematicState."""
+        return evaluate_poses(self, poses, progress=progress, warm_start=warm_start)
+
+    def pose_from_actuators(self, q_actuated):
+        """Forward closure from the home configuration: the pose (6,) at ``q_actuated`` (f,)
+        (length unit for prismatic joints, rad for revolute ones; the home's assembly mode)."""
+        q_actuated = np.asarray(q_actuated, dtype=float)
+        if q_actuated.shape != (self.n_actuated,) or not np.all(np.isfinite(q_actuated)):
+            raise InputError(f"actuated: {q_actuated.tolist()} is not {self.n_actuated} finite values; "
+                             f"the model has {self.n_actuated} actuated joints ({', '.join(self.actuated)})")
+        try:
+            return closure.close_at_actuators(self, q_actuated, self.q_home)[1]
+        except ClosureError as exc:
+            raise UnreachablePoseError(f"actuated joints {q_actuated.tolist()}: {exc}",
+                                       limb=exc.limb) from None
+
+    def recipe(self):
+        return partial(load, self.path)
+
+
+def load(path, length_unit="m"):
+    """Load a closed-loop URDF (pm_dhj format or Gepetto URDF + YAML).
+
+    Raises :class:`ModelError` naming the file and element for anything unusable, including a
+    mobility (rank of the loop-constraint Jacobian at the solved home configuration) that
+    differs from the declared motion.
+    """
+    path = Path(path)
+    scale = length_scale(length_unit)
+    tree = read_urdf_tree(path)
+    spec = read_spec(path, tree)
+    model = _build_pinocchio(path)
+    visual, warnings = _build_visual(path, model)
+    if scale != 1.0:
+        _scale_model(model, scale)
+    loops, cms = _constraints(path, model, spec, scale)
+    act_q, act_v = _actuated(path, model, spec)
+    clm = ClosedLoopModel(path=path, name=model.name, length_unit=length_unit, model=model,
+                          visual_model=visual, loops=loops, constraint_models=cms, actuated=spec.actuated,
+                          actuated_idx_q=act_q, actuated_idx_v=act_v, warnings=warnings)
+    _describe_task(path, clm, spec, scale)
+    _home_and_mobility(path, clm, spec, scale)
+    return clm
+
+
+@contextlib.contextmanager
+def captured_native_stderr():
+    """Collect what C++ code (urdfdom) writes to file descriptor 2, instead of the terminal."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), 2)
+        lines = []
+        try:
+            yield lines
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            lines.extend(ln.strip() for ln in sink.read().decode(errors="replace").splitlines() if ln.strip())
+
+
+def _build_pinocchio(path):
+    with captured_native_stderr() as messages:
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except (RuntimeError, ValueError) as exc:
+            model, error = None, exc
+    if model is None:
+        detail = next((m for m in messages if m.startswith("Error:")), "").replace("Error:", "").strip()
+        raise ModelError(f"{path}: Pinocchio cannot build the kinematic tree: {detail or error}") from None
+    return model
+
+
+def _build_visual(path, model):
+    with captured_native_stderr():
+        try:
+            return pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL), []
+        except (RuntimeError, ValueError) as exc:
+            return None, [f"visual geometry not loaded ({str(exc).splitlines()[0][:120]})"]
+
+
+def _frame_id(path, model, name, what):
+    """Frame of a link (preferred) or joint named ``name``; URDF keeps the two namespaces apart."""
+    for kind in (pin.FrameType.BODY, pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT, pin.FrameType.OP_FRAME):
+        if model.existFrame(name, kind):
+            return model.getFrameId(name, kind)
+    known = sorted({f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.JOINT)})
+    raise ModelError(f"{path}: {what} names {name!r}, which is no link or joint of the model "
+                     f"(known: {', '.join(known[:12])}{', ...' if len(known) > 12 else ''})")
+
+
+def _constraints(path, model, spec, scale):
+    loops, cms = [], []
+    for lp in spec.loops:
+        frames, joints, placements = [], [], []
+        for side in lp.sides:
+            fid = _frame_id(path, model, side.frame, f"loop {lp.name!r}")
+            frame = model.frames[fid]
+            frames.append(side.frame)
+            joints.append(frame.parentJoint)
+            placements.append(frame.placement * _side_placement(side, scale))
+        if joints[0] == joints[1]:
+            raise ModelError(f"{path}: loop {lp.name!r} joins two frames on the same body; it closes nothing")
+        ctor = pin.PointAnchorConstraintModel if LOOP_TYPES[lp.kind] == 3 else pin.FrameAnchorConstraintModel
+        cm = ctor(model, joints[0], placements[0], joints[1], placements[1])
+        cm.name = lp.name
+        cms.append(cm)
+        loops.append(Loop(lp.name, lp.kind, tuple(frames), tuple(joints)))
+    if not loops:
+        raise ModelError(f"{path}: declares no loop closure")
+    return loops, cms
+
+
+def _actuated(path, model, spec):
+    if not spec.actuated:
+        raise ModelError(f"{path}: declares no actuated joint")
+    q_idx, v_idx = [], []
+    for name in spec.actuated:
+        if not model.existJointName(name):
+            raise ModelError(f"{path}: actuated joint {name!r} does not exist (joints: "
+                             f"{', '.join(model.names[1:])})")
+        joint = model.joints[model.getJointId(name)]
+        if joint.nv != 1:
+            raise ModelError(f"{path}: actuated joint {name!r} has {joint.nv} DoF; only 1-DoF actuators")
+        q_idx.append(joint.idx_q)
+        v_idx.append(joint.idx_v)
+    return np.array(q_idx), np.array(v_idx)
+
+
+def _describe_task(path, clm, spec, scale):
+    if spec.platform is None:
+        return
+    clm.platform = spec.platform
+    clm.platform_frame = _frame_id(path, clm.model, spec.platform, "the platform")
+    try:
+        clm.motion = MotionType.parse(spec.motion or "")
+    except InputError as exc:
+        raise ModelError(f"{path}: <pm:parallel_manipulator motion=...>: {exc}") from None
+    if clm.motion.dof != clm.n_actuated:
+        raise ModelError(f"{path}: motion {clm.motion.name} has {clm.motion.dof} DoF but "
+                         f"{clm.n_actuated} joints are actuated")
+    if not spec.points:
+        raise ModelError(f"{path}: declares no platform points (<pm:point>) for V_p")
+    clm.point_names = tuple(p.name for p in spec.points)
+    clm.point_frames = tuple(_frame_id(path, clm.model, p.frame, f"point {p.name!r}") for p in spec.points)
+    clm.point_offsets = np.array([p.xyz for p in spec.points]) * scale
+    clm.default_selection = spec.selection
+    clm.limbs = build_limbs(path, clm)
+
+
+def _home_and_mobility(path, clm, spec, scale):
+    q = pin.neutral(clm.model)
+    mask = length_q_mask(clm.model)
+    for name, value in spec.home_joints.items():
+        if not clm.model.existJointName(name):
+            raise ModelError(f"{path}: <pm:home> sets joint {name!r}, which does not exist")
+        joint = clm.model.joints[clm.model.getJointId(name)]
+        q[joint.idx_q] = value * (scale if mask[joint.idx_q] else 1.0)
+    if spec.home_pose is not None and clm.platform is not None:
+        pose = np.array([spec.home_pose[k] for k in POSE_COORDS])
+        pose[:3] *= scale
+        clm.home_pose = pose
+        _place_platform(clm, q, pose)
+    try:
+        clm.q_home = closure.close_loops(clm, q)
+    except ClosureError as exc:
+        raise ModelError(f"{path}: the loops do not close near the home configuration: {exc}") from None
+    clm.mobility = mobility(clm, clm.q_home)
+    if clm.home_pose is None and clm.platform is not None:
+        data, _ = clm.new_data()
+        pin.framesForwardKinematics(clm.model, data, clm.q_home)
+        clm.home_pose = closure.pose_coordinates(clm, data)
+    if clm.motion is not None and clm.mobility != clm.motion.dof:
+        raise ModelError(f"{path}: mobility at the home configuration is {clm.mobility} but the declared "
+                         f"motion {clm.motion.name} has {clm.motion.dof} DoF")
+
+
+def _place_platform(clm, q, pose):
+    """Set the platform's floating joint (if it has one) from a pose; other trees are left as is."""
+    joint_id = clm.model.frames[clm.platform_frame].parentJoint
+    joint = clm.model.joints[joint_id]
+    if joint.shortname() != "JointModelFreeFlyer":
+        return
+    target = pin.SE3(euler_xyz_to_matrix(*pose[3:]), pose[:3])
+    # oMf = jointPlacement * M(q) * framePlacement, solved for the joint's own motion M(q).
+    motion = (clm.model.jointPlacements[joint_id].inverse() * target
+              * clm.model.frames[clm.platform_frame].placement.inverse())
+    q[joint.idx_q: joint.idx_q + 7] = pin.SE3ToXYZQUAT(motion)
+
+
+def mobility(clm, q):
+    """``nv - rank(J_c)`` of the loop-constraint Jacobian at ``q``."""
+    data, cdatas = clm.new_data()
+    _, jac = closure.constraint_residual(clm, data, cdatas, q)
+    sv = np.linalg.svd(jac, compute_uv=False)
+    rank = int(np.sum(sv > 1e-9 * max(sv[0], 1e-300)))
+    return clm.model.nv - rank
+
+
+__all__ = ["load", "ClosedLoopModel", "mobility"]

@@ -1,0 +1,68 @@
+"""Study stage, comparison: every Jacobian formulation at the same poses in m and in mm."""
+import numpy as np
+
+from ..conventions import scale_poses
+from ..dhj.evaluate import evaluate, selection_of
+from ..dhj.indices import global_conditioning_index
+from ..units import length_scale
+from .formulations import FORMULATIONS, compare
+
+INVARIANCE_RTOL = 1e-6
+"""Relative m-vs-mm difference below which a formulation counts as unit-invariant (the optimal
+characteristic length is found by a 1-D search, accurate to about 1e-8)."""
+
+
+def formulations_table(recipe, poses_si, selection=None, units=("m", "mm")):
+    """Condition numbers of every formulation at ``poses_si`` (N, 6) in each unit.
+
+    ``recipe`` is a ``unit -> Engine`` callable (:func:`pm_dhj.study.sweep.engine_recipe`).
+    Returns ``(table, selection, status)``: ``table[unit][name]`` an array (N,), the selection
+    used and the per-pose status (of the last unit).
+    """
+    out, status, used = {}, None, None
+    for unit in units:
+        engine = recipe(unit)
+        used = selection_of(engine, selection)
+        ev = evaluate(engine, scale_poses(poses_si, length_scale(unit)), used)
+        if len(poses_si) == 1:
+            ev.require_reachable()
+        out[unit] = compare(ev, engine.motion, _platform_radius(ev, length_scale(unit)))
+        status = ev.status
+    return out, used, status
+
+
+def _platform_radius(ev, fallback):
+    """Largest platform-point offset at the first reachable pose (the characteristic length)."""
+    reach = ev.reachable
+    if not reach.any():
+        return fallback
+    return float(np.max(np.linalg.norm(ev.state.points[reach][0], axis=-1)))
+
+
+def summarize_formulations(table, status):
+    """One row per formulation; medians over the regular poses (over all reachable ones where
+    none is regular, so that a singular pose shows its ``inf``)."""
+    ok = status == "ok"
+    if not ok.any():
+        ok = status != "unreachable"
+    rows = []
+    for name, spec in FORMULATIONS.items():
+        m, mm = table["m"][name][ok], table["mm"][name][ok]
+        both = np.isfinite(m) & np.isfinite(mm)
+        rel = float(np.max(np.abs(mm[both] - m[both]) / m[both])) if both.any() else float("nan")
+        rows.append({"formulation": name, "median_m": _median(m), "median_mm": _median(mm),
+                     "gci_m": _gci(m), "gci_mm": _gci(mm), "max_rel_diff_mm_vs_m": rel,
+                     "unit_invariant_measured": bool(rel <= INVARIANCE_RTOL) if np.isfinite(rel) else None,
+                     "unit_invariant_expected": spec["unit_invariant"], "formula": spec["formula"],
+                     "units": spec["units"], "invariant_to": spec["invariant_to"]})
+    return rows
+
+
+def _median(values):
+    values = values[~np.isnan(values)]
+    return float(np.median(values)) if values.size else float("nan")
+
+
+def _gci(conds):
+    with np.errstate(divide="ignore"):
+        return global_conditioning_index(1.0 / conds)

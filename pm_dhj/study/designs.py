@@ -1,0 +1,131 @@
+"""Study stage, design study: rank architecture parameters by a unit-independent index.
+
+Every design of a parameter grid (the closed-form model of a bundled mechanism, so the math is
+batched over the workspace poses) is evaluated over one workspace in every length unit. The
+index to rank by is the GCI of ``J_dh`` (mean LCI over the reachable poses; singular poses
+count 0). The GCI of ``G`` is computed alongside to show what a unit-dependent index does to
+the ranking: its best design may change with the unit, the one of ``J_dh`` cannot.
+"""
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+from tqdm import tqdm
+
+from ..conventions import scale_poses
+from ..dhj.evaluate import evaluate
+from ..dhj.indices import global_conditioning_index
+from ..errors import InputError
+from ..model.registry import mechanism as find_mechanism
+from ..units import length_scale, parse_units
+from .grid import as_grid
+
+METRICS = ("gci_Jdh", "gci_G", "median_cond_Jdh", "reach", "singular")
+
+
+@dataclass
+class DesignStudy:
+    """Designs (D, P) in SI and, per unit, metric name -> array (D,)."""
+
+    mechanism: str
+    parameters: tuple
+    designs: np.ndarray
+    units: tuple
+    metrics: dict
+    n_poses: int
+    selection: str
+
+    def best(self, unit, index="gci_Jdh", min_reach=1.0):
+        """Index of the design with the largest ``index`` among those reaching at least
+        ``min_reach`` of the workspace (``None`` if none does)."""
+        values = np.where(self.metrics[unit]["reach"] >= min_reach - 1e-12, self.metrics[unit][index], -np.inf)
+        return int(np.argmax(values)) if np.isfinite(values).any() else None
+
+    def design(self, k):
+        """Design ``k`` as a dict parameter -> value (SI)."""
+        return dict(zip(self.parameters, self.designs[k].tolist()))
+
+    @property
+    def metric_names(self):
+        return METRICS
+
+
+def design_grid(name, parameters):
+    """Cartesian product of ``parameters`` (name -> values in SI) for the mechanism ``name``."""
+    cls = find_mechanism(name).closed_form
+    allowed = cls.geometry_fields()
+    if not parameters:
+        raise InputError(f"give at least one parameter range to study; {name} has {', '.join(allowed)}")
+    for param, values in parameters.items():
+        if param not in allowed:
+            raise InputError(f"{param!r} is no design parameter of {name} ({', '.join(allowed)})")
+        values = np.atleast_1d(np.asarray(values, dtype=float))
+        if not values.size or not np.all(values > 0):
+            raise InputError(f"{param}: design values must be positive lengths, got {values.tolist()}")
+    names = tuple(parameters)
+    designs = np.array(list(itertools.product(*(np.atleast_1d(np.asarray(parameters[n], float)) for n in names))))
+    return cls, names, designs
+
+
+def _metrics(ev):
+    reach = ev.reachable
+    finite = ev.cond_Jdh[(ev.status == "ok")]
+    with np.errstate(divide="ignore"):
+        lci_g = np.where(reach, 1.0 / ev.cond_G, np.nan)
+    return {"gci_Jdh": global_conditioning_index(ev.lci, reach),
+            "gci_G": global_conditioning_index(lci_g, reach),
+            "median_cond_Jdh": float(np.median(finite)) if finite.size else float("nan"),
+            "reach": float(reach.mean()), "singular": float((ev.status == "singular").mean())}
+
+
+def design_study(mechanism="2pus-2prs", parameters=None, grid=None, units=("m", "mm"), selection=None,
+                 progress=True):
+    """Evaluate every design of ``parameters`` over ``grid`` in every unit.
+
+    Parameters
+    ----------
+    mechanism : str
+        A bundled mechanism (``pm_dhj.model.MECHANISMS``), evaluated on its closed form.
+    parameters : dict
+        Parameter name (``ra``, ``rb``, ``l``, ``h``) -> values in SI; the others keep their
+        defaults. The study takes their Cartesian product.
+    grid : Grid or dict, optional
+        The workspace (default: the sweep's Table 1 grid).
+    """
+    units = parse_units(units)
+    cls, names, designs = design_grid(mechanism, parameters)
+    poses = as_grid(grid).poses().reshape(-1, 6)
+    metrics = {u: {m: np.full(len(designs), np.nan) for m in METRICS} for u in units}
+    used = selection
+    for k, values in enumerate(tqdm(designs, desc="designs", disable=not progress, leave=False)):
+        model = cls(**dict(zip(names, values)))
+        used = selection or model.default_selection
+        for unit in units:
+            ev = evaluate(model.in_unit(unit), scale_poses(poses, length_scale(unit)), used)
+            for name, value in _metrics(ev).items():
+                metrics[unit][name][k] = value
+    return DesignStudy(mechanism, names, designs, tuple(units), metrics, len(poses), used)
+
+
+def summarize(study, min_reach=1.0):
+    """Best designs by each index in each unit, and whether the unit changes them."""
+    out = {"mechanism": study.mechanism, "parameters": list(study.parameters), "n_designs": len(study.designs),
+           "n_poses": study.n_poses, "selection": study.selection, "min_reach": min_reach, "best": {}}
+    for unit in study.units:
+        out["best"][unit] = {}
+        for index in ("gci_Jdh", "gci_G"):
+            k = study.best(unit, index, min_reach)
+            out["best"][unit][index] = None if k is None else {
+                "design": study.design(k), **{m: float(study.metrics[unit][m][k]) for m in METRICS}}
+    if len(study.units) > 1:
+        a, b = study.units[:2]
+        pick = {i: [study.best(u, i, min_reach) for u in (a, b)] for i in ("gci_Jdh", "gci_G")}
+        both = np.isfinite(study.metrics[a]["gci_Jdh"]) & np.isfinite(study.metrics[b]["gci_Jdh"])
+        rel = np.abs(study.metrics[a]["gci_Jdh"][both] - study.metrics[b]["gci_Jdh"][both]) / \
+            np.maximum(study.metrics[a]["gci_Jdh"][both], 1e-300)
+        out["unit_dependence"] = {
+            "best_by_gci_Jdh_same_in_both_units": pick["gci_Jdh"][0] == pick["gci_Jdh"][1],
+            "best_by_gci_G_same_in_both_units": pick["gci_G"][0] == pick["gci_G"][1],
+            "gci_Jdh_max_rel_diff": float(rel.max()) if rel.size else None,
+        }
+    return out

@@ -1,0 +1,76 @@
+"""Study stage, selection study: ``cond(J_dh)`` of every valid square selection (``--selection all``).
+
+The paper claims another choice of component pairs gives "the same result"; erratum 4 says
+it does not. This study evaluates every valid square selection (enumerated at a regular
+reference pose) over the whole swept workspace, in every unit, and reports the spread.
+"""
+import numpy as np
+
+from ..conventions import MotionType
+from ..dhj.enumerate import selection_candidates, square_selections, term_row
+from ..dhj.forward_jacobian import forward_jacobian, is_singular, singular_values
+from ..dhj.indices import condition_number, global_conditioning_index
+
+
+def reference_index(result, unit):
+    """A regular pose near the grid centre: the ok pose with the smallest cond(J_dh) of the
+    central z/y slice (a singular pose would enumerate no selection)."""
+    ok = result.valid(unit)
+    if not ok.any():
+        return None
+    cond = np.where(ok, result.data[unit]["cond_Jdh"], np.inf)
+    return np.unravel_index(np.argmin(cond), cond.shape)
+
+
+def study(result):
+    """Per selection and unit: min / median / max cond(J_dh) and GCI over the ok poses."""
+    motion = MotionType.parse(result.motion)
+    unit0 = result.units[0]
+    ref = reference_index(result, unit0)
+    if ref is None:
+        return []
+    d0 = result.data[unit0]
+    ja0 = forward_jacobian(d0["GT"][ref][None], result.n_actuated)[0]
+    cands, note = selection_candidates(d0["points"][ref], motion)
+    selections = square_selections(d0["points"][ref], motion, ja0, cands)
+    texts = [s["selection"] for s in selections]
+    per_unit = {unit: _conds_per_selection(result.data[unit], result.valid(unit), motion, texts,
+                                           result.n_actuated) for unit in result.units}
+    out = []
+    for k, text in enumerate(texts):
+        item = {"selection": text}
+        for unit in result.units:
+            conds = per_unit[unit][k]
+            finite = conds[np.isfinite(conds)]
+            item[unit] = {"min": _stat(np.min, finite), "median": _stat(np.median, finite),
+                          "max": _stat(np.max, finite),
+                          "gci": global_conditioning_index(1.0 / conds),
+                          "invalid_poses": int(np.sum(~np.isfinite(conds)))}
+        if len(result.units) > 1:
+            a, b = per_unit[result.units[0]][k], per_unit[result.units[1]][k]
+            both = np.isfinite(a) & np.isfinite(b)
+            item["max_rel_diff_units"] = float(np.max(np.abs(a[both] - b[both]) / a[both])) if both.any() else None
+        item["note"] = note
+        out.append(item)
+    out.sort(key=lambda it: -(it[unit0]["gci"] if np.isfinite(it[unit0]["gci"]) else -1))
+    return out
+
+
+def _stat(func, values):
+    return float(func(values)) if values.size else float("nan")
+
+
+def _conds_per_selection(data, ok, motion, texts, n_act):
+    """cond(J_dh) (n_sel, n_ok) from the candidate rows' ``S V_p`` rows times ``J_a``."""
+    gt, points = data["GT"][ok], data["points"][ok]
+    ja = forward_jacobian(gt, n_act, singular=is_singular(singular_values(gt)))
+    row_texts = sorted({t.strip() for text in texts for t in text.split(";")})
+    rows = {t: np.einsum("nj,njk->nk", term_row(points, t, motion), ja) for t in row_texts}
+    conds = []
+    for text in texts:
+        jdh = np.stack([rows[t.strip()] for t in text.split(";")], axis=1)
+        finite = np.all(np.isfinite(jdh), axis=(1, 2))
+        sv = singular_values(np.where(finite[:, None, None], jdh, 0.0))
+        cond = np.where(finite & ~is_singular(sv), condition_number(sv), np.inf)
+        conds.append(cond)
+    return np.array(conds)

@@ -1,0 +1,215 @@
+"""Study stage, workspace sweep: every pose of a grid, in every length unit, through the pipeline.
+
+The grid is walked row by row (one row = all ``ry`` at fixed ``y, z, rx``), rows in
+serpentine order so that each pose warm-starts the loop closure of the next. Rows are the
+unit of work for parallel jobs, progress and partial results: a Ctrl-C keeps every finished
+row. One bad pose never stops a sweep; it is marked ``unreachable`` or ``singular``.
+"""
+import pickle
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from functools import partial
+
+import numpy as np
+from tqdm import tqdm
+
+from ..conventions import scale_poses
+from ..dhj.evaluate import evaluate_state, selection_of
+from ..io.tables import write_csv
+from ..kinematics.engine import Engine
+from ..model.registry import make_engine
+from ..units import length_scale, parse_units
+from .grid import Grid, as_grid
+from .selection_study import study
+
+STATUS_SKIPPED = "skipped"
+STATUS_ERROR = "error"
+
+__all__ = ["Grid", "SweepResult", "as_grid", "engine_recipe", "sweep"]
+
+
+def engine_recipe(model=None, engine="generic", **geometry):
+    """A picklable ``unit -> Engine`` for a model given as an engine (loaded URDF, closed form
+    in any unit), a URDF path or a bundled name; worker processes rebuild engines from it."""
+    if isinstance(model, Engine):
+        return model.recipe()
+    return partial(make_engine, engine, model=None if model is None else str(model), **geometry)
+
+
+def _row_result(engine, poses_si, unit, selection, warm):
+    state = engine.evaluate(scale_poses(poses_si, length_scale(unit)), warm_start=warm.get(unit))
+    warm[unit] = state.last_solution()
+    ev = evaluate_state(state, engine.n_actuated, engine.motion, selection)
+    return {"status": ev.status, "problems": ev.problems, "pose": ev.state.pose, "q": ev.state.q,
+            "cond_G": ev.cond_G, "cond_Jdh": ev.cond_Jdh, "cond_fro_Jdh": ev.cond_fro_Jdh, "lci": ev.lci,
+            "manipulability": ev.manipulability, "sv_Jdh": ev.sv_Jdh, "GT": state.inverse_jacobian_t,
+            "points": state.points}
+
+
+_WORKER = {}
+
+
+def _engine(recipe, unit):
+    """The engine of ``recipe`` in ``unit``, built once per process."""
+    key = pickle.dumps((recipe, unit))
+    if key not in _WORKER:
+        _WORKER[key] = recipe(unit)
+    return _WORKER[key]
+
+
+def _worker_rows(spec, units, selection, rows, warm=None):
+    """Evaluate consecutive rows (engines cached per process).
+
+    Engines that close loops numerically go row by row, each row warm-starting the next;
+    closed-form engines take all the rows as one batch.
+    """
+    warm = {} if warm is None else warm
+    out = []
+    for unit in units:
+        engine = _engine(spec, unit)
+        if not engine.continuation and len(rows) > 1:
+            batch = _row_result(engine, np.concatenate([p for _, p in rows]), unit, selection, warm)
+            out.extend((index, unit, _slice_rows(batch, k, len(poses)))
+                       for k, (index, poses) in enumerate(rows))
+            continue
+        out.extend((index, unit, _guarded_row(engine, poses, unit, selection, warm)) for index, poses in rows)
+    return out
+
+
+def _guarded_row(engine, poses, unit, selection, warm):
+    """One row; an unexpected failure marks the row's poses ``error`` instead of ending the sweep."""
+    try:
+        return _row_result(engine, poses, unit, selection, warm)
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as exc:  # a sweep never dies on one bad row: it is marked and reported
+        warm.pop(unit, None)
+        msg = f"{type(exc).__name__}: {exc}"
+        return {"status": np.full(len(poses), STATUS_ERROR, dtype=object), "problems": [msg] * len(poses)}
+
+
+def _slice_rows(batch, k, n):
+    return {name: value[k * n:(k + 1) * n] for name, value in batch.items()}
+
+
+@dataclass
+class SweepResult:
+    """Arrays over the grid, per unit: ``data[unit][name]`` has shape ``grid.shape + (...)``.
+
+    Angles in rad; lengths in that unit. ``status`` is ``ok``, ``unreachable``, ``singular``,
+    ``invalid-selection``, ``error`` (an unexpected failure in that row, message in
+    ``problems``) or ``skipped`` (not computed: the sweep was interrupted).
+    """
+
+    grid: Grid
+    units: tuple
+    selection: str
+    engine: str
+    model: str
+    motion: str
+    n_actuated: int
+    data: dict
+    problems: dict
+    interrupted: bool = False
+    selection_study: list = None
+
+    def to_csv(self, path):
+        """Write ``sweep.csv`` (columns in the README) to ``path``."""
+        write_csv(self, path)
+
+    def valid(self, unit):
+        return self.data[unit]["status"] == "ok"
+
+
+def _empty(grid, units, n_act, n_points):
+    shape = grid.shape
+    data = {}
+    for unit in units:
+        data[unit] = {
+            "status": np.full(shape, STATUS_SKIPPED, dtype=object), "pose": np.full(shape + (6,), np.nan),
+            "q": np.full(shape + (n_act,), np.nan), "sv_Jdh": np.full(shape + (n_act,), np.nan),
+            "GT": np.full(shape + (6, 6), np.nan), "points": np.full(shape + (n_points, 3), np.nan),
+            **{k: np.full(shape, np.nan) for k in ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability")},
+        }
+    return data, {unit: {} for unit in units}
+
+
+def _store(data, problems, index, unit, row):
+    iy, iz, irx, reverse = index
+    order = slice(None, None, -1) if reverse else slice(None)
+    for name, value in row.items():
+        if name == "problems":
+            n = len(value)
+            for j, msg in enumerate(value):
+                if msg:
+                    problems[unit][(iy, iz, irx, n - 1 - j if reverse else j)] = msg
+            continue
+        data[unit][name][iy, iz, irx] = np.asarray(value)[order]
+
+
+def sweep(model=None, grid=None, units=("m", "mm"), selection=None, engine="generic", jobs=1,
+          progress=True, study_selections=False, ra=None, rb=None, l=None, h=None):
+    """Sweep ``grid`` (default: the paper's Table 1) with the model in each of ``units``.
+
+    Parameters
+    ----------
+    model : str, Path or Engine, optional
+        Closed-loop URDF, bundled mechanism name (default: the 2PUS-2PRS), or an engine: a model
+        from :func:`pm_dhj.load` (re-loaded in each unit from its file) or a closed-form model
+        (converted to each unit); with a name or path ``engine`` picks the kind.
+    grid : Grid or dict, optional
+        Default: the paper's Table 1 workspace; a dict gives axes ``y, z, rx, ry`` in SI.
+    units : tuple of "m" / "mm", or a text such as "m,mm"
+    selection : str, optional
+        Extended selection spec; default the model's declared one.
+    jobs : int
+        Worker processes (rows are shared out); 1 runs in this process.
+    study_selections : bool
+        Also evaluate ``cond(J_dh)`` of every valid square selection (``--selection all``).
+
+    Returns
+    -------
+    SweepResult
+        On Ctrl-C the rows finished so far are kept (``interrupted=True``) and the exception
+        is not propagated; callers decide what to do.
+    """
+    grid, units = as_grid(grid), parse_units(units)
+    spec = engine_recipe(model, engine, ra=ra, rb=rb, l=l, h=h)
+    probe = _engine(spec, units[0])
+    selection = selection_of(probe, selection)
+    data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names))
+    result = SweepResult(grid, tuple(units), selection, probe.kind, probe.source,
+                         probe.motion.name, probe.n_actuated, data, problems)
+    rows = list(grid.rows())
+    bar = tqdm(total=len(rows) * len(units), unit="row", desc="sweep", disable=not progress, leave=False)
+    try:
+        for index, unit, row in _run_rows(spec, units, selection, rows, jobs):
+            _store(data, problems, index, unit, row)
+            bar.update(1)
+    except KeyboardInterrupt:
+        result.interrupted = True
+    finally:
+        bar.close()
+    if study_selections and not result.interrupted:
+        result.selection_study = study(result)
+    return result
+
+
+def _run_rows(spec, units, selection, rows, jobs):
+    if jobs <= 1:
+        warm = {}
+        block = 1 if _engine(spec, units[0]).continuation else 64
+        for start in range(0, len(rows), block):
+            yield from _worker_rows(spec, units, selection, rows[start:start + block], warm)
+        return
+    bounds = np.linspace(0, len(rows), jobs * 4 + 1).astype(int)
+    chunks = [rows[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(_worker_rows, spec, units, selection, chunk) for chunk in chunks if chunk]
+        try:
+            for fut in as_completed(futures):
+                yield from fut.result()
+        except KeyboardInterrupt:
+            for fut in futures:
+                fut.cancel()
+            raise

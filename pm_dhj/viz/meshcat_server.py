@@ -1,0 +1,79 @@
+"""Views stage, live server: a meshcat-server on 127.0.0.1 only that dies with its parent.
+
+meshcat's own ``meshcat-server`` binds its HTTP port on every interface; this one wraps the
+same bridge (``meshcat.servers.zmqserver.ZMQWebSocketBridge``) with an application whose
+``listen`` is pinned to loopback, serves pm_dhj's page (viewer + legend overlay) at
+``/pm_dhj.html``, and exits when the process that started it is gone.
+
+Run by :class:`pm_dhj.viz.viewer.LocalMeshcatServer`; not meant to be started by hand.
+"""
+import argparse
+import os
+import sys
+
+import tornado.ioloop
+import tornado.web
+from meshcat.servers import zmqserver
+
+
+class LoopbackApplication(tornado.web.Application):
+    """A tornado application that can only listen on 127.0.0.1."""
+
+    def listen(self, port, address="127.0.0.1", **kwargs):
+        return super().listen(port, address="127.0.0.1", **kwargs)
+
+
+class PageHandler(tornado.web.RequestHandler):
+    def initialize(self, page_file):
+        self.page_file = page_file
+
+    def get(self):
+        self.set_header("Cache-Control", "no-store")
+        self.set_header("Content-Type", "text/html; charset=utf-8")
+        with open(self.page_file, encoding="utf-8") as fh:
+            self.write(fh.read())
+
+
+class LoopbackBridge(zmqserver.ZMQWebSocketBridge):
+    page_file = None
+
+    def make_app(self):
+        return LoopbackApplication([
+            (r"/static/(.*)", zmqserver.StaticFileHandlerNoCache,
+             {"path": zmqserver.VIEWER_ROOT, "default_filename": zmqserver.VIEWER_HTML}),
+            (r"/pm_dhj.html", PageHandler, {"page_file": self.page_file}),
+            (r"/", zmqserver.WebSocketHandler, {"bridge": self}),
+        ])
+
+
+def _exit_with_parent(bridge, parent_pid):
+    def check():
+        if os.getppid() != parent_pid:
+            bridge.ioloop.stop()
+    tornado.ioloop.PeriodicCallback(check, 250).start()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--page", required=True, help="HTML file served at /pm_dhj.html")
+    parser.add_argument("--parent-pid", type=int, required=True)
+    parser.add_argument("--zmq-port", type=int, default=None)
+    parser.add_argument("--http-port", type=int, default=None)
+    args = parser.parse_args(argv)
+    LoopbackBridge.page_file = args.page
+    zmq_url = None if args.zmq_port is None else f"tcp://127.0.0.1:{args.zmq_port}"
+    bridge = LoopbackBridge(zmq_url=zmq_url, host="127.0.0.1", port=args.http_port)
+    page_url = bridge.web_url.replace("/static/", "/pm_dhj.html")
+    bridge.web_url = page_url
+    print(f"zmq_url={bridge.zmq_url}", flush=True)
+    print(f"web_url={page_url}", flush=True)
+    _exit_with_parent(bridge, args.parent_pid)
+    try:
+        bridge.run()
+    except KeyboardInterrupt:
+        pass
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""Views stage, scenes: what ``pm-dhj show`` and ``sweep --meshcat`` draw, built from results.
+
+Each function returns ``(builder, legend)``: ``builder(window)`` draws into a meshcat window
+(a live server's or a :class:`~pm_dhj.viz.viewer.RecordingWindow` for a page) and ``legend``
+is the HTML overlay. Lengths are SI: the views draw the SI model.
+"""
+import numpy as np
+
+from ..conventions import euler_xyz_to_matrix
+from ..dhj.evaluate import evaluate
+from ..errors import InputError
+from .viewer import ColorScale, draw_pose, draw_sweep, legend_html
+
+
+def parse_cond_range(text):
+    """``"LOW:HIGH"`` -> :class:`ColorScale` (log scale, 0 < LOW < HIGH)."""
+    try:
+        low, high = (float(v) for v in str(text).split(":"))
+    except ValueError:
+        raise InputError(f"--cond-range: {text!r} is not LOW:HIGH") from None
+    if not (0 < low < high and np.isfinite(high)):
+        raise InputError(f"--cond-range: need 0 < LOW < HIGH < inf, got {text!r}")
+    return ColorScale(low, high)
+
+
+def pose_scene(clm, pose, selection=None, scale=None, label=""):
+    """The mechanism at one pose (6,) (SI), platform coloured by its ``cond(J_dh)``.
+
+    Returns ``(builder, legend, cond, status)``.
+    """
+    scale = scale or ColorScale()
+    ev = evaluate(clm, np.asarray(pose, float)[None], selection)
+    ev.require_reachable()
+    cond, status = float(ev.cond_Jdh[0]), str(ev.status[0])
+    legend = legend_html(scale, "cond(J_dh)", cond, status, f"pose {label}; selection {ev.selection.spec}")
+    q = ev.state.configurations[0]
+    return (lambda window: draw_pose(clm, window, q, cond, status, scale)), legend, cond, status
+
+
+def sweep_frames(result, max_frames):
+    """Grid indices and SI poses (k, 6) of the animation: the middle z slice of the first y, in
+    grid (serpentine) order, at most ``max_frames`` of them."""
+    g = result.grid
+    iz = len(g.z) // 2
+    order = [(irx, iry) for irx in range(len(g.rx))
+             for iry in (range(len(g.ry)) if irx % 2 == 0 else reversed(range(len(g.ry))))]
+    step = max(1, int(np.ceil(len(order) / max_frames)))
+    picked = order[::step]
+    poses = np.array([[0.0, g.y[0], g.z[iz], g.rx[a], g.ry[b], 0.0] for a, b in picked])
+    return [(0, iz, a, b) for a, b in picked], poses
+
+
+def visited_points(result, unit, arm=0.3):
+    """One point per visited pose: the platform normal's tip ``arm`` m above the centre (SI),
+    with that pose's ``cond(J_dh)`` and status, flattened over the grid."""
+    poses = result.grid.poses()
+    rot = euler_xyz_to_matrix(poses[..., 3], poses[..., 4], 0.0)
+    points = poses[..., :3] + arm * rot[..., :, 2]
+    d = result.data[unit]
+    return points.reshape(-1, 3), d["cond_Jdh"].reshape(-1), d["status"].reshape(-1)
+
+
+def sweep_scene(result, clm, max_frames=300):
+    """An animation through the sweep's middle slice plus the cloud of every visited pose.
+
+    ``clm`` is the loaded SI model the sweep ran on. Returns ``(builder, legend)``; an
+    InputError where no pose of the animated slice is reachable.
+    """
+    indices, poses = sweep_frames(result, max_frames)
+    state = clm.evaluate(poses)
+    if not state.reachable.any():
+        raise InputError("sweep --meshcat: no pose of the animated slice is reachable; nothing to draw")
+    unit = result.units[0]
+    conds = np.array([result.data[unit]["cond_Jdh"][i] for i in indices])
+    statuses = [str(result.data[unit]["status"][i]) for i in indices]
+    points, cloud_conds, cloud_status = visited_points(result, unit)
+    scale = _cloud_scale(cloud_conds[cloud_status == "ok"])
+    legend = legend_html(scale, "cond(J_dh)", note=(
+        f"{len(poses)} animated poses (z = {poses[0, 2] * 1000:g} mm), {len(points)} visited poses "
+        f"as points above the platform; selection {result.selection}"),
+        frame_values=[c if s == "ok" else np.nan for c, s in zip(conds, statuses)])
+    return (lambda window: draw_sweep(clm, window, state.configurations, conds, statuses, points,
+                                      cloud_conds, cloud_status, scale)), legend
+
+
+def _cloud_scale(conds):
+    """Decades around the finite condition numbers (1st to 99th percentile)."""
+    finite = conds[np.isfinite(conds)]
+    if not finite.size:
+        return ColorScale()
+    low = 10 ** np.floor(np.log10(finite.min()))
+    return ColorScale(low, max(10 ** np.ceil(np.log10(np.percentile(finite, 99))), 10 * low))

@@ -1,0 +1,48 @@
+"""Fuzz the loader with mutated copies of the bundled URDF: every failure is a typed error."""
+import copy
+
+from hypothesis import HealthCheck, given, settings, strategies as st
+from lxml import etree
+
+from pm_dhj.model import BUNDLED_MODEL
+from pm_dhj.errors import PmDhjError
+from pm_dhj.model import load
+
+TREE = etree.parse(str(BUNDLED_MODEL))
+ELEMENTS = list(TREE.getroot().iter(etree.Element))
+VALUES = ["", "abc", "nan", "inf", "-1", "0", "1e308", "0 0", "1 2 3", "1 2 3 4", "rod_1", "platform",
+          "slider_2", "floating", "fixed", "continuous", "spherical", "rigid", "TyTzRxRy", "TzRxRy", "Tq",
+          "x@1", "0.0 0.0 1.0", "-0.5 0.2 9", "base"]
+
+
+@st.composite
+def mutated_urdf(draw):
+    tree = copy.deepcopy(TREE)
+    elements = list(tree.getroot().iter(etree.Element))
+    for _ in range(draw(st.integers(1, 3))):
+        kind = draw(st.sampled_from(["delete", "attribute", "duplicate", "truncate"]))
+        element = draw(st.sampled_from(elements[1:]))
+        if kind == "delete" and element.getparent() is not None:
+            element.getparent().remove(element)
+        elif kind == "attribute" and element.attrib:
+            name = draw(st.sampled_from(sorted(element.attrib)))
+            element.set(name, draw(st.sampled_from(VALUES)))
+        elif kind == "duplicate" and element.getparent() is not None:
+            element.getparent().append(copy.deepcopy(element))
+        elif kind == "truncate":
+            text = etree.tostring(tree).decode()
+            return text[: draw(st.integers(0, len(text)))]
+    return etree.tostring(tree).decode()
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mutated_urdf())
+def test_mutated_urdf_loads_or_raises_a_typed_error(tmp_path_factory, text):
+    path = tmp_path_factory.mktemp("fuzz") / "m.urdf"
+    path.write_text(text)
+    try:
+        clm = load(path)
+    except PmDhjError as exc:
+        assert str(exc)
+    else:
+        assert clm.mobility == clm.motion.dof

@@ -1,0 +1,63 @@
+"""Bad model files give a ModelError naming the file and the element."""
+import subprocess
+import sys
+
+import pytest
+
+from pm_dhj.model import BUNDLED_MODEL
+from pm_dhj.errors import ModelError
+from pm_dhj.model import load
+
+TEXT = BUNDLED_MODEL.read_text()
+
+
+def write(tmp_path, text, name="bad.urdf"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("</robot>", "", "malformed XML"),
+    ('<pm:frame link="rod_2"', '<pm:frame link="rod_9"', "loop 'sph_2' names 'rod_9', which is no link"),
+    ('<pm:actuated joint="slider_3"/>', '<pm:actuated joint="slider_x"/>', "actuated joint 'slider_x' does not exist"),
+    ('motion="TyTzRxRy"', 'motion="TyTzRq"', "motion type 'TyTzRq'"),
+    ('<pm:loop name="sph_2" type="spherical">', '<pm:loop name="sph_2" type="rigid">', "mobility at the home"),
+    ('<pm:loop name="sph_2" type="spherical">', '<pm:loop name="sph_2" type="ball">', "type 'ball'"),
+    ('<pm:point name="B1" link="platform" xyz="0.2 0.0 0.0"/>',
+     '<pm:point name="B1" link="platform" xyz="0.2 nan 0.0"/>', "xyz='0.2 nan 0.0'"),
+    ('<joint name="u_1_x" type="revolute">', '<joint name="u_1_x" type="revolute"><parent link="ghost"/>',
+     "Pinocchio cannot build"),
+])
+def test_bad_model_names_file_and_element(tmp_path, old, new, message):
+    assert old in TEXT
+    path = write(tmp_path, TEXT.replace(old, new, 1))
+    with pytest.raises(ModelError) as info:
+        load(path)
+    assert str(path) in str(info.value) and message in str(info.value)
+
+
+def test_missing_file_and_missing_declaration(tmp_path):
+    with pytest.raises(ModelError, match="cannot read"):
+        load(tmp_path / "nope.urdf")
+    plain = write(tmp_path, '<robot name="r"><link name="a"/></robot>')
+    with pytest.raises(ModelError, match="no closed-loop declaration"):
+        load(plain)
+
+
+def test_cli_info_on_bad_file_prints_one_line(tmp_path):
+    path = write(tmp_path, TEXT.replace('<pm:actuated joint="slider_3"/>', '<pm:actuated joint="nope"/>'))
+    proc = subprocess.run([sys.executable, "-m", "pm_dhj.cli", "info", str(path)], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip().count("\n") == 0 and "'nope' does not exist" in proc.stderr
+
+
+def test_gepetto_yaml_errors(tmp_path):
+    (tmp_path / "robot.urdf").write_text('<robot name="r"><link name="a"/></robot>')
+    (tmp_path / "robot.yaml").write_text("closed_loop: [['a', 'b']]\ntype: ['9d']\nname_mot: []\n")
+    with pytest.raises(ModelError, match="type 3d or 6d"):
+        load(tmp_path / "robot.urdf")
+    (tmp_path / "robot.yaml").write_text("closed_loop: [['a', 'b'\n")
+    with pytest.raises(ModelError, match=r"robot.yaml:\d+: malformed YAML"):
+        load(tmp_path / "robot.urdf")

@@ -1,0 +1,51 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pm_dhj import InputError, MotionType
+from pm_dhj.conventions import (euler_rate_inverse, euler_rate_matrix, euler_xyz_to_matrix,
+                                matrix_to_euler_xyz, scale_poses)
+from pm_dhj.units import parse_units
+
+angle = st.floats(-3.0, 3.0)
+half = st.floats(-1.5, 1.5)
+
+
+def _axis(k, a):
+    """Elementary rotation about axis k, written out by hand (independent of the library)."""
+    c, s = np.cos(a), np.sin(a)
+    return [np.array([[1, 0, 0], [0, c, -s], [0, s, c]]), np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
+            np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])][k]
+
+
+@given(angle, half, angle)
+@settings(max_examples=60)
+def test_euler_matrix_is_rx_ry_rz_and_inverts_single_and_batched(rx, ry, rz):
+    rot = euler_xyz_to_matrix(rx, ry, rz)
+    assert np.allclose(rot, _axis(0, rx) @ _axis(1, ry) @ _axis(2, rz), atol=1e-12)
+    assert np.allclose(matrix_to_euler_xyz(rot), [rx, ry, rz], atol=1e-9)
+    batch = matrix_to_euler_xyz(np.stack([rot, rot.T @ rot]))
+    assert batch.shape == (2, 3) and np.allclose(batch[0], [rx, ry, rz], atol=1e-9)
+
+
+@given(angle, st.floats(-1.4, 1.4))
+def test_euler_rate_inverse_inverts_the_rate_matrix(rx, ry):
+    assert np.allclose(euler_rate_inverse(rx, ry) @ euler_rate_matrix(rx, ry), np.eye(3), atol=1e-9)
+
+
+def test_scale_poses_scales_lengths_only():
+    assert scale_poses([[1.0, 2, 3, 0.1, 0.2, 0.3]], 1000).tolist() == [[1000, 2000, 3000, 0.1, 0.2, 0.3]]
+
+
+def test_motion_type_rejects_malformed_text():
+    with pytest.raises(InputError, match="TyTzRxRy"):
+        MotionType.parse("TyQz")
+    with pytest.raises(InputError, match="twice"):
+        MotionType.parse("TxTx")
+
+
+@pytest.mark.parametrize("bad", ["", "km", "m,m", ["m", "inch"], 3])
+def test_parse_units_rejects_bad_units(bad):
+    with pytest.raises(InputError, match="units"):
+        parse_units(bad)
