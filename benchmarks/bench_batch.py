@@ -3,6 +3,7 @@
 The baseline is the least any implementation must do: ``inv`` on (N, 6, 6) plus ``svd`` on
 (N, 6, 6) and (N, 4, 4), same N, same run. Last line: ``ratio=<float>`` (target <= 3).
 """
+
 import argparse
 import time
 
@@ -48,8 +49,10 @@ def main():
     t_pipe = best_of(pipeline, args.repeat)
     print(f"N={args.n} poses")
     print(f"numpy baseline (inv 6x6 + svd 6x6 + svd 4x4): {t_base:.3f} s")
-    print(f"pm_dhj analytic batch (IK, G^T, J_a, S, J_dh, cond_G, cond_Jdh): {t_pipe:.3f} s "
-          f"({1e6 * t_pipe / args.n:.2f} us/pose)")
+    print(
+        f"pm_dhj analytic batch (IK, G^T, J_a, S, J_dh, cond_G, cond_Jdh): {t_pipe:.3f} s "
+        f"({1e6 * t_pipe / args.n:.2f} us/pose)"
+    )
     print(f"ratio={t_pipe / t_base:.3f}")
 
 

@@ -3,6 +3,7 @@
 Targets: analytic <= 1 s, generic <= 30 s on 2 cores (``--jobs 2``). Output files are not
 written (that is I/O, not the study). Last line: ``analytic_s=<float> generic_s=<float>``.
 """
+
 import argparse
 import time
 
@@ -27,8 +28,10 @@ def main():
     same = all(np.array_equal(ana.data[u]["status"], gen.data[u]["status"]) for u in ("m", "mm"))
     a, g = ana.data["mm"]["cond_Jdh"][ok], gen.data["mm"]["cond_Jdh"][ok]
     rel = np.max(np.abs(g - a) / a)
-    print(f"{ana.grid.size} poses x 2 units; generic vs analytic: same status {same}, "
-          f"max rel diff cond(J_dh) {rel:.2e}")
+    print(
+        f"{ana.grid.size} poses x 2 units; generic vs analytic: same status {same}, "
+        f"max rel diff cond(J_dh) {rel:.2e}"
+    )
     print(f"analytic {t_ana:.3f} s (1 process), generic {t_gen:.2f} s ({args.jobs} jobs)")
     print(f"analytic_s={t_ana:.3f} generic_s={t_gen:.2f}")
 

@@ -2,6 +2,7 @@
 
 Run: python examples/query_jdh.py
 """
+
 import numpy as np
 
 import pm_dhj
@@ -9,7 +10,9 @@ from pm_dhj.model import BUNDLED_MODEL
 
 
 def main():
-    model = pm_dhj.load(BUNDLED_MODEL)  # lengths in metres; pm_dhj.load(..., length_unit="mm") for mm
+    model = pm_dhj.load(
+        BUNDLED_MODEL
+    )  # lengths in metres; pm_dhj.load(..., length_unit="mm") for mm
     pose = np.array([0.0, 0.0, 0.150, np.radians(20), np.radians(-30), 0.0])  # x y z rx ry rz
     ev = pm_dhj.evaluate(model, pose[None], "y@(1,3); z@1; z@2; z@3")
     np.set_printoptions(precision=4, suppress=True)

@@ -6,11 +6,25 @@ registry) -> ``kinematics`` (engines: loop closure, screws ``G_a``/``G_c``, clos
 (tables, reports) and ``viz`` (Meshcat); ``cli`` is the command line. See README.md for the
 conventions.
 """
+
 from .conventions import MotionType
-from .dhj import (Evaluation, PoseJacobians, SelectionSpec, compile_selection, evaluate, query,
-                  selections_at)
-from .errors import (ClosureError, InputError, ModelError, PmDhjError, SelectionError,
-                     UnreachablePoseError)
+from .dhj import (
+    Evaluation,
+    PoseJacobians,
+    SelectionSpec,
+    compile_selection,
+    evaluate,
+    query,
+    selections_at,
+)
+from .errors import (
+    ClosureError,
+    InputError,
+    ModelError,
+    PmDhjError,
+    SelectionError,
+    UnreachablePoseError,
+)
 from .kinematics import Engine, KinematicState, Pm2PUS2PRS
 from .model import ClosedLoopModel, load, make_engine
 from .study import Grid, SweepResult, design_study, sweep
@@ -18,8 +32,28 @@ from .study import Grid, SweepResult, design_study, sweep
 __version__ = "0.1.0"
 
 __all__ = [
-    "ClosedLoopModel", "ClosureError", "Engine", "Evaluation", "Grid", "InputError", "KinematicState",
-    "ModelError", "MotionType", "PmDhjError", "Pm2PUS2PRS", "PoseJacobians", "SelectionError",
-    "SelectionSpec", "SweepResult", "UnreachablePoseError", "compile_selection", "design_study",
-    "evaluate", "load", "make_engine", "query", "selections_at", "sweep",
+    "ClosedLoopModel",
+    "ClosureError",
+    "Engine",
+    "Evaluation",
+    "Grid",
+    "InputError",
+    "KinematicState",
+    "ModelError",
+    "MotionType",
+    "PmDhjError",
+    "Pm2PUS2PRS",
+    "PoseJacobians",
+    "SelectionError",
+    "SelectionSpec",
+    "SweepResult",
+    "UnreachablePoseError",
+    "compile_selection",
+    "design_study",
+    "evaluate",
+    "load",
+    "make_engine",
+    "query",
+    "selections_at",
+    "sweep",
 ]

@@ -9,6 +9,7 @@ Binding project-wide (``MODEL_2PUS_2PRS.md``):
   the others are dependent (parasitic);
 * a length unit only scales the length coordinates: ``[L, L, L, 1, 1, 1]``.
 """
+
 import re
 from dataclasses import dataclass
 

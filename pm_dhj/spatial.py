@@ -6,6 +6,7 @@ about the same reference point; both in world axes. Their reciprocal product is
 ``f.v + m.w``. All functions broadcast over leading dimensions: vectors have shape ``(..., 3)``,
 screws ``(..., 6)``.
 """
+
 import numpy as np
 
 

@@ -3,6 +3,7 @@
 Inside the library everything is SI (metres, radians). A *length unit* (``"m"`` or ``"mm"``)
 only chooses the scale in which a model, its poses and its results are expressed.
 """
+
 import math
 import re
 
@@ -29,7 +30,9 @@ def length_scale(unit):
     try:
         return LENGTH_SCALE[unit]
     except KeyError:
-        raise InputError(f"unknown length unit {unit!r}; use one of {sorted(LENGTH_SCALE)}") from None
+        raise InputError(
+            f"unknown length unit {unit!r}; use one of {sorted(LENGTH_SCALE)}"
+        ) from None
 
 
 def parse_quantity(text, kind, what="value"):
@@ -49,7 +52,9 @@ def parse_quantity(text, kind, what="value"):
     table = _LENGTH_SUFFIX if kind == "length" else _ANGLE_SUFFIX
     if suffix and suffix not in table:
         article = "an" if kind == "angle" else "a"
-        raise InputError(f"{what}: unit {suffix!r} is not {article} {kind} unit (use {', '.join(table)})")
+        raise InputError(
+            f"{what}: unit {suffix!r} is not {article} {kind} unit (use {', '.join(table)})"
+        )
     if not math.isfinite(value):
         raise InputError(f"{what}: {text!r} is not finite")
     return value * table.get(suffix, 1.0)
@@ -126,9 +131,12 @@ def parse_units(units):
     try:
         parsed = tuple(str(u).strip() for u in items)
     except TypeError:
-        raise InputError(f"units: {units!r} is neither a text such as 'm,mm' nor a sequence") from None
+        raise InputError(
+            f"units: {units!r} is neither a text such as 'm,mm' nor a sequence"
+        ) from None
     bad = [u for u in parsed if u not in LENGTH_SCALE]
     if bad or not parsed or len(set(parsed)) != len(parsed):
-        raise InputError(f"units: {units!r}; give distinct units of {', '.join(LENGTH_SCALE)}, "
-                         "e.g. m,mm")
+        raise InputError(
+            f"units: {units!r}; give distinct units of {', '.join(LENGTH_SCALE)}, e.g. m,mm"
+        )
     return parsed

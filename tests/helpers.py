@@ -1,4 +1,5 @@
 """Shared test helpers: poses of the reference mechanism and an independent exponential map."""
+
 from pathlib import Path
 
 import numpy as np

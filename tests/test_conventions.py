@@ -4,8 +4,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pm_dhj import InputError, MotionType
-from pm_dhj.conventions import (euler_rate_inverse, euler_rate_matrix, euler_xyz_to_matrix,
-                                matrix_to_euler_xyz, scale_poses)
+from pm_dhj.conventions import (
+    euler_rate_inverse,
+    euler_rate_matrix,
+    euler_xyz_to_matrix,
+    matrix_to_euler_xyz,
+    scale_poses,
+)
 from pm_dhj.units import parse_units
 
 angle = st.floats(-3.0, 3.0)
@@ -15,8 +20,11 @@ half = st.floats(-1.5, 1.5)
 def _axis(k, a):
     """Elementary rotation about axis k, written out by hand (independent of the library)."""
     c, s = np.cos(a), np.sin(a)
-    return [np.array([[1, 0, 0], [0, c, -s], [0, s, c]]), np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
-            np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])][k]
+    return [
+        np.array([[1, 0, 0], [0, c, -s], [0, s, c]]),
+        np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
+        np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]),
+    ][k]
 
 
 @given(angle, half, angle)
@@ -35,7 +43,9 @@ def test_euler_rate_inverse_inverts_the_rate_matrix(rx, ry):
 
 
 def test_scale_poses_scales_lengths_only():
-    assert scale_poses([[1.0, 2, 3, 0.1, 0.2, 0.3]], 1000).tolist() == [[1000, 2000, 3000, 0.1, 0.2, 0.3]]
+    assert scale_poses([[1.0, 2, 3, 0.1, 0.2, 0.3]], 1000).tolist() == [
+        [1000, 2000, 3000, 0.1, 0.2, 0.3]
+    ]
 
 
 def test_motion_type_rejects_malformed_text():

@@ -1,4 +1,5 @@
 """The README's two commands are the ones CI and users run."""
+
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -4,6 +4,7 @@ Every error a user can cause ends in one line ``pm-dhj: error: ...`` and exit co
 traceback. Each subcommand is one module with ``add_parser(subparsers)``, dispatched by
 argparse's ``set_defaults(func=...)``.
 """
+
 import sys
 
 from .. import __version__
@@ -15,8 +16,11 @@ SUBCOMMANDS = (jacobian, selections, sweep, show, model, info, compare, optimize
 
 
 def build_parser():
-    parser = Parser(prog="pm-dhj", description="Dimensionally homogeneous Jacobians (extended selection "
-                    "matrix) of parallel manipulators from closed-loop URDFs.")
+    parser = Parser(
+        prog="pm-dhj",
+        description="Dimensionally homogeneous Jacobians (extended selection "
+        "matrix) of parallel manipulators from closed-loop URDFs.",
+    )
     parser.add_argument("--version", action="version", version=f"pm-dhj {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for module in SUBCOMMANDS:

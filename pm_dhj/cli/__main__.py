@@ -1,4 +1,5 @@
 """``python -m pm_dhj.cli``: the same as the ``pm-dhj`` console script."""
+
 import sys
 
 from . import main

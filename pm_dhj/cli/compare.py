@@ -1,4 +1,5 @@
 """CLI, ``pm-dhj compare``: every Jacobian formulation at a pose or over a grid, in m and mm."""
+
 import numpy as np
 
 from ..conventions import POSE_COORDS
@@ -6,14 +7,26 @@ from ..io.jsonable import print_json
 from ..study.compare import formulations_table, summarize_formulations
 from ..study.sweep import engine_recipe
 from ..units import parse_pose
-from .options import add_engine_options, add_grid_options, add_json_option, add_selection_option, grid_from_args
+from .options import (
+    add_engine_options,
+    add_grid_options,
+    add_json_option,
+    add_selection_option,
+    grid_from_args,
+)
 
 
 def add_parser(sub):
-    p = sub.add_parser("compare", help="conventional vs dimensionally homogeneous formulations, m vs mm")
+    p = sub.add_parser(
+        "compare", help="conventional vs dimensionally homogeneous formulations, m vs mm"
+    )
     add_engine_options(p, geometry=False)
-    p.add_argument("--pose", default=None, help="one pose (z defaults to the home's); without it a grid "
-                                               "over --rx/--ry around the home")
+    p.add_argument(
+        "--pose",
+        default=None,
+        help="one pose (z defaults to the home's); without it a grid "
+        "over --rx/--ry around the home",
+    )
     add_grid_options(p, rx="-30deg:30deg:7", ry="-30deg:30deg:7", y=None, z=None)
     add_selection_option(p)
     add_json_option(p)
@@ -24,7 +37,9 @@ def poses_from_args(args, home_si):
     """SI poses (N, 6): ``--pose`` (missing z from the home) or the ``--rx/--ry/--y/--z`` grid."""
     if args.pose:
         given = parse_pose(args.pose)
-        return np.array([[given.get(c, home_si[k] if c == "z" else 0.0) for k, c in enumerate(POSE_COORDS)]])
+        return np.array(
+            [[given.get(c, home_si[k] if c == "z" else 0.0) for k, c in enumerate(POSE_COORDS)]]
+        )
     return grid_from_args(args, home_si).poses().reshape(-1, 6)
 
 
@@ -35,15 +50,37 @@ def run(args):
     rows = summarize_formulations(table, status)
     name = str(args.model or "2pus-2prs")
     if args.json:
-        print_json({"model": name, "engine": args.engine, "selection": selection, "n_poses": len(poses),
-                    "n_ok": int((status == "ok").sum()), "formulations": rows})
+        print_json(
+            {
+                "model": name,
+                "engine": args.engine,
+                "selection": selection,
+                "n_poses": len(poses),
+                "n_ok": int((status == "ok").sum()),
+                "formulations": rows,
+            }
+        )
         return
-    what = "at the pose" if args.pose else f"over {len(poses)} poses ({int((status == 'ok').sum())} regular)"
+    what = (
+        "at the pose"
+        if args.pose
+        else f"over {len(poses)} poses ({int((status == 'ok').sum())} regular)"
+    )
     value = "cond" if args.pose else "median cond"
     print(f"{name} ({args.engine}), selection {selection}, {what}")
-    print(f"{'formulation':18s} {value + ' (m)':>16s} {value + ' (mm)':>16s}  unit-invariant  formula")
+    print(
+        f"{'formulation':18s} {value + ' (m)':>16s} {value + ' (mm)':>16s}  unit-invariant  formula"
+    )
     for r in rows:
         measured = r["unit_invariant_measured"]
-        verdict = "n/a (singular)" if measured is None else "yes" if measured else \
-            f"NO ({r['max_rel_diff_mm_vs_m']:.2g})"
-        print(f"{r['formulation']:18s} {r['median_m']:16.6g} {r['median_mm']:16.6g}  {verdict:14s}  {r['formula']}")
+        verdict = (
+            "n/a (singular)"
+            if measured is None
+            else "yes"
+            if measured
+            else f"NO ({r['max_rel_diff_mm_vs_m']:.2g})"
+        )
+        print(
+            f"{r['formulation']:18s} {r['median_m']:16.6g} {r['median_mm']:16.6g}  {verdict:14s}  "
+            f"{r['formula']}"
+        )

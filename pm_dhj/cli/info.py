@@ -1,4 +1,5 @@
 """CLI, ``pm-dhj info``: links, joints, loops, actuation, motion and mobility of a URDF."""
+
 from ..io.jsonable import print_json
 from ..model.describe import describe
 from ..model.loader import load
@@ -6,7 +7,9 @@ from .options import add_json_option, add_unit_option
 
 
 def add_parser(sub):
-    p = sub.add_parser("info", help="links, joints, loops, actuation, motion and mobility of a URDF")
+    p = sub.add_parser(
+        "info", help="links, joints, loops, actuation, motion and mobility of a URDF"
+    )
     p.add_argument("path", help="closed-loop URDF (pm_dhj format, or Gepetto URDF + YAML)")
     add_unit_option(p)
     add_json_option(p)
@@ -20,14 +23,21 @@ def run(args):
         return
     print(f"{info['file']}: robot {info['name']!r}, lengths in {info['unit']}")
     print(f"links ({len(info['links'])}): {', '.join(info['links'])}")
-    print(f"joints ({len(info['joints'])}, nv={info['nv']}): "
-          + ", ".join(f"{j['name']} [{j['type']}]" for j in info["joints"]))
+    print(
+        f"joints ({len(info['joints'])}, nv={info['nv']}): "
+        + ", ".join(f"{j['name']} [{j['type']}]" for j in info["joints"])
+    )
     for lp in info["loops"]:
         print(f"loop {lp['name']}: {lp['type']} between {lp['frames'][0]} and {lp['frames'][1]}")
     print(f"actuated: {', '.join(info['actuated'])}")
     if info["platform"]:
-        print(f"platform: {info['platform']}, motion {info['motion']}, points {', '.join(info['points'])}")
-    print(f"mobility: {info['mobility_check']} (nv {info['nv']} - rank of {info['constraint_rows']} "
-          f"loop-constraint rows at the closed home configuration)")
+        print(
+            f"platform: {info['platform']}, motion {info['motion']}, points "
+            f"{', '.join(info['points'])}"
+        )
+    print(
+        f"mobility: {info['mobility_check']} (nv {info['nv']} - rank of {info['constraint_rows']} "
+        f"loop-constraint rows at the closed home configuration)"
+    )
     for w in info["warnings"]:
         print(f"warning: {w}")

@@ -1,4 +1,5 @@
 """CLI, ``pm-dhj jacobian``: G, J_a, S, J_dh and the indices at one pose."""
+
 import numpy as np
 
 from ..conventions import LENGTH_COORDS, POSE_COORDS, TWIST_NAMES
@@ -6,7 +7,13 @@ from ..dhj.evaluate import query
 from ..io.jsonable import print_json
 from ..model.registry import make_engine
 from ..units import parse_pose, pose_vector
-from .options import add_engine_options, add_json_option, add_selection_option, add_unit_option, geometry_of
+from .options import (
+    add_engine_options,
+    add_json_option,
+    add_selection_option,
+    add_unit_option,
+    geometry_of,
+)
 
 
 def add_parser(sub):
@@ -16,15 +23,21 @@ def add_parser(sub):
     add_pose_option(p)
     add_selection_option(p)
     add_json_option(p)
-    p.add_argument("--allow-singular", action="store_true",
-                   help="build an invalid selection anyway (e.g. the paper's printed S)")
+    p.add_argument(
+        "--allow-singular",
+        action="store_true",
+        help="build an invalid selection anyway (e.g. the paper's printed S)",
+    )
     p.set_defaults(func=run)
 
 
 def add_pose_option(parser):
-    parser.add_argument("--pose", required=True,
-                        help="e.g. y=0,z=150mm,rx=20deg,ry=-30deg; bare numbers are SI (m, rad); "
-                             "unspecified coordinates are 0, dependent ones are solved")
+    parser.add_argument(
+        "--pose",
+        required=True,
+        help="e.g. y=0,z=150mm,rx=20deg,ry=-30deg; bare numbers are SI (m, rad); "
+        "unspecified coordinates are 0, dependent ones are solved",
+    )
 
 
 def engine_and_pose(args):
@@ -57,23 +70,31 @@ def _matrix_text(name, mat, row_names=None):
 def format_report(r):
     """Human-readable text of a :meth:`PoseJacobians.as_record` dict."""
     u = r["unit"]
-    tiny = 1e-12 * max(abs(v) for v in r["pose"].values())  # round-off of solved dependent coordinates
+    tiny = 1e-12 * max(
+        abs(v) for v in r["pose"].values()
+    )  # round-off of solved dependent coordinates
 
     def shown(name, value):
-        return f"{name}={value if abs(value) > tiny else 0.0:.6g}{u if name in LENGTH_COORDS else 'rad'}"
+        unit = u if name in LENGTH_COORDS else "rad"
+        return f"{name}={value if abs(value) > tiny else 0.0:.6g}{unit}"
 
-    return "\n".join([
-        f"model: {r['model']} ({r['engine']} engine), motion {r['motion']}, lengths in {u}",
-        "pose: " + ", ".join(shown(k, v) for k, v in r["pose"].items()),
-        "q: " + ", ".join(f"{v:.6g}" for v in r["q"]) + f" {u}",
-        f"selection: {r['selection']}",
-        _matrix_text("G^T (rows: actuation, then constraint; columns v, w at the platform centre)", r["GT"]),
-        _matrix_text("J_a", r["Ja"], list(TWIST_NAMES)),
-        _matrix_text("S", r["S"]),
-        _matrix_text("J_dh = S V_p J_a", r["Jdh"]),
-        f"cond(G)    = {r['cond_G']:.6g}   (depends on the length unit)",
-        f"cond(J_dh) = {r['cond_Jdh']:.6g}   (unit-free); Frobenius {r['cond_fro_Jdh']:.6g}, "
-        f"LCI {r['lci_Jdh']:.6g}",
-        "singular values of J_dh: " + ", ".join(f"{v:.6g}" for v in r["singular_values_Jdh"]),
-        f"status: {r['status']}" + (f" ({r['problem']})" if r["problem"] else ""),
-    ])
+    return "\n".join(
+        [
+            f"model: {r['model']} ({r['engine']} engine), motion {r['motion']}, lengths in {u}",
+            "pose: " + ", ".join(shown(k, v) for k, v in r["pose"].items()),
+            "q: " + ", ".join(f"{v:.6g}" for v in r["q"]) + f" {u}",
+            f"selection: {r['selection']}",
+            _matrix_text(
+                "G^T (rows: actuation, then constraint; columns v, w at the platform centre)",
+                r["GT"],
+            ),
+            _matrix_text("J_a", r["Ja"], list(TWIST_NAMES)),
+            _matrix_text("S", r["S"]),
+            _matrix_text("J_dh = S V_p J_a", r["Jdh"]),
+            f"cond(G)    = {r['cond_G']:.6g}   (depends on the length unit)",
+            f"cond(J_dh) = {r['cond_Jdh']:.6g}   (unit-free); Frobenius {r['cond_fro_Jdh']:.6g}, "
+            f"LCI {r['lci_Jdh']:.6g}",
+            "singular values of J_dh: " + ", ".join(f"{v:.6g}" for v in r["singular_values_Jdh"]),
+            f"status: {r['status']}" + (f" ({r['problem']})" if r["problem"] else ""),
+        ]
+    )

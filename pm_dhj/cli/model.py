@@ -1,4 +1,5 @@
 """CLI, ``pm-dhj model``: write a bundled mechanism's closed-loop URDF."""
+
 from pathlib import Path
 
 from ..model.registry import MECHANISMS, geometry_values, mechanism

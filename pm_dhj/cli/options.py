@@ -1,4 +1,5 @@
 """CLI, shared options: the parser class and every option more than one subcommand takes."""
+
 import argparse
 import re
 
@@ -8,8 +9,10 @@ from ..model.registry import DEFAULT_MECHANISM, ENGINE_KINDS, MECHANISMS
 from ..study.grid import Grid
 from ..units import LENGTH_SCALE, parse_range
 
-MODEL_HELP = (f"closed-loop URDF, or a bundled mechanism ({', '.join(MECHANISMS)}); "
-              f"default {DEFAULT_MECHANISM}")
+MODEL_HELP = (
+    f"closed-loop URDF, or a bundled mechanism ({', '.join(MECHANISMS)}); "
+    f"default {DEFAULT_MECHANISM}"
+)
 
 
 class Parser(argparse.ArgumentParser):
@@ -28,9 +31,13 @@ class Parser(argparse.ArgumentParser):
 
 def add_engine_options(parser, geometry=True):
     """``--engine``, ``--model`` and (closed forms only) ``--ra/--rb/--l/--h``."""
-    parser.add_argument("--engine", choices=ENGINE_KINDS, default="generic",
-                        help="generic: the URDF through Pinocchio (default); analytic: the closed form of "
-                             "a bundled mechanism")
+    parser.add_argument(
+        "--engine",
+        choices=ENGINE_KINDS,
+        default="generic",
+        help="generic: the URDF through Pinocchio (default); analytic: the closed form of "
+        "a bundled mechanism",
+    )
     parser.add_argument("--model", default=None, help=MODEL_HELP)
     if geometry:
         add_geometry_options(parser, "analytic engine: ")
@@ -38,25 +45,39 @@ def add_engine_options(parser, geometry=True):
 
 def add_geometry_options(parser, prefix=""):
     """The architecture lengths of the bundled mechanisms (values with units, SI if bare)."""
-    for name, what in (("ra", "platform radius (e.g. 200mm)"), ("rb", "base radius (e.g. 450mm)"),
-                       ("l", "rod length (e.g. 687mm)"), ("h", "crank length of 2rus-2rrs (e.g. 200mm)")):
+    for name, what in (
+        ("ra", "platform radius (e.g. 200mm)"),
+        ("rb", "base radius (e.g. 450mm)"),
+        ("l", "rod length (e.g. 687mm)"),
+        ("h", "crank length of 2rus-2rrs (e.g. 200mm)"),
+    ):
         parser.add_argument(f"--{name}", default=None, help=prefix + what)
 
 
 def add_unit_option(parser):
-    parser.add_argument("--unit", choices=tuple(LENGTH_SCALE), default="m",
-                        help="length unit of the model, the inputs and every output (default m)")
+    parser.add_argument(
+        "--unit",
+        choices=tuple(LENGTH_SCALE),
+        default="m",
+        help="length unit of the model, the inputs and every output (default m)",
+    )
 
 
 def add_units_option(parser):
-    parser.add_argument("--units", default="m,mm",
-                        help="comma-separated length units to run the study in (default m,mm)")
+    parser.add_argument(
+        "--units",
+        default="m,mm",
+        help="comma-separated length units to run the study in (default m,mm)",
+    )
 
 
 def add_selection_option(parser, extra=""):
-    parser.add_argument("--selection", default=None,
-                        help="extended selection spec, e.g. 'y@(1,3); z@1; z@2; z@3' (default: the "
-                             "model's)" + extra)
+    parser.add_argument(
+        "--selection",
+        default=None,
+        help="extended selection spec, e.g. 'y@(1,3); z@1; z@2; z@3' (default: the "
+        "model's)" + extra,
+    )
 
 
 def add_json_option(parser):
@@ -70,19 +91,33 @@ def add_progress_option(parser):
 def add_grid_options(parser, rx, ry, y, z):
     """``--rx/--ry/--y/--z`` with these defaults (``None``: the model's home value)."""
     home = "default: the model's home value"
-    parser.add_argument("--rx", default=rx, help=f"rx range start:stop:count or a value (default {rx})")
-    parser.add_argument("--ry", default=ry, help=f"ry range start:stop:count or a value (default {ry})")
-    parser.add_argument("--y", default=y, help=f"y range or value (default {y})" if y else f"y: {home}")
-    parser.add_argument("--z", default=z, help=f"z range or value (default {z})" if z else f"z: {home}")
+    parser.add_argument(
+        "--rx", default=rx, help=f"rx range start:stop:count or a value (default {rx})"
+    )
+    parser.add_argument(
+        "--ry", default=ry, help=f"ry range start:stop:count or a value (default {ry})"
+    )
+    parser.add_argument(
+        "--y", default=y, help=f"y range or value (default {y})" if y else f"y: {home}"
+    )
+    parser.add_argument(
+        "--z", default=z, help=f"z range or value (default {z})" if z else f"z: {home}"
+    )
 
 
 def grid_from_args(args, home=None):
     """The SI :class:`Grid` of ``--y/--z/--rx/--ry``; missing ``--y``/``--z`` from ``home`` (6,)."""
+
     def axis(name, kind, index):
         text = getattr(args, name)
         return parse_range(text, kind, f"--{name}") if text is not None else np.array([home[index]])
-    return Grid(y=axis("y", "length", 1), z=axis("z", "length", 2), rx=axis("rx", "angle", 3),
-                ry=axis("ry", "angle", 4))
+
+    return Grid(
+        y=axis("y", "length", 1),
+        z=axis("z", "length", 2),
+        rx=axis("rx", "angle", 3),
+        ry=axis("ry", "angle", 4),
+    )
 
 
 def geometry_of(args):

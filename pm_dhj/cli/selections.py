@@ -1,4 +1,5 @@
 """CLI, ``pm-dhj selections``: valid selection rows and square selections at a pose."""
+
 from ..conventions import POSE_COORDS
 from ..dhj.enumerate import selections_at
 from ..io.jsonable import print_json
@@ -23,16 +24,24 @@ def run(args):
     if args.top:
         selections = selections[: args.top]
     if args.json:
-        print_json({"pose": dict(zip(POSE_COORDS, found["pose"])), "unit": args.unit, "rows": found["rows"],
-                    "note": found["note"],
-                    "selections": [{k: v for k, v in s.items() if k != "rows"} for s in selections]})
+        print_json(
+            {
+                "pose": dict(zip(POSE_COORDS, found["pose"])),
+                "unit": args.unit,
+                "rows": found["rows"],
+                "note": found["note"],
+                "selections": [{k: v for k, v in s.items() if k != "rows"} for s in selections],
+            }
+        )
         return
     print(f"valid rows ({len(found['rows'])}): " + "; ".join(found["rows"]))
     if found["note"]:
         print(found["note"])
     shown = f", best {len(selections)} by cond(J_dh)" if len(selections) < total else ""
-    print(f"valid square selections: {total}{shown}"
-          + (" (pose is singular: no cond)" if found["singular"] else ""))
+    print(
+        f"valid square selections: {total}{shown}"
+        + (" (pose is singular: no cond)" if found["singular"] else "")
+    )
     for s in selections:
         cond = f"{s['cond_Jdh']:12.6g}" if "cond_Jdh" in s else ""
         print(f"{cond}  {s['selection']}")

@@ -1,4 +1,5 @@
 """CLI, ``pm-dhj show``: a Meshcat view of the PM at a pose, platform coloured by cond(J_dh)."""
+
 from ..model.loader import load
 from ..model.registry import resolve_model
 from ..units import parse_pose, pose_vector
@@ -8,12 +9,20 @@ from .options import MODEL_HELP, add_selection_option
 
 
 def add_parser(sub):
-    p = sub.add_parser("show", help="Meshcat view of the PM at a pose, platform coloured by cond(J_dh)")
+    p = sub.add_parser(
+        "show", help="Meshcat view of the PM at a pose, platform coloured by cond(J_dh)"
+    )
     p.add_argument("--model", default=None, help=MODEL_HELP)
-    p.add_argument("--pose", required=True, help="e.g. y=0,z=150mm,rx=20deg,ry=-30deg (bare numbers SI)")
+    p.add_argument(
+        "--pose", required=True, help="e.g. y=0,z=150mm,rx=20deg,ry=-30deg (bare numbers SI)"
+    )
     add_selection_option(p)
     p.add_argument("--html", default=None, help="write a self-contained page instead of serving")
-    p.add_argument("--cond-range", default="1:1000", help="colour bar range LOW:HIGH (log scale, default 1:1000)")
+    p.add_argument(
+        "--cond-range",
+        default="1:1000",
+        help="colour bar range LOW:HIGH (log scale, default 1:1000)",
+    )
     p.set_defaults(func=run)
 
 
@@ -23,18 +32,24 @@ def deliver(builder, legend, html_path, what):
         window = RecordingWindow()
         builder(window)
         write_html(html_path, window, legend)
-        print(f"wrote {html_path} (self-contained; open it in a browser, also offline from file://)")
+        print(
+            f"wrote {html_path} (self-contained; open it in a browser, also offline from file://)"
+        )
         return
     with LocalMeshcatServer(legend=legend) as server:
         builder(server.window)
-        serve_until_interrupted(server, f"meshcat viewer ({what}): {server.web_url}\n"
-                                        f"meshcat server pid {server.process.pid}; Ctrl-C to stop")
+        serve_until_interrupted(
+            server,
+            f"meshcat viewer ({what}): {server.web_url}\n"
+            f"meshcat server pid {server.process.pid}; Ctrl-C to stop",
+        )
 
 
 def run(args):
     scale = parse_cond_range(args.cond_range)
     clm = load(resolve_model(args.model))
-    builder, legend, cond, status = pose_scene(clm, pose_vector(parse_pose(args.pose)), args.selection,
-                                               scale, args.pose)
+    builder, legend, cond, status = pose_scene(
+        clm, pose_vector(parse_pose(args.pose)), args.selection, scale, args.pose
+    )
     print(f"cond(J_dh) = {cond:.6g} ({status})", flush=True)
     deliver(builder, legend, args.html, "pose")

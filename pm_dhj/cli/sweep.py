@@ -1,4 +1,5 @@
 """CLI, ``pm-dhj sweep``: the paper's workspace study as one command."""
+
 import sys
 
 from ..errors import InputError
@@ -8,24 +9,43 @@ from ..model.registry import resolve_model
 from ..study.sweep import sweep
 from ..units import parse_units
 from ..viz.scenes import sweep_scene
-from .options import (add_engine_options, add_grid_options, add_progress_option, add_selection_option,
-                      add_units_option, grid_from_args)
+from .options import (
+    add_engine_options,
+    add_grid_options,
+    add_progress_option,
+    add_selection_option,
+    add_units_option,
+    grid_from_args,
+)
 from .show import deliver
 
 
 def add_parser(sub):
-    p = sub.add_parser("sweep", help="workspace sweep: condition-number maps, mm vs m, selections, report")
+    p = sub.add_parser(
+        "sweep", help="workspace sweep: condition-number maps, mm vs m, selections, report"
+    )
     add_engine_options(p, geometry=False)
     add_grid_options(p, rx="-50deg:50deg:101", ry="-50deg:50deg:101", y="0", z="100mm:200mm:3")
     add_units_option(p)
     add_selection_option(p, "; 'all' studies every valid square selection")
-    p.add_argument("--jobs", type=int, default=1, help="worker processes sharing the rows (default 1)")
+    p.add_argument(
+        "--jobs", type=int, default=1, help="worker processes sharing the rows (default 1)"
+    )
     p.add_argument("--out", default="sweep_out", help="output folder (default ./sweep_out)")
     add_progress_option(p)
-    p.add_argument("--meshcat", action="store_true",
-                   help="show the sweep as a Meshcat animation + point cloud (live viewer, or --html)")
-    p.add_argument("--html", default=None, help="with --meshcat: write a self-contained page instead of serving")
-    p.add_argument("--meshcat-frames", type=int, default=300, help="animation frames at most (default 300)")
+    p.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="show the sweep as a Meshcat animation + point cloud (live viewer, or --html)",
+    )
+    p.add_argument(
+        "--html",
+        default=None,
+        help="with --meshcat: write a self-contained page instead of serving",
+    )
+    p.add_argument(
+        "--meshcat-frames", type=int, default=300, help="animation frames at most (default 300)"
+    )
     p.set_defaults(func=run)
 
 
@@ -46,29 +66,46 @@ def _first_problem(result, unit):
 def _print_summary(summary, result, out):
     for unit, pu in summary["per_unit"].items():
         c = pu["cond_Jdh"]
-        print(f"[{unit}] {pu['n_ok']}/{pu['n_poses']} poses ok, {100 * pu['share_singular']:.2f} % singular; "
-              f"cond(J_dh) min {fmt(c['min'])} median {fmt(c['median'])}; GCI {fmt(pu['gci'])}; "
-              f"cond(G) median {fmt(pu['cond_G']['median'])}")
+        print(
+            f"[{unit}] {pu['n_ok']}/{pu['n_poses']} poses ok, {100 * pu['share_singular']:.2f} % "
+            "singular; "
+            f"cond(J_dh) min {fmt(c['min'])} median {fmt(c['median'])}; GCI {fmt(pu['gci'])}; "
+            f"cond(G) median {fmt(pu['cond_G']['median'])}"
+        )
         if not pu["n_ok"] and pu["n_poses"]:
             print(f"[{unit}] no regular pose: {_first_problem(result, unit)}", file=sys.stderr)
     ui = summary.get("unit_invariance")
     if ui:
         ratio = ui["cond_G_ratio_mm_over_m"]
-        print(f"unit invariance: cond(J_dh) max rel diff mm vs m {fmt(ui['cond_Jdh_max_rel_diff_mm_vs_m'], 3)}; "
-              f"cond(G) mm/m ratio {fmt(ratio['min'])}..{fmt(ratio['max'])}")
+        print(
+            "unit invariance: cond(J_dh) max rel diff mm vs m "
+            f"{fmt(ui['cond_Jdh_max_rel_diff_mm_vs_m'], 3)}; "
+            f"cond(G) mm/m ratio {fmt(ratio['min'])}..{fmt(ratio['max'])}"
+        )
     print(f"wrote {', '.join(summary['files'])} to {out}")
 
 
 def run(args):
     _check(args)
     study = args.selection == "all"
-    result = sweep(args.model, grid_from_args(args), parse_units(args.units),
-                   None if study else args.selection, args.engine, args.jobs, not args.no_progress, study)
+    result = sweep(
+        args.model,
+        grid_from_args(args),
+        parse_units(args.units),
+        None if study else args.selection,
+        args.engine,
+        args.jobs,
+        not args.no_progress,
+        study,
+    )
     _print_summary(write_outputs(result, args.out), result, args.out)
     if args.meshcat and not result.interrupted:
         builder, legend = sweep_scene(result, load(resolve_model(args.model)), args.meshcat_frames)
         deliver(builder, legend, args.html, "sweep")
     if result.interrupted:
-        print("interrupted: partial results written (poses not computed are marked 'skipped')", file=sys.stderr)
+        print(
+            "interrupted: partial results written (poses not computed are marked 'skipped')",
+            file=sys.stderr,
+        )
         return 130
     return 0

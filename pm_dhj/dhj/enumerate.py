@@ -1,4 +1,5 @@
 """DHJ stage, enumeration: every valid selection row and square selection at a pose."""
+
 import itertools
 import math
 
@@ -6,9 +7,10 @@ import numpy as np
 
 from ..errors import SelectionError
 from ..spatial import point_velocity_rows
-from .grammar import SelectionSpec, Term
 from .evaluate import query
+from .grammar import SelectionSpec, Term
 from .selection import RANK_RCOND, ZERO_TOL, column_scale, term_weights
+
 
 def candidate_rows(points, motion):
     """Every valid single-term row at one pose: single components and pair virtual points.
@@ -25,8 +27,11 @@ def candidate_rows(points, motion):
     """
     points = np.asarray(points, dtype=float)
     m = points.shape[0]
-    terms = [Term(d, pts) for d in range(3)
-             for pts in [(p,) for p in range(m)] + list(itertools.combinations(range(m), 2))]
+    terms = [
+        Term(d, pts)
+        for d in range(3)
+        for pts in [(p,) for p in range(m)] + list(itertools.combinations(range(m), 2))
+    ]
     found = []
     scale = column_scale(points[None])[0]
     for term in terms:
@@ -47,10 +52,13 @@ def term_row(points, text, motion):
     """The ``S V_p`` row (N, 6) of a single-term row spec at a batch of poses, NaN where the
     term's virtual point does not exist or a dependent component does not drop out."""
     points = np.asarray(points, dtype=float)
-    (term,), = SelectionSpec.parse(text, points.shape[-2]).rows
+    ((term,),) = SelectionSpec.parse(text, points.shape[-2]).rows
     weights, exact = term_weights(points, term, motion.dependent)
-    rows = np.einsum("nk,nkj->nj", weights,
-                     point_velocity_rows(points[:, list(term.points)])[:, :, term.direction, :])
+    rows = np.einsum(
+        "nk,nkj->nj",
+        weights,
+        point_velocity_rows(points[:, list(term.points)])[:, :, term.direction, :],
+    )
     dep = list(motion.dependent)
     leak = np.any(np.abs(rows[:, dep] * column_scale(points)[:, dep]) >= ZERO_TOL, axis=-1)
     rows[~exact | leak] = np.nan
@@ -73,10 +81,14 @@ def selection_candidates(points, motion, max_combinations=MAX_COMBINATIONS):
         return cands, ""
     singles = [c for c in cands if "(" not in c[0]]
     if math.comb(len(singles), motion.dof) > max_combinations:
-        raise SelectionError(f"{len(singles)} single-component rows give {math.comb(len(singles), motion.dof):,} "
-                             f"square selections, more than {max_combinations:,}; give a selection spec instead")
-    return singles, (f"pair virtual points left out: {len(cands)} rows would give {total:,} square selections "
-                     f"(more than {max_combinations:,}); the {len(singles)} single components are combined")
+        raise SelectionError(
+            f"{len(singles)} single-component rows give {math.comb(len(singles), motion.dof):,} "
+            f"square selections, more than {max_combinations:,}; give a selection spec instead"
+        )
+    return singles, (
+        f"pair virtual points left out: {len(cands)} rows would give {total:,} square selections "
+        f"(more than {max_combinations:,}); the {len(singles)} single components are combined"
+    )
 
 
 def square_selections(points, motion, forward_jac=None, candidates=None):
@@ -105,8 +117,10 @@ def square_selections(points, motion, forward_jac=None, candidates=None):
     blocks = (rows * scale)[combos][..., list(motion.independent)]
     sv = np.linalg.svd(blocks, compute_uv=False)
     keep = sv[:, -1] >= RANK_RCOND * sv[:, 0]
-    out = [{"selection": "; ".join(cands[k][0] for k in combo), "rows": rows[combo]}
-           for combo in combos[keep]]
+    out = [
+        {"selection": "; ".join(cands[k][0] for k in combo), "rows": rows[combo]}
+        for combo in combos[keep]
+    ]
     if forward_jac is not None:
         jdh = rows[combos[keep]] @ forward_jac
         svj = np.linalg.svd(jdh, compute_uv=False)
@@ -128,4 +142,10 @@ def selections_at(engine, pose):
     rows = [text for text, _ in candidate_rows(at.points, engine.motion)]
     cands, note = selection_candidates(at.points, engine.motion)
     found = square_selections(at.points, engine.motion, None if at.singular else at.Ja, cands)
-    return {"pose": at.pose, "rows": rows, "note": note, "selections": found, "singular": at.singular}
+    return {
+        "pose": at.pose,
+        "rows": rows,
+        "note": note,
+        "selections": found,
+        "singular": at.singular,
+    }

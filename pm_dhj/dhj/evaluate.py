@@ -1,8 +1,9 @@
-"""DHJ stage, evaluation: a pose batch from an engine's ``G^T`` to ``J_a``, ``S``, ``J_dh``, indices.
+"""DHJ stage, evaluation: a pose batch from an engine's ``G^T`` to ``J_a``, ``S``, ``J_dh``.
 
 Engines only provide a :class:`~pm_dhj.kinematics.engine.KinematicState`; everything after
 ``G^T`` is common and lives here. :func:`query` is the one-configuration front door.
 """
+
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -11,12 +12,21 @@ from ..conventions import POSE_COORDS
 from ..errors import InputError, SelectionError, UnreachablePoseError
 from ..spatial import point_velocity_matrix
 from .forward_jacobian import forward_jacobian, is_singular, singular_values
-from .indices import (condition_number, dimensionally_homogeneous_jacobian,
-                      frobenius_condition_number, local_conditioning_index, manipulability)
+from .indices import (
+    condition_number,
+    dimensionally_homogeneous_jacobian,
+    frobenius_condition_number,
+    local_conditioning_index,
+    manipulability,
+)
 from .selection import compile_selection
 
 STATUS_OK, STATUS_UNREACHABLE, STATUS_SINGULAR, STATUS_BAD_SELECTION = (
-    "ok", "unreachable", "singular", "invalid-selection")
+    "ok",
+    "unreachable",
+    "singular",
+    "invalid-selection",
+)
 
 
 @dataclass(frozen=True)
@@ -57,18 +67,33 @@ class Evaluation:
         """Raise :class:`UnreachablePoseError` for the first unreachable pose (naming its limb)."""
         for i in np.flatnonzero(~self.state.reachable)[:1]:
             problem = self.state.problems[i]
-            raise UnreachablePoseError(str(problem), limb=getattr(problem, "limb", None),
-                                       pose=self.state.pose[i])
+            raise UnreachablePoseError(
+                str(problem), limb=getattr(problem, "limb", None), pose=self.state.pose[i]
+            )
 
     def at(self, i):
         """The results of pose ``i`` as a :class:`PoseJacobians` value object."""
         return PoseJacobians(
-            pose=self.state.pose[i], q=self.state.q[i], points=self.state.points[i], GT=self.GT[i], Ja=self.Ja[i],
-            Vp=self.Vp[i], S=self.S[i], Jdh=self.Jdh[i], cond_G=float(self.cond_G[i]),
-            cond_Jdh=float(self.cond_Jdh[i]), cond_fro_Jdh=float(self.cond_fro_Jdh[i]), lci_Jdh=float(self.lci[i]),
-            manipulability_Jdh=float(self.manipulability[i]), singular_values_G=self.sv_G[i],
-            singular_values_Jdh=self.sv_Jdh[i], singular=bool(self.singular[i]), status=str(self.status[i]),
-            problem=self.problems[i], selection=str(self.selection.spec))
+            pose=self.state.pose[i],
+            q=self.state.q[i],
+            points=self.state.points[i],
+            GT=self.GT[i],
+            Ja=self.Ja[i],
+            Vp=self.Vp[i],
+            S=self.S[i],
+            Jdh=self.Jdh[i],
+            cond_G=float(self.cond_G[i]),
+            cond_Jdh=float(self.cond_Jdh[i]),
+            cond_fro_Jdh=float(self.cond_fro_Jdh[i]),
+            lci_Jdh=float(self.lci[i]),
+            manipulability_Jdh=float(self.manipulability[i]),
+            singular_values_G=self.sv_G[i],
+            singular_values_Jdh=self.sv_Jdh[i],
+            singular=bool(self.singular[i]),
+            status=str(self.status[i]),
+            problem=self.problems[i],
+            selection=str(self.selection.spec),
+        )
 
 
 @dataclass(frozen=True)
@@ -102,8 +127,13 @@ class PoseJacobians:
         """A flat dict of this result (what ``pm-dhj jacobian --json`` prints), with the
         engine's kind, name, unit and motion, and the pose by coordinate name."""
         record = asdict(self)
-        record.update(engine=engine.kind, model=engine.name, unit=engine.length_unit,
-                      motion=engine.motion.name, pose=dict(zip(POSE_COORDS, self.pose)))
+        record.update(
+            engine=engine.kind,
+            model=engine.name,
+            unit=engine.length_unit,
+            motion=engine.motion.name,
+            pose=dict(zip(POSE_COORDS, self.pose)),
+        )
         return record
 
 
@@ -111,8 +141,10 @@ def selection_of(engine, selection=None):
     """``selection``, else the engine's default; a SelectionError if neither exists."""
     chosen = selection if selection is not None else engine.default_selection
     if not chosen:
-        raise SelectionError(f"{engine.name}: the model declares no default selection; give one, "
-                             "e.g. 'y@(1,3); z@1; z@2; z@3'")
+        raise SelectionError(
+            f"{engine.name}: the model declares no default selection; give one, "
+            "e.g. 'y@(1,3); z@1; z@2; z@3'"
+        )
     return chosen
 
 
@@ -141,7 +173,9 @@ def check_poses(poses):
     try:
         poses = np.atleast_2d(np.asarray(poses, dtype=float))
     except (TypeError, ValueError):
-        raise InputError("poses: not an array of numbers; give shape (N, 6): x, y, z, rx, ry, rz") from None
+        raise InputError(
+            "poses: not an array of numbers; give shape (N, 6): x, y, z, rx, ry, rz"
+        ) from None
     if poses.ndim != 2 or poses.shape[1] != 6:
         raise InputError(f"poses: shape {poses.shape}; give (N, 6): x, y, z, rx, ry, rz")
     bad = np.flatnonzero(~np.all(np.isfinite(poses), axis=1))
@@ -178,8 +212,11 @@ def query(engine, pose=None, actuated=None, selection=None, allow_singular=False
     check_dependent_coordinates(engine, pose, ev.state.pose[0], given)
     if ev.status[0] == STATUS_BAD_SELECTION:
         problem = ev.problems[0]
-        raise SelectionError(f"selection {str(ev.selection.spec)!r} at this pose: {problem}",
-                             row=getattr(problem, "row", None), rows=getattr(problem, "rows", None))
+        raise SelectionError(
+            f"selection {str(ev.selection.spec)!r} at this pose: {problem}",
+            row=getattr(problem, "row", None),
+            rows=getattr(problem, "rows", None),
+        )
     return ev.at(0)
 
 
@@ -188,12 +225,16 @@ def _pose_and_given(pose):
     if isinstance(pose, dict):
         unknown = set(pose) - set(POSE_COORDS)
         if unknown:
-            raise InputError(f"pose: unknown coordinates {sorted(unknown)}; use {', '.join(POSE_COORDS)}")
+            raise InputError(
+                f"pose: unknown coordinates {sorted(unknown)}; use {', '.join(POSE_COORDS)}"
+            )
         array = np.array([pose.get(c, 0.0) for c in POSE_COORDS], dtype=float)
         return check_poses(array)[0], tuple(pose)
     array = check_poses(pose)
     if len(array) != 1:
-        raise InputError(f"pose: {len(array)} poses given; query takes one (use evaluate for a batch)")
+        raise InputError(
+            f"pose: {len(array)} poses given; query takes one (use evaluate for a batch)"
+        )
     return array[0], tuple(c for c, v in zip(POSE_COORDS, array[0]) if v != 0.0)
 
 
@@ -206,7 +247,9 @@ def check_dependent_coordinates(engine, pose, solved, given):
         if c in given and abs(solved[k] - pose[k]) > tol:
             raise UnreachablePoseError(
                 f"pose: {c} is dependent for motion {engine.motion.name}; the loops force "
-                f"{c}={solved[k]:.12g}, not {pose[k]:.12g} (leave it out)", pose=pose)
+                f"{c}={solved[k]:.12g}, not {pose[k]:.12g} (leave it out)",
+                pose=pose,
+            )
 
 
 def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
@@ -220,7 +263,9 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
     points = np.where(np.isfinite(points), points, 0.0)
     compiled = compile_selection(selection, points, motion, allow_singular=True)
     vp = point_velocity_matrix(points)
-    jdh = dimensionally_homogeneous_jacobian(compiled.matrix, vp, np.where(sing_g[:, None, None], 0.0, ja))
+    jdh = dimensionally_homogeneous_jacobian(
+        compiled.matrix, vp, np.where(sing_g[:, None, None], 0.0, ja)
+    )
     sv_j = singular_values(jdh)
     sing = sing_g | is_singular(sv_j)
     cond_j = np.where(sing, np.inf, condition_number(sv_j))
@@ -228,24 +273,40 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
     # Where G^T is singular J_a does not exist: J_dh and its singular values are undefined.
     sv_g[~reach], sv_j[sing_g], jdh[sing_g] = np.nan, np.nan, np.nan
     return Evaluation(
-        state=state, selection=compiled, GT=state.inverse_jacobian_t, Ja=ja, Vp=vp, S=compiled.matrix,
-        Jdh=jdh, sv_G=sv_g, sv_Jdh=sv_j,
+        state=state,
+        selection=compiled,
+        GT=state.inverse_jacobian_t,
+        Ja=ja,
+        Vp=vp,
+        S=compiled.matrix,
+        Jdh=jdh,
+        sv_G=sv_g,
+        sv_Jdh=sv_j,
         cond_G=np.where(reach, np.where(is_singular(sv_g), np.inf, condition_number(sv_g)), np.nan),
         cond_Jdh=np.where(reach, cond_j, np.nan),
-        cond_fro_Jdh=np.where(reach, np.where(sing, np.inf, frobenius_condition_number(sv_j)), np.nan),
+        cond_fro_Jdh=np.where(
+            reach, np.where(sing, np.inf, frobenius_condition_number(sv_j)), np.nan
+        ),
         lci=np.where(reach, local_conditioning_index(cond_j), np.nan),
         manipulability=np.where(reach, np.where(sing, 0.0, manipulability(sv_j)), np.nan),
-        status=status, problems=problems)
+        status=status,
+        problems=problems,
+    )
 
 
 def _status(state, compiled, singular, allow_singular):
     """Per-pose status; an invalid selection counts as such unless ``allow_singular``."""
     bad_sel = ~compiled.valid & ~np.asarray(allow_singular, dtype=bool)
-    status = np.select([~state.reachable, bad_sel, singular],
-                       [STATUS_UNREACHABLE, STATUS_BAD_SELECTION, STATUS_SINGULAR], STATUS_OK)
+    status = np.select(
+        [~state.reachable, bad_sel, singular],
+        [STATUS_UNREACHABLE, STATUS_BAD_SELECTION, STATUS_SINGULAR],
+        STATUS_OK,
+    )
     problems = [
-        state.problems[i] if not state.reachable[i]
-        else compiled.problems[i] or ("singular: G^T or J_dh loses rank (parallel singularity)"
-                                      if singular[i] else "")
-        for i in range(len(status))]
+        state.problems[i]
+        if not state.reachable[i]
+        else compiled.problems[i]
+        or ("singular: G^T or J_dh loses rank (parallel singularity)" if singular[i] else "")
+        for i in range(len(status))
+    ]
     return status, problems

@@ -5,6 +5,7 @@ first). Seed eq. (frk_std): ``x_dot = J [q_dot; 0]`` with ``J = (G^T)^-1``, so `
 first ``f`` columns of ``J``. It is found by a linear solve, never an explicit inverse, and does
 not depend on which basis of the constraint rows ``G_c^T`` is used.
 """
+
 import numpy as np
 
 RCOND_SINGULAR = 1e-12

@@ -6,6 +6,7 @@ A spec has rows separated by ``;``; a row is a signed sum of terms; a term is ``
 of those points (:mod:`pm_dhj.dhj.selection` solves its weights). A term may carry a factor,
 ``0.5*z@1``. Errors name the row.
 """
+
 import re
 from dataclasses import dataclass
 
@@ -48,7 +49,9 @@ class SelectionSpec:
         """
         rows = [r for r in str(text).split(";")]
         if not any(r.strip() for r in rows):
-            raise SelectionError("selection: empty spec; give rows such as 'y@(1,3); z@1; z@2; z@3'")
+            raise SelectionError(
+                "selection: empty spec; give rows such as 'y@(1,3); z@1; z@2; z@3'"
+            )
         return cls(tuple(_parse_row(r, i + 1, n_points) for i, r in enumerate(rows)))
 
     def __str__(self):
@@ -74,7 +77,9 @@ def _parse_row(text, row, n_points):
         if not match or (terms and not match.group("sign")):
             raise SelectionError(
                 f"row {row}: cannot read {text[pos:].strip()!r}: expected DIR@P or DIR@(P,Q,...) "
-                "joined by + or -", row=row)
+                "joined by + or -",
+                row=row,
+            )
         terms.append(_make_term(match, row, n_points))
         pos = match.end()
     return tuple(terms)
@@ -87,8 +92,11 @@ def _make_term(match, row, n_points):
     points = tuple(int(p) for p in re.findall(r"\d+", match.group("pts")))
     for p in points:
         if not 1 <= p <= n_points:
-            raise SelectionError(f"row {row}: point {p} does not exist (the model has {n_points} "
-                                 f"points, numbered 1..{n_points})", row=row)
+            raise SelectionError(
+                f"row {row}: point {p} does not exist (the model has {n_points} "
+                f"points, numbered 1..{n_points})",
+                row=row,
+            )
     if len(set(points)) != len(points):
         raise SelectionError(f"row {row}: a point is repeated in {match.group('pts')}", row=row)
     coef = float(match.group("coef") or 1.0) * (-1.0 if match.group("sign") == "-" else 1.0)

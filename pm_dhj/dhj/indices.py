@@ -3,6 +3,7 @@
 All functions are batched over leading dimensions. Indices of a singular matrix are reported
 as ``inf`` (condition numbers) or ``0`` (LCI, manipulability) rather than raising.
 """
+
 import numpy as np
 
 

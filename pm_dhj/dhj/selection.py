@@ -12,6 +12,7 @@ carry a factor, ``0.5*z@1``. Single-component rows give the "usual" 0/1 selectio
 A selection is valid at a pose when every dependent column of ``S V_p`` vanishes and the
 reduced ``f x f`` block on the independent columns is nonsingular.
 """
+
 import itertools
 from dataclasses import dataclass
 
@@ -60,7 +61,9 @@ def characteristic_length(points):
 def column_scale(points):
     """Per-pose scale that makes the columns of ``S V_p`` dimensionless: 1 for v, 1/L for w."""
     length = characteristic_length(points)
-    return np.concatenate([np.ones(length.shape + (3,)), np.repeat(1 / length[..., None], 3, -1)], -1)
+    return np.concatenate(
+        [np.ones(length.shape + (3,)), np.repeat(1 / length[..., None], 3, -1)], -1
+    )
 
 
 def virtual_point_weights(points, term, dependent):
@@ -71,8 +74,9 @@ def virtual_point_weights(points, term, dependent):
     rows = point_velocity_rows(points[:, list(term.points)])[:, :, term.direction, :]
     scale = column_scale(points)[:, None, :]
     coeffs = (rows * scale)[..., list(dependent)]
-    system = np.concatenate([np.ones(coeffs.shape[:1] + (1, coeffs.shape[1])),
-                             np.swapaxes(coeffs, 1, 2)], axis=1)
+    system = np.concatenate(
+        [np.ones(coeffs.shape[:1] + (1, coeffs.shape[1])), np.swapaxes(coeffs, 1, 2)], axis=1
+    )
     rhs = np.zeros(system.shape[:2])
     rhs[:, 0] = 1.0
     weights = _minimum_norm_solution(system, rhs)
@@ -122,8 +126,10 @@ def compile_selection(spec, points, motion, allow_singular=False):
     if isinstance(spec, str):
         spec = SelectionSpec.parse(spec, points.shape[-2])
     if len(spec.rows) != motion.dof:
-        raise SelectionError(f"selection has {len(spec.rows)} rows but the motion {motion.name} has "
-                             f"{motion.dof} independent components; give exactly {motion.dof} rows")
+        raise SelectionError(
+            f"selection has {len(spec.rows)} rows but the motion {motion.name} has "
+            f"{motion.dof} independent components; give exactly {motion.dof} rows"
+        )
     n, m = points.shape[0], points.shape[1]
     matrix = np.zeros((n, len(spec.rows), 3 * m))
     problems = [Problem("")] * n
@@ -158,23 +164,31 @@ def _virtual_point_problem(points, term, row, motion):
     for j in motion.dependent:
         coeffs = rows[:, j]
         if np.ptp(coeffs * scale[j]) < ZERO_TOL and abs(coeffs[0] * scale[j]) >= ZERO_TOL:
-            return Problem(f"row {row}: " + _equal_coefficient_reason(term, j, coeffs[0], labels),
-                           row=row)
+            return Problem(
+                f"row {row}: " + _equal_coefficient_reason(term, j, coeffs[0], labels), row=row
+            )
     names = " and ".join(TWIST_NAMES[j] for j in motion.dependent)
-    return Problem(f"row {row}: term {term.label()}: no point on the affine hull of points "
-                   f"{labels} cancels {names} together", row=row)
+    return Problem(
+        f"row {row}: term {term.label()}: no point on the affine hull of points "
+        f"{labels} cancels {names} together",
+        row=row,
+    )
 
 
 def _equal_coefficient_reason(term, component, value, labels):
     if component < 3:
-        return (f"term {term.label()}: {TWIST_NAMES[component]} enters the "
-                f"{DIRECTIONS[term.direction]} velocity of every point with weight 1, no virtual "
-                f"point cancels it")
+        return (
+            f"term {term.label()}: {TWIST_NAMES[component]} enters the "
+            f"{DIRECTIONS[term.direction]} velocity of every point with weight 1, no virtual "
+            f"point cancels it"
+        )
     offset_axis = 3 - (component - 3) - term.direction
     axis = DIRECTIONS[offset_axis]
-    return (f"points {labels.replace(', ', ' and ') if labels.count(',') == 1 else labels} have equal "
-            f"{axis} offsets (a_{axis} = {abs(value):.6g}), no virtual point cancels "
-            f"{TWIST_NAMES[component]}")
+    return (
+        f"points {labels.replace(', ', ' and ') if labels.count(',') == 1 else labels} have equal "
+        f"{axis} offsets (a_{axis} = {abs(value):.6g}), no virtual point cancels "
+        f"{TWIST_NAMES[component]}"
+    )
 
 
 def _reduced_ok(reduced, points, motion):
@@ -197,16 +211,21 @@ def _reduced_problem(reduced, points, motion):
         leaks = [j for j in motion.dependent if abs(row[j]) >= ZERO_TOL]
         if leaks:
             j = leaks[0]
-            return Problem(f"row {r + 1}: {TWIST_NAMES[j]} does not drop out (coefficient "
-                           f"{reduced[r, j]:.6g} in S V_p); the row mixes the dependent motion "
-                           "into J_dh", row=r + 1)
+            return Problem(
+                f"row {r + 1}: {TWIST_NAMES[j]} does not drop out (coefficient "
+                f"{reduced[r, j]:.6g} in S V_p); the row mixes the dependent motion "
+                "into J_dh",
+                row=r + 1,
+            )
     block = scaled[:, list(motion.independent)]
     u, sv, _ = np.linalg.svd(block)
     if sv[-1] >= RANK_RCOND * max(sv[0], 1e-300):
         return Problem("")
     rows = np.flatnonzero(np.abs(u[:, -1]) > 1e-6) + 1
-    return Problem(f"rows {_ranges(rows)} are dependent: {_column_reason(reduced, motion)}",
-                   rows=tuple(int(r) for r in rows))
+    return Problem(
+        f"rows {_ranges(rows)} are dependent: {_column_reason(reduced, motion)}",
+        rows=tuple(int(r) for r in rows),
+    )
 
 
 def _column_reason(reduced, motion):

@@ -1,4 +1,5 @@
 """Output stage: CSV tables, JSON, sweep and design reports (PNG, Markdown), atomic writes."""
+
 from .atomic import atomic_folder, atomic_write_text
 from .jsonable import dumps, print_json, to_jsonable
 from .tables import write_csv

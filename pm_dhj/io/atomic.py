@@ -1,4 +1,5 @@
 """Output stage, atomic writes: results appear whole or not at all, never half a file."""
+
 import contextlib
 import os
 import shutil

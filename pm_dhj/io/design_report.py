@@ -1,4 +1,5 @@
 """Output stage, design report: ``designs.csv``, ``design_summary.json`` and ``designs.png``."""
+
 import matplotlib
 import matplotlib.pyplot as plt
 
@@ -24,17 +25,31 @@ def write_outputs(study, out, min_reach=1.0):
 
 def plot_designs(study, path):
     """GCI of J_dh against GCI of G, one panel per unit, best designs by each circled."""
-    fig, axes = plt.subplots(1, len(study.units), figsize=(5.2 * len(study.units), 4.4), dpi=100,
-                             squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(
+        1,
+        len(study.units),
+        figsize=(5.2 * len(study.units), 4.4),
+        dpi=100,
+        squeeze=False,
+        layout="constrained",
+    )
     for ax, unit in zip(axes[0], study.units):
         m = study.metrics[unit]
         ax.scatter(m["gci_G"], m["gci_Jdh"], s=12)
-        for index, color, label in (("gci_Jdh", "red", "best by GCI(J_dh)"),
-                                    ("gci_G", "orange", "best by GCI(G)")):
+        for index, color, label in (
+            ("gci_Jdh", "red", "best by GCI(J_dh)"),
+            ("gci_G", "orange", "best by GCI(G)"),
+        ):
             k = study.best(unit, index)
             if k is not None:
-                ax.scatter([m["gci_G"][k]], [m["gci_Jdh"][k]], s=90, facecolors="none",
-                           edgecolors=color, label=label)
+                ax.scatter(
+                    [m["gci_G"][k]],
+                    [m["gci_Jdh"][k]],
+                    s=90,
+                    facecolors="none",
+                    edgecolors=color,
+                    label=label,
+                )
         ax.set_xlabel(f"GCI of G, lengths in {unit}")
         ax.set_ylabel("GCI of J_dh (unit-free)")
         ax.set_title(f"{len(study.designs)} designs of {study.mechanism} ({unit})")

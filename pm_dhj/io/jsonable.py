@@ -1,4 +1,5 @@
 """Output stage, JSON: arrays and NumPy scalars to plain JSON values (non-finite -> null)."""
+
 import json
 import sys
 

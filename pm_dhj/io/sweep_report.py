@@ -4,6 +4,7 @@ Everything is first written into a temporary folder inside ``out`` and then move
 (:func:`~pm_dhj.io.atomic.atomic_folder`), so a crash never leaves half a file; an interrupted
 sweep still writes what it computed.
 """
+
 from pathlib import Path
 
 import matplotlib
@@ -26,7 +27,11 @@ def _stats(values):
     finite = values[np.isfinite(values)]
     if not finite.size:
         return {"min": None, "median": None, "max": None}
-    return {"min": float(finite.min()), "median": float(np.median(finite)), "max": float(finite.max())}
+    return {
+        "min": float(finite.min()),
+        "median": float(np.median(finite)),
+        "max": float(finite.max()),
+    }
 
 
 def summarize(result):
@@ -38,17 +43,28 @@ def summarize(result):
         computed = status != "skipped"
         n = max(int(computed.sum()), 1)
         per_unit[unit] = {
-            "n_poses": int(computed.sum()), "n_ok": int(ok.sum()),
+            "n_poses": int(computed.sum()),
+            "n_ok": int(ok.sum()),
             "share_singular": float((status == "singular").sum() / n),
             "share_unreachable": float((status == "unreachable").sum() / n),
             "share_invalid_selection": float((status == "invalid-selection").sum() / n),
-            "cond_G": _stats(d["cond_G"][ok]), "cond_Jdh": _stats(d["cond_Jdh"][ok]),
-            "cond_fro_Jdh": _stats(d["cond_fro_Jdh"][ok]), "lci": _stats(d["lci"][ok]),
+            "cond_G": _stats(d["cond_G"][ok]),
+            "cond_Jdh": _stats(d["cond_Jdh"][ok]),
+            "cond_fro_Jdh": _stats(d["cond_fro_Jdh"][ok]),
+            "lci": _stats(d["lci"][ok]),
             "gci": global_conditioning_index(d["lci"], computed & (status != "unreachable")),
         }
-    out = {"model": result.model, "engine": result.engine, "motion": result.motion, "selection": result.selection,
-           "units": list(result.units), "interrupted": result.interrupted, "grid": _grid_summary(result.grid),
-           "per_unit": per_unit, "z_invariance_max_rel_diff_cond_Jdh": _z_invariance(result)}
+    out = {
+        "model": result.model,
+        "engine": result.engine,
+        "motion": result.motion,
+        "selection": result.selection,
+        "units": list(result.units),
+        "interrupted": result.interrupted,
+        "grid": _grid_summary(result.grid),
+        "per_unit": per_unit,
+        "z_invariance_max_rel_diff_cond_Jdh": _z_invariance(result),
+    }
     if {"m", "mm"} <= set(result.units):
         out["unit_invariance"] = _unit_invariance(result)
     if result.selection_study is not None:
@@ -58,9 +74,19 @@ def summarize(result):
 
 def _grid_summary(grid):
     def axis(values, scale=1.0):
-        return {"min": float(values.min() * scale), "max": float(values.max() * scale), "count": len(values)}
-    return {"y_m": axis(grid.y), "z_m": axis(grid.z), "rx_deg": axis(grid.rx, 180 / np.pi),
-            "ry_deg": axis(grid.ry, 180 / np.pi), "n_poses": grid.size}
+        return {
+            "min": float(values.min() * scale),
+            "max": float(values.max() * scale),
+            "count": len(values),
+        }
+
+    return {
+        "y_m": axis(grid.y),
+        "z_m": axis(grid.z),
+        "rx_deg": axis(grid.rx, 180 / np.pi),
+        "ry_deg": axis(grid.ry, 180 / np.pi),
+        "n_poses": grid.size,
+    }
 
 
 def _unit_invariance(result):
@@ -68,9 +94,11 @@ def _unit_invariance(result):
     both = (m["status"] == "ok") & (mm["status"] == "ok")
     rel = np.abs(mm["cond_Jdh"][both] - m["cond_Jdh"][both]) / m["cond_Jdh"][both]
     ratio = mm["cond_G"][both] / m["cond_G"][both]
-    return {"cond_Jdh_max_rel_diff_mm_vs_m": float(rel.max()) if rel.size else None,
-            "cond_G_ratio_mm_over_m": _stats(ratio),
-            "status_identical": bool(np.array_equal(m["status"], mm["status"]))}
+    return {
+        "cond_Jdh_max_rel_diff_mm_vs_m": float(rel.max()) if rel.size else None,
+        "cond_G_ratio_mm_over_m": _stats(ratio),
+        "status_identical": bool(np.array_equal(m["status"], mm["status"])),
+    }
 
 
 def _z_invariance(result):
@@ -91,10 +119,15 @@ def _selection_summary(result):
     medians = np.array([s[unit]["median"] for s in study])
     diffs = [s.get("max_rel_diff_units") for s in study if s.get("max_rel_diff_units") is not None]
     return {
-        "n_valid_selections": len(study), "unit": unit,
-        "gci": _stats(gcis), "median_cond_Jdh": _stats(medians),
-        "best": study[0]["selection"] if study else None, "worst": study[-1]["selection"] if study else None,
-        "same_result_claim_holds": bool(len(study) < 2 or np.ptp(gcis) <= 1e-6 * np.abs(gcis).max()),
+        "n_valid_selections": len(study),
+        "unit": unit,
+        "gci": _stats(gcis),
+        "median_cond_Jdh": _stats(medians),
+        "best": study[0]["selection"] if study else None,
+        "worst": study[-1]["selection"] if study else None,
+        "same_result_claim_holds": bool(
+            len(study) < 2 or np.ptp(gcis) <= 1e-6 * np.abs(gcis).max()
+        ),
         "each_unit_invariant_max_rel_diff": max(diffs) if diffs else None,
         "note": study[0].get("note", "") if study else "",
     }
@@ -111,12 +144,20 @@ def _heat_map(ax, result, unit, name, norm, label):
     rx, ry = np.degrees(result.grid.rx), np.degrees(result.grid.ry)
     shown = np.ma.masked_where(status != "ok", values)
     mesh = ax.pcolormesh(ry, rx, shown, norm=norm, cmap="viridis", shading="nearest")
-    for state, color in (("singular", SINGULAR_COLOR), ("unreachable", UNREACHABLE_COLOR),
-                         ("invalid-selection", INVALID_COLOR)):
+    for state, color in (
+        ("singular", SINGULAR_COLOR),
+        ("unreachable", UNREACHABLE_COLOR),
+        ("invalid-selection", INVALID_COLOR),
+    ):
         mask = status == state
         if mask.any():
-            ax.pcolormesh(ry, rx, np.ma.masked_where(~mask, np.ones_like(values)), cmap=ListedColormap([color]),
-                          shading="nearest")
+            ax.pcolormesh(
+                ry,
+                rx,
+                np.ma.masked_where(~mask, np.ones_like(values)),
+                cmap=ListedColormap([color]),
+                shading="nearest",
+            )
     ax.set_xlabel("ry = psi (deg)")
     ax.set_ylabel("rx = theta (deg)")
     ax.set_title(label)
@@ -124,14 +165,23 @@ def _heat_map(ax, result, unit, name, norm, label):
 
 
 def _legend(fig):
-    fig.legend(handles=[Patch(color=SINGULAR_COLOR, label="singular"),
-                        Patch(color=UNREACHABLE_COLOR, label="unreachable"),
-                        Patch(color=INVALID_COLOR, label="selection invalid")],
-               loc="outside lower center", ncol=3, frameon=False, fontsize=8)
+    fig.legend(
+        handles=[
+            Patch(color=SINGULAR_COLOR, label="singular"),
+            Patch(color=UNREACHABLE_COLOR, label="unreachable"),
+            Patch(color=INVALID_COLOR, label="selection invalid"),
+        ],
+        loc="outside lower center",
+        ncol=3,
+        frameon=False,
+        fontsize=8,
+    )
 
 
 def _norm(result, names_units):
-    values = np.concatenate([_slice(result, u, n)[0][_slice(result, u, n)[1] == "ok"] for n, u in names_units])
+    values = np.concatenate(
+        [_slice(result, u, n)[0][_slice(result, u, n)[1] == "ok"] for n, u in names_units]
+    )
     values = values[np.isfinite(values) & (values > 0)]
     if not values.size:
         return LogNorm(1, 10)
@@ -144,16 +194,28 @@ def plot_maps(result, folder):
     files = []
     for unit in result.units:
         fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=100, layout="constrained")
-        mesh = _heat_map(ax, result, unit, "cond_G", _norm(result, [("cond_G", unit)]),
-                         f"cond(G), lengths in {unit}  (z = {z_mid * 1000:g} mm)")
+        mesh = _heat_map(
+            ax,
+            result,
+            unit,
+            "cond_G",
+            _norm(result, [("cond_G", unit)]),
+            f"cond(G), lengths in {unit}  (z = {z_mid * 1000:g} mm)",
+        )
         fig.colorbar(mesh, ax=ax, label=f"cond(G) [{unit}] (log scale)")
         _legend(fig)
         name = f"cond_G_{unit}.png"
         fig.savefig(Path(folder) / name)
         plt.close(fig)
         files.append(name)
-    fig, axes = plt.subplots(1, len(result.units), figsize=(5.6 * len(result.units), 5.2), dpi=100, squeeze=False,
-                             layout="constrained")
+    fig, axes = plt.subplots(
+        1,
+        len(result.units),
+        figsize=(5.6 * len(result.units), 5.2),
+        dpi=100,
+        squeeze=False,
+        layout="constrained",
+    )
     norm = _norm(result, [("cond_Jdh", u) for u in result.units])
     for ax, unit in zip(axes[0], result.units):
         mesh = _heat_map(ax, result, unit, "cond_Jdh", norm, f"cond(J_dh), lengths in {unit}")
@@ -177,7 +239,14 @@ def _plot_selections(result, folder):
     texts = [s["selection"] for s in study]
     k = texts.index(result.selection) if result.selection in texts else None
     if k is not None:
-        ax.scatter([med[k]], [gci[k]], s=60, facecolors="none", edgecolors="red", label=f"default: {result.selection}")
+        ax.scatter(
+            [med[k]],
+            [gci[k]],
+            s=60,
+            facecolors="none",
+            edgecolors="red",
+            label=f"default: {result.selection}",
+        )
         ax.legend(fontsize=8)
     ax.set_xscale("log")
     ax.set_xlabel("median cond(J_dh) over the workspace")
@@ -190,57 +259,94 @@ def _plot_selections(result, folder):
 
 def fmt(v, digits=4):
     """A number for people: ``n/a`` for missing or non-finite values."""
-    return "n/a" if v is None or (isinstance(v, float) and not np.isfinite(v)) else f"{v:.{digits}g}"
+    return (
+        "n/a" if v is None or (isinstance(v, float) and not np.isfinite(v)) else f"{v:.{digits}g}"
+    )
 
 
 def report_markdown(summary, files):
     """``report.md``: the figures and the numbers of the study in words."""
-    lines = [f"# Workspace sweep of {Path(summary['model']).name}", "",
-             f"Engine `{summary['engine']}`, motion {summary['motion']}, extended selection `{summary['selection']}`. "
-             f"Grid: rx {summary['grid']['rx_deg']['min']:g}..{summary['grid']['rx_deg']['max']:g} deg "
-             f"({summary['grid']['rx_deg']['count']}), ry {summary['grid']['ry_deg']['min']:g}.."
-             f"{summary['grid']['ry_deg']['max']:g} deg ({summary['grid']['ry_deg']['count']}), "
-             f"y {summary['grid']['y_m']['min'] * 1000:g}..{summary['grid']['y_m']['max'] * 1000:g} mm, "
-             f"z {summary['grid']['z_m']['min'] * 1000:g}..{summary['grid']['z_m']['max'] * 1000:g} mm "
-             f"({summary['grid']['z_m']['count']}): {summary['grid']['n_poses']} poses per unit."]
+    lines = [
+        f"# Workspace sweep of {Path(summary['model']).name}",
+        "",
+        f"Engine `{summary['engine']}`, motion {summary['motion']}, extended selection "
+        f"`{summary['selection']}`. "
+        f"Grid: rx {summary['grid']['rx_deg']['min']:g}..{summary['grid']['rx_deg']['max']:g} deg "
+        f"({summary['grid']['rx_deg']['count']}), ry {summary['grid']['ry_deg']['min']:g}.."
+        f"{summary['grid']['ry_deg']['max']:g} deg ({summary['grid']['ry_deg']['count']}), "
+        f"y {summary['grid']['y_m']['min'] * 1000:g}..{summary['grid']['y_m']['max'] * 1000:g} mm, "
+        f"z {summary['grid']['z_m']['min'] * 1000:g}..{summary['grid']['z_m']['max'] * 1000:g} mm "
+        f"({summary['grid']['z_m']['count']}): {summary['grid']['n_poses']} poses per unit.",
+    ]
     if summary["interrupted"]:
         lines += ["", "**The sweep was interrupted: poses marked `skipped` were not computed.**"]
     lines += ["", "| index | unit | min | median | max |", "|---|---|---|---|---|"]
     for unit, pu in summary["per_unit"].items():
         for name in ("cond_G", "cond_Jdh", "lci"):
             st = pu[name]
-            lines.append(f"| {name} | {unit} | {fmt(st['min'])} | {fmt(st['median'])} | {fmt(st['max'])} |")
-    lines += ["", "| unit | poses | GCI (mean LCI of J_dh) | singular | unreachable |", "|---|---|---|---|---|"]
+            lines.append(
+                f"| {name} | {unit} | {fmt(st['min'])} | {fmt(st['median'])} | {fmt(st['max'])} |"
+            )
+    lines += [
+        "",
+        "| unit | poses | GCI (mean LCI of J_dh) | singular | unreachable |",
+        "|---|---|---|---|---|",
+    ]
     for unit, pu in summary["per_unit"].items():
-        lines.append(f"| {unit} | {pu['n_poses']} | {fmt(pu['gci'])} | {100 * pu['share_singular']:.2f} % | "
-                     f"{100 * pu['share_unreachable']:.2f} % |")
+        lines.append(
+            f"| {unit} | {pu['n_poses']} | {fmt(pu['gci'])} | {100 * pu['share_singular']:.2f} % | "
+            f"{100 * pu['share_unreachable']:.2f} % |"
+        )
     ui = summary.get("unit_invariance")
     if ui:
         ratio = ui["cond_G_ratio_mm_over_m"]
-        lines += ["", "## Unit invariance", "",
-                  f"- cond(J_dh): largest relative difference mm vs m over all regular poses: "
-                  f"**{fmt(ui['cond_Jdh_max_rel_diff_mm_vs_m'], 3)}** (round-off): J_dh is dimensionally homogeneous.",
-                  f"- cond(G): the ratio mm/m ranges from {fmt(ratio['min'])} to {fmt(ratio['max'])} "
-                  f"(median {fmt(ratio['median'])}): the conventional index depends on the length unit."]
+        lines += [
+            "",
+            "## Unit invariance",
+            "",
+            f"- cond(J_dh): largest relative difference mm vs m over all regular poses: "
+            f"**{fmt(ui['cond_Jdh_max_rel_diff_mm_vs_m'], 3)}** (round-off): J_dh is "
+            "dimensionally homogeneous.",
+            f"- cond(G): the ratio mm/m ranges from {fmt(ratio['min'])} to {fmt(ratio['max'])} "
+            f"(median {fmt(ratio['median'])}): the conventional index depends on the length unit.",
+        ]
     if summary.get("z_invariance_max_rel_diff_cond_Jdh") is not None:
-        lines += [f"- z changes no Jacobian: cond(J_dh) differs across z slices by at most "
-                  f"{fmt(summary['z_invariance_max_rel_diff_cond_Jdh'], 3)} (relative)."]
+        lines += [
+            f"- z changes no Jacobian: cond(J_dh) differs across z slices by at most "
+            f"{fmt(summary['z_invariance_max_rel_diff_cond_Jdh'], 3)} (relative)."
+        ]
     sel = summary.get("selection_study")
     if sel:
-        lines += ["", "## Choice of the extended selection", "",
-                  f"{sel['n_valid_selections']} valid square selections (enumerated at a regular pose). Over the "
-                  f"workspace their GCI ranges from {fmt(sel['gci']['min'])} to {fmt(sel['gci']['max'])} and their "
-                  f"median cond(J_dh) from {fmt(sel['median_cond_Jdh']['min'])} to "
-                  f"{fmt(sel['median_cond_Jdh']['max'])}. Best: `{sel['best']}`; worst: `{sel['worst']}`."
-                  + (f" ({sel['note']}.)" if sel.get("note") else ""),
-                  "", "The paper's claim that another choice gives the same result "
-                  + ("**holds** here." if sel["same_result_claim_holds"] else
-                     "**does not hold**: valid selections give different condition numbers (erratum 4). "
-                     f"Each is unit-invariant (max relative difference mm vs m "
-                     f"{fmt(sel['each_unit_invariant_max_rel_diff'], 3)}).")]
+        lines += [
+            "",
+            "## Choice of the extended selection",
+            "",
+            f"{sel['n_valid_selections']} valid square selections (enumerated at a regular pose). "
+            "Over the "
+            f"workspace their GCI ranges from {fmt(sel['gci']['min'])} to "
+            f"{fmt(sel['gci']['max'])} and their "
+            f"median cond(J_dh) from {fmt(sel['median_cond_Jdh']['min'])} to "
+            f"{fmt(sel['median_cond_Jdh']['max'])}. Best: `{sel['best']}`; worst: `{sel['worst']}`."
+            + (f" ({sel['note']}.)" if sel.get("note") else ""),
+            "",
+            "The paper's claim that another choice gives the same result "
+            + (
+                "**holds** here."
+                if sel["same_result_claim_holds"]
+                else "**does not hold**: valid selections give different condition numbers "
+                "(erratum 4). "
+                f"Each is unit-invariant (max relative difference mm vs m "
+                f"{fmt(sel['each_unit_invariant_max_rel_diff'], 3)})."
+            ),
+        ]
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in files if f.endswith(".png")]
-    lines += ["", "Magenta: singular poses (G^T or J_dh loses rank); grey: unreachable; orange: selection invalid. "
-              "Maps show the middle z slice (z does not change any Jacobian).", ""]
+    lines += [
+        "",
+        "Magenta: singular poses (G^T or J_dh loses rank); grey: unreachable; orange: selection "
+        "invalid. "
+        "Maps show the middle z slice (z does not change any Jacobian).",
+        "",
+    ]
     return "\n".join(lines)
 
 

@@ -1,4 +1,5 @@
 """Output stage, tables: the CSV files of sweeps, selection studies and design studies."""
+
 import csv
 
 import numpy as np
@@ -13,10 +14,13 @@ def _cell(value):
 
 def csv_columns(n_act):
     """Column names of ``sweep.csv`` (documented in the README)."""
-    return (["unit", "y", "z", "rx", "ry", "rx_deg", "ry_deg", "x", "rz", "status", "singular"]
-            + [f"q{k + 1}" for k in range(n_act)]
-            + ["cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability"]
-            + [f"sv{k + 1}_Jdh" for k in range(n_act)] + ["problem"])
+    return (
+        ["unit", "y", "z", "rx", "ry", "rx_deg", "ry_deg", "x", "rz", "status", "singular"]
+        + [f"q{k + 1}" for k in range(n_act)]
+        + ["cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability"]
+        + [f"sv{k + 1}_Jdh" for k in range(n_act)]
+        + ["problem"]
+    )
 
 
 def _csv_rows(result):
@@ -28,10 +32,28 @@ def _csv_rows(result):
             pose = d["pose"][idx]
             y, z = result.grid.y[iy] * scale, result.grid.z[iz] * scale
             rx, ry = result.grid.rx[irx], result.grid.ry[iry]
-            yield ([unit, y, z, rx, ry, np.degrees(rx), np.degrees(ry), pose[0], pose[5], d["status"][idx],
-                    int(d["status"][idx] == "singular")] + list(d["q"][idx])
-                   + [d[k][idx] for k in ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability")]
-                   + list(d["sv_Jdh"][idx]) + [result.problems[unit].get(idx, "")])
+            yield (
+                [
+                    unit,
+                    y,
+                    z,
+                    rx,
+                    ry,
+                    np.degrees(rx),
+                    np.degrees(ry),
+                    pose[0],
+                    pose[5],
+                    d["status"][idx],
+                    int(d["status"][idx] == "singular"),
+                ]
+                + list(d["q"][idx])
+                + [
+                    d[k][idx]
+                    for k in ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability")
+                ]
+                + list(d["sv_Jdh"][idx])
+                + [result.problems[unit].get(idx, "")]
+            )
 
 
 def write_csv(result, path):
@@ -45,23 +67,38 @@ def write_csv(result, path):
 def write_selection_csv(result, path):
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        cols = ["selection"] + [f"{stat}_{u}" for u in result.units
-                                for stat in ("min", "median", "max", "gci", "invalid_poses")] + ["max_rel_diff_units"]
+        cols = (
+            ["selection"]
+            + [
+                f"{stat}_{u}"
+                for u in result.units
+                for stat in ("min", "median", "max", "gci", "invalid_poses")
+            ]
+            + ["max_rel_diff_units"]
+        )
         writer.writerow(cols)
         for item in result.selection_study:
-            writer.writerow([item["selection"]] + [item[u][s] for u in result.units
-                                                   for s in ("min", "median", "max", "gci", "invalid_poses")]
-                            + [item.get("max_rel_diff_units")])
-
-
+            writer.writerow(
+                [item["selection"]]
+                + [
+                    item[u][s]
+                    for u in result.units
+                    for s in ("min", "median", "max", "gci", "invalid_poses")
+                ]
+                + [item.get("max_rel_diff_units")]
+            )
 
 
 def write_design_csv(study, path):
     """``designs.csv``: one row per design, parameters in m, then every metric per unit."""
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow([f"{p}_m" for p in study.parameters]
-                        + [f"{m}_{u}" for u in study.units for m in study.metric_names])
+        writer.writerow(
+            [f"{p}_m" for p in study.parameters]
+            + [f"{m}_{u}" for u in study.units for m in study.metric_names]
+        )
         for k, values in enumerate(study.designs):
-            writer.writerow([_cell(v) for v in values]
-                            + [_cell(study.metrics[u][m][k]) for u in study.units for m in study.metric_names])
+            writer.writerow(
+                [_cell(v) for v in values]
+                + [_cell(study.metrics[u][m][k]) for u in study.units for m in study.metric_names]
+            )

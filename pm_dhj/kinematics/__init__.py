@@ -1,9 +1,23 @@
-"""Kinematics stage: the engine interface, loop closure, the generic screw layer and the closed
-forms. Every engine turns poses into a :class:`KinematicState` holding ``G^T``."""
+"""Kinematics stage: the engine interface, loop closure, the screw layer and the closed forms.
+
+Every engine turns poses into a :class:`KinematicState` holding ``G^T``.
+"""
+
 from .analytic import AnalyticModel, GoughStewart6UPS, Pm2PUS2PRS, Pm2RUS2RRS, Pm3PRS, Pm3RPS
 from .closure import close_at_actuators, close_at_pose, close_loops
 from .engine import ClosedFormIK, Engine, KinematicState
 
-__all__ = ["AnalyticModel", "ClosedFormIK", "Engine", "GoughStewart6UPS", "KinematicState",
-           "Pm2PUS2PRS", "Pm2RUS2RRS", "Pm3PRS", "Pm3RPS", "close_at_actuators", "close_at_pose",
-           "close_loops"]
+__all__ = [
+    "AnalyticModel",
+    "ClosedFormIK",
+    "Engine",
+    "GoughStewart6UPS",
+    "KinematicState",
+    "Pm2PUS2PRS",
+    "Pm2RUS2RRS",
+    "Pm3PRS",
+    "Pm3RPS",
+    "close_at_actuators",
+    "close_at_pose",
+    "close_loops",
+]

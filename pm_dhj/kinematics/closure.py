@@ -9,6 +9,7 @@ Two problems share one solver (:func:`gauss_newton`):
 
 The working mode is the one of the initial guess (warm start from a neighbouring solution).
 """
+
 import numpy as np
 import pinocchio as pin
 
@@ -43,8 +44,16 @@ def loop_residuals(clm, residual):
     return [float(np.linalg.norm(residual[a:b])) for a, b in clm.loop_rows]
 
 
-def gauss_newton(evaluate, q0, integrate, tolerance, weights, step_weights, square=False,
-                 max_iterations=MAX_ITERATIONS):
+def gauss_newton(
+    evaluate,
+    q0,
+    integrate,
+    tolerance,
+    weights,
+    step_weights,
+    square=False,
+    max_iterations=MAX_ITERATIONS,
+):
     """Minimise ``|W r(q)|`` from ``q0`` by least-squares steps with backtracking.
 
     ``evaluate(q) -> (r, J)``; ``integrate(q, dq) -> q'``; ``weights`` makes the residual
@@ -98,17 +107,26 @@ def _fail(clm, r, what):
     loop = clm.loops[worst].name if worst is not None else None
     limb = clm.limb_of_loop(loop) if loop else None
     where = f"limb {limb} (loop {loop})" if limb else f"loop {loop}"
-    raise ClosureError(f"{where}: {what} does not close: residual {max(per_loop or [0]):.3g} "
-                       f"{clm.length_unit} after {MAX_ITERATIONS} iterations", residual=r, loop=loop,
-                       limb=limb)
+    raise ClosureError(
+        f"{where}: {what} does not close: residual {max(per_loop or [0]):.3g} "
+        f"{clm.length_unit} after {MAX_ITERATIONS} iterations",
+        residual=r,
+        loop=loop,
+        limb=limb,
+    )
 
 
 def close_loops(clm, q0):
     """Close every loop from ``q0`` with nothing else imposed (minimum-norm steps)."""
     data, cdatas = clm.new_data()
-    q, r, _ = gauss_newton(lambda q: constraint_residual(clm, data, cdatas, q), q0, _integrate(clm),
-                           clm.tolerance, clm.constraint_weights,
-                           clm.step_weights)
+    q, r, _ = gauss_newton(
+        lambda q: constraint_residual(clm, data, cdatas, q),
+        q0,
+        _integrate(clm),
+        clm.tolerance,
+        clm.constraint_weights,
+        clm.step_weights,
+    )
     if np.max(np.abs(r)) > clm.tolerance:
         _fail(clm, r, "the home configuration")
     return q
@@ -137,6 +155,7 @@ def _pose_residual(clm, data, cdatas, target, indices):
         res[rows:] = err
         jac[rows:] = j6[indices]
         return res, jac
+
     return evaluate
 
 
@@ -161,7 +180,9 @@ def close_at_pose(clm, pose, q0, work=None):
     indices = np.array(clm.motion.independent)
     evaluate = _pose_residual(clm, data, cdatas, np.asarray(pose, float), indices)
     weights = np.concatenate([clm.constraint_weights, np.where(indices < 3, 1 / clm.size, 1.0)])
-    q, r, _ = gauss_newton(evaluate, q0, _integrate(clm), clm.tolerance, weights, clm.step_weights, square=True)
+    q, r, _ = gauss_newton(
+        evaluate, q0, _integrate(clm), clm.tolerance, weights, clm.step_weights, square=True
+    )
     if np.max(np.abs(r)) > clm.tolerance:
         _fail(clm, r, "the pose")
     return q, pose_coordinates(clm, data)
@@ -183,7 +204,9 @@ def close_at_actuators(clm, q_actuated, q0, work=None):
 
     act_weights = np.where(clm.length_q[clm.actuated_idx_q], 1 / clm.size, 1.0)
     weights = np.concatenate([clm.constraint_weights, act_weights])
-    q, r, _ = gauss_newton(evaluate, q0, _integrate(clm), clm.tolerance, weights, clm.step_weights, square=True)
+    q, r, _ = gauss_newton(
+        evaluate, q0, _integrate(clm), clm.tolerance, weights, clm.step_weights, square=True
+    )
     if np.max(np.abs(r)) > clm.tolerance:
         _fail(clm, r, "the actuator position")
     return q, pose_coordinates(clm, data)

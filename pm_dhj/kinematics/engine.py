@@ -9,6 +9,7 @@ joints, the platform points and the screw-based inverse Jacobian ``G^T``. Two im
 
 Code outside an engine talks only to :class:`Engine`; it never asks which engine it has.
 """
+
 from dataclasses import dataclass
 from typing import Callable, Optional, Protocol, runtime_checkable
 

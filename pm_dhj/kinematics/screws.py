@@ -13,6 +13,7 @@ rigid loop adds none). Then (seed eq. irk_std):
 
 Nothing here knows a particular mechanism; the math is batched over poses.
 """
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,12 +55,18 @@ def build_limbs(path, clm):
     for k, loop in enumerate(clm.loops):
         on_platform = [j == platform_joint for j in loop.joints]
         if on_platform.count(True) != 1:
-            raise ModelError(f"{path}: loop {loop.name!r} does not join a limb to the platform "
-                             f"{clm.platform!r}; the screw layer needs limb-to-platform loops")
+            raise ModelError(
+                f"{path}: loop {loop.name!r} does not join a limb to the platform "
+                f"{clm.platform!r}; the screw layer needs limb-to-platform loops"
+            )
         side = on_platform.index(True)
         chain = [j for j in model.supports[loop.joints[1 - side]] if j not in platform_support]
         candidates.append((chain, loop.name, k, side, loop.kind))
-    serial = [j for j in model.supports[platform_joint][1:] if model.joints[j].shortname() != "JointModelFreeFlyer"]
+    serial = [
+        j
+        for j in model.supports[platform_joint][1:]
+        if model.joints[j].shortname() != "JointModelFreeFlyer"
+    ]
     if serial:
         candidates.append((serial, None, None, None, "rigid"))
     limbs = []
@@ -67,18 +74,34 @@ def build_limbs(path, clm):
         jid = model.getJointId(name)
         owners = [c for c in candidates if jid in c[0]]
         if len(owners) != 1:
-            raise ModelError(f"{path}: actuated joint {name!r} lies on {len(owners)} limbs that close onto "
-                             "the platform; each actuated joint needs exactly one")
+            raise ModelError(
+                f"{path}: actuated joint {name!r} lies on {len(owners)} limbs that close onto "
+                "the platform; each actuated joint needs exactly one"
+            )
         chain, loop, k, side, kind = owners[0]
-        idx_v = tuple(v for j in chain
-                      for v in range(model.joints[j].idx_v, model.joints[j].idx_v + model.joints[j].nv))
-        limbs.append(Limb(name, tuple(chain), idx_v, idx_v.index(model.joints[jid].idx_v), loop, k, side,
-                          "spherical" if kind == "spherical" else "rigid"))
+        idx_v = tuple(
+            v
+            for j in chain
+            for v in range(model.joints[j].idx_v, model.joints[j].idx_v + model.joints[j].nv)
+        )
+        limbs.append(
+            Limb(
+                name,
+                tuple(chain),
+                idx_v,
+                idx_v.index(model.joints[jid].idx_v),
+                loop,
+                k,
+                side,
+                "spherical" if kind == "spherical" else "rigid",
+            )
+        )
     return limbs
 
 
 def _scale_matrix(length):
-    """``D = diag(1/L, 1/L, 1/L, 1, 1, 1)`` per pose: makes twists (and wrenches via D^-1) unit-free."""
+    """``D = diag(1/L, 1/L, 1/L, 1, 1, 1)`` per pose: makes twists (and wrenches via D^-1)
+    unit-free."""
     d = np.ones(length.shape + (6,))
     d[..., :3] = 1.0 / length[..., None]
     return d
@@ -116,7 +139,7 @@ def limb_twists(joint_jacobian, centre, closure_points, limbs):
 def null_space(matrix_t, count):
     """Last ``count`` right singular vectors of ``matrix_t`` (..., n, 6): shape (..., 6, count)."""
     _, _, vh = np.linalg.svd(matrix_t, full_matrices=True)
-    return np.swapaxes(vh[..., 6 - count:, :], -1, -2)
+    return np.swapaxes(vh[..., 6 - count :, :], -1, -2)
 
 
 def canonical_constraints(basis_scaled, d):
@@ -133,7 +156,11 @@ def canonical_constraints(basis_scaled, d):
     sv_full[..., : sv.shape[-1]] = sv
     mixed = wrench @ np.swapaxes(vt, -1, -2)
     is_force = sv_full > FORCE_TOL
-    norm = np.where(is_force, np.linalg.norm(mixed[..., :3, :], axis=-2), np.linalg.norm(mixed[..., 3:, :], axis=-2))
+    norm = np.where(
+        is_force,
+        np.linalg.norm(mixed[..., :3, :], axis=-2),
+        np.linalg.norm(mixed[..., 3:, :], axis=-2),
+    )
     mixed = mixed / norm[..., None, :]
     key = np.where(is_force[..., None, :], mixed[..., :3, :], mixed[..., 3:, :])
     biggest = np.take_along_axis(key, np.argmax(np.abs(key), axis=-2)[..., None, :], axis=-2)
@@ -150,26 +177,38 @@ def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_forc
     # Condition k compares force parts if constraint k is a force, moment parts if a couple:
     # key_k(W_a - sum_j alpha_j W_j) . key_k(W_k) = 0 for every k.
     forces, moments = constraints[..., :3, :], constraints[..., 3:, :]
-    gram = np.where(is_force[..., :, None], np.einsum("nik,nij->nkj", forces, forces),
-                    np.einsum("nik,nij->nkj", moments, moments))
-    rhs = np.where(is_force, np.einsum("nik,ni->nk", forces, wrench[..., :3]),
-                   np.einsum("nik,ni->nk", moments, wrench[..., 3:]))
+    gram = np.where(
+        is_force[..., :, None],
+        np.einsum("nik,nij->nkj", forces, forces),
+        np.einsum("nik,nij->nkj", moments, moments),
+    )
+    rhs = np.where(
+        is_force,
+        np.einsum("nik,ni->nk", forces, wrench[..., :3]),
+        np.einsum("nik,ni->nk", moments, wrench[..., 3:]),
+    )
     # pinv, not solve: one degenerate pose (a limb at a serial singularity) must not fail the batch
     alpha = np.einsum("nkj,nj->nk", np.linalg.pinv(gram), rhs)
     return wrench - np.einsum("nij,nj->ni", constraints, alpha)
 
 
 def inverse_jacobian_from_twists(twists, limbs, n_constraints, length):
-    """``G^T`` (N, 6, 6) from each limb's twists (list of (N, 6, n_k)) — the generic seed eq. irk."""
+    """``G^T`` (N, 6, 6) from each limb's twists (list of (N, 6, n_k)): the generic seed eq.
+    irk."""
     d = _scale_matrix(length)
     actuation, constraint_rows = [], []
     for limb, tw, c in zip(limbs, twists, n_constraints):
         scaled = tw * d[..., :, None]
-        cons, is_force = canonical_constraints(null_space(np.swapaxes(scaled, -1, -2), c), d) if c else (
-            np.zeros(tw.shape[:-2] + (6, 0)), np.zeros(tw.shape[:-2] + (0,), bool))
+        cons, is_force = (
+            canonical_constraints(null_space(np.swapaxes(scaled, -1, -2), c), d)
+            if c
+            else (np.zeros(tw.shape[:-2] + (6, 0)), np.zeros(tw.shape[:-2] + (0,), bool))
+        )
         passive = np.delete(scaled, limb.actuated_column, axis=-1)
         p_null = null_space(np.swapaxes(passive, -1, -2), c + 1)
-        actuation.append(actuation_wrench(p_null, scaled[..., limb.actuated_column], cons, is_force, d))
+        actuation.append(
+            actuation_wrench(p_null, scaled[..., limb.actuated_column], cons, is_force, d)
+        )
         constraint_rows.extend(np.moveaxis(cons, -1, 0))
     return np.stack(actuation + constraint_rows, axis=-2)
 
@@ -184,8 +223,10 @@ def nominal_constraint_counts(clm):
         sv = np.linalg.svd(t * d[:, :, None], compute_uv=False)[0]
         counts.append(6 - int(np.sum(sv > NULL_RCOND * sv[0])))
     if sum(counts) != 6 - clm.n_actuated:
-        raise ModelError(f"{clm.path}: the limbs give {sum(counts)} constraint wrenches {counts} but the "
-                         f"motion {clm.motion.name} needs {6 - clm.n_actuated}")
+        raise ModelError(
+            f"{clm.path}: the limbs give {sum(counts)} constraint wrenches {counts} but the "
+            f"motion {clm.motion.name} needs {6 - clm.n_actuated}"
+        )
     return counts
 
 
@@ -197,8 +238,11 @@ def _closure_point(clm, data, limb):
     if not limb.n_closure_twists:
         return np.zeros(3)
     cm = clm.constraint_models[limb.loop_index]
-    joint, placement = ((cm.joint1_id, cm.joint1_placement) if limb.platform_side == 0
-                        else (cm.joint2_id, cm.joint2_placement))
+    joint, placement = (
+        (cm.joint1_id, cm.joint1_placement)
+        if limb.platform_side == 0
+        else (cm.joint2_id, cm.joint2_placement)
+    )
     return data.oMi[joint].act(placement.translation)
 
 
@@ -208,7 +252,9 @@ def _pose_kinematics(clm, data, q):
     pin.updateFramePlacements(clm.model, data)
     centre = data.oMf[clm.platform_frame].translation.copy()
     closures = np.array([_closure_point(clm, data, limb) for limb in clm.limbs])
-    points = np.array([data.oMf[f].act(off) - centre for f, off in zip(clm.point_frames, clm.point_offsets)])
+    points = np.array(
+        [data.oMf[f].act(off) - centre for f, off in zip(clm.point_frames, clm.point_offsets)]
+    )
     return data.J[None].copy(), centre[None], closures[None], points
 
 
@@ -216,7 +262,9 @@ def evaluate_poses(clm, poses, progress=None, warm_start=None):
     """Close the loops pose by pose (warm start from the previous one, the first from
     ``warm_start`` or the home configuration), then ``G^T`` batched."""
     if clm.platform is None:
-        raise ModelError(f"{clm.path}: no platform declared; only loading and mobility are available")
+        raise ModelError(
+            f"{clm.path}: no platform declared; only loading and mobility are available"
+        )
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
     n = len(poses)
     counts = nominal_constraint_counts(clm)
@@ -233,7 +281,9 @@ def evaluate_poses(clm, poses, progress=None, warm_start=None):
     guess, previous = (clm.q_home if warm_start is None else warm_start), None
     for i, pose in enumerate(poses):
         try:
-            q, solved[i] = _close_with_retry(clm, _predict(clm, poses, i, guess, previous), pose, guess, work)
+            q, solved[i] = _close_with_retry(
+                clm, _predict(clm, poses, i, guess, previous), pose, guess, work
+            )
         except ClosureError as exc:
             problems[i], previous = exc.problem(), None
         else:
@@ -254,7 +304,11 @@ def evaluate_poses(clm, poses, progress=None, warm_start=None):
 def _predict(clm, poses, i, guess, previous):
     """First-order continuation: where the last two poses were solved and the pose steps the
     same way again, extrapolate the joint step (halves Newton iterations along a grid line)."""
-    if previous is None or i < 2 or not np.allclose(poses[i] - poses[i - 1], poses[i - 1] - poses[i - 2]):
+    if (
+        previous is None
+        or i < 2
+        or not np.allclose(poses[i] - poses[i - 1], poses[i - 1] - poses[i - 2])
+    ):
         return guess
     return pin.integrate(clm.model, guess, pin.difference(clm.model, previous, guess))
 

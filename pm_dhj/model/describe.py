@@ -1,4 +1,5 @@
-"""Model stage, inspection: what ``pm-dhj info`` reports about a loaded model (mobility included)."""
+"""Model stage, inspection: what ``pm-dhj info`` reports about a loaded model; mobility."""
+
 import numpy as np
 import pinocchio as pin
 
@@ -22,8 +23,10 @@ def mobility_verdict(clm, locked):
     if clm.motion is not None:
         verdict = f"ok: mobility {clm.mobility} = {clm.motion.dof} DoF of {clm.motion.name}"
         if locked:
-            verdict += (f"; the home configuration is a parallel singularity ({locked} DoF remain "
-                        "with the actuators locked)")
+            verdict += (
+                f"; the home configuration is a parallel singularity ({locked} DoF remain "
+                "with the actuators locked)"
+            )
         return verdict
     verdict = f"mobility {clm.mobility} with {clm.n_actuated} actuated joints"
     if locked:
@@ -36,11 +39,22 @@ def describe(clm):
     model = clm.model
     locked = locked_mobility(clm, clm.q_home)
     return {
-        "file": str(clm.path), "name": clm.name, "unit": clm.length_unit,
+        "file": str(clm.path),
+        "name": clm.name,
+        "unit": clm.length_unit,
         "links": [f.name for f in model.frames if f.type == pin.FrameType.BODY],
-        "joints": [{"name": model.names[j], "type": model.joints[j].shortname().replace("JointModel", ""),
-                    "nq": model.joints[j].nq, "nv": model.joints[j].nv} for j in range(1, model.njoints)],
-        "loops": [{"name": lp.name, "type": lp.kind, "frames": list(lp.frames)} for lp in clm.loops],
+        "joints": [
+            {
+                "name": model.names[j],
+                "type": model.joints[j].shortname().replace("JointModel", ""),
+                "nq": model.joints[j].nq,
+                "nv": model.joints[j].nv,
+            }
+            for j in range(1, model.njoints)
+        ],
+        "loops": [
+            {"name": lp.name, "type": lp.kind, "frames": list(lp.frames)} for lp in clm.loops
+        ],
         "actuated": list(clm.actuated),
         "platform": clm.platform,
         "motion": clm.motion.name if clm.motion else None,

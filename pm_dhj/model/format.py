@@ -5,11 +5,12 @@ Two layouts are read:
 * **pm_dhj format** — inside the URDF, in the namespace :data:`NS` that ordinary URDF tools
   ignore::
 
-      <pm:parallel_manipulator platform="platform" motion="TyTzRxRy" selection="y@(1,3); z@1; z@2; z@3">
+      <pm:parallel_manipulator platform="platform" motion="TyTzRxRy"
+                               selection="y@(1,3); z@1; z@2; z@3">
         <pm:actuated joint="slider_1"/>
         <pm:loop name="sph_1" type="spherical">        <!-- or type="rigid" (6D weld) -->
           <pm:frame link="rod_1" xyz="0.25 0 0.64"/>   <!-- closure point on each side -->
-          <pm:frame link="platform" xyz="0.2 0 0"/>    <!-- link= or frame= (any Pinocchio frame) -->
+          <pm:frame link="platform" xyz="0.2 0 0"/>    <!-- link= or frame= (any frame) -->
         </pm:loop>
         <pm:point name="B1" link="platform" xyz="0.2 0 0"/>
         <pm:home x="0" y="0" z="0.15" rx="0" ry="0" rz="0">
@@ -20,6 +21,7 @@ Two layouts are read:
 * **Gepetto "URDF + YAML"** (``robot.yaml`` beside ``robot.urdf``): ``closed_loop`` (pairs of
   frame names), ``type`` (``6d`` rigid / ``3d`` spherical) and ``name_mot`` (actuated joints).
 """
+
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -74,7 +76,8 @@ class ClosedLoopSpec:
 
 
 def read_urdf_tree(path):
-    """Parse the URDF at ``path`` with lxml; malformed XML -> :class:`ModelError` naming the file."""
+    """Parse the URDF at ``path`` with lxml; malformed XML -> :class:`ModelError` naming
+    the file."""
     path = Path(path)
     try:
         return etree.parse(str(path), etree.XMLParser(remove_comments=True, resolve_entities=False))
@@ -85,7 +88,8 @@ def read_urdf_tree(path):
 
 
 def read_spec(path, tree):
-    """The closed-loop declaration of the URDF at ``path``: in-file, else a Gepetto YAML beside it."""
+    """The closed-loop declaration of the URDF at ``path``: in-file, else a Gepetto YAML
+    beside it."""
     path = Path(path)
     root = tree.getroot()
     if root.tag != "robot":
@@ -98,8 +102,10 @@ def read_spec(path, tree):
     for yaml_path in (path.with_suffix(".yaml"), path.with_name("robot.yaml")):
         if yaml_path.exists():
             return read_gepetto_yaml(yaml_path)
-    raise ModelError(f"{path}: no closed-loop declaration (<pm:parallel_manipulator> in the file, or a "
-                     f"Gepetto {path.with_suffix('.yaml').name} beside it)")
+    raise ModelError(
+        f"{path}: no closed-loop declaration (<pm:parallel_manipulator> in the file, or a "
+        f"Gepetto {path.with_suffix('.yaml').name} beside it)"
+    )
 
 
 def _where(path, element):
@@ -115,7 +121,9 @@ def _floats(path, element, name, count, default=None):
     try:
         values = tuple(float(v) for v in text.split())
     except ValueError:
-        raise ModelError(f"{_where(path, element)}: {name}={text!r} is not {count} numbers") from None
+        raise ModelError(
+            f"{_where(path, element)}: {name}={text!r} is not {count} numbers"
+        ) from None
     if len(values) != count or not np.all(np.isfinite(values)):
         raise ModelError(f"{_where(path, element)}: {name}={text!r} is not {count} finite numbers")
     return values
@@ -132,18 +140,25 @@ def _side(path, element):
     frame = element.get("link") or element.get("frame")
     if not frame:
         raise ModelError(f"{_where(path, element)} needs link= or frame=")
-    return LoopSide(frame, _floats(path, element, "xyz", 3, (0.0, 0.0, 0.0)),
-                    _floats(path, element, "rpy", 3, (0.0, 0.0, 0.0)))
+    return LoopSide(
+        frame,
+        _floats(path, element, "xyz", 3, (0.0, 0.0, 0.0)),
+        _floats(path, element, "rpy", 3, (0.0, 0.0, 0.0)),
+    )
 
 
 def _read_loop(path, element):
     name = _required(path, element, "name")
     kind = element.get("type", "spherical")
     if kind not in ("spherical", "rigid"):
-        raise ModelError(f"{_where(path, element)} {name!r}: type {kind!r} is not spherical or rigid")
+        raise ModelError(
+            f"{_where(path, element)} {name!r}: type {kind!r} is not spherical or rigid"
+        )
     sides = element.findall(f"{{{NS}}}frame")
     if len(sides) != 2:
-        raise ModelError(f"{_where(path, element)} {name!r}: needs exactly two <pm:frame>, has {len(sides)}")
+        raise ModelError(
+            f"{_where(path, element)} {name!r}: needs exactly two <pm:frame>, has {len(sides)}"
+        )
     return LoopSpec(name, kind, tuple(_side(path, s) for s in sides))
 
 
@@ -164,12 +179,26 @@ def _read_pm(path, ext):
     if len(set(names)) != len(names):
         raise ModelError(f"{_where(path, ext)}: two loops share a name")
     actuated = tuple(_required(path, e, "joint") for e in ext.findall(f"{{{NS}}}actuated"))
-    points = tuple(PointSpec(_required(path, e, "name"), e.get("link") or _required(path, e, "frame"),
-                             _floats(path, e, "xyz", 3)) for e in ext.findall(f"{{{NS}}}point"))
+    points = tuple(
+        PointSpec(
+            _required(path, e, "name"),
+            e.get("link") or _required(path, e, "frame"),
+            _floats(path, e, "xyz", 3),
+        )
+        for e in ext.findall(f"{{{NS}}}point")
+    )
     home_pose, home_joints = _read_home(path, ext)
-    return ClosedLoopSpec(source=str(path), loops=loops, actuated=actuated, platform=ext.get("platform"),
-                          motion=ext.get("motion"), points=points, selection=ext.get("selection"),
-                          home_pose=home_pose, home_joints=home_joints)
+    return ClosedLoopSpec(
+        source=str(path),
+        loops=loops,
+        actuated=actuated,
+        platform=ext.get("platform"),
+        motion=ext.get("motion"),
+        points=points,
+        selection=ext.get("selection"),
+        home_pose=home_pose,
+        home_joints=home_joints,
+    )
 
 
 def _yaml_mapping(path):
@@ -183,13 +212,15 @@ def _yaml_mapping(path):
         where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
         raise ModelError(f"{where}: malformed YAML: {getattr(exc, 'problem', exc)}") from None
     if not isinstance(data, dict):
-        raise ModelError(f"{path}: expected a mapping (closed_loop, type, name_mot), got "
-                         f"{type(data).__name__}")
+        raise ModelError(
+            f"{path}: expected a mapping (closed_loop, type, name_mot), got {type(data).__name__}"
+        )
     return data
 
 
 def read_gepetto_yaml(path):
-    """A Gepetto ``robot.yaml`` (``closed_loop``, ``type``, ``name_mot``) as a :class:`ClosedLoopSpec`."""
+    """A Gepetto ``robot.yaml`` (``closed_loop``, ``type``, ``name_mot``) as a
+    :class:`ClosedLoopSpec`."""
     data = _yaml_mapping(path)
     pairs, kinds = data.get("closed_loop") or [], data.get("type") or []
     if not isinstance(pairs, list) or not isinstance(kinds, list):
@@ -197,15 +228,29 @@ def read_gepetto_yaml(path):
     if not pairs:
         raise ModelError(f"{path}: no 'closed_loop' entries")
     if len(kinds) != len(pairs):
-        raise ModelError(f"{path}: {len(pairs)} closed_loop entries but {len(kinds)} 'type' entries")
+        raise ModelError(
+            f"{path}: {len(pairs)} closed_loop entries but {len(kinds)} 'type' entries"
+        )
     loops = []
     for k, (pair, kind) in enumerate(zip(pairs, kinds)):
-        if not (isinstance(pair, (list, tuple)) and len(pair) == 2) or str(kind).lower() not in ("3d", "6d"):
-            raise ModelError(f"{path}: closed_loop[{k}] = {pair!r} / type {kind!r}: need two frame names "
-                             "and type 3d or 6d")
-        loops.append(LoopSpec(f"loop_{k + 1}", "rigid" if str(kind).lower() == "6d" else "spherical",
-                              (LoopSide(str(pair[0])), LoopSide(str(pair[1])))))
+        if not (isinstance(pair, (list, tuple)) and len(pair) == 2) or str(kind).lower() not in (
+            "3d",
+            "6d",
+        ):
+            raise ModelError(
+                f"{path}: closed_loop[{k}] = {pair!r} / type {kind!r}: need two frame names "
+                "and type 3d or 6d"
+            )
+        loops.append(
+            LoopSpec(
+                f"loop_{k + 1}",
+                "rigid" if str(kind).lower() == "6d" else "spherical",
+                (LoopSide(str(pair[0])), LoopSide(str(pair[1]))),
+            )
+        )
     actuated = data.get("name_mot") or []
     if not isinstance(actuated, list):
         raise ModelError(f"{path}: 'name_mot' must be a list of joint names")
-    return ClosedLoopSpec(source=str(path), loops=tuple(loops), actuated=tuple(str(a) for a in actuated))
+    return ClosedLoopSpec(
+        source=str(path), loops=tuple(loops), actuated=tuple(str(a) for a in actuated)
+    )

@@ -5,6 +5,7 @@ reads them. With ``length_unit="mm"`` every length of the model (joint and frame
 prismatic joint values and limits, loop and platform points, home pose) is rescaled, so that
 every result is in mm.
 """
+
 import contextlib
 import os
 import sys
@@ -38,7 +39,7 @@ def length_q_mask(model):
     """Bool mask over q: True where the component is a length (prismatic, free-flyer position)."""
     mask = np.zeros(model.nq, dtype=bool)
     for joint in model.joints[1:]:
-        mask[joint.idx_q: joint.idx_q + _length_q_count(joint)] = True
+        mask[joint.idx_q : joint.idx_q + _length_q_count(joint)] = True
     return mask
 
 
@@ -147,14 +148,18 @@ class ClosedLoopModel:
         """1/size on the tangent (velocity) components that are lengths, 1 on angles."""
         mask = np.zeros(self.model.nv, dtype=bool)
         for joint in self.model.joints[1:]:
-            mask[joint.idx_v: joint.idx_v + _length_q_count(joint)] = True
+            mask[joint.idx_v : joint.idx_v + _length_q_count(joint)] = True
         return np.where(mask, 1 / self.size, 1.0)
 
     @cached_property
     def constraint_weights(self):
         """1/size on the length rows of the loop residual, 1 on its angle rows."""
-        rows = [np.full(3, 1 / self.size) if cm.residualSize() == 3 else
-                np.r_[np.full(3, 1 / self.size), np.ones(3)] for cm in self.constraint_models]
+        rows = [
+            np.full(3, 1 / self.size)
+            if cm.residualSize() == 3
+            else np.r_[np.full(3, 1 / self.size), np.ones(3)]
+            for cm in self.constraint_models
+        ]
         return np.concatenate(rows)
 
     def new_data(self):
@@ -175,13 +180,16 @@ class ClosedLoopModel:
         (length unit for prismatic joints, rad for revolute ones; the home's assembly mode)."""
         q_actuated = np.asarray(q_actuated, dtype=float)
         if q_actuated.shape != (self.n_actuated,) or not np.all(np.isfinite(q_actuated)):
-            raise InputError(f"actuated: {q_actuated.tolist()} is not {self.n_actuated} finite values; "
-                             f"the model has {self.n_actuated} actuated joints ({', '.join(self.actuated)})")
+            raise InputError(
+                f"actuated: {q_actuated.tolist()} is not {self.n_actuated} finite values; "
+                f"the model has {self.n_actuated} actuated joints ({', '.join(self.actuated)})"
+            )
         try:
             return closure.close_at_actuators(self, q_actuated, self.q_home)[1]
         except ClosureError as exc:
-            raise UnreachablePoseError(f"actuated joints {q_actuated.tolist()}: {exc}",
-                                       limb=exc.limb) from None
+            raise UnreachablePoseError(
+                f"actuated joints {q_actuated.tolist()}: {exc}", limb=exc.limb
+            ) from None
 
     def recipe(self):
         return partial(load, self.path)
@@ -204,9 +212,19 @@ def load(path, length_unit="m"):
         _scale_model(model, scale)
     loops, cms = _constraints(path, model, spec, scale)
     act_q, act_v = _actuated(path, model, spec)
-    clm = ClosedLoopModel(path=path, name=model.name, length_unit=length_unit, model=model,
-                          visual_model=visual, loops=loops, constraint_models=cms, actuated=spec.actuated,
-                          actuated_idx_q=act_q, actuated_idx_v=act_v, warnings=warnings)
+    clm = ClosedLoopModel(
+        path=path,
+        name=model.name,
+        length_unit=length_unit,
+        model=model,
+        visual_model=visual,
+        loops=loops,
+        constraint_models=cms,
+        actuated=spec.actuated,
+        actuated_idx_q=act_q,
+        actuated_idx_v=act_v,
+        warnings=warnings,
+    )
     _describe_task(path, clm, spec, scale)
     _home_and_mobility(path, clm, spec, scale)
     return clm
@@ -226,7 +244,9 @@ def captured_native_stderr():
             os.dup2(saved, 2)
             os.close(saved)
             sink.seek(0)
-            lines.extend(ln.strip() for ln in sink.read().decode(errors="replace").splitlines() if ln.strip())
+            lines.extend(
+                ln.strip() for ln in sink.read().decode(errors="replace").splitlines() if ln.strip()
+            )
 
 
 def _build_pinocchio(path):
@@ -236,8 +256,12 @@ def _build_pinocchio(path):
         except (RuntimeError, ValueError) as exc:
             model, error = None, exc
     if model is None:
-        detail = next((m for m in messages if m.startswith("Error:")), "").replace("Error:", "").strip()
-        raise ModelError(f"{path}: Pinocchio cannot build the kinematic tree: {detail or error}") from None
+        detail = (
+            next((m for m in messages if m.startswith("Error:")), "").replace("Error:", "").strip()
+        )
+        raise ModelError(
+            f"{path}: Pinocchio cannot build the kinematic tree: {detail or error}"
+        ) from None
     return model
 
 
@@ -251,12 +275,21 @@ def _build_visual(path, model):
 
 def _frame_id(path, model, name, what):
     """Frame of a link (preferred) or joint named ``name``; URDF keeps the two namespaces apart."""
-    for kind in (pin.FrameType.BODY, pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT, pin.FrameType.OP_FRAME):
+    for kind in (
+        pin.FrameType.BODY,
+        pin.FrameType.JOINT,
+        pin.FrameType.FIXED_JOINT,
+        pin.FrameType.OP_FRAME,
+    ):
         if model.existFrame(name, kind):
             return model.getFrameId(name, kind)
-    known = sorted({f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.JOINT)})
-    raise ModelError(f"{path}: {what} names {name!r}, which is no link or joint of the model "
-                     f"(known: {', '.join(known[:12])}{', ...' if len(known) > 12 else ''})")
+    known = sorted(
+        {f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.JOINT)}
+    )
+    raise ModelError(
+        f"{path}: {what} names {name!r}, which is no link or joint of the model "
+        f"(known: {', '.join(known[:12])}{', ...' if len(known) > 12 else ''})"
+    )
 
 
 def _constraints(path, model, spec, scale):
@@ -270,8 +303,14 @@ def _constraints(path, model, spec, scale):
             joints.append(frame.parentJoint)
             placements.append(frame.placement * _side_placement(side, scale))
         if joints[0] == joints[1]:
-            raise ModelError(f"{path}: loop {lp.name!r} joins two frames on the same body; it closes nothing")
-        ctor = pin.PointAnchorConstraintModel if LOOP_TYPES[lp.kind] == 3 else pin.FrameAnchorConstraintModel
+            raise ModelError(
+                f"{path}: loop {lp.name!r} joins two frames on the same body; it closes nothing"
+            )
+        ctor = (
+            pin.PointAnchorConstraintModel
+            if LOOP_TYPES[lp.kind] == 3
+            else pin.FrameAnchorConstraintModel
+        )
         cm = ctor(model, joints[0], placements[0], joints[1], placements[1])
         cm.name = lp.name
         cms.append(cm)
@@ -287,11 +326,15 @@ def _actuated(path, model, spec):
     q_idx, v_idx = [], []
     for name in spec.actuated:
         if not model.existJointName(name):
-            raise ModelError(f"{path}: actuated joint {name!r} does not exist (joints: "
-                             f"{', '.join(model.names[1:])})")
+            raise ModelError(
+                f"{path}: actuated joint {name!r} does not exist (joints: "
+                f"{', '.join(model.names[1:])})"
+            )
         joint = model.joints[model.getJointId(name)]
         if joint.nv != 1:
-            raise ModelError(f"{path}: actuated joint {name!r} has {joint.nv} DoF; only 1-DoF actuators")
+            raise ModelError(
+                f"{path}: actuated joint {name!r} has {joint.nv} DoF; only 1-DoF actuators"
+            )
         q_idx.append(joint.idx_q)
         v_idx.append(joint.idx_v)
     return np.array(q_idx), np.array(v_idx)
@@ -307,12 +350,16 @@ def _describe_task(path, clm, spec, scale):
     except InputError as exc:
         raise ModelError(f"{path}: <pm:parallel_manipulator motion=...>: {exc}") from None
     if clm.motion.dof != clm.n_actuated:
-        raise ModelError(f"{path}: motion {clm.motion.name} has {clm.motion.dof} DoF but "
-                         f"{clm.n_actuated} joints are actuated")
+        raise ModelError(
+            f"{path}: motion {clm.motion.name} has {clm.motion.dof} DoF but "
+            f"{clm.n_actuated} joints are actuated"
+        )
     if not spec.points:
         raise ModelError(f"{path}: declares no platform points (<pm:point>) for V_p")
     clm.point_names = tuple(p.name for p in spec.points)
-    clm.point_frames = tuple(_frame_id(path, clm.model, p.frame, f"point {p.name!r}") for p in spec.points)
+    clm.point_frames = tuple(
+        _frame_id(path, clm.model, p.frame, f"point {p.name!r}") for p in spec.points
+    )
     clm.point_offsets = np.array([p.xyz for p in spec.points]) * scale
     clm.default_selection = spec.selection
     clm.limbs = build_limbs(path, clm)
@@ -334,15 +381,19 @@ def _home_and_mobility(path, clm, spec, scale):
     try:
         clm.q_home = closure.close_loops(clm, q)
     except ClosureError as exc:
-        raise ModelError(f"{path}: the loops do not close near the home configuration: {exc}") from None
+        raise ModelError(
+            f"{path}: the loops do not close near the home configuration: {exc}"
+        ) from None
     clm.mobility = mobility(clm, clm.q_home)
     if clm.home_pose is None and clm.platform is not None:
         data, _ = clm.new_data()
         pin.framesForwardKinematics(clm.model, data, clm.q_home)
         clm.home_pose = closure.pose_coordinates(clm, data)
     if clm.motion is not None and clm.mobility != clm.motion.dof:
-        raise ModelError(f"{path}: mobility at the home configuration is {clm.mobility} but the declared "
-                         f"motion {clm.motion.name} has {clm.motion.dof} DoF")
+        raise ModelError(
+            f"{path}: mobility at the home configuration is {clm.mobility} but the declared "
+            f"motion {clm.motion.name} has {clm.motion.dof} DoF"
+        )
 
 
 def _place_platform(clm, q, pose):
@@ -353,9 +404,12 @@ def _place_platform(clm, q, pose):
         return
     target = pin.SE3(euler_xyz_to_matrix(*pose[3:]), pose[:3])
     # oMf = jointPlacement * M(q) * framePlacement, solved for the joint's own motion M(q).
-    motion = (clm.model.jointPlacements[joint_id].inverse() * target
-              * clm.model.frames[clm.platform_frame].placement.inverse())
-    q[joint.idx_q: joint.idx_q + 7] = pin.SE3ToXYZQUAT(motion)
+    motion = (
+        clm.model.jointPlacements[joint_id].inverse()
+        * target
+        * clm.model.frames[clm.platform_frame].placement.inverse()
+    )
+    q[joint.idx_q : joint.idx_q + 7] = pin.SE3ToXYZQUAT(motion)
 
 
 def mobility(clm, q):

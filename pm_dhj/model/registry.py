@@ -5,6 +5,7 @@ and a generated file in ``models/urdf/``. :func:`make_engine` turns the CLI's an
 model options (a name or a path, an engine kind, a length unit, geometry) into an
 :class:`~pm_dhj.kinematics.engine.Engine`.
 """
+
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -35,13 +36,16 @@ class Mechanism:
         return MODELS_DIR / self.urdf_name
 
 
-MECHANISMS = {m.name: m for m in (
-    Mechanism("2pus-2prs", Pm2PUS2PRS, generator.pm_2pus_2prs_urdf, "pm_2pus_2prs.urdf"),
-    Mechanism("2rus-2rrs", Pm2RUS2RRS, generator.pm_2rus_2rrs_urdf, "pm_2rus_2rrs.urdf"),
-    Mechanism("3-prs", Pm3PRS, generator.pm_3prs_urdf, "pm_3prs.urdf"),
-    Mechanism("3-rps", Pm3RPS, generator.pm_3rps_urdf, "pm_3rps.urdf"),
-    Mechanism("6-ups", GoughStewart6UPS, generator.gough_stewart_urdf, "pm_6ups.urdf"),
-)}
+MECHANISMS = {
+    m.name: m
+    for m in (
+        Mechanism("2pus-2prs", Pm2PUS2PRS, generator.pm_2pus_2prs_urdf, "pm_2pus_2prs.urdf"),
+        Mechanism("2rus-2rrs", Pm2RUS2RRS, generator.pm_2rus_2rrs_urdf, "pm_2rus_2rrs.urdf"),
+        Mechanism("3-prs", Pm3PRS, generator.pm_3prs_urdf, "pm_3prs.urdf"),
+        Mechanism("3-rps", Pm3RPS, generator.pm_3rps_urdf, "pm_3rps.urdf"),
+        Mechanism("6-ups", GoughStewart6UPS, generator.gough_stewart_urdf, "pm_6ups.urdf"),
+    )
+}
 """name -> :class:`Mechanism` (the names ``pm-dhj model`` and ``--model`` take)."""
 
 BUNDLED_MODEL = MECHANISMS[DEFAULT_MECHANISM].urdf
@@ -53,8 +57,9 @@ def mechanism(name):
     try:
         return MECHANISMS[str(name)]
     except KeyError:
-        raise InputError(f"no bundled mechanism named {name!r}; use one of "
-                         f"{', '.join(MECHANISMS)}") from None
+        raise InputError(
+            f"no bundled mechanism named {name!r}; use one of {', '.join(MECHANISMS)}"
+        ) from None
 
 
 def geometry_values(name, **given):
@@ -95,7 +100,9 @@ def make_engine(kind="generic", unit="m", model=None, **geometry):
         return cls(**geometry_values(name, **geometry)).in_unit(unit)
     if kind == "generic":
         if any(v is not None for v in geometry.values()):
-            raise InputError("--ra/--rb/--l/--h apply to --engine analytic; for the URDF generate a "
-                             "model with 'pm-dhj model NAME --ra ... -o FILE' and pass --model FILE")
+            raise InputError(
+                "--ra/--rb/--l/--h apply to --engine analytic; for the URDF generate a "
+                "model with 'pm-dhj model NAME --ra ... -o FILE' and pass --model FILE"
+            )
         return load(resolve_model(model), length_unit=unit)
     raise InputError(f"unknown engine {kind!r}; use {' or '.join(ENGINE_KINDS)}")

@@ -1,4 +1,5 @@
 """Study stage, comparison: every Jacobian formulation at the same poses in m and in mm."""
+
 import numpy as np
 
 from ..conventions import scale_poses
@@ -50,11 +51,23 @@ def summarize_formulations(table, status):
         m, mm = table["m"][name][ok], table["mm"][name][ok]
         both = np.isfinite(m) & np.isfinite(mm)
         rel = float(np.max(np.abs(mm[both] - m[both]) / m[both])) if both.any() else float("nan")
-        rows.append({"formulation": name, "median_m": _median(m), "median_mm": _median(mm),
-                     "gci_m": _gci(m), "gci_mm": _gci(mm), "max_rel_diff_mm_vs_m": rel,
-                     "unit_invariant_measured": bool(rel <= INVARIANCE_RTOL) if np.isfinite(rel) else None,
-                     "unit_invariant_expected": spec["unit_invariant"], "formula": spec["formula"],
-                     "units": spec["units"], "invariant_to": spec["invariant_to"]})
+        rows.append(
+            {
+                "formulation": name,
+                "median_m": _median(m),
+                "median_mm": _median(mm),
+                "gci_m": _gci(m),
+                "gci_mm": _gci(mm),
+                "max_rel_diff_mm_vs_m": rel,
+                "unit_invariant_measured": bool(rel <= INVARIANCE_RTOL)
+                if np.isfinite(rel)
+                else None,
+                "unit_invariant_expected": spec["unit_invariant"],
+                "formula": spec["formula"],
+                "units": spec["units"],
+                "invariant_to": spec["invariant_to"],
+            }
+        )
     return rows
 
 

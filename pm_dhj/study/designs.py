@@ -6,6 +6,7 @@ index to rank by is the GCI of ``J_dh`` (mean LCI over the reachable poses; sing
 count 0). The GCI of ``G`` is computed alongside to show what a unit-dependent index does to
 the ranking: its best design may change with the unit, the one of ``J_dh`` cannot.
 """
+
 import itertools
 from dataclasses import dataclass
 
@@ -38,7 +39,9 @@ class DesignStudy:
     def best(self, unit, index="gci_Jdh", min_reach=1.0):
         """Index of the design with the largest ``index`` among those reaching at least
         ``min_reach`` of the workspace (``None`` if none does)."""
-        values = np.where(self.metrics[unit]["reach"] >= min_reach - 1e-12, self.metrics[unit][index], -np.inf)
+        values = np.where(
+            self.metrics[unit]["reach"] >= min_reach - 1e-12, self.metrics[unit][index], -np.inf
+        )
         return int(np.argmax(values)) if np.isfinite(values).any() else None
 
     def design(self, k):
@@ -55,15 +58,21 @@ def design_grid(name, parameters):
     cls = find_mechanism(name).closed_form
     allowed = cls.geometry_fields()
     if not parameters:
-        raise InputError(f"give at least one parameter range to study; {name} has {', '.join(allowed)}")
+        raise InputError(
+            f"give at least one parameter range to study; {name} has {', '.join(allowed)}"
+        )
     for param, values in parameters.items():
         if param not in allowed:
             raise InputError(f"{param!r} is no design parameter of {name} ({', '.join(allowed)})")
         values = np.atleast_1d(np.asarray(values, dtype=float))
         if not values.size or not np.all(values > 0):
-            raise InputError(f"{param}: design values must be positive lengths, got {values.tolist()}")
+            raise InputError(
+                f"{param}: design values must be positive lengths, got {values.tolist()}"
+            )
     names = tuple(parameters)
-    designs = np.array(list(itertools.product(*(np.atleast_1d(np.asarray(parameters[n], float)) for n in names))))
+    designs = np.array(
+        list(itertools.product(*(np.atleast_1d(np.asarray(parameters[n], float)) for n in names)))
+    )
     return cls, names, designs
 
 
@@ -72,14 +81,23 @@ def _metrics(ev):
     finite = ev.cond_Jdh[(ev.status == "ok")]
     with np.errstate(divide="ignore"):
         lci_g = np.where(reach, 1.0 / ev.cond_G, np.nan)
-    return {"gci_Jdh": global_conditioning_index(ev.lci, reach),
-            "gci_G": global_conditioning_index(lci_g, reach),
-            "median_cond_Jdh": float(np.median(finite)) if finite.size else float("nan"),
-            "reach": float(reach.mean()), "singular": float((ev.status == "singular").mean())}
+    return {
+        "gci_Jdh": global_conditioning_index(ev.lci, reach),
+        "gci_G": global_conditioning_index(lci_g, reach),
+        "median_cond_Jdh": float(np.median(finite)) if finite.size else float("nan"),
+        "reach": float(reach.mean()),
+        "singular": float((ev.status == "singular").mean()),
+    }
 
 
-def design_study(mechanism="2pus-2prs", parameters=None, grid=None, units=("m", "mm"), selection=None,
-                 progress=True):
+def design_study(
+    mechanism="2pus-2prs",
+    parameters=None,
+    grid=None,
+    units=("m", "mm"),
+    selection=None,
+    progress=True,
+):
     """Evaluate every design of ``parameters`` over ``grid`` in every unit.
 
     Parameters
@@ -109,20 +127,34 @@ def design_study(mechanism="2pus-2prs", parameters=None, grid=None, units=("m", 
 
 def summarize(study, min_reach=1.0):
     """Best designs by each index in each unit, and whether the unit changes them."""
-    out = {"mechanism": study.mechanism, "parameters": list(study.parameters), "n_designs": len(study.designs),
-           "n_poses": study.n_poses, "selection": study.selection, "min_reach": min_reach, "best": {}}
+    out = {
+        "mechanism": study.mechanism,
+        "parameters": list(study.parameters),
+        "n_designs": len(study.designs),
+        "n_poses": study.n_poses,
+        "selection": study.selection,
+        "min_reach": min_reach,
+        "best": {},
+    }
     for unit in study.units:
         out["best"][unit] = {}
         for index in ("gci_Jdh", "gci_G"):
             k = study.best(unit, index, min_reach)
-            out["best"][unit][index] = None if k is None else {
-                "design": study.design(k), **{m: float(study.metrics[unit][m][k]) for m in METRICS}}
+            out["best"][unit][index] = (
+                None
+                if k is None
+                else {
+                    "design": study.design(k),
+                    **{m: float(study.metrics[unit][m][k]) for m in METRICS},
+                }
+            )
     if len(study.units) > 1:
         a, b = study.units[:2]
         pick = {i: [study.best(u, i, min_reach) for u in (a, b)] for i in ("gci_Jdh", "gci_G")}
         both = np.isfinite(study.metrics[a]["gci_Jdh"]) & np.isfinite(study.metrics[b]["gci_Jdh"])
-        rel = np.abs(study.metrics[a]["gci_Jdh"][both] - study.metrics[b]["gci_Jdh"][both]) / \
-            np.maximum(study.metrics[a]["gci_Jdh"][both], 1e-300)
+        rel = np.abs(
+            study.metrics[a]["gci_Jdh"][both] - study.metrics[b]["gci_Jdh"][both]
+        ) / np.maximum(study.metrics[a]["gci_Jdh"][both], 1e-300)
         out["unit_dependence"] = {
             "best_by_gci_Jdh_same_in_both_units": pick["gci_Jdh"][0] == pick["gci_Jdh"][1],
             "best_by_gci_G_same_in_both_units": pick["gci_G"][0] == pick["gci_G"][1],

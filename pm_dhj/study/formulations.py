@@ -14,9 +14,10 @@ translation        ``J_a`` rows I that are translations           1 / length
 rotation           ``J_a`` rows I that are rotations              1/length / 1
 point_full         ``V_p J_a`` (3m x f, dependent motion kept)     1 / length
 extended           ``S V_p J_a`` (f x f, seed eq. jdh)             1 / length
-projection         ``P V_p J_a``, ``P`` = projector onto the orthogonal complement of range(V_p,D)   1 / length
+projection         ``P V_p J_a``, ``P`` projects out range(V_p,D)  1 / length
 =================  ============================================  =====================
 """
+
 import numpy as np
 from scipy.optimize import minimize_scalar
 
@@ -29,43 +30,53 @@ FORMULATIONS = {
         "formula": "G^T (actuation and constraint wrenches)",
         "units": "mixed: force rows dimensionless, moment rows length",
         "invariant_to": "nothing: cond changes with the length unit",
-        "unit_invariant": False},
+        "unit_invariant": False,
+    },
     "char_length_geom": {
         "formula": "diag(I, L I) J_a restricted to the independent rows, L = platform radius",
         "units": "homogeneous (1 for linear actuators, length for rotary)",
         "invariant_to": "the length unit (L scales with it); not to the choice of L",
-        "unit_invariant": True},
+        "unit_invariant": True,
+    },
     "char_length_opt": {
         "formula": "diag(I, L* I) J_a on the independent rows, L* = argmin_L cond (per pose)",
         "units": "homogeneous",
-        "invariant_to": "the length unit and the choice of L; L* is pose-dependent, so no global index",
-        "unit_invariant": True},
+        "invariant_to": "the length unit and the choice of L; L* is pose-dependent, so no "
+        "global index",
+        "unit_invariant": True,
+    },
     "translation": {
         "formula": "translational independent rows of J_a (Robotics Toolbox style 'trans' part)",
         "units": "homogeneous within the block",
         "invariant_to": "the length unit; says nothing about the rotations",
-        "unit_invariant": True},
+        "unit_invariant": True,
+    },
     "rotation": {
         "formula": "rotational independent rows of J_a ('rot' part)",
         "units": "homogeneous within the block",
         "invariant_to": "the length unit; says nothing about the translations",
-        "unit_invariant": True},
+        "unit_invariant": True,
+    },
     "point_full": {
         "formula": "V_p J_a, all components of all platform points (Kim & Ryu style)",
         "units": "homogeneous",
         "invariant_to": "the length unit and the choice of components; includes dependent motion",
-        "unit_invariant": True},
+        "unit_invariant": True,
+    },
     "extended": {
         "formula": "S V_p J_a with the extended selection S (seed eq. jdh)",
         "units": "homogeneous",
         "invariant_to": "the length unit; not to the choice of S (erratum 4)",
-        "unit_invariant": True},
+        "unit_invariant": True,
+    },
     "projection": {
         "formula": "P V_p J_a, P = I - V_D V_D^+ (V_D = dependent columns of V_p)",
         "units": "homogeneous",
-        "invariant_to": "the length unit, the basis of the dependent motion and any selection choice; "
-                        "depends on the chosen points",
-        "unit_invariant": True},
+        "invariant_to": "the length unit, the basis of the dependent motion and any selection "
+        "choice; "
+        "depends on the chosen points",
+        "unit_invariant": True,
+    },
 }
 
 
@@ -94,8 +105,12 @@ def optimal_char_length(ja, motion, guess):
         def log_cond(log_length, pose_ja=pose_ja):
             return float(np.log(_cond(char_length_matrix(pose_ja, motion, np.exp(log_length)))))
 
-        res = minimize_scalar(log_cond, bounds=(np.log(guess) - 8, np.log(guess) + 8), method="bounded",
-                              options={"xatol": 1e-10})
+        res = minimize_scalar(
+            log_cond,
+            bounds=(np.log(guess) - 8, np.log(guess) + 8),
+            method="bounded",
+            options={"xatol": 1e-10},
+        )
         out[i] = np.exp(res.x)
     return out
 
@@ -120,7 +135,9 @@ def compare(ev, motion, length):
     out = {
         "conventional": ev.cond_G,
         "char_length_geom": _cond(char_length_matrix(ja, motion, np.full(len(ja), length))),
-        "char_length_opt": _cond(char_length_matrix(ja, motion, optimal_char_length(ja, motion, length))),
+        "char_length_opt": _cond(
+            char_length_matrix(ja, motion, optimal_char_length(ja, motion, length))
+        ),
         "translation": _cond(ja[:, trans]) if trans else np.full(len(ja), np.nan),
         "rotation": _cond(ja[:, rot]) if rot else np.full(len(ja), np.nan),
         "point_full": _cond(vp_ja),

@@ -1,4 +1,5 @@
 """Study stage, workspace grids: the task-space poses a sweep or a design study visits."""
+
 import itertools
 from dataclasses import dataclass, field
 
@@ -57,11 +58,15 @@ def as_grid(grid):
     if grid is None or isinstance(grid, Grid):
         return grid or Grid()
     if not isinstance(grid, dict):
-        raise InputError(f"grid: {type(grid).__name__} given; use a Grid or a dict of axes "
-                         f"{', '.join(AXES)} (SI: m, rad)")
+        raise InputError(
+            f"grid: {type(grid).__name__} given; use a Grid or a dict of axes "
+            f"{', '.join(AXES)} (SI: m, rad)"
+        )
     unknown = set(grid) - set(AXES)
     if unknown:
-        raise InputError(f"grid: unknown axes {sorted(unknown)}; use {', '.join(AXES)} (SI: m, rad)")
+        raise InputError(
+            f"grid: unknown axes {sorted(unknown)}; use {', '.join(AXES)} (SI: m, rad)"
+        )
     axes = {}
     for k, v in grid.items():
         try:

@@ -1,9 +1,10 @@
-"""Study stage, selection study: ``cond(J_dh)`` of every valid square selection (``--selection all``).
+"""Study stage, selection study: ``cond(J_dh)`` of every valid square selection (``all``).
 
 The paper claims another choice of component pairs gives "the same result"; erratum 4 says
 it does not. This study evaluates every valid square selection (enumerated at a regular
 reference pose) over the whole swept workspace, in every unit, and reports the spread.
 """
+
 import numpy as np
 
 from ..conventions import MotionType
@@ -34,22 +35,31 @@ def study(result):
     cands, note = selection_candidates(d0["points"][ref], motion)
     selections = square_selections(d0["points"][ref], motion, ja0, cands)
     texts = [s["selection"] for s in selections]
-    per_unit = {unit: _conds_per_selection(result.data[unit], result.valid(unit), motion, texts,
-                                           result.n_actuated) for unit in result.units}
+    per_unit = {
+        unit: _conds_per_selection(
+            result.data[unit], result.valid(unit), motion, texts, result.n_actuated
+        )
+        for unit in result.units
+    }
     out = []
     for k, text in enumerate(texts):
         item = {"selection": text}
         for unit in result.units:
             conds = per_unit[unit][k]
             finite = conds[np.isfinite(conds)]
-            item[unit] = {"min": _stat(np.min, finite), "median": _stat(np.median, finite),
-                          "max": _stat(np.max, finite),
-                          "gci": global_conditioning_index(1.0 / conds),
-                          "invalid_poses": int(np.sum(~np.isfinite(conds)))}
+            item[unit] = {
+                "min": _stat(np.min, finite),
+                "median": _stat(np.median, finite),
+                "max": _stat(np.max, finite),
+                "gci": global_conditioning_index(1.0 / conds),
+                "invalid_poses": int(np.sum(~np.isfinite(conds))),
+            }
         if len(result.units) > 1:
             a, b = per_unit[result.units[0]][k], per_unit[result.units[1]][k]
             both = np.isfinite(a) & np.isfinite(b)
-            item["max_rel_diff_units"] = float(np.max(np.abs(a[both] - b[both]) / a[both])) if both.any() else None
+            item["max_rel_diff_units"] = (
+                float(np.max(np.abs(a[both] - b[both]) / a[both])) if both.any() else None
+            )
         item["note"] = note
         out.append(item)
     out.sort(key=lambda it: -(it[unit0]["gci"] if np.isfinite(it[unit0]["gci"]) else -1))

@@ -5,6 +5,7 @@ serpentine order so that each pose warm-starts the loop closure of the next. Row
 unit of work for parallel jobs, progress and partial results: a Ctrl-C keeps every finished
 row. One bad pose never stops a sweep; it is marked ``unreachable`` or ``singular``.
 """
+
 import pickle
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -40,10 +41,20 @@ def _row_result(engine, poses_si, unit, selection, warm):
     state = engine.evaluate(scale_poses(poses_si, length_scale(unit)), warm_start=warm.get(unit))
     warm[unit] = state.last_solution()
     ev = evaluate_state(state, engine.n_actuated, engine.motion, selection)
-    return {"status": ev.status, "problems": ev.problems, "pose": ev.state.pose, "q": ev.state.q,
-            "cond_G": ev.cond_G, "cond_Jdh": ev.cond_Jdh, "cond_fro_Jdh": ev.cond_fro_Jdh, "lci": ev.lci,
-            "manipulability": ev.manipulability, "sv_Jdh": ev.sv_Jdh, "GT": state.inverse_jacobian_t,
-            "points": state.points}
+    return {
+        "status": ev.status,
+        "problems": ev.problems,
+        "pose": ev.state.pose,
+        "q": ev.state.q,
+        "cond_G": ev.cond_G,
+        "cond_Jdh": ev.cond_Jdh,
+        "cond_fro_Jdh": ev.cond_fro_Jdh,
+        "lci": ev.lci,
+        "manipulability": ev.manipulability,
+        "sv_Jdh": ev.sv_Jdh,
+        "GT": state.inverse_jacobian_t,
+        "points": state.points,
+    }
 
 
 _WORKER = {}
@@ -69,15 +80,21 @@ def _worker_rows(spec, units, selection, rows, warm=None):
         engine = _engine(spec, unit)
         if not engine.continuation and len(rows) > 1:
             batch = _row_result(engine, np.concatenate([p for _, p in rows]), unit, selection, warm)
-            out.extend((index, unit, _slice_rows(batch, k, len(poses)))
-                       for k, (index, poses) in enumerate(rows))
+            out.extend(
+                (index, unit, _slice_rows(batch, k, len(poses)))
+                for k, (index, poses) in enumerate(rows)
+            )
             continue
-        out.extend((index, unit, _guarded_row(engine, poses, unit, selection, warm)) for index, poses in rows)
+        out.extend(
+            (index, unit, _guarded_row(engine, poses, unit, selection, warm))
+            for index, poses in rows
+        )
     return out
 
 
 def _guarded_row(engine, poses, unit, selection, warm):
-    """One row; an unexpected failure marks the row's poses ``error`` instead of ending the sweep."""
+    """One row; an unexpected failure marks the row's poses ``error`` instead of ending the
+    sweep."""
     try:
         return _row_result(engine, poses, unit, selection, warm)
     except (KeyboardInterrupt, SystemExit):
@@ -85,11 +102,14 @@ def _guarded_row(engine, poses, unit, selection, warm):
     except Exception as exc:  # a sweep never dies on one bad row: it is marked and reported
         warm.pop(unit, None)
         msg = f"{type(exc).__name__}: {exc}"
-        return {"status": np.full(len(poses), STATUS_ERROR, dtype=object), "problems": [msg] * len(poses)}
+        return {
+            "status": np.full(len(poses), STATUS_ERROR, dtype=object),
+            "problems": [msg] * len(poses),
+        }
 
 
 def _slice_rows(batch, k, n):
-    return {name: value[k * n:(k + 1) * n] for name, value in batch.items()}
+    return {name: value[k * n : (k + 1) * n] for name, value in batch.items()}
 
 
 @dataclass
@@ -126,10 +146,16 @@ def _empty(grid, units, n_act, n_points):
     data = {}
     for unit in units:
         data[unit] = {
-            "status": np.full(shape, STATUS_SKIPPED, dtype=object), "pose": np.full(shape + (6,), np.nan),
-            "q": np.full(shape + (n_act,), np.nan), "sv_Jdh": np.full(shape + (n_act,), np.nan),
-            "GT": np.full(shape + (6, 6), np.nan), "points": np.full(shape + (n_points, 3), np.nan),
-            **{k: np.full(shape, np.nan) for k in ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability")},
+            "status": np.full(shape, STATUS_SKIPPED, dtype=object),
+            "pose": np.full(shape + (6,), np.nan),
+            "q": np.full(shape + (n_act,), np.nan),
+            "sv_Jdh": np.full(shape + (n_act,), np.nan),
+            "GT": np.full(shape + (6, 6), np.nan),
+            "points": np.full(shape + (n_points, 3), np.nan),
+            **{
+                k: np.full(shape, np.nan)
+                for k in ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability")
+            },
         }
     return data, {unit: {} for unit in units}
 
@@ -147,8 +173,20 @@ def _store(data, problems, index, unit, row):
         data[unit][name][iy, iz, irx] = np.asarray(value)[order]
 
 
-def sweep(model=None, grid=None, units=("m", "mm"), selection=None, engine="generic", jobs=1,
-          progress=True, study_selections=False, ra=None, rb=None, l=None, h=None):
+def sweep(
+    model=None,
+    grid=None,
+    units=("m", "mm"),
+    selection=None,
+    engine="generic",
+    jobs=1,
+    progress=True,
+    study_selections=False,
+    ra=None,
+    rb=None,
+    l=None,
+    h=None,
+):
     """Sweep ``grid`` (default: the paper's Table 1) with the model in each of ``units``.
 
     Parameters
@@ -178,10 +216,21 @@ def sweep(model=None, grid=None, units=("m", "mm"), selection=None, engine="gene
     probe = _engine(spec, units[0])
     selection = selection_of(probe, selection)
     data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names))
-    result = SweepResult(grid, tuple(units), selection, probe.kind, probe.source,
-                         probe.motion.name, probe.n_actuated, data, problems)
+    result = SweepResult(
+        grid,
+        tuple(units),
+        selection,
+        probe.kind,
+        probe.source,
+        probe.motion.name,
+        probe.n_actuated,
+        data,
+        problems,
+    )
     rows = list(grid.rows())
-    bar = tqdm(total=len(rows) * len(units), unit="row", desc="sweep", disable=not progress, leave=False)
+    bar = tqdm(
+        total=len(rows) * len(units), unit="row", desc="sweep", disable=not progress, leave=False
+    )
     try:
         for index, unit, row in _run_rows(spec, units, selection, rows, jobs):
             _store(data, problems, index, unit, row)
@@ -200,12 +249,14 @@ def _run_rows(spec, units, selection, rows, jobs):
         warm = {}
         block = 1 if _engine(spec, units[0]).continuation else 64
         for start in range(0, len(rows), block):
-            yield from _worker_rows(spec, units, selection, rows[start:start + block], warm)
+            yield from _worker_rows(spec, units, selection, rows[start : start + block], warm)
         return
     bounds = np.linspace(0, len(rows), jobs * 4 + 1).astype(int)
     chunks = [rows[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(_worker_rows, spec, units, selection, chunk) for chunk in chunks if chunk]
+        futures = [
+            pool.submit(_worker_rows, spec, units, selection, chunk) for chunk in chunks if chunk
+        ]
         try:
             for fut in as_completed(futures):
                 yield from fut.result()

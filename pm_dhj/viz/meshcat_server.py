@@ -7,6 +7,7 @@ same bridge (``meshcat.servers.zmqserver.ZMQWebSocketBridge``) with an applicati
 
 Run by :class:`pm_dhj.viz.viewer.LocalMeshcatServer`; not meant to be started by hand.
 """
+
 import argparse
 import os
 import sys
@@ -38,18 +39,24 @@ class LoopbackBridge(zmqserver.ZMQWebSocketBridge):
     page_file = None
 
     def make_app(self):
-        return LoopbackApplication([
-            (r"/static/(.*)", zmqserver.StaticFileHandlerNoCache,
-             {"path": zmqserver.VIEWER_ROOT, "default_filename": zmqserver.VIEWER_HTML}),
-            (r"/pm_dhj.html", PageHandler, {"page_file": self.page_file}),
-            (r"/", zmqserver.WebSocketHandler, {"bridge": self}),
-        ])
+        return LoopbackApplication(
+            [
+                (
+                    r"/static/(.*)",
+                    zmqserver.StaticFileHandlerNoCache,
+                    {"path": zmqserver.VIEWER_ROOT, "default_filename": zmqserver.VIEWER_HTML},
+                ),
+                (r"/pm_dhj.html", PageHandler, {"page_file": self.page_file}),
+                (r"/", zmqserver.WebSocketHandler, {"bridge": self}),
+            ]
+        )
 
 
 def _exit_with_parent(bridge, parent_pid):
     def check():
         if os.getppid() != parent_pid:
             bridge.ioloop.stop()
+
     tornado.ioloop.PeriodicCallback(check, 250).start()
 
 

@@ -4,6 +4,7 @@ Each function returns ``(builder, legend)``: ``builder(window)`` draws into a me
 (a live server's or a :class:`~pm_dhj.viz.viewer.RecordingWindow` for a page) and ``legend``
 is the HTML overlay. Lengths are SI: the views draw the SI model.
 """
+
 import numpy as np
 
 from ..conventions import euler_xyz_to_matrix
@@ -32,7 +33,9 @@ def pose_scene(clm, pose, selection=None, scale=None, label=""):
     ev = evaluate(clm, np.asarray(pose, float)[None], selection)
     ev.require_reachable()
     cond, status = float(ev.cond_Jdh[0]), str(ev.status[0])
-    legend = legend_html(scale, "cond(J_dh)", cond, status, f"pose {label}; selection {ev.selection.spec}")
+    legend = legend_html(
+        scale, "cond(J_dh)", cond, status, f"pose {label}; selection {ev.selection.spec}"
+    )
     q = ev.state.configurations[0]
     return (lambda window: draw_pose(clm, window, q, cond, status, scale)), legend, cond, status
 
@@ -42,8 +45,11 @@ def sweep_frames(result, max_frames):
     grid (serpentine) order, at most ``max_frames`` of them."""
     g = result.grid
     iz = len(g.z) // 2
-    order = [(irx, iry) for irx in range(len(g.rx))
-             for iry in (range(len(g.ry)) if irx % 2 == 0 else reversed(range(len(g.ry))))]
+    order = [
+        (irx, iry)
+        for irx in range(len(g.rx))
+        for iry in (range(len(g.ry)) if irx % 2 == 0 else reversed(range(len(g.ry))))
+    ]
     step = max(1, int(np.ceil(len(order) / max_frames)))
     picked = order[::step]
     poses = np.array([[0.0, g.y[0], g.z[iz], g.rx[a], g.ry[b], 0.0] for a, b in picked])
@@ -69,18 +75,37 @@ def sweep_scene(result, clm, max_frames=300):
     indices, poses = sweep_frames(result, max_frames)
     state = clm.evaluate(poses)
     if not state.reachable.any():
-        raise InputError("sweep --meshcat: no pose of the animated slice is reachable; nothing to draw")
+        raise InputError(
+            "sweep --meshcat: no pose of the animated slice is reachable; nothing to draw"
+        )
     unit = result.units[0]
     conds = np.array([result.data[unit]["cond_Jdh"][i] for i in indices])
     statuses = [str(result.data[unit]["status"][i]) for i in indices]
     points, cloud_conds, cloud_status = visited_points(result, unit)
     scale = _cloud_scale(cloud_conds[cloud_status == "ok"])
-    legend = legend_html(scale, "cond(J_dh)", note=(
-        f"{len(poses)} animated poses (z = {poses[0, 2] * 1000:g} mm), {len(points)} visited poses "
-        f"as points above the platform; selection {result.selection}"),
-        frame_values=[c if s == "ok" else np.nan for c, s in zip(conds, statuses)])
-    return (lambda window: draw_sweep(clm, window, state.configurations, conds, statuses, points,
-                                      cloud_conds, cloud_status, scale)), legend
+    legend = legend_html(
+        scale,
+        "cond(J_dh)",
+        note=(
+            f"{len(poses)} animated poses (z = {poses[0, 2] * 1000:g} mm), {len(points)} visited "
+            "poses "
+            f"as points above the platform; selection {result.selection}"
+        ),
+        frame_values=[c if s == "ok" else np.nan for c, s in zip(conds, statuses)],
+    )
+    return (
+        lambda window: draw_sweep(
+            clm,
+            window,
+            state.configurations,
+            conds,
+            statuses,
+            points,
+            cloud_conds,
+            cloud_status,
+            scale,
+        )
+    ), legend
 
 
 def _cloud_scale(conds):

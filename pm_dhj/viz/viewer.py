@@ -14,6 +14,7 @@ platform carries an unlit indicator disc in the colour of ``cond(J_dh)`` on a lo
 explained by a legend overlaid on the page. Nothing here calls meshcat's ``get_image`` (it
 blocks forever without a browser).
 """
+
 import base64
 import contextlib
 import html
@@ -114,10 +115,12 @@ class RecordingWindow:
     def scene_script(self):
         """JavaScript that replays the recorded scene into ``viewer``."""
         blobs = ",\n".join(f'"{base64.b64encode(b).decode()}"' for b in self.commands.values())
-        return ("const scene = [\n" + blobs + "];\n"
-                "for (const b64 of scene) {\n"
-                "  const bytes = Uint8Array.from(atob(b64), c => c.charCodeAt(0));\n"
-                "  viewer.handle_command_bytearray(bytes);\n}\n")
+        return (
+            "const scene = [\n" + blobs + "];\n"
+            "for (const b64 of scene) {\n"
+            "  const bytes = Uint8Array.from(atob(b64), c => c.charCodeAt(0));\n"
+            "  viewer.handle_command_bytearray(bytes);\n}\n"
+        )
 
 
 def frame_value_script(values, fps):
@@ -131,8 +134,10 @@ def frame_value_script(values, fps):
         '    const el = document.getElementById("pm-frame-value");\n'
         "    if (!action || !el) return;\n"
         "    const k = Math.min(values.length - 1, Math.max(0, Math.round(action.time * fps)));\n"
-        '    el.textContent = values[k] === null ? "singular / unreachable" : values[k].toPrecision(4);\n'
-        "  }, 100);\n})();\n</script>")
+        '    el.textContent = values[k] === null ? "singular / unreachable"\n'
+        "      : values[k].toPrecision(4);\n"
+        "  }, 100);\n})();\n</script>"
+    )
 
 
 def legend_html(scale, title, value=None, status="ok", note="", frame_values=None, fps=10):
@@ -142,11 +147,17 @@ def legend_html(scale, title, value=None, status="ok", note="", frame_values=Non
     if frame_values is not None:
         shown = f'<div>{html.escape(title)} at this frame = <b id="pm-frame-value">-</b></div>'
     if value is not None:
-        text = "singular" if status == "singular" else ("unreachable" if status != "ok" else f"{value:.4g}")
+        text = (
+            "singular"
+            if status == "singular"
+            else ("unreachable" if status != "ok" else f"{value:.4g}")
+        )
         swatch = "#%02x%02x%02x" % tuple(int(round(255 * c)) for c in scale.rgb(value, status))
-        shown = (f'<div id="pm-value">{html.escape(title)} = <b>{text}</b> '
-                 f'<span style="display:inline-block;width:14px;height:14px;background:{swatch};'
-                 f'vertical-align:middle"></span></div>')
+        shown = (
+            f'<div id="pm-value">{html.escape(title)} = <b>{text}</b> '
+            f'<span style="display:inline-block;width:14px;height:14px;background:{swatch};'
+            f'vertical-align:middle"></span></div>'
+        )
     return f"""
 <div id="pm-legend" style="position:absolute;top:10px;left:10px;width:260px;padding:8px 10px;
   background:rgba(255,255,255,0.92);font:13px sans-serif;color:#111;border-radius:4px;z-index:10;
@@ -166,7 +177,11 @@ def page_html(script, legend, live=False):
     if live:
         viewer_js = '<script src="/static/main.min.js"></script>'
     else:
-        viewer_js = "<script>" + (Path(VIEWER_ROOT) / "main.min.js").read_text(encoding="utf-8") + "</script>"
+        viewer_js = (
+            "<script>"
+            + (Path(VIEWER_ROOT) / "main.min.js").read_text(encoding="utf-8")
+            + "</script>"
+        )
     boot = "viewer.connect();" if live else script
     return f"""<!DOCTYPE html>
 <html><head><meta charset="utf-8"><title>pm_dhj - Meshcat</title>
@@ -208,7 +223,8 @@ def _platform_transform(clm, data, lift=0.008):
 def _set_camera(vis, target=(0.0, 0.0, -0.15)):
     """Look at the mechanism from above and aside; hide meshcat's grid and axes."""
     vis["/Cameras/default"].set_transform(
-        np.array([[1, 0, 0, target[0]], [0, 1, 0, target[1]], [0, 0, 1, target[2]], [0, 0, 0, 1.0]]))
+        np.array([[1, 0, 0, target[0]], [0, 1, 0, target[1]], [0, 0, 1, target[2]], [0, 0, 0, 1.0]])
+    )
     # meshcat's camera frame is y-up: (x, y, z) here is (x, height, -y) in the world
     vis["/Cameras/default/rotated/<object>"].set_property("position", [0.9, 1.5, 0.9])
     vis["/Grid"].set_property("visible", False)
@@ -221,8 +237,11 @@ def _set_camera(vis, target=(0.0, 0.0, -0.15)):
 def platform_plate_nodes(viz, clm):
     """Viewer nodes of the platform's own plate visuals (cylinders on the platform body)."""
     joint = clm.model.frames[clm.platform_frame].parentJoint
-    return [viz.getViewerNodeName(g, pin.GeometryType.VISUAL) for g in clm.visual_model.geometryObjects
-            if g.parentJoint == joint and isinstance(g.geometry, coal.Cylinder)]
+    return [
+        viz.getViewerNodeName(g, pin.GeometryType.VISUAL)
+        for g in clm.visual_model.geometryObjects
+        if g.parentJoint == joint and isinstance(g.geometry, coal.Cylinder)
+    ]
 
 
 def draw_pose(clm, window, q, cond, status, scale):
@@ -242,8 +261,18 @@ def draw_pose(clm, window, q, cond, status, scale):
     return viz
 
 
-def draw_sweep(clm, window, configurations, conds, statuses, cloud_points, cloud_conds, cloud_status, scale,
-               fps=10):
+def draw_sweep(
+    clm,
+    window,
+    configurations,
+    conds,
+    statuses,
+    cloud_points,
+    cloud_conds,
+    cloud_status,
+    scale,
+    fps=10,
+):
     """An animation through ``configurations`` (platform colour = cond at that pose) and a point
     cloud of all visited poses coloured by log cond(J_dh)."""
     first = int(np.flatnonzero(np.all(np.isfinite(configurations), axis=1))[0])
@@ -260,10 +289,14 @@ def draw_sweep(clm, window, configurations, conds, statuses, cloud_points, cloud
         pin.framesForwardKinematics(clm.model, data, q)
         viz.viewer[INDICATOR].set_transform(_platform_transform(clm, data))
         for node in painted:
-            viz.viewer[node]["<object>"].set_property("material.color", "color", list(scale.rgb(cond, status)))
+            viz.viewer[node]["<object>"].set_property(
+                "material.color", "color", list(scale.rgb(cond, status))
+            )
     viz.viewer = real
     colors = np.array([scale.rgb(c, s) for c, s in zip(cloud_conds, cloud_status)]).T
-    real["pm_dhj/visited_poses"].set_object(mg.PointCloud(np.asarray(cloud_points).T, colors, size=0.012))
+    real["pm_dhj/visited_poses"].set_object(
+        mg.PointCloud(np.asarray(cloud_points).T, colors, size=0.012)
+    )
     real.set_animation(anim, play=True, repetitions=1000)
     return viz
 
@@ -287,11 +320,15 @@ class _TimeoutWindow(meshcat.visualizer.ViewerWindow):
         try:
             super().send(command)
         except zmq.error.Again:
-            raise ViewerError(f"meshcat server at {self.zmq_url} did not answer within "
-                              f"{ZMQ_TIMEOUT_MS / 1000:g} s") from None
+            raise ViewerError(
+                f"meshcat server at {self.zmq_url} did not answer within "
+                f"{ZMQ_TIMEOUT_MS / 1000:g} s"
+            ) from None
 
     def get_image(self):
-        raise ViewerError("get_image needs a browser attached and can block forever; pm_dhj never uses it")
+        raise ViewerError(
+            "get_image needs a browser attached and can block forever; pm_dhj never uses it"
+        )
 
 
 class LocalMeshcatServer:
@@ -302,7 +339,9 @@ class LocalMeshcatServer:
     """
 
     def __init__(self, legend="", zmq_port=None, http_port=None):
-        self._page = tempfile.NamedTemporaryFile("w", suffix=".html", delete=False, encoding="utf-8")
+        self._page = tempfile.NamedTemporaryFile(
+            "w", suffix=".html", delete=False, encoding="utf-8"
+        )
         self._page.write(page_html("", legend, live=True))
         self._page.close()
         self._ports = (zmq_port, http_port)
@@ -311,12 +350,22 @@ class LocalMeshcatServer:
         self.window = None
 
     def __enter__(self):
-        args = [sys.executable, "-u", "-m", "pm_dhj.viz.meshcat_server", "--page", self._page.name,
-                "--parent-pid", str(os.getpid())]
+        args = [
+            sys.executable,
+            "-u",
+            "-m",
+            "pm_dhj.viz.meshcat_server",
+            "--page",
+            self._page.name,
+            "--parent-pid",
+            str(os.getpid()),
+        ]
         for flag, port in zip(("--zmq-port", "--http-port"), self._ports):
             if port is not None:
                 args += [flag, str(port)]
-        self.process = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.process = subprocess.Popen(
+            args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
         try:
             self.zmq_url, self.web_url = self._read_urls()
             with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its own URL banner
@@ -337,10 +386,14 @@ class LocalMeshcatServer:
             done.set()
 
         threading.Thread(target=reader, daemon=True).start()
-        if not done.wait(SERVER_START_TIMEOUT_S) or not any(ln.startswith("web_url=") for ln in lines):
+        if not done.wait(SERVER_START_TIMEOUT_S) or not any(
+            ln.startswith("web_url=") for ln in lines
+        ):
             err = self.process.stderr.read() if self.process.poll() is not None else ""
-            raise ViewerError(f"meshcat server did not start within {SERVER_START_TIMEOUT_S:g} s "
-                              f"({(err or 'no output').strip().splitlines()[-1:]})")
+            raise ViewerError(
+                f"meshcat server did not start within {SERVER_START_TIMEOUT_S:g} s "
+                f"({(err or 'no output').strip().splitlines()[-1:]})"
+            )
         urls = dict(ln.split("=", 1) for ln in lines if "=" in ln)
         return urls["zmq_url"], urls["web_url"]
 
@@ -362,7 +415,9 @@ class LocalMeshcatServer:
 def serve_until_interrupted(server, message):
     """Print ``message`` and block until SIGINT or SIGTERM; the server is closed either way."""
     stop = threading.Event()
-    previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
+    previous = {
+        sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)
+    }
     try:
         print(message, flush=True)
         while not stop.wait(0.5):

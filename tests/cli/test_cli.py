@@ -7,11 +7,8 @@ import pytest
 
 from pm_dhj.cli import main
 from pm_dhj.kinematics.closure import close_at_pose
-from pm_dhj.model import BUNDLED_MODEL
-from pm_dhj.model import load
-from pm_dhj.model import locked_mobility
+from pm_dhj.model import BUNDLED_MODEL, MECHANISMS, load, locked_mobility
 from pm_dhj.study.formulations import FORMULATIONS
-from pm_dhj.model import MECHANISMS
 
 POSE = "y=0,z=150mm,rx=20deg,ry=-30deg"
 
@@ -24,12 +21,26 @@ def run_json(capsys, *args):
 def test_jacobian_json_keys_and_unit_invariance(capsys):
     m = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE)
     mm = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE, "--unit", "mm")
-    for key in ("unit", "pose", "q", "GT", "Ja", "Vp", "S", "Jdh", "cond_G", "cond_Jdh",
-                "singular_values_Jdh", "selection"):
+    for key in (
+        "unit",
+        "pose",
+        "q",
+        "GT",
+        "Ja",
+        "Vp",
+        "S",
+        "Jdh",
+        "cond_G",
+        "cond_Jdh",
+        "singular_values_Jdh",
+        "selection",
+    ):
         assert key in m, key
     assert set(m["pose"]) == {"x", "y", "z", "rx", "ry", "rz"}
     assert m["unit"] == "m" and mm["unit"] == "mm"
-    assert np.isclose(mm["pose"]["z"], 1000 * m["pose"]["z"]) and mm["pose"]["rx"] == m["pose"]["rx"]
+    assert (
+        np.isclose(mm["pose"]["z"], 1000 * m["pose"]["z"]) and mm["pose"]["rx"] == m["pose"]["rx"]
+    )
     assert np.allclose(mm["q"], np.array(m["q"]) * 1000)
     assert np.isclose(mm["cond_Jdh"], m["cond_Jdh"], rtol=1e-9)
     assert mm["cond_G"] / m["cond_G"] > 10
@@ -37,11 +48,18 @@ def test_jacobian_json_keys_and_unit_invariance(capsys):
 
 
 def test_bare_numbers_are_si_and_geometry_options(capsys):
-    a = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", "z=0.15,rx=0.3,ry=0.1,y=0.01")
-    b = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", "z=150mm,rx=0.3rad,ry=0.1,y=10mm")
+    a = run_json(
+        capsys, "jacobian", "--engine", "analytic", "--pose", "z=0.15,rx=0.3,ry=0.1,y=0.01"
+    )
+    b = run_json(
+        capsys, "jacobian", "--engine", "analytic", "--pose", "z=150mm,rx=0.3rad,ry=0.1,y=10mm"
+    )
     assert a["cond_Jdh"] == b["cond_Jdh"]
     c = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE, "--ra", "250mm")
-    assert c["cond_Jdh"] != run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE)["cond_Jdh"]
+    assert (
+        c["cond_Jdh"]
+        != run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE)["cond_Jdh"]
+    )
 
 
 def test_singular_pose_reports_inf_as_null(capsys):
@@ -55,8 +73,17 @@ def test_papers_selection_needs_allow_singular(capsys):
         main(["jacobian", "--engine", "analytic", "--pose", POSE, "--selection", paper])
     assert info.value.code == 2
     assert "columns v_y and v_z of S V_p coincide" in capsys.readouterr().err
-    r = run_json(capsys, "jacobian", "--engine", "analytic", "--pose", POSE, "--selection", paper,
-                 "--allow-singular")
+    r = run_json(
+        capsys,
+        "jacobian",
+        "--engine",
+        "analytic",
+        "--pose",
+        POSE,
+        "--selection",
+        paper,
+        "--allow-singular",
+    )
     assert r["singular"] is True
 
 
@@ -67,21 +94,30 @@ def test_selections_command_sorted(capsys):
     assert "y@(1,3)" in r["rows"]
 
 
-@pytest.mark.parametrize("args, needle", [
-    (["--pose", "y=0,z=150mm,rx=20dg"], "pose rx"),
-    (["--pose", "y=0,zz=1"], "unknown pose coordinate 'zz'"),
-    (["--pose", "y"], "not of the form name=value"),
-    (["--pose", "y=0.9,z=150mm"], "limb 1"),
-    (["--pose", POSE, "--selection", "z@1; z@2"], "2 rows"),
-    (["--pose", POSE, "--ra", "-3"], "--ra"),
-])
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--pose", "y=0,z=150mm,rx=20dg"], "pose rx"),
+        (["--pose", "y=0,zz=1"], "unknown pose coordinate 'zz'"),
+        (["--pose", "y"], "not of the form name=value"),
+        (["--pose", "y=0.9,z=150mm"], "limb 1"),
+        (["--pose", POSE, "--selection", "z@1; z@2"], "2 rows"),
+        (["--pose", POSE, "--ra", "-3"], "--ra"),
+    ],
+)
 def test_bad_input_is_one_line_error_no_traceback(args, needle):
-    proc = subprocess.run([sys.executable, "-m", "pm_dhj.cli", "jacobian", "--engine", "analytic"] + args,
-                          capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pm_dhj.cli", "jacobian", "--engine", "analytic"] + args,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode != 0
     assert "Traceback" not in proc.stderr
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("pm-dhj: error:") and needle in lines[0], proc.stderr
+    assert len(lines) == 1 and lines[0].startswith("pm-dhj: error:") and needle in lines[0], (
+        proc.stderr
+    )
 
 
 def test_generic_engine_is_default_and_matches_analytic(capsys):
@@ -93,12 +129,23 @@ def test_generic_engine_is_default_and_matches_analytic(capsys):
         assert np.allclose(gen[key], ana[key], rtol=1e-8, atol=1e-10), key
     assert np.isclose(gen["cond_Jdh"], ana["cond_Jdh"], rtol=1e-8)
     mm = run_json(capsys, "jacobian", "--engine", "generic", "--pose", POSE, "--unit", "mm")
-    assert np.isclose(mm["cond_Jdh"], gen["cond_Jdh"], rtol=1e-9) and mm["cond_G"] / gen["cond_G"] > 10
+    assert (
+        np.isclose(mm["cond_Jdh"], gen["cond_Jdh"], rtol=1e-9) and mm["cond_G"] / gen["cond_G"] > 10
+    )
 
 
 def test_generic_engine_with_explicit_model_and_dependent_coordinate(capsys, tmp_path):
 
-    r = run_json(capsys, "jacobian", "--engine", "generic", "--model", str(BUNDLED_MODEL), "--pose", POSE + ",x=0")
+    r = run_json(
+        capsys,
+        "jacobian",
+        "--engine",
+        "generic",
+        "--model",
+        str(BUNDLED_MODEL),
+        "--pose",
+        POSE + ",x=0",
+    )
     assert r["pose"]["x"] == pytest.approx(0, abs=1e-12)
     with pytest.raises(SystemExit):
         main(["jacobian", "--pose", POSE + ",x=5mm"])
@@ -111,7 +158,10 @@ def test_info_reports_mobility(capsys):
     assert info["mobility"] == 4 and info["motion"] == "TyTzRxRy"
     # The bundled home (y = rx = 0) lies on the type II singular line: one DoF is left with the
     # actuators locked there, and none at a regular pose.
-    assert info["mobility_with_actuators_locked"] == 1 and "parallel singularity" in info["mobility_check"]
+    assert (
+        info["mobility_with_actuators_locked"] == 1
+        and "parallel singularity" in info["mobility_check"]
+    )
 
     clm = load(BUNDLED_MODEL)
     q, _ = close_at_pose(clm, np.array([0, 0.02, 0.15, 0.3, 0.1, 0]), clm.q_home)
@@ -121,17 +171,25 @@ def test_info_reports_mobility(capsys):
 
 @pytest.mark.parametrize("name", ["3-prs", "6-ups", "2rus-2rrs", "3-rps"])
 def test_other_mechanisms_by_name_in_both_engines(capsys, name):
-    pose = {"3-prs": "z=0.45,rx=5deg,ry=3deg", "6-ups": "x=1cm,z=0.5,rz=4deg,ry=2deg",
-            "2rus-2rrs": "y=1cm,z=0.3,rx=5deg", "3-rps": "z=0.35,rx=4deg,ry=-6deg"}[name]
+    pose = {
+        "3-prs": "z=0.45,rx=5deg,ry=3deg",
+        "6-ups": "x=1cm,z=0.5,rz=4deg,ry=2deg",
+        "2rus-2rrs": "y=1cm,z=0.3,rx=5deg",
+        "3-rps": "z=0.35,rx=4deg,ry=-6deg",
+    }[name]
     gen = run_json(capsys, "jacobian", "--model", name, "--pose", pose)
     ana = run_json(capsys, "jacobian", "--engine", "analytic", "--model", name, "--pose", pose)
-    assert np.allclose(gen["GT"], ana["GT"], atol=1e-9) and np.isclose(gen["cond_Jdh"], ana["cond_Jdh"], rtol=1e-8)
+    assert np.allclose(gen["GT"], ana["GT"], atol=1e-9) and np.isclose(
+        gen["cond_Jdh"], ana["cond_Jdh"], rtol=1e-8
+    )
 
 
 def test_compare_command_measures_invariance(capsys):
 
-    for extra in (["--pose", "y=5mm,rx=10deg,ry=-15deg"], ["--rx", "-20deg:20deg:3", "--ry", "-20deg:20deg:3",
-                                                            "--y", "5mm"]):
+    for extra in (
+        ["--pose", "y=5mm,rx=10deg,ry=-15deg"],
+        ["--rx", "-20deg:20deg:3", "--ry", "-20deg:20deg:3", "--y", "5mm"],
+    ):
         out = run_json(capsys, "compare", "--model", "2pus-2prs", *extra)
         rows = {r["formulation"]: r for r in out["formulations"]}
         assert set(rows) == set(FORMULATIONS)
@@ -142,7 +200,7 @@ def test_compare_command_measures_invariance(capsys):
 
 
 def test_model_command_for_every_mechanism_and_bad_geometry(tmp_path, capsys):
-    
+
     for name in MECHANISMS:
         assert main(["model", name, "-o", str(tmp_path / f"{name}.urdf")]) == 0
     with pytest.raises(SystemExit):

@@ -3,7 +3,6 @@ import pytest
 
 from pm_dhj import MotionType, SelectionError, SelectionSpec, compile_selection, evaluate
 from pm_dhj.dhj.enumerate import candidate_rows, square_selections
-
 from tests.helpers import pose_of, random_poses
 
 PAPER_S = "z@1+y@(1,2); z@2+y@(2,3); z@3+y@(3,4); z@1+y@(1,4)"
@@ -18,9 +17,13 @@ def points_at(model, poses):
 def test_spec_round_trip_and_errors():
     spec = SelectionSpec.parse(" z@1 + y@(1, 2) ; -0.5*z@2;z@3 - x@4;y@(1,3)", 4)
     assert str(spec) == "z@1+y@(1,2); -0.5*z@2; z@3-x@4; y@(1,3)"
-    for bad, where in [("z@5; z@1; z@2; z@3", "row 1: point 5"), ("z@1; q@1; z@2; z@3", "row 2"),
-                       ("z@1;; z@2; z@3", "row 2: empty"), ("z@1 z@2; z@1; z@2; z@3", "row 1"),
-                       ("y@(1,1); z@1; z@2; z@3", "row 1: a point is repeated")]:
+    for bad, where in [
+        ("z@5; z@1; z@2; z@3", "row 1: point 5"),
+        ("z@1; q@1; z@2; z@3", "row 2"),
+        ("z@1;; z@2; z@3", "row 2: empty"),
+        ("z@1 z@2; z@1; z@2; z@3", "row 1"),
+        ("y@(1,1); z@1; z@2; z@3", "row 1: a point is repeated"),
+    ]:
         with pytest.raises(SelectionError, match=where.replace("(", r"\(")):
             SelectionSpec.parse(bad, 4)
 
@@ -41,7 +44,9 @@ def test_single_components_give_the_usual_zero_one_selection(model):
 
 def test_papers_printed_selection_is_rank_three(model):
     pts = points_at(model, random_poses(np.random.default_rng(1), 20))
-    with pytest.raises(SelectionError, match=r"rows 1-4 are dependent: columns v_y and v_z of S V_p coincide"):
+    with pytest.raises(
+        SelectionError, match=r"rows 1-4 are dependent: columns v_y and v_z of S V_p coincide"
+    ):
         compile_selection(PAPER_S, pts, MOTION)
     sel = compile_selection(PAPER_S, pts, MOTION, allow_singular=True)
     ranks = [np.linalg.matrix_rank(r[:, list(MOTION.independent)], tol=1e-9) for r in sel.reduced]
@@ -97,8 +102,10 @@ def test_valid_selections_disagree_on_cond_but_each_is_unit_invariant(model):
     pose = pose_of(0.02, 0.15, 0.35, -0.25)
     sels = ["y@(1,3); z@1; z@2; z@3", "y@2; z@1; z@3; z@4"]
     conds_m = [evaluate(model, pose[None], s).cond_Jdh[0] for s in sels]
-    conds_mm = [evaluate(model.scaled(1000), (pose * [1e3, 1e3, 1e3, 1, 1, 1])[None], s).cond_Jdh[0]
-                for s in sels]
+    conds_mm = [
+        evaluate(model.scaled(1000), (pose * [1e3, 1e3, 1e3, 1, 1, 1])[None], s).cond_Jdh[0]
+        for s in sels
+    ]
     assert np.allclose(conds_m, conds_mm, rtol=1e-9)
     assert abs(conds_m[0] - conds_m[1]) > 1e-3 * conds_m[0]
 
@@ -113,8 +120,8 @@ def test_motion_type_parsing():
 
 def test_enumeration_stays_bounded_for_six_dof():
     """63 candidate rows of a 6-UPS would give 68 million selections: only singles are combined."""
-    from pm_dhj.kinematics.analytic import GoughStewart6UPS
     from pm_dhj.dhj.enumerate import MAX_COMBINATIONS, selection_candidates
+    from pm_dhj.kinematics.analytic import GoughStewart6UPS
 
     gs = GoughStewart6UPS()
     pts = gs.evaluate(gs.home_pose[None] + [0.01, 0, 0, 0.1, 0, 0]).points[0]

@@ -1,15 +1,16 @@
 """The analytic 2PUS-2PRS against finite differences of its own kinematics."""
+
 import re
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.optimize import fsolve
 
 from pm_dhj import Pm2PUS2PRS, evaluate
-from pm_dhj.dhj.forward_jacobian import forward_jacobian
 from pm_dhj.conventions import euler_rate_matrix, euler_xyz_to_matrix
-
+from pm_dhj.dhj.forward_jacobian import forward_jacobian
 from tests.helpers import pose_of, random_poses, rodrigues
 
 SEL = "y@(1,3); z@1; z@2; z@3"
@@ -75,8 +76,10 @@ def test_euler_rate_matrix_matches_finite_differences():
 
 def forward_kinematics(model, q, guess):
     """Pose (y, z, rx, ry) with IK(pose) = q, solved numerically (independent of J_a)."""
+
     def residual(u):
         return model.inverse_kinematics(np.array([[0, u[0], u[1], u[2], u[3], 0]])).q[0] - q
+
     u = fsolve(residual, guess[[1, 2, 3, 4]], xtol=1e-13)
     return np.array([0, u[0], u[1], u[2], u[3], 0])
 
@@ -143,9 +146,15 @@ def test_batch_equals_single_poses(model):
 
 
 @settings(max_examples=40, deadline=None)
-@given(ra=st.floats(0.05, 0.4), rb_extra=st.floats(0.05, 0.4), l_extra=st.floats(0.05, 1.0),
-       y=st.floats(-0.05, 0.05), rx=st.floats(-0.8, 0.8), ry=st.floats(-0.8, 0.8),
-       scale=st.sampled_from([1e-3, 1e2, 1e3]))
+@given(
+    ra=st.floats(0.05, 0.4),
+    rb_extra=st.floats(0.05, 0.4),
+    l_extra=st.floats(0.05, 1.0),
+    y=st.floats(-0.05, 0.05),
+    rx=st.floats(-0.8, 0.8),
+    ry=st.floats(-0.8, 0.8),
+    scale=st.sampled_from([1e-3, 1e2, 1e3]),
+)
 def test_property_unit_invariance_and_fd_rows(ra, rb_extra, l_extra, y, rx, ry, scale):
     model = Pm2PUS2PRS(ra, ra + rb_extra, rb_extra + l_extra + 0.1)
     pose = pose_of(y, 0.1, rx, ry)
@@ -182,13 +191,18 @@ def test_passive_angles_rebuild_the_rods_and_the_platform(model):
     assert np.allclose(rod[..., :, 2], direction, atol=1e-12)
     assert np.all(angles["beta"][:, [1, 3]] == 0)
     platform = rod @ euler_xyz_to_matrix(*(angles["spherical"][..., k] for k in range(3)))
-    assert np.allclose(platform, euler_xyz_to_matrix(poses[:, None, 3], poses[:, None, 4], poses[:, None, 5]))
+    assert np.allclose(
+        platform, euler_xyz_to_matrix(poses[:, None, 3], poses[:, None, 4], poses[:, None, 5])
+    )
 
 
 def test_bad_pose_arrays_are_typed_errors(model):
     from pm_dhj import InputError
 
-    for bad, needle in [(np.zeros((3, 5)), "shape (3, 5)"), ([[0, 0, np.nan, 0, 0, 0]], "pose 0 is not finite"),
-                        ("abc", "not an array of numbers")]:
+    for bad, needle in [
+        (np.zeros((3, 5)), "shape (3, 5)"),
+        ([[0, 0, np.nan, 0, 0, 0]], "pose 0 is not finite"),
+        ("abc", "not an array of numbers"),
+    ]:
         with pytest.raises(InputError, match=re.escape(needle)):
             evaluate(model, bad, SEL)

@@ -1,19 +1,17 @@
 """The generic URDF/Pinocchio path against the analytic model and finite differences."""
+
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from pm_dhj import Pm2PUS2PRS, evaluate
-from pm_dhj.kinematics.closure import close_at_actuators, close_at_pose, constraint_residual
-from pm_dhj.model import BUNDLED_MODEL
-from pm_dhj.dhj.forward_jacobian import forward_jacobian
-from pm_dhj.model.generator import pm_2pus_2prs_urdf
-from pm_dhj.model import load
 from pm_dhj.conventions import euler_rate_matrix
-
+from pm_dhj.dhj.forward_jacobian import forward_jacobian
+from pm_dhj.kinematics.closure import close_at_actuators, close_at_pose, constraint_residual
+from pm_dhj.model import BUNDLED_MODEL, load
+from pm_dhj.model.generator import pm_2pus_2prs_urdf
 from tests.helpers import GEPETTO, random_poses
 
 SEL = "y@(1,3); z@1; z@2; z@3"
@@ -33,11 +31,17 @@ def urdf_mm():
 def test_committed_model_equals_generator_output(tmp_path):
     assert BUNDLED_MODEL.read_text() == pm_2pus_2prs_urdf()
     out = tmp_path / "m.urdf"
-    subprocess.run([sys.executable, "-m", "pm_dhj.cli", "model", "2pus-2prs", "-o", str(out)], check=True,
-                   capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "pm_dhj.cli", "model", "2pus-2prs", "-o", str(out)],
+        check=True,
+        capture_output=True,
+    )
     assert out.read_text() == BUNDLED_MODEL.read_text()
-    subprocess.run([sys.executable, "-m", "pm_dhj.cli", "model", "2pus-2prs", "--ra", "250mm", "-o", str(out)],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "pm_dhj.cli", "model", "2pus-2prs", "--ra", "250mm", "-o", str(out)],
+        check=True,
+        capture_output=True,
+    )
     assert "0.25" in out.read_text() and out.read_text() != BUNDLED_MODEL.read_text()
 
 
@@ -96,7 +100,9 @@ def test_generic_forward_jacobian_matches_finite_differences(urdf_m):
     q0, _ = close_at_pose(urdf_m, pose, urdf_m.q_home)
     h = 1e-6
     for k in range(4):
-        poses = [close_at_actuators(urdf_m, state.q[0] + s * h * np.eye(4)[k], q0)[1] for s in (1, -1)]
+        poses = [
+            close_at_actuators(urdf_m, state.q[0] + s * h * np.eye(4)[k], q0)[1] for s in (1, -1)
+        ]
         dp = (poses[0] - poses[1]) / (2 * h)
         twist = np.r_[dp[:3], euler_rate_matrix(pose[3], pose[4]) @ dp[3:]]
         assert np.allclose(ja[:, k], twist, rtol=1e-5, atol=1e-6 * np.abs(ja).max())
@@ -109,12 +115,12 @@ def test_singular_line_is_flagged_by_generic_engine(urdf_m):
 
 
 def test_unreachable_pose_is_marked_and_the_batch_goes_on(urdf_m):
-    poses = np.array([[0, 0.01, 0.15, 0.2, 0.1, 0], [0, 0.9, 0.15, 0, 0, 0], [0, 0.0, 0.15, 0.3, 0.2, 0]])
+    poses = np.array(
+        [[0, 0.01, 0.15, 0.2, 0.1, 0], [0, 0.9, 0.15, 0, 0, 0], [0, 0.0, 0.15, 0.3, 0.2, 0]]
+    )
     ev = evaluate(urdf_m, poses, SEL)
     assert list(ev.status) == ["ok", "unreachable", "ok"]
     assert ev.problems[1].startswith("limb ")
-
-
 
 
 @pytest.mark.parametrize("name, nv, mobility", [("5bar_linkage", 6, 3), ("robot_delta", 14, 5)])
@@ -161,7 +167,9 @@ def test_query_at_a_pose_and_at_actuator_values(urdf_m):
     ref = pm_dhj.query(Pm2PUS2PRS(), pose=pose)
     assert np.isclose(by_pose.cond_Jdh, ref.cond_Jdh, rtol=1e-9)
     by_q = pm_dhj.query(urdf_m, actuated=by_pose.q)
-    assert np.allclose(by_q.pose, pose, atol=1e-9) and np.isclose(by_q.cond_Jdh, by_pose.cond_Jdh, rtol=1e-8)
+    assert np.allclose(by_q.pose, pose, atol=1e-9) and np.isclose(
+        by_q.cond_Jdh, by_pose.cond_Jdh, rtol=1e-8
+    )
     with pytest.raises(pm_dhj.InputError, match="exactly one"):
         pm_dhj.query(urdf_m)
     with pytest.raises(pm_dhj.InputError, match="4 actuated joints"):
@@ -182,8 +190,13 @@ def test_actuation_wrench_with_a_force_and_a_couple_constraint():
     rows = np.array([force, couple, guess])
     twist = np.linalg.lstsq(rows, [0.0, 0.0, 1.0], rcond=None)[0]  # reciprocal to both constraints
     basis = np.linalg.qr(rows.T)[0]
-    out = actuation_wrench(basis[None], twist[None], np.stack([force, couple], axis=1)[None],
-                           np.array([[True, False]]), np.ones((1, 6)))[0]
+    out = actuation_wrench(
+        basis[None],
+        twist[None],
+        np.stack([force, couple], axis=1)[None],
+        np.array([[True, False]]),
+        np.ones((1, 6)),
+    )[0]
     assert np.isclose(out @ twist, 1.0)
     assert abs(out[:3] @ force[:3]) < 1e-12 and abs(out[3:] @ couple[3:]) < 1e-12
     assert np.linalg.matrix_rank(np.c_[basis, out], tol=1e-9) == 3

@@ -1,16 +1,15 @@
 """Every bundled mechanism: generated URDF, generic vs analytic vs finite differences, and the
 DHJ formulations' unit invariance asserted both ways."""
+
 import numpy as np
 import pytest
 
 from pm_dhj import compile_selection, evaluate
-from pm_dhj.kinematics.closure import close_at_actuators, close_at_pose
-from pm_dhj.model import MECHANISMS
-from pm_dhj.study.formulations import FORMULATIONS, char_length_matrix, compare, projection_matrix
-from pm_dhj.model import load
 from pm_dhj.conventions import euler_rate_matrix, euler_xyz_to_matrix
+from pm_dhj.kinematics.closure import close_at_actuators, close_at_pose
+from pm_dhj.model import MECHANISMS, load
 from pm_dhj.spatial import point_velocity_matrix
-
+from pm_dhj.study.formulations import FORMULATIONS, char_length_matrix, compare, projection_matrix
 from tests.helpers import rodrigues
 
 NAMES = list(MECHANISMS)
@@ -33,7 +32,12 @@ def random_poses(name, rng, n):
 @pytest.fixture(scope="module", params=NAMES)
 def mechanism(request):
     name = request.param
-    return name, MECHANISMS[name].closed_form(), load(MECHANISMS[name].urdf), load(MECHANISMS[name].urdf, "mm")
+    return (
+        name,
+        MECHANISMS[name].closed_form(),
+        load(MECHANISMS[name].urdf),
+        load(MECHANISMS[name].urdf, "mm"),
+    )
 
 
 def test_committed_urdf_equals_generator_and_loads_with_declared_mobility(mechanism):
@@ -84,7 +88,9 @@ def test_actuation_rows_match_finite_differences_of_the_actuator_law(mechanism):
     assert np.abs(gt - fd).max() <= 1e-6 * np.abs(gt).max()
 
 
-@pytest.mark.parametrize("name", [n for n in NAMES if MECHANISMS[n].closed_form().n_actuated < 6])  # the 6-UPS has none
+@pytest.mark.parametrize(
+    "name", [n for n in NAMES if MECHANISMS[n].closed_form().n_actuated < 6]
+)  # the 6-UPS has none
 def test_constraint_rows_annihilate_feasible_motion(name):
     model = MECHANISMS[name].closed_form()
     pose = random_poses(name, np.random.default_rng(9), 1)[0]
@@ -96,7 +102,7 @@ def test_constraint_rows_annihilate_feasible_motion(name):
         dp = (p_plus - p_minus) / (2 * h)
         mid = state.pose[0]
         twist = np.r_[dp[:3], euler_rate_matrix(mid[3], mid[4]) @ dp[3:]]
-        assert np.abs(state.inverse_jacobian_t[0][model.n_actuated:] @ twist).max() < 1e-7
+        assert np.abs(state.inverse_jacobian_t[0][model.n_actuated :] @ twist).max() < 1e-7
 
 
 def test_generic_forward_jacobian_matches_forward_closure(mechanism):
@@ -106,7 +112,10 @@ def test_generic_forward_jacobian_matches_forward_closure(mechanism):
     q0, _ = close_at_pose(clm, pose, clm.q_home)
     h = 1e-6
     for k in range(clm.n_actuated):
-        ends = [close_at_actuators(clm, ev.state.q[0] + s * h * np.eye(clm.n_actuated)[k], q0)[1] for s in (1, -1)]
+        ends = [
+            close_at_actuators(clm, ev.state.q[0] + s * h * np.eye(clm.n_actuated)[k], q0)[1]
+            for s in (1, -1)
+        ]
         dp = (ends[0] - ends[1]) / (2 * h)
         mid = ev.state.pose[0]
         twist = np.r_[dp[:3], euler_rate_matrix(mid[3], mid[4]) @ dp[3:]]
@@ -119,7 +128,9 @@ def test_3prs_usual_selection_is_the_single_component_case():
     ev = evaluate(model, poses, "z@1; z@2; z@3")
     usual = np.zeros((3, 9))
     usual[[0, 1, 2], [2, 5, 8]] = 1.0  # Nigatu & Kim's 0/1 selection: z of the three S centres
-    assert np.array_equal(compile_selection("z@1; z@2; z@3", ev.state.points, model.motion).matrix[0], usual)
+    assert np.array_equal(
+        compile_selection("z@1; z@2; z@3", ev.state.points, model.motion).matrix[0], usual
+    )
     assert np.allclose(ev.Jdh, (point_velocity_matrix(ev.state.points) @ ev.Ja)[:, [2, 5, 8]])
 
 
@@ -132,7 +143,9 @@ def test_formulations_unit_invariance_both_ways(mechanism):
     for key, spec in FORMULATIONS.items():
         if not np.isfinite(c_m[key][0]):
             continue
-        same = np.isclose(c_m[key][0], c_mm[key][0], rtol=1e-6 if key == "char_length_opt" else 1e-9)
+        same = np.isclose(
+            c_m[key][0], c_mm[key][0], rtol=1e-6 if key == "char_length_opt" else 1e-9
+        )
         assert same == spec["unit_invariant"], key
     assert c_mm["conventional"][0] / c_m["conventional"][0] > 10
     # A characteristic length kept in metres while the model is in mm breaks the invariance.
@@ -165,6 +178,8 @@ def test_rotary_variant_jdh_has_units_of_length():
     assert np.isclose(ev_mm.cond_Jdh[0], ev_m.cond_Jdh[0], rtol=1e-9)
     linear = MECHANISMS["2pus-2prs"].closed_form()
     lin_pose = random_poses("2pus-2prs", np.random.default_rng(15), 1)
-    lin_m, lin_mm = (evaluate(linear.scaled(s), lin_pose * [s, s, s, 1, 1, 1], linear.default_selection)
-                     for s in (1.0, 1e3))
+    lin_m, lin_mm = (
+        evaluate(linear.scaled(s), lin_pose * [s, s, s, 1, 1, 1], linear.default_selection)
+        for s in (1.0, 1e3)
+    )
     assert np.allclose(lin_mm.Jdh, lin_m.Jdh, rtol=1e-9)  # case 1: dimensionless

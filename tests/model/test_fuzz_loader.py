@@ -1,18 +1,43 @@
 """Fuzz the loader with mutated copies of the bundled URDF: every failure is a typed error."""
+
 import copy
 
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from lxml import etree
 
-from pm_dhj.model import BUNDLED_MODEL
 from pm_dhj.errors import PmDhjError
-from pm_dhj.model import load
+from pm_dhj.model import BUNDLED_MODEL, load
 
 TREE = etree.parse(str(BUNDLED_MODEL))
 ELEMENTS = list(TREE.getroot().iter(etree.Element))
-VALUES = ["", "abc", "nan", "inf", "-1", "0", "1e308", "0 0", "1 2 3", "1 2 3 4", "rod_1", "platform",
-          "slider_2", "floating", "fixed", "continuous", "spherical", "rigid", "TyTzRxRy", "TzRxRy", "Tq",
-          "x@1", "0.0 0.0 1.0", "-0.5 0.2 9", "base"]
+VALUES = [
+    "",
+    "abc",
+    "nan",
+    "inf",
+    "-1",
+    "0",
+    "1e308",
+    "0 0",
+    "1 2 3",
+    "1 2 3 4",
+    "rod_1",
+    "platform",
+    "slider_2",
+    "floating",
+    "fixed",
+    "continuous",
+    "spherical",
+    "rigid",
+    "TyTzRxRy",
+    "TzRxRy",
+    "Tq",
+    "x@1",
+    "0.0 0.0 1.0",
+    "-0.5 0.2 9",
+    "base",
+]
 
 
 @st.composite

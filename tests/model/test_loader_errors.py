@@ -1,12 +1,12 @@
 """Bad model files give a ModelError naming the file and the element."""
+
 import subprocess
 import sys
 
 import pytest
 
-from pm_dhj.model import BUNDLED_MODEL
 from pm_dhj.errors import ModelError
-from pm_dhj.model import load
+from pm_dhj.model import BUNDLED_MODEL, load
 
 TEXT = BUNDLED_MODEL.read_text()
 
@@ -17,18 +17,43 @@ def write(tmp_path, text, name="bad.urdf"):
     return path
 
 
-@pytest.mark.parametrize("old, new, message", [
-    ("</robot>", "", "malformed XML"),
-    ('<pm:frame link="rod_2"', '<pm:frame link="rod_9"', "loop 'sph_2' names 'rod_9', which is no link"),
-    ('<pm:actuated joint="slider_3"/>', '<pm:actuated joint="slider_x"/>', "actuated joint 'slider_x' does not exist"),
-    ('motion="TyTzRxRy"', 'motion="TyTzRq"', "motion type 'TyTzRq'"),
-    ('<pm:loop name="sph_2" type="spherical">', '<pm:loop name="sph_2" type="rigid">', "mobility at the home"),
-    ('<pm:loop name="sph_2" type="spherical">', '<pm:loop name="sph_2" type="ball">', "type 'ball'"),
-    ('<pm:point name="B1" link="platform" xyz="0.2 0.0 0.0"/>',
-     '<pm:point name="B1" link="platform" xyz="0.2 nan 0.0"/>', "xyz='0.2 nan 0.0'"),
-    ('<joint name="u_1_x" type="revolute">', '<joint name="u_1_x" type="revolute"><parent link="ghost"/>',
-     "Pinocchio cannot build"),
-])
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        ("</robot>", "", "malformed XML"),
+        (
+            '<pm:frame link="rod_2"',
+            '<pm:frame link="rod_9"',
+            "loop 'sph_2' names 'rod_9', which is no link",
+        ),
+        (
+            '<pm:actuated joint="slider_3"/>',
+            '<pm:actuated joint="slider_x"/>',
+            "actuated joint 'slider_x' does not exist",
+        ),
+        ('motion="TyTzRxRy"', 'motion="TyTzRq"', "motion type 'TyTzRq'"),
+        (
+            '<pm:loop name="sph_2" type="spherical">',
+            '<pm:loop name="sph_2" type="rigid">',
+            "mobility at the home",
+        ),
+        (
+            '<pm:loop name="sph_2" type="spherical">',
+            '<pm:loop name="sph_2" type="ball">',
+            "type 'ball'",
+        ),
+        (
+            '<pm:point name="B1" link="platform" xyz="0.2 0.0 0.0"/>',
+            '<pm:point name="B1" link="platform" xyz="0.2 nan 0.0"/>',
+            "xyz='0.2 nan 0.0'",
+        ),
+        (
+            '<joint name="u_1_x" type="revolute">',
+            '<joint name="u_1_x" type="revolute"><parent link="ghost"/>',
+            "Pinocchio cannot build",
+        ),
+    ],
+)
 def test_bad_model_names_file_and_element(tmp_path, old, new, message):
     assert old in TEXT
     path = write(tmp_path, TEXT.replace(old, new, 1))
@@ -46,9 +71,15 @@ def test_missing_file_and_missing_declaration(tmp_path):
 
 
 def test_cli_info_on_bad_file_prints_one_line(tmp_path):
-    path = write(tmp_path, TEXT.replace('<pm:actuated joint="slider_3"/>', '<pm:actuated joint="nope"/>'))
-    proc = subprocess.run([sys.executable, "-m", "pm_dhj.cli", "info", str(path)], capture_output=True,
-                          text=True, timeout=60)
+    path = write(
+        tmp_path, TEXT.replace('<pm:actuated joint="slider_3"/>', '<pm:actuated joint="nope"/>')
+    )
+    proc = subprocess.run(
+        [sys.executable, "-m", "pm_dhj.cli", "info", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert proc.stderr.strip().count("\n") == 0 and "'nope' does not exist" in proc.stderr
 

@@ -1,4 +1,5 @@
 """Design studies rank by a unit-free index; the unit-dependent GCI(G) changes its mind."""
+
 import json
 import subprocess
 import sys
@@ -9,7 +10,12 @@ import pytest
 import pm_dhj
 from pm_dhj.study.designs import design_study, summarize
 
-GRID = {"z": [0.15], "y": [0.0], "rx": np.radians(np.linspace(-30, 30, 7)), "ry": np.radians(np.linspace(-30, 30, 7))}
+GRID = {
+    "z": [0.15],
+    "y": [0.0],
+    "rx": np.radians(np.linspace(-30, 30, 7)),
+    "ry": np.radians(np.linspace(-30, 30, 7)),
+}
 PARAMS = {"ra": [0.1, 0.2], "rb": [0.45, 0.55], "l": [0.5, 0.7]}
 
 
@@ -42,28 +48,62 @@ def test_design_metrics_equal_a_sweep_of_that_design(study):
 
 
 def test_unreachable_designs_are_not_ranked():
-    st = design_study("2pus-2prs", {"l": [0.2, 0.7]}, GRID, units=("m",), progress=False)  # 0.2 < rb - ra
+    st = design_study(
+        "2pus-2prs", {"l": [0.2, 0.7]}, GRID, units=("m",), progress=False
+    )  # 0.2 < rb - ra
     assert st.metrics["m"]["reach"][0] == 0.0 and st.best("m") == 1
     assert st.best("m", min_reach=1.0) == 1
 
 
-@pytest.mark.parametrize("params, needle", [({"h": [0.1]}, "'h' is no design parameter"),
-                                            ({"ra": [-0.1]}, "positive lengths"), ({}, "at least one")])
+@pytest.mark.parametrize(
+    "params, needle",
+    [
+        ({"h": [0.1]}, "'h' is no design parameter"),
+        ({"ra": [-0.1]}, "positive lengths"),
+        ({}, "at least one"),
+    ],
+)
 def test_bad_design_parameters(params, needle):
     with pytest.raises(pm_dhj.InputError, match=needle):
         design_study("2pus-2prs", params, GRID, progress=False)
 
 
 def test_cli_end_to_end(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "pm_dhj.cli", "optimize", "--ra", "100mm:200mm:2", "--l",
-                           "500mm:700mm:2", "--rx", "-30deg:30deg:5", "--ry", "-30deg:30deg:5", "--out", str(tmp_path),
-                           "--no-progress"], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pm_dhj.cli",
+            "optimize",
+            "--ra",
+            "100mm:200mm:2",
+            "--l",
+            "500mm:700mm:2",
+            "--rx",
+            "-30deg:30deg:5",
+            "--ry",
+            "-30deg:30deg:5",
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((tmp_path / "design_summary.json").read_text())
-    assert summary["n_designs"] == 4 and summary["unit_dependence"]["best_by_gci_Jdh_same_in_both_units"]
+    assert (
+        summary["n_designs"] == 4
+        and summary["unit_dependence"]["best_by_gci_Jdh_same_in_both_units"]
+    )
     assert (tmp_path / "designs.png").stat().st_size > 10_000
     rows = (tmp_path / "designs.csv").read_text().splitlines()
     assert rows[0].startswith("ra_m,l_m,gci_Jdh_m") and len(rows) == 5
-    bad = subprocess.run([sys.executable, "-m", "pm_dhj.cli", "optimize", "--model", "x.urdf", "--ra", "0.1"],
-                         capture_output=True, text=True, timeout=60)
+    bad = subprocess.run(
+        [sys.executable, "-m", "pm_dhj.cli", "optimize", "--model", "x.urdf", "--ra", "0.1"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert bad.returncode == 2 and "closed forms" in bad.stderr

@@ -3,7 +3,6 @@ import importlib
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import matplotlib.image as mpimg
 import numpy as np
@@ -14,14 +13,18 @@ import pm_dhj.io.sweep_report
 from pm_dhj.cli import main
 from pm_dhj.io.sweep_report import write_outputs
 from pm_dhj.io.tables import csv_columns
-
 from tests.helpers import ROOT
+
 sweep_module = importlib.import_module("pm_dhj.study.sweep")
 
 
 def small_grid():
-    return pm_dhj.Grid(y=np.array([0.0, 0.01]), z=np.array([0.1, 0.2]), rx=np.radians([-30.0, 0.0, 25.0]),
-                       ry=np.radians([-40.0, 0.0, 10.0, 45.0]))
+    return pm_dhj.Grid(
+        y=np.array([0.0, 0.01]),
+        z=np.array([0.1, 0.2]),
+        rx=np.radians([-30.0, 0.0, 25.0]),
+        ry=np.radians([-40.0, 0.0, 10.0, 45.0]),
+    )
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +67,9 @@ def test_analytic_and_generic_sweeps_agree(generic_result):
     for unit in ("m", "mm"):
         assert np.array_equal(ana.data[unit]["status"], generic_result.data[unit]["status"])
         ok = ana.valid(unit)
-        assert np.allclose(ana.data[unit]["cond_Jdh"][ok], generic_result.data[unit]["cond_Jdh"][ok], rtol=1e-8)
+        assert np.allclose(
+            ana.data[unit]["cond_Jdh"][ok], generic_result.data[unit]["cond_Jdh"][ok], rtol=1e-8
+        )
 
 
 def test_csv_schema(outputs, generic_result):
@@ -86,7 +91,11 @@ def test_csv_schema(outputs, generic_result):
 
 def test_pngs_exist_with_size_and_content(outputs):
     out, summary = outputs
-    for name, shape in (("cond_G_m.png", (520, 640)), ("cond_G_mm.png", (520, 640)), ("cond_Jdh.png", (520, 1120))):
+    for name, shape in (
+        ("cond_G_m.png", (520, 640)),
+        ("cond_G_mm.png", (520, 640)),
+        ("cond_Jdh.png", (520, 1120)),
+    ):
         img = mpimg.imread(out / name)
         assert img.shape[:2] == shape, name
         assert img[..., :3].std() > 0.05, f"{name} looks blank"
@@ -109,7 +118,9 @@ def test_summary_and_report(outputs):
 
 
 def test_selection_study_refutes_same_result_claim():
-    grid = pm_dhj.Grid(z=np.array([0.15]), rx=np.radians([-30.0, 20.0]), ry=np.radians([-20.0, 30.0]))
+    grid = pm_dhj.Grid(
+        z=np.array([0.15]), rx=np.radians([-30.0, 20.0]), ry=np.radians([-20.0, 30.0])
+    )
     result = pm_dhj.sweep(grid=grid, engine="analytic", progress=False, study_selections=True)
     summary = pm_dhj.io.sweep_report.summarize(result)["selection_study"]
     assert summary["n_valid_selections"] > 100
@@ -157,20 +168,52 @@ def test_parallel_jobs_equal_serial(generic_result):
     for unit in ("m", "mm"):
         assert np.array_equal(par.data[unit]["status"], generic_result.data[unit]["status"])
         ok = par.valid(unit)
-        assert np.allclose(par.data[unit]["cond_Jdh"][ok], generic_result.data[unit]["cond_Jdh"][ok], rtol=1e-10)
+        assert np.allclose(
+            par.data[unit]["cond_Jdh"][ok], generic_result.data[unit]["cond_Jdh"][ok], rtol=1e-10
+        )
 
 
 def test_cli_end_to_end(tmp_path):
     out = tmp_path / "o"
-    proc = subprocess.run([sys.executable, "-m", "pm_dhj.cli", "sweep", "--rx", "-20deg:20deg:5", "--ry",
-                           "-20deg:20deg:3", "--z", "150mm", "--units", "m,mm", "--out", str(out), "--no-progress"],
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pm_dhj.cli",
+            "sweep",
+            "--rx",
+            "-20deg:20deg:5",
+            "--ry",
+            "-20deg:20deg:3",
+            "--z",
+            "150mm",
+            "--units",
+            "m,mm",
+            "--out",
+            str(out),
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr
     assert "unit invariance" in proc.stdout
-    for name in ("sweep.csv", "summary.json", "report.md", "cond_G_m.png", "cond_G_mm.png", "cond_Jdh.png"):
+    for name in (
+        "sweep.csv",
+        "summary.json",
+        "report.md",
+        "cond_G_m.png",
+        "cond_G_mm.png",
+        "cond_Jdh.png",
+    ):
         assert (out / name).exists(), name
-    bad = subprocess.run([sys.executable, "-m", "pm_dhj.cli", "sweep", "--rx", "-20deg:20deg:x", "--out", str(out)],
-                         capture_output=True, text=True, timeout=60)
+    bad = subprocess.run(
+        [sys.executable, "-m", "pm_dhj.cli", "sweep", "--rx", "-20deg:20deg:x", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert bad.returncode == 2 and "--rx" in bad.stderr and "Traceback" not in bad.stderr
 
 
@@ -191,22 +234,50 @@ def test_examples_run(tmp_path, capsys):
 def test_python_api_takes_loaded_and_analytic_models_and_dict_grids():
     from pm_dhj.model import BUNDLED_MODEL
 
-    grid = {"z": [0.15], "rx": np.radians([-20.0, 15.0]), "ry": np.radians([-10.0, 25.0]), "y": [0.01]}
+    grid = {
+        "z": [0.15],
+        "rx": np.radians([-20.0, 15.0]),
+        "ry": np.radians([-10.0, 25.0]),
+        "y": [0.01],
+    }
     loaded = pm_dhj.sweep(pm_dhj.load(BUNDLED_MODEL, length_unit="mm"), grid, progress=False)
     ana = pm_dhj.sweep(pm_dhj.Pm2PUS2PRS(), grid, progress=False)
     assert loaded.engine == "generic" and ana.engine == "analytic"
     for unit in ("m", "mm"):
         assert np.allclose(loaded.data[unit]["cond_Jdh"], ana.data[unit]["cond_Jdh"], rtol=1e-9)
-    assert loaded.data["mm"]["q"][0, 0, 0, 0, 0] == pytest.approx(1e3 * loaded.data["m"]["q"][0, 0, 0, 0, 0])
+    assert loaded.data["mm"]["q"][0, 0, 0, 0, 0] == pytest.approx(
+        1e3 * loaded.data["m"]["q"][0, 0, 0, 0, 0]
+    )
     with pytest.raises(pm_dhj.InputError, match="unknown axes"):
         pm_dhj.sweep(grid={"x": [0.0]}, progress=False)
 
 
 def test_sweep_without_a_regular_pose_still_reports(tmp_path):
     paper = "z@1+y@(1,2); z@2+y@(2,3); z@3+y@(3,4); z@1+y@(1,4)"
-    proc = subprocess.run([sys.executable, "-m", "pm_dhj.cli", "sweep", "--engine", "analytic", "--rx",
-                           "-10deg:10deg:3", "--ry", "0", "--z", "150mm", "--selection", paper, "--out",
-                           str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pm_dhj.cli",
+            "sweep",
+            "--engine",
+            "analytic",
+            "--rx",
+            "-10deg:10deg:3",
+            "--ry",
+            "0",
+            "--z",
+            "150mm",
+            "--selection",
+            paper,
+            "--out",
+            str(tmp_path),
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0 and "Traceback" not in proc.stderr
     assert "columns v_y and v_z of S V_p coincide" in proc.stderr and "n/a" in proc.stdout
     summary = json.loads((tmp_path / "summary.json").read_text())

@@ -1,4 +1,5 @@
 """Meshcat views: exported pages rendered in a real browser, the live server's hygiene."""
+
 import os
 import re
 import signal
@@ -11,15 +12,14 @@ import urllib.request
 import numpy as np
 import pytest
 
-from pm_dhj.viz import viewer
 from pm_dhj.cli import main
+from pm_dhj.viz import viewer
 from pm_dhj.viz.meshcat_server import LoopbackApplication  # noqa: F401  (imported by the child too)
 from pm_dhj.viz.viewer import ColorScale, RecordingWindow, ViewerError
-
 from tests.viz.browser import count_color, dump_dom, needs_chromium, screenshot
 
-GOOD = "y=0,z=150mm,rx=50deg,ry=0deg"      # cond(J_dh) ~ 7
-POOR = "y=0,z=150mm,rx=20deg,ry=-30deg"    # cond(J_dh) ~ 162
+GOOD = "y=0,z=150mm,rx=50deg,ry=0deg"  # cond(J_dh) ~ 7
+POOR = "y=0,z=150mm,rx=20deg,ry=-30deg"  # cond(J_dh) ~ 162
 
 
 def show_html(tmp_path, pose, name):
@@ -38,7 +38,10 @@ def cond_of(capsys, pose):
 def test_color_scale_and_recording_window():
     scale = ColorScale(1, 1000)
     assert scale.position(1) == 0 and scale.position(1000) == 1 and scale.position(1e9) == 1
-    assert scale.rgb(np.inf) == viewer.SINGULAR_RGB and scale.rgb(5, "unreachable") == viewer.UNREACHABLE_RGB
+    assert (
+        scale.rgb(np.inf) == viewer.SINGULAR_RGB
+        and scale.rgb(5, "unreachable") == viewer.UNREACHABLE_RGB
+    )
     assert scale.rgb(10) != scale.rgb(500)
     import meshcat
 
@@ -62,8 +65,10 @@ def test_browser_shows_the_colour_of_the_condition_number(tmp_path, capsys):
     scale = ColorScale(1, 1000)
     conds = {name: cond_of(capsys, pose) for name, pose in (("good", GOOD), ("poor", POOR))}
     assert conds["poor"] > 10 * conds["good"]
-    images = {name: screenshot(show_html(tmp_path, pose, name), tmp_path / f"{name}.png")
-              for name, pose in (("good", GOOD), ("poor", POOR))}
+    images = {
+        name: screenshot(show_html(tmp_path, pose, name), tmp_path / f"{name}.png")
+        for name, pose in (("good", GOOD), ("poor", POOR))
+    }
     capsys.readouterr()
     for name, img in images.items():
         assert img.std() > 10, f"{name}: blank screenshot"
@@ -77,8 +82,30 @@ def test_browser_shows_the_colour_of_the_condition_number(tmp_path, capsys):
 @needs_chromium
 def test_browser_plays_the_sweep_animation_with_per_pose_colours(tmp_path):
     out, html = tmp_path / "sweep", tmp_path / "anim.html"
-    assert main(["sweep", "--engine", "analytic", "--rx", "-40deg:40deg:9", "--ry", "-40deg:40deg:9", "--z",
-                 "150mm", "--units", "m", "--out", str(out), "--no-progress", "--meshcat", "--html", str(html)]) == 0
+    assert (
+        main(
+            [
+                "sweep",
+                "--engine",
+                "analytic",
+                "--rx",
+                "-40deg:40deg:9",
+                "--ry",
+                "-40deg:40deg:9",
+                "--z",
+                "150mm",
+                "--units",
+                "m",
+                "--out",
+                str(out),
+                "--no-progress",
+                "--meshcat",
+                "--html",
+                str(html),
+            ]
+        )
+        == 0
+    )
     img = screenshot(html, tmp_path / "anim.png")
     assert img.std() > 10
     probe = """<script>setTimeout(() => { const out = [];
@@ -95,22 +122,36 @@ def test_browser_plays_the_sweep_animation_with_per_pose_colours(tmp_path):
     seen = re.search(r"PROBE ([0-9a-f ]+) VALUE", dom).group(1).split()
     shown_value = float(re.search(r"VALUE ([0-9.e+]+)<", dom).group(1))
     import json
-    from pm_dhj.viz.scenes import sweep_frames as _sweep_frames
-    import pm_dhj
 
-    result = pm_dhj.sweep(grid=pm_dhj.Grid(z=np.array([0.15]), rx=np.radians(np.linspace(-40, 40, 9)),
-                                           ry=np.radians(np.linspace(-40, 40, 9))), units=("m",), engine="analytic",
-                          progress=False)
+    import pm_dhj
+    from pm_dhj.viz.scenes import sweep_frames as _sweep_frames
+
+    result = pm_dhj.sweep(
+        grid=pm_dhj.Grid(
+            z=np.array([0.15]),
+            rx=np.radians(np.linspace(-40, 40, 9)),
+            ry=np.radians(np.linspace(-40, 40, 9)),
+        ),
+        units=("m",),
+        engine="analytic",
+        progress=False,
+    )
     indices, _ = _sweep_frames(result, 300)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["per_unit"]["m"]["n_poses"] == 81
-    legend_low, legend_high = (float(v) for v in re.search(r"<span>([\d.e+]+)</span>\s*<span>log scale</span><span>"
-                                                           r"([\d.e+]+)</span>", html.read_text()).groups())
+    legend_low, legend_high = (
+        float(v)
+        for v in re.search(
+            r"<span>([\d.e+]+)</span>\s*<span>log scale</span><span>"
+            r"([\d.e+]+)</span>",
+            html.read_text(),
+        ).groups()
+    )
     scale = ColorScale(legend_low, legend_high)
     for frame, hexcolor in zip([0, 20, 40, 60], seen):
         cond = result.data["m"]["cond_Jdh"][indices[frame]]
         expected = np.array(scale.rgb(cond, str(result.data["m"]["status"][indices[frame]])))
-        got = np.array([int(hexcolor[k:k + 2], 16) for k in (0, 2, 4)]) / 255
+        got = np.array([int(hexcolor[k : k + 2], 16) for k in (0, 2, 4)]) / 255
         assert np.abs(got - expected).max() <= 1.5 / 255, (frame, hexcolor, expected)
     assert len(set(seen)) > 1
     # the legend follows the animation: frame 20 (t = 2 s at 10 fps) shows that pose's cond(J_dh)
@@ -131,8 +172,12 @@ def _listening_addresses(port):
 
 
 def _start_show(*extra):
-    proc = subprocess.Popen([sys.executable, "-m", "pm_dhj.cli", "show", "--pose", GOOD, *extra],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pm_dhj.cli", "show", "--pose", GOOD, *extra],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     url = pid = None
     deadline = time.time() + 60
     while time.time() < deadline and (url is None or pid is None):

@@ -1,5 +1,8 @@
-"""Kinematics stage, closed forms: batched engines of the bundled mechanisms, kept apart from
-the generic URDF path so that the two can be compared in tests."""
+"""Kinematics stage, closed forms: batched engines of the bundled mechanisms.
+
+They are kept apart from the generic URDF path so that the two can be compared in tests.
+"""
+
 from .base import AnalyticModel
 from .gough_stewart import GoughStewart6UPS
 from .pm_2pus_2prs import Pm2PUS2PRS, Pm2RUS2RRS

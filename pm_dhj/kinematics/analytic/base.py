@@ -1,5 +1,9 @@
-"""Closed-form engines, shared part: ring geometry, batched Newton for parasitic motion, and
-the :class:`~pm_dhj.kinematics.engine.Engine` interface of every closed-form model."""
+"""Kinematics stage, closed forms: what every closed-form engine shares.
+
+Ring geometry, batched Newton for parasitic motion, and the
+:class:`~pm_dhj.kinematics.engine.Engine` interface of every closed-form model.
+"""
+
 from dataclasses import fields, replace
 from functools import partial
 
@@ -47,8 +51,14 @@ def solve_planar_legs(pose, local, tangent, iterations=30, tol=1e-14):
         # d a_i / d rz = R (e_z x a'_i) = (R e_z) x a_i
         rz_axis = euler_xyz_to_matrix(pose[:, 3], pose[:, 4], pose[:, 5])[:, :, 2]
         d_rz = np.einsum("nki,ki->nk", np.cross(rz_axis[:, None, :], a), tangent)
-        jac = np.stack([np.broadcast_to(tangent[:, 0], d_rz.shape), np.broadcast_to(tangent[:, 1], d_rz.shape),
-                        d_rz], axis=-1)
+        jac = np.stack(
+            [
+                np.broadcast_to(tangent[:, 0], d_rz.shape),
+                np.broadcast_to(tangent[:, 1], d_rz.shape),
+                d_rz,
+            ],
+            axis=-1,
+        )
         step = np.linalg.solve(jac, -residual[..., None])[..., 0]
         pose[:, [0, 1, 5]] += step
     return pose
@@ -78,8 +88,11 @@ class AnalyticModel:
     @classmethod
     def length_fields(cls):
         """Names of the fields that are lengths (geometry and ``home_z``)."""
-        return tuple(f.name for f in fields(cls)
-                     if f.type in (float, "float") and f.name not in cls._not_lengths)
+        return tuple(
+            f.name
+            for f in fields(cls)
+            if f.type in (float, "float") and f.name not in cls._not_lengths
+        )
 
     @classmethod
     def geometry_fields(cls):
@@ -89,7 +102,9 @@ class AnalyticModel:
 
     def scaled(self, factor):
         """The same mechanism with every length multiplied by ``factor`` (m -> mm: 1000)."""
-        return replace(self, **{name: getattr(self, name) * factor for name in self.length_fields()})
+        return replace(
+            self, **{name: getattr(self, name) * factor for name in self.length_fields()}
+        )
 
     def in_unit(self, unit):
         """The same mechanism with its lengths expressed in ``unit``."""
@@ -122,8 +137,10 @@ class AnalyticModel:
         return KinematicState(ik.pose, ik.reachable, ik.q, ik.offsets, gt, ik.problems)
 
     def pose_from_actuators(self, q_actuated):
-        raise InputError(f"{self.name}: the closed form has no forward kinematics; load the URDF "
-                         "(generic engine) to query by actuated joints")
+        raise InputError(
+            f"{self.name}: the closed form has no forward kinematics; load the URDF "
+            "(generic engine) to query by actuated joints"
+        )
 
     def limb_geometry(self, pose, q, base, platform, offsets, masks, messages, rod_start=None):
         """A :class:`ClosedFormIK` whose per-pose problems come from ``masks`` (N,) or (N, m)
@@ -137,5 +154,13 @@ class AnalyticModel:
                     limb = int(np.argmax(mask[i])) + 1 if per_limb else None
                     problems[i] = Problem(message(i, limb), limb=limb)
         reachable = np.array([not p for p in problems], dtype=bool)
-        return ClosedFormIK(pose, q, batched(base, n) if np.ndim(base) == 2 else base, platform,
-                            offsets, reachable, problems, rod_start)
+        return ClosedFormIK(
+            pose,
+            q,
+            batched(base, n) if np.ndim(base) == 2 else base,
+            platform,
+            offsets,
+            reachable,
+            problems,
+            rod_start,
+        )

@@ -7,6 +7,7 @@ leg 2k+1 joins base ``120(k+1) - beta_b`` to platform ``120k + 60 + beta_p``. Th
 prismatic legs give ``q_i = |B_i - A_i|`` and the actuation rows ``[u_i, a_i x u_i]``.
 Kim & Ryu's 3-point DHJ selects 6 of the 9 components of three platform points.
 """
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,7 +27,8 @@ def leg_angles(beta_b, beta_p):
 
 @dataclass(frozen=True)
 class GoughStewart6UPS(AnalyticModel):
-    """Analytic 6-UPS; ``ra, rb`` lengths, ``beta_b, beta_p`` half-angles of the joint pairs (rad)."""
+    """Analytic 6-UPS; ``ra, rb`` lengths, ``beta_b, beta_p`` half-angles of the joint pairs
+    (rad)."""
 
     ra: float = 0.3
     rb: float = 0.5
@@ -52,9 +54,15 @@ class GoughStewart6UPS(AnalyticModel):
         """Closed-form IK of poses (N, 6) -> ClosedFormIK (``q`` = leg lengths)."""
         a, b = platform_points(pose, self.platform_points_local())
         low = (b - self.base_points())[..., 2] <= 0
-        return self.limb_geometry(pose.copy(), self.actuator_positions(b), self.base_points(), b, a,
-                                  [low], [lambda i, limb: (
-                                      f"limb {limb}: a leg would pass below its base joint (B_z <= 0)")])
+        return self.limb_geometry(
+            pose.copy(),
+            self.actuator_positions(b),
+            self.base_points(),
+            b,
+            a,
+            [low],
+            [lambda i, limb: f"limb {limb}: a leg would pass below its base joint (B_z <= 0)"],
+        )
 
     def actuator_positions(self, b):
         """Leg lengths ``|B_i - A_i|`` for points ``b`` (N, 6, 3)."""

@@ -14,6 +14,7 @@ world x (so ``B_2``, ``B_4`` stay in the plane x = 0: x and rz are dependent and
 Lengths are in whatever unit the fields are given in (``length_unit`` names it); every
 output is in that unit.
 """
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,12 +43,16 @@ class _TyTzRxRyFamily(AnalyticModel):
         return ring(self.ra, _PHI)
 
     def _dependent_problem(self, pose):
-        return (np.abs(pose[:, 0]) > DEPENDENT_TOL * self.size) | (np.abs(pose[:, 5]) > DEPENDENT_TOL)
+        return (np.abs(pose[:, 0]) > DEPENDENT_TOL * self.size) | (
+            np.abs(pose[:, 5]) > DEPENDENT_TOL
+        )
 
     @staticmethod
     def _dependent_message(pose):
-        return lambda i, limb: ("pose: x and rz are dependent and must be 0 (limbs 2 and 4 keep B2, B4 in the "
-                          f"plane x = 0); got x={pose[i, 0]:g}, rz={pose[i, 5]:g}")
+        return lambda i, limb: (
+            "pose: x and rz are dependent and must be 0 (limbs 2 and 4 keep B2, B4 in the "
+            f"plane x = 0); got x={pose[i, 0]:g}, rz={pose[i, 5]:g}"
+        )
 
     @staticmethod
     def constraint_rows(a):
@@ -89,11 +94,21 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
         q, rise_sq = self.actuator_positions(b)
         short = ~(rise_sq > 0)
         return self.limb_geometry(
-            pose.copy(), q, base, b, a, [self._dependent_problem(pose), short],
-            [self._dependent_message(pose), lambda i, limb: (
-                f"limb {limb}: rod of length {self.l:g} cannot reach its spherical joint "
-                f"(horizontal distance {np.sqrt(self.l**2 - rise_sq[i, limb - 1]):g} > l)")],
-            rod_start=base + q[..., None] * _E_Z)
+            pose.copy(),
+            q,
+            base,
+            b,
+            a,
+            [self._dependent_problem(pose), short],
+            [
+                self._dependent_message(pose),
+                lambda i, limb: (
+                    f"limb {limb}: rod of length {self.l:g} cannot reach its spherical joint "
+                    f"(horizontal distance {np.sqrt(self.l**2 - rise_sq[i, limb - 1]):g} > l)"
+                ),
+            ],
+            rod_start=base + q[..., None] * _E_Z,
+        )
 
     def actuator_positions(self, b):
         """Slider positions that put the rods' ends at the points ``b`` (N, 4, 3), and the
@@ -127,8 +142,10 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
         ``B_i``); constraint rows of limbs 2, 4: ``[e_x, a_i x e_x]``.
         """
         rod = ik.platform - ik.rod_start
-        return np.concatenate([actuation_force_rows(rod, ik.offsets, rod[..., 2]),
-                               self.constraint_rows(ik.offsets)], axis=1)
+        return np.concatenate(
+            [actuation_force_rows(rod, ik.offsets, rod[..., 2]), self.constraint_rows(ik.offsets)],
+            axis=1,
+        )
 
 
 @dataclass(frozen=True)
@@ -159,10 +176,21 @@ class Pm2RUS2RRS(_TyTzRxRyFamily):
         q, margin = self.actuator_positions(b)
         c = base + self.h * (np.cos(q)[..., None] * radial + np.sin(q)[..., None] * _E_Z)
         return self.limb_geometry(
-            pose.copy(), q, base, b, a, [self._dependent_problem(pose), ~(margin > 0)],
-            [self._dependent_message(pose), lambda i, limb: (
-                f"limb {limb}: crank {self.h:g} and rod {self.l:g} cannot reach the spherical joint")],
-            rod_start=c)
+            pose.copy(),
+            q,
+            base,
+            b,
+            a,
+            [self._dependent_problem(pose), ~(margin > 0)],
+            [
+                self._dependent_message(pose),
+                lambda i, limb: (
+                    f"limb {limb}: crank {self.h:g} and rod {self.l:g} cannot reach the spherical "
+                    "joint"
+                ),
+            ],
+            rod_start=c,
+        )
 
     def actuator_positions(self, b):
         """Crank angles putting the rods' ends at ``b`` (N, 4, 3), and ``rho - |K|`` (negative
@@ -180,5 +208,6 @@ class Pm2RUS2RRS(_TyTzRxRyFamily):
         axis, ``k_i . ((C_i - A_i) x l_i)``; constraint rows as for the 2PUS-2PRS."""
         rod = ik.platform - ik.rod_start
         lever = np.einsum("ki,nki->nk", self.crank_axes(), np.cross(ik.rod_start - ik.base, rod))
-        return np.concatenate([actuation_force_rows(rod, ik.offsets, lever),
-                               self.constraint_rows(ik.offsets)], axis=1)
+        return np.concatenate(
+            [actuation_force_rows(rod, ik.offsets, lever), self.constraint_rows(ik.offsets)], axis=1
+        )

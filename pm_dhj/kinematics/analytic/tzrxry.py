@@ -11,12 +11,20 @@ Both keep each leg in the radial plane of its limb, so ``B_i . t_i = 0`` gives t
 motion (solved by batched Newton). ``G^T``: actuation rows are forces along the rod/leg through
 ``B_i`` scaled to unit rate; constraint rows unit forces along ``t_i`` through ``B_i``.
 """
+
 from dataclasses import dataclass
 
 import numpy as np
 
 from ...conventions import MotionType
-from .base import AnalyticModel, actuation_force_rows, platform_points, ring, solve_planar_legs, tangents
+from .base import (
+    AnalyticModel,
+    actuation_force_rows,
+    platform_points,
+    ring,
+    solve_planar_legs,
+    tangents,
+)
 
 _PHI = np.radians([0.0, 120.0, 240.0])
 
@@ -24,7 +32,9 @@ _PHI = np.radians([0.0, 120.0, 240.0])
 def _constraint_rows(tangent, a):
     """Unit forces along the revolute axes ``t_i`` through ``B_i``, signed like the generic
     layer does it (largest force component positive)."""
-    sign = np.sign(np.take_along_axis(tangent, np.argmax(np.abs(tangent), axis=-1)[:, None], axis=-1))
+    sign = np.sign(
+        np.take_along_axis(tangent, np.argmax(np.abs(tangent), axis=-1)[:, None], axis=-1)
+    )
     t = np.broadcast_to(tangent * sign, a.shape)
     return np.concatenate([t, np.cross(a, t)], axis=-1)
 
@@ -68,8 +78,20 @@ class Pm3PRS(_ThreeLegs):
         pose, a, b = self._platform(pose)
         q, rise_sq = self.actuator_positions(b)
         c = self.base_points() + q[..., None] * np.array([0.0, 0.0, 1.0])
-        return self.limb_geometry(pose, q, self.base_points(), b, a, [~(rise_sq > 0)], [lambda i, limb: (
-            f"limb {limb}: rod of length {self.l:g} cannot reach its spherical joint")], rod_start=c)
+        return self.limb_geometry(
+            pose,
+            q,
+            self.base_points(),
+            b,
+            a,
+            [~(rise_sq > 0)],
+            [
+                lambda i, limb: (
+                    f"limb {limb}: rod of length {self.l:g} cannot reach its spherical joint"
+                )
+            ],
+            rod_start=c,
+        )
 
     def actuator_positions(self, b):
         """Slider positions putting the rods' ends at ``b`` (N, 3, 3), and the squared rise."""
@@ -97,8 +119,15 @@ class Pm3RPS(_ThreeLegs):
         pose, a, b = self._platform(pose)
         q = self.actuator_positions(b)
         low = (b - self.base_points())[..., 2] <= 0
-        return self.limb_geometry(pose, q, self.base_points(), b, a, [low], [lambda i, limb: (
-            f"limb {limb}: a leg would pass below its base revolute (B_z <= 0)")])
+        return self.limb_geometry(
+            pose,
+            q,
+            self.base_points(),
+            b,
+            a,
+            [low],
+            [lambda i, limb: f"limb {limb}: a leg would pass below its base revolute (B_z <= 0)"],
+        )
 
     def actuator_positions(self, b):
         """Leg lengths ``|B_i - A_i|`` for points ``b`` (N, 3, 3)."""

@@ -1,0 +1,139 @@
+"""The shape of the code: stages as sub-packages, no import cycle, the CLI only a client."""
+
+import ast
+import subprocess
+import sys
+
+import pytest
+
+from tests.helpers import ROOT
+
+PACKAGE = ROOT / "pm_dhj"
+STAGES = ("model", "kinematics", "dhj", "study", "io", "viz", "cli")
+# Heavy or optional modules that may be imported inside a function (with a comment saying so).
+LAZY_OK = ("matplotlib", "meshcat")
+
+
+def module_name(path):
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def modules():
+    return {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def resolve(importer, node, known):
+    """Modules of pm_dhj that an ``import`` / ``from ... import`` node names."""
+    if isinstance(node, ast.Import):
+        return [a.name for a in node.names if a.name.split(".")[0] == "pm_dhj"]
+    package = (
+        importer
+        if (PACKAGE / "/".join(importer.split(".")[1:]) / "__init__.py").exists()
+        else importer.rsplit(".", 1)[0]
+    )
+    base = package.split(".")
+    if node.level:
+        base = base[: len(base) - node.level + 1]
+        target = ".".join(base + ([node.module] if node.module else []))
+    else:
+        target = node.module or ""
+    if target.split(".")[0] != "pm_dhj":
+        return []
+    # ``from .pkg import sub`` names the sub-module where one exists
+    found = [f"{target}.{a.name}" for a in node.names if f"{target}.{a.name}" in known]
+    return found or [target]
+
+
+def import_graph():
+    known = modules()
+    graph, inner = {}, []
+    for name, path in known.items():
+        tree = ast.parse(path.read_text(), str(path))
+        edges = set()
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                edges.update(t for t in resolve(name, node, known) if t in known and t != name)
+        for func in (
+            n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
+        ):
+            for node in ast.walk(func):
+                if isinstance(node, (ast.Import, ast.ImportFrom)):
+                    inner.append((name, node.lineno, ast.unparse(node)))
+        graph[name] = edges
+    return graph, inner
+
+
+def find_cycle(graph):
+    state, stack = {}, []
+
+    def visit(node):
+        state[node] = "open"
+        stack.append(node)
+        for nxt in sorted(graph[node]):
+            if state.get(nxt) == "open":
+                return stack[stack.index(nxt) :] + [nxt]
+            if nxt not in state:
+                cycle = visit(nxt)
+                if cycle:
+                    return cycle
+        state[node] = "done"
+        stack.pop()
+        return None
+
+    for node in sorted(graph):
+        if node not in state:
+            cycle = visit(node)
+            if cycle:
+                return cycle
+    return None
+
+
+def test_graph_builder_sees_a_cycle_when_there_is_one():
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert find_cycle({"a": {"b"}, "b": set()}) is None
+
+
+def test_no_import_cycle_in_pm_dhj():
+    graph, _ = import_graph()
+    assert len(graph) > 30 and "pm_dhj.dhj.evaluate" in graph["pm_dhj.study.sweep"]
+    assert find_cycle(graph) is None
+
+
+def test_only_the_cli_imports_the_cli():
+    graph, _ = import_graph()
+    offenders = [
+        (m, t)
+        for m, targets in graph.items()
+        for t in targets
+        if t.startswith("pm_dhj.cli") and not m.startswith("pm_dhj.cli")
+    ]
+    assert offenders == []
+
+
+def test_no_import_inside_a_function_but_heavy_optional_ones():
+    _, inner = import_graph()
+    assert [i for i in inner if not any(lazy in i[2] for lazy in LAZY_OK)] == []
+
+
+def test_importing_pm_dhj_loads_no_cli_module():
+    code = "import sys, pm_dhj; print(sorted(m for m in sys.modules if m.startswith('pm_dhj.cli')))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
+
+
+def test_stages_are_sub_packages_with_a_public_face():
+    for stage in STAGES:
+        init = PACKAGE / stage / "__init__.py"
+        assert init.exists(), stage
+        if stage != "cli":
+            assert "__all__" in init.read_text(), stage
+
+
+@pytest.mark.parametrize("name", sorted(modules()))
+def test_every_module_opens_with_a_one_line_docstring(name):
+    doc = ast.get_docstring(ast.parse(modules()[name].read_text()), clean=False)
+    assert doc, f"{name} has no docstring"
+    first = doc.splitlines()[0]
+    assert first.strip() and len(first) <= 100 and first.rstrip()[-1] in ".:)", first
