@@ -4,7 +4,7 @@ import re
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import fsolve
 
@@ -159,8 +159,7 @@ def test_property_unit_invariance_and_fd_rows(ra, rb_extra, l_extra, y, rx, ry, 
     model = Pm2PUS2PRS(ra, ra + rb_extra, rb_extra + l_extra + 0.1)
     pose = pose_of(y, 0.1, rx, ry)
     ev = evaluate(model, pose[None], SEL)
-    if ev.status[0] != "ok" or ev.cond_Jdh[0] > 1e7:
-        return
+    assume(ev.status[0] == "ok" and ev.cond_Jdh[0] <= 1e7)
     scaled = evaluate(model.scaled(scale), (pose * np.r_[[scale] * 3, [1] * 3])[None], SEL)
     assert np.isclose(scaled.cond_Jdh[0], ev.cond_Jdh[0], rtol=1e-7)
     fd = fd_actuation_rows(model, pose)

@@ -141,8 +141,7 @@ def test_formulations_unit_invariance_both_ways(mechanism):
     ev_mm = evaluate(model.scaled(1e3), pose * MM, model.default_selection)
     c_m, c_mm = compare(ev_m, model.motion, model.ra), compare(ev_mm, model.motion, model.ra * 1e3)
     for key, spec in FORMULATIONS.items():
-        if not np.isfinite(c_m[key][0]):
-            continue
+        assert np.isfinite(c_m[key][0]) and np.isfinite(c_mm[key][0]), key
         same = np.isclose(
             c_m[key][0], c_mm[key][0], rtol=1e-6 if key == "char_length_opt" else 1e-9
         )

@@ -2,13 +2,16 @@
 
 import copy
 
+import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lxml import etree
 
+from pm_dhj import evaluate
 from pm_dhj.errors import PmDhjError
 from pm_dhj.model import BUNDLED_MODEL, load
 
+STATUSES = ("ok", "singular", "unreachable", "invalid-selection")
 TREE = etree.parse(str(BUNDLED_MODEL))
 ELEMENTS = list(TREE.getroot().iter(etree.Element))
 VALUES = [
@@ -67,7 +70,12 @@ def test_mutated_urdf_loads_or_raises_a_typed_error(tmp_path_factory, text):
     path.write_text(text)
     try:
         clm = load(path)
+        if clm.platform is not None:
+            ev = evaluate(clm, clm.home_pose[None])
     except PmDhjError as exc:
         assert str(exc)
     else:
-        assert clm.mobility == clm.motion.dof
+        # a model that loads evaluates at its home: a known status, finite numbers where ok
+        if clm.platform is not None:
+            assert ev.status[0] in STATUSES, ev.status[0]
+            assert ev.status[0] != "ok" or np.all(np.isfinite(ev.Jdh[0])), ev.problems[0]

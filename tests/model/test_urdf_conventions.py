@@ -1,5 +1,6 @@
 """URDF's rotation convention at the boundary: visuals drawn where the joints are, loop ``rpy``
 read as URDF reads it (fixed-axis roll-pitch-yaw, R = Rz(yaw) Ry(pitch) Rx(roll))."""
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -19,7 +20,11 @@ def _rod_visuals(clm, data, gdata):
         placement = gdata.oMg[k]
         axis = placement.rotation[:, 2]
         half = geom.geometry.halfLength * axis
-        yield geom.name, np.array([placement.translation - half, placement.translation + half]), axis
+        yield (
+            geom.name,
+            np.array([placement.translation - half, placement.translation + half]),
+            axis,
+        )
 
 
 def _joint_centres(clm, data):
@@ -37,7 +42,8 @@ def _configurations(name):
     rng = np.random.default_rng(7)
     poses = np.tile(clm.home_pose, (8, 1))
     poses[1:, list(clm.motion.independent)] += rng.uniform(-1, 1, (7, clm.motion.dof)) * np.array(
-        [0.03 if i < 3 else 0.25 for i in clm.motion.independent])
+        [0.03 if i < 3 else 0.25 for i in clm.motion.independent]
+    )
     state = clm.evaluate(poses)
     assert state.reachable.sum() >= 6, state.problems
     return clm, state.configurations[state.reachable]
@@ -55,12 +61,16 @@ def test_every_rod_visual_runs_between_the_joint_centres_it_joins(name):
         for label, ends, axis in _rod_visuals(clm, data, gdata):
             gaps = np.linalg.norm(ends[:, None, :] - centres[None], axis=-1)  # (2, n_centres)
             end, start = np.unravel_index(np.argmin(gaps), gaps.shape)
-            assert gaps[end, start] <= TOL, f"{name} {label}: no end on a joint centre ({gaps.min():.3g} m)"
+            assert gaps[end, start] <= TOL, (
+                f"{name} {label}: no end on a joint centre ({gaps.min():.3g} m)"
+            )
             # the visual points at another joint centre: it lies on the visual's axis line
             offsets = centres - centres[start]
             far = np.linalg.norm(offsets, axis=-1) > 1e-3
             off_line = np.linalg.norm(np.cross(offsets[far], axis), axis=-1)
-            assert off_line.min() <= TOL, f"{name} {label}: points {off_line.min():.3g} m off its joint"
+            assert off_line.min() <= TOL, (
+                f"{name} {label}: points {off_line.min():.3g} m off its joint"
+            )
             checked += 1
     assert checked >= 3 * len(configurations)
 
@@ -115,5 +125,6 @@ def test_rigid_loop_with_rpy_closes_to_the_frame_urdf_gives(tmp_path):
     # and not the frame that the project's Euler order (Rx Ry Rz) would give
     wrong = data.oMf[clm.model.getFrameId("crank")] * pin.SE3(
         pin.utils.rotate("x", 0.4) @ pin.utils.rotate("y", -0.7) @ pin.utils.rotate("z", 1.1),
-        np.array([0.2, 0.05, -0.1]))
+        np.array([0.2, 0.05, -0.1]),
+    )
     assert not np.allclose(wrong.rotation, b.rotation, atol=1e-3)
