@@ -1,6 +1,11 @@
 """The README's two commands are the ones CI and users run."""
 
+import re
+import subprocess
+import sys
 from pathlib import Path
+
+from pm_dhj.cli import build_parser
 
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text()
@@ -16,8 +21,22 @@ def test_ci_runs_exactly_the_readme_test_command():
 
 
 def test_readme_documents_every_subcommand():
-    from pm_dhj.cli import build_parser
-
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     for name in sub.choices:
         assert f"pm-dhj {name}" in README, name
+
+
+def python_blocks():
+    return re.findall(r"```python\n(.*?)```", README, flags=re.S)
+
+
+def test_readme_python_blocks_run_from_any_directory(tmp_path):
+    blocks = python_blocks()
+    assert blocks
+    for block in blocks:
+        script = tmp_path / "block.py"
+        script.write_text(block)
+        proc = subprocess.run(
+            [sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=600
+        )
+        assert proc.returncode == 0, proc.stderr[-2000:]

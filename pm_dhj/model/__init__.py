@@ -6,13 +6,14 @@ writes the bundled mechanisms, ``registry`` maps names and options to engines.
 
 from .describe import describe, locked_mobility
 from .generator import UrdfBuilder
-from .loader import ClosedLoopModel, load, mobility
+from .loader import ClosedLoopModel, mobility
 from .registry import (
     BUNDLED_MODEL,
     MECHANISMS,
     MODELS_DIR,
     Mechanism,
     geometry_values,
+    load,
     make_engine,
     mechanism,
     resolve_model,

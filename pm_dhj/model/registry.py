@@ -13,8 +13,7 @@ from typing import Callable
 from ..errors import InputError
 from ..kinematics.analytic import GoughStewart6UPS, Pm2PUS2PRS, Pm2RUS2RRS, Pm3PRS, Pm3RPS
 from ..units import parse_quantity
-from . import generator
-from .loader import load
+from . import generator, loader
 
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models" / "urdf"
 DEFAULT_MECHANISM = "2pus-2prs"
@@ -87,6 +86,13 @@ def resolve_model(model):
     return Path(model)
 
 
+def load(model=None, length_unit="m"):
+    """Load a closed-loop URDF given by path, or a bundled mechanism by name (``"3-prs"``;
+    default the 2PUS-2PRS), as the URDF engine in ``length_unit`` (see
+    :func:`pm_dhj.model.loader.load`)."""
+    return loader.load(resolve_model(model), length_unit=length_unit)
+
+
 def make_engine(kind="generic", unit="m", model=None, **geometry):
     """The engine ``kind`` (``"generic"``: the URDF; ``"analytic"``: the closed form) of
     ``model`` (a path or a bundled name; default 2pus-2prs) in length unit ``unit``.
@@ -104,5 +110,5 @@ def make_engine(kind="generic", unit="m", model=None, **geometry):
                 "--ra/--rb/--l/--h apply to --engine analytic; for the URDF generate a "
                 "model with 'pm-dhj model NAME --ra ... -o FILE' and pass --model FILE"
             )
-        return load(resolve_model(model), length_unit=unit)
+        return load(model, length_unit=unit)
     raise InputError(f"unknown engine {kind!r}; use {' or '.join(ENGINE_KINDS)}")

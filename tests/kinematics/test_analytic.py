@@ -180,21 +180,6 @@ def test_dependent_coordinates_must_be_zero(model):
     assert ev.status[0] == "unreachable" and "x and rz are dependent" in ev.problems[0]
 
 
-def test_passive_angles_rebuild_the_rods_and_the_platform(model):
-    poses = random_poses(np.random.default_rng(5), 8)
-    ik = model.inverse_kinematics(poses)
-    angles = model.passive_angles(ik)
-    rod = euler_xyz_to_matrix(angles["alpha"], angles["beta"], 0.0)
-    # the rod frame's z axis points from C_i to B_i; limbs 2, 4 turn about x only
-    direction = (ik.platform - ik.rod_start) / model.l
-    assert np.allclose(rod[..., :, 2], direction, atol=1e-12)
-    assert np.all(angles["beta"][:, [1, 3]] == 0)
-    platform = rod @ euler_xyz_to_matrix(*(angles["spherical"][..., k] for k in range(3)))
-    assert np.allclose(
-        platform, euler_xyz_to_matrix(poses[:, None, 3], poses[:, None, 4], poses[:, None, 5])
-    )
-
-
 def test_bad_pose_arrays_are_typed_errors(model):
     from pm_dhj import InputError
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...conventions import MotionType, euler_xyz_to_matrix, matrix_to_euler_xyz
+from ...conventions import MotionType
 from .base import AnalyticModel, actuation_force_rows, platform_points, ring
 
 PAPER_RA, PAPER_RB, PAPER_L = 0.200, 0.450, 0.687
@@ -116,24 +116,6 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
         rise_sq = self.l**2 - np.sum((b[..., :2] - self.base_points()[:, :2]) ** 2, axis=-1)
         with np.errstate(invalid="ignore"):
             return b[..., 2] - np.sqrt(rise_sq), rise_sq
-
-    @staticmethod
-    def passive_angles(ik):
-        """Passive joint angles from an IK result.
-
-        ``alpha`` (N, 4): first U axis (world x) or the R axis (world x); ``beta`` (N, 4): second
-        U axis (0 for limbs 2, 4); ``spherical`` (N, 4, 3): x-y-z Euler angles of the platform
-        relative to the rod (whose frame is the world frame turned by ``Rx(alpha) Ry(beta)``).
-        """
-        rod = ik.platform - ik.rod_start
-        u = rod / np.linalg.norm(rod, axis=-1, keepdims=True)
-        alpha = np.arctan2(-u[..., 1], u[..., 2])
-        beta = np.arcsin(np.clip(u[..., 0], -1, 1))
-        beta[:, _CONSTRAINT_LIMBS] = 0.0
-        rod = euler_xyz_to_matrix(alpha, beta, 0.0)
-        platform = euler_xyz_to_matrix(*(ik.pose[:, None, k] for k in (3, 4, 5)))
-        relative = np.swapaxes(rod, -1, -2) @ platform
-        return {"alpha": alpha, "beta": beta, "spherical": matrix_to_euler_xyz(relative)}
 
     def inverse_jacobian_t(self, ik):
         """Analytic ``G^T`` (N, 6, 6) at the platform centre (``MODEL_2PUS_2PRS.md``, erratum 1).
