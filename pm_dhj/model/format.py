@@ -29,6 +29,7 @@ import numpy as np
 import yaml
 from lxml import etree
 
+from ..conventions import POSE_COORDS
 from ..errors import ModelError
 
 NS = "https://github.com/pm-dhj/closed-loop-urdf"
@@ -166,7 +167,7 @@ def _read_home(path, ext):
     home = ext.find(f"{{{NS}}}home")
     if home is None:
         return None, {}
-    pose = {k: _floats(path, home, k, 1, (0.0,))[0] for k in ("x", "y", "z", "rx", "ry", "rz")}
+    pose = {k: _floats(path, home, k, 1, (0.0,))[0] for k in POSE_COORDS}
     joints = {}
     for j in home.findall(f"{{{NS}}}joint"):
         joints[_required(path, j, "name")] = _floats(path, j, "value", 1)[0]
