@@ -11,6 +11,7 @@ import numpy as np
 
 from .conventions import ANGLE_COORDS, LENGTH_COORDS, POSE_COORDS, length_weights
 from .errors import InputError
+from .validate import MAX_COUNT
 
 LENGTH_SCALE = {"m": 1.0, "mm": 1000.0}
 """How many of each unit make one metre."""
@@ -107,6 +108,8 @@ def parse_range(text, kind, what="range"):
         raise InputError(f"{what}: count {parts[2]!r} is not a whole number") from None
     if count < 1:
         raise InputError(f"{what}: count must be at least 1, got {count}")
+    if count > MAX_COUNT:
+        raise InputError(f"{what}: count {count:,} is more than the limit of {MAX_COUNT:,}")
     return np.linspace(start, stop, count)
 
 

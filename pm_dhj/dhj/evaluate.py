@@ -4,14 +4,20 @@ Engines only provide a :class:`~pm_dhj.kinematics.engine.KinematicState`; everyt
 ``G^T`` is common and lives here. :func:`query` is the one-configuration front door.
 """
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
 from ..conventions import POSE_COORDS
-from ..errors import InputError, SelectionError, UnreachablePoseError
+from ..errors import InputError, Problem, SelectionError, UnreachablePoseError
 from ..spatial import point_velocity_matrix
-from .forward_jacobian import forward_jacobian, is_singular, singular_values
+from ..validate import check_pose_magnitudes, check_poses
+from .forward_jacobian import (
+    forward_jacobian,
+    is_singular,
+    singular_values,
+    unit_free_inverse_jacobian,
+)
 from .indices import (
     condition_number,
     dimensionally_homogeneous_jacobian,
@@ -19,7 +25,7 @@ from .indices import (
     local_conditioning_index,
     manipulability,
 )
-from .selection import compile_selection
+from .selection import characteristic_length, compile_selection
 
 STATUS_OK, STATUS_UNREACHABLE, STATUS_SINGULAR, STATUS_BAD_SELECTION = (
     "ok",
@@ -164,24 +170,9 @@ def evaluate(engine, poses, selection=None, allow_singular=False):
     finite numbers.
     """
     selection = selection_of(engine, selection)
-    state = engine.evaluate(check_poses(poses))
+    poses = check_pose_magnitudes(check_poses(poses), engine.size, engine.length_unit)
+    state = engine.evaluate(poses)
     return evaluate_state(state, engine.n_actuated, engine.motion, selection, allow_singular)
-
-
-def check_poses(poses):
-    """``poses`` as a float array (N, 6) of finite ``x, y, z, rx, ry, rz``, or an InputError."""
-    try:
-        poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    except (TypeError, ValueError):
-        raise InputError(
-            "poses: not an array of numbers; give shape (N, 6): x, y, z, rx, ry, rz"
-        ) from None
-    if poses.ndim != 2 or poses.shape[1] != 6:
-        raise InputError(f"poses: shape {poses.shape}; give (N, 6): x, y, z, rx, ry, rz")
-    bad = np.flatnonzero(~np.all(np.isfinite(poses), axis=1))
-    if bad.size:
-        raise InputError(f"poses: pose {bad[0]} is not finite: {poses[bad[0]].tolist()}")
-    return poses
 
 
 def query(engine, pose=None, actuated=None, selection=None, allow_singular=False):
@@ -254,13 +245,16 @@ def check_dependent_coordinates(engine, pose, solved, given):
 
 def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
     """The common part of :func:`evaluate` from an engine's :class:`KinematicState`."""
+    state = _mark_non_finite(state)
     reach = state.reachable
     gt = np.where(reach[:, None, None], state.inverse_jacobian_t, np.eye(6))
-    sv_g = singular_values(gt)
-    sing_g = is_singular(sv_g) | ~reach
-    ja = forward_jacobian(gt, n_actuated, singular=sing_g)
     points = np.where(reach[:, None, None], state.points, 0.0)
     points = np.where(np.isfinite(points), points, 0.0)
+    sv_g = singular_values(gt)
+    # singular is a property of the mechanism: decided on the unit-free G^T, never on G^T itself
+    length = np.where(reach, characteristic_length(points), 1.0)
+    sing_g = is_singular(singular_values(unit_free_inverse_jacobian(gt, length))) | ~reach
+    ja = forward_jacobian(gt, n_actuated, singular=sing_g)
     compiled = compile_selection(selection, points, motion, allow_singular=True)
     vp = point_velocity_matrix(points)
     jdh = dimensionally_homogeneous_jacobian(
@@ -282,7 +276,7 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
         Jdh=jdh,
         sv_G=sv_g,
         sv_Jdh=sv_j,
-        cond_G=np.where(reach, np.where(is_singular(sv_g), np.inf, condition_number(sv_g)), np.nan),
+        cond_G=np.where(reach, np.where(sing_g, np.inf, condition_number(sv_g)), np.nan),
         cond_Jdh=np.where(reach, cond_j, np.nan),
         cond_fro_Jdh=np.where(
             reach, np.where(sing, np.inf, frobenius_condition_number(sv_j)), np.nan
@@ -292,6 +286,22 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
         status=status,
         problems=problems,
     )
+
+
+def _mark_non_finite(state):
+    """A reachable pose whose ``G^T`` or points are not finite (an engine's overflow) becomes
+    unreachable with a reason, instead of reaching LAPACK."""
+    finite = np.all(np.isfinite(state.inverse_jacobian_t), axis=(1, 2)) & np.all(
+        np.isfinite(state.points), axis=(1, 2)
+    )
+    bad = state.reachable & ~finite
+    if not bad.any():
+        return state
+    problems = [
+        Problem("G^T or the platform points are not finite at this pose") if b else p
+        for b, p in zip(bad, state.problems)
+    ]
+    return replace(state, reachable=state.reachable & finite, problems=problems)
 
 
 def _status(state, compiled, singular, allow_singular):

@@ -8,8 +8,11 @@ not depend on which basis of the constraint rows ``G_c^T`` is used.
 
 import numpy as np
 
-RCOND_SINGULAR = 1e-12
-"""Reciprocal condition number below which a matrix is treated as singular."""
+RCOND_SINGULAR = 1e-8
+"""Reciprocal condition number below which a unit-free matrix is treated as singular. The loop
+closure is accurate to 1e-10 model sizes, so a Jacobian with ``cond`` beyond 1e8 carries no
+correct digit of its smallest singular direction on the URDF engine: both engines call it
+singular."""
 
 
 def singular_values(matrices):
@@ -22,6 +25,24 @@ def is_singular(sv, rcond=RCOND_SINGULAR):
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = sv[..., -1] / sv[..., 0]
     return ~(ratio >= rcond)
+
+
+def unit_free_inverse_jacobian(inverse_jacobian_t, length):
+    """``G^T`` made dimensionless for deciding singularity: its ``w`` columns divided by the
+    characteristic length ``L`` (so every entry of a row has the same unit), then every row
+    scaled to unit norm. Its singular values, unlike those of ``G^T``, are the same in every
+    length unit.
+
+    Parameters
+    ----------
+    inverse_jacobian_t : array (..., 6, 6)
+    length : array (...)
+        ``L`` in the model's length unit (e.g. the platform radius).
+    """
+    gt = np.array(inverse_jacobian_t, dtype=float)
+    gt[..., 3:] /= np.asarray(length, dtype=float)[..., None, None]
+    norms = np.linalg.norm(gt, axis=-1, keepdims=True)
+    return gt / np.where(norms > 0, norms, 1.0)
 
 
 def forward_jacobian(inverse_jacobian_t, n_actuated, singular=None):

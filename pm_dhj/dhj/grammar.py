@@ -12,6 +12,10 @@ from dataclasses import dataclass
 
 from ..errors import SelectionError
 
+MIN_FACTOR, MAX_FACTOR = 1e-6, 1e6
+"""Magnitudes a term's factor may take: a row is a combination of velocities, not a scaling
+trick (``1e300*z@1`` would overflow the SVD)."""
+
 DIRECTIONS = "xyz"
 _NUMBER = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _TERM = re.compile(
@@ -47,7 +51,11 @@ class SelectionSpec:
         >>> str(SelectionSpec.parse("y@(1,3); z@1; z@2; z@3", 4))
         'y@(1,3); z@1; z@2; z@3'
         """
-        rows = [r for r in str(text).split(";")]
+        if not isinstance(text, str):
+            raise SelectionError(
+                f"selection: {text!r} is not a text spec such as 'y@(1,3); z@1; z@2; z@3'"
+            )
+        rows = text.split(";")
         if not any(r.strip() for r in rows):
             raise SelectionError(
                 "selection: empty spec; give rows such as 'y@(1,3); z@1; z@2; z@3'"
@@ -100,4 +108,10 @@ def _make_term(match, row, n_points):
     if len(set(points)) != len(points):
         raise SelectionError(f"row {row}: a point is repeated in {match.group('pts')}", row=row)
     coef = float(match.group("coef") or 1.0) * (-1.0 if match.group("sign") == "-" else 1.0)
+    if not MIN_FACTOR <= abs(coef) <= MAX_FACTOR:
+        raise SelectionError(
+            f"row {row}: factor {match.group('coef')} is outside "
+            f"{MIN_FACTOR:g}..{MAX_FACTOR:g} in magnitude",
+            row=row,
+        )
     return Term("xyz".index(direction), tuple(p - 1 for p in points), coef)

@@ -99,6 +99,20 @@ def _minimum_norm_solution(system, rhs):
     return out
 
 
+def check_selection(spec, n_points, motion):
+    """``spec`` (text or :class:`SelectionSpec`) parsed for ``n_points`` platform points, with
+    exactly ``motion.dof`` rows; else a :class:`SelectionError` naming the row. Cheap: call it
+    before a sweep so that a bad spec fails at once, not pose by pose."""
+    if not isinstance(spec, SelectionSpec):
+        spec = SelectionSpec.parse(spec, n_points)
+    if len(spec.rows) != motion.dof:
+        raise SelectionError(
+            f"selection has {len(spec.rows)} rows but the motion {motion.name} has "
+            f"{motion.dof} independent components; give exactly {motion.dof} rows"
+        )
+    return spec
+
+
 def compile_selection(spec, points, motion, allow_singular=False):
     """Evaluate ``spec`` at a batch of platform-point offsets (seed eq. sel_mat, vps).
 
@@ -123,13 +137,7 @@ def compile_selection(spec, points, motion, allow_singular=False):
         selection is invalid at every pose given; the message names the row.
     """
     points = np.asarray(points, dtype=float)
-    if isinstance(spec, str):
-        spec = SelectionSpec.parse(spec, points.shape[-2])
-    if len(spec.rows) != motion.dof:
-        raise SelectionError(
-            f"selection has {len(spec.rows)} rows but the motion {motion.name} has "
-            f"{motion.dof} independent components; give exactly {motion.dof} rows"
-        )
+    spec = check_selection(spec, points.shape[-2], motion)
     n, m = points.shape[0], points.shape[1]
     matrix = np.zeros((n, len(spec.rows), 3 * m))
     problems = [Problem("")] * n

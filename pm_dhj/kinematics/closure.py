@@ -17,8 +17,15 @@ from ..conventions import euler_rate_inverse, matrix_to_euler_xyz
 from ..errors import ClosureError
 
 MAX_ITERATIONS = 50
-TOLERANCE_M = 1e-10
-"""Closure tolerance in metres (scaled with the model's length unit); angles in rad."""
+TOLERANCE = 1e-10
+"""Closure tolerance, unit-free: on length residuals divided by the model size (1e-10 model
+sizes; 6.9e-11 m for the bundled 2PUS-2PRS), on angle residuals in rad. The same in every
+length unit, so a pose closes (or not) in m and in mm alike."""
+RANK_RCOND = 1e-9
+"""Relative singular-value threshold of the numerical rank of a unit-free Jacobian."""
+SANE = 1e150
+"""Largest magnitude of a weighted residual or Jacobian entry handed to LAPACK (beyond it, or
+non-finite, the solve stops: LAPACK does not return on non-finite input)."""
 
 
 def constraint_residual(clm, data, cdatas, q, extra_rows=0):
@@ -39,45 +46,70 @@ def constraint_residual(clm, data, cdatas, q, extra_rows=0):
     return res, jac
 
 
+def unit_free_jacobian(clm, q):
+    """The loop-constraint Jacobian at ``q`` made unit-free, ``W_r J_c W_q^-1`` (length rows and
+    length columns divided by / multiplied by the model size): its rank and singular values
+    are the same in every length unit. An InputError-free ClosureError if it is not finite."""
+    data, cdatas = clm.new_data()
+    _, jac = constraint_residual(clm, data, cdatas, q)
+    free = clm.constraint_weights[:, None] * jac / clm.step_weights[None, :]
+    if not _sane(free):
+        raise ClosureError("the loop-constraint Jacobian is not finite at this configuration")
+    return free
+
+
+def rank(matrix, rcond=RANK_RCOND):
+    """Numerical rank: singular values above ``rcond`` times the largest."""
+    sv = np.linalg.svd(matrix, compute_uv=False)
+    return int(np.sum(sv > rcond * max(sv[0], 1e-300))) if sv.size else 0
+
+
 def loop_residuals(clm, residual):
     """Split a stacked residual into one norm per loop."""
     return [float(np.linalg.norm(residual[a:b])) for a, b in clm.loop_rows]
 
 
 def gauss_newton(
-    evaluate,
-    q0,
-    integrate,
-    tolerance,
-    weights,
-    step_weights,
-    square=False,
-    max_iterations=MAX_ITERATIONS,
+    evaluate, q0, integrate, weights, step_weights, square=False, max_iterations=MAX_ITERATIONS
 ):
     """Minimise ``|W r(q)|`` from ``q0`` by least-squares steps with backtracking.
 
     ``evaluate(q) -> (r, J)``; ``integrate(q, dq) -> q'``; ``weights`` makes the residual
-    unit-free (1/L on length rows, 1 on angle rows) so that mm and m models take the same steps.
-    ``step_weights`` likewise over the tangent space (1/L on lengths).
-    ``square``: the problem is well-posed (as many independent rows as unknowns), so plain
-    Newton solves are used; otherwise minimum-norm least-squares steps (redundant loops).
-    Returns ``(q, r, iterations)``; the caller decides whether ``r`` is small enough.
+    unit-free (1/L on length rows, 1 on angle rows) so that mm and m models take the same steps
+    and meet the same :data:`TOLERANCE`. ``step_weights`` likewise over the tangent space (1/L
+    on lengths). ``square``: the problem is well-posed (as many independent rows as unknowns),
+    so plain Newton solves are used; otherwise minimum-norm least-squares steps (redundant
+    loops). At most ``max_iterations`` steps, each with at most 11 halvings.
+
+    Returns ``(q, r, converged)``. A residual or Jacobian that is not finite or beyond
+    :data:`SANE` ends the solve unconverged before it reaches LAPACK.
     """
     q = q0
     r, jac = evaluate(q)
-    for it in range(max_iterations):
-        if np.max(np.abs(r)) <= tolerance:
-            return q, r, it
+    for _ in range(max_iterations):
+        if not _sane(weights * r, weights[:, None] * jac):
+            return q, r, False
+        if np.max(np.abs(weights * r)) <= TOLERANCE:
+            return q, r, True
         step = _newton_step(weights[:, None] * jac, -weights * r, square, step_weights)
-        alpha, merit = 1.0, np.linalg.norm(weights * r)
+        alpha, merit = 1.0, _merit(weights * r)
         while True:
             q_new = integrate(q, alpha * step)
             r_new, jac_new = evaluate(q_new)
-            if np.linalg.norm(weights * r_new) < merit or alpha < 1e-3:
+            if _merit(weights * r_new) < merit or alpha < 1e-3:
                 break
             alpha *= 0.5
         q, r, jac = q_new, r_new, jac_new
-    return q, r, max_iterations
+    return q, r, bool(_sane(weights * r, jac) and np.max(np.abs(weights * r)) <= TOLERANCE)
+
+
+def _merit(weighted_residual):
+    """``|W r|``, or inf where it is not sane (no overflow warning, never chosen)."""
+    return float(np.linalg.norm(weighted_residual)) if _sane(weighted_residual) else np.inf
+
+
+def _sane(*arrays):
+    return all(np.all(np.isfinite(a)) and np.max(np.abs(a), initial=0.0) <= SANE for a in arrays)
 
 
 def _newton_step(jac, rhs, square, step_weights):
@@ -92,9 +124,10 @@ def _newton_step(jac, rhs, square, step_weights):
         except np.linalg.LinAlgError:
             pass
     try:
-        return np.linalg.lstsq(jac, rhs, rcond=1e-9)[0]
+        step = np.linalg.lstsq(jac, rhs, rcond=1e-9)[0]
     except np.linalg.LinAlgError:
         return np.zeros(jac.shape[1])
+    return step if np.all(np.isfinite(step)) else np.zeros(jac.shape[1])
 
 
 def _integrate(clm):
@@ -102,6 +135,12 @@ def _integrate(clm):
 
 
 def _fail(clm, r, what):
+    if not _sane(r):
+        raise ClosureError(
+            f"{what} does not close: the loop residual is not finite (a joint value "
+            "or length out of range)",
+            residual=r,
+        )
     per_loop = loop_residuals(clm, r[: clm.n_constraint_rows])
     worst = int(np.argmax(per_loop)) if per_loop else None
     loop = clm.loops[worst].name if worst is not None else None
@@ -119,15 +158,14 @@ def _fail(clm, r, what):
 def close_loops(clm, q0):
     """Close every loop from ``q0`` with nothing else imposed (minimum-norm steps)."""
     data, cdatas = clm.new_data()
-    q, r, _ = gauss_newton(
+    q, r, converged = gauss_newton(
         lambda q: constraint_residual(clm, data, cdatas, q),
         q0,
         _integrate(clm),
-        clm.tolerance,
         clm.constraint_weights,
         clm.step_weights,
     )
-    if np.max(np.abs(r)) > clm.tolerance:
+    if not converged:
         _fail(clm, r, "the home configuration")
     return q
 
@@ -180,10 +218,10 @@ def close_at_pose(clm, pose, q0, work=None):
     indices = np.array(clm.motion.independent)
     evaluate = _pose_residual(clm, data, cdatas, np.asarray(pose, float), indices)
     weights = np.concatenate([clm.constraint_weights, np.where(indices < 3, 1 / clm.size, 1.0)])
-    q, r, _ = gauss_newton(
-        evaluate, q0, _integrate(clm), clm.tolerance, weights, clm.step_weights, square=True
+    q, r, converged = gauss_newton(
+        evaluate, q0, _integrate(clm), weights, clm.step_weights, square=True
     )
-    if np.max(np.abs(r)) > clm.tolerance:
+    if not converged:
         _fail(clm, r, "the pose")
     return q, pose_coordinates(clm, data)
 
@@ -204,9 +242,9 @@ def close_at_actuators(clm, q_actuated, q0, work=None):
 
     act_weights = np.where(clm.length_q[clm.actuated_idx_q], 1 / clm.size, 1.0)
     weights = np.concatenate([clm.constraint_weights, act_weights])
-    q, r, _ = gauss_newton(
-        evaluate, q0, _integrate(clm), clm.tolerance, weights, clm.step_weights, square=True
+    q, r, converged = gauss_newton(
+        evaluate, q0, _integrate(clm), weights, clm.step_weights, square=True
     )
-    if np.max(np.abs(r)) > clm.tolerance:
+    if not converged:
         _fail(clm, r, "the actuator position")
     return q, pose_coordinates(clm, data)

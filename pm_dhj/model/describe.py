@@ -3,18 +3,16 @@
 import numpy as np
 import pinocchio as pin
 
-from ..kinematics.closure import constraint_residual
+from ..kinematics.closure import rank, unit_free_jacobian
 
 
 def locked_mobility(clm, q):
     """DoF left at ``q`` when the actuated joints are locked: 0 for a well-actuated mechanism
-    away from singularities; > 0 at a parallel (type II) singularity or with idle joints."""
-    data, cdatas = clm.new_data()
-    _, jac = constraint_residual(clm, data, cdatas, q)
+    away from singularities; > 0 at a parallel (type II) singularity or with idle joints.
+    Computed on the unit-free constraint Jacobian, so the same in every length unit."""
     selector = np.zeros((clm.n_actuated, clm.model.nv))
     selector[np.arange(clm.n_actuated), clm.actuated_idx_v] = 1.0
-    sv = np.linalg.svd(np.vstack([jac, selector]), compute_uv=False)
-    return clm.model.nv - int(np.sum(sv > 1e-9 * sv[0]))
+    return clm.model.nv - rank(np.vstack([unit_free_jacobian(clm, q), selector]))
 
 
 def mobility_verdict(clm, locked):

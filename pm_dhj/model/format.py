@@ -31,6 +31,7 @@ from lxml import etree
 
 from ..conventions import POSE_COORDS
 from ..errors import ModelError
+from ..validate import MAX_SI
 
 NS = "https://github.com/pm-dhj/closed-loop-urdf"
 NSMAP = {"pm": NS}
@@ -127,6 +128,10 @@ def _floats(path, element, name, count, default=None):
         ) from None
     if len(values) != count or not np.all(np.isfinite(values)):
         raise ModelError(f"{_where(path, element)}: {name}={text!r} is not {count} finite numbers")
+    if np.max(np.abs(values)) > MAX_SI:
+        raise ModelError(
+            f"{_where(path, element)}: {name}={text!r} is beyond {MAX_SI:g} (SI units)"
+        )
     return values
 
 

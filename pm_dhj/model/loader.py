@@ -22,6 +22,7 @@ from ..errors import ClosureError, InputError, ModelError, UnreachablePoseError
 from ..kinematics import closure
 from ..kinematics.screws import build_limbs, evaluate_poses
 from ..units import length_scale
+from ..validate import MAX_SI
 from .format import LOOP_TYPES, read_spec, read_urdf_tree
 
 _LENGTH_Q = {"JointModelFreeFlyer": 3, "JointModelPlanar": 2, "JointModelTranslation": 3}
@@ -116,10 +117,6 @@ class ClosedLoopModel:
     @property
     def n_actuated(self):
         return len(self.actuated)
-
-    @property
-    def tolerance(self):
-        return closure.TOLERANCE_M * length_scale(self.length_unit)
 
     @cached_property
     def loop_rows(self):
@@ -262,7 +259,23 @@ def _build_pinocchio(path):
         raise ModelError(
             f"{path}: Pinocchio cannot build the kinematic tree: {detail or error}"
         ) from None
+    _check_placements(path, model)
     return model
+
+
+def _check_placements(path, model):
+    """Every joint and frame origin finite and within :data:`MAX_SI` metres (SI, as written)."""
+    placements = [
+        (f"joint {model.names[j]!r}", model.jointPlacements[j]) for j in range(1, model.njoints)
+    ]
+    placements += [(f"frame {f.name!r}", f.placement) for f in model.frames]
+    for what, placement in placements:
+        values = np.concatenate([placement.translation, placement.rotation.ravel()])
+        if not np.all(np.isfinite(values)) or np.max(np.abs(placement.translation)) > MAX_SI:
+            raise ModelError(
+                f"{path}: the origin of {what} is not finite or beyond {MAX_SI:g} m: "
+                f"{placement.translation.tolist()}"
+            )
 
 
 def _build_visual(path, model):
@@ -384,7 +397,10 @@ def _home_and_mobility(path, clm, spec, scale):
         raise ModelError(
             f"{path}: the loops do not close near the home configuration: {exc}"
         ) from None
-    clm.mobility = mobility(clm, clm.q_home)
+    try:
+        clm.mobility = mobility(clm, clm.q_home)
+    except ClosureError as exc:
+        raise ModelError(f"{path}: at the home configuration: {exc}") from None
     if clm.home_pose is None and clm.platform is not None:
         data, _ = clm.new_data()
         pin.framesForwardKinematics(clm.model, data, clm.q_home)
@@ -413,12 +429,9 @@ def _place_platform(clm, q, pose):
 
 
 def mobility(clm, q):
-    """``nv - rank(J_c)`` of the loop-constraint Jacobian at ``q``."""
-    data, cdatas = clm.new_data()
-    _, jac = closure.constraint_residual(clm, data, cdatas, q)
-    sv = np.linalg.svd(jac, compute_uv=False)
-    rank = int(np.sum(sv > 1e-9 * max(sv[0], 1e-300)))
-    return clm.model.nv - rank
+    """``nv - rank(J_c)`` of the unit-free loop-constraint Jacobian at ``q`` (the same in every
+    length unit)."""
+    return clm.model.nv - closure.rank(closure.unit_free_jacobian(clm, q))
 
 
 __all__ = ["load", "ClosedLoopModel", "mobility"]

@@ -19,7 +19,11 @@ from ..dhj.indices import global_conditioning_index
 from ..errors import InputError
 from ..model.registry import mechanism as find_mechanism
 from ..units import length_scale, parse_units
+from ..validate import MAX_POSES, MAX_SI, check_count, real_array
 from .grid import as_grid
+
+MAX_DESIGNS = 100_000
+"""Most designs one grid study evaluates."""
 
 METRICS = ("gci_Jdh", "gci_G", "median_cond_Jdh", "reach", "singular")
 
@@ -61,18 +65,19 @@ def design_grid(name, parameters):
         raise InputError(
             f"give at least one parameter range to study; {name} has {', '.join(allowed)}"
         )
+    axes = {}
     for param, values in parameters.items():
         if param not in allowed:
             raise InputError(f"{param!r} is no design parameter of {name} ({', '.join(allowed)})")
-        values = np.atleast_1d(np.asarray(values, dtype=float))
-        if not values.size or not np.all(values > 0):
+        axes[param] = np.atleast_1d(real_array(values, param))
+        if not axes[param].size or not np.all((axes[param] > 0) & (axes[param] <= MAX_SI)):
             raise InputError(
-                f"{param}: design values must be positive lengths, got {values.tolist()}"
+                f"{param}: design values must be positive lengths up to {MAX_SI:g} m, got "
+                f"{axes[param].tolist()[:8]}"
             )
-    names = tuple(parameters)
-    designs = np.array(
-        list(itertools.product(*(np.atleast_1d(np.asarray(parameters[n], float)) for n in names)))
-    )
+    check_count(int(np.prod([len(v) for v in axes.values()])), MAX_DESIGNS, "designs")
+    names = tuple(axes)
+    designs = np.array(list(itertools.product(*(axes[n] for n in names))))
     return cls, names, designs
 
 
@@ -112,7 +117,9 @@ def design_study(
     """
     units = parse_units(units)
     cls, names, designs = design_grid(mechanism, parameters)
-    poses = as_grid(grid).poses().reshape(-1, 6)
+    grid = as_grid(grid)
+    check_count(grid.size, MAX_POSES, "workspace poses")
+    poses = grid.poses().reshape(-1, 6)
     metrics = {u: {m: np.full(len(designs), np.nan) for m in METRICS} for u in units}
     used = selection
     for k, values in enumerate(tqdm(designs, desc="designs", disable=not progress, leave=False)):

@@ -6,6 +6,7 @@ unit of work for parallel jobs, progress and partial results: a Ctrl-C keeps eve
 row. One bad pose never stops a sweep; it is marked ``unreachable`` or ``singular``.
 """
 
+import os
 import pickle
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -16,11 +17,14 @@ from tqdm import tqdm
 
 from ..conventions import scale_poses
 from ..dhj.evaluate import evaluate_state, selection_of
+from ..dhj.selection import check_selection
+from ..errors import InputError
 from ..io.tables import write_csv
 from ..kinematics.engine import Engine
 from ..model.registry import make_engine
 from ..units import length_scale, parse_units
-from .grid import Grid, as_grid
+from ..validate import MAX_POSES, check_count, check_pose_magnitudes
+from .grid import AXES, Grid, as_grid
 from .selection_study import study
 
 STATUS_SKIPPED = "skipped"
@@ -215,6 +219,8 @@ def sweep(
     spec = engine_recipe(model, engine, ra=ra, rb=rb, l=l, h=h)
     probe = _engine(spec, units[0])
     selection = selection_of(probe, selection)
+    _check_inputs(probe, grid, units, selection)
+    jobs = _check_jobs(jobs, grid.size // max(len(grid.ry), 1))
     data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names))
     result = SweepResult(
         grid,
@@ -242,6 +248,30 @@ def sweep(
     if study_selections and not result.interrupted:
         result.selection_study = study(result)
     return result
+
+
+def _check_inputs(probe, grid, units, selection):
+    """Refuse at once what would fail pose by pose: a selection of the wrong shape, a grid too
+    large for memory, poses far outside the model."""
+    check_selection(selection, len(probe.point_names), probe.motion)
+    check_count(grid.size, MAX_POSES, "grid poses")
+    extremes = np.array([[0.0] + [np.abs(getattr(grid, a)).max() for a in AXES] + [0.0]])
+    check_pose_magnitudes(scale_poses(extremes, length_scale(units[0])), probe.size, units[0])
+
+
+def _check_jobs(jobs, n_rows):
+    """Worker processes: a whole number from 1 to 4 per core, at most one per grid row."""
+    cores = os.cpu_count() or 1
+    if (
+        isinstance(jobs, bool)
+        or not isinstance(jobs, (int, np.integer))
+        or not 1 <= jobs <= 4 * cores
+    ):
+        raise InputError(
+            f"jobs: {jobs!r}; give a whole number from 1 to {4 * cores} "
+            f"(4 per core, {cores} cores here)"
+        )
+    return int(min(jobs, max(n_rows, 1)))
 
 
 def _run_rows(spec, units, selection, rows, jobs):

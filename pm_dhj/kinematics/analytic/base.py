@@ -12,6 +12,7 @@ import numpy as np
 from ...conventions import euler_xyz_to_matrix
 from ...errors import InputError, Problem
 from ...units import length_scale
+from ...validate import positive_length, real_array
 from ..engine import ClosedFormIK, KinematicState
 
 
@@ -84,6 +85,16 @@ class AnalyticModel:
     kind = "analytic"
     continuation = False
     registry_name = ""
+
+    def __post_init__(self):
+        """Every length a real, finite, positive number (up to 1e6), every angle real and finite:
+        a bad geometry is an InputError naming the field, not a NaN later."""
+        for f in fields(self):
+            if f.name in self.length_fields():
+                positive_length(getattr(self, f.name), f"{type(self).__name__}.{f.name}")
+            elif f.name in self._not_lengths:
+                real_array(getattr(self, f.name), f"{type(self).__name__}.{f.name}")
+        length_scale(self.length_unit)
 
     @classmethod
     def length_fields(cls):
