@@ -9,6 +9,7 @@ import sys
 
 from .. import __version__
 from ..errors import PmDhjError
+from ..processes import Terminated, sigterm_as_interrupt
 from . import compare, info, jacobian, model, optimize, selections, show, sweep
 from .options import Parser
 
@@ -32,10 +33,13 @@ def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(sys.argv[1:] if argv is None else list(argv))
     try:
-        return args.func(args) or 0
+        with sigterm_as_interrupt():
+            return args.func(args) or 0
     except PmDhjError as exc:
         parser.exit(2, f"pm-dhj: error: {exc}\n")
     except OSError as exc:
         parser.exit(2, f"pm-dhj: error: {exc.filename or ''}: {exc.strerror or exc}\n")
+    except Terminated:
+        parser.exit(143, "pm-dhj: terminated\n")
     except KeyboardInterrupt:
         parser.exit(130, "pm-dhj: interrupted\n")

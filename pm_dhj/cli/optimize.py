@@ -1,6 +1,7 @@
 """CLI, ``pm-dhj optimize``: a design study over architecture parameters, ranked by GCI(J_dh)."""
 
 from ..errors import InputError
+from ..io.atomic import output_folder
 from ..io.design_report import write_outputs
 from ..model.registry import MECHANISMS, mechanism
 from ..study.designs import design_study
@@ -49,6 +50,7 @@ def add_parser(sub):
 
 
 def run(args):
+    output_folder(args.out)
     if args.model not in MECHANISMS:
         raise InputError(
             f"--model {args.model!r}: design studies use the closed forms: {', '.join(MECHANISMS)}"

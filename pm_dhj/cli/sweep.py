@@ -3,6 +3,7 @@
 import sys
 
 from ..errors import InputError
+from ..io.atomic import output_folder
 from ..io.sweep_report import fmt, write_outputs
 from ..model.loader import load
 from ..model.registry import resolve_model
@@ -50,6 +51,7 @@ def add_parser(sub):
 
 
 def _check(args):
+    output_folder(args.out)
     if args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}")
     if args.html and not args.meshcat:
@@ -107,5 +109,5 @@ def run(args):
             "interrupted: partial results written (poses not computed are marked 'skipped')",
             file=sys.stderr,
         )
-        return 130
+        return 143 if result.interrupted == "SIGTERM" else 130
     return 0

@@ -6,9 +6,9 @@ unit of work for parallel jobs, progress and partial results: a Ctrl-C keeps eve
 row. One bad pose never stops a sweep; it is marked ``unreachable`` or ``singular``.
 """
 
+import multiprocessing
 import os
 import pickle
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from functools import partial
 
@@ -22,6 +22,7 @@ from ..errors import InputError
 from ..io.tables import write_csv
 from ..kinematics.engine import Engine
 from ..model.registry import make_engine
+from ..processes import Terminated, worker_init
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, check_count, check_pose_magnitudes
 from .grid import AXES, Grid, as_grid
@@ -122,7 +123,8 @@ class SweepResult:
 
     Angles in rad; lengths in that unit. ``status`` is ``ok``, ``unreachable``, ``singular``,
     ``invalid-selection``, ``error`` (an unexpected failure in that row, message in
-    ``problems``) or ``skipped`` (not computed: the sweep was interrupted).
+    ``problems``) or ``skipped`` (not computed: the sweep was interrupted). ``interrupted``
+    is ``""``, or the signal that stopped the sweep (``"SIGINT"``, ``"SIGTERM"``).
     """
 
     grid: Grid
@@ -134,7 +136,7 @@ class SweepResult:
     n_actuated: int
     data: dict
     problems: dict
-    interrupted: bool = False
+    interrupted: str = ""
     selection_study: list = None
 
     def to_csv(self, path):
@@ -241,8 +243,8 @@ def sweep(
         for index, unit, row in _run_rows(spec, units, selection, rows, jobs):
             _store(data, problems, index, unit, row)
             bar.update(1)
-    except KeyboardInterrupt:
-        result.interrupted = True
+    except KeyboardInterrupt as exc:
+        result.interrupted = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
     finally:
         bar.close()
     if study_selections and not result.interrupted:
@@ -281,16 +283,30 @@ def _run_rows(spec, units, selection, rows, jobs):
         for start in range(0, len(rows), block):
             yield from _worker_rows(spec, units, selection, rows[start : start + block], warm)
         return
-    bounds = np.linspace(0, len(rows), jobs * 4 + 1).astype(int)
-    chunks = [rows[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [
-            pool.submit(_worker_rows, spec, units, selection, chunk) for chunk in chunks if chunk
-        ]
-        try:
-            for fut in as_completed(futures):
-                yield from fut.result()
-        except KeyboardInterrupt:
-            for fut in futures:
-                fut.cancel()
-            raise
+    yield from _parallel_rows(spec, units, selection, rows, jobs)
+
+
+def _parallel_rows(spec, units, selection, rows, jobs):
+    """Rows shared among ``jobs`` worker processes, in chunks (the unit of work kept on Ctrl-C).
+
+    Workers ignore SIGINT and die with this process (:func:`pm_dhj.processes.worker_init`);
+    on Ctrl-C or SIGTERM here they are terminated and the finished chunks are kept.
+    """
+    n_chunks = min(len(rows), max(4 * jobs, len(rows) // 8))
+    bounds = np.linspace(0, len(rows), n_chunks + 1).astype(int)
+    chunks = [(spec, units, selection, rows[a:b]) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+    pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(),))
+    try:
+        for out in pool.imap_unordered(_chunk_job, chunks):
+            yield from out
+    except BaseException:
+        pool.terminate()
+        raise
+    else:
+        pool.close()
+    finally:
+        pool.join()
+
+
+def _chunk_job(args):
+    return _worker_rows(*args)

@@ -9,12 +9,13 @@ Run by :class:`pm_dhj.viz.viewer.LocalMeshcatServer`; not meant to be started by
 """
 
 import argparse
-import os
 import sys
+from pathlib import Path
 
-import tornado.ioloop
 import tornado.web
 from meshcat.servers import zmqserver
+
+from ..processes import watch_parent
 
 
 class LoopbackApplication(tornado.web.Application):
@@ -52,14 +53,6 @@ class LoopbackBridge(zmqserver.ZMQWebSocketBridge):
         )
 
 
-def _exit_with_parent(bridge, parent_pid):
-    def check():
-        if os.getppid() != parent_pid:
-            bridge.ioloop.stop()
-
-    tornado.ioloop.PeriodicCallback(check, 250).start()
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--page", required=True, help="HTML file served at /pm_dhj.html")
@@ -74,11 +67,15 @@ def main(argv=None):
     bridge.web_url = page_url
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={page_url}", flush=True)
-    _exit_with_parent(bridge, args.parent_pid)
+    # the loop is stopped from the watcher thread through the loop's own thread-safe callback
+    watch_parent(args.parent_pid, lambda: bridge.ioloop.add_callback(bridge.ioloop.stop))
     try:
         bridge.run()
     except KeyboardInterrupt:
         pass
+    finally:
+        # the page is this server's: it goes with it, even when the parent was SIGKILLed
+        Path(args.page).unlink(missing_ok=True)
     return 0
 
 

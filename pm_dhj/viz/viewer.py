@@ -43,6 +43,7 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from ..errors import PmDhjError
 from ..io.atomic import atomic_write_text
+from ..processes import pid_alive
 
 COLORMAP = "viridis"
 SINGULAR_RGB = (1.0, 0.0, 1.0)
@@ -331,6 +332,19 @@ class _TimeoutWindow(meshcat.visualizer.ViewerWindow):
         )
 
 
+PAGE_PREFIX = "pm_dhj-page-"
+"""Temporary pages of the live server: ``pm_dhj-page-<pid>-*.html`` in the temp folder."""
+
+
+def remove_stale_pages():
+    """Remove live-server pages left by processes that are gone (their server removes its page
+    when it exits; this catches a server that was killed with its parent)."""
+    for page in Path(tempfile.gettempdir()).glob(f"{PAGE_PREFIX}*.html"):
+        pid = page.name[len(PAGE_PREFIX) :].split("-", 1)[0]
+        if not (pid.isdigit() and pid_alive(int(pid))):
+            page.unlink(missing_ok=True)
+
+
 class LocalMeshcatServer:
     """pm_dhj's meshcat server (:mod:`pm_dhj.viz.meshcat_server`) as a child process: loopback
     only, killed on exit.
@@ -339,8 +353,13 @@ class LocalMeshcatServer:
     """
 
     def __init__(self, legend="", zmq_port=None, http_port=None):
+        remove_stale_pages()
         self._page = tempfile.NamedTemporaryFile(
-            "w", suffix=".html", delete=False, encoding="utf-8"
+            "w",
+            prefix=f"{PAGE_PREFIX}{os.getpid()}-",
+            suffix=".html",
+            delete=False,
+            encoding="utf-8",
         )
         self._page.write(page_html("", legend, live=True))
         self._page.close()

@@ -6,8 +6,10 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.request
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -225,11 +227,21 @@ def test_live_viewer_is_loopback_only_and_leaves_no_orphan(sig):
     assert _gone(pid), "meshcat server survived its parent"
 
 
-def test_server_exits_when_its_parent_is_killed():
+def test_server_exits_when_its_parent_is_killed_and_takes_its_page():
     proc, _, pid = _start_show()
+    pages = list(Path(tempfile.gettempdir()).glob(f"{viewer.PAGE_PREFIX}{proc.pid}-*.html"))
+    assert len(pages) == 1
     proc.kill()
     proc.wait()
     assert _gone(pid, timeout=10)
+    assert not pages[0].exists(), "SIGKILL of show left its page behind"
+
+
+def test_stale_pages_of_dead_processes_are_removed():
+    stale = Path(tempfile.gettempdir()) / f"{viewer.PAGE_PREFIX}999999999-x.html"
+    stale.write_text("old")
+    viewer.remove_stale_pages()
+    assert not stale.exists()
 
 
 def test_busy_port_is_skipped():

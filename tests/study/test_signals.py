@@ -1,0 +1,128 @@
+"""Signals during long work: finished rows reach disk, no worker or temporary file is left."""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from pm_dhj.io.atomic import MANIFEST, atomic_folder
+from pm_dhj.processes import Terminated, deferred_signals, pid_alive
+
+SWEEP = [
+    sys.executable,
+    "-m",
+    "pm_dhj.cli",
+    "sweep",
+    "--rx",
+    "-50deg:50deg:101",
+    "--ry",
+    "-50deg:50deg:101",
+    "--z",
+    "150mm",
+    "--jobs",
+    "2",
+    "--no-progress",
+]
+
+
+def children(pid):
+    """Pids whose parent is ``pid`` (from /proc)."""
+    out = []
+    for status in Path("/proc").glob("[0-9]*/status"):
+        try:
+            fields = dict(
+                line.split(":\t", 1) for line in status.read_text().splitlines() if ":\t" in line
+            )
+        except OSError:
+            continue
+        if fields.get("PPid", "").strip() == str(pid):
+            out.append(int(status.parent.name))
+    return out
+
+
+def wait_for(predicate, timeout=60.0, step=0.05):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(step)
+    return False
+
+
+def start_sweep(out):
+    proc = subprocess.Popen(
+        SWEEP + ["--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    assert wait_for(lambda: len(children(proc.pid)) >= 2), "no workers started"
+    time.sleep(1.5)  # let some chunks finish
+    return proc, children(proc.pid)
+
+
+def statuses(out):
+    with open(out / "sweep.csv") as fh:
+        return [row["status"] for row in csv.DictReader(fh)]
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_interrupted_parallel_sweep_keeps_finished_rows_and_leaves_no_worker(tmp_path, sig, code):
+    out = tmp_path / "out"
+    proc, workers = start_sweep(out)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == code, err
+    assert "Traceback" not in err
+    assert wait_for(lambda: not any(pid_alive(w) for w in workers), timeout=10)
+    seen = statuses(out)
+    assert "ok" in seen and "skipped" in seen
+    assert not [p for p in out.iterdir() if p.name.startswith(".sweep-")]
+
+
+def test_sigkill_of_the_parent_takes_the_workers_with_it(tmp_path):
+    proc, workers = start_sweep(tmp_path / "out")
+    proc.kill()
+    proc.wait(timeout=10)
+    assert wait_for(lambda: not any(pid_alive(w) for w in workers), timeout=10), workers
+
+
+def test_deferred_signals_hold_sigint_until_the_block_ends():
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with deferred_signals():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            done.append(True)
+    assert done == [True]
+    with pytest.raises(Terminated):
+        with deferred_signals():
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.05)
+
+
+def test_a_signal_while_writing_still_installs_every_file(tmp_path):
+    with pytest.raises(KeyboardInterrupt):
+        with atomic_folder(tmp_path, prefix=".t-") as tmp:
+            (tmp / "a.csv").write_text("1")
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            (tmp / "b.png").write_text("2")
+    assert (tmp_path / "a.csv").read_text() == "1" and (tmp_path / "b.png").exists()
+    assert not list(tmp_path.glob(".t-*"))
+
+
+def test_an_output_folder_holds_one_run_and_stale_temporaries_are_swept(tmp_path):
+    (tmp_path / "mine.txt").write_text("not pm_dhj's")
+    stale = tmp_path / ".sweep-999999999-abcd"
+    stale.mkdir()
+    with atomic_folder(tmp_path, prefix=".sweep-") as tmp:
+        (tmp / "sweep.csv").write_text("1")
+        (tmp / "selections.csv").write_text("2")
+    assert not stale.exists() and (tmp_path / MANIFEST).exists()
+    with atomic_folder(tmp_path, prefix=".sweep-") as tmp:
+        (tmp / "sweep.csv").write_text("3")
+    assert not (tmp_path / "selections.csv").exists()
+    assert (tmp_path / "sweep.csv").read_text() == "3" and (tmp_path / "mine.txt").exists()
