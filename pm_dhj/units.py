@@ -58,7 +58,19 @@ def parse_quantity(text, kind, what="value"):
         )
     if not math.isfinite(value):
         raise InputError(f"{what}: {text!r} is not finite")
+    if kind == "angle" and not suffix and abs(value) > 2 * math.pi:
+        raise InputError(
+            f"{what}: {text} is {value:g} rad, more than a turn; bare angles are "
+            f"radians: did you mean {text.strip()}deg? (write {text.strip()}rad to "
+            "keep radians)"
+        )
     return value * table.get(suffix, 1.0)
+
+
+def _bare_turns(text):
+    """True for a unit-less number beyond 2 pi (a likely degree value given as radians)."""
+    match = _QUANTITY.match(str(text))
+    return bool(match) and not match.group(2) and abs(float(match.group(1))) > 2 * math.pi
 
 
 def coord_kind(name):
@@ -101,6 +113,12 @@ def parse_range(text, kind, what="range"):
         return np.array([parse_quantity(parts[0], kind, what)])
     if len(parts) != 3:
         raise InputError(f"{what}: {text!r} is neither a value nor start:stop:count")
+    if kind == "angle" and any(_bare_turns(p) for p in parts[:2]):
+        raise InputError(
+            f"{what}: {text} goes beyond a turn in bare radians: did you mean "
+            f"{parts[0].strip()}deg:{parts[1].strip()}deg:{parts[2].strip()}? "
+            "(write rad to keep radians)"
+        )
     start, stop = (parse_quantity(p, kind, what) for p in parts[:2])
     try:
         count = int(parts[2])

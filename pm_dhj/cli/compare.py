@@ -3,6 +3,7 @@
 import numpy as np
 
 from ..conventions import POSE_COORDS
+from ..dhj.evaluate import require_task
 from ..io.jsonable import print_json
 from ..study.compare import formulations_table, summarize_formulations
 from ..study.sweep import engine_recipe
@@ -45,7 +46,7 @@ def poses_from_args(args, home_si):
 
 def run(args):
     recipe = engine_recipe(args.model, args.engine)
-    poses = poses_from_args(args, np.asarray(recipe("m").home_pose, float))
+    poses = poses_from_args(args, np.asarray(require_task(recipe("m")).home_pose, float))
     table, selection, status = formulations_table(recipe, poses, args.selection)
     rows = summarize_formulations(table, status)
     name = str(args.model or "2pus-2prs")

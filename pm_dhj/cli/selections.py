@@ -2,6 +2,7 @@
 
 from ..conventions import POSE_COORDS
 from ..dhj.enumerate import selections_at
+from ..errors import InputError
 from ..io.jsonable import print_json
 from .jacobian import add_pose_option, engine_and_pose
 from .options import add_engine_options, add_json_option, add_unit_option
@@ -18,6 +19,8 @@ def add_parser(sub):
 
 
 def run(args):
+    if args.top is not None and args.top < 1:
+        raise InputError(f"--top must be at least 1, got {args.top}")
     engine, pose = engine_and_pose(args)
     found = selections_at(engine, pose)
     selections, total = found["selections"], len(found["selections"])

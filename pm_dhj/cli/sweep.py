@@ -68,13 +68,14 @@ def _first_problem(result, unit):
 def _print_summary(summary, result, out):
     for unit, pu in summary["per_unit"].items():
         c = pu["cond_Jdh"]
+        skipped = f" ({pu['n_skipped']} skipped, not computed)" if pu["n_skipped"] else ""
         print(
-            f"[{unit}] {pu['n_ok']}/{pu['n_poses']} poses ok, {100 * pu['share_singular']:.2f} % "
-            "singular; "
+            f"[{unit}] {pu['n_ok']}/{pu['n_finished']} finished poses ok of {pu['n_poses']}"
+            f"{skipped}, {100 * pu['share_singular']:.2f} % singular; "
             f"cond(J_dh) min {fmt(c['min'])} median {fmt(c['median'])}; GCI {fmt(pu['gci'])}; "
             f"cond(G) median {fmt(pu['cond_G']['median'])}"
         )
-        if not pu["n_ok"] and pu["n_poses"]:
+        if not pu["n_ok"] and pu["n_finished"]:
             print(f"[{unit}] no regular pose: {_first_problem(result, unit)}", file=sys.stderr)
     ui = summary.get("unit_invariance")
     if ui:
@@ -83,6 +84,14 @@ def _print_summary(summary, result, out):
             "unit invariance: cond(J_dh) max rel diff mm vs m "
             f"{fmt(ui['cond_Jdh_max_rel_diff_mm_vs_m'], 3)}; "
             f"cond(G) mm/m ratio {fmt(ratio['min'])}..{fmt(ratio['max'])}"
+        )
+    sel = summary.get("selection_study")
+    if sel:
+        print(
+            f"selection study: {sel['n_valid_selections']} valid selections; GCI "
+            f"{fmt(sel['gci']['min'])}..{fmt(sel['gci']['max'])}, median cond(J_dh) "
+            f"{fmt(sel['median_cond_Jdh']['min'])}..{fmt(sel['median_cond_Jdh']['max'])}; "
+            f"best {sel['best']}; 'same result' claim holds: {sel['same_result_claim_holds']}"
         )
     print(f"wrote {', '.join(summary['files'])} to {out}")
 

@@ -9,7 +9,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from ..conventions import POSE_COORDS
-from ..errors import InputError, Problem, SelectionError, UnreachablePoseError
+from ..errors import InputError, ModelError, Problem, SelectionError, UnreachablePoseError
 from ..spatial import point_velocity_matrix
 from ..validate import check_pose_magnitudes, check_poses
 from .forward_jacobian import (
@@ -143,9 +143,20 @@ class PoseJacobians:
         return record
 
 
+def require_task(engine):
+    """The engine, if it describes a task (platform, motion, points); else a ModelError: a model
+    without a platform loads and reports its mobility, but has no ``J_dh``."""
+    if engine.motion is None or engine.home_pose is None:
+        raise ModelError(
+            f"{engine.source}: no platform declared; only loading and mobility are "
+            "available (declare <pm:parallel_manipulator platform=... motion=...>)"
+        )
+    return engine
+
+
 def selection_of(engine, selection=None):
     """``selection``, else the engine's default; a SelectionError if neither exists."""
-    chosen = selection if selection is not None else engine.default_selection
+    chosen = selection if selection is not None else require_task(engine).default_selection
     if not chosen:
         raise SelectionError(
             f"{engine.name}: the model declares no default selection; give one, "

@@ -20,7 +20,14 @@ from .tables import CSV_NAME, SELECTIONS_NAME, write_csv, write_selection_csv
 
 matplotlib.use("Agg")  # files only, never a window
 SUMMARY_NAME, REPORT_NAME = "summary.json", "report.md"
-SINGULAR_COLOR, UNREACHABLE_COLOR, INVALID_COLOR = "#ff00ff", "#c8c8c8", "#ffa500"
+STATUS_COLORS = {
+    "singular": ("#ff00ff", "singular"),
+    "unreachable": ("#c8c8c8", "unreachable"),
+    "invalid-selection": ("#ffa500", "selection invalid"),
+    "error": ("#d62728", "error"),
+    "skipped": ("#9fd8ff", "skipped (not computed)"),
+}
+"""Map colour and legend text of every status but ``ok`` (which takes the colour scale)."""
 
 
 def _stats(values):
@@ -35,7 +42,9 @@ def _stats(values):
 
 
 def summarize(result):
-    """The numbers ``summary.json`` and ``report.md`` state."""
+    """The numbers ``summary.json`` and ``report.md`` state. ``n_poses`` counts the grid,
+    ``n_finished`` the poses computed (the rest ``n_skipped``, after an interruption); the
+    shares are of the finished poses."""
     per_unit = {}
     for unit in result.units:
         d, status = result.data[unit], result.data[unit]["status"]
@@ -43,7 +52,9 @@ def summarize(result):
         computed = status != "skipped"
         n = max(int(computed.sum()), 1)
         per_unit[unit] = {
-            "n_poses": int(computed.sum()),
+            "n_poses": int(status.size),
+            "n_finished": int(computed.sum()),
+            "n_skipped": int(status.size - computed.sum()),
             "n_ok": int(ok.sum()),
             "share_singular": float((status == "singular").sum() / n),
             "share_unreachable": float((status == "unreachable").sum() / n),
@@ -139,16 +150,19 @@ def _slice(result, unit, name):
     return result.data[unit][name][0, iz], result.data[unit]["status"][0, iz]
 
 
+def _slice_label(result):
+    g = result.grid
+    return f"y = {g.y[0] * 1000:g} mm, z = {g.z[len(g.z) // 2] * 1000:g} mm"
+
+
 def _heat_map(ax, result, unit, name, norm, label):
+    """One (rx, ry) map: ok poses on the colour scale, the others in their status colour.
+    Returns the mesh (for the colour bar) and the statuses shown."""
     values, status = _slice(result, unit, name)
     rx, ry = np.degrees(result.grid.rx), np.degrees(result.grid.ry)
     shown = np.ma.masked_where(status != "ok", values)
     mesh = ax.pcolormesh(ry, rx, shown, norm=norm, cmap="viridis", shading="nearest")
-    for state, color in (
-        ("singular", SINGULAR_COLOR),
-        ("unreachable", UNREACHABLE_COLOR),
-        ("invalid-selection", INVALID_COLOR),
-    ):
+    for state, (color, _) in STATUS_COLORS.items():
         mask = status == state
         if mask.any():
             ax.pcolormesh(
@@ -161,21 +175,24 @@ def _heat_map(ax, result, unit, name, norm, label):
     ax.set_xlabel("ry = psi (deg)")
     ax.set_ylabel("rx = theta (deg)")
     ax.set_title(label)
-    return mesh
+    return mesh, set(np.unique(status.astype(str)))
 
 
-def _legend(fig):
-    fig.legend(
-        handles=[
-            Patch(color=SINGULAR_COLOR, label="singular"),
-            Patch(color=UNREACHABLE_COLOR, label="unreachable"),
-            Patch(color=INVALID_COLOR, label="selection invalid"),
-        ],
-        loc="outside lower center",
-        ncol=3,
-        frameon=False,
-        fontsize=8,
-    )
+def _legend(fig, shown):
+    """The key of the status colours, for the statuses that appear (none: no legend)."""
+    handles = [
+        Patch(color=color, label=label)
+        for state, (color, label) in STATUS_COLORS.items()
+        if state in shown
+    ]
+    if handles:
+        fig.legend(
+            handles=handles,
+            loc="outside lower center",
+            ncol=len(handles),
+            frameon=False,
+            fontsize=8,
+        )
 
 
 def _norm(result, names_units):
@@ -189,21 +206,18 @@ def _norm(result, names_units):
 
 
 def plot_maps(result, folder):
-    """PNG heat maps: cond(G) per unit, cond(J_dh) of all units side by side. Returns file names."""
-    z_mid = result.grid.z[len(result.grid.z) // 2]
-    files = []
+    """PNG heat maps: cond(G) per unit on one shared colour scale (so the unit's effect shows),
+    cond(J_dh) of all units side by side. Returns the file names."""
+    files, where = [], _slice_label(result)
+    shared = _norm(result, [("cond_G", u) for u in result.units])
+    others = ", ".join(f"cond_G_{u}.png" for u in result.units)
     for unit in result.units:
         fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=100, layout="constrained")
-        mesh = _heat_map(
-            ax,
-            result,
-            unit,
-            "cond_G",
-            _norm(result, [("cond_G", unit)]),
-            f"cond(G), lengths in {unit}  (z = {z_mid * 1000:g} mm)",
+        mesh, shown = _heat_map(
+            ax, result, unit, "cond_G", shared, f"cond(G), lengths in {unit}  ({where})"
         )
-        fig.colorbar(mesh, ax=ax, label=f"cond(G) [{unit}] (log scale)")
-        _legend(fig)
+        fig.colorbar(mesh, ax=ax, label=f"cond(G) (log scale, one scale for {others})")
+        _legend(fig, shown)
         name = f"cond_G_{unit}.png"
         fig.savefig(Path(folder) / name)
         plt.close(fig)
@@ -216,11 +230,14 @@ def plot_maps(result, folder):
         squeeze=False,
         layout="constrained",
     )
-    norm = _norm(result, [("cond_Jdh", u) for u in result.units])
+    norm, shown = _norm(result, [("cond_Jdh", u) for u in result.units]), set()
     for ax, unit in zip(axes[0], result.units):
-        mesh = _heat_map(ax, result, unit, "cond_Jdh", norm, f"cond(J_dh), lengths in {unit}")
+        mesh, seen = _heat_map(
+            ax, result, unit, "cond_Jdh", norm, f"cond(J_dh), lengths in {unit}  ({where})"
+        )
+        shown |= seen
     fig.colorbar(mesh, ax=list(axes[0]), label="cond(J_dh) (unit-free, log scale)")
-    _legend(fig)
+    _legend(fig, shown)
     fig.savefig(Path(folder) / "cond_Jdh.png")
     plt.close(fig)
     files.append("cond_Jdh.png")
@@ -279,7 +296,15 @@ def report_markdown(summary, files):
         f"({summary['grid']['z_m']['count']}): {summary['grid']['n_poses']} poses per unit.",
     ]
     if summary["interrupted"]:
-        lines += ["", "**The sweep was interrupted: poses marked `skipped` were not computed.**"]
+        done = ", ".join(
+            f"{pu['n_finished']} of {pu['n_poses']} in {u}" for u, pu in summary["per_unit"].items()
+        )
+        lines += [
+            "",
+            f"**The sweep was interrupted ({summary['interrupted']}): {done} poses were "
+            "finished; the others are marked `skipped` and every number below is of the "
+            "finished poses only.**",
+        ]
     lines += ["", "| index | unit | min | median | max |", "|---|---|---|---|---|"]
     for unit, pu in summary["per_unit"].items():
         for name in ("cond_G", "cond_Jdh", "lci"):
@@ -289,12 +314,13 @@ def report_markdown(summary, files):
             )
     lines += [
         "",
-        "| unit | poses | GCI (mean LCI of J_dh) | singular | unreachable |",
+        "| unit | poses finished | GCI (mean LCI of J_dh) | singular | unreachable |",
         "|---|---|---|---|---|",
     ]
     for unit, pu in summary["per_unit"].items():
         lines.append(
-            f"| {unit} | {pu['n_poses']} | {fmt(pu['gci'])} | {100 * pu['share_singular']:.2f} % | "
+            f"| {unit} | {pu['n_finished']} of {pu['n_poses']} | {fmt(pu['gci'])} | "
+            f"{100 * pu['share_singular']:.2f} % | "
             f"{100 * pu['share_unreachable']:.2f} % |"
         )
     ui = summary.get("unit_invariance")
@@ -343,8 +369,9 @@ def report_markdown(summary, files):
     lines += [
         "",
         "Magenta: singular poses (G^T or J_dh loses rank); grey: unreachable; orange: selection "
-        "invalid. "
-        "Maps show the middle z slice (z does not change any Jacobian).",
+        "invalid; red: error; light blue: skipped (not computed). Maps show the first y and the "
+        "middle z slice (z does not change any Jacobian); both cond(G) maps share one colour "
+        "scale.",
         "",
     ]
     return "\n".join(lines)

@@ -6,6 +6,7 @@ reference pose) over the whole swept workspace, in every unit, and reports the s
 """
 
 import numpy as np
+from tqdm import tqdm
 
 from ..conventions import MotionType
 from ..dhj.enumerate import selection_candidates, square_selections, term_row
@@ -23,8 +24,9 @@ def reference_index(result, unit):
     return np.unravel_index(np.argmin(cond), cond.shape)
 
 
-def study(result):
-    """Per selection and unit: min / median / max cond(J_dh) and GCI over the ok poses."""
+def study(result, progress=False):
+    """Per selection and unit: min / median / max cond(J_dh) and GCI over the ok poses (a
+    progress bar over selections x units with ``progress``)."""
     motion = MotionType.parse(result.motion)
     unit0 = result.units[0]
     ref = reference_index(result, unit0)
@@ -35,12 +37,19 @@ def study(result):
     cands, note = selection_candidates(d0["points"][ref], motion)
     selections = square_selections(d0["points"][ref], motion, ja0, cands)
     texts = [s["selection"] for s in selections]
-    per_unit = {
-        unit: _conds_per_selection(
-            result.data[unit], result.valid(unit), motion, texts, result.n_actuated
-        )
-        for unit in result.units
-    }
+    with tqdm(
+        total=len(texts) * len(result.units),
+        unit="selection",
+        desc="selection study",
+        disable=not progress,
+        leave=False,
+    ) as bar:
+        per_unit = {
+            unit: _conds_per_selection(
+                result.data[unit], result.valid(unit), motion, texts, result.n_actuated, bar
+            )
+            for unit in result.units
+        }
     out = []
     for k, text in enumerate(texts):
         item = {"selection": text}
@@ -70,10 +79,11 @@ def _stat(func, values):
     return float(func(values)) if values.size else float("nan")
 
 
-def _conds_per_selection(data, ok, motion, texts, n_act):
+def _conds_per_selection(data, ok, motion, texts, n_act, bar):
     """cond(J_dh) (n_sel, n_ok) from the candidate rows' ``S V_p`` rows times ``J_a``."""
     gt, points = data["GT"][ok], data["points"][ok]
-    ja = forward_jacobian(gt, n_act, singular=is_singular(singular_values(gt)))
+    # ok poses are regular by the unit-free test of the evaluation
+    ja = forward_jacobian(gt, n_act, singular=np.zeros(len(gt), dtype=bool))
     row_texts = sorted({t.strip() for text in texts for t in text.split(";")})
     rows = {t: np.einsum("nj,njk->nk", term_row(points, t, motion), ja) for t in row_texts}
     conds = []
@@ -83,4 +93,5 @@ def _conds_per_selection(data, ok, motion, texts, n_act):
         sv = singular_values(np.where(finite[:, None, None], jdh, 0.0))
         cond = np.where(finite & ~is_singular(sv), condition_number(sv), np.inf)
         conds.append(cond)
+        bar.update(1)
     return np.array(conds)

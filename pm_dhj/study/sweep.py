@@ -248,7 +248,7 @@ def sweep(
     finally:
         bar.close()
     if study_selections and not result.interrupted:
-        result.selection_study = study(result)
+        result.selection_study = study(result, progress)
     return result
 
 

@@ -144,8 +144,16 @@ def test_interrupt_keeps_finished_rows(monkeypatch, tmp_path):
     status = result.data["m"]["status"]
     assert (status == "skipped").any() and (status == "ok").any()
     summary = write_outputs(result, tmp_path)
-    assert summary["interrupted"] and (tmp_path / "sweep.csv").exists()
-    assert "interrupted" in (tmp_path / "report.md").read_text()
+    assert summary["interrupted"] == "SIGINT" and (tmp_path / "sweep.csv").exists()
+    pu = summary["per_unit"]["m"]
+    assert pu["n_poses"] == small_grid().size == pu["n_finished"] + pu["n_skipped"]
+    assert 0 < pu["n_finished"] < pu["n_poses"]
+    report = (tmp_path / "report.md").read_text()
+    assert f"{pu['n_finished']} of {pu['n_poses']} in m" in report
+    # skipped poses have their own colour in the maps, and the legend says so
+    img = mpimg.imread(tmp_path / "cond_Jdh.png")[..., :3]
+    blue = np.abs(img - np.array([0x9F, 0xD8, 0xFF]) / 255).max(axis=-1) < 0.02
+    assert blue.sum() > 500
 
 
 def test_a_crashing_row_is_marked_and_the_sweep_goes_on(monkeypatch):
@@ -288,3 +296,25 @@ def test_to_csv_writes_the_same_table_as_the_outputs(outputs, generic_result, tm
     out, _ = outputs
     generic_result.to_csv(tmp_path / "again.csv")
     assert (tmp_path / "again.csv").read_text() == (out / "sweep.csv").read_text()
+
+
+def test_maps_share_one_cond_g_scale_and_name_their_slice(tmp_path):
+    result = pm_dhj.sweep(pm_dhj.Pm2PUS2PRS(), small_grid(), progress=False)
+    figs = []
+    real = pm_dhj.io.sweep_report.plt.Figure.savefig
+
+    def keep(fig, *args, **kwargs):
+        figs.append(fig)
+        return real(fig, *args, **kwargs)
+
+    pm_dhj.io.sweep_report.plt.Figure.savefig = keep
+    try:
+        pm_dhj.io.sweep_report.plot_maps(result, tmp_path)
+    finally:
+        pm_dhj.io.sweep_report.plt.Figure.savefig = real
+    limits = [fig.axes[0].collections[0].norm.vmax for fig in figs[:2]]
+    assert limits[0] == limits[1]  # cond_G_m.png and cond_G_mm.png: one colour scale
+    titles = [ax.get_title() for fig in figs for ax in fig.axes if ax.get_title()]
+    assert len(titles) == 4 and all("z = 200 mm" in t for t in titles), titles
+    legends = [t.get_text() for fig in figs for leg in fig.legends for t in leg.get_texts()]
+    assert "skipped (not computed)" not in legends and "error" not in legends
