@@ -22,13 +22,23 @@ MAX_COUNT = 1_000_000
 """Most values one range (``start:stop:count``) may give."""
 
 
+def _complex_or_text(values):
+    """True for text or complex numbers (which NumPy would silently cast or truncate)."""
+    if isinstance(values, (str, bytes)):
+        return True
+    try:
+        return bool(np.iscomplexobj(values))
+    except (TypeError, ValueError):  # ragged nesting: the float conversion will say so
+        return False
+
+
 def real_array(values, what):
     """``values`` as a float array of real finite numbers, or an InputError naming ``what``.
 
     >>> real_array([1, 2.5], "x").tolist()
     [1.0, 2.5]
     """
-    if isinstance(values, (str, bytes)) or np.iscomplexobj(values):
+    if _complex_or_text(values):
         raise InputError(f"{what}: {values!r} is not real numbers")
     try:
         array = np.asarray(values, dtype=float)
@@ -59,7 +69,7 @@ def check_poses(poses):
     >>> check_poses([0, 0, 0.15, 0, 0, 0]).shape
     (1, 6)
     """
-    if isinstance(poses, (str, bytes)) or np.iscomplexobj(poses):
+    if _complex_or_text(poses):
         raise InputError(
             "poses: not an array of numbers (real); give shape (N, 6): x, y, z, rx, ry, rz"
         )

@@ -1,5 +1,6 @@
 """CLI, ``pm-dhj show``: a Meshcat view of the PM at a pose, platform coloured by cond(J_dh)."""
 
+from ..errors import InputError
 from ..model.loader import load
 from ..model.registry import resolve_model
 from ..units import parse_pose, pose_vector
@@ -28,7 +29,7 @@ def add_parser(sub):
 
 def deliver(builder, legend, html_path, what):
     """Write ``html_path`` from a recorded scene, or serve it live until interrupted."""
-    if html_path:
+    if html_path is not None:
         window = RecordingWindow()
         builder(window)
         write_html(html_path, window, legend)
@@ -45,7 +46,14 @@ def deliver(builder, legend, html_path, what):
         )
 
 
+def check_html(path):
+    """``--html`` names a file when given (an empty name would silently serve instead)."""
+    if path is not None and not str(path).strip():
+        raise InputError("--html: the file name is empty; give e.g. --html view.html")
+
+
 def run(args):
+    check_html(args.html)
     scale = parse_cond_range(args.cond_range)
     clm = load(resolve_model(args.model))
     builder, legend, cond, status = pose_scene(

@@ -18,7 +18,7 @@ from .options import (
     add_units_option,
     grid_from_args,
 )
-from .show import deliver
+from .show import check_html, deliver
 
 
 def add_parser(sub):
@@ -52,9 +52,10 @@ def add_parser(sub):
 
 def _check(args):
     output_folder(args.out)
+    check_html(args.html)
     if args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}")
-    if args.html and not args.meshcat:
+    if args.html is not None and not args.meshcat:
         raise InputError("--html writes the Meshcat view of the sweep: give --meshcat too")
     if args.meshcat_frames < 1:
         raise InputError(f"--meshcat-frames must be at least 1, got {args.meshcat_frames}")

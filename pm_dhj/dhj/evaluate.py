@@ -11,7 +11,7 @@ import numpy as np
 from ..conventions import POSE_COORDS
 from ..errors import InputError, ModelError, Problem, SelectionError, UnreachablePoseError
 from ..spatial import point_velocity_matrix
-from ..validate import check_pose_magnitudes, check_poses
+from ..validate import check_pose_magnitudes, check_poses, real_array
 from .forward_jacobian import (
     forward_jacobian,
     is_singular,
@@ -230,7 +230,7 @@ def _pose_and_given(pose):
             raise InputError(
                 f"pose: unknown coordinates {sorted(unknown)}; use {', '.join(POSE_COORDS)}"
             )
-        array = np.array([pose.get(c, 0.0) for c in POSE_COORDS], dtype=float)
+        array = np.array([_coordinate(pose.get(c, 0.0), c) for c in POSE_COORDS])
         return check_poses(array)[0], tuple(pose)
     array = check_poses(pose)
     if len(array) != 1:
@@ -238,6 +238,13 @@ def _pose_and_given(pose):
             f"pose: {len(array)} poses given; query takes one (use evaluate for a batch)"
         )
     return array[0], tuple(c for c, v in zip(POSE_COORDS, array[0]) if v != 0.0)
+
+
+def _coordinate(value, name):
+    value = real_array(value, f"pose {name}")
+    if value.ndim:
+        raise InputError(f"pose {name}: {value.tolist()} is not one number")
+    return float(value)
 
 
 def check_dependent_coordinates(engine, pose, solved, given):
