@@ -53,6 +53,7 @@ def plot_designs(study, path):
         ax.set_xlabel(f"GCI of G, lengths in {unit}")
         ax.set_ylabel("GCI of J_dh (unit-free)")
         ax.set_title(f"{len(study.designs)} designs of {study.mechanism} ({unit})")
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:  # no design reaches the workspace: no legend
+            ax.legend(fontsize=8)
     fig.savefig(path)
     plt.close(fig)

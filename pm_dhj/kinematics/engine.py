@@ -38,7 +38,7 @@ class KinematicState:
         One per pose ("" where reachable); ``limb`` / ``loop`` name the culprit.
     configurations : array (N, nq), optional
         Full joint configuration per pose where the engine has one (URDF engine), to draw the
-        pose or to warm-start the next batch.
+        pose or to warm-start a later call.
     """
 
     pose: np.ndarray
@@ -48,12 +48,6 @@ class KinematicState:
     inverse_jacobian_t: np.ndarray
     problems: list
     configurations: Optional[np.ndarray] = None
-
-    def last_solution(self):
-        """The configuration of the last reachable pose (a warm start), or ``None``."""
-        if self.configurations is None or not self.reachable.any():
-            return None
-        return self.configurations[np.flatnonzero(self.reachable)[-1]]
 
 
 @dataclass(frozen=True)
@@ -119,8 +113,10 @@ class Engine(Protocol):
     size : float
         Characteristic length of the mechanism (length unit): makes tolerances unit-free.
     continuation : bool
-        True where poses are solved numerically, each from its neighbour's solution: callers
-        then evaluate grid rows in order and pass :meth:`KinematicState.last_solution` on.
+        True where the poses of a batch are solved numerically in order, each from its
+        neighbour's solution (the first from a fixed path out of the home configuration): the
+        result of a batch depends on that batch alone, and callers hand it poses that lie next
+        to one another (a grid row).
     """
 
     name: str

@@ -259,8 +259,11 @@ def _pose_kinematics(clm, data, q):
 
 
 def evaluate_poses(clm, poses, progress=None, warm_start=None):
-    """Close the loops pose by pose (warm start from the previous one, the first from
-    ``warm_start`` or the home configuration), then ``G^T`` batched."""
+    """Close the loops pose by pose (warm start from the previous one; the first from
+    ``warm_start``, or from :func:`seed_configuration`), then ``G^T`` batched.
+
+    Without ``warm_start`` the result depends on ``poses`` alone, however a sweep splits its
+    rows among processes."""
     if clm.platform is None:
         raise ModelError(
             f"{clm.path}: no platform declared; only loading and mobility are available"
@@ -278,7 +281,8 @@ def evaluate_poses(clm, poses, progress=None, warm_start=None):
     solved = poses.copy()
     reachable = np.zeros(n, dtype=bool)
     problems = [Problem("")] * n
-    guess, previous = (clm.q_home if warm_start is None else warm_start), None
+    guess = seed_configuration(clm, poses[0], work) if warm_start is None else warm_start
+    previous = None
     for i, pose in enumerate(poses):
         try:
             q, solved[i] = _close_with_retry(
@@ -299,6 +303,29 @@ def evaluate_poses(clm, poses, progress=None, warm_start=None):
         length = np.full(reachable.sum(), _characteristic_length(clm))
         gt[reachable] = inverse_jacobian_from_twists(twists, clm.limbs, counts, length)
     return KinematicState(solved, reachable, q_act, points, gt, problems, configurations)
+
+
+SEED_STEP_RAD = 0.15
+SEED_STEP_SIZES = 0.05
+SEED_MAX_STEPS = 40
+
+
+def seed_configuration(clm, pose, work):
+    """A closed configuration near ``pose`` reached from the home by continuation along the
+    straight line of poses (steps of at most 0.15 rad and 0.05 model sizes): deterministic,
+    and in the home's working mode. Where a step fails, the last closed configuration."""
+    home = np.asarray(clm.home_pose, dtype=float)
+    delta = np.asarray(pose, dtype=float) - home
+    spans = np.abs(delta) / np.r_[[SEED_STEP_SIZES * clm.size] * 3, [SEED_STEP_RAD] * 3]
+    steps = int(np.clip(np.ceil(spans[list(clm.motion.independent)].max(initial=0.0)), 1,
+                        SEED_MAX_STEPS))
+    q = clm.q_home
+    for t in np.arange(1, steps) / steps:  # the last step is the pose itself, left to the caller
+        try:
+            q = closure.close_at_pose(clm, home + t * delta, q, work)[0]
+        except ClosureError:
+            break
+    return q
 
 
 def _predict(clm, poses, i, guess, previous):

@@ -42,9 +42,8 @@ def engine_recipe(model=None, engine="generic", **geometry):
     return partial(make_engine, engine, model=None if model is None else str(model), **geometry)
 
 
-def _row_result(engine, poses_si, unit, selection, warm):
-    state = engine.evaluate(scale_poses(poses_si, length_scale(unit)), warm_start=warm.get(unit))
-    warm[unit] = state.last_solution()
+def _row_result(engine, poses_si, unit, selection):
+    state = engine.evaluate(scale_poses(poses_si, length_scale(unit)))
     ev = evaluate_state(state, engine.n_actuated, engine.motion, selection)
     return {
         "status": ev.status,
@@ -73,39 +72,38 @@ def _engine(recipe, unit):
     return _WORKER[key]
 
 
-def _worker_rows(spec, units, selection, rows, warm=None):
+def _worker_rows(spec, units, selection, rows):
     """Evaluate consecutive rows (engines cached per process).
 
-    Engines that close loops numerically go row by row, each row warm-starting the next;
-    closed-form engines take all the rows as one batch.
+    Engines that close loops numerically go row by row, and a row's result depends on that row
+    alone (the engine seeds its first pose deterministically), so any split of the rows among
+    processes gives the same numbers; closed-form engines take all the rows as one batch.
     """
-    warm = {} if warm is None else warm
     out = []
     for unit in units:
         engine = _engine(spec, unit)
         if not engine.continuation and len(rows) > 1:
-            batch = _row_result(engine, np.concatenate([p for _, p in rows]), unit, selection, warm)
+            batch = _row_result(engine, np.concatenate([p for _, p in rows]), unit, selection)
             out.extend(
                 (index, unit, _slice_rows(batch, k, len(poses)))
                 for k, (index, poses) in enumerate(rows)
             )
             continue
         out.extend(
-            (index, unit, _guarded_row(engine, poses, unit, selection, warm))
+            (index, unit, _guarded_row(engine, poses, unit, selection))
             for index, poses in rows
         )
     return out
 
 
-def _guarded_row(engine, poses, unit, selection, warm):
+def _guarded_row(engine, poses, unit, selection):
     """One row; an unexpected failure marks the row's poses ``error`` instead of ending the
     sweep."""
     try:
-        return _row_result(engine, poses, unit, selection, warm)
+        return _row_result(engine, poses, unit, selection)
     except (KeyboardInterrupt, SystemExit):
         raise
     except Exception as exc:  # a sweep never dies on one bad row: it is marked and reported
-        warm.pop(unit, None)
         msg = f"{type(exc).__name__}: {exc}"
         return {
             "status": np.full(len(poses), STATUS_ERROR, dtype=object),
@@ -278,10 +276,9 @@ def _check_jobs(jobs, n_rows):
 
 def _run_rows(spec, units, selection, rows, jobs):
     if jobs <= 1:
-        warm = {}
         block = 1 if _engine(spec, units[0]).continuation else 64
         for start in range(0, len(rows), block):
-            yield from _worker_rows(spec, units, selection, rows[start : start + block], warm)
+            yield from _worker_rows(spec, units, selection, rows[start : start + block])
         return
     yield from _parallel_rows(spec, units, selection, rows, jobs)
 

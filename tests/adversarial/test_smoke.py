@@ -1,4 +1,5 @@
-"""A sample of the adversarial suite in every test run (the full run's figures are in the README)."""
+"""A sample of the adversarial suite in every test run (the full run's figures: README)."""
+
 from tests.adversarial.suite import run_suite
 
 

@@ -2,9 +2,11 @@
 
 import csv
 import os
+import re
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -26,7 +28,6 @@ SWEEP = [
     "150mm",
     "--jobs",
     "2",
-    "--no-progress",
 ]
 
 
@@ -55,12 +56,32 @@ def wait_for(predicate, timeout=60.0, step=0.05):
 
 
 def start_sweep(out):
+    """A parallel sweep, returned once its workers run and some rows are finished (read off the
+    progress bar), so that a signal always lands mid-sweep, however loaded the machine."""
     proc = subprocess.Popen(
-        SWEEP + ["--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        SWEEP + ["--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE
     )
+    seen = []
+    reader = threading.Thread(
+        target=lambda: seen.extend(iter(lambda: proc.stderr.read(1), b"")), daemon=True
+    )
+    reader.start()
+
+    def rows_done():
+        counts = re.findall(rb"(\d+)/\d+ \[", b"".join(seen))
+        return bool(counts) and int(counts[-1]) >= 8
+
     assert wait_for(lambda: len(children(proc.pid)) >= 2), "no workers started"
-    time.sleep(1.5)  # let some chunks finish
-    return proc, children(proc.pid)
+    workers = children(proc.pid)
+    assert wait_for(rows_done, timeout=120), b"".join(seen)[-500:]
+    proc.reader, proc.seen = reader, seen
+    return proc, workers
+
+
+def finish(proc):
+    proc.wait(timeout=120)
+    proc.reader.join(timeout=10)
+    return b"".join(proc.seen).decode(errors="replace")
 
 
 def statuses(out):
@@ -73,7 +94,7 @@ def test_interrupted_parallel_sweep_keeps_finished_rows_and_leaves_no_worker(tmp
     out = tmp_path / "out"
     proc, workers = start_sweep(out)
     proc.send_signal(sig)
-    _, err = proc.communicate(timeout=120)
+    err = finish(proc)
     assert proc.returncode == code, err
     assert "Traceback" not in err
     assert wait_for(lambda: not any(pid_alive(w) for w in workers), timeout=10)
@@ -85,7 +106,7 @@ def test_interrupted_parallel_sweep_keeps_finished_rows_and_leaves_no_worker(tmp
 def test_sigkill_of_the_parent_takes_the_workers_with_it(tmp_path):
     proc, workers = start_sweep(tmp_path / "out")
     proc.kill()
-    proc.wait(timeout=10)
+    finish(proc)
     assert wait_for(lambda: not any(pid_alive(w) for w in workers), timeout=10), workers
 
 

@@ -159,10 +159,10 @@ def test_interrupt_keeps_finished_rows(monkeypatch, tmp_path):
 def test_a_crashing_row_is_marked_and_the_sweep_goes_on(monkeypatch):
     original = sweep_module._row_result
 
-    def crash_on_rx0(engine, poses, unit, selection, warm):
+    def crash_on_rx0(engine, poses, unit, selection):
         if poses[0, 3] == 0.0 and unit == "m":
             raise RuntimeError("boom")
-        return original(engine, poses, unit, selection, warm)
+        return original(engine, poses, unit, selection)
 
     monkeypatch.setattr(sweep_module, "_row_result", crash_on_rx0)
     result = pm_dhj.sweep(grid=small_grid(), progress=False)
@@ -318,3 +318,22 @@ def test_maps_share_one_cond_g_scale_and_name_their_slice(tmp_path):
     assert len(titles) == 4 and all("z = 200 mm" in t for t in titles), titles
     legends = [t.get_text() for fig in figs for leg in fig.legends for t in leg.get_texts()]
     assert "skipped (not computed)" not in legends and "error" not in legends
+
+
+def test_results_do_not_depend_on_the_number_of_jobs():
+    grid = {
+        "y": [0.0, 0.01],
+        "z": [0.15],
+        "rx": np.radians(np.linspace(-50, 50, 9)),
+        "ry": np.radians(np.linspace(-50, 50, 11)),
+    }
+    one = pm_dhj.sweep(None, grid, jobs=1, progress=False)
+    two = pm_dhj.sweep(None, grid, jobs=2, progress=False)
+    for unit in one.units:
+        a, b = one.data[unit], two.data[unit]
+        assert np.array_equal(a["status"], b["status"])
+        ok = a["status"] == "ok"
+        assert ok.sum() > 150
+        for name in ("cond_Jdh", "cond_G", "q", "GT"):
+            rel = np.abs(a[name][ok] - b[name][ok]) / np.maximum(np.abs(a[name][ok]), 1e-300)
+            assert np.nanmax(rel) <= 1e-13, name
