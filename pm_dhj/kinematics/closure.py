@@ -109,7 +109,8 @@ def _merit(weighted_residual):
 
 
 def _sane(*arrays):
-    return all(np.all(np.isfinite(a)) and np.max(np.abs(a), initial=0.0) <= SANE for a in arrays)
+    """True if every entry is finite and within :data:`SANE` (NaN fails the comparison)."""
+    return all(np.abs(a).max(initial=0.0) <= SANE for a in arrays)
 
 
 def _newton_step(jac, rhs, square, step_weights):

@@ -331,11 +331,10 @@ def seed_configuration(clm, pose, work):
 def _predict(clm, poses, i, guess, previous):
     """First-order continuation: where the last two poses were solved and the pose steps the
     same way again, extrapolate the joint step (halves Newton iterations along a grid line)."""
-    if (
-        previous is None
-        or i < 2
-        or not np.allclose(poses[i] - poses[i - 1], poses[i - 1] - poses[i - 2])
-    ):
+    if previous is None or i < 2:
+        return guess
+    step, last = poses[i] - poses[i - 1], poses[i - 1] - poses[i - 2]
+    if np.abs(step - last).max() > 1e-9 * (np.abs(last).max() + 1e-300):
         return guess
     return pin.integrate(clm.model, guess, pin.difference(clm.model, previous, guess))
 
