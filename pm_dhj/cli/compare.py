@@ -14,6 +14,7 @@ from .options import (
     add_json_option,
     add_selection_option,
     grid_from_args,
+    xacro_args_of,
 )
 
 
@@ -45,7 +46,7 @@ def poses_from_args(args, home_si):
 
 
 def run(args):
-    recipe = engine_recipe(args.model, args.engine)
+    recipe = engine_recipe(args.model, args.engine, xacro_args_of(args))
     poses = poses_from_args(args, np.asarray(require_task(recipe("m")).home_pose, float))
     table, selection, status = formulations_table(recipe, poses, args.selection)
     rows = summarize_formulations(table, status)

@@ -2,8 +2,8 @@
 
 from ..io.jsonable import print_json
 from ..model.describe import describe
-from ..model.loader import load
-from .options import add_json_option, add_unit_option
+from ..model.registry import load
+from .options import add_json_option, add_unit_option, add_xacro_option, xacro_args_of
 
 
 def add_parser(sub):
@@ -12,12 +12,13 @@ def add_parser(sub):
     )
     p.add_argument("path", help="closed-loop URDF (pm_dhj format, or Gepetto URDF + YAML)")
     add_unit_option(p)
+    add_xacro_option(p)
     add_json_option(p)
     p.set_defaults(func=run)
 
 
 def run(args):
-    info = describe(load(args.path, length_unit=args.unit))
+    info = describe(load(args.path, args.unit, xacro_args_of(args)))
     if args.json:
         print_json(info)
         return

@@ -13,6 +13,7 @@ from .options import (
     add_selection_option,
     add_unit_option,
     geometry_of,
+    xacro_args_of,
 )
 
 
@@ -42,7 +43,9 @@ def add_pose_option(parser):
 
 def engine_and_pose(args):
     """The engine of ``--engine/--model/--unit`` and ``--pose`` as a dict in that unit."""
-    engine = make_engine(args.engine, args.unit, args.model, **geometry_of(args))
+    engine = make_engine(
+        args.engine, args.unit, args.model, xacro_args_of(args), **geometry_of(args)
+    )
     given = parse_pose(args.pose)
     vector = pose_vector(given, args.unit)
     return engine, {c: vector[POSE_COORDS.index(c)] for c in given}

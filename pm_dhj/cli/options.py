@@ -5,12 +5,13 @@ import re
 
 import numpy as np
 
+from ..errors import InputError
 from ..model.registry import DEFAULT_MECHANISM, ENGINE_KINDS, MECHANISMS
 from ..study.grid import Grid
 from ..units import LENGTH_SCALE, parse_range
 
 MODEL_HELP = (
-    f"closed-loop URDF, or a bundled mechanism ({', '.join(MECHANISMS)}); "
+    f"closed-loop URDF or xacro, or a bundled mechanism ({', '.join(MECHANISMS)}); "
     f"default {DEFAULT_MECHANISM}"
 )
 
@@ -39,8 +40,30 @@ def add_engine_options(parser, geometry=True):
         "a bundled mechanism",
     )
     parser.add_argument("--model", default=None, help=MODEL_HELP)
+    add_xacro_option(parser)
     if geometry:
         add_geometry_options(parser, "analytic engine: ")
+
+
+def add_xacro_option(parser):
+    parser.add_argument(
+        "--xacro-arg",
+        action="append",
+        default=[],
+        metavar="NAME:=VALUE",
+        help="set an <xacro:arg> of a .xacro model (repeatable)",
+    )
+
+
+def xacro_args_of(args):
+    """``--xacro-arg NAME:=VALUE`` options as a dict (an InputError names a malformed one)."""
+    out = {}
+    for item in getattr(args, "xacro_arg", None) or []:
+        name, sep, value = item.partition(":=")
+        if not sep or not name.strip():
+            raise InputError(f"--xacro-arg {item!r}: write NAME:=VALUE, e.g. ra:=0.25")
+        out[name.strip()] = value
+    return out
 
 
 def add_geometry_options(parser, prefix=""):

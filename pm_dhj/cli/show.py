@@ -1,12 +1,11 @@
 """CLI, ``pm-dhj show``: a Meshcat view of the PM at a pose, platform coloured by cond(J_dh)."""
 
 from ..errors import InputError
-from ..model.loader import load
-from ..model.registry import resolve_model
+from ..model.registry import load
 from ..units import parse_pose, pose_vector
 from ..viz.scenes import parse_cond_range, pose_scene
 from ..viz.viewer import LocalMeshcatServer, RecordingWindow, serve_until_interrupted, write_html
-from .options import MODEL_HELP, add_selection_option
+from .options import MODEL_HELP, add_selection_option, add_xacro_option, xacro_args_of
 
 
 def add_parser(sub):
@@ -14,6 +13,7 @@ def add_parser(sub):
         "show", help="Meshcat view of the PM at a pose, platform coloured by cond(J_dh)"
     )
     p.add_argument("--model", default=None, help=MODEL_HELP)
+    add_xacro_option(p)
     p.add_argument(
         "--pose", required=True, help="e.g. y=0,z=150mm,rx=20deg,ry=-30deg (bare numbers SI)"
     )
@@ -55,7 +55,7 @@ def check_html(path):
 def run(args):
     check_html(args.html)
     scale = parse_cond_range(args.cond_range)
-    clm = load(resolve_model(args.model))
+    clm = load(args.model, xacro_args=xacro_args_of(args))
     builder, legend, cond, status = pose_scene(
         clm, pose_vector(parse_pose(args.pose)), args.selection, scale, args.pose
     )

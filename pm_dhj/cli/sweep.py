@@ -5,8 +5,7 @@ import sys
 from ..errors import InputError
 from ..io.atomic import output_folder
 from ..io.sweep_report import fmt, write_outputs
-from ..model.loader import load
-from ..model.registry import resolve_model
+from ..model.registry import load
 from ..study.sweep import sweep
 from ..units import parse_units
 from ..viz.scenes import sweep_scene
@@ -17,6 +16,7 @@ from .options import (
     add_selection_option,
     add_units_option,
     grid_from_args,
+    xacro_args_of,
 )
 from .show import check_html, deliver
 
@@ -109,10 +109,12 @@ def run(args):
         args.jobs,
         not args.no_progress,
         study,
+        xacro_args=xacro_args_of(args),
     )
     _print_summary(write_outputs(result, args.out), result, args.out)
     if args.meshcat and not result.interrupted:
-        builder, legend = sweep_scene(result, load(resolve_model(args.model)), args.meshcat_frames)
+        clm = load(args.model, xacro_args=xacro_args_of(args))
+        builder, legend = sweep_scene(result, clm, args.meshcat_frames)
         deliver(builder, legend, args.html, "sweep")
     if result.interrupted:
         print(

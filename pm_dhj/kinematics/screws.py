@@ -317,8 +317,9 @@ def seed_configuration(clm, pose, work):
     home = np.asarray(clm.home_pose, dtype=float)
     delta = np.asarray(pose, dtype=float) - home
     spans = np.abs(delta) / np.r_[[SEED_STEP_SIZES * clm.size] * 3, [SEED_STEP_RAD] * 3]
-    steps = int(np.clip(np.ceil(spans[list(clm.motion.independent)].max(initial=0.0)), 1,
-                        SEED_MAX_STEPS))
+    steps = int(
+        np.clip(np.ceil(spans[list(clm.motion.independent)].max(initial=0.0)), 1, SEED_MAX_STEPS)
+    )
     q = clm.q_home
     for t in np.arange(1, steps) / steps:  # the last step is the pose itself, left to the caller
         try:

@@ -7,6 +7,7 @@ every result is in mm.
 """
 
 import contextlib
+import io
 import os
 import sys
 import tempfile
@@ -16,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+import xacro
 
 from ..conventions import POSE_COORDS, MotionType, euler_xyz_to_matrix
 from ..errors import ClosureError, InputError, ModelError, UnreachablePoseError
@@ -105,6 +107,7 @@ class ClosedLoopModel:
     mobility: int = None
     limbs: list = field(default_factory=list)
     warnings: list = field(default_factory=list)
+    xacro_args: dict = None
 
     kind = "generic"
     continuation = True
@@ -189,10 +192,54 @@ class ClosedLoopModel:
             ) from None
 
     def recipe(self):
-        return partial(load, self.path)
+        return partial(load, self.path, xacro_args=self.xacro_args)
 
 
-def load(path, length_unit="m"):
+def load(path, length_unit="m", xacro_args=None):
+    """Load a closed-loop URDF, or a xacro expanded with ``xacro_args`` (name -> value).
+
+    A ``.xacro`` file is expanded by the ``xacro`` package (its ``<xacro:arg>`` defaults
+    overridden by ``xacro_args``) and then read like a URDF; errors name the xacro file.
+    See :func:`load_urdf` for the rest.
+    """
+    path = Path(path)
+    if path.name.endswith(".xacro"):
+        return _load_xacro(path, length_unit, dict(xacro_args or {}))
+    if xacro_args:
+        raise InputError(f"{path}: xacro args {sorted(xacro_args)} given, but it is no .xacro file")
+    return load_urdf(path, length_unit)
+
+
+def _load_xacro(path, length_unit, args):
+    text = expand_xacro(path, args)
+    with tempfile.TemporaryDirectory(prefix="pm_dhj-xacro-") as folder:
+        urdf = Path(folder) / path.name[: -len(".xacro")]
+        if urdf.suffix != ".urdf":
+            urdf = urdf.with_name(urdf.name + ".urdf")
+        urdf.write_text(text)
+        try:
+            clm = load_urdf(urdf, length_unit)
+        except ModelError as exc:
+            raise ModelError(str(exc).replace(str(urdf), f"{path} (expanded)")) from None
+    clm.path, clm.xacro_args = path, args
+    return clm
+
+
+def expand_xacro(path, args):
+    """The URDF text of the xacro at ``path`` with ``args`` set; a ModelError with xacro's own
+    message and the file where it cannot be expanded."""
+    if not path.exists():
+        raise ModelError(f"{path}: no such file")
+    try:
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            doc = xacro.process_file(str(path), mappings={str(k): str(v) for k, v in args.items()})
+    except Exception as exc:  # xacro raises its own, XML and evaluation errors alike
+        detail = " ".join(str(exc).split()) or type(exc).__name__
+        raise ModelError(f"{path}: xacro cannot expand it: {detail}") from None
+    return doc.toprettyxml(indent="  ")
+
+
+def load_urdf(path, length_unit="m"):
     """Load a closed-loop URDF (pm_dhj format or Gepetto URDF + YAML).
 
     Raises :class:`ModelError` naming the file and element for anything unusable, including a

@@ -77,23 +77,39 @@ def geometry_values(name, **given):
     return values
 
 
+MODEL_SUFFIXES = (".urdf", ".xacro", ".xml")
+
+
 def resolve_model(model):
-    """A model path, or the name of a bundled mechanism (``3-prs``) -> its URDF path."""
+    """A model path, or the name of a bundled mechanism (``3-prs``) -> its file's path.
+
+    A name that is neither a file nor a bundled mechanism (and does not look like a path) is an
+    InputError listing the bundled names."""
     if model is None:
         return BUNDLED_MODEL
     if str(model) in MECHANISMS:
         return MECHANISMS[str(model)].urdf
-    return Path(model)
+    path = Path(model)
+    looks_like_a_file = path.suffix in MODEL_SUFFIXES or len(path.parts) > 1
+    if not path.exists() and not looks_like_a_file:
+        raise InputError(
+            f"--model {model!r}: no such file and no bundled mechanism of that name; "
+            f"bundled: {', '.join(MECHANISMS)}"
+        )
+    return path
 
 
-def load(model=None, length_unit="m"):
-    """Load a closed-loop URDF given by path, or a bundled mechanism by name (``"3-prs"``;
-    default the 2PUS-2PRS), as the URDF engine in ``length_unit`` (see
-    :func:`pm_dhj.model.loader.load`)."""
-    return loader.load(resolve_model(model), length_unit=length_unit)
+def load(model=None, length_unit="m", xacro_args=None):
+    """Load a closed-loop URDF or xacro given by path, or a bundled mechanism by name
+    (``"3-prs"``; default the 2PUS-2PRS), as the URDF engine in ``length_unit``.
+
+    ``xacro_args`` (name -> value) set a xacro's ``<xacro:arg>`` s. See
+    :func:`pm_dhj.model.loader.load`.
+    """
+    return loader.load(resolve_model(model), length_unit=length_unit, xacro_args=xacro_args)
 
 
-def make_engine(kind="generic", unit="m", model=None, **geometry):
+def make_engine(kind="generic", unit="m", model=None, xacro_args=None, **geometry):
     """The engine ``kind`` (``"generic"``: the URDF; ``"analytic"``: the closed form) of
     ``model`` (a path or a bundled name; default 2pus-2prs) in length unit ``unit``.
 
@@ -101,6 +117,8 @@ def make_engine(kind="generic", unit="m", model=None, **geometry):
     the closed forms; for a URDF generate a model with that geometry instead.
     """
     if kind == "analytic":
+        if xacro_args:
+            raise InputError("--xacro-arg applies to a xacro model (--engine generic)")
         name = str(model or DEFAULT_MECHANISM)
         cls = mechanism(name).closed_form
         return cls(**geometry_values(name, **geometry)).in_unit(unit)
@@ -110,5 +128,5 @@ def make_engine(kind="generic", unit="m", model=None, **geometry):
                 "--ra/--rb/--l/--h apply to --engine analytic; for the URDF generate a "
                 "model with 'pm-dhj model NAME --ra ... -o FILE' and pass --model FILE"
             )
-        return load(model, length_unit=unit)
+        return load(model, length_unit=unit, xacro_args=xacro_args)
     raise InputError(f"unknown engine {kind!r}; use {' or '.join(ENGINE_KINDS)}")

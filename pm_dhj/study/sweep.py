@@ -34,12 +34,18 @@ STATUS_ERROR = "error"
 __all__ = ["Grid", "SweepResult", "as_grid", "engine_recipe", "sweep"]
 
 
-def engine_recipe(model=None, engine="generic", **geometry):
+def engine_recipe(model=None, engine="generic", xacro_args=None, **geometry):
     """A picklable ``unit -> Engine`` for a model given as an engine (loaded URDF, closed form
     in any unit), a URDF path or a bundled name; worker processes rebuild engines from it."""
     if isinstance(model, Engine):
         return model.recipe()
-    return partial(make_engine, engine, model=None if model is None else str(model), **geometry)
+    return partial(
+        make_engine,
+        engine,
+        model=None if model is None else str(model),
+        xacro_args=xacro_args,
+        **geometry,
+    )
 
 
 def _row_result(engine, poses_si, unit, selection):
@@ -90,8 +96,7 @@ def _worker_rows(spec, units, selection, rows):
             )
             continue
         out.extend(
-            (index, unit, _guarded_row(engine, poses, unit, selection))
-            for index, poses in rows
+            (index, unit, _guarded_row(engine, poses, unit, selection)) for index, poses in rows
         )
     return out
 
@@ -190,6 +195,7 @@ def sweep(
     rb=None,
     l=None,
     h=None,
+    xacro_args=None,
 ):
     """Sweep ``grid`` (default: the paper's Table 1) with the model in each of ``units``.
 
@@ -202,6 +208,8 @@ def sweep(
     grid : Grid or dict, optional
         Default: the paper's Table 1 workspace; a dict gives axes ``y, z, rx, ry`` in SI.
     units : tuple of "m" / "mm", or a text such as "m,mm"
+    xacro_args : dict, optional
+        With a ``.xacro`` model: its ``<xacro:arg>`` values (name -> value).
     selection : str, optional
         Extended selection spec; default the model's declared one.
     jobs : int
@@ -216,7 +224,7 @@ def sweep(
         is not propagated; callers decide what to do.
     """
     grid, units = as_grid(grid), parse_units(units)
-    spec = engine_recipe(model, engine, ra=ra, rb=rb, l=l, h=h)
+    spec = engine_recipe(model, engine, xacro_args, ra=ra, rb=rb, l=l, h=h)
     probe = _engine(spec, units[0])
     selection = selection_of(probe, selection)
     _check_inputs(probe, grid, units, selection)
