@@ -10,6 +10,7 @@ Binding project-wide (``MODEL_2PUS_2PRS.md``):
 * a length unit only scales the length coordinates: ``[L, L, L, 1, 1, 1]``.
 """
 
+import math
 import re
 from dataclasses import dataclass
 
@@ -147,9 +148,10 @@ def euler_rate_matrix(rx, ry):
 
 
 def euler_rate_inverse(rx, ry):
-    """``E^-1`` of :func:`euler_rate_matrix` for one pose (3, 3): ``w -> angle rates``.
+    """``E^-1`` of :func:`euler_rate_matrix` for one pose (3, 3): ``w -> angle rates``
+    (scalar ``rx``, ``ry``: a hot path of the loop closure).
 
     Closed form (the lower 2x2 block of ``E`` has determinant ``cos(ry)``).
     """
-    sx, cx, sy, cy = np.sin(rx), np.cos(rx), np.sin(ry), np.cos(ry)
+    sx, cx, sy, cy = math.sin(rx), math.cos(rx), math.sin(ry), math.cos(ry)
     return np.array([[1.0, sy * sx / cy, -sy * cx / cy], [0.0, cx, sx], [0.0, -sx / cy, cx / cy]])

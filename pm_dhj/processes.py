@@ -9,6 +9,7 @@ files are complete, then acted on.
 import contextlib
 import os
 import signal
+import sys
 import threading
 
 POLL_S = 0.25
@@ -34,6 +35,9 @@ def worker_init(parent_pid):
     keeps the finished rows and terminates the workers."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    # A worker reports its failures to the parent through the pool; what it could still print
+    # itself is the broken pipe of a parent that was killed, in the instant before it leaves.
+    sys.stderr = open(os.devnull, "w")  # kept open for the worker's life
     watch_parent(parent_pid)
 
 

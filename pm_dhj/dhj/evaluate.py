@@ -16,7 +16,7 @@ from .forward_jacobian import (
     forward_jacobian,
     is_singular,
     singular_values,
-    unit_free_inverse_jacobian,
+    unit_free_singular,
 )
 from .indices import (
     condition_number,
@@ -271,7 +271,7 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
     sv_g = singular_values(gt)
     # singular is a property of the mechanism: decided on the unit-free G^T, never on G^T itself
     length = np.where(reach, characteristic_length(points), 1.0)
-    sing_g = is_singular(singular_values(unit_free_inverse_jacobian(gt, length))) | ~reach
+    sing_g = unit_free_singular(gt, length, sv_g) | ~reach
     ja = forward_jacobian(gt, n_actuated, singular=sing_g)
     compiled = compile_selection(selection, points, motion, allow_singular=True)
     vp = point_velocity_matrix(points)

@@ -45,6 +45,31 @@ def unit_free_inverse_jacobian(inverse_jacobian_t, length):
     return gt / np.where(norms > 0, norms, 1.0)
 
 
+def unit_free_singular(inverse_jacobian_t, length, sv):
+    """True where :func:`unit_free_inverse_jacobian` is singular (rcond below
+    :data:`RCOND_SINGULAR`), given the singular values ``sv`` of ``G^T`` itself.
+
+    The unit-free matrix is ``D1 G^T D2`` with diagonal ``D1`` (row normalisation) and ``D2``
+    (``1/L`` on the ``w`` columns), so its rcond is at least ``rcond(G^T) / kappa`` with
+    ``kappa = cond(D1) cond(D2)``: only the poses where that bound does not already settle it
+    need a second SVD (a few near-singular ones).
+    """
+    gt = np.asarray(inverse_jacobian_t, dtype=float)
+    length = np.asarray(length, dtype=float)
+    scaled = np.array(gt)
+    scaled[..., 3:] /= length[..., None, None]
+    rows = np.linalg.norm(scaled, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kappa = (rows.max(-1) / rows.min(-1)) * np.maximum(length, 1.0 / length)
+        rcond = sv[..., -1] / sv[..., 0]
+    undecided = ~(rcond / kappa >= RCOND_SINGULAR)
+    singular = np.zeros(gt.shape[:-2], dtype=bool)
+    if undecided.any():
+        free = unit_free_inverse_jacobian(gt[undecided], length[undecided])
+        singular[undecided] = is_singular(singular_values(free))
+    return singular
+
+
 def forward_jacobian(inverse_jacobian_t, n_actuated, singular=None):
     """``J_a`` = first ``n_actuated`` columns of ``(G^T)^-1`` (seed eq. frk_std, frk_simp).
 

@@ -87,12 +87,14 @@ def gauss_newton(
     q = q0
     r, jac = evaluate(q)
     for _ in range(max_iterations):
-        if not _sane(weights * r, weights[:, None] * jac):
+        wr, wjac = weights * r, weights[:, None] * jac
+        size = np.abs(wr).max(initial=0.0)  # NaN stays NaN: every comparison below fails
+        if not (size <= SANE and _sane(wjac)):
             return q, r, False
-        if np.max(np.abs(weights * r)) <= TOLERANCE:
+        if size <= TOLERANCE:
             return q, r, True
-        step = _newton_step(weights[:, None] * jac, -weights * r, square, step_weights)
-        alpha, merit = 1.0, _merit(weights * r)
+        step = _newton_step(wjac, -wr, square, step_weights)
+        alpha, merit = 1.0, float(np.linalg.norm(wr))
         while True:
             q_new = integrate(q, alpha * step)
             r_new, jac_new = evaluate(q_new)
@@ -100,7 +102,8 @@ def gauss_newton(
                 break
             alpha *= 0.5
         q, r, jac = q_new, r_new, jac_new
-    return q, r, bool(_sane(weights * r, jac) and np.max(np.abs(weights * r)) <= TOLERANCE)
+    size = np.abs(weights * r).max(initial=0.0)
+    return q, r, bool(size <= TOLERANCE and _sane(jac))
 
 
 def _merit(weighted_residual):
