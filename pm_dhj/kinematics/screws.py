@@ -192,42 +192,85 @@ def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_forc
     return wrench - np.einsum("nij,nj->ni", constraints, alpha)
 
 
-def inverse_jacobian_from_twists(twists, limbs, n_constraints, length):
+def inverse_jacobian_from_twists(twists, limbs, n_constraints, length, reference=None):
     """``G^T`` (N, 6, 6) from each limb's twists (list of (N, 6, n_k)): the generic seed eq.
-    irk."""
+    irk.
+
+    ``reference`` (6, r), for an over-constrained mechanism (the limbs' constraint wrenches
+    outnumber ``r = 6 - f``): their span is reduced to ``r`` rows by
+    :func:`constraint_basis`, each of unit norm in ``[L f; m]`` (forces, couples or mixed
+    wrenches; ``J_a`` does not depend on the choice, ``cond(G)`` does).
+    """
     d = _scale_matrix(length)
     actuation, constraint_rows = [], []
     for limb, tw, c in zip(limbs, twists, n_constraints):
         scaled = tw * d[..., :, None]
-        cons, is_force = (
-            canonical_constraints(null_space(np.swapaxes(scaled, -1, -2), c), d)
-            if c
-            else (np.zeros(tw.shape[:-2] + (6, 0)), np.zeros(tw.shape[:-2] + (0,), bool))
-        )
+        cons, is_force = limb_constraints(scaled, c, d)
         passive = np.delete(scaled, limb.actuated_column, axis=-1)
         p_null = null_space(np.swapaxes(passive, -1, -2), c + 1)
         actuation.append(
             actuation_wrench(p_null, scaled[..., limb.actuated_column], cons, is_force, d)
         )
-        constraint_rows.extend(np.moveaxis(cons, -1, 0))
-    return np.stack(actuation + constraint_rows, axis=-2)
+        constraint_rows.append(cons)
+    constraints = np.concatenate(constraint_rows, axis=-1)
+    if reference is not None:
+        # the basis itself, unscaled to [f; m]: forces, couples or mixed, but smooth
+        constraints = constraint_basis(constraints, d, reference) * d[..., :, None]
+    rows = np.concatenate([np.stack(actuation, axis=-1), constraints], axis=-1)
+    return np.swapaxes(rows, -1, -2)
+
+
+def limb_constraints(scaled_twists, count, d):
+    """A limb's ``count`` constraint wrenches (N, 6, count) reciprocal to its scaled twists,
+    as unit forces or couples, and which are forces (N, count)."""
+    if not count:
+        shape = scaled_twists.shape[:-2]
+        return np.zeros(shape + (6, 0)), np.zeros(shape + (0,), bool)
+    return canonical_constraints(null_space(np.swapaxes(scaled_twists, -1, -2), count), d)
+
+
+def constraint_basis(constraints, d, reference):
+    """An orthonormal basis (N, 6, r), in scaled coordinates ``[L f; m]``, of the span of an
+    over-constrained mechanism's constraint wrenches (N, 6, K), ``K > r``.
+
+    The span is the mechanism's constraint wrench system (rank-revealing SVD); within it the
+    basis nearest the ``reference`` basis of the home configuration is taken (orthogonal
+    Procrustes: ``U_r Q`` with ``Q`` the polar factor of ``U_r^T R``), so that it is
+    deterministic and changes smoothly along a sweep: no sign flips or swaps between
+    neighbouring poses, whatever order the SVD returns.
+    """
+    r = reference.shape[-1]
+    u = np.linalg.svd(constraints / d[..., :, None], full_matrices=False)[0][..., :r]
+    w, _, vt = np.linalg.svd(np.swapaxes(u, -1, -2) @ reference)
+    return u @ (w @ vt)
 
 
 def nominal_constraint_counts(clm):
-    """Constraint wrenches per limb at the home configuration; must total ``6 - f``."""
+    """Constraint wrenches per limb at the home configuration, and the reference basis of their
+    span where they outnumber ``6 - f`` (over-constraint; else ``None``).
+
+    The span must have rank ``6 - f`` (numerical rank, unit-free), else a ModelError.
+    """
     data, _ = clm.new_data()
     twists = limb_twists(*_pose_kinematics(clm, data, clm.q_home)[:3], clm.limbs)
     d = _scale_matrix(np.array([_characteristic_length(clm)]))
-    counts = []
+    counts, wrenches = [], []
     for t in twists:
         sv = np.linalg.svd(t * d[:, :, None], compute_uv=False)[0]
         counts.append(6 - int(np.sum(sv > NULL_RCOND * sv[0])))
-    if sum(counts) != 6 - clm.n_actuated:
+        wrenches.append(limb_constraints(t * d[:, :, None], counts[-1], d)[0])
+    need = 6 - clm.n_actuated
+    if sum(counts) == need:
+        return counts, None
+    stacked = np.concatenate(wrenches, axis=-1)[0] / d[0][:, None]
+    u, sv, _ = np.linalg.svd(stacked, full_matrices=False)
+    rank = int(np.sum(sv > NULL_RCOND * max(sv[0], 1e-300))) if sv.size else 0
+    if rank != need:
         raise ModelError(
-            f"{clm.path}: the limbs give {sum(counts)} constraint wrenches {counts} but the "
-            f"motion {clm.motion.name} needs {6 - clm.n_actuated}"
+            f"{clm.path}: the limbs' constraint wrenches {counts} span {rank} dimensions but the "
+            f"motion {clm.motion.name} needs {need}"
         )
-    return counts
+    return counts, u[:, :need]
 
 
 def _characteristic_length(clm):
@@ -270,7 +313,7 @@ def evaluate_poses(clm, poses, progress=None, warm_start=None):
         )
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
     n = len(poses)
-    counts = nominal_constraint_counts(clm)
+    counts, reference = nominal_constraint_counts(clm)
     work = clm.new_data()
     jac = np.zeros((n, 6, clm.model.nv))
     centre = np.zeros((n, 3))
@@ -301,7 +344,7 @@ def evaluate_poses(clm, poses, progress=None, warm_start=None):
     if reachable.any():
         twists = limb_twists(jac[reachable], centre[reachable], closures[reachable], clm.limbs)
         length = np.full(reachable.sum(), _characteristic_length(clm))
-        gt[reachable] = inverse_jacobian_from_twists(twists, clm.limbs, counts, length)
+        gt[reachable] = inverse_jacobian_from_twists(twists, clm.limbs, counts, length, reference)
     return KinematicState(solved, reachable, q_act, points, gt, problems, configurations)
 
 
