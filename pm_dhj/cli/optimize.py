@@ -1,11 +1,21 @@
-"""CLI, ``pm-dhj optimize``: a design study over architecture parameters, ranked by GCI(J_dh)."""
+"""CLI, ``pm-dhj optimize``: architecture parameters by a grid study or differential evolution."""
 
 from ..errors import InputError
 from ..io.atomic import output_folder
 from ..io.design_report import write_outputs
+from ..io.optimize_report import DesignLog
+from ..io.optimize_report import write_outputs as write_outputs_de
 from ..model.registry import MECHANISMS, mechanism
 from ..study.designs import design_study
-from ..units import parse_range, parse_units
+from ..study.optimize import (
+    ENGINES,
+    OBJECTIVES,
+    DesignProblem,
+    check_problem,
+    dask_client,
+    optimize_design,
+)
+from ..units import parse_quantity, parse_range, parse_units
 from .options import (
     add_grid_options,
     add_progress_option,
@@ -46,11 +56,64 @@ def add_parser(sub):
     )
     p.add_argument("--out", default="designs_out", help="output folder (default ./designs_out)")
     add_progress_option(p)
+    p.add_argument(
+        "--method",
+        choices=("grid", "de"),
+        default="grid",
+        help="grid: rank the --ra/--rb/--l/--h grid (default); de: SciPy's differential "
+        "evolution over the --param bounds",
+    )
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=LOW:HIGH",
+        help="with --method de: bounds of a design parameter (repeatable), e.g. l=250mm:500mm",
+    )
+    p.add_argument(
+        "--budget",
+        type=int,
+        default=200,
+        help="with --method de: designs to evaluate at most, per unit (default 200)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="with --method de: random seed (default 0)")
+    p.add_argument(
+        "--objective",
+        choices=tuple(OBJECTIVES),
+        default="gci_Jdh",
+        help="with --method de: gci_Jdh (mean LCI of J_dh over ALL required poses, a pose "
+        "unreachable or singular counting 0; unit-free) or gci_G (the same of the "
+        "conventional G, unit-dependent)",
+    )
+    p.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="analytic",
+        help="with --method de: analytic (closed form, batched) or generic (each design "
+        "generated as a closed-loop URDF and loaded)",
+    )
+    p.add_argument(
+        "--limits",
+        choices=("off", "on"),
+        default="off",
+        help="joint limits: off (no limits are enforced yet; 'on' is refused)",
+    )
+    p.add_argument(
+        "--dask",
+        default=None,
+        metavar="ADDRESS|local:N",
+        help="with --method de: evaluate designs on a Dask cluster (a scheduler address, "
+        "or local:N for a LocalCluster of N workers on this machine)",
+    )
     p.set_defaults(func=run)
 
 
 def run(args):
     output_folder(args.out)
+    if args.limits == "on":
+        raise InputError("--limits on: joint limits are not enforced yet; use --limits off")
+    if args.method == "de":
+        return run_de(args)
     if args.model not in MECHANISMS:
         raise InputError(
             f"--model {args.model!r}: design studies use the closed forms: {', '.join(MECHANISMS)}"
@@ -88,3 +151,64 @@ def run(args):
         f"wrote {', '.join(summary['files'])} to {args.out} ({summary['n_designs']} designs x "
         f"{summary['n_poses']} poses)"
     )
+
+
+def parse_params(items):
+    """``--param NAME=LOW:HIGH`` options -> {name: (low, high)} in SI."""
+    bounds = {}
+    for item in items:
+        name, sep, span = item.partition("=")
+        parts = span.split(":")
+        if not sep or len(parts) != 2:
+            raise InputError(f"--param {item!r}: write NAME=LOW:HIGH, e.g. l=250mm:500mm")
+        name = name.strip()
+        if name in bounds:
+            raise InputError(f"--param {name}: given twice")
+        bounds[name] = tuple(parse_quantity(p, "length", f"--param {name}") for p in parts)
+    return bounds
+
+
+def run_de(args):
+    if args.model not in MECHANISMS:
+        raise InputError(
+            f"--model {args.model!r}: use a bundled mechanism: {', '.join(MECHANISMS)}"
+        )
+    grid = grid_from_args(args, mechanism(args.model).closed_form().home_pose)
+    problem = DesignProblem(
+        args.model, parse_params(args.param), grid, args.objective, args.selection, args.engine
+    )
+    check_problem(problem)
+    log = DesignLog(args.out, problem.names)
+    client, chunks = dask_client(args.dask) if args.dask else (None, 1)
+    try:
+        result = optimize_design(
+            problem,
+            parse_units(args.units),
+            args.budget,
+            args.seed,
+            client,
+            chunks,
+            not args.no_progress,
+            log,
+        )
+    finally:
+        if client is not None:
+            client.close()
+    summary = write_outputs_de(
+        result,
+        args.out,
+        {"method": "de", "budget": args.budget, "seed": args.seed, "dask": args.dask},
+    )
+    for unit, best in summary["best"].items():
+        shown = ", ".join(f"{k}={v * 1000:.6g}mm" for k, v in best["params"].items())
+        print(
+            f"[{unit}] best by {args.objective}: {shown} ({args.objective} "
+            f"{best['objective']:.6g}, {best['evaluations']} designs)"
+        )
+    ui = summary.get("unit_independence")
+    if ui:
+        print(
+            f"same design in {ui['units'][0]} and {ui['units'][1]}: {ui['same_design']} (largest "
+            f"relative parameter difference {ui['max_rel_param_diff']:.3g})"
+        )
+    print(f"wrote {', '.join(summary['files'])} to {args.out}")

@@ -21,6 +21,8 @@ TOLERANCE = 1e-10
 """Closure tolerance, unit-free: on length residuals divided by the model size (1e-10 model
 sizes; 6.9e-11 m for the bundled 2PUS-2PRS), on angle residuals in rad. The same in every
 length unit, so a pose closes (or not) in m and in mm alike."""
+POLISH = 1e-12
+"""A solve that meets :data:`TOLERANCE` but not this takes one more Newton step."""
 RANK_RCOND = 1e-9
 """Relative singular-value threshold of the numerical rank of a unit-free Jacobian."""
 SANE = 1e150
@@ -86,13 +88,17 @@ def gauss_newton(
     """
     q = q0
     r, jac = evaluate(q)
+    polished = False
     for _ in range(max_iterations):
         wr, wjac = weights * r, weights[:, None] * jac
         size = np.abs(wr).max(initial=0.0)  # NaN stays NaN: every comparison below fails
         if not (size <= SANE and _sane(wjac)):
             return q, r, False
-        if size <= TOLERANCE:
+        # converged; one more (quadratic) step where it only just made it, so that Jacobians
+        # built at q carry round-off, not the tolerance, whatever start the solve had
+        if size <= POLISH or (size <= TOLERANCE and polished):
             return q, r, True
+        polished = size <= TOLERANCE
         step = _newton_step(wjac, -wr, square, step_weights)
         alpha, merit = 1.0, float(np.linalg.norm(wr))
         while True:

@@ -302,8 +302,9 @@ def _pose_kinematics(clm, data, q):
 
 
 def evaluate_poses(clm, poses, progress=None, warm_start=None):
-    """Close the loops pose by pose (warm start from the previous one; the first from
-    ``warm_start``, or from :func:`seed_configuration`), then ``G^T`` batched.
+    """Close the loops pose by pose (warm start from the previous one; the first, and any pose
+    more than two continuation steps from the previous one, from ``warm_start`` or
+    :func:`seed_configuration`), then ``G^T`` batched.
 
     Without ``warm_start`` the result depends on ``poses`` alone, however a sweep splits its
     rows among processes."""
@@ -327,6 +328,9 @@ def evaluate_poses(clm, poses, progress=None, warm_start=None):
     guess = seed_configuration(clm, poses[0], work) if warm_start is None else warm_start
     previous = None
     for i, pose in enumerate(poses):
+        if i and _seed_steps(clm, pose - poses[i - 1]) > 2:
+            # not a neighbour of the last pose: continuing from it could change assembly mode
+            guess, previous = seed_configuration(clm, pose, work), None
         try:
             q, solved[i] = _close_with_retry(
                 clm, _predict(clm, poses, i, guess, previous), pose, guess, work
@@ -353,16 +357,20 @@ SEED_STEP_SIZES = 0.05
 SEED_MAX_STEPS = 40
 
 
+def _seed_steps(clm, delta):
+    """How many continuation steps a pose change ``delta`` (6,) spans (independent
+    coordinates; 0.15 rad or 0.05 model sizes a step)."""
+    spans = np.abs(delta) / np.r_[[SEED_STEP_SIZES * clm.size] * 3, [SEED_STEP_RAD] * 3]
+    return float(spans[list(clm.motion.independent)].max(initial=0.0))
+
+
 def seed_configuration(clm, pose, work):
     """A closed configuration near ``pose`` reached from the home by continuation along the
     straight line of poses (steps of at most 0.15 rad and 0.05 model sizes): deterministic,
     and in the home's working mode. Where a step fails, the last closed configuration."""
     home = np.asarray(clm.home_pose, dtype=float)
     delta = np.asarray(pose, dtype=float) - home
-    spans = np.abs(delta) / np.r_[[SEED_STEP_SIZES * clm.size] * 3, [SEED_STEP_RAD] * 3]
-    steps = int(
-        np.clip(np.ceil(spans[list(clm.motion.independent)].max(initial=0.0)), 1, SEED_MAX_STEPS)
-    )
+    steps = int(np.clip(np.ceil(_seed_steps(clm, delta)), 1, SEED_MAX_STEPS))
     q = clm.q_home
     for t in np.arange(1, steps) / steps:  # the last step is the pose itself, left to the caller
         try:

@@ -1,0 +1,130 @@
+"""Output stage, optimization report: designs, summary, the optimum's URDF, figures, report.md.
+
+``designs.partial.csv`` is appended to while the optimizer runs (every design as it is
+evaluated, flushed), so an interrupted run keeps them; at the end the files below are written
+atomically and the partial file goes.
+"""
+
+import csv
+
+import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..model.registry import mechanism as find_mechanism
+from ..study.optimize import OBJECTIVES, unit_independence
+from .atomic import atomic_folder, output_folder
+from .jsonable import dumps
+
+matplotlib.use("Agg")  # files only, never a window
+PARTIAL = "designs.partial.csv"
+FILES = ("designs.csv", "design_summary.json", "best.urdf", "convergence.png", "report.md")
+
+
+class DesignLog:
+    """Appends every evaluated design to ``out/designs.partial.csv`` as it completes."""
+
+    def __init__(self, out, names):
+        self.path = output_folder(out) / PARTIAL
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.names = tuple(names)
+        with open(self.path, "w", newline="") as fh:
+            csv.writer(fh).writerow(
+                ["unit", "evaluation", *(f"{n}_m" for n in names), "objective", "status"]
+            )
+
+    def __call__(self, unit, k, params, objective, status):
+        with open(self.path, "a", newline="") as fh:
+            csv.writer(fh).writerow(
+                [unit, k, *(repr(params[n]) for n in self.names), repr(float(objective)), status]
+            )
+
+
+def summarize(result, extra=None):
+    """The numbers of ``design_summary.json``: the best design per unit (SI) and whether the
+    unit changed it."""
+    problem = result.problem
+    return {
+        "mechanism": problem.mechanism,
+        "engine": problem.engine,
+        "objective": problem.objective,
+        "objective_means": OBJECTIVES[problem.objective][1],
+        "parameters": {n: list(b) for n, b in problem.bounds.items()},
+        "n_poses": int(np.prod(problem.grid.shape)),
+        "best": result.best,
+        "unit_independence": unit_independence(result),
+        **(extra or {}),
+    }
+
+
+def write_outputs(result, out, extra=None):
+    """Write the optimization's files into ``out`` atomically. Returns the summary."""
+    out = output_folder(out)
+    with atomic_folder(out, prefix=".optimize-") as tmp:
+        _write_designs(result, tmp / "designs.csv")
+        summary = summarize(result, extra)
+        summary["files"] = list(FILES)
+        (tmp / "design_summary.json").write_text(dumps(summary))
+        first = result.best[result.units[0]]["params"]
+        (tmp / "best.urdf").write_text(find_mechanism(result.problem.mechanism).generate(**first))
+        _plot_convergence(result, tmp / "convergence.png")
+        (tmp / "report.md").write_text(report_markdown(summary))
+    (out / PARTIAL).unlink(missing_ok=True)
+    return summary
+
+
+def _write_designs(result, path):
+    names = result.problem.names
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["unit", "evaluation", *(f"{n}_m" for n in names), "objective", "status"])
+        for unit, history in result.history.items():
+            for k, (params, score, status) in enumerate(history):
+                writer.writerow(
+                    [unit, k, *(repr(params[n]) for n in names), repr(float(score)), status]
+                )
+
+
+def _plot_convergence(result, path):
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=100, layout="constrained")
+    for unit, history in result.history.items():
+        scores = np.array([s for _, s, _ in history])
+        ax.plot(np.maximum.accumulate(scores), label=f"best so far, lengths in {unit}")
+        ax.scatter(np.arange(len(scores)), scores, s=4, alpha=0.4)
+    ax.set_xlabel("design evaluated")
+    ax.set_ylabel(result.problem.objective)
+    ax.set_title(
+        f"{result.problem.mechanism}: differential evolution of {result.problem.objective}"
+    )
+    ax.legend(fontsize=8)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def report_markdown(summary):
+    lines = [
+        f"# Design optimization of {summary['mechanism']} ({summary['engine']} engine)",
+        "",
+        f"Objective `{summary['objective']}`: {summary['objective_means']}; a pose that is "
+        "unreachable or singular counts 0. Bounds (m): "
+        + ", ".join(f"{n} {lo:g}..{hi:g}" for n, (lo, hi) in summary["parameters"].items())
+        + f"; {summary['n_poses']} required poses.",
+        "",
+        "| unit | best design (m) | objective | evaluations |",
+        "|---|---|---|---|",
+    ]
+    for unit, best in summary["best"].items():
+        design = ", ".join(f"{n}={v:.6g}" for n, v in best["params"].items())
+        lines.append(f"| {unit} | {design} | {best['objective']:.6g} | {best['evaluations']} |")
+    ui = summary.get("unit_independence")
+    if ui:
+        lines += [
+            "",
+            f"Same design in {ui['units'][0]} and {ui['units'][1]}: **{ui['same_design']}** "
+            f"(largest relative parameter difference {ui['max_rel_param_diff']:.3g}).",
+        ]
+    lines += ["", "![convergence](convergence.png)", ""]
+    return "\n".join(lines)
+
+
+__all__ = ["DesignLog", "FILES", "summarize", "write_outputs"]

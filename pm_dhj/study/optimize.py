@@ -1,0 +1,258 @@
+"""Study stage, design optimization: architecture parameters by SciPy's differential evolution.
+
+The objective of a design is an index over a *required* workspace (a grid of poses): the GCI,
+the mean LCI over **all** its poses, a pose that is unreachable or singular counting 0, so a
+design cannot score by reaching less. ``gci_Jdh`` uses ``cond(J_dh)`` (unit-free: the optimum is
+the same design in m and in mm); ``gci_G`` the conventional ``cond(G)`` (it moves with the unit,
+which is the artefact the project exists to show).
+
+Designs are evaluated a generation at a time (``vectorized`` DE with deferred updating), in
+this process or on a Dask cluster; the numbers are the same either way, for the same seed.
+"""
+
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import differential_evolution
+from tqdm import tqdm
+
+from ..conventions import scale_poses
+from ..dhj.evaluate import evaluate
+from ..errors import InputError, PmDhjError
+from ..model.loader import load
+from ..model.registry import mechanism as find_mechanism
+from ..units import length_scale, parse_units
+from ..validate import MAX_POSES, MAX_SI, check_count
+from .grid import as_grid
+
+OBJECTIVES = {
+    "gci_Jdh": ("lci", "GCI of J_dh over the whole required workspace (unit-free)"),
+    "gci_G": ("lci_G", "GCI of the conventional G over the whole workspace (unit-dependent)"),
+}
+ENGINES = ("analytic", "generic")
+MAX_BUDGET = 100_000
+
+
+@dataclass(frozen=True)
+class DesignProblem:
+    """What to optimize: ``bounds`` name -> (low, high) in SI over the mechanism's geometry."""
+
+    mechanism: str
+    bounds: dict
+    grid: object
+    objective: str = "gci_Jdh"
+    selection: str = None
+    engine: str = "analytic"
+
+    @property
+    def names(self):
+        return tuple(self.bounds)
+
+
+@dataclass
+class OptimizationResult:
+    """Per unit: the best design (SI), its objective, and every evaluated design in order."""
+
+    problem: DesignProblem
+    units: tuple
+    best: dict = field(default_factory=dict)
+    history: dict = field(default_factory=dict)
+
+
+def check_problem(problem):
+    """Bounds, objective and engine of ``problem``, checked; returns it."""
+    allowed = find_mechanism(problem.mechanism).closed_form.geometry_fields()
+    if not problem.bounds:
+        raise InputError(
+            f"give at least one --param NAME=LOW:HIGH; {problem.mechanism} has {', '.join(allowed)}"
+        )
+    for name, (low, high) in problem.bounds.items():
+        if name not in allowed:
+            raise InputError(
+                f"--param {name}: no design parameter of {problem.mechanism} ({', '.join(allowed)})"
+            )
+        if not (np.isfinite(low) and np.isfinite(high) and 0 < low < high <= MAX_SI):
+            raise InputError(
+                f"--param {name}: need 0 < LOW < HIGH <= {MAX_SI:g} m, got {low:g}:{high:g}"
+            )
+    if problem.objective not in OBJECTIVES:
+        raise InputError(f"--objective {problem.objective!r}: use one of {', '.join(OBJECTIVES)}")
+    if problem.engine not in ENGINES:
+        raise InputError(f"--engine {problem.engine!r}: use one of {', '.join(ENGINES)}")
+    check_count(as_grid(problem.grid).size, MAX_POSES, "workspace poses")
+    return problem
+
+
+def workspace_gci(ev, objective):
+    """Mean LCI over every pose of the batch, 0 where the pose is not ``ok``."""
+    with np.errstate(divide="ignore"):
+        lci = ev.lci if OBJECTIVES[objective][0] == "lci" else 1.0 / ev.cond_G
+    return float(np.mean(np.where(ev.status == "ok", lci, 0.0)))
+
+
+def design_engine(problem, params, unit, folder):
+    """The engine of one design (SI parameters) in ``unit``: the closed form, or the URDF the
+    generator writes for it, loaded (the generic path a user's own mechanism would take)."""
+    mech = find_mechanism(problem.mechanism)
+    if problem.engine == "analytic":
+        return mech.closed_form(**params).in_unit(unit)
+    path = Path(folder) / f"{problem.mechanism}.urdf"
+    path.write_text(mech.generate(**params))
+    return load(path, length_unit=unit)
+
+
+def evaluate_design(problem, values, unit, folder):
+    """``(objective, status)`` of one design; a design that cannot be built scores 0."""
+    params = dict(zip(problem.names, (float(v) for v in values)))
+    try:
+        engine = design_engine(problem, params, unit, folder)
+        poses = scale_poses(as_grid(problem.grid).poses().reshape(-1, 6), length_scale(unit))
+        ev = evaluate(engine, poses, problem.selection)
+    except PmDhjError as exc:
+        return 0.0, f"invalid: {exc}"
+    return workspace_gci(ev, problem.objective), "ok"
+
+
+def evaluate_chunk(problem, designs, unit):
+    """Objectives and statuses of designs (S, P): the unit of work of a Dask task."""
+    with tempfile.TemporaryDirectory(prefix="pm_dhj-design-") as folder:
+        return [evaluate_design(problem, d, unit, folder) for d in designs]
+
+
+def _generation_evaluator(problem, unit, client, chunks):
+    if client is None:
+        return lambda designs: evaluate_chunk(problem, designs, unit)
+
+    def on_cluster(designs):
+        parts = [p for p in np.array_split(designs, chunks) if len(p)]
+        futures = client.map(
+            evaluate_chunk, [problem] * len(parts), parts, [unit] * len(parts), pure=False
+        )
+        return [item for part in client.gather(futures) for item in part]
+
+    return on_cluster
+
+
+def population_plan(budget, n_params):
+    """DE population size multiplier and generations that fit ``budget`` evaluations."""
+    size = int(np.clip(budget // 4, 5, 15 * n_params))
+    popsize = max(1, size // n_params)
+    generations = max(0, budget // (popsize * n_params) - 1)
+    return popsize, generations
+
+
+def optimize_design(
+    problem,
+    units=("m", "mm"),
+    budget=200,
+    seed=0,
+    client=None,
+    chunks=2,
+    progress=True,
+    on_design=None,
+):
+    """Differential evolution of ``problem`` in every unit (the same seed in each).
+
+    ``on_design(unit, k, params, objective, status)`` is called for every design as soon as
+    it is evaluated (so an interrupted run keeps them). Returns an :class:`OptimizationResult`.
+    """
+    problem, units = check_problem(problem), parse_units(units)
+    if (
+        isinstance(budget, bool)
+        or not isinstance(budget, (int, np.integer))
+        or not (1 <= budget <= MAX_BUDGET)
+    ):
+        raise InputError(
+            f"--budget {budget!r}: give a whole number of evaluations from 1 to {MAX_BUDGET:,}"
+        )
+    result = OptimizationResult(problem, units)
+    bounds = [problem.bounds[n] for n in problem.names]
+    popsize, generations = population_plan(int(budget), len(bounds))
+    for unit in units:
+        result.history[unit] = []
+        run = _generation_evaluator(problem, unit, client, chunks)
+        with tqdm(
+            total=int(budget),
+            desc=f"optimize [{unit}]",
+            unit="design",
+            disable=not progress,
+            leave=False,
+        ) as bar:
+
+            def objective(x, unit=unit, run=run, bar=bar):
+                designs = np.atleast_2d(np.asarray(x, dtype=float).T)
+                scores = run(designs)
+                for values, (score, status) in zip(designs, scores):
+                    k = len(result.history[unit])
+                    params = dict(zip(problem.names, values.tolist()))
+                    result.history[unit].append((params, score, status))
+                    if on_design is not None:
+                        on_design(unit, k, params, score, status)
+                best = max(s for _, s, _ in result.history[unit])
+                bar.update(len(designs))
+                bar.set_postfix(best=f"{best:.5g}")
+                return -np.array([s for s, _ in scores])
+
+            found = differential_evolution(
+                objective,
+                bounds,
+                popsize=popsize,
+                maxiter=generations,
+                rng=np.random.default_rng(seed),
+                polish=False,
+                vectorized=True,
+                updating="deferred",
+                tol=0.0,
+            )
+        params = dict(zip(problem.names, np.asarray(found.x, dtype=float).tolist()))
+        result.best[unit] = {
+            "params": params,
+            "objective": float(-found.fun),
+            "evaluations": len(result.history[unit]),
+        }
+    return result
+
+
+def dask_client(address, workers=2):
+    """A Dask client: ``local:N`` starts a LocalCluster of N single-threaded worker processes
+    on this machine (bound to 127.0.0.1); anything else is a scheduler address."""
+    from dask.distributed import Client, LocalCluster  # optional heavy dependency: on demand
+
+    if str(address).startswith("local"):
+        _, _, count = str(address).partition(":")
+        try:
+            n = int(count or workers)
+        except ValueError:
+            raise InputError(f"--dask {address!r}: write local:N, e.g. local:2") from None
+        if not 1 <= n <= 64:
+            raise InputError(f"--dask {address!r}: N must be from 1 to 64")
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        )
+        return Client(cluster), n
+    try:
+        client = Client(str(address), timeout="10s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(f"--dask {address!r}: cannot reach the scheduler ({exc})") from None
+    return client, max(1, len(client.scheduler_info().get("workers", {})))
+
+
+def unit_independence(result):
+    """Whether the best design is the same in the first two units, in numbers."""
+    if len(result.units) < 2:
+        return None
+    a, b = (result.best[u] for u in result.units[:2])
+    rel = max(abs(a["params"][n] - b["params"][n]) / abs(a["params"][n]) for n in a["params"])
+    return {
+        "units": list(result.units[:2]),
+        "max_rel_param_diff": rel,
+        "objective_rel_diff": abs(a["objective"] - b["objective"])
+        / max(abs(a["objective"]), 1e-300),
+        "same_design": bool(rel <= 1e-6),
+    }

@@ -1,0 +1,164 @@
+"""Continuous design optimization: the contract command, unit independence with J_dh (and its
+absence with G), identical numbers on a 2-worker Dask LocalCluster, kept partial results."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import pm_dhj
+from pm_dhj import InputError
+from pm_dhj.io.optimize_report import DesignLog
+from pm_dhj.study.grid import Grid
+from pm_dhj.study.optimize import DesignProblem, optimize_design
+
+CONTRACT = [
+    "optimize",
+    "--model",
+    "2pus-2prs",
+    "--engine",
+    "analytic",
+    "--param",
+    "l=250mm:500mm",
+    "--method",
+    "de",
+    "--budget",
+    "200",
+    "--seed",
+    "1",
+    "--units",
+    "m,mm",
+    "--rx",
+    "-40deg:40deg:9",
+    "--ry",
+    "-40deg:40deg:9",
+    "--y",
+    "10mm",
+    "--z",
+    "150mm",
+    "--limits",
+    "off",
+    "--objective",
+    "gci_Jdh",
+]
+GRID = Grid(
+    y=np.array([0.01]),
+    z=np.array([0.15]),
+    rx=np.radians(np.linspace(-40, 40, 5)),
+    ry=np.radians(np.linspace(-40, 40, 5)),
+)
+
+
+def run(*args, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", "pm_dhj.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=cwd,
+    )
+
+
+@pytest.fixture(scope="module")
+def contract(tmp_path_factory):
+    out = tmp_path_factory.mktemp("de") / "out"
+    proc = run(*CONTRACT, "--out", str(out), "--no-progress", cwd=out.parent)
+    assert proc.returncode == 0, proc.stderr
+    return out, json.loads((out / "design_summary.json").read_text())
+
+
+def test_contract_writes_the_best_design_per_unit_and_a_loadable_urdf(contract):
+    out, summary = contract
+    for unit in ("m", "mm"):
+        best = summary["best"][unit]
+        assert 0.25 <= best["params"]["l"] <= 0.5 and 0 < best["objective"] < 1
+    clm = pm_dhj.load(out / "best.urdf")
+    assert clm.mobility == 4
+    # best.urdf is the optimum: re-evaluated through the URDF path it scores the same
+    grid = Grid(
+        y=np.array([0.01]),
+        z=np.array([0.15]),
+        rx=np.radians(np.linspace(-40, 40, 9)),
+        ry=np.radians(np.linspace(-40, 40, 9)),
+    )
+    poses = grid.poses().reshape(-1, 6)
+    ev = pm_dhj.evaluate(clm, poses)
+    gci = float(np.mean(np.where(ev.status == "ok", ev.lci, 0.0)))
+    assert gci == pytest.approx(summary["best"]["m"]["objective"], rel=1e-8)
+    for name in ("designs.csv", "convergence.png", "report.md"):
+        assert (out / name).exists()
+    assert not (out / "designs.partial.csv").exists()
+
+
+def test_with_jdh_the_optimum_is_the_same_design_in_m_and_mm(contract):
+    _, summary = contract
+    m, mm = summary["best"]["m"], summary["best"]["mm"]
+    assert m["params"]["l"] == pytest.approx(mm["params"]["l"], rel=1e-9)
+    assert summary["unit_independence"]["same_design"] is True
+
+
+def test_with_g_the_optimum_moves_with_the_unit():
+    problem = DesignProblem("2pus-2prs", {"l": (0.25, 0.5), "ra": (0.15, 0.25)}, GRID, "gci_G")
+    result = optimize_design(problem, budget=120, seed=1, progress=False)
+    assert result.best["m"]["params"] != result.best["mm"]["params"]
+    jdh = optimize_design(
+        DesignProblem("2pus-2prs", problem.bounds, GRID), budget=120, seed=1, progress=False
+    )
+    assert jdh.best["m"]["params"] == pytest.approx(jdh.best["mm"]["params"], rel=1e-9)
+
+
+def test_a_dask_local_cluster_gives_identical_numbers(tmp_path):
+    serial, dask = tmp_path / "serial", tmp_path / "dask"
+    small = [a if a != "200" else "40" for a in CONTRACT]
+    assert run(*small, "--out", str(serial), "--no-progress", cwd=tmp_path).returncode == 0
+    proc = run(*small, "--dask", "local:2", "--out", str(dask), "--no-progress", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert (serial / "designs.csv").read_text() == (dask / "designs.csv").read_text()
+
+
+def test_every_design_reaches_the_partial_log_before_an_interruption(tmp_path):
+    problem = DesignProblem("2pus-2prs", {"l": (0.25, 0.5)}, GRID)
+    log = DesignLog(tmp_path, problem.names)
+    seen = []
+
+    def stop_after_20(*row):
+        log(*row)
+        seen.append(row)
+        if len(seen) == 20:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        optimize_design(
+            problem, units="m", budget=100, seed=2, progress=False, on_design=stop_after_20
+        )
+    assert len((tmp_path / "designs.partial.csv").read_text().splitlines()) == 21
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--param", "l=500mm:250mm"], "--param l: need 0 < LOW < HIGH"),
+        (["--param", "l="], "--param 'l=': write NAME=LOW:HIGH"),
+        (["--param", "q=1:2"], "--param q: no design parameter of 2pus-2prs"),
+        (["--param", "l=-1:2"], "--param l: need 0 < LOW < HIGH"),
+        (["--budget", "0"], "--budget 0"),
+        (["--limits", "on"], "--limits on: joint limits are not enforced yet"),
+        (["--dask", "local:x"], "--dask 'local:x': write local:N"),
+    ],
+)
+def test_bad_optimization_input_is_one_line(args, needle, tmp_path):
+    base = [a for a in CONTRACT]
+    for flag in ("--param", "--budget", "--limits"):
+        if flag in args and flag in base:
+            i = base.index(flag)
+            del base[i : i + 2]
+    proc = run(*base, *args, "--out", str(tmp_path / "o"), "--no-progress", cwd=tmp_path)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and needle in lines[0], proc.stderr
+
+
+def test_the_api_refuses_an_empty_problem():
+    with pytest.raises(InputError, match="at least one --param"):
+        optimize_design(DesignProblem("2pus-2prs", {}, GRID), progress=False)
