@@ -27,6 +27,8 @@ def test_cond_jdh_is_unit_invariant_across_the_singular_band(band):
         assert np.array_equal(m["status"], mm["status"]), engine
         ok = m["status"] == "ok"
         assert ok.sum() > 60 and np.nanmax(m["cond_Jdh"][ok]) > 1e5  # the band is in the slice
+        # beyond cond 1e8 no digit of the smallest direction is right: such a pose is singular
+        assert np.nanmax(m["cond_Jdh"][ok]) < 1e8 and np.nanmax(m["cond_G"][ok]) < 1e10
         rel = np.abs(mm["cond_Jdh"][ok] - m["cond_Jdh"][ok]) / m["cond_Jdh"][ok]
         assert rel.max() <= 1e-8, (engine, rel.max())
 
