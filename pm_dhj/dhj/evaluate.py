@@ -27,6 +27,7 @@ from .indices import (
 )
 from .selection import characteristic_length, compile_selection
 
+STATUS_CONSTRAINT_SINGULAR = "constraint-singular"
 STATUS_OK, STATUS_UNREACHABLE, STATUS_SINGULAR, STATUS_BAD_SELECTION = (
     "ok",
     "unreachable",
@@ -272,6 +273,8 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
     # singular is a property of the mechanism: decided on the unit-free G^T, never on G^T itself
     length = np.where(reach, characteristic_length(points), 1.0)
     sing_g = unit_free_singular(gt, length, sv_g) | ~reach
+    if state.constraint_singular is not None:  # G_c, hence J_a, undefined there
+        sing_g |= state.constraint_singular
     ja = forward_jacobian(gt, n_actuated, singular=sing_g)
     compiled = compile_selection(selection, points, motion, allow_singular=True)
     vp = point_velocity_matrix(points)
@@ -322,18 +325,26 @@ def _mark_non_finite(state):
     return replace(state, reachable=state.reachable & finite, problems=problems)
 
 
+CONSTRAINT_SINGULAR_PROBLEM = (
+    "constraint singularity: the constraint wrench system changes rank here (G_c undefined)"
+)
+
+
 def _status(state, compiled, singular, allow_singular):
     """Per-pose status; an invalid selection counts as such unless ``allow_singular``."""
     bad_sel = ~compiled.valid & ~np.asarray(allow_singular, dtype=bool)
+    rank_changed = state.constraint_singular
+    rank_changed = np.zeros(len(bad_sel), bool) if rank_changed is None else rank_changed
     status = np.select(
-        [~state.reachable, bad_sel, singular],
-        [STATUS_UNREACHABLE, STATUS_BAD_SELECTION, STATUS_SINGULAR],
+        [~state.reachable, rank_changed, bad_sel, singular],
+        [STATUS_UNREACHABLE, STATUS_CONSTRAINT_SINGULAR, STATUS_BAD_SELECTION, STATUS_SINGULAR],
         STATUS_OK,
     )
     problems = [
         state.problems[i]
         if not state.reachable[i]
-        else compiled.problems[i]
+        else (CONSTRAINT_SINGULAR_PROBLEM if rank_changed[i] else "")
+        or compiled.problems[i]
         or ("singular: G^T or J_dh loses rank (parallel singularity)" if singular[i] else "")
         for i in range(len(status))
     ]

@@ -24,6 +24,7 @@ STATUS_COLORS = {
     "singular": ("#ff00ff", "singular"),
     "unreachable": ("#c8c8c8", "unreachable"),
     "invalid-selection": ("#ffa500", "selection invalid"),
+    "constraint-singular": ("#8c564b", "constraint-singular"),
     "error": ("#d62728", "error"),
     "skipped": ("#9fd8ff", "skipped (not computed)"),
 }

@@ -39,6 +39,8 @@ class KinematicState:
     configurations : array (N, nq), optional
         Full joint configuration per pose where the engine has one (URDF engine), to draw the
         pose or to warm-start a later call.
+    constraint_singular : bool array (N,), optional
+        True where the constraint wrench system changes rank (URDF engine).
     """
 
     pose: np.ndarray
@@ -48,6 +50,7 @@ class KinematicState:
     inverse_jacobian_t: np.ndarray
     problems: list
     configurations: Optional[np.ndarray] = None
+    constraint_singular: Optional[np.ndarray] = None
 
 
 @dataclass(frozen=True)

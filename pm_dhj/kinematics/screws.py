@@ -170,7 +170,8 @@ def canonical_constraints(basis_scaled, d):
 def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_force, d):
     """Unit-reciprocal actuation wrench, orthogonal to the limb's constraint forces/couples."""
     recip = np.einsum("nij,ni->nj", passive_null_scaled, act_twist_scaled)
-    coef = recip / np.sum(recip**2, axis=-1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):  # a limb at a serial singularity
+        coef = recip / np.sum(recip**2, axis=-1, keepdims=True)
     wrench = np.einsum("nij,nj->ni", passive_null_scaled, coef) * d
     if constraints.shape[-1] == 0:
         return wrench
@@ -194,7 +195,10 @@ def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_forc
 
 def inverse_jacobian_from_twists(twists, limbs, n_constraints, length, reference=None):
     """``G^T`` (N, 6, 6) from each limb's twists (list of (N, 6, n_k)): the generic seed eq.
-    irk.
+    irk; and where the constraint wrench system changed rank (N,): a limb's twists losing or
+    gaining a dimension against its count at home, or (over-constrained) the span of all
+    constraint wrenches no longer having the rank of ``reference`` (a constraint singularity,
+    where ``G_c`` is undefined).
 
     ``reference`` (6, r), for an over-constrained mechanism (the limbs' constraint wrenches
     outnumber ``r = 6 - f``): their span is reduced to ``r`` rows by
@@ -203,8 +207,10 @@ def inverse_jacobian_from_twists(twists, limbs, n_constraints, length, reference
     """
     d = _scale_matrix(length)
     actuation, constraint_rows = [], []
+    changed = np.zeros(length.shape, dtype=bool)
     for limb, tw, c in zip(limbs, twists, n_constraints):
         scaled = tw * d[..., :, None]
+        changed |= _rank(scaled) != 6 - c
         cons, is_force = limb_constraints(scaled, c, d)
         passive = np.delete(scaled, limb.actuated_column, axis=-1)
         p_null = null_space(np.swapaxes(passive, -1, -2), c + 1)
@@ -214,10 +220,19 @@ def inverse_jacobian_from_twists(twists, limbs, n_constraints, length, reference
         constraint_rows.append(cons)
     constraints = np.concatenate(constraint_rows, axis=-1)
     if reference is not None:
+        changed |= _rank(constraints / d[..., :, None]) != reference.shape[-1]
         # the basis itself, unscaled to [f; m]: forces, couples or mixed, but smooth
         constraints = constraint_basis(constraints, d, reference) * d[..., :, None]
     rows = np.concatenate([np.stack(actuation, axis=-1), constraints], axis=-1)
-    return np.swapaxes(rows, -1, -2)
+    return np.swapaxes(rows, -1, -2), changed
+
+
+def _rank(matrices):
+    """Numerical rank (...,) of matrices (..., 6, k), relative tolerance :data:`NULL_RCOND`."""
+    if not matrices.shape[-1]:
+        return np.zeros(matrices.shape[:-2], dtype=int)
+    sv = np.linalg.svd(matrices, compute_uv=False)
+    return np.sum(sv > NULL_RCOND * sv[..., :1], axis=-1)
 
 
 def limb_constraints(scaled_twists, count, d):
@@ -345,11 +360,23 @@ def evaluate_poses(clm, poses, progress=None, warm_start=None):
         if progress is not None:
             progress(1)
     gt = np.full((n, 6, 6), np.nan)
+    rank_changed = np.zeros(n, dtype=bool)
     if reachable.any():
         twists = limb_twists(jac[reachable], centre[reachable], closures[reachable], clm.limbs)
         length = np.full(reachable.sum(), _characteristic_length(clm))
-        gt[reachable] = inverse_jacobian_from_twists(twists, clm.limbs, counts, length, reference)
-    return KinematicState(solved, reachable, q_act, points, gt, problems, configurations)
+        gt[reachable], rank_changed[reachable] = inverse_jacobian_from_twists(
+            twists, clm.limbs, counts, length, reference
+        )
+    return KinematicState(
+        solved,
+        reachable,
+        q_act,
+        points,
+        gt,
+        problems,
+        configurations,
+        constraint_singular=rank_changed,
+    )
 
 
 SEED_STEP_RAD = 0.15

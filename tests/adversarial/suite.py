@@ -77,7 +77,7 @@ HOSTILE = [
 ]
 """Values put in place of one option's value (or as an extra word)."""
 
-STATUSES = {"ok", "singular", "unreachable", "invalid-selection"}
+STATUSES = {"ok", "singular", "unreachable", "invalid-selection", "constraint-singular"}
 TIMEOUT_S = 120
 
 

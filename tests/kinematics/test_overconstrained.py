@@ -59,3 +59,24 @@ def test_the_constraint_basis_changes_smoothly_along_a_sweep_line(rpr):
     # and they annihilate every feasible twist: G_c^T J_a = 0
     ok = ev.status == "ok"
     assert np.abs(np.einsum("nij,njk->nik", rows[ok], ev.Ja[ok])).max() < 1e-9
+
+
+def test_a_change_of_rank_of_the_constraint_system_is_flagged():
+    from pm_dhj.kinematics.screws import Limb, inverse_jacobian_from_twists
+
+    rng = np.random.default_rng(5)
+    planar = np.zeros((2, 6, 3))  # twists of a planar limb: v_x, v_y, w_z directions
+    planar[:, [0, 1, 5], [0, 1, 2]] = 1.0
+    planar[1, :, 2] = planar[1, :, 1]  # pose 1: the limb loses a dimension
+    other = np.broadcast_to(np.eye(6)[:, [0, 1, 5]], (2, 6, 3)) + 0 * rng.normal(size=(2, 6, 3))
+    limbs = [Limb("a", (), (0, 1, 2), 0), Limb("b", (), (0, 1, 2), 0)]
+    _, flags = inverse_jacobian_from_twists(
+        [planar, other], limbs, [3, 3], np.array([0.2, 0.2]), np.eye(6)[:, :3]
+    )
+    assert flags.tolist() == [False, True]
+
+
+def test_no_bundled_pose_of_the_sweep_is_flagged_constraint_singular(rpr):
+    poses = np.zeros((25, 6))
+    poses[:, 0], poses[:, 5] = np.linspace(-0.04, 0.04, 25), np.radians(np.linspace(-10, 10, 25))
+    assert not np.any(pm_dhj.evaluate(rpr, poses, "x@1; y@2; x@3").status == "constraint-singular")
