@@ -12,6 +12,7 @@ from ..study.optimize import (
     OBJECTIVES,
     DesignProblem,
     check_problem,
+    close_dask,
     dask_client,
     optimize_design,
 )
@@ -193,7 +194,7 @@ def run_de(args):
         )
     finally:
         if client is not None:
-            client.close()
+            close_dask(client)
     summary = write_outputs_de(
         result,
         args.out,

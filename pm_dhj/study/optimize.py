@@ -243,6 +243,15 @@ def dask_client(address, workers=2):
     return client, max(1, len(client.scheduler_info().get("workers", {})))
 
 
+def close_dask(client):
+    """Close a client from :func:`dask_client`, and the LocalCluster it started (its worker
+    processes end with it)."""
+    cluster = client.cluster  # None for a client of a remote scheduler
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
 def unit_independence(result):
     """Whether the best design is the same in the first two units, in numbers."""
     if len(result.units) < 2:
