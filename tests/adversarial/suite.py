@@ -21,6 +21,7 @@ import argparse
 import contextlib
 import copy
 import io
+import os
 import signal
 import subprocess
 import sys
@@ -129,6 +130,17 @@ def cli_cases(rng, count, tmp):
                 cases.append([command, *args])
     picked = rng.choice(len(cases), size=min(count, len(cases)), replace=False)
     return [cases[i] for i in sorted(picked)]
+
+
+@contextlib.contextmanager
+def working_directory(folder):
+    """Run the block in ``folder`` (``contextlib.chdir`` exists only from Python 3.11)."""
+    previous = os.getcwd()
+    os.chdir(folder)
+    try:
+        yield
+    finally:
+        os.chdir(previous)
 
 
 @contextlib.contextmanager
@@ -353,7 +365,8 @@ def signal_trial(rng, tmp):
 def run_suite(cli=170, api=90, fuzz=2000, signals=12, seed=0, log=print):
     rng = np.random.default_rng(seed)
     failures, counts = [], {}
-    with tempfile.TemporaryDirectory() as folder:
+    with tempfile.TemporaryDirectory() as folder, working_directory(folder):
+        # a hostile value in --out or -o names a relative path: it lands here, not in the checkout
         tmp = Path(folder)
         cases = cli_cases(rng, cli, tmp)
         failures += [f"cli {c}: {r}" for c in cases if (r := run_cli(c))]

@@ -7,3 +7,9 @@ def test_adversarial_sample_is_clean():
     counts, failures = run_suite(cli=80, api=132, fuzz=150, signals=2, seed=11, log=lambda _: None)
     assert counts == {"cli": 80, "api": 132, "fuzzed": 150, "signals": 2}
     assert failures == []
+
+
+def test_the_suite_writes_nothing_where_it_is_started(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    run_suite(cli=60, api=0, fuzz=0, signals=0, seed=3, log=lambda _: None)
+    assert list(tmp_path.iterdir()) == []
