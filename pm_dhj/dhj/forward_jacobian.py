@@ -27,6 +27,18 @@ def is_singular(sv, rcond=RCOND_SINGULAR):
     return ~(ratio >= rcond)
 
 
+def _w_columns_over_length(inverse_jacobian_t, length):
+    """``G^T D2``: the ``w`` columns (the last three) divided by ``L`` (..., 6, 6)."""
+    gt = np.array(inverse_jacobian_t, dtype=float)
+    gt[..., :, 3:] /= np.asarray(length, dtype=float)[..., None, None]
+    return gt
+
+
+def _unit_rows(matrices):
+    norms = np.linalg.norm(matrices, axis=-1, keepdims=True)
+    return matrices / np.where(norms > 0, norms, 1.0)
+
+
 def unit_free_inverse_jacobian(inverse_jacobian_t, length):
     """``G^T`` made dimensionless for deciding singularity: its ``w`` columns divided by the
     characteristic length ``L`` (so every entry of a row has the same unit), then every row
@@ -39,10 +51,7 @@ def unit_free_inverse_jacobian(inverse_jacobian_t, length):
     length : array (...)
         ``L`` in the model's length unit (e.g. the platform radius).
     """
-    gt = np.array(inverse_jacobian_t, dtype=float)
-    gt[..., 3:] /= np.asarray(length, dtype=float)[..., None, None]
-    norms = np.linalg.norm(gt, axis=-1, keepdims=True)
-    return gt / np.where(norms > 0, norms, 1.0)
+    return _unit_rows(_w_columns_over_length(inverse_jacobian_t, length))
 
 
 def unit_free_singular(inverse_jacobian_t, length, sv):
@@ -54,19 +63,16 @@ def unit_free_singular(inverse_jacobian_t, length, sv):
     ``kappa = cond(D1) cond(D2)``: only the poses where that bound does not already settle it
     need a second SVD (a few near-singular ones).
     """
-    gt = np.asarray(inverse_jacobian_t, dtype=float)
     length = np.asarray(length, dtype=float)
-    scaled = np.array(gt)
-    scaled[..., 3:] /= length[..., None, None]
+    scaled = _w_columns_over_length(inverse_jacobian_t, length)
     rows = np.linalg.norm(scaled, axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         kappa = (rows.max(-1) / rows.min(-1)) * np.maximum(length, 1.0 / length)
         rcond = sv[..., -1] / sv[..., 0]
     undecided = ~(rcond / kappa >= RCOND_SINGULAR)
-    singular = np.zeros(gt.shape[:-2], dtype=bool)
+    singular = np.zeros(scaled.shape[:-2], dtype=bool)
     if undecided.any():
-        free = unit_free_inverse_jacobian(gt[undecided], length[undecided])
-        singular[undecided] = is_singular(singular_values(free))
+        singular[undecided] = is_singular(singular_values(_unit_rows(scaled[undecided])))
     return singular
 
 

@@ -63,3 +63,16 @@ def test_a_large_model_closes_alike_in_m_and_mm(tmp_path):
     assert np.array_equal(ev_m.status, ev_mm.status) and (ev_m.status == "ok").sum() >= 4
     ok = ev_m.status == "ok"
     assert np.allclose(ev_m.cond_Jdh[ok], ev_mm.cond_Jdh[ok], rtol=1e-9)
+
+
+def test_the_unit_free_inverse_jacobian_has_the_same_singular_values_in_m_and_mm():
+    from pm_dhj.dhj.forward_jacobian import singular_values, unit_free_inverse_jacobian
+
+    poses = np.array([[0, 0.01, 0.15, 0.3, -0.4, 0], [0, -0.02, 0.12, 0.6, 0.2, 0]])
+    m, mm = pm_dhj.Pm2PUS2PRS(), pm_dhj.Pm2PUS2PRS().in_unit("mm")
+    gt_m = m.evaluate(poses).inverse_jacobian_t
+    gt_mm = mm.evaluate(poses * [1e3, 1e3, 1e3, 1, 1, 1]).inverse_jacobian_t
+    sv_m = singular_values(unit_free_inverse_jacobian(gt_m, np.full(2, m.ra)))
+    sv_mm = singular_values(unit_free_inverse_jacobian(gt_mm, np.full(2, mm.ra)))
+    assert np.allclose(sv_m, sv_mm, rtol=1e-10)
+    assert not np.allclose(singular_values(gt_m), singular_values(gt_mm), rtol=1e-3)
