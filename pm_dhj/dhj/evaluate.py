@@ -267,8 +267,7 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
     state = _mark_non_finite(state)
     reach = state.reachable
     gt = np.where(reach[:, None, None], state.inverse_jacobian_t, np.eye(6))
-    points = np.where(reach[:, None, None], state.points, 0.0)
-    points = np.where(np.isfinite(points), points, 0.0)
+    points = np.where(reach[:, None, None], state.points, 0.0)  # finite: _mark_non_finite
     sv_g = singular_values(gt)
     # singular is a property of the mechanism: decided on the unit-free G^T, never on G^T itself
     length = np.where(reach, characteristic_length(points), 1.0)
