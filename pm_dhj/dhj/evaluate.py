@@ -84,7 +84,7 @@ class Evaluation:
             pose=self.state.pose[i],
             q=self.state.q[i],
             points=self.state.points[i],
-            GT=self.GT[i],
+            GT=None if self.GT is None else self.GT[i],
             Ja=self.Ja[i],
             Vp=self.Vp[i],
             S=self.S[i],
@@ -275,6 +275,26 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
     if state.constraint_singular is not None:  # G_c, hence J_a, undefined there
         sing_g |= state.constraint_singular
     ja = forward_jacobian(gt, n_actuated, singular=sing_g)
+    sv_g[~reach] = np.nan
+    cond_g = np.where(reach, np.where(sing_g, np.inf, condition_number(sv_g)), np.nan)
+    conventional = Conventional(state.inverse_jacobian_t, sv_g, cond_g)
+    return project(state, points, ja, sing_g, motion, selection, allow_singular, conventional)
+
+
+@dataclass(frozen=True)
+class Conventional:
+    """The unit-dependent matrix an engine starts from and its condition number: ``G^T`` of a
+    PM, or ``J`` itself (``matrix`` None) of a serial arm."""
+
+    matrix: object
+    singular_values: np.ndarray
+    cond: np.ndarray
+
+
+def project(state, points, ja, sing_g, motion, selection, allow_singular, conventional):
+    """``J_dh = S V_p J_a`` (seed eq. jdh) and its indices from the forward Jacobian ``J_a``
+    (N, 6, f), where ``sing_g`` marks the poses where ``J_a`` does not exist."""
+    reach = state.reachable
     compiled = compile_selection(selection, points, motion, allow_singular=True)
     vp = point_velocity_matrix(points)
     jdh = dimensionally_homogeneous_jacobian(
@@ -285,18 +305,18 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
     cond_j = np.where(sing, np.inf, condition_number(sv_j))
     status, problems = _status(state, compiled, sing, allow_singular)
     # Where G^T is singular J_a does not exist: J_dh and its singular values are undefined.
-    sv_g[~reach], sv_j[sing_g], jdh[sing_g] = np.nan, np.nan, np.nan
+    sv_j[sing_g], jdh[sing_g] = np.nan, np.nan
     return Evaluation(
         state=state,
         selection=compiled,
-        GT=state.inverse_jacobian_t,
+        GT=conventional.matrix,
         Ja=ja,
         Vp=vp,
         S=compiled.matrix,
         Jdh=jdh,
-        sv_G=sv_g,
+        sv_G=conventional.singular_values,
         sv_Jdh=sv_j,
-        cond_G=np.where(reach, np.where(sing_g, np.inf, condition_number(sv_g)), np.nan),
+        cond_G=conventional.cond,
         cond_Jdh=np.where(reach, cond_j, np.nan),
         cond_fro_Jdh=np.where(
             reach, np.where(sing, np.inf, frobenius_condition_number(sv_j)), np.nan

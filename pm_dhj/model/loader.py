@@ -333,7 +333,7 @@ def _build_visual(path, model):
             return None, [f"visual geometry not loaded ({str(exc).splitlines()[0][:120]})"]
 
 
-def _frame_id(path, model, name, what):
+def frame_id_of(path, model, name, what):
     """Frame of a link (preferred) or joint named ``name``; URDF keeps the two namespaces apart."""
     for kind in (
         pin.FrameType.BODY,
@@ -357,7 +357,7 @@ def _constraints(path, model, spec, scale):
     for lp in spec.loops:
         frames, joints, placements = [], [], []
         for side in lp.sides:
-            fid = _frame_id(path, model, side.frame, f"loop {lp.name!r}")
+            fid = frame_id_of(path, model, side.frame, f"loop {lp.name!r}")
             frame = model.frames[fid]
             frames.append(side.frame)
             joints.append(frame.parentJoint)
@@ -404,7 +404,7 @@ def _describe_task(path, clm, spec, scale):
     if spec.platform is None:
         return
     clm.platform = spec.platform
-    clm.platform_frame = _frame_id(path, clm.model, spec.platform, "the platform")
+    clm.platform_frame = frame_id_of(path, clm.model, spec.platform, "the platform")
     try:
         clm.motion = MotionType.parse(spec.motion or "")
     except InputError as exc:
@@ -418,7 +418,7 @@ def _describe_task(path, clm, spec, scale):
         raise ModelError(f"{path}: declares no platform points (<pm:point>) for V_p")
     clm.point_names = tuple(p.name for p in spec.points)
     clm.point_frames = tuple(
-        _frame_id(path, clm.model, p.frame, f"point {p.name!r}") for p in spec.points
+        frame_id_of(path, clm.model, p.frame, f"point {p.name!r}") for p in spec.points
     )
     clm.point_offsets = np.array([p.xyz for p in spec.points]) * scale
     clm.default_selection = spec.selection

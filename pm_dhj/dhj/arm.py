@@ -1,0 +1,92 @@
+"""DHJ stage, serial arms: ``J_dh = S V_p J`` of an arm's end-effector points, beside ``cond(J)``.
+
+For an arm ``J_a`` is the geometric Jacobian ``J`` (6 x n) of the end-effector frame (no loops,
+no ``G``): ``J_dh = S V_p J`` (seed eq. jdh with ``J_a = J``) is ``6 x n``; its condition number
+``sigma_max / sigma_min`` over its six singular values is the index, also for a redundant arm
+(n = 7). The conventional ``cond(J)`` mixes m/rad and rad/rad entries and changes with the unit;
+:func:`query_arm` reports it in m and in mm beside ``cond(J_dh)``.
+"""
+
+import numpy as np
+
+from ..errors import SelectionError
+from ..units import length_scale
+from .evaluate import STATUS_BAD_SELECTION, Conventional, project
+from .forward_jacobian import singular_values
+from .indices import condition_number
+
+CONVENTIONAL_UNITS = ("m", "mm")
+
+
+def evaluate_arm(arm, q, selection=None, allow_singular=False):
+    """Evaluate a :class:`~pm_dhj.kinematics.serial.SerialArm` at joint values ``q`` (N, n).
+
+    ``selection`` defaults to the arm's (three points, Kim & Ryu). Returns an
+    :class:`~pm_dhj.dhj.evaluate.Evaluation` whose ``GT`` is None and whose ``cond_G`` /
+    ``sv_G`` hold the conventional ``cond(J)`` in the arm's unit. Singular poses are marked,
+    never raised.
+    """
+    state = arm.evaluate(q)
+    ja = state.forward_jacobian
+    sv = singular_values(ja)
+    conventional = Conventional(None, sv, condition_number(sv))
+    singular = np.zeros(len(ja), dtype=bool)  # J always exists; its rank is judged on J_dh
+    return project(
+        state,
+        state.points,
+        ja,
+        singular,
+        arm.motion,
+        selection or arm.default_selection,
+        allow_singular,
+        conventional,
+    )
+
+
+def conventional_conds(arm, q_si):
+    """``cond(J)`` at ``q_si`` (N, n) (SI joint values) in every unit of
+    :data:`CONVENTIONAL_UNITS`: unit -> array (N,)."""
+    out = {}
+    for unit in CONVENTIONAL_UNITS:
+        q = np.where(arm.prismatic, q_si * length_scale(unit), q_si)
+        jacobian = arm.in_unit(unit).evaluate(q).forward_jacobian
+        out[unit] = condition_number(singular_values(jacobian))
+    return out
+
+
+def query_arm(arm, q, selection=None, allow_singular=False):
+    """Everything at one configuration ``q`` (n,) as a JSON-ready dict: the same keys as a PM's
+    ``pm-dhj jacobian --json`` (``cond_Jdh``, ``Jdh``, ``unit``, ``q``, ...) with ``J`` for
+    ``J_a``, ``cond_J`` (in the arm's unit) and ``cond_J_by_unit`` (m and mm).
+
+    Raises :class:`SelectionError` where the selection is invalid at this configuration.
+    """
+    ev = evaluate_arm(arm, np.asarray(q, dtype=float)[None], selection, allow_singular)
+    if ev.status[0] == STATUS_BAD_SELECTION:
+        problem = ev.problems[0]
+        raise SelectionError(
+            f"selection {str(ev.selection.spec)!r} at this configuration: {problem}",
+            row=getattr(problem, "row", None),
+            rows=getattr(problem, "rows", None),
+        )
+    result = ev.at(0)
+    scale = length_scale(arm.length_unit)
+    q_si = np.where(arm.prismatic, result.q / scale, result.q)[None]
+    record = result.as_record(arm)
+    for key in ("GT", "cond_G", "singular_values_G"):
+        record.pop(key)
+    record.update(
+        engine=arm.kind,
+        J=result.Ja,
+        cond_J=float(ev.cond_G[0]),
+        cond_J_by_unit={u: float(v[0]) for u, v in conventional_conds(arm, q_si).items()},
+        singular_values_J=ev.sv_G[0],
+        frame=arm.frame,
+        joints=list(arm.joint_names),
+        point_names=list(arm.point_names),
+        points_in_frame=arm.points_in_frame * scale,
+    )
+    return record
+
+
+__all__ = ["CONVENTIONAL_UNITS", "conventional_conds", "evaluate_arm", "query_arm"]
