@@ -10,10 +10,10 @@ import sys
 from .. import __version__
 from ..errors import PmDhjError
 from ..processes import Terminated, sigterm_as_interrupt
-from . import compare, info, jacobian, model, optimize, selections, show, sweep
+from . import compare, info, jacobian, model, optimize, robots, selections, show, sweep
 from .options import Parser
 
-SUBCOMMANDS = (jacobian, selections, sweep, show, model, info, compare, optimize)
+SUBCOMMANDS = (jacobian, selections, sweep, show, model, info, compare, optimize, robots)
 
 
 def build_parser():

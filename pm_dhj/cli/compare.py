@@ -5,9 +5,11 @@ import numpy as np
 from ..conventions import POSE_COORDS
 from ..dhj.evaluate import require_task
 from ..io.jsonable import print_json
-from ..study.compare import formulations_table, summarize_formulations
+from ..model.robots import is_robot_name
+from ..study.compare import arm_formulations_table, formulations_table, summarize_formulations
 from ..study.sweep import engine_recipe
 from ..units import parse_pose
+from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
 from .options import (
     add_engine_options,
     add_grid_options,
@@ -31,6 +33,7 @@ def add_parser(sub):
     )
     add_grid_options(p, rx="-30deg:30deg:7", ry="-30deg:30deg:7", y=None, z=None)
     add_selection_option(p)
+    add_arm_options(p)
     add_json_option(p)
     p.set_defaults(func=run)
 
@@ -45,11 +48,24 @@ def poses_from_args(args, home_si):
     return grid_from_args(args, home_si).poses().reshape(-1, 6)
 
 
+def _arm_table(args):
+    reject_pm_options(args, "pose", "xacro_arg")
+    arm = arm_of(args)
+    q = parse_q(args.q, arm)[None]
+    return arm_formulations_table(arm, q, args.selection), q
+
+
 def run(args):
-    recipe = engine_recipe(args.model, args.engine, xacro_args_of(args))
-    poses = poses_from_args(args, np.asarray(require_task(recipe("m")).home_pose, float))
-    table, selection, status = formulations_table(recipe, poses, args.selection)
-    rows = summarize_formulations(table, status)
+    if is_robot_name(args.model):
+        (table, selection, status), poses = _arm_table(args)
+        args.pose = args.q or "reference"  # one configuration: reported like one pose
+        args.engine = "serial"
+    else:
+        reject_arm_options(args)
+        recipe = engine_recipe(args.model, args.engine, xacro_args_of(args))
+        poses = poses_from_args(args, np.asarray(require_task(recipe("m")).home_pose, float))
+        table, selection, status = formulations_table(recipe, poses, args.selection)
+    rows = summarize_formulations(table, status, arm=is_robot_name(args.model))
     name = str(args.model or "2pus-2prs")
     if args.json:
         print_json(

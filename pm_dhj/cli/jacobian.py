@@ -3,10 +3,20 @@
 import numpy as np
 
 from ..conventions import LENGTH_COORDS, POSE_COORDS, TWIST_NAMES
+from ..dhj.arm import query_arm
 from ..dhj.evaluate import query
+from ..errors import InputError
 from ..io.jsonable import print_json
 from ..model.registry import make_engine
+from ..model.robots import is_robot_name
 from ..units import parse_pose, pose_vector
+from .arm_options import (
+    add_arm_options,
+    arm_of,
+    parse_q,
+    reject_arm_options,
+    reject_pm_options,
+)
 from .options import (
     add_engine_options,
     add_json_option,
@@ -22,6 +32,7 @@ def add_parser(sub):
     add_engine_options(p)
     add_unit_option(p)
     add_pose_option(p)
+    add_arm_options(p)
     add_selection_option(p)
     add_json_option(p)
     p.add_argument(
@@ -35,14 +46,17 @@ def add_parser(sub):
 def add_pose_option(parser):
     parser.add_argument(
         "--pose",
-        required=True,
-        help="e.g. y=0,z=150mm,rx=20deg,ry=-30deg; bare numbers are SI (m, rad); "
-        "unspecified coordinates are 0, dependent ones are solved",
+        default=None,
+        help="PM pose (required for a PM), e.g. y=0,z=150mm,rx=20deg,ry=-30deg; bare numbers "
+        "are SI (m, rad); unspecified coordinates are 0, dependent ones are solved",
     )
 
 
 def engine_and_pose(args):
     """The engine of ``--engine/--model/--unit`` and ``--pose`` as a dict in that unit."""
+    reject_arm_options(args)
+    if args.pose is None:
+        raise InputError("--pose is required for a parallel manipulator (e.g. --pose z=150mm)")
     engine = make_engine(
         args.engine, args.unit, args.model, xacro_args_of(args), **geometry_of(args)
     )
@@ -52,6 +66,8 @@ def engine_and_pose(args):
 
 
 def run(args):
+    if is_robot_name(args.model):
+        return run_arm(args)
     engine, pose = engine_and_pose(args)
     result = query(engine, pose=pose, selection=args.selection, allow_singular=args.allow_singular)
     record = result.as_record(engine)
@@ -59,6 +75,44 @@ def run(args):
         print_json(record)
     else:
         print(format_report(record))
+
+
+def run_arm(args):
+    """``jacobian --model erd:NAME --q ...``: the same record as a PM's, with ``cond(J)``."""
+    reject_pm_options(args, "pose", "xacro_arg", "ra", "rb", "l", "h", "allow_singular")
+    arm = arm_of(args, args.unit)
+    record = query_arm(arm, parse_q(args.q, arm), args.selection)
+    if args.json:
+        print_json(record)
+    else:
+        print(format_arm_report(record))
+
+
+def format_arm_report(r):
+    """Human-readable text of a :func:`~pm_dhj.dhj.arm.query_arm` record."""
+    u, by_unit = r["unit"], r["cond_J_by_unit"]
+    return "\n".join(
+        [
+            f"robot: {r['model']} (example-robot-data), frame {r['frame']}, lengths in {u}",
+            "q: " + ", ".join(f"{n}={v:.6g}" for n, v in zip(r["joints"], r["q"])),
+            "points (frame axes): "
+            + "; ".join(
+                f"{n}={_triple(p)}" for n, p in zip(r["point_names"], r["points_in_frame"])
+            ),
+            f"selection: {r['selection']}",
+            _matrix_text(
+                "J (twist v, w of the frame origin, world axes)", r["J"], list(TWIST_NAMES)
+            ),
+            _matrix_text("J_dh = S V_p J", r["Jdh"]),
+            f"cond(J)    = {by_unit['m']:.6g} in m, {by_unit['mm']:.6g} in mm   (unit-dependent)",
+            f"cond(J_dh) = {r['cond_Jdh']:.6g}   (unit-free); LCI {r['lci_Jdh']:.6g}",
+            f"status: {r['status']}" + (f" ({r['problem']})" if r["problem"] else ""),
+        ]
+    )
+
+
+def _triple(values):
+    return "(" + ", ".join(f"{v:.6g}" for v in values) + ")"
 
 
 def _matrix_text(name, mat, row_names=None):

@@ -2,9 +2,11 @@
 
 from ..errors import InputError
 from ..model.registry import load
+from ..model.robots import is_robot_name
 from ..units import parse_pose, pose_vector
-from ..viz.scenes import parse_cond_range, pose_scene
+from ..viz.scenes import arm_scene, parse_cond_range, pose_scene
 from ..viz.viewer import LocalMeshcatServer, RecordingWindow, serve_until_interrupted, write_html
+from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
 from .options import MODEL_HELP, add_selection_option, add_xacro_option, xacro_args_of
 
 
@@ -15,8 +17,11 @@ def add_parser(sub):
     p.add_argument("--model", default=None, help=MODEL_HELP)
     add_xacro_option(p)
     p.add_argument(
-        "--pose", required=True, help="e.g. y=0,z=150mm,rx=20deg,ry=-30deg (bare numbers SI)"
+        "--pose",
+        default=None,
+        help="PM pose (required for a PM), e.g. y=0,z=150mm,rx=20deg,ry=-30deg (bare numbers SI)",
     )
+    add_arm_options(p)
     add_selection_option(p)
     p.add_argument("--html", default=None, help="write a self-contained page instead of serving")
     p.add_argument(
@@ -55,6 +60,16 @@ def check_html(path):
 def run(args):
     check_html(args.html)
     scale = parse_cond_range(args.cond_range)
+    if is_robot_name(args.model):
+        reject_pm_options(args, "pose", "xacro_arg")
+        arm = arm_of(args)
+        q = parse_q(args.q, arm)
+        builder, legend, cond, status = arm_scene(arm, q, args.selection, scale, args.q or "ref")
+        print(f"cond(J_dh) = {cond:.6g} ({status})", flush=True)
+        return deliver(builder, legend, args.html, "arm")
+    reject_arm_options(args)
+    if args.pose is None:
+        raise InputError("--pose is required for a parallel manipulator (e.g. --pose z=150mm)")
     clm = load(args.model, xacro_args=xacro_args_of(args))
     builder, legend, cond, status = pose_scene(
         clm, pose_vector(parse_pose(args.pose)), args.selection, scale, args.pose

@@ -4,11 +4,15 @@ import sys
 
 from ..errors import InputError
 from ..io.atomic import output_folder
+from ..io.joint_sweep_report import write_joint_outputs
 from ..io.sweep_report import fmt, write_outputs
 from ..model.registry import load
+from ..model.robots import is_robot_name
+from ..study.joint_sweep import joint_sweep
 from ..study.sweep import sweep
-from ..units import parse_units
+from ..units import parse_range, parse_units
 from ..viz.scenes import sweep_scene
+from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
 from .options import (
     add_engine_options,
     add_grid_options,
@@ -29,6 +33,15 @@ def add_parser(sub):
     add_grid_options(p, rx="-50deg:50deg:101", ry="-50deg:50deg:101", y="0", z="100mm:200mm:3")
     add_units_option(p)
     add_selection_option(p, "; 'all' studies every valid square selection")
+    add_arm_options(p)
+    p.add_argument(
+        "--joint",
+        action="append",
+        default=[],
+        metavar="NAME=LOW:HIGH:COUNT",
+        help="serial arm (erd:NAME): sweep this joint (name or 1-based index; repeatable; "
+        "the others stay at --q); bare numbers rad / m",
+    )
     p.add_argument(
         "--jobs", type=int, default=1, help="worker processes sharing the rows (default 1)"
     )
@@ -97,8 +110,67 @@ def _print_summary(summary, result, out):
     print(f"wrote {', '.join(summary['files'])} to {out}")
 
 
+def run_arm(args):
+    """``sweep --model erd:NAME --joint ...``: cond(J_dh) and cond(J) over joint ranges."""
+    reject_pm_options(args, "xacro_arg", "meshcat", "html")
+    if args.selection == "all":
+        raise InputError("--selection all: the selection study is for parallel manipulators")
+    arm = arm_of(args)
+    axes = parse_joint_ranges(args.joint, arm)
+    result = joint_sweep(
+        arm,
+        axes,
+        parse_q(args.q, arm),
+        parse_units(args.units),
+        args.selection,
+        not args.no_progress,
+    )
+    summary = write_joint_outputs(result, args.out)
+    for unit, pu in summary["per_unit"].items():
+        print(
+            f"[{unit}] {pu['n_ok']}/{pu['n_configurations']} configurations ok; cond(J_dh) "
+            f"median {fmt(pu['cond_Jdh']['median'])}, GCI {fmt(pu['gci'])}; cond(J) median "
+            f"{fmt(pu['cond_J']['median'])}"
+        )
+    ui = summary.get("unit_invariance")
+    if ui and ui["cond_J_ratio_mm_over_m"]:
+        ratio = ui["cond_J_ratio_mm_over_m"]
+        print(
+            "unit invariance: cond(J_dh) max rel diff mm vs m "
+            f"{fmt(ui['cond_Jdh_max_rel_diff_mm_vs_m'], 3)}; cond(J) mm/m ratio "
+            f"{fmt(ratio['min'])}..{fmt(ratio['max'])}"
+        )
+    print(f"wrote {', '.join(summary['files'])} to {args.out}")
+    return 0
+
+
+def parse_joint_ranges(items, arm):
+    """``["shoulder_lift_joint=-2:0:41", "3=0.5:2.5:41"]`` -> name or index -> SI values."""
+    axes = {}
+    for item in items:
+        key, sep, text = str(item).partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"--joint {item!r}: write NAME=LOW:HIGH:COUNT")
+        key = key.strip()
+        name = (
+            arm.joint_names[int(key) - 1] if key.isdigit() and 0 < int(key) <= arm.n_joints else key
+        )
+        kind = (
+            "length"
+            if name in arm.joint_names and arm.prismatic[arm.joint_names.index(name)]
+            else "angle"
+        )
+        axes[key] = parse_range(text, kind, f"--joint {key}")
+    return axes
+
+
 def run(args):
     _check(args)
+    if is_robot_name(args.model):
+        return run_arm(args)
+    reject_arm_options(args)
+    if args.joint:
+        raise InputError("--joint sweeps a serial arm's joints (--model erd:NAME)")
     study = args.selection == "all"
     result = sweep(
         args.model,

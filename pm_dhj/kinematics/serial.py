@@ -55,8 +55,9 @@ class SerialArm:
     """A serial arm, its end-effector frame and the points ``p_i`` on it (an immutable
     description; evaluations allocate their own Pinocchio ``Data``).
 
-    ``model`` is SI and holds only the arm's joints (the others locked); ``points_in_frame``
-    are SI, in the end-effector frame.
+    ``model`` is SI and holds only the arm's joints (the others locked at ``full_reference``,
+    the configuration of the file's whole model); ``points_in_frame`` are SI, in the
+    end-effector frame.
     """
 
     name: str
@@ -67,6 +68,7 @@ class SerialArm:
     point_names: tuple
     points_in_frame: np.ndarray
     q_reference: np.ndarray
+    full_reference: np.ndarray
     default_selection: str
     length_unit: str
     package_dirs: tuple

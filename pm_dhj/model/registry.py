@@ -13,7 +13,7 @@ from typing import Callable
 from ..errors import InputError
 from ..kinematics.analytic import GoughStewart6UPS, Pm2PUS2PRS, Pm2RUS2RRS, Pm3PRS, Pm3RPS
 from ..units import parse_quantity
-from . import generator, loader
+from . import generator, loader, robots
 
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models" / "urdf"
 DEFAULT_MECHANISM = "2pus-2prs"
@@ -94,18 +94,26 @@ def resolve_model(model):
     if not path.exists() and not looks_like_a_file:
         raise InputError(
             f"--model {model!r}: no such file and no bundled mechanism of that name; "
-            f"bundled: {', '.join(MECHANISMS)}"
+            f"bundled: {', '.join(MECHANISMS)}; serial arms: erd:NAME (pm-dhj robots)"
         )
     return path
 
 
-def load(model=None, length_unit="m", xacro_args=None):
-    """Load a closed-loop URDF or xacro given by path, or a bundled mechanism by name
-    (``"3-prs"``; default the 2PUS-2PRS), as the URDF engine in ``length_unit``.
+def load(model=None, length_unit="m", xacro_args=None, **arm):
+    """Load a closed-loop URDF, xacro or MJCF given by path, or a bundled mechanism by name
+    (``"3-prs"``; default the 2PUS-2PRS), as the URDF engine in ``length_unit``; or a serial
+    arm of example-robot-data (``"erd:ur5"``, keywords ``frame`` and ``points``) as a
+    :class:`~pm_dhj.kinematics.serial.SerialArm`.
 
     ``xacro_args`` (name -> value) set a xacro's ``<xacro:arg>`` s. See
-    :func:`pm_dhj.model.loader.load`.
+    :func:`pm_dhj.model.loader.load` and :func:`pm_dhj.model.robots.load_robot`.
     """
+    if robots.is_robot_name(model):
+        if xacro_args:
+            raise InputError(f"{model}: xacro args apply to a .xacro model")
+        return robots.load_robot(model, length_unit=length_unit, **arm)
+    if arm:
+        raise InputError(f"{sorted(arm)} apply to a serial arm (erd:NAME), not to {model}")
     return loader.load(resolve_model(model), length_unit=length_unit, xacro_args=xacro_args)
 
 

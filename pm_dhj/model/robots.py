@@ -182,10 +182,11 @@ def load_robot(model, frame=None, points=None, length_unit="m"):
         frame_id=frame_id_of(source, reduced, frame, "the end-effector frame"),
         points=points,
         q_reference=q_ref,
+        full_reference=reference,
         point_share=POINT_SHARE,
         default_selection=DEFAULT_ARM_SELECTION,
         length_unit=length_unit,
-        package_dirs=(str(robots_folder()), str(robots_folder().parent)),
+        package_dirs=(str(robots_folder().parents[1]),),
         urdf=robot.urdf,
         rebuild=partial(_rebuild, source, frame, points),
     )

@@ -3,6 +3,7 @@
 import numpy as np
 
 from ..conventions import scale_poses
+from ..dhj.arm import evaluate_arm
 from ..dhj.evaluate import evaluate, selection_of
 from ..dhj.indices import global_conditioning_index
 from ..units import length_scale
@@ -32,6 +33,20 @@ def formulations_table(recipe, poses_si, selection=None, units=("m", "mm")):
     return out, used, status
 
 
+def arm_formulations_table(arm, q_si, selection=None, units=("m", "mm")):
+    """:func:`formulations_table` of a serial arm at SI joint values ``q_si`` (N, n): ``J_a`` is
+    the arm's ``J`` and "conventional" is ``cond(J)``."""
+    out, status = {}, None
+    used = selection or arm.default_selection
+    for unit in units:
+        engine = arm.in_unit(unit)
+        q = np.where(engine.prismatic, q_si * length_scale(unit), q_si)
+        ev = evaluate_arm(engine, q, used)
+        out[unit] = compare(ev, engine.motion, _platform_radius(ev, length_scale(unit)))
+        status = ev.status
+    return out, used, status
+
+
 def _platform_radius(ev, fallback):
     """Largest platform-point offset at the first reachable pose (the characteristic length)."""
     reach = ev.reachable
@@ -40,9 +55,13 @@ def _platform_radius(ev, fallback):
     return float(np.max(np.linalg.norm(ev.state.points[reach][0], axis=-1)))
 
 
-def summarize_formulations(table, status):
+ARM_CONVENTIONAL = "J (the arm's 6 x n geometric Jacobian; a serial arm has no G)"
+
+
+def summarize_formulations(table, status, arm=False):
     """One row per formulation; medians over the regular poses (over all reachable ones where
-    none is regular, so that a singular pose shows its ``inf``)."""
+    none is regular, so that a singular pose shows its ``inf``). ``arm``: the conventional
+    matrix is a serial arm's ``J``."""
     ok = status == "ok"
     if not ok.any():
         ok = status != "unreachable"
@@ -63,7 +82,7 @@ def summarize_formulations(table, status):
                 if np.isfinite(rel)
                 else None,
                 "unit_invariant_expected": spec["unit_invariant"],
-                "formula": spec["formula"],
+                "formula": ARM_CONVENTIONAL if arm and name == "conventional" else spec["formula"],
                 "units": spec["units"],
                 "invariant_to": spec["invariant_to"],
             }

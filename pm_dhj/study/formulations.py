@@ -82,9 +82,11 @@ FORMULATIONS = {
 
 def _cond(matrices):
     """cond per matrix; ``inf`` where singular or undefined (J_a does not exist where G^T is
-    singular, so those matrices hold NaN)."""
+    singular, so those matrices hold NaN). Every matrix here is a product with ``J_a`` (6 x n),
+    so its rank is at most 6: a redundant arm's (n = 7) structural zero singular values are
+    left out."""
     finite = np.all(np.isfinite(matrices), axis=(-2, -1))
-    sv = singular_values(np.where(finite[..., None, None], matrices, 0.0))
+    sv = singular_values(np.where(finite[..., None, None], matrices, 0.0))[..., :6]
     return np.where(is_singular(sv) | ~finite, np.inf, condition_number(sv))
 
 

@@ -8,9 +8,10 @@ is the HTML overlay. Lengths are SI: the views draw the SI model.
 import numpy as np
 
 from ..conventions import euler_xyz_to_matrix
+from ..dhj.arm import evaluate_arm
 from ..dhj.evaluate import evaluate
 from ..errors import InputError
-from .viewer import ColorScale, draw_pose, draw_sweep, legend_html
+from .viewer import ColorScale, draw_arm, draw_pose, draw_sweep, legend_html
 
 
 def parse_cond_range(text):
@@ -38,6 +39,26 @@ def pose_scene(clm, pose, selection=None, scale=None, label=""):
     )
     q = ev.state.configurations[0]
     return (lambda window: draw_pose(clm, window, q, cond, status, scale)), legend, cond, status
+
+
+def arm_scene(arm, q, selection=None, scale=None, label=""):
+    """A serial arm at joint values ``q`` (n,), its points coloured by ``cond(J_dh)``.
+
+    Returns ``(builder, legend, cond, status)``.
+    """
+    scale = scale or ColorScale()
+    ev = evaluate_arm(arm, np.asarray(q, float)[None], selection, allow_singular=True)
+    cond, status = float(ev.cond_Jdh[0]), str(ev.status[0])
+    legend = legend_html(
+        scale,
+        "cond(J_dh)",
+        cond,
+        status,
+        f"{arm.source} at q = {label}; frame {arm.frame}; selection {ev.selection.spec}; "
+        f"cond(J) {ev.cond_G[0]:.4g} in {arm.length_unit}",
+    )
+    q_si = ev.state.configurations[0]
+    return (lambda window: draw_arm(arm, window, q_si, cond, status, scale)), legend, cond, status
 
 
 def sweep_frames(result, max_frames):

@@ -262,6 +262,47 @@ def draw_pose(clm, window, q, cond, status, scale):
     return viz
 
 
+def arm_visual_model(arm):
+    """The visual geometry of a serial arm, reduced like its kinematic model (locked joints)."""
+    full = pin.buildModelFromUrdf(str(arm.urdf))
+    try:
+        geom = pin.buildGeomFromUrdf(
+            full, str(arm.urdf), pin.GeometryType.VISUAL, package_dirs=list(arm.package_dirs)
+        )
+    except (RuntimeError, ValueError) as exc:
+        raise ViewerError(f"{arm.source}: its meshes cannot be loaded ({exc})") from None
+    locked = [j for j in range(1, full.njoints) if full.names[j] not in arm.joint_names]
+    if not locked:
+        return full, geom
+    return pin.buildReducedModel(full, geom, locked, arm.full_reference)
+
+
+def draw_arm(arm, window, q_si, cond, status, scale, radius=None):
+    """The arm at ``q_si`` (its SI joint values); its points as spheres (and their triangle) in
+    the colour of ``cond(J_dh)``."""
+    model, geom = arm_visual_model(arm)
+    viz = MeshcatVisualizer(model, None, geom)
+    viz.initViewer(viewer=meshcat.Visualizer(window=window))
+    viz.loadViewerModel(rootNodeName="pm")
+    viz.display(q_si)
+    data = arm.model.createData()
+    pin.framesForwardKinematics(arm.model, data, q_si)
+    placement = data.oMf[arm.frame_id]
+    world = placement.translation + arm.points_in_frame @ placement.rotation.T
+    color = rgb_int(scale.rgb(cond, status))
+    radius = radius or 0.04 * float(np.max(np.linalg.norm(arm.points_in_frame, axis=-1)))
+    for name, point in zip(arm.point_names, world):
+        node = viz.viewer[f"pm_dhj/points/{name}"]
+        node.set_object(mg.Sphere(radius), mg.MeshBasicMaterial(color=color))
+        node.set_transform(pin.SE3(np.eye(3), point).homogeneous)
+    closed = np.vstack([world, world[:1]]).T.astype(np.float32)
+    viz.viewer["pm_dhj/points/outline"].set_object(
+        mg.Line(mg.PointsGeometry(closed), mg.LineBasicMaterial(color=color, linewidth=3))
+    )
+    _set_camera(viz.viewer, target=(0.0, 0.0, 0.3))
+    return viz
+
+
 def draw_sweep(
     clm,
     window,

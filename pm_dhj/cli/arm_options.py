@@ -1,0 +1,92 @@
+"""CLI, serial-arm options: ``--q``, ``--frame`` and ``--point`` for ``--model erd:NAME``."""
+
+import numpy as np
+
+from ..errors import InputError
+from ..model.robots import load_robot
+from ..units import length_scale, parse_quantity
+
+
+def add_arm_options(parser, q_required_text="the SRDF reference configuration"):
+    """The options of a serial arm (``--model erd:NAME``)."""
+    parser.add_argument(
+        "--q",
+        default=None,
+        help="serial arm (erd:NAME): joint values, comma-separated (bare numbers rad and m; "
+        f"units allowed, e.g. 10deg); default {q_required_text}",
+    )
+    parser.add_argument(
+        "--frame",
+        default=None,
+        help="serial arm: end-effector frame (default: the SRDF end effector, else the last frame)",
+    )
+    parser.add_argument(
+        "--point",
+        action="append",
+        default=[],
+        metavar="NAME=X,Y,Z",
+        help="serial arm: a point in the end-effector frame (repeatable; bare numbers m, units "
+        "allowed); default a triangle at 10%% of the reach on the frame's axes",
+    )
+
+
+def parse_points(items):
+    """``["p1=0.1,0,0", ...]`` -> dict name -> (x, y, z) SI; an InputError names a bad one."""
+    points = {}
+    for item in items or ():
+        name, sep, value = str(item).partition("=")
+        name = name.strip()
+        parts = value.split(",")
+        if not sep or not name or len(parts) != 3:
+            raise InputError(f"--point {item!r}: write NAME=X,Y,Z, e.g. p1=0.1,0,0")
+        if name in points:
+            raise InputError(f"--point {name}: given twice")
+        points[name] = tuple(parse_quantity(p, "length", f"--point {name}") for p in parts)
+    return points or None
+
+
+def arm_of(args, unit="m"):
+    """The :class:`~pm_dhj.kinematics.serial.SerialArm` of ``--model/--frame/--point``."""
+    if getattr(args, "engine", "generic") != "generic":
+        raise InputError(f"--model {args.model}: a serial arm has no closed form; drop --engine")
+    return load_robot(args.model, args.frame, parse_points(args.point), unit)
+
+
+def parse_q(text, arm):
+    """``--q`` -> joint values (n,) in the arm's unit (rad for revolute joints); None: the
+    arm's reference configuration."""
+    if text is None:
+        return np.where(
+            arm.prismatic, arm.q_reference * length_scale(arm.length_unit), arm.q_reference
+        )
+    parts = [p for p in str(text).split(",") if p.strip()]
+    if len(parts) != arm.n_joints:
+        raise InputError(
+            f"--q: {len(parts)} values given; {arm.source} (frame {arm.frame}) has "
+            f"{arm.n_joints} joints: {', '.join(arm.joint_names)}"
+        )
+    values = [
+        parse_quantity(p, "length" if prismatic else "angle", f"--q {name}")
+        for p, name, prismatic in zip(parts, arm.joint_names, arm.prismatic)
+    ]
+    return np.where(arm.prismatic, np.array(values) * length_scale(arm.length_unit), values)
+
+
+def reject_pm_options(args, *names):
+    """A PM-only option given with a serial arm is an InputError, not silently ignored."""
+    for name in names:
+        if getattr(args, name, None) not in (None, [], False):
+            raise InputError(
+                f"--{name.replace('_', '-')} applies to a parallel manipulator; "
+                f"{args.model} is a serial arm: give --q"
+            )
+
+
+def reject_arm_options(args):
+    """``--q/--frame/--point`` given with a PM model is an InputError."""
+    for name in ("q", "frame", "point"):
+        if getattr(args, name, None) not in (None, []):
+            raise InputError(
+                f"--{name} applies to a serial arm (--model erd:NAME); "
+                f"{args.model or 'the default model'} is a parallel manipulator"
+            )

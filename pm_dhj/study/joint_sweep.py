@@ -1,0 +1,123 @@
+"""Study stage, joint sweeps: a serial arm over ranges of its joints, ``cond(J_dh)`` vs ``cond(J)``.
+
+The grid is the product of the swept joints' values, every other joint at its base value
+(``--q``, else the reference configuration). Each configuration is evaluated in every unit;
+``cond(J_dh)`` must not depend on it, the conventional ``cond(J)`` does.
+"""
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+from tqdm import tqdm
+
+from ..dhj.arm import evaluate_arm
+from ..errors import InputError
+from ..units import length_scale
+from ..validate import MAX_POSES
+
+CHUNK = 2000
+
+
+@dataclass(frozen=True)
+class JointSweepResult:
+    """Per unit: ``cond_Jdh``, ``cond_J``, ``lci``, ``status`` and ``problem`` arrays of the
+    grid's shape; ``axes`` the swept joints (name, SI values); ``base`` the SI base q."""
+
+    source: str
+    frame: str
+    joint_names: tuple
+    axes: tuple
+    base: np.ndarray
+    units: tuple
+    selection: str
+    data: dict
+
+    @property
+    def shape(self):
+        return tuple(len(v) for _, v in self.axes)
+
+    def configurations(self):
+        """Every configuration (SI) of the grid, array ``shape + (n,)``."""
+        out = np.broadcast_to(self.base, self.shape + (len(self.base),)).copy()
+        for k, (name, values) in enumerate(self.axes):
+            view = [None] * len(self.axes)
+            view[k] = slice(None)
+            out[..., self.joint_names.index(name)] = values[tuple(view)]
+        return out
+
+
+def check_axes(arm, axes):
+    """``axes`` (joint name or 1-based index -> SI values) as ``((name, array), ...)``."""
+    if not axes:
+        raise InputError(
+            f"{arm.source}: give at least one --joint NAME=LOW:HIGH:COUNT "
+            f"(joints: {', '.join(arm.joint_names)})"
+        )
+    out = []
+    for key, values in dict(axes).items():
+        name = _joint_name(arm, key)
+        values = np.atleast_1d(np.asarray(values, dtype=float))
+        if values.ndim != 1 or not values.size or not np.all(np.isfinite(values)):
+            raise InputError(f"--joint {name}: need a non-empty range of finite values")
+        if name in (n for n, _ in out):
+            raise InputError(f"--joint {name}: given twice")
+        out.append((name, values))
+    total = int(np.prod([len(v) for _, v in out]))
+    if total > MAX_POSES:
+        raise InputError(f"--joint: {total:,} configurations, more than {MAX_POSES:,.0f}")
+    return tuple(out)
+
+
+def _joint_name(arm, key):
+    if str(key) in arm.joint_names:
+        return str(key)
+    if str(key).isdigit() and 1 <= int(key) <= arm.n_joints:
+        return arm.joint_names[int(key) - 1]
+    raise InputError(
+        f"--joint {key}: {arm.source} has no such joint; use a name or 1..{arm.n_joints} "
+        f"({', '.join(arm.joint_names)})"
+    )
+
+
+def joint_sweep(arm, axes, base=None, units=("m", "mm"), selection=None, progress=True):
+    """Evaluate ``arm`` (any unit; SI joint values) over the grid of ``axes``.
+
+    Parameters
+    ----------
+    arm : SerialArm
+    axes : dict
+        Joint name (or 1-based index) -> values (SI: rad, m).
+    base : array (n,), optional
+        SI values of the joints not swept (default: the reference configuration).
+    """
+    axes = check_axes(arm, axes)
+    base = arm.q_reference if base is None else np.asarray(base, dtype=float)
+    selection = selection or arm.default_selection
+    result = JointSweepResult(
+        arm.source, arm.frame, arm.joint_names, axes, base, tuple(units), selection, {}
+    )
+    q_si = result.configurations().reshape(-1, len(base))
+    bar = tqdm(total=len(q_si) * len(units), desc="joint sweep", disable=not progress)
+    for unit in units:
+        result.data[unit] = _evaluate_unit(arm.in_unit(unit), q_si, selection, result.shape, bar)
+    bar.close()
+    return result
+
+
+def _evaluate_unit(arm, q_si, selection, shape, bar):
+    q = np.where(arm.prismatic, q_si * length_scale(arm.length_unit), q_si)
+    parts = []
+    for start in range(0, len(q), CHUNK):
+        ev = evaluate_arm(arm, q[start : start + CHUNK], selection)
+        parts.append(ev)
+        bar.update(len(ev.status))
+    keys = {"cond_Jdh": "cond_Jdh", "cond_J": "cond_G", "lci": "lci", "status": "status"}
+    data = {
+        k: np.concatenate([getattr(p, a) for p in parts]).reshape(shape) for k, a in keys.items()
+    }
+    data["problem"] = np.array(list(itertools.chain(*(p.problems for p in parts)))).reshape(shape)
+    return data
+
+
+__all__ = ["JointSweepResult", "check_axes", "joint_sweep"]
