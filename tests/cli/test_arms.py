@@ -1,0 +1,114 @@
+"""The serial-arm commands: the contract of ``jacobian --model erd:ur5``, sweep, compare, robots."""
+
+import json
+
+import numpy as np
+import pytest
+
+from pm_dhj.cli import main
+
+CONTRACT = [
+    "jacobian",
+    "--model",
+    "erd:ur5",
+    "--frame",
+    "tool0",
+    "--point",
+    "p1=0.1,0,0",
+    "--point",
+    "p2=0,0.1,0",
+    "--point",
+    "p3=0,0,0.1",
+    "--q",
+    "0.1,-1.2,1.0,-0.5,0.3,0.2",
+    "--selection",
+    "x@1; y@1; z@1; y@2; z@2; x@3",
+]
+
+
+def run_json(capsys, *args):
+    assert main(list(args) + ["--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_contract_json_in_m_and_mm(capsys):
+    m = run_json(capsys, *CONTRACT)
+    mm = run_json(capsys, *CONTRACT, "--unit", "mm")
+    for key in ("cond_Jdh", "Jdh", "unit", "q", "J", "cond_J", "cond_J_by_unit", "pose"):
+        assert key in m, key
+    assert m["unit"] == "m" and mm["unit"] == "mm"
+    assert m["q"] == mm["q"] == [0.1, -1.2, 1.0, -0.5, 0.3, 0.2]
+    assert np.isclose(m["cond_Jdh"], mm["cond_Jdh"], rtol=1e-10)
+    assert np.allclose(np.array(mm["Jdh"]), 1000 * np.array(m["Jdh"]), atol=1e-9)
+    assert m["points_in_frame"] == [[0.1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]]
+    assert mm["cond_J_by_unit"]["mm"] / mm["cond_J_by_unit"]["m"] > 100
+
+
+def test_points_take_units_and_give_the_same_result(capsys):
+    si = run_json(capsys, *CONTRACT)
+    args = [a.replace("0.1", "100mm") if a.startswith("p") else a for a in CONTRACT]
+    with_units = run_json(capsys, *args)
+    assert np.isclose(si["cond_Jdh"], with_units["cond_Jdh"], rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--model", "erd:nope"], "no robot of that name"),
+        (["--model", "erd:ur5", "--frame", "nope"], "'nope'"),
+        (["--model", "erd:ur5", "--q", "1,2"], "2 values given"),
+        (["--model", "erd:ur5", "--point", "p1=1,2"], "NAME=X,Y,Z"),
+        (["--model", "erd:ur5", "--pose", "z=1"], "serial arm"),
+        (["--q", "1,2,3,4"], "applies to a serial arm"),
+        (["--model", "erd:ur5", "--engine", "analytic"], "no closed form"),
+    ],
+)
+def test_bad_arm_input_is_one_line(capsys, extra, message):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["jacobian", *extra])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_joint_sweep_files_and_unit_invariance(tmp_path, capsys):
+    out = tmp_path / "ur5"
+    code = main(
+        [
+            "sweep",
+            "--model",
+            "erd:ur5",
+            "--q",
+            "0.1,-1.2,1.0,-0.5,0.3,0.2",
+            "--joint",
+            "shoulder_lift_joint=-2.5:-0.5:9",
+            "--joint",
+            "3=-2.5:2.5:11",
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert {"sweep.csv", "cond_maps.png", "summary.json", "report.md"} <= {
+        p.name for p in out.iterdir()
+    }
+    ui = summary["unit_invariance"]
+    assert ui["cond_Jdh_max_rel_diff_mm_vs_m"] < 1e-8 and ui["same_status_m_and_mm"]
+    assert ui["cond_J_ratio_mm_over_m"]["max"] > 10
+    assert summary["per_unit"]["m"]["n_configurations"] == 99
+    rows = (out / "sweep.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 99 and rows[0].startswith("unit,shoulder_pan_joint")
+
+
+def test_compare_and_robots(capsys):
+    table = run_json(capsys, "compare", "--model", "erd:panda")
+    rows = {r["formulation"]: r for r in table["formulations"]}
+    assert rows["conventional"]["unit_invariant_measured"] is False
+    assert rows["extended"]["unit_invariant_measured"] is True
+    assert np.isfinite(rows["point_full"]["median_m"])
+    robots = run_json(capsys, "robots")
+    names = {r["model"]: r for r in robots}
+    assert names["erd:ur5"]["joints"] == 6 and names["erd:panda"]["joints"] == 7
+    assert names["erd:ur5"]["note"] == "ok"
