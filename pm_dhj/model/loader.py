@@ -8,8 +8,6 @@ every result is in mm.
 
 import contextlib
 import io
-import os
-import sys
 import tempfile
 from dataclasses import dataclass, field
 from functools import cached_property, partial
@@ -26,6 +24,8 @@ from ..kinematics.screws import build_limbs, evaluate_poses
 from ..units import length_scale
 from ..validate import MAX_SI
 from .format import LOOP_TYPES, read_spec, read_urdf_tree
+from .mjcf import build_mjcf, home_configuration, is_mjcf, read_mjcf_spec
+from .native import captured_native_stderr
 
 _LENGTH_Q = {"JointModelFreeFlyer": 3, "JointModelPlanar": 2, "JointModelTranslation": 3}
 
@@ -207,6 +207,8 @@ def load(path, length_unit="m", xacro_args=None):
         return _load_xacro(path, length_unit, dict(xacro_args or {}))
     if xacro_args:
         raise InputError(f"{path}: xacro args {sorted(xacro_args)} given, but it is no .xacro file")
+    if is_mjcf(path):
+        return load_mjcf(path, length_unit)
     return load_urdf(path, length_unit)
 
 
@@ -274,23 +276,79 @@ def load_urdf(path, length_unit="m"):
     return clm
 
 
-@contextlib.contextmanager
-def captured_native_stderr():
-    """Collect what C++ code (urdfdom) writes to file descriptor 2, instead of the terminal."""
-    sys.stderr.flush()
-    saved = os.dup(2)
-    with tempfile.TemporaryFile(mode="w+b") as sink:
-        os.dup2(sink.fileno(), 2)
-        lines = []
+def load_mjcf(path, length_unit="m"):
+    """Load an MJCF with closed loops (see :mod:`pm_dhj.model.mjcf`): Pinocchio builds the
+    tree and the loops, the task comes from ``<actuator>`` and the ``pm:`` custom data; the
+    home configuration starts from ``qpos0``. Errors as :func:`load_urdf`."""
+    path = Path(path)
+    scale = length_scale(length_unit)
+    spec, names = read_mjcf_spec(path)
+    model, constraints = build_mjcf(path)
+    _check_placements(path, model)
+    if len(constraints) != len(names):
+        raise ModelError(
+            f"{path}: Pinocchio made {len(constraints)} loops of the {len(names)} equalities"
+        )
+    q_start = home_configuration(model)
+    if scale != 1.0:
+        _scale_model(model, scale)
+        q_start[length_q_mask(model)] *= scale
+    loops, cms = _pinocchio_loops(path, model, constraints, names, scale)
+    act_q, act_v = _actuated(path, model, spec)
+    clm = ClosedLoopModel(
+        path=path,
+        name=model.name,
+        length_unit=length_unit,
+        model=model,
+        visual_model=_mjcf_visual(path, model),
+        loops=loops,
+        constraint_models=cms,
+        actuated=spec.actuated,
+        actuated_idx_q=act_q,
+        actuated_idx_v=act_v,
+    )
+    _describe_task(path, clm, spec, scale)
+    _home_and_mobility(path, clm, spec, scale, q_start)
+    return clm
+
+
+def _pinocchio_loops(path, model, constraints, names, scale):
+    """Our loops from Pinocchio's constraint models, with their placements in the unit."""
+    loops, cms = [], []
+    for name, cm in zip(names, constraints):
+        ctor = type(cm)
+        p1, p2 = cm.joint1_placement, cm.joint2_placement
+        new = ctor(
+            model,
+            cm.joint1_id,
+            pin.SE3(p1.rotation, p1.translation * scale),
+            cm.joint2_id,
+            pin.SE3(p2.rotation, p2.translation * scale),
+        )
+        new.name = name
+        kind = "spherical" if new.residualSize() == 3 else "rigid"
+        bodies = tuple(_body_of(model, j) for j in (cm.joint1_id, cm.joint2_id))
+        if cm.joint1_id == cm.joint2_id:
+            raise ModelError(f"{path}: loop {name!r} joins two frames on the same body")
+        cms.append(new)
+        loops.append(Loop(name, kind, bodies, (cm.joint1_id, cm.joint2_id)))
+    return loops, cms
+
+
+def _body_of(model, joint_id):
+    """The name of the body a joint carries (its first BODY frame), for messages."""
+    for frame in model.frames:
+        if frame.parentJoint == joint_id and frame.type == pin.FrameType.BODY:
+            return frame.name
+    return model.names[joint_id]
+
+
+def _mjcf_visual(path, model):
+    with captured_native_stderr():
         try:
-            yield lines
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            sink.seek(0)
-            lines.extend(
-                ln.strip() for ln in sink.read().decode(errors="replace").splitlines() if ln.strip()
-            )
+            return pin.buildGeomFromMJCF(model, str(path), pin.GeometryType.VISUAL)
+        except (RuntimeError, ValueError):
+            return None
 
 
 def _build_pinocchio(path):
@@ -425,8 +483,8 @@ def _describe_task(path, clm, spec, scale):
     clm.limbs = build_limbs(path, clm)
 
 
-def _home_and_mobility(path, clm, spec, scale):
-    q = pin.neutral(clm.model)
+def _home_and_mobility(path, clm, spec, scale, q_start=None):
+    q = pin.neutral(clm.model) if q_start is None else q_start.copy()
     mask = length_q_mask(clm.model)
     for name, value in spec.home_joints.items():
         if not clm.model.existJointName(name):

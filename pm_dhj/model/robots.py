@@ -19,7 +19,8 @@ from lxml import etree
 
 from ..errors import InputError, ModelError
 from ..kinematics.serial import SerialArm
-from .loader import captured_native_stderr, frame_id_of
+from .loader import frame_id_of
+from .native import captured_native_stderr
 
 PREFIX = "erd:"
 DISTRIBUTION = "example-robot-data"

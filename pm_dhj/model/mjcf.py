@@ -1,0 +1,316 @@
+"""Model stage, MJCF: MuJoCo files with closed loops, read by Pinocchio; and the bundled copy.
+
+Pinocchio 4.1 parses MJCF with its constraints (``pin.buildModelAndConstraintsFromMJCF``):
+``<equality><connect>`` becomes a spherical loop (``PointAnchorConstraintModel``), ``<weld>`` a
+rigid one. MuJoCo's semantics hold: a loop's anchor is given in ``body1`` and its place on
+``body2`` is where that anchor is at ``qpos0`` (joints at their ``ref``), so the file must be
+assembled there. The rest of the task comes from this module's reading of the file:
+
+* ``<actuator>``: every child with a ``joint=`` names an actuated joint;
+* ``<custom>`` (documented in the README)::
+
+      <text name="pm:platform" data="platform"/>             <!-- body of the platform -->
+      <text name="pm:motion" data="TyTzRxRy"/>
+      <text name="pm:selection" data="y@(1,3); z@1; z@2; z@3"/>
+      <numeric name="pm:point:B1" data="0.2 0 0"/>           <!-- in the platform body -->
+      <numeric name="pm:home" data="0 0 0.15 0 0 0"/>        <!-- x y z rx ry rz, SI -->
+
+:func:`mjcf_text` writes a loaded closed-loop URDF as such a file (``pm-dhj model --format
+mjcf``), every body placed at the home configuration and every joint's ``ref`` its home value.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from lxml import etree
+
+from ..conventions import POSE_COORDS
+from ..errors import ModelError
+from ..validate import MAX_SI
+from .format import ClosedLoopSpec, PointSpec, read_spec, read_urdf_tree
+from .native import captured_native_stderr
+
+PM = "pm:"
+
+
+def is_mjcf(path):
+    """True for an ``.xml`` file whose root element is ``<mujoco>``."""
+    path = Path(path)
+    if path.suffix != ".xml" or not path.exists():
+        return False
+    try:
+        for _, element in etree.iterparse(str(path), events=("start",)):
+            return element.tag == "mujoco"
+    except etree.XMLSyntaxError:
+        return False
+    return False
+
+
+def read_mjcf_spec(path):
+    """The task of an MJCF (actuators and ``pm:`` custom data) as a ClosedLoopSpec (its loops
+    come from Pinocchio), plus the names of the ``<equality>`` loops in file order."""
+    tree = read_urdf_tree(path)
+    root = tree.getroot()
+    if root.tag != "mujoco":
+        raise ModelError(f"{path}: root element is <{root.tag}>, not <mujoco>")
+    loops = [
+        e.get("name") or f"{e.tag}_{k + 1}"
+        for k, e in enumerate(root.findall("equality/*"))
+        if e.tag in ("connect", "weld")
+    ]
+    if not loops:
+        raise ModelError(f"{path}: declares no loop closure (<equality><connect>/<weld>)")
+    actuated = tuple(e.get("joint") for e in root.findall("actuator/*") if e.get("joint"))
+    custom = _custom(path, root)
+    points = tuple(
+        PointSpec(name[len(PM + "point:") :], custom.get(PM + "platform"), _xyz(path, name, v))
+        for name, v in custom.items()
+        if name.startswith(PM + "point:")
+    )
+    home = custom.get(PM + "home")
+    spec = ClosedLoopSpec(
+        source=str(path),
+        loops=(),
+        actuated=actuated,
+        platform=custom.get(PM + "platform"),
+        motion=custom.get(PM + "motion"),
+        points=points,
+        selection=custom.get(PM + "selection"),
+        home_pose=None
+        if home is None
+        else dict(zip(POSE_COORDS, _numbers(path, PM + "home", home, 6))),
+    )
+    return spec, loops
+
+
+def _custom(path, root):
+    out = {}
+    for element in root.findall("custom/*"):
+        name = element.get("name", "")
+        if name.startswith(PM):
+            out[name] = element.get("data", "")
+    if out and PM + "platform" not in out:
+        raise ModelError(f"{path}: <custom> has pm: data but no <text name='pm:platform'>")
+    return out
+
+
+def _numbers(path, name, text, count):
+    try:
+        values = [float(v) for v in str(text).split()]
+    except ValueError:
+        values = []
+    if len(values) != count or not np.all(np.isfinite(values)) or np.abs(values).max() > MAX_SI:
+        raise ModelError(f"{path}: <custom> {name} = {text!r} is not {count} finite SI numbers")
+    return values
+
+
+def _xyz(path, name, text):
+    return tuple(_numbers(path, name, text, 3))
+
+
+def build_mjcf(path):
+    """Pinocchio's model and constraint models of the MJCF at ``path`` (SI), or a ModelError
+    with Pinocchio's reason (e.g. a loop naming a missing body)."""
+    with captured_native_stderr() as messages:
+        try:
+            model, constraints = pin.buildModelAndConstraintsFromMJCF(str(path))[:2]
+        except (RuntimeError, ValueError) as exc:
+            model, error = None, exc
+    if model is None:
+        detail = next((m for m in messages if "rror" in m), "") or str(error)
+        raise ModelError(f"{path}: Pinocchio cannot build the MJCF model: {detail}") from None
+    return model, list(constraints)
+
+
+def home_configuration(model):
+    """``qpos0`` of an MJCF model (joints at their ``ref``, free bodies where written)."""
+    states = {entry.key(): entry.data() for entry in model.referenceConfigurations}
+    return np.array(states.get("qpos0", pin.neutral(model)), dtype=float)
+
+
+# --- writing ---------------------------------------------------------------------------------
+
+
+def _fmt(values):
+    return " ".join(repr(float(v)) if abs(v) > 1e-15 else "0" for v in np.atleast_1d(values))
+
+
+def _quat(rotation):
+    x, y, z, w = pin.Quaternion(np.asarray(rotation)).coeffs()
+    return _fmt((w, x, y, z))
+
+
+def mjcf_text(clm):
+    """The MJCF of a loaded (SI) closed-loop URDF model with spherical loops.
+
+    Bodies are nested like the URDF's links and placed at the home configuration; hinge and
+    slide joints get ``ref`` = their home value, so ``qpos0`` is the home and MuJoCo's (and
+    Pinocchio's) loop anchors match the URDF's. Raises ModelError for what MJCF cannot take
+    here (rigid loops, joints other than revolute, prismatic, fixed and floating).
+    """
+    from yourdfpy import URDF
+
+    urdf = URDF.load(str(clm.path), build_scene_graph=False, load_meshes=False)
+    spec = read_spec(clm.path, read_urdf_tree(clm.path))
+    root = etree.Element("mujoco", model=clm.name)
+    etree.SubElement(root, "compiler", angle="radian", autolimits="true")
+    world = etree.SubElement(root, "worldbody")
+    children = {}
+    for joint in urdf.robot.joints:
+        children.setdefault(joint.parent, []).append(joint)
+    base = _root_link(clm, urdf)
+    _body(world, urdf, clm, base, np.eye(4), None, children)
+    _equality(root, clm, spec)
+    actuators = etree.SubElement(root, "actuator")
+    for name in clm.actuated:
+        etree.SubElement(actuators, "position", name=f"act_{name}", joint=name)
+    _custom_data(root, clm, spec)
+    return etree.tostring(root, pretty_print=True, encoding="unicode")
+
+
+def _root_link(clm, urdf):
+    childs = {j.child for j in urdf.robot.joints}
+    roots = [link.name for link in urdf.robot.links if link.name not in childs]
+    if len(roots) != 1:
+        raise ModelError(f"{clm.path}: the tree has {len(roots)} roots ({', '.join(roots)})")
+    return roots[0]
+
+
+def _joint_motion(clm, joint):
+    """The joint's own motion at the home configuration, as a 4x4 matrix."""
+    if joint.type == "fixed":
+        return np.eye(4)
+    jid = clm.model.getJointId(joint.name)
+    q = clm.q_home[clm.model.joints[jid].idx_q]
+    axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0, 0), dtype=float)
+    out = np.eye(4)
+    if joint.type in ("revolute", "continuous"):
+        out[:3, :3] = pin.exp3(axis / np.linalg.norm(axis) * q)
+    elif joint.type == "prismatic":
+        out[:3, 3] = axis / np.linalg.norm(axis) * q
+    return out
+
+
+def _body(parent, urdf, clm, link_name, placement, joint, children):
+    body = etree.SubElement(parent, "body", name=link_name)
+    body.set("pos", _fmt(placement[:3, 3]))
+    body.set("quat", _quat(placement[:3, :3]))
+    if joint is not None:
+        _joint(body, clm, joint)
+    link = urdf.link_map[link_name]
+    _inertial(body, link)
+    for visual in link.visuals:
+        _geom(body, visual)
+    for child in children.get(link_name, []):
+        motion = (
+            _floating_motion(clm, child) if child.type == "floating" else _joint_motion(clm, child)
+        )
+        _body(body, urdf, clm, child.child, child.origin @ motion, child, children)
+
+
+def _floating_motion(clm, joint):
+    """The floating joint's motion at home (from the configuration of the URDF model)."""
+    jid = clm.model.getJointId(joint.name)
+    idx = clm.model.joints[jid].idx_q
+    return pin.XYZQUATToSE3(clm.q_home[idx : idx + 7]).homogeneous
+
+
+def _joint(body, clm, joint):
+    if joint.type == "fixed":
+        return
+    if joint.type == "floating":
+        etree.SubElement(body, "joint", name=joint.name, type="free")
+        return
+    if joint.type not in ("revolute", "continuous", "prismatic"):
+        raise ModelError(
+            f"{clm.path}: joint {joint.name!r} of type {joint.type} has no MJCF form here"
+        )
+    jid = clm.model.getJointId(joint.name)
+    home = clm.q_home[clm.model.joints[jid].idx_q]
+    kind = "slide" if joint.type == "prismatic" else "hinge"
+    element = etree.SubElement(
+        body, "joint", name=joint.name, type=kind, axis=_fmt(joint.axis), ref=_fmt(home)
+    )
+    if joint.limit is not None and joint.type != "continuous" and joint.limit.lower is not None:
+        element.set("range", _fmt((joint.limit.lower, joint.limit.upper)))
+
+
+def _inertial(body, link):
+    inertial = link.inertial
+    if inertial is None:
+        etree.SubElement(body, "inertial", pos="0 0 0", mass="1e-3", diaginertia="1e-6 1e-6 1e-6")
+        return
+    i = inertial.inertia
+    etree.SubElement(
+        body,
+        "inertial",
+        pos=_fmt(inertial.origin[:3, 3]),
+        mass=_fmt(inertial.mass),
+        fullinertia=_fmt((i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2])),
+    )
+
+
+def _geom(body, visual):
+    g = visual.geometry
+    if g.cylinder is not None:
+        kind, size = "cylinder", (g.cylinder.radius, g.cylinder.length / 2)
+    elif g.sphere is not None:
+        kind, size = "sphere", (g.sphere.radius,)
+    elif g.box is not None:
+        kind, size = "box", np.asarray(g.box.size) / 2
+    else:
+        return  # meshes stay with the URDF: the MJCF copy draws the primitive shapes
+    origin = visual.origin if visual.origin is not None else np.eye(4)
+    color = visual.material.color.rgba if visual.material and visual.material.color else None
+    geom = etree.SubElement(
+        body,
+        "geom",
+        type=kind,
+        size=_fmt(size),
+        pos=_fmt(origin[:3, 3]),
+        quat=_quat(origin[:3, :3]),
+        contype="0",
+        conaffinity="0",
+        mass="0",
+    )
+    if color is not None:
+        geom.set("rgba", _fmt(color))
+
+
+def _equality(root, clm, spec):
+    equality = etree.SubElement(root, "equality")
+    for loop in spec.loops:
+        if loop.kind != "spherical":
+            raise ModelError(
+                f"{clm.path}: loop {loop.name!r} is {loop.kind}; the MJCF export takes "
+                "spherical loops"
+            )
+        first, second = loop.sides
+        etree.SubElement(
+            equality,
+            "connect",
+            name=loop.name,
+            body1=first.frame,
+            body2=second.frame,
+            anchor=_fmt(first.xyz),
+        )
+
+
+def _custom_data(root, clm, spec):
+    custom = etree.SubElement(root, "custom")
+    for name, value in (
+        ("platform", spec.platform),
+        ("motion", spec.motion),
+        ("selection", spec.selection),
+    ):
+        if value:
+            etree.SubElement(custom, "text", name=PM + name, data=value)
+    for point in spec.points:
+        if point.frame != spec.platform:
+            raise ModelError(
+                f"{clm.path}: point {point.name!r} is on {point.frame!r}; the MJCF export "
+                "takes points on the platform"
+            )
+        etree.SubElement(custom, "numeric", name=f"{PM}point:{point.name}", data=_fmt(point.xyz))
+    etree.SubElement(custom, "numeric", name=PM + "home", data=_fmt(clm.home_pose))
