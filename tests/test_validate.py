@@ -62,10 +62,8 @@ def test_huge_numbers_in_a_model_name_the_element(tmp_path):
     with pytest.raises(ModelError, match=r"<point>: xyz='1e299 0 0' is beyond"):
         pm_dhj.load(write(tmp_path, points))
     origin = TEXT.replace(
-        '<origin xyz="0.45 0.0 0.0" rpy="0.0 0.0 0.0"/>\n    <parent link="base"/>\n'
-        '    <child link="carriage_1"/>',
-        '<origin xyz="1e299 0.0 0.0" rpy="0.0 0.0 0.0"/>\n    <parent link="base"/>\n'
-        '    <child link="carriage_1"/>',
+        '<child link="carriage_1"/>\n    <origin xyz="0.45 0.0 0.0"',
+        '<child link="carriage_1"/>\n    <origin xyz="1e299 0.0 0.0"',
     )
     assert origin != TEXT
     with pytest.raises(ModelError, match="origin of joint 'slider_1' is not finite or beyond"):

@@ -26,6 +26,7 @@ from ..validate import MAX_SI
 from .format import LOOP_TYPES, read_spec, read_urdf_tree
 from .mjcf import build_mjcf, home_configuration, is_mjcf, read_mjcf_spec
 from .native import captured_native_stderr
+from .tree import read_standard_part
 
 _LENGTH_Q = {"JointModelFreeFlyer": 3, "JointModelPlanar": 2, "JointModelTranslation": 3}
 
@@ -252,8 +253,9 @@ def load_urdf(path, length_unit="m"):
     scale = length_scale(length_unit)
     tree = read_urdf_tree(path)
     spec = read_spec(path, tree)
+    _, warnings = read_standard_part(path, tree)
     model = _build_pinocchio(path)
-    visual, warnings = _build_visual(path, model)
+    visual, visual_warnings = _build_visual(path, model)
     if scale != 1.0:
         _scale_model(model, scale)
     loops, cms = _constraints(path, model, spec, scale)
@@ -269,7 +271,7 @@ def load_urdf(path, length_unit="m"):
         actuated=spec.actuated,
         actuated_idx_q=act_q,
         actuated_idx_v=act_v,
-        warnings=warnings,
+        warnings=warnings + visual_warnings,
     )
     _describe_task(path, clm, spec, scale)
     _home_and_mobility(path, clm, spec, scale)

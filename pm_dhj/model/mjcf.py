@@ -30,6 +30,7 @@ from ..errors import ModelError
 from ..validate import MAX_SI
 from .format import ClosedLoopSpec, PointSpec, read_spec, read_urdf_tree
 from .native import captured_native_stderr
+from .tree import read_standard_part
 
 PM = "pm:"
 
@@ -149,9 +150,7 @@ def mjcf_text(clm):
     Pinocchio's) loop anchors match the URDF's. Raises ModelError for what MJCF cannot take
     here (rigid loops, joints other than revolute, prismatic, fixed and floating).
     """
-    from yourdfpy import URDF
-
-    urdf = URDF.load(str(clm.path), build_scene_graph=False, load_meshes=False)
+    urdf, _ = read_standard_part(clm.path, read_urdf_tree(clm.path))
     spec = read_spec(clm.path, read_urdf_tree(clm.path))
     root = etree.Element("mujoco", model=clm.name)
     etree.SubElement(root, "compiler", angle="radian", autolimits="true")

@@ -50,7 +50,7 @@ def write(tmp_path, text, name="bad.urdf"):
         (
             '<joint name="u_1_x" type="revolute">',
             '<joint name="u_1_x" type="revolute"><parent link="ghost"/>',
-            "Pinocchio cannot build",
+            "joint 'u_1_x' names parent link 'ghost'",
         ),
     ],
 )
