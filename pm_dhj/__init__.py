@@ -14,7 +14,9 @@ from .dhj import (
     SelectionSpec,
     compile_selection,
     evaluate,
+    evaluate_arm,
     query,
+    query_arm,
     selections_at,
 )
 from .errors import (
@@ -25,7 +27,7 @@ from .errors import (
     SelectionError,
     UnreachablePoseError,
 )
-from .kinematics import Engine, KinematicState, Pm2PUS2PRS
+from .kinematics import Engine, KinematicState, Pm2PUS2PRS, SerialArm
 from .model import ClosedLoopModel, load, make_engine
 from .study import Grid, SweepResult, design_study, sweep
 
@@ -46,14 +48,17 @@ __all__ = [
     "PoseJacobians",
     "SelectionError",
     "SelectionSpec",
+    "SerialArm",
     "SweepResult",
     "UnreachablePoseError",
     "compile_selection",
     "design_study",
     "evaluate",
+    "evaluate_arm",
     "load",
     "make_engine",
     "query",
+    "query_arm",
     "selections_at",
     "sweep",
 ]

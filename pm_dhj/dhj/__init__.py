@@ -5,6 +5,7 @@ spec, ``S`` at a batch of poses, every valid choice), ``indices`` and ``evaluate
 through all of them, :func:`query` for one configuration).
 """
 
+from .arm import conventional_conds, evaluate_arm, query_arm
 from .enumerate import (
     candidate_rows,
     selection_candidates,
@@ -35,6 +36,9 @@ from .indices import (
 from .selection import CompiledSelection, compile_selection
 
 __all__ = [
+    "conventional_conds",
+    "evaluate_arm",
+    "query_arm",
     "CompiledSelection",
     "Evaluation",
     "PoseJacobians",

@@ -1,14 +1,17 @@
 """Kinematics stage: the engine interface, loop closure, the screw layer and the closed forms.
 
-Every engine turns poses into a :class:`KinematicState` holding ``G^T``.
+Every engine turns poses into a :class:`KinematicState` holding ``G^T``; a serial arm
+(:class:`SerialArm`) turns joint values into its frame Jacobian ``J``.
 """
 
 from .analytic import AnalyticModel, GoughStewart6UPS, Pm2PUS2PRS, Pm2RUS2RRS, Pm3PRS, Pm3RPS
 from .closure import close_at_actuators, close_at_pose, close_loops
 from .engine import ClosedFormIK, Engine, KinematicState
+from .serial import ArmState, SerialArm
 
 __all__ = [
     "AnalyticModel",
+    "ArmState",
     "ClosedFormIK",
     "Engine",
     "GoughStewart6UPS",
@@ -17,6 +20,7 @@ __all__ = [
     "Pm2RUS2RRS",
     "Pm3PRS",
     "Pm3RPS",
+    "SerialArm",
     "close_at_actuators",
     "close_at_pose",
     "close_loops",
