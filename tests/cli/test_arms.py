@@ -6,6 +6,9 @@ import numpy as np
 import pytest
 
 from pm_dhj.cli import main
+from pm_dhj.model.robots import load_robot
+from pm_dhj.viz.scenes import arm_scene
+from pm_dhj.viz.viewer import RecordingWindow
 
 CONTRACT = [
     "jacobian",
@@ -112,3 +115,33 @@ def test_compare_and_robots(capsys):
     names = {r["model"]: r for r in robots}
     assert names["erd:ur5"]["joints"] == 6 and names["erd:panda"]["joints"] == 7
     assert names["erd:ur5"]["note"] == "ok"
+
+
+def test_show_draws_the_arm_with_its_points(tmp_path, capsys):
+    page = tmp_path / "panda.html"
+    assert main(["show", "--model", "erd:panda", "--html", str(page)]) == 0
+    assert "cond(J_dh)" in page.read_text() and "cond(J_dh)" in capsys.readouterr().out
+    arm = load_robot("erd:panda")
+    builder, _, cond, status = arm_scene(arm, arm.q_reference)
+    window = RecordingWindow()
+    builder(window)
+    paths = {path for _, path, _ in window.commands}
+    assert {f"/meshcat/pm_dhj/points/p{k}" for k in (1, 2, 3)} <= paths
+    meshes = [p for p in paths if p.startswith("/meshcat/pm/visuals/panda_link")]
+    assert len(meshes) >= 8 and status == "ok" and np.isfinite(cond)
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--joint", "nope=0:1:3"], "no such joint"),
+        (["--joint", "elbow_joint=0:1"], "neither a value nor"),
+        ([], "at least one --joint"),
+        (["--joint", "3=0:1:3", "--selection", "all"], "parallel manipulators"),
+    ],
+)
+def test_bad_joint_sweeps_are_one_line(tmp_path, capsys, args, message):
+    with pytest.raises(SystemExit):
+        main(["sweep", "--model", "erd:ur5", "--out", str(tmp_path / "o"), *args])
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
