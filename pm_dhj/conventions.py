@@ -10,7 +10,6 @@ Binding project-wide (``MODEL_2PUS_2PRS.md``):
 * a length unit only scales the length coordinates: ``[L, L, L, 1, 1, 1]``.
 """
 
-import math
 import re
 from dataclasses import dataclass
 
@@ -124,7 +123,8 @@ def matrix_to_euler_xyz(rot):
     rot = np.asarray(rot, dtype=float)
     if rot.ndim == 2:
         return -pin.rpy.matrixToRpy(rot.T)
-    flat = Rotation.from_matrix(rot.reshape(-1, 3, 3)).as_euler("XYZ")
+    # the matrices come from rotations composed by Pinocchio or SciPy: orthonormal to round-off
+    flat = Rotation.from_matrix(rot.reshape(-1, 3, 3), assume_valid=True).as_euler("XYZ")
     return flat.reshape(rot.shape[:-2] + (3,))
 
 
@@ -148,10 +148,20 @@ def euler_rate_matrix(rx, ry):
 
 
 def euler_rate_inverse(rx, ry):
-    """``E^-1`` of :func:`euler_rate_matrix` for one pose (3, 3): ``w -> angle rates``
-    (scalar ``rx``, ``ry``: a hot path of the loop closure).
+    """``E^-1`` of :func:`euler_rate_matrix`: ``w -> angle rates``, shape ``(..., 3, 3)`` for
+    ``rx``, ``ry`` of shape ``(...)``.
 
     Closed form (the lower 2x2 block of ``E`` has determinant ``cos(ry)``).
+
+    >>> e = euler_rate_matrix(0.3, -0.4)
+    >>> np.allclose(euler_rate_inverse(0.3, -0.4) @ e, np.eye(3))
+    True
     """
-    sx, cx, sy, cy = math.sin(rx), math.cos(rx), math.sin(ry), math.cos(ry)
-    return np.array([[1.0, sy * sx / cy, -sy * cx / cy], [0.0, cx, sx], [0.0, -sx / cy, cx / cy]])
+    rx, ry = np.broadcast_arrays(np.asarray(rx, float), np.asarray(ry, float))
+    sx, cx, sy, cy = np.sin(rx), np.cos(rx), np.sin(ry), np.cos(ry)
+    out = np.zeros(rx.shape + (3, 3))
+    out[..., 0, 0] = 1.0
+    out[..., 0, 1], out[..., 0, 2] = sy * sx / cy, -sy * cx / cy
+    out[..., 1, 1], out[..., 1, 2] = cx, sx
+    out[..., 2, 1], out[..., 2, 2] = -sx / cy, cx / cy
+    return out

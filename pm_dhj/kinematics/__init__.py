@@ -5,7 +5,8 @@ Every engine turns poses into a :class:`KinematicState` holding ``G^T``; a seria
 """
 
 from .analytic import AnalyticModel, GoughStewart6UPS, Pm2PUS2PRS, Pm2RUS2RRS, Pm3PRS, Pm3RPS
-from .closure import close_at_actuators, close_at_pose, close_loops
+from .batched import close_at_pose
+from .closure import close_at_actuators, close_loops
 from .engine import ClosedFormIK, Engine, KinematicState
 from .serial import ArmState, SerialArm
 

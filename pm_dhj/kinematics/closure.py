@@ -2,8 +2,9 @@
 
 Two problems share one solver (:func:`gauss_newton`):
 
-* inverse (:func:`close_at_pose`): the platform's independent pose coordinates are given;
-  every joint and the dependent coordinates are solved so that all loops close;
+* inverse (:func:`pm_dhj.kinematics.batched.close_at_pose`, batched over poses there): the
+  platform's independent pose coordinates are given; every joint and the dependent
+  coordinates are solved so that all loops close;
 * forward (:func:`close_at_actuators`): the actuated joints are given; the platform pose
   and every passive joint are solved.
 
@@ -13,7 +14,7 @@ The working mode is the one of the initial guess (warm start from a neighbouring
 import numpy as np
 import pinocchio as pin
 
-from ..conventions import euler_rate_inverse, matrix_to_euler_xyz
+from ..conventions import matrix_to_euler_xyz
 from ..errors import ClosureError
 
 MAX_ITERATIONS = 50
@@ -145,8 +146,14 @@ def _integrate(clm):
 
 
 def _fail(clm, r, what):
+    raise unclosed_error(clm, r, what)
+
+
+def unclosed_error(clm, r, what):
+    """The :class:`ClosureError` of a solve that ended with residual ``r``, naming the worst
+    loop and its limb."""
     if not _sane(r):
-        raise ClosureError(
+        return ClosureError(
             f"{what} does not close: the loop residual is not finite (a joint value "
             "or length out of range)",
             residual=r,
@@ -156,7 +163,7 @@ def _fail(clm, r, what):
     loop = clm.loops[worst].name if worst is not None else None
     limb = clm.limb_of_loop(loop) if loop else None
     where = f"limb {limb} (loop {loop})" if limb else f"loop {loop}"
-    raise ClosureError(
+    return ClosureError(
         f"{where}: {what} does not close: residual {max(per_loop or [0]):.3g} "
         f"{clm.length_unit} after {MAX_ITERATIONS} iterations",
         residual=r,
@@ -184,56 +191,6 @@ def pose_coordinates(clm, data):
     """``(x, y, z, rx, ry, rz)`` of the platform frame (after frame placements are updated)."""
     placement = data.oMf[clm.platform_frame]
     return np.concatenate([placement.translation, matrix_to_euler_xyz(placement.rotation)])
-
-
-def _pose_residual(clm, data, cdatas, target, indices):
-    rows = clm.n_constraint_rows
-    angular = indices >= 3
-
-    def evaluate(q):
-        res, jac = constraint_residual(clm, data, cdatas, q, extra_rows=len(indices))
-        placement = data.oMf[clm.platform_frame]
-        angles = matrix_to_euler_xyz(placement.rotation)
-        rate_inv = euler_rate_inverse(angles[0], angles[1])
-        coords = np.concatenate([placement.translation, angles])
-        j6 = pin.getFrameJacobian(clm.model, data, clm.platform_frame, pin.LOCAL_WORLD_ALIGNED)
-        j6[3:] = rate_inv @ j6[3:]
-        err = coords[indices] - target[indices]
-        err[angular] = (err[angular] + np.pi) % (2 * np.pi) - np.pi
-        res[rows:] = err
-        jac[rows:] = j6[indices]
-        return res, jac
-
-    return evaluate
-
-
-def close_at_pose(clm, pose, q0, work=None):
-    """Inverse closure: joints ``q`` with the platform at ``pose``'s independent coordinates.
-
-    Parameters
-    ----------
-    pose : array (6,)
-        Target ``x, y, z, rx, ry, rz`` (model units); the dependent coordinates are solved.
-    q0 : array (nq,)
-        Initial guess (sets the working mode).
-
-    work : (Data, constraint datas), optional
-        Scratch space from ``clm.new_data()``, reused across calls in a sweep.
-
-    Returns
-    -------
-    (q, pose) with ``pose`` the full solved pose. Raises :class:`ClosureError`.
-    """
-    data, cdatas = work or clm.new_data()
-    indices = np.array(clm.motion.independent)
-    evaluate = _pose_residual(clm, data, cdatas, np.asarray(pose, float), indices)
-    weights = np.concatenate([clm.constraint_weights, np.where(indices < 3, 1 / clm.size, 1.0)])
-    q, r, converged = gauss_newton(
-        evaluate, q0, _integrate(clm), weights, clm.step_weights, square=True
-    )
-    if not converged:
-        _fail(clm, r, "the pose")
-    return q, pose_coordinates(clm, data)
 
 
 def close_at_actuators(clm, q_actuated, q0, work=None):

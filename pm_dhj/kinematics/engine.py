@@ -134,8 +134,12 @@ class Engine(Protocol):
     size: float
     continuation: bool
 
-    def evaluate(self, poses, warm_start=None, progress=None) -> KinematicState:
-        """Kinematic state at ``poses`` (N, 6); never raises for an unreachable pose."""
+    def evaluate(self, poses, warm_start=None, progress=None, segments=None) -> KinematicState:
+        """Kinematic state at ``poses`` (N, 6); never raises for an unreachable pose.
+
+        ``segments`` (lengths summing to N): runs of poses that continue one another, such as
+        a sweep's rows; an engine that solves poses by continuation solves each run from its
+        own seed (the others ignore it)."""
 
     def pose_from_actuators(self, q_actuated) -> np.ndarray:
         """Forward kinematics: the pose (6,) at actuated joint values ``q_actuated`` (f,)."""

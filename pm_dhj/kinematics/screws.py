@@ -19,10 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ClosureError, ModelError, Problem
+from ..errors import ModelError
 from ..spatial import skew
-from . import closure
-from .engine import KinematicState
 
 NULL_RCOND = 1e-9
 FORCE_TOL = 1e-6
@@ -137,9 +135,44 @@ def limb_twists(joint_jacobian, centre, closure_points, limbs):
 
 
 def null_space(matrix_t, count):
-    """Last ``count`` right singular vectors of ``matrix_t`` (..., n, 6): shape (..., 6, count)."""
-    _, _, vh = np.linalg.svd(matrix_t, full_matrices=True)
-    return np.swapaxes(vh[..., 6 - count :, :], -1, -2)
+    """An orthonormal basis (..., 6, count) of the vectors orthogonal to the rows of
+    ``matrix_t`` (..., n, 6).
+
+    Where ``n = 6 - count`` (a limb's twists, as many as its freedoms) it is the last ``count``
+    columns of the complete ``Q`` of a vectorised Householder QR of ``matrix_t^T`` (all poses
+    at once, no LAPACK call per pose); otherwise the last right singular vectors (SVD). Callers
+    use only the span (their results do not depend on the basis within it).
+    """
+    n = matrix_t.shape[-2]
+    if n != 6 - count or n == 0:
+        _, _, vh = np.linalg.svd(matrix_t, full_matrices=True)
+        return np.swapaxes(vh[..., 6 - count :, :], -1, -2)
+    return householder_complement(np.swapaxes(matrix_t, -1, -2))
+
+
+def householder_complement(a):
+    """Columns ``n..5`` of ``Q`` in ``a = Q R`` (Householder), for ``a`` of shape (..., 6, n)."""
+    a = np.array(a, dtype=float)
+    n = a.shape[-1]
+    reflectors = []
+    for k in range(n):
+        v = a[..., k:, k].copy()
+        norm = np.linalg.norm(v, axis=-1)
+        v[..., 0] += np.where(v[..., 0] >= 0, norm, -norm)
+        length = np.linalg.norm(v, axis=-1, keepdims=True)
+        v = np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+        a[..., k:, k:] -= (
+            2 * v[..., :, None] * np.einsum("...i,...ij->...j", v, a[..., k:, k:])[..., None, :]
+        )
+        reflectors.append(v)
+    q = np.zeros(a.shape[:-2] + (6, 6 - n))
+    q[..., n:, :] = np.eye(6 - n)
+    for k in reversed(range(n)):
+        v = reflectors[k]
+        q[..., k:, :] -= (
+            2 * v[..., :, None] * np.einsum("...i,...ij->...j", v, q[..., k:, :])[..., None, :]
+        )
+    return q
 
 
 def canonical_constraints(basis_scaled, d):
@@ -268,7 +301,7 @@ def nominal_constraint_counts(clm):
     """
     data, _ = clm.new_data()
     twists = limb_twists(*_pose_kinematics(clm, data, clm.q_home)[:3], clm.limbs)
-    d = _scale_matrix(np.array([_characteristic_length(clm)]))
+    d = _scale_matrix(np.array([characteristic_length(clm)]))
     counts, wrenches = [], []
     for t in twists:
         sv = np.linalg.svd(t * d[:, :, None], compute_uv=False)[0]
@@ -288,7 +321,7 @@ def nominal_constraint_counts(clm):
     return counts, u[:, :need]
 
 
-def _characteristic_length(clm):
+def characteristic_length(clm):
     return max(float(np.max(np.linalg.norm(clm.point_offsets, axis=-1))), 1e-300)
 
 
@@ -314,119 +347,3 @@ def _pose_kinematics(clm, data, q):
         [data.oMf[f].act(off) - centre for f, off in zip(clm.point_frames, clm.point_offsets)]
     )
     return data.J[None].copy(), centre[None], closures[None], points
-
-
-def evaluate_poses(clm, poses, progress=None, warm_start=None):
-    """Close the loops pose by pose (warm start from the previous one; the first, and any pose
-    more than two continuation steps from the previous one, from ``warm_start`` or
-    :func:`seed_configuration`), then ``G^T`` batched.
-
-    Without ``warm_start`` the result depends on ``poses`` alone, however a sweep splits its
-    rows among processes."""
-    if clm.platform is None:
-        raise ModelError(
-            f"{clm.path}: no platform declared; only loading and mobility are available"
-        )
-    poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    n = len(poses)
-    counts, reference = nominal_constraint_counts(clm)
-    work = clm.new_data()
-    jac = np.zeros((n, 6, clm.model.nv))
-    centre = np.zeros((n, 3))
-    closures = np.zeros((n, len(clm.limbs), 3))
-    points = np.full((n, len(clm.point_frames), 3), np.nan)
-    q_act = np.full((n, clm.n_actuated), np.nan)
-    configurations = np.full((n, clm.model.nq), np.nan)
-    solved = poses.copy()
-    reachable = np.zeros(n, dtype=bool)
-    problems = [Problem("")] * n
-    guess = seed_configuration(clm, poses[0], work) if warm_start is None else warm_start
-    previous = None
-    for i, pose in enumerate(poses):
-        if i and _seed_steps(clm, pose - poses[i - 1]) > 2:
-            # not a neighbour of the last pose: continuing from it could change assembly mode
-            guess, previous = seed_configuration(clm, pose, work), None
-        try:
-            q, solved[i] = _close_with_retry(
-                clm, _predict(clm, poses, i, guess, previous), pose, guess, work
-            )
-        except ClosureError as exc:
-            problems[i], previous = exc.problem(), None
-        else:
-            previous = guess if i and reachable[i - 1] else None
-            guess, reachable[i] = q, True
-            jac[i], centre[i], closures[i], points[i] = _pose_kinematics(clm, work[0], q)
-            q_act[i], configurations[i] = q[clm.actuated_idx_q], q
-        if progress is not None:
-            progress(1)
-    gt = np.full((n, 6, 6), np.nan)
-    rank_changed = np.zeros(n, dtype=bool)
-    if reachable.any():
-        twists = limb_twists(jac[reachable], centre[reachable], closures[reachable], clm.limbs)
-        length = np.full(reachable.sum(), _characteristic_length(clm))
-        gt[reachable], rank_changed[reachable] = inverse_jacobian_from_twists(
-            twists, clm.limbs, counts, length, reference
-        )
-    return KinematicState(
-        solved,
-        reachable,
-        q_act,
-        points,
-        gt,
-        problems,
-        configurations,
-        constraint_singular=rank_changed,
-    )
-
-
-SEED_STEP_RAD = 0.15
-SEED_STEP_SIZES = 0.05
-SEED_MAX_STEPS = 40
-
-
-def _seed_steps(clm, delta):
-    """How many continuation steps a pose change ``delta`` (6,) spans (independent
-    coordinates; 0.15 rad or 0.05 model sizes a step)."""
-    spans = np.abs(delta) / np.r_[[SEED_STEP_SIZES * clm.size] * 3, [SEED_STEP_RAD] * 3]
-    return float(spans[list(clm.motion.independent)].max(initial=0.0))
-
-
-def seed_configuration(clm, pose, work):
-    """A closed configuration near ``pose`` reached from the home by continuation along the
-    straight line of poses (steps of at most 0.15 rad and 0.05 model sizes): deterministic,
-    and in the home's working mode. Where a step fails, the last closed configuration."""
-    home = np.asarray(clm.home_pose, dtype=float)
-    delta = np.asarray(pose, dtype=float) - home
-    steps = int(np.clip(np.ceil(_seed_steps(clm, delta)), 1, SEED_MAX_STEPS))
-    q = clm.q_home
-    for t in np.arange(1, steps) / steps:  # the last step is the pose itself, left to the caller
-        try:
-            q = closure.close_at_pose(clm, home + t * delta, q, work)[0]
-        except ClosureError:
-            break
-    return q
-
-
-def _predict(clm, poses, i, guess, previous):
-    """First-order continuation: where the last two poses were solved and the pose steps the
-    same way again, extrapolate the joint step (halves Newton iterations along a grid line)."""
-    if previous is None or i < 2:
-        return guess
-    step, last = poses[i] - poses[i - 1], poses[i - 1] - poses[i - 2]
-    if np.abs(step - last).max() > 1e-9 * (np.abs(last).max() + 1e-300):
-        return guess
-    return pin.integrate(clm.model, guess, pin.difference(clm.model, previous, guess))
-
-
-def _close_with_retry(clm, start, pose, guess, work):
-    """Close from the predicted start, else from the last solution, else from home."""
-    tried = []
-    for q0 in (start, guess, clm.q_home):
-        if any(q0 is t for t in tried):
-            continue
-        tried.append(q0)
-        try:
-            return closure.close_at_pose(clm, pose, q0, work)
-        except ClosureError as exc:
-            error = exc
-    raise error

@@ -20,7 +20,8 @@ import xacro
 from ..conventions import POSE_COORDS, MotionType, euler_xyz_to_matrix
 from ..errors import ClosureError, InputError, ModelError, UnreachablePoseError
 from ..kinematics import closure
-from ..kinematics.screws import build_limbs, evaluate_poses
+from ..kinematics.continuation import evaluate_poses
+from ..kinematics.screws import build_limbs
 from ..units import length_scale
 from ..validate import MAX_SI
 from .format import LOOP_TYPES, read_spec, read_urdf_tree
@@ -172,9 +173,10 @@ class ClosedLoopModel:
                 return k + 1
         return None
 
-    def evaluate(self, poses, warm_start=None, progress=None):
-        """Close the loops at each pose (N, 6), then the generic ``G^T`` -> KinematicState."""
-        return evaluate_poses(self, poses, progress=progress, warm_start=warm_start)
+    def evaluate(self, poses, warm_start=None, progress=None, segments=None):
+        """Close the loops at each pose (N, 6), segments side by side, then the generic
+        ``G^T`` -> KinematicState (:func:`pm_dhj.kinematics.continuation.evaluate_poses`)."""
+        return evaluate_poses(self, poses, progress, warm_start, segments)
 
     def pose_from_actuators(self, q_actuated):
         """Forward closure from the home configuration: the pose (6,) at ``q_actuated`` (f,)

@@ -29,6 +29,9 @@ from .grid import AXES, Grid, as_grid
 from .selection_study import study
 
 STATUS_SKIPPED = "skipped"
+ROW_BLOCK = 32
+"""Rows evaluated as one batch in this process (the unit of progress and of what a Ctrl-C
+keeps); the URDF engine solves them side by side."""
 STATUS_ERROR = "error"
 
 __all__ = ["Grid", "SweepResult", "as_grid", "engine_recipe", "sweep"]
@@ -48,8 +51,8 @@ def engine_recipe(model=None, engine="generic", xacro_args=None, **geometry):
     )
 
 
-def _row_result(engine, poses_si, unit, selection):
-    state = engine.evaluate(scale_poses(poses_si, length_scale(unit)))
+def _row_result(engine, poses_si, unit, selection, segments=None):
+    state = engine.evaluate(scale_poses(poses_si, length_scale(unit)), segments=segments)
     ev = evaluate_state(state, engine.n_actuated, engine.motion, selection)
     return {
         "status": ev.status,
@@ -81,22 +84,29 @@ def _engine(recipe, unit):
 def _worker_rows(spec, units, selection, rows):
     """Evaluate consecutive rows (engines cached per process).
 
-    Engines that close loops numerically go row by row, and a row's result depends on that row
-    alone (the engine seeds its first pose deterministically), so any split of the rows among
-    processes gives the same numbers; closed-form engines take all the rows as one batch.
+    All the rows go to the engine as one batch. An engine that closes loops numerically gets
+    them as segments: each row is solved by continuation from its own seed (side by side with
+    the others), so a row's result depends on that row alone and any split of the rows among
+    processes gives the same numbers. A batch that fails unexpectedly is retried row by row.
     """
     out = []
     for unit in units:
         engine = _engine(spec, unit)
-        if not engine.continuation and len(rows) > 1:
-            batch = _row_result(engine, np.concatenate([p for _, p in rows]), unit, selection)
+        segments = [len(poses) for _, poses in rows] if engine.continuation else None
+        try:
+            batch = _row_result(
+                engine, np.concatenate([p for _, p in rows]), unit, selection, segments
+            )
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except Exception:  # one bad row must not mark the block: retry row by row
             out.extend(
-                (index, unit, _slice_rows(batch, k, len(poses)))
-                for k, (index, poses) in enumerate(rows)
+                (index, unit, _guarded_row(engine, poses, unit, selection)) for index, poses in rows
             )
             continue
         out.extend(
-            (index, unit, _guarded_row(engine, poses, unit, selection)) for index, poses in rows
+            (index, unit, _slice_rows(batch, k, len(poses)))
+            for k, (index, poses) in enumerate(rows)
         )
     return out
 
@@ -284,7 +294,7 @@ def _check_jobs(jobs, n_rows):
 
 def _run_rows(spec, units, selection, rows, jobs):
     if jobs <= 1:
-        block = 1 if _engine(spec, units[0]).continuation else 64
+        block = ROW_BLOCK
         for start in range(0, len(rows), block):
             yield from _worker_rows(spec, units, selection, rows[start : start + block])
         return
@@ -297,7 +307,7 @@ def _parallel_rows(spec, units, selection, rows, jobs):
     Workers ignore SIGINT and die with this process (:func:`pm_dhj.processes.worker_init`);
     on Ctrl-C or SIGTERM here they are terminated and the finished chunks are kept.
     """
-    n_chunks = min(len(rows), max(4 * jobs, len(rows) // 8))
+    n_chunks = min(len(rows), max(4 * jobs, len(rows) // ROW_BLOCK))
     bounds = np.linspace(0, len(rows), n_chunks + 1).astype(int)
     chunks = [(spec, units, selection, rows[a:b]) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
     pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(),))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pm_dhj.cli import main
-from pm_dhj.kinematics.closure import close_at_pose
+from pm_dhj.kinematics.batched import close_at_pose
 from pm_dhj.model import BUNDLED_MODEL, MECHANISMS, load, locked_mobility
 from pm_dhj.study.formulations import FORMULATIONS
 

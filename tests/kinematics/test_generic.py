@@ -9,7 +9,8 @@ import pytest
 from pm_dhj import Pm2PUS2PRS, evaluate
 from pm_dhj.conventions import euler_rate_matrix
 from pm_dhj.dhj.forward_jacobian import forward_jacobian
-from pm_dhj.kinematics.closure import close_at_actuators, close_at_pose, constraint_residual
+from pm_dhj.kinematics.batched import close_at_pose
+from pm_dhj.kinematics.closure import close_at_actuators, constraint_residual
 from pm_dhj.model import BUNDLED_MODEL, load
 from pm_dhj.model.generator import pm_2pus_2prs_urdf
 from tests.helpers import GEPETTO, random_poses
@@ -139,14 +140,17 @@ def test_closure_jacobians_match_finite_differences(urdf_m):
     central differences of its residual, at a closed configuration."""
     import pinocchio as pin
 
-    from pm_dhj.kinematics.closure import _pose_residual
+    from pm_dhj.kinematics.batched import PoseClosure
 
     pose = np.array([0, 0.02, 0.14, 0.3, -0.2, 0])
     q, _ = close_at_pose(urdf_m, pose, urdf_m.q_home)
-    data, cdatas = urdf_m.new_data()
-    residual = _pose_residual(urdf_m, data, cdatas, pose, np.array(urdf_m.motion.independent))
+    problem = PoseClosure(urdf_m)
+
+    def residual(config):
+        r, j, _ = problem.evaluate(config[None], pose[None])
+        return r[0], j[0]
+
     _, jac = residual(q)
-    jac = jac.copy()
     h = 1e-6
     fd = np.zeros_like(jac)
     for k in range(urdf_m.model.nv):

@@ -139,6 +139,7 @@ def test_interrupt_keeps_finished_rows(monkeypatch, tmp_path):
         return original(*args)
 
     monkeypatch.setattr(sweep_module, "_row_result", flaky)
+    monkeypatch.setattr(sweep_module, "ROW_BLOCK", 1)  # one row a batch: interrupt mid-unit
     result = pm_dhj.sweep(grid=small_grid(), progress=False)
     assert result.interrupted
     status = result.data["m"]["status"]
@@ -159,10 +160,10 @@ def test_interrupt_keeps_finished_rows(monkeypatch, tmp_path):
 def test_a_crashing_row_is_marked_and_the_sweep_goes_on(monkeypatch):
     original = sweep_module._row_result
 
-    def crash_on_rx0(engine, poses, unit, selection):
-        if poses[0, 3] == 0.0 and unit == "m":
+    def crash_on_rx0(engine, poses, unit, selection, segments=None):
+        if (poses[:, 3] == 0.0).any() and unit == "m":  # the batch, then that row alone
             raise RuntimeError("boom")
-        return original(engine, poses, unit, selection)
+        return original(engine, poses, unit, selection, segments)
 
     monkeypatch.setattr(sweep_module, "_row_result", crash_on_rx0)
     result = pm_dhj.sweep(grid=small_grid(), progress=False)

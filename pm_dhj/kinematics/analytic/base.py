@@ -138,7 +138,7 @@ class AnalyticModel:
     def size(self):
         return max(getattr(self, name) for name in self.geometry_fields())
 
-    def evaluate(self, poses, warm_start=None, progress=None):
+    def evaluate(self, poses, warm_start=None, progress=None, segments=None):
         """Closed-form IK + ``G^T`` -> :class:`KinematicState` (``warm_start`` is not needed)."""
         ik = self.inverse_kinematics(np.atleast_2d(np.asarray(poses, dtype=float)))
         gt = self.inverse_jacobian_t(ik)

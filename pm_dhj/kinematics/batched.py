@@ -1,0 +1,234 @@
+"""Kinematics stage, batched inverse closure: Gauss-Newton on many poses at once.
+
+The per-pose Python work is only what must be per pose: Pinocchio's kinematics and loop
+constraints on one configuration (:func:`_pinocchio_pass`, six calls for four loops). The rest
+— platform pose and Euler angles, the pose rows of the residual, weights, convergence tests,
+the Newton solves (one batched LAPACK call), the line search — runs on arrays over the poses.
+Every pose follows exactly the iterations it would follow alone (its own convergence test,
+step and halvings), so a result does not depend on which other poses share the batch.
+"""
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import pinocchio as pin
+
+from ..conventions import euler_rate_inverse, matrix_to_euler_xyz
+from ..spatial import skew
+from .closure import MAX_ITERATIONS, POLISH, SANE, TOLERANCE, unclosed_error
+
+
+@dataclass(frozen=True)
+class Solution:
+    """Batched closure results for k poses: ``q`` (k, nq), ``pose`` (k, 6) solved, ``residual``
+    (k, m), ``converged`` (k,), and at ``q`` the world joint Jacobians ``joint_jacobian``
+    (k, 6, nv) and the placements of :attr:`PoseClosure.joints` (``rotations`` (k, nj, 3, 3),
+    ``translations`` (k, nj, 3))."""
+
+    q: np.ndarray
+    pose: np.ndarray
+    residual: np.ndarray
+    converged: np.ndarray
+    joint_jacobian: np.ndarray
+    rotations: np.ndarray
+    translations: np.ndarray
+
+
+class PoseClosure:
+    """The inverse closure problem of one loaded model: loops plus the platform's independent
+    pose coordinates (seed eq. irk's configuration), solved for batches of poses."""
+
+    def __init__(self, clm):
+        self.clm = clm
+        model = clm.model
+        self.platform_joint = model.frames[clm.platform_frame].parentJoint
+        self.joints = tuple(
+            dict.fromkeys(
+                [self.platform_joint, *(model.frames[f].parentJoint for f in clm.point_frames)]
+            )
+        )
+        self.frame = model.frames[clm.platform_frame].placement
+        self.indices = np.array(clm.motion.independent)
+        self.angular = self.indices >= 3
+        self.rows = clm.n_constraint_rows
+        support = set(model.supports[self.platform_joint])
+        self.columns = np.zeros(model.nv, dtype=bool)
+        for j in support - {0}:
+            joint = model.joints[j]
+            self.columns[joint.idx_v : joint.idx_v + joint.nv] = True
+        self.weights = np.concatenate(
+            [clm.constraint_weights, np.where(self.indices < 3, 1 / clm.size, 1.0)]
+        )
+
+    @cached_property
+    def work(self):
+        return self.clm.new_data()
+
+    def evaluate(self, q, target):
+        """Residuals (k, m), Jacobians (k, m, nv) and the kinematics at configurations ``q``
+        (k, nq) for target poses ``target`` (k, 6)."""
+        k, nv = len(q), self.clm.model.nv
+        res = np.empty((k, self.rows + len(self.indices)))
+        jac = np.empty((k, self.rows + len(self.indices), nv))
+        jw = np.empty((k, 6, nv))
+        rot = np.empty((k, len(self.joints), 3, 3))
+        trans = np.empty((k, len(self.joints), 3))
+        for i in range(k):
+            self._pinocchio_pass(q[i], res[i], jac[i], jw[i], rot[i], trans[i])
+        coords, j6 = self._platform(jw, rot[:, 0], trans[:, 0])
+        err = coords[:, self.indices] - target[:, self.indices]
+        err[:, self.angular] = (err[:, self.angular] + np.pi) % (2 * np.pi) - np.pi
+        res[:, self.rows :] = err
+        jac[:, self.rows :] = j6[:, self.indices]
+        return res, jac, (coords, jw, rot, trans)
+
+    def _pinocchio_pass(self, q, res, jac, jw, rot, trans):
+        """The per-pose part: Pinocchio's joint kinematics and loop constraints at ``q``."""
+        clm, data = self.clm, self.work[0]
+        pin.computeJointJacobians(clm.model, data, q)
+        for cm, cd, (a, b) in zip(clm.constraint_models, self.work[1], clm.loop_rows):
+            cm.calc(clm.model, data, cd)
+            res[a:b] = cd.constraint_position_error
+            jac[a:b] = cm.jacobian(clm.model, data, cd)
+        jw[:] = data.J
+        for n, j in enumerate(self.joints):
+            placement = data.oMi[j]
+            rot[n], trans[n] = placement.rotation, placement.translation
+
+    def _platform(self, jw, rot, trans):
+        """Platform pose ``(x, y, z, rx, ry, rz)`` (k, 6) and its rate Jacobian (k, 6, nv):
+        Pinocchio's LOCAL_WORLD_ALIGNED frame Jacobian with the angular rows turned into
+        Euler-angle rates."""
+        r_frame = rot @ self.frame.rotation
+        centre = trans + rot @ self.frame.translation
+        angles = matrix_to_euler_xyz(r_frame)
+        j6 = np.where(self.columns, jw, 0.0)
+        j6[:, :3] -= skew(centre) @ j6[:, 3:]
+        j6[:, 3:] = euler_rate_inverse(angles[:, 0], angles[:, 1]) @ j6[:, 3:]
+        return np.concatenate([centre, angles], axis=-1), j6
+
+    def integrate(self, q, dq):
+        return np.array([pin.integrate(self.clm.model, a, b) for a, b in zip(q, dq)])
+
+    def solve(self, targets, q0, max_iterations=MAX_ITERATIONS):
+        """Close the loops at ``targets`` (k, 6) from ``q0`` (k, nq) -> :class:`Solution`."""
+        state = _State(self, np.array(q0, dtype=float), np.asarray(targets, dtype=float))
+        for _ in range(max_iterations):
+            active = state.check()
+            if not active.size:
+                break
+            state.step(active)
+        state.finish()
+        coords, jw, rot, trans = state.kin
+        return Solution(state.q, coords, state.r, state.converged, jw, rot, trans)
+
+
+class _State:
+    """The iterate of a batched solve: configurations, residuals, Jacobians, flags."""
+
+    def __init__(self, problem, q, targets):
+        self.p, self.q, self.targets = problem, q, targets
+        self.r, self.jac, self.kin = problem.evaluate(q, targets)
+        n = len(q)
+        self.done = np.zeros(n, dtype=bool)
+        self.converged = np.zeros(n, dtype=bool)
+        self.polished = np.zeros(n, dtype=bool)
+
+    def check(self):
+        """Mark converged and insane poses done (as :func:`closure.gauss_newton` does);
+        return the indices that take another step."""
+        active = np.flatnonzero(~self.done)
+        w = self.p.weights
+        wr, wj = w * self.r[active], w[:, None] * self.jac[active]
+        size = np.abs(wr).max(axis=-1)
+        sane = (size <= SANE) & (np.abs(wj).max(axis=(-2, -1)) <= SANE)
+        conv = sane & ((size <= POLISH) | ((size <= TOLERANCE) & self.polished[active]))
+        self.done[active[~sane | conv]] = True
+        self.converged[active[conv]] = True
+        self.polished[active] = size <= TOLERANCE
+        return active[sane & ~conv]
+
+    def step(self, active):
+        """One damped Newton step for the poses ``active``, with backtracking."""
+        w = self.p.weights
+        wr, wj = w * self.r[active], w[:, None] * self.jac[active]
+        step = newton_steps(wj, -wr, self.p.clm.step_weights)
+        merit = np.linalg.norm(wr, axis=-1)
+        alpha = np.ones(len(active))
+        pending = np.arange(len(active))
+        while pending.size:
+            idx = active[pending]
+            q_new = self.p.integrate(self.q[idx], alpha[pending, None] * step[pending])
+            r_new, jac_new, kin_new = self.p.evaluate(q_new, self.targets[idx])
+            accept = (_merit(w * r_new) < merit[pending]) | (alpha[pending] < 1e-3)
+            took = idx[accept]
+            self.q[took], self.r[took], self.jac[took] = (
+                q_new[accept],
+                r_new[accept],
+                jac_new[accept],
+            )
+            for mine, new in zip(self.kin, kin_new):
+                mine[took] = new[accept]
+            alpha[pending[~accept]] *= 0.5
+            pending = pending[~accept]
+
+    def finish(self):
+        """Poses still iterating after the last step converged if within tolerance."""
+        left = np.flatnonzero(~self.done)
+        size = np.abs(self.p.weights * self.r[left]).max(axis=-1)
+        sane = np.abs(self.jac[left]).max(axis=(-2, -1)) <= SANE
+        self.converged[left] = (size <= TOLERANCE) & sane
+
+
+def _merit(weighted):
+    """``|W r|`` per pose, inf where not sane (never chosen)."""
+    sane = np.abs(weighted).max(axis=-1) <= SANE
+    return np.where(sane, np.linalg.norm(np.where(sane[:, None], weighted, 0.0), axis=-1), np.inf)
+
+
+def newton_steps(jac, rhs, step_weights):
+    """Plain Newton steps of square systems (k, m, m), one batched LAPACK solve; per pose a
+    truncated minimum-norm lstsq step where the system is singular or the plain step would
+    move more than one model size or one radian (a singular start)."""
+    k, m, n = jac.shape
+    steps = np.zeros((k, n))
+    fallback = np.ones(k, dtype=bool)
+    if m == n:
+        try:
+            steps = np.linalg.solve(jac, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            steps = np.array([_solve_one(a, b) for a, b in zip(jac, rhs)])
+        fallback = ~(np.max(np.abs(step_weights * steps), axis=-1) <= 1.0)
+    for i in np.flatnonzero(fallback):
+        steps[i] = _lstsq_one(jac[i], rhs[i])
+    return steps
+
+
+def _solve_one(jac, rhs):
+    try:
+        return np.linalg.solve(jac, rhs)
+    except np.linalg.LinAlgError:
+        return np.full(len(rhs), np.nan)
+
+
+def _lstsq_one(jac, rhs):
+    try:
+        step = np.linalg.lstsq(jac, rhs, rcond=1e-9)[0]
+    except np.linalg.LinAlgError:
+        return np.zeros(jac.shape[1])
+    return step if np.all(np.isfinite(step)) else np.zeros(jac.shape[1])
+
+
+def close_at_pose(clm, pose, q0):
+    """Inverse closure of one pose: joints ``q`` with the platform at ``pose``'s independent
+    coordinates (model units, rad; the dependent ones are solved), from the guess ``q0``
+    (which sets the working mode). Returns ``(q, pose)`` with the full solved pose; raises
+    :class:`~pm_dhj.errors.ClosureError`. The same solver as a batch of many poses."""
+    solution = PoseClosure(clm).solve(np.asarray(pose, float)[None], np.asarray(q0, float)[None])
+    if not solution.converged[0]:
+        raise unclosed_error(clm, solution.residual[0], "the pose")
+    return solution.q[0], solution.pose[0]
+
+
+__all__ = ["PoseClosure", "Solution", "close_at_pose", "newton_steps"]

@@ -1,0 +1,257 @@
+"""Kinematics stage, continuation: the URDF engine's closure of a sequence of poses, then ``G^T``.
+
+The poses are cut into *segments* (a sweep's grid rows, or the runs of neighbouring poses of
+any batch, at most :data:`SEGMENT` poses each). Each segment starts from its own seed — a
+continuation from the home configuration, so the result of a segment depends on that segment
+alone, however a sweep shares its rows among processes — and then walks its poses in order,
+each warm-started from its neighbour's solution with a first-order predictor. The segments
+advance in lockstep: step ``j`` of every segment is one batched Newton solve
+(:class:`~pm_dhj.kinematics.batched.PoseClosure`), and ``G^T`` of all poses one batched pass of
+the screw layer.
+"""
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ClosureError, ModelError, Problem
+from .batched import PoseClosure
+from .closure import unclosed_error
+from .engine import KinematicState
+from .screws import (
+    characteristic_length,
+    inverse_jacobian_from_twists,
+    limb_twists,
+    nominal_constraint_counts,
+)
+
+SEGMENT = 32
+"""Longest run of poses solved in sequence: longer runs are cut, so that a batch without
+explicit segments still has segments to solve side by side (each costs one seed)."""
+SEED_STEP_RAD = 0.15
+SEED_STEP_SIZES = 0.05
+SEED_MAX_STEPS = 40
+
+
+def evaluate_poses(clm, poses, progress=None, warm_start=None, segments=None):
+    """Close the loops at ``poses`` (N, 6), then ``G^T`` batched -> KinematicState.
+
+    ``segments``: lengths of consecutive runs of poses that continue one another (a sweep's
+    rows; they sum to N). Without it, runs are cut wherever a pose is not a neighbour of the
+    previous one (more than two continuation steps apart), and every run longer than
+    :data:`SEGMENT` is cut again. ``warm_start`` (nq,), if given, replaces every segment's seed.
+    """
+    if clm.platform is None:
+        raise ModelError(
+            f"{clm.path}: no platform declared; only loading and mobility are available"
+        )
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    problem = PoseClosure(clm)
+    walk = _Walk(problem, poses, _segments(clm, poses, segments), warm_start)
+    for j in range(max(len(s) for s in walk.segments)):
+        walk.advance(j)
+        if progress is not None:
+            progress(sum(len(s) > j for s in walk.segments))
+    return walk.state()
+
+
+def _segments(clm, poses, lengths):
+    """Index arrays of the segments (explicit lengths, else cut at non-neighbours), each cut
+    into pieces of at most :data:`SEGMENT` poses."""
+    n = len(poses)
+    if lengths is not None:
+        lengths = np.asarray(lengths, dtype=int)
+        if lengths.min(initial=1) < 1 or lengths.sum() != n:
+            raise ValueError(f"segments {lengths.tolist()} do not cover {n} poses")
+        return np.split(np.arange(n), np.cumsum(lengths)[:-1])
+    breaks = np.flatnonzero(seed_steps(clm, np.diff(poses, axis=0)) > 2) + 1
+    out = []
+    for run in np.split(np.arange(n), breaks):
+        out.extend(run[a : a + SEGMENT] for a in range(0, len(run), SEGMENT))
+    return out
+
+
+class _Walk:
+    """The segments' lockstep continuation and what it collects per pose."""
+
+    def __init__(self, problem, poses, segments, warm_start):
+        self.problem, self.poses, self.segments = problem, poses, segments
+        clm = problem.clm
+        n = len(poses)
+        first = poses[[s[0] for s in segments]]
+        if warm_start is None:
+            self.guess = seed_configurations(problem, first)
+        else:
+            self.guess = np.tile(np.asarray(warm_start, dtype=float), (len(segments), 1))
+        self.history = [[] for _ in segments]  # solutions of the last consecutive poses
+        self.q = np.full((n, clm.model.nq), np.nan)
+        self.solved = poses.copy()
+        self.reachable = np.zeros(n, dtype=bool)
+        self.problems = [Problem("")] * n
+        self.kin = None
+
+    def advance(self, j):
+        """Step ``j`` of every segment that long: one batched solve (with retries)."""
+        live = [s for s, seg in enumerate(self.segments) if len(seg) > j]
+        idx = np.array([self.segments[s][j] for s in live])
+        starts = np.array([self._predict(s, j) for s in live])
+        guesses = self.guess[live]
+        solution, failed = _solve_with_retry(self.problem, self.poses[idx], starts, guesses)
+        for k, (s, i) in enumerate(zip(live, idx)):
+            if k in failed:
+                self.problems[i], self.history[s] = failed[k], []
+                continue
+            before = self.segments[s][j - 1] if j else None
+            chain = self.history[s] if j and self.reachable[before] else []
+            self.history[s] = (chain + [solution.q[k].copy()])[-2:]
+            self.guess[s], self.reachable[i], self.q[i] = solution.q[k], True, solution.q[k]
+            self.solved[i] = solution.pose[k]
+            self._keep(i, solution, k)
+
+    def _predict(self, s, j):
+        """First-order continuation: where the segment's last two poses were solved and the
+        pose steps the same way again, extrapolate the joint step on the configuration
+        manifold; else the last solution. (A quadratic predictor starts some poses below the
+        polish threshold, so that they end without a Newton step and carry the predictor's
+        error: near singular poses it broke the m-vs-mm agreement, so it is not used.)"""
+        history, seg = self.history[s], self.segments[s]
+        if len(history) < 2 or j < 2 or not self._even_step(seg, j):
+            return self.guess[s]
+        model = self.problem.clm.model
+        return pin.integrate(model, history[-1], pin.difference(model, history[-2], history[-1]))
+
+    def _even_step(self, seg, j):
+        """True where pose ``seg[j]`` steps from ``seg[j-1]`` as ``seg[j-1]`` from ``seg[j-2]``."""
+        step = self.poses[seg[j]] - self.poses[seg[j - 1]]
+        last = self.poses[seg[j - 1]] - self.poses[seg[j - 2]]
+        return np.abs(step - last).max() <= 1e-9 * (np.abs(last).max() + 1e-300)
+
+    def _keep(self, i, solution, k):
+        if self.kin is None:
+            n = len(self.poses)
+            self.kin = [np.full((n,) + a.shape[1:], np.nan) for a in _kinematics(solution)]
+        for mine, new in zip(self.kin, _kinematics(solution)):
+            mine[i] = new[k]
+
+    def state(self):
+        """The KinematicState: actuated joints, platform points and ``G^T`` of the poses."""
+        clm, reach = self.problem.clm, self.reachable
+        n = len(self.poses)
+        gt = np.full((n, 6, 6), np.nan)
+        rank_changed = np.zeros(n, dtype=bool)
+        points = np.full((n, len(clm.point_frames), 3), np.nan)
+        if reach.any():
+            jw, rot, trans = (a[reach] for a in self.kin)
+            centre, closures, pts = _platform_geometry(self.problem, rot, trans)
+            counts, reference = nominal_constraint_counts(clm)
+            twists = limb_twists(jw, centre, closures, clm.limbs)
+            length = np.full(reach.sum(), characteristic_length(clm))
+            gt[reach], rank_changed[reach] = inverse_jacobian_from_twists(
+                twists, clm.limbs, counts, length, reference
+            )
+            points[reach] = pts
+        return KinematicState(
+            self.solved,
+            reach,
+            self.q[:, clm.actuated_idx_q],
+            points,
+            gt,
+            self.problems,
+            self.q,
+            constraint_singular=rank_changed,
+        )
+
+
+def _kinematics(solution):
+    return solution.joint_jacobian, solution.rotations, solution.translations
+
+
+def _platform_geometry(problem, rot, trans):
+    """Platform centre (k, 3), spherical closure centres (k, n_limbs, 3) and platform points
+    (k, m, 3, offsets from the centre) from the placements of :attr:`PoseClosure.joints`."""
+    clm = problem.clm
+    frame = problem.frame
+    centre = trans[:, 0] + rot[:, 0] @ frame.translation
+    closures = np.zeros((len(rot), len(clm.limbs), 3))
+    for k, limb in enumerate(clm.limbs):
+        if limb.n_closure_twists:
+            cm = clm.constraint_models[limb.loop_index]
+            placement = cm.joint1_placement if limb.platform_side == 0 else cm.joint2_placement
+            closures[:, k] = trans[:, 0] + rot[:, 0] @ placement.translation
+    points = np.empty((len(rot), len(clm.point_frames), 3))
+    for k, (f, offset) in enumerate(zip(clm.point_frames, clm.point_offsets)):
+        frame_k = clm.model.frames[f]
+        n = problem.joints.index(frame_k.parentJoint)
+        local = frame_k.placement.rotation @ offset + frame_k.placement.translation
+        points[:, k] = trans[:, n] + rot[:, n] @ local - centre
+    return centre, closures, points
+
+
+def _solve_with_retry(problem, targets, starts, guesses):
+    """Solve from the predicted starts; poses that fail retry from the last solution, then from
+    home. Returns the Solution (entries of failed poses unused) and index -> Problem."""
+    solution = problem.solve(targets, starts)
+    home = problem.clm.q_home
+    tried = [starts]
+    for fallback in (guesses, np.tile(home, (len(targets), 1))):
+        left = [
+            k
+            for k in np.flatnonzero(~solution.converged)
+            if not any(np.array_equal(fallback[k], t[k]) for t in tried)
+        ]
+        tried.append(fallback)
+        if not left:
+            continue
+        retry = problem.solve(targets[left], fallback[left])
+        for m, k in enumerate(left):
+            if retry.converged[m]:
+                for name in ("q", "pose", "residual", "converged", "joint_jacobian"):
+                    getattr(solution, name)[k] = getattr(retry, name)[m]
+                solution.rotations[k], solution.translations[k] = (
+                    retry.rotations[m],
+                    retry.translations[m],
+                )
+    failed = {
+        int(k): _problem(problem.clm, solution.residual[k])
+        for k in np.flatnonzero(~solution.converged)
+    }
+    return solution, failed
+
+
+def _problem(clm, residual):
+    try:
+        raise unclosed_error(clm, residual, "the pose")
+    except ClosureError as exc:
+        return exc.problem()
+
+
+def seed_steps(clm, delta):
+    """How many continuation steps pose changes ``delta`` (..., 6) span (independent
+    coordinates; 0.15 rad or 0.05 model sizes a step), shape (...)."""
+    step = np.array([SEED_STEP_SIZES * clm.size] * 3 + [SEED_STEP_RAD] * 3)
+    spans = np.abs(np.asarray(delta, dtype=float)) / step
+    return spans[..., list(clm.motion.independent)].max(axis=-1, initial=0.0)
+
+
+def seed_configurations(problem, targets):
+    """Closed configurations (k, nq) near ``targets`` (k, 6), each reached from the home by
+    continuation along the straight line of poses (steps of at most 0.15 rad and 0.05 model
+    sizes): deterministic, in the home's working mode. Where a step fails, the last closed
+    configuration. The last step (the target itself) is left to the caller."""
+    clm = problem.clm
+    home = np.asarray(clm.home_pose, dtype=float)
+    delta = np.asarray(targets, dtype=float) - home
+    steps = np.clip(np.ceil(seed_steps(clm, delta)), 1, SEED_MAX_STEPS).astype(int)
+    q = np.tile(clm.q_home, (len(targets), 1))
+    alive = np.ones(len(targets), dtype=bool)
+    for k in range(1, int(steps.max(initial=1))):
+        sel = np.flatnonzero(alive & (steps > k))
+        if not sel.size:
+            break
+        t = (k / steps[sel])[:, None]
+        solution = problem.solve(home + t * delta[sel], q[sel])
+        q[sel[solution.converged]] = solution.q[solution.converged]
+        alive[sel[~solution.converged]] = False
+    return q
+
+
+__all__ = ["SEGMENT", "evaluate_poses", "seed_configurations", "seed_steps"]
