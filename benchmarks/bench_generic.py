@@ -1,9 +1,12 @@
-"""Per-pose cost of the generic URDF path over a grid of poses.
+"""Per-pose cost of the generic URDF path over a grid of poses, against the closed form.
 
-Each pose: loop closure warm-started from the neighbouring pose (grid walked in serpentine
-order), generic ``G^T``, ``J_a``, ``J_dh`` and both condition numbers. The analytic batch
-path on the same poses gives the ratio. Last line: ``us_per_pose=<float> ratio_to_analytic=<float>``
-(target <= 250 us/pose).
+Each pose: loop closure warm-started from the neighbouring pose (the grid walked in serpentine
+order, as one batch: the engine cuts it into segments of neighbouring poses and solves them
+side by side), generic ``G^T``, ``J_a``, ``J_dh`` and both condition numbers. The analytic
+batch path on the same poses, in the same run, gives the ratio. ``pin_calls_per_pose`` counts
+the Pinocchio calls of the closure (each pass: ``computeJointJacobians`` and, per loop,
+``calc`` and ``jacobian``), the floor of this design. Last line:
+``us_per_pose=<float> ratio_to_analytic=<float> pin_calls_per_pose=<float>`` (target ratio <= 6).
 """
 
 import argparse
@@ -12,6 +15,7 @@ import time
 import numpy as np
 
 from pm_dhj import Pm2PUS2PRS, evaluate
+from pm_dhj.kinematics.batched import PoseClosure
 from pm_dhj.model import BUNDLED_MODEL, load
 
 DEFAULT_SELECTION = "y@(1,3); z@1; z@2; z@3"
@@ -33,9 +37,11 @@ def main():
     args = parser.parse_args()
     poses = serpentine_grid(args.side, args.side)
     clm = load(BUNDLED_MODEL)
+    passes = count_passes()
     start = time.perf_counter()
     ev = evaluate(clm, poses, DEFAULT_SELECTION)
     t_gen = time.perf_counter() - start
+    pin_calls = passes[0] * (1 + 2 * len(clm.constraint_models)) / len(poses)
     start = time.perf_counter()
     ana = evaluate(Pm2PUS2PRS(), poses, DEFAULT_SELECTION)
     t_ana = time.perf_counter() - start
@@ -46,7 +52,24 @@ def main():
         f"analytic {err:.2e}"
     )
     print(f"generic {t_gen:.3f} s, analytic {t_ana:.4f} s")
-    print(f"us_per_pose={1e6 * t_gen / len(poses):.1f} ratio_to_analytic={t_gen / t_ana:.1f}")
+    print(f"closure passes per pose {passes[0] / len(poses):.2f}")
+    print(
+        f"us_per_pose={1e6 * t_gen / len(poses):.1f} ratio_to_analytic={t_gen / t_ana:.1f} "
+        f"pin_calls_per_pose={pin_calls:.1f}"
+    )
+
+
+def count_passes():
+    """Count the closure's per-pose Pinocchio passes (a wrapper, this benchmark only)."""
+    counter = [0]
+    original = PoseClosure._pinocchio_pass
+
+    def counted(self, *args):
+        counter[0] += 1
+        return original(self, *args)
+
+    PoseClosure._pinocchio_pass = counted
+    return counter
 
 
 if __name__ == "__main__":

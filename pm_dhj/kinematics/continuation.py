@@ -13,7 +13,7 @@ the screw layer.
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ClosureError, ModelError, Problem
+from ..errors import ClosureError, InputError, ModelError, Problem
 from .batched import PoseClosure
 from .closure import unclosed_error
 from .engine import KinematicState
@@ -61,7 +61,7 @@ def _segments(clm, poses, lengths):
     if lengths is not None:
         lengths = np.asarray(lengths, dtype=int)
         if lengths.min(initial=1) < 1 or lengths.sum() != n:
-            raise ValueError(f"segments {lengths.tolist()} do not cover {n} poses")
+            raise InputError(f"segments {lengths.tolist()} do not cover the {n} poses")
         return np.split(np.arange(n), np.cumsum(lengths)[:-1])
     breaks = np.flatnonzero(seed_steps(clm, np.diff(poses, axis=0)) > 2) + 1
     out = []

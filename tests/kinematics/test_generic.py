@@ -9,6 +9,7 @@ import pytest
 from pm_dhj import Pm2PUS2PRS, evaluate
 from pm_dhj.conventions import euler_rate_matrix
 from pm_dhj.dhj.forward_jacobian import forward_jacobian
+from pm_dhj.errors import InputError
 from pm_dhj.kinematics.batched import close_at_pose
 from pm_dhj.kinematics.closure import close_at_actuators, constraint_residual
 from pm_dhj.model import BUNDLED_MODEL, load
@@ -204,3 +205,36 @@ def test_actuation_wrench_with_a_force_and_a_couple_constraint():
     assert np.isclose(out @ twist, 1.0)
     assert abs(out[:3] @ force[:3]) < 1e-12 and abs(out[3:] @ couple[3:]) < 1e-12
     assert np.linalg.matrix_rank(np.c_[basis, out], tol=1e-9) == 3
+
+
+def test_a_batched_solve_equals_each_pose_alone(urdf_m):
+    """Each pose of a batch follows exactly its own iterations: the batch composition (hence the
+    split of a sweep among processes) cannot change a result."""
+    from pm_dhj.kinematics.batched import PoseClosure
+
+    rng = np.random.default_rng(5)
+    targets = np.tile(urdf_m.home_pose, (12, 1))
+    targets[:, [1, 2, 3, 4]] += rng.uniform(-1, 1, (12, 4)) * [0.02, 0.02, 0.4, 0.4]
+    starts = np.tile(urdf_m.q_home, (12, 1))
+    together = PoseClosure(urdf_m).solve(targets, starts)
+    assert together.converged.all()
+    for k in range(12):
+        alone = PoseClosure(urdf_m).solve(targets[k : k + 1], starts[k : k + 1])
+        assert np.array_equal(alone.q[0], together.q[k]) and np.array_equal(
+            alone.pose[0], together.pose[k]
+        )
+
+
+def test_segments_are_solved_independently(urdf_m):
+    """A sweep row (one segment) gives the same numbers alone and beside other rows."""
+    rows = [
+        np.array([[0, y, 0.15, rx, ry, 0] for ry in np.radians(np.linspace(-30, 30, 7))])
+        for y, rx in ((0.0, 0.2), (0.01, -0.3), (-0.01, 0.5))
+    ]
+    together = urdf_m.evaluate(np.concatenate(rows), segments=[7, 7, 7])
+    for k, row in enumerate(rows):
+        alone = urdf_m.evaluate(row, segments=[7])
+        assert np.array_equal(alone.reachable, together.reachable[7 * k : 7 * k + 7])
+        assert np.array_equal(alone.configurations, together.configurations[7 * k : 7 * k + 7])
+    with pytest.raises(InputError, match="do not cover"):
+        urdf_m.evaluate(rows[0], segments=[3, 3])
