@@ -9,9 +9,8 @@ no ``G``): ``J_dh = S V_p J`` (seed eq. jdh with ``J_a = J``) is ``6 x n``; its 
 
 import numpy as np
 
-from ..errors import SelectionError
 from ..units import length_scale
-from .evaluate import STATUS_BAD_SELECTION, Conventional, project
+from .evaluate import Conventional, project, require_valid_selection
 from .forward_jacobian import singular_values
 from .indices import condition_number
 
@@ -59,16 +58,11 @@ def query_arm(arm, q, selection=None, allow_singular=False):
     ``pm-dhj jacobian --json`` (``cond_Jdh``, ``Jdh``, ``unit``, ``q``, ...) with ``J`` for
     ``J_a``, ``cond_J`` (in the arm's unit) and ``cond_J_by_unit`` (m and mm).
 
-    Raises :class:`SelectionError` where the selection is invalid at this configuration.
+    Raises :class:`~pm_dhj.errors.SelectionError` where the selection is invalid at this
+    configuration.
     """
     ev = evaluate_arm(arm, np.asarray(q, dtype=float)[None], selection, allow_singular)
-    if ev.status[0] == STATUS_BAD_SELECTION:
-        problem = ev.problems[0]
-        raise SelectionError(
-            f"selection {str(ev.selection.spec)!r} at this configuration: {problem}",
-            row=getattr(problem, "row", None),
-            rows=getattr(problem, "rows", None),
-        )
+    require_valid_selection(ev, "configuration")
     result = ev.at(0)
     scale = length_scale(arm.length_unit)
     q_si = np.where(arm.prismatic, result.q / scale, result.q)[None]

@@ -213,14 +213,19 @@ def query(engine, pose=None, actuated=None, selection=None, allow_singular=False
     ev = evaluate(engine, pose[None], selection, allow_singular)
     ev.require_reachable()
     check_dependent_coordinates(engine, pose, ev.state.pose[0], given)
+    require_valid_selection(ev, "pose")
+    return ev.at(0)
+
+
+def require_valid_selection(ev, where):
+    """A SelectionError (naming the row) where pose 0 of ``ev`` has an invalid selection."""
     if ev.status[0] == STATUS_BAD_SELECTION:
         problem = ev.problems[0]
         raise SelectionError(
-            f"selection {str(ev.selection.spec)!r} at this pose: {problem}",
+            f"selection {str(ev.selection.spec)!r} at this {where}: {problem}",
             row=getattr(problem, "row", None),
             rows=getattr(problem, "rows", None),
         )
-    return ev.at(0)
 
 
 def _pose_and_given(pose):

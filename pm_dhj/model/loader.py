@@ -261,6 +261,14 @@ def load_urdf(path, length_unit="m"):
     if scale != 1.0:
         _scale_model(model, scale)
     loops, cms = _constraints(path, model, spec, scale)
+    return _assemble(
+        path, length_unit, model, spec, (loops, cms), visual, warnings + visual_warnings
+    )
+
+
+def _assemble(path, length_unit, model, spec, loops, visual, warnings, q_start=None):
+    """The ClosedLoopModel of a built tree and its loops ``(loops, constraint models)``: the
+    actuated joints, the task (platform, motion, points, limbs), the closed home and mobility."""
     act_q, act_v = _actuated(path, model, spec)
     clm = ClosedLoopModel(
         path=path,
@@ -268,15 +276,16 @@ def load_urdf(path, length_unit="m"):
         length_unit=length_unit,
         model=model,
         visual_model=visual,
-        loops=loops,
-        constraint_models=cms,
+        loops=loops[0],
+        constraint_models=loops[1],
         actuated=spec.actuated,
         actuated_idx_q=act_q,
         actuated_idx_v=act_v,
-        warnings=warnings + visual_warnings,
+        warnings=warnings,
     )
+    scale = length_scale(length_unit)
     _describe_task(path, clm, spec, scale)
-    _home_and_mobility(path, clm, spec, scale)
+    _home_and_mobility(path, clm, spec, scale, q_start)
     return clm
 
 
@@ -297,23 +306,8 @@ def load_mjcf(path, length_unit="m"):
     if scale != 1.0:
         _scale_model(model, scale)
         q_start[length_q_mask(model)] *= scale
-    loops, cms = _pinocchio_loops(path, model, constraints, names, scale)
-    act_q, act_v = _actuated(path, model, spec)
-    clm = ClosedLoopModel(
-        path=path,
-        name=model.name,
-        length_unit=length_unit,
-        model=model,
-        visual_model=_mjcf_visual(path, model),
-        loops=loops,
-        constraint_models=cms,
-        actuated=spec.actuated,
-        actuated_idx_q=act_q,
-        actuated_idx_v=act_v,
-    )
-    _describe_task(path, clm, spec, scale)
-    _home_and_mobility(path, clm, spec, scale, q_start)
-    return clm
+    loops = _pinocchio_loops(path, model, constraints, names, scale)
+    return _assemble(path, length_unit, model, spec, loops, _mjcf_visual(path, model), [], q_start)
 
 
 def _pinocchio_loops(path, model, constraints, names, scale):
