@@ -3,6 +3,7 @@
 from ..io.jsonable import print_json
 from ..model.describe import describe
 from ..model.registry import load
+from ..model.robots import is_robot_name, load_robot
 from .options import add_json_option, add_unit_option, add_xacro_option, xacro_args_of
 
 
@@ -10,7 +11,9 @@ def add_parser(sub):
     p = sub.add_parser(
         "info", help="links, joints, loops, actuation, motion and mobility of a URDF"
     )
-    p.add_argument("path", help="closed-loop URDF (pm_dhj format, or Gepetto URDF + YAML)")
+    p.add_argument(
+        "path", help="closed-loop URDF, xacro, MJCF (or Gepetto URDF + YAML), or erd:NAME"
+    )
     add_unit_option(p)
     add_xacro_option(p)
     add_json_option(p)
@@ -18,6 +21,8 @@ def add_parser(sub):
 
 
 def run(args):
+    if is_robot_name(args.path):
+        return _run_arm(args)
     info = describe(load(args.path, args.unit, xacro_args_of(args)))
     if args.json:
         print_json(info)
@@ -42,3 +47,32 @@ def run(args):
     )
     for w in info["warnings"]:
         print(f"warning: {w}")
+
+
+def _run_arm(args):
+    """``info erd:NAME``: the serial arm's file, frame, joints, points and selection."""
+    arm = load_robot(args.path, length_unit=args.unit)
+    info = {
+        "model": arm.source,
+        "urdf": str(arm.urdf),
+        "unit": arm.length_unit,
+        "frame": arm.frame,
+        "joints": list(arm.joint_names),
+        "reference_q": arm.q_reference,
+        "points": dict(zip(arm.point_names, arm.points_in_frame)),
+        "reach_m": arm.reach,
+        "default_selection": arm.default_selection,
+        "note": arm.usability,
+    }
+    if args.json:
+        print_json(info)
+        return
+    print(f"{arm.source}: {arm.urdf}")
+    print(f"end-effector frame {arm.frame}; joints ({arm.n_joints}): {', '.join(arm.joint_names)}")
+    print(
+        "points (frame axes, m): "
+        + "; ".join(
+            f"{n}={tuple(round(float(v), 6) for v in p)}" for n, p in info["points"].items()
+        )
+        + f"; reach {arm.reach:.4g} m; selection {arm.default_selection}; {arm.usability}"
+    )

@@ -1,9 +1,11 @@
 """CLI, ``pm-dhj selections``: valid selection rows and square selections at a pose."""
 
 from ..conventions import POSE_COORDS
-from ..dhj.enumerate import selections_at
+from ..dhj.enumerate import arm_selections_at, selections_at
 from ..errors import InputError
 from ..io.jsonable import print_json
+from ..model.robots import is_robot_name
+from .arm_options import add_arm_options, arm_of, parse_q, reject_pm_options
 from .jacobian import add_pose_option, engine_and_pose
 from .options import add_engine_options, add_json_option, add_unit_option
 
@@ -13,6 +15,7 @@ def add_parser(sub):
     add_engine_options(p)
     add_unit_option(p)
     add_pose_option(p)
+    add_arm_options(p)
     add_json_option(p)
     p.add_argument("--top", type=int, default=None, help="list only the N best selections")
     p.set_defaults(func=run)
@@ -21,8 +24,13 @@ def add_parser(sub):
 def run(args):
     if args.top is not None and args.top < 1:
         raise InputError(f"--top must be at least 1, got {args.top}")
-    engine, pose = engine_and_pose(args)
-    found = selections_at(engine, pose)
+    if is_robot_name(args.model):
+        reject_pm_options(args, "pose", "xacro_arg", "ra", "rb", "l", "h")
+        arm = arm_of(args, args.unit)
+        found = arm_selections_at(arm, parse_q(args.q, arm))
+    else:
+        engine, pose = engine_and_pose(args)
+        found = selections_at(engine, pose)
     selections, total = found["selections"], len(found["selections"])
     if args.top:
         selections = selections[: args.top]

@@ -7,6 +7,7 @@ import numpy as np
 
 from ..errors import SelectionError
 from ..spatial import point_velocity_rows
+from .arm import evaluate_arm
 from .evaluate import query
 from .grammar import SelectionSpec, Term
 from .selection import RANK_RCOND, ZERO_TOL, column_scale, term_weights
@@ -138,10 +139,20 @@ def selections_at(engine, pose):
     left out, or ""), ``selections`` (list of dicts with ``selection``, ``rows`` and, where
     the pose is regular, ``cond_Jdh``) and ``singular``.
     """
-    at = query(engine, pose=pose, allow_singular=True)
-    rows = [text for text, _ in candidate_rows(at.points, engine.motion)]
-    cands, note = selection_candidates(at.points, engine.motion)
-    found = square_selections(at.points, engine.motion, None if at.singular else at.Ja, cands)
+    return _selections(query(engine, pose=pose, allow_singular=True), engine.motion)
+
+
+def arm_selections_at(arm, q):
+    """:func:`selections_at` for a serial arm at joint values ``q`` (n,): the rows and square
+    selections of its end-effector points (``pose`` is the frame's)."""
+    at = evaluate_arm(arm, np.asarray(q, dtype=float)[None], allow_singular=True).at(0)
+    return _selections(at, arm.motion)
+
+
+def _selections(at, motion):
+    rows = [text for text, _ in candidate_rows(at.points, motion)]
+    cands, note = selection_candidates(at.points, motion)
+    found = square_selections(at.points, motion, None if at.singular else at.Ja, cands)
     return {
         "pose": at.pose,
         "rows": rows,

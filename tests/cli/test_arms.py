@@ -145,3 +145,15 @@ def test_bad_joint_sweeps_are_one_line(tmp_path, capsys, args, message):
         main(["sweep", "--model", "erd:ur5", "--out", str(tmp_path / "o"), *args])
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_info_and_selections_take_arms(capsys):
+    info = run_json(capsys, "info", "erd:panda")
+    assert info["frame"] == "panda_hand_tcp" and len(info["joints"]) == 7
+    found = run_json(capsys, "selections", "--model", "erd:ur5", "--q", "0.1,-1.2,1.0,-0.5,0.3,0.2")
+    conds = [s["cond_Jdh"] for s in found["selections"]]
+    assert conds == sorted(conds) and len(found["rows"]) == 18
+    best = found["selections"][0]["selection"]
+    q = ["--q", "0.1,-1.2,1.0,-0.5,0.3,0.2"]
+    at_best = run_json(capsys, "jacobian", "--model", "erd:ur5", *q, "--selection", best)
+    assert np.isclose(at_best["cond_Jdh"], conds[0], rtol=1e-10)
