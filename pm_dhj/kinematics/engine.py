@@ -4,8 +4,10 @@ An *engine* turns platform poses into what the DHJ stage needs: the solved pose,
 joints, the platform points and the screw-based inverse Jacobian ``G^T``. Two implement it:
 
 * the closed forms (:mod:`pm_dhj.kinematics.analytic`), batched NumPy, for testing and speed;
-* the generic URDF engine (:class:`pm_dhj.model.loader.ClosedLoopModel`): Pinocchio closes the
-  loops pose by pose and the screw layer (:mod:`pm_dhj.kinematics.screws`) builds ``G^T``.
+* the generic URDF engine (:class:`pm_dhj.model.loader.ClosedLoopModel`): the loops are
+  closed on Pinocchio's constraint models by continuation, many poses at once
+  (:mod:`pm_dhj.kinematics.continuation`), and the screw layer
+  (:mod:`pm_dhj.kinematics.screws`) builds ``G^T``.
 
 Code outside an engine talks only to :class:`Engine`; it never asks which engine it has.
 """
