@@ -21,6 +21,7 @@ import argparse
 import contextlib
 import copy
 import io
+import itertools
 import os
 import signal
 import subprocess
@@ -36,6 +37,7 @@ import pm_dhj
 from pm_dhj.cli import build_parser, main
 from pm_dhj.errors import PmDhjError
 from pm_dhj.model import MECHANISMS
+from pm_dhj.model.registry import BUNDLED_MJCF
 
 HOSTILE = [
     "",
@@ -75,6 +77,10 @@ HOSTILE = [
     "km",
     "2pus-2prs",
     "../nowhere",
+    "erd:nope",
+    "erd:ur5",
+    "p1=1,2,nan",
+    "shoulder_lift_joint=0:1:3",
 ]
 """Values put in place of one option's value (or as an extra word)."""
 
@@ -92,6 +98,7 @@ def base_args(command, tmp):
         "show": ["--pose", "y=5mm,z=150mm,rx=10deg", "--html", str(tmp / "show.html")],
         "model": ["2pus-2prs", "-o", str(tmp / "m.urdf")],
         "info": [str(MECHANISMS["3-prs"].urdf)],
+        "robots": [],
         "compare": ["--engine", "analytic", "--rx", "0:10deg:2", "--ry", "0"],
         "optimize": [
             "--ra",
@@ -107,6 +114,18 @@ def base_args(command, tmp):
     }[command]
 
 
+def other_inputs(command, tmp):
+    """Valid invocations on the other inputs: a serial arm of example-robot-data, the MJCF."""
+    arm = ["--model", "erd:ur5", "--q", "0.1,-1.2,1.0,-0.5,0.3,0.2"]
+    mjcf = ["--model", str(BUNDLED_MJCF), "--pose", "y=5mm,z=150mm,rx=10deg,ry=-15deg"]
+    return {
+        "jacobian": [arm + ["--point", "p1=0.1,0,0", "--point", "p2=0,0.1,0"], mjcf],
+        "selections": [arm + ["--top", "2"]],
+        "sweep": [arm + ["--joint", "2=-2:-1:3", "--out", str(tmp / "arm"), "--no-progress"]],
+        "compare": [arm],
+    }.get(command, [])
+
+
 def cli_cases(rng, count, tmp):
     """``count`` argument lists: one option of a valid call given a hostile value."""
     parser = build_parser()
@@ -118,16 +137,17 @@ def cli_cases(rng, count, tmp):
             for a in sub._actions
             if a.option_strings and a.nargs != 0 and a.option_strings[-1] not in ("--help",)
         ]
-        for option in options:
-            for value in HOSTILE:
-                args = base_args(command, tmp)
-                if option == "--html" and command == "sweep":
-                    args = args + ["--meshcat"]
-                if option in args:
-                    args[args.index(option) + 1] = value
-                else:
-                    args = args + [option, value]
-                cases.append([command, *args])
+        for option, base, value in itertools.product(
+            options, [base_args(command, tmp), *other_inputs(command, tmp)], HOSTILE
+        ):
+            args = list(base)
+            if option == "--html" and command == "sweep":
+                args = args + ["--meshcat"]
+            if option in args:
+                args[args.index(option) + 1] = value
+            else:
+                args = args + [option, value]
+            cases.append([command, *args])
     picked = rng.choice(len(cases), size=min(count, len(cases)), replace=False)
     return [cases[i] for i in sorted(picked)]
 
