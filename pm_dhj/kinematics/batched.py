@@ -84,13 +84,18 @@ class PoseClosure:
         return res, jac, (coords, jw, rot, trans)
 
     def _pinocchio_pass(self, q, res, jac, jw, rot, trans):
-        """The per-pose part: Pinocchio's joint kinematics and loop constraints at ``q``."""
-        clm, data = self.clm, self.work[0]
+        """The per-pose part: Pinocchio's joint kinematics and loop constraints at ``q``,
+        copied out of Pinocchio's views with one call per array (a hot path)."""
+        clm, (data, cdatas) = self.clm, self.work
         pin.computeJointJacobians(clm.model, data, q)
-        for cm, cd, (a, b) in zip(clm.constraint_models, self.work[1], clm.loop_rows):
+        for cm, cd in zip(clm.constraint_models, cdatas):
             cm.calc(clm.model, data, cd)
-            res[a:b] = cd.constraint_position_error
-            jac[a:b] = cm.jacobian(clm.model, data, cd)
+        rows = self.rows
+        np.concatenate([cd.constraint_position_error for cd in cdatas], out=res[:rows])
+        np.concatenate(
+            [cm.jacobian(clm.model, data, cd) for cm, cd in zip(clm.constraint_models, cdatas)],
+            out=jac[:rows],
+        )
         jw[:] = data.J
         for n, j in enumerate(self.joints):
             placement = data.oMi[j]
