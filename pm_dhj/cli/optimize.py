@@ -83,8 +83,9 @@ def add_parser(sub):
         choices=tuple(OBJECTIVES),
         default="gci_Jdh",
         help="with --method de: gci_Jdh (mean LCI of J_dh over ALL required poses, a pose "
-        "unreachable or singular counting 0; unit-free) or gci_G (the same of the "
-        "conventional G, unit-dependent)",
+        "unreachable or singular counting 0; unit-free), gci_G (the same of the "
+        "conventional G, unit-dependent), worst_lci_Jdh / worst_lci_G (the smallest LCI), "
+        "share (the share of poses reachable and regular); designs.csv has them all",
     )
     p.add_argument(
         "--engine",

@@ -29,15 +29,24 @@ class DesignLog:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.names = tuple(names)
         with open(self.path, "w", newline="") as fh:
-            csv.writer(fh).writerow(
-                ["unit", "evaluation", *(f"{n}_m" for n in names), "objective", "status"]
-            )
+            csv.writer(fh).writerow(design_header(self.names))
 
-    def __call__(self, unit, k, params, objective, status):
+    def __call__(self, unit, k, params, objective, status, scores):
         with open(self.path, "a", newline="") as fh:
             csv.writer(fh).writerow(
-                [unit, k, *(repr(params[n]) for n in self.names), repr(float(objective)), status]
+                design_row(self.names, unit, k, params, objective, status, scores)
             )
+
+
+def design_header(names):
+    """Columns of ``designs.csv``: parameters (SI), the optimized objective, every objective."""
+    return ["unit", "evaluation", *(f"{n}_m" for n in names), "objective", "status", *OBJECTIVES]
+
+
+def design_row(names, unit, k, params, objective, status, scores):
+    return [unit, k, *(repr(params[n]) for n in names), repr(float(objective)), status] + [
+        repr(float(scores[name])) for name in OBJECTIVES
+    ]
 
 
 def summarize(result, extra=None):
@@ -48,7 +57,7 @@ def summarize(result, extra=None):
         "mechanism": problem.mechanism,
         "engine": problem.engine,
         "objective": problem.objective,
-        "objective_means": OBJECTIVES[problem.objective][1],
+        "objective_means": OBJECTIVES[problem.objective],
         "parameters": {n: list(b) for n, b in problem.bounds.items()},
         "n_poses": int(np.prod(problem.grid.shape)),
         "best": result.best,
@@ -77,18 +86,16 @@ def _write_designs(result, path):
     names = result.problem.names
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(["unit", "evaluation", *(f"{n}_m" for n in names), "objective", "status"])
+        writer.writerow(design_header(names))
         for unit, history in result.history.items():
-            for k, (params, score, status) in enumerate(history):
-                writer.writerow(
-                    [unit, k, *(repr(params[n]) for n in names), repr(float(score)), status]
-                )
+            for k, entry in enumerate(history):
+                writer.writerow(design_row(names, unit, k, *entry))
 
 
 def _plot_convergence(result, path):
     fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=100, layout="constrained")
     for unit, history in result.history.items():
-        scores = np.array([s for _, s, _ in history])
+        scores = np.array([entry[1] for entry in history])
         ax.plot(np.maximum.accumulate(scores), label=f"best so far, lengths in {unit}")
         ax.scatter(np.arange(len(scores)), scores, s=4, alpha=0.4)
     ax.set_xlabel("design evaluated")

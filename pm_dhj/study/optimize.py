@@ -28,9 +28,14 @@ from ..validate import MAX_POSES, MAX_SI, check_count
 from .grid import as_grid
 
 OBJECTIVES = {
-    "gci_Jdh": ("lci", "GCI of J_dh over the whole required workspace (unit-free)"),
-    "gci_G": ("lci_G", "GCI of the conventional G over the whole workspace (unit-dependent)"),
+    "gci_Jdh": "GCI of J_dh over the whole required workspace (unit-free)",
+    "gci_G": "GCI of the conventional G over the whole workspace (unit-dependent)",
+    "worst_lci_Jdh": "worst-case LCI of J_dh over the required workspace (unit-free)",
+    "worst_lci_G": "worst-case LCI of the conventional G over the workspace (unit-dependent)",
+    "share": "share of the required poses that are reachable and regular (unit-free)",
 }
+"""name -> meaning. Every one is maximized, counts a pose that is not ``ok`` as 0, and is
+written for every design (``designs.csv``); ``--objective`` picks the one to optimize."""
 ENGINES = ("analytic", "generic")
 MAX_BUDGET = 100_000
 
@@ -87,9 +92,21 @@ def check_problem(problem):
 
 def workspace_gci(ev, objective):
     """Mean LCI over every pose of the batch, 0 where the pose is not ``ok``."""
+    return design_scores(ev)[objective]
+
+
+def design_scores(ev):
+    """Every objective of :data:`OBJECTIVES` over the batch of required poses ``ev``: GCI =
+    mean LCI over all poses (seed's GCI), worst LCI = the smallest (a pose that is not ``ok``
+    counts 0 in both, so a design cannot score by reaching less), share = the fraction of poses
+    that are ``ok``."""
+    ok = ev.status == "ok"
     with np.errstate(divide="ignore"):
-        lci = ev.lci if OBJECTIVES[objective][0] == "lci" else 1.0 / ev.cond_G
-    return float(np.mean(np.where(ev.status == "ok", lci, 0.0)))
+        lci = {"Jdh": np.where(ok, ev.lci, 0.0), "G": np.where(ok, 1.0 / ev.cond_G, 0.0)}
+    scores = {f"gci_{k}": float(np.mean(v)) for k, v in lci.items()}
+    scores.update({f"worst_lci_{k}": float(v.min()) for k, v in lci.items()})
+    scores["share"] = float(np.mean(ok))
+    return scores
 
 
 def design_engine(problem, params, unit, folder):
@@ -104,15 +121,17 @@ def design_engine(problem, params, unit, folder):
 
 
 def evaluate_design(problem, values, unit, folder):
-    """``(objective, status)`` of one design; a design that cannot be built scores 0."""
+    """``(objective, status, scores)`` of one design (``scores``: every objective); a design
+    that cannot be built scores 0 in all."""
     params = dict(zip(problem.names, (float(v) for v in values)))
     try:
         engine = design_engine(problem, params, unit, folder)
         poses = scale_poses(as_grid(problem.grid).poses().reshape(-1, 6), length_scale(unit))
         ev = evaluate(engine, poses, problem.selection)
     except PmDhjError as exc:
-        return 0.0, f"invalid: {exc}"
-    return workspace_gci(ev, problem.objective), "ok"
+        return 0.0, f"invalid: {exc}", dict.fromkeys(OBJECTIVES, 0.0)
+    scores = design_scores(ev)
+    return scores[problem.objective], "ok", scores
 
 
 def evaluate_chunk(problem, designs, unit):
@@ -155,8 +174,9 @@ def optimize_design(
 ):
     """Differential evolution of ``problem`` in every unit (the same seed in each).
 
-    ``on_design(unit, k, params, objective, status)`` is called for every design as soon as
-    it is evaluated (so an interrupted run keeps them). Returns an :class:`OptimizationResult`.
+    ``on_design(unit, k, params, objective, status, scores)`` is called for every design as
+    soon as it is evaluated (``scores``: every objective of :data:`OBJECTIVES`), so that
+    an interrupted run keeps them. Returns an :class:`OptimizationResult`.
     """
     problem, units = check_problem(problem), parse_units(units)
     if (
@@ -184,16 +204,16 @@ def optimize_design(
             def objective(x, unit=unit, run=run, bar=bar):
                 designs = np.atleast_2d(np.asarray(x, dtype=float).T)
                 scores = run(designs)
-                for values, (score, status) in zip(designs, scores):
+                for values, (score, status, every) in zip(designs, scores):
                     k = len(result.history[unit])
                     params = dict(zip(problem.names, values.tolist()))
-                    result.history[unit].append((params, score, status))
+                    result.history[unit].append((params, score, status, every))
                     if on_design is not None:
-                        on_design(unit, k, params, score, status)
-                best = max(s for _, s, _ in result.history[unit])
+                        on_design(unit, k, params, score, status, every)
+                best = max(h[1] for h in result.history[unit])
                 bar.update(len(designs))
                 bar.set_postfix(best=f"{best:.5g}")
-                return -np.array([s for s, _ in scores])
+                return -np.array([s[0] for s in scores])
 
             found = differential_evolution(
                 objective,

@@ -10,9 +10,9 @@ import pytest
 
 import pm_dhj
 from pm_dhj import InputError
-from pm_dhj.io.optimize_report import DesignLog
+from pm_dhj.io.optimize_report import DesignLog, write_outputs
 from pm_dhj.study.grid import Grid
-from pm_dhj.study.optimize import DesignProblem, optimize_design
+from pm_dhj.study.optimize import OBJECTIVES, DesignProblem, optimize_design
 
 CONTRACT = [
     "optimize",
@@ -162,3 +162,20 @@ def test_bad_optimization_input_is_one_line(args, needle, tmp_path):
 def test_the_api_refuses_an_empty_problem():
     with pytest.raises(InputError, match="at least one --param"):
         optimize_design(DesignProblem("2pus-2prs", {}, GRID), progress=False)
+
+
+def test_every_objective_is_scored_and_written(tmp_path):
+    """Each design gets every objective; worst LCI <= GCI <= share, and the mm run keeps the
+    unit-free ones."""
+    problem = DesignProblem("2pus-2prs", {"l": (0.25, 0.5)}, GRID, objective="worst_lci_Jdh")
+    result = optimize_design(problem, units="m,mm", budget=12, seed=3, progress=False)
+    for unit in ("m", "mm"):
+        for _, score, status, scores in result.history[unit]:
+            assert set(scores) == set(OBJECTIVES) and score == scores["worst_lci_Jdh"]
+            assert scores["worst_lci_Jdh"] <= scores["gci_Jdh"] <= scores["share"] <= 1.0
+    m, mm = (np.array([h[3]["gci_Jdh"] for h in result.history[u]]) for u in ("m", "mm"))
+    g_m, g_mm = (np.array([h[3]["gci_G"] for h in result.history[u]]) for u in ("m", "mm"))
+    assert np.allclose(m, mm, rtol=1e-9) and not np.allclose(g_m, g_mm, rtol=1e-3)
+    write_outputs(result, tmp_path)
+    header = (tmp_path / "designs.csv").read_text().splitlines()[0].split(",")
+    assert header[-len(OBJECTIVES) :] == list(OBJECTIVES)
