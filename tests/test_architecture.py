@@ -11,7 +11,7 @@ from tests.helpers import ROOT
 PACKAGE = ROOT / "pm_dhj"
 STAGES = ("model", "kinematics", "dhj", "study", "io", "viz", "cli")
 # Heavy or optional modules that may be imported inside a function (with a comment saying so).
-LAZY_OK = ("matplotlib", "meshcat", "dask")
+LAZY_OK = ("matplotlib", "meshcat", "dask", "pymoo")
 
 
 def module_name(path):

@@ -3,7 +3,7 @@
 from ..errors import InputError
 from ..io.atomic import output_folder
 from ..io.design_report import write_outputs
-from ..io.optimize_report import DesignLog
+from ..io.optimize_report import DesignLog, write_pareto_outputs
 from ..io.optimize_report import write_outputs as write_outputs_de
 from ..model.registry import MECHANISMS, mechanism
 from ..study.designs import design_study
@@ -16,6 +16,7 @@ from ..study.optimize import (
     dask_client,
     optimize_design,
 )
+from ..study.pareto import check_objectives, pareto_design
 from ..units import parse_quantity, parse_range, parse_units
 from .options import (
     add_grid_options,
@@ -59,10 +60,17 @@ def add_parser(sub):
     add_progress_option(p)
     p.add_argument(
         "--method",
-        choices=("grid", "de"),
+        choices=("grid", "de", "nsga2"),
         default="grid",
         help="grid: rank the --ra/--rb/--l/--h grid (default); de: SciPy's differential "
-        "evolution over the --param bounds",
+        "evolution over the --param bounds; nsga2: pymoo's NSGA-II Pareto front of "
+        "--objectives over the --param bounds",
+    )
+    p.add_argument(
+        "--objectives",
+        default="gci_Jdh,share",
+        help="with --method nsga2: two or more objectives to maximize together "
+        f"(of {', '.join(OBJECTIVES)}; default gci_Jdh,share)",
     )
     p.add_argument(
         "--param",
@@ -114,7 +122,7 @@ def run(args):
     output_folder(args.out)
     if args.limits == "on":
         raise InputError("--limits on: joint limits are not enforced yet; use --limits off")
-    if args.method == "de":
+    if args.method in ("de", "nsga2"):
         return run_de(args)
     if args.model not in MECHANISMS:
         raise InputError(
@@ -176,26 +184,37 @@ def run_de(args):
             f"--model {args.model!r}: use a bundled mechanism: {', '.join(MECHANISMS)}"
         )
     grid = grid_from_args(args, mechanism(args.model).closed_form().home_pose)
+    objectives = check_objectives(args.objectives) if args.method == "nsga2" else None
+    objective = objectives[0] if objectives else args.objective
     problem = DesignProblem(
-        args.model, parse_params(args.param), grid, args.objective, args.selection, args.engine
+        args.model, parse_params(args.param), grid, objective, args.selection, args.engine
     )
     check_problem(problem)
     log = DesignLog(args.out, problem.names)
     client, chunks = dask_client(args.dask) if args.dask else (None, 1)
+    units = parse_units(args.units)
     try:
-        result = optimize_design(
-            problem,
-            parse_units(args.units),
-            args.budget,
-            args.seed,
-            client,
-            chunks,
-            not args.no_progress,
-            log,
-        )
+        if objectives:
+            result = pareto_design(
+                problem,
+                objectives,
+                units,
+                args.budget,
+                args.seed,
+                client,
+                chunks,
+                not args.no_progress,
+                log,
+            )
+        else:
+            result = optimize_design(
+                problem, units, args.budget, args.seed, client, chunks, not args.no_progress, log
+            )
     finally:
         if client is not None:
             close_dask(client)
+    if objectives:
+        return _report_pareto(args, result)
     summary = write_outputs_de(
         result,
         args.out,
@@ -213,4 +232,19 @@ def run_de(args):
             f"same design in {ui['units'][0]} and {ui['units'][1]}: {ui['same_design']} (largest "
             f"relative parameter difference {ui['max_rel_param_diff']:.3g})"
         )
+    print(f"wrote {', '.join(summary['files'])} to {args.out}")
+
+
+def _report_pareto(args, result):
+    summary = write_pareto_outputs(
+        result,
+        args.out,
+        {"method": "nsga2", "budget": args.budget, "seed": args.seed, "dask": args.dask},
+    )
+    for unit, front in result.front.items():
+        print(f"[{unit}] Pareto front of {', '.join(result.objectives)}: {len(front)} designs")
+        for item in front[:5]:
+            design = ", ".join(f"{k}={v * 1000:.6g}mm" for k, v in item["params"].items())
+            scores = ", ".join(f"{k} {v:.4g}" for k, v in item["scores"].items())
+            print(f"    {design}: {scores}")
     print(f"wrote {', '.join(summary['files'])} to {args.out}")

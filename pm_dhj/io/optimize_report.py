@@ -134,4 +134,105 @@ def report_markdown(summary):
     return "\n".join(lines)
 
 
-__all__ = ["DesignLog", "FILES", "summarize", "write_outputs"]
+PARETO_FILES = (
+    "designs.csv",
+    "pareto.csv",
+    "design_summary.json",
+    "best.urdf",
+    "pareto.png",
+    "report.md",
+)
+
+
+def write_pareto_outputs(result, out, extra=None):
+    """The files of an NSGA-II run, atomically: every design, the front per unit
+    (``pareto.csv``), the summary (``pareto.<unit>``), the front design best in the first
+    objective as ``best.urdf``, the front plot and the report. Returns the summary."""
+    out = output_folder(out)
+    problem = result.problem
+    summary = {
+        "mechanism": problem.mechanism,
+        "engine": problem.engine,
+        "objectives": list(result.objectives),
+        "objectives_mean": {o: OBJECTIVES[o] for o in result.objectives},
+        "parameters": {n: list(b) for n, b in problem.bounds.items()},
+        "n_poses": int(np.prod(problem.grid.shape)),
+        "pareto": result.front,
+        "evaluations": {u: len(h) for u, h in result.history.items()},
+        **(extra or {}),
+        "files": list(PARETO_FILES),
+    }
+    with atomic_folder(out, prefix=".optimize-") as tmp:
+        _write_designs(result, tmp / "designs.csv")
+        _write_pareto(result, tmp / "pareto.csv")
+        (tmp / "design_summary.json").write_text(dumps(summary))
+        first = result.front[result.units[0]][0]["params"]
+        (tmp / "best.urdf").write_text(find_mechanism(problem.mechanism).generate(**first))
+        _plot_pareto(result, tmp / "pareto.png")
+        (tmp / "report.md").write_text(_pareto_markdown(summary))
+    (out / PARTIAL).unlink(missing_ok=True)
+    return summary
+
+
+def _write_pareto(result, path):
+    names = result.problem.names
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["unit", "rank", *(f"{n}_m" for n in names), *result.objectives])
+        for unit, front in result.front.items():
+            for k, item in enumerate(front):
+                writer.writerow(
+                    [unit, k, *(repr(item["params"][n]) for n in names)]
+                    + [repr(item["scores"][o]) for o in result.objectives]
+                )
+
+
+def _plot_pareto(result, path):
+    """Every design (small) and the front (large) in the plane of the first two objectives."""
+    a, b = result.objectives[:2]
+    fig, ax = plt.subplots(figsize=(6.4, 4.6), dpi=100, layout="constrained")
+    for unit, history in result.history.items():
+        ax.scatter([h[3][a] for h in history], [h[3][b] for h in history], s=5, alpha=0.35)
+        front = result.front[unit]
+        ax.plot(
+            [f["scores"][a] for f in front],
+            [f["scores"][b] for f in front],
+            "o-",
+            label=f"Pareto front, lengths in {unit}",
+        )
+    ax.set_xlabel(a)
+    ax.set_ylabel(b)
+    ax.set_title(f"{result.problem.mechanism}: NSGA-II, {a} vs {b}")
+    ax.legend(fontsize=8)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _pareto_markdown(summary):
+    objectives = summary["objectives"]
+    lines = [
+        f"# Pareto front of {summary['mechanism']} ({summary['engine']} engine)",
+        "",
+        "Objectives (all maximized; a pose that is not ok counts 0): "
+        + "; ".join(f"`{o}`: {summary['objectives_mean'][o]}" for o in objectives),
+        "",
+        "| unit | design (m) | " + " | ".join(objectives) + " |",
+        "|---|---|" + "---|" * len(objectives),
+    ]
+    for unit, front in summary["pareto"].items():
+        for item in front:
+            design = ", ".join(f"{n}={v:.6g}" for n, v in item["params"].items())
+            scores = " | ".join(f"{item['scores'][o]:.6g}" for o in objectives)
+            lines.append(f"| {unit} | {design} | {scores} |")
+    lines += ["", "![Pareto front](pareto.png)", ""]
+    return "\n".join(lines)
+
+
+__all__ = [
+    "DesignLog",
+    "FILES",
+    "PARETO_FILES",
+    "summarize",
+    "write_outputs",
+    "write_pareto_outputs",
+]

@@ -1,0 +1,134 @@
+"""Study stage, Pareto fronts: several design objectives at once, by pymoo's NSGA-II.
+
+The objectives are those of :data:`pm_dhj.study.optimize.OBJECTIVES` (each maximized), e.g.
+``gci_Jdh`` against ``share`` (dexterity against the share of the required workspace that is
+reachable and regular). Designs are evaluated a generation at a time like the single-objective
+optimizer, in this process or on a Dask cluster, with the same numbers either way.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from tqdm import tqdm
+
+from ..errors import InputError
+from ..units import parse_units
+from .optimize import MAX_BUDGET, OBJECTIVES, _generation_evaluator, check_problem
+
+
+@dataclass
+class ParetoResult:
+    """Per unit: every evaluated design ``(params, objective, status, scores)`` in order, and
+    the non-dominated front (list of ``{"params", "scores"}``, best first objective first)."""
+
+    problem: object
+    objectives: tuple
+    units: tuple
+    history: dict = field(default_factory=dict)
+    front: dict = field(default_factory=dict)
+
+
+def check_objectives(objectives):
+    """At least two distinct known objectives, as a tuple."""
+    items = objectives.split(",") if isinstance(objectives, str) else list(objectives)
+    items = tuple(str(o).strip() for o in items if str(o).strip())
+    unknown = [o for o in items if o not in OBJECTIVES]
+    if unknown or len(items) < 2 or len(set(items)) != len(items):
+        raise InputError(
+            f"--objectives {','.join(items)!r}: give two or more distinct ones of "
+            f"{', '.join(OBJECTIVES)}, e.g. gci_Jdh,share"
+        )
+    return items
+
+
+def pareto_design(
+    problem,
+    objectives=("gci_Jdh", "share"),
+    units=("m", "mm"),
+    budget=200,
+    seed=0,
+    client=None,
+    chunks=2,
+    progress=True,
+    on_design=None,
+):
+    """NSGA-II (pymoo) on ``objectives`` of ``problem`` in every unit, the same seed in each.
+
+    At most ``budget`` designs a unit (the population is a fifth of it, 4 to 40). Returns a
+    :class:`ParetoResult`; ``on_design`` as for :func:`~pm_dhj.study.optimize.optimize_design`.
+    """
+    from pymoo.algorithms.moo.nsga2 import NSGA2  # heavy (0.6 s): imported on demand
+    from pymoo.optimize import minimize
+    from pymoo.termination import get_termination
+
+    objectives = check_objectives(objectives)
+    problem = check_problem(problem)
+    units = parse_units(units)
+    if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)):
+        raise InputError(f"--budget {budget!r}: give a whole number of evaluations")
+    if not 8 <= budget <= MAX_BUDGET:
+        raise InputError(f"--budget {budget}: NSGA-II needs 8 to {MAX_BUDGET:,} evaluations")
+    result = ParetoResult(problem, objectives, units)
+    pop = int(np.clip(budget // 5, 4, 40))
+    for unit in units:
+        result.history[unit] = []
+        run = _generation_evaluator(problem, unit, client, chunks)
+        with tqdm(
+            total=int(budget),
+            desc=f"nsga2 [{unit}]",
+            unit="design",
+            disable=not progress,
+            leave=False,
+        ) as bar:
+            task = _pymoo_problem(problem, objectives, unit, run, result, bar, on_design)
+            found = minimize(
+                task,
+                NSGA2(pop_size=pop),
+                get_termination("n_eval", int(budget)),
+                seed=int(seed),
+                verbose=False,
+            )
+        result.front[unit] = _front(problem, objectives, found)
+    return result
+
+
+def _pymoo_problem(problem, objectives, unit, run, result, bar, on_design):
+    """The pymoo ``Problem``: vectorized evaluation of a generation, each design recorded."""
+    from pymoo.core.problem import Problem
+
+    bounds = np.array([problem.bounds[n] for n in problem.names], dtype=float)
+
+    class DesignObjectives(Problem):
+        def __init__(self):
+            super().__init__(
+                n_var=len(bounds), n_obj=len(objectives), xl=bounds[:, 0], xu=bounds[:, 1]
+            )
+
+        def _evaluate(self, x, out, *args, **kwargs):
+            scored = run(np.atleast_2d(x))
+            for values, (score, status, every) in zip(np.atleast_2d(x), scored):
+                k = len(result.history[unit])
+                params = dict(zip(problem.names, values.tolist()))
+                result.history[unit].append((params, score, status, every))
+                if on_design is not None:
+                    on_design(unit, k, params, score, status, every)
+            bar.update(len(scored))
+            out["F"] = -np.array([[every[o] for o in objectives] for _, _, every in scored])
+
+    return DesignObjectives()
+
+
+def _front(problem, objectives, found):
+    """The non-dominated designs pymoo returns, best first objective first."""
+    x, f = np.atleast_2d(found.X), -np.atleast_2d(found.F)
+    order = np.lexsort(tuple(-f[:, k] for k in reversed(range(f.shape[1]))))
+    return [
+        {
+            "params": dict(zip(problem.names, x[i].tolist())),
+            "scores": dict(zip(objectives, f[i].tolist())),
+        }
+        for i in order
+    ]
+
+
+__all__ = ["ParetoResult", "check_objectives", "pareto_design"]
