@@ -154,6 +154,19 @@ def _generation_evaluator(problem, unit, client, chunks):
     return on_cluster
 
 
+def evaluate_generation(problem, designs, run, history, bar, on_design=None, unit=None):
+    """Score a generation of designs (S, P) with ``run`` and append each to ``history`` as
+    ``(params, objective, status, scores)``, telling ``on_design(unit, k, *entry)`` as it is
+    recorded (so an interrupted run keeps it); returns the ``run`` results."""
+    scored = run(designs)
+    for values, (score, status, every) in zip(designs, scored):
+        history.append((dict(zip(problem.names, values.tolist())), score, status, every))
+        if on_design is not None:
+            on_design(unit, len(history) - 1, *history[-1])
+    bar.update(len(designs))
+    return scored
+
+
 def population_plan(budget, n_params):
     """DE population size multiplier and generations that fit ``budget`` evaluations."""
     size = int(np.clip(budget // 4, 5, 15 * n_params))
@@ -203,17 +216,10 @@ def optimize_design(
 
             def objective(x, unit=unit, run=run, bar=bar):
                 designs = np.atleast_2d(np.asarray(x, dtype=float).T)
-                scores = run(designs)
-                for values, (score, status, every) in zip(designs, scores):
-                    k = len(result.history[unit])
-                    params = dict(zip(problem.names, values.tolist()))
-                    result.history[unit].append((params, score, status, every))
-                    if on_design is not None:
-                        on_design(unit, k, params, score, status, every)
-                best = max(h[1] for h in result.history[unit])
-                bar.update(len(designs))
-                bar.set_postfix(best=f"{best:.5g}")
-                return -np.array([s[0] for s in scores])
+                history = result.history[unit]
+                scored = evaluate_generation(problem, designs, run, history, bar, on_design, unit)
+                bar.set_postfix(best=f"{max(h[1] for h in result.history[unit]):.5g}")
+                return -np.array([s[0] for s in scored])
 
             found = differential_evolution(
                 objective,

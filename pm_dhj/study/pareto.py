@@ -13,7 +13,13 @@ from tqdm import tqdm
 
 from ..errors import InputError
 from ..units import parse_units
-from .optimize import MAX_BUDGET, OBJECTIVES, _generation_evaluator, check_problem
+from .optimize import (
+    MAX_BUDGET,
+    OBJECTIVES,
+    _generation_evaluator,
+    check_problem,
+    evaluate_generation,
+)
 
 
 @dataclass
@@ -105,14 +111,9 @@ def _pymoo_problem(problem, objectives, unit, run, result, bar, on_design):
             )
 
         def _evaluate(self, x, out, *args, **kwargs):
-            scored = run(np.atleast_2d(x))
-            for values, (score, status, every) in zip(np.atleast_2d(x), scored):
-                k = len(result.history[unit])
-                params = dict(zip(problem.names, values.tolist()))
-                result.history[unit].append((params, score, status, every))
-                if on_design is not None:
-                    on_design(unit, k, params, score, status, every)
-            bar.update(len(scored))
+            history = result.history[unit]
+            designs = np.atleast_2d(x)
+            scored = evaluate_generation(problem, designs, run, history, bar, on_design, unit)
             out["F"] = -np.array([[every[o] for o in objectives] for _, _, every in scored])
 
     return DesignObjectives()
