@@ -218,7 +218,7 @@ def optimize_design(
                 designs = np.atleast_2d(np.asarray(x, dtype=float).T)
                 history = result.history[unit]
                 scored = evaluate_generation(problem, designs, run, history, bar, on_design, unit)
-                bar.set_postfix(best=f"{max(h[1] for h in result.history[unit]):.5g}")
+                bar.set_postfix(best=f"{max(h[1] for h in history):.5g}")
                 return -np.array([s[0] for s in scored])
 
             found = differential_evolution(
