@@ -167,6 +167,20 @@ def evaluate_generation(problem, designs, run, history, bar, on_design=None, uni
     return scored
 
 
+def check_budget(budget, low=1):
+    """``budget`` is a whole number of evaluations from ``low`` to :data:`MAX_BUDGET`; else an
+    InputError naming it."""
+    if (
+        isinstance(budget, bool)
+        or not isinstance(budget, (int, np.integer))
+        or not (low <= budget <= MAX_BUDGET)
+    ):
+        raise InputError(
+            f"--budget {budget!r}: give a whole number of evaluations from {low} to {MAX_BUDGET:,}"
+        )
+    return int(budget)
+
+
 def population_plan(budget, n_params):
     """DE population size multiplier and generations that fit ``budget`` evaluations."""
     size = int(np.clip(budget // 4, 5, 15 * n_params))
@@ -192,14 +206,7 @@ def optimize_design(
     an interrupted run keeps them. Returns an :class:`OptimizationResult`.
     """
     problem, units = check_problem(problem), parse_units(units)
-    if (
-        isinstance(budget, bool)
-        or not isinstance(budget, (int, np.integer))
-        or not (1 <= budget <= MAX_BUDGET)
-    ):
-        raise InputError(
-            f"--budget {budget!r}: give a whole number of evaluations from 1 to {MAX_BUDGET:,}"
-        )
+    check_budget(budget)
     result = OptimizationResult(problem, units)
     bounds = [problem.bounds[n] for n in problem.names]
     popsize, generations = population_plan(int(budget), len(bounds))

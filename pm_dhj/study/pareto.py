@@ -14,12 +14,15 @@ from tqdm import tqdm
 from ..errors import InputError
 from ..units import parse_units
 from .optimize import (
-    MAX_BUDGET,
     OBJECTIVES,
     _generation_evaluator,
+    check_budget,
     check_problem,
     evaluate_generation,
 )
+
+MIN_BUDGET = 8
+"""Fewest evaluations NSGA-II is run with (two generations of the smallest population)."""
 
 
 @dataclass
@@ -70,10 +73,7 @@ def pareto_design(
     objectives = check_objectives(objectives)
     problem = check_problem(problem)
     units = parse_units(units)
-    if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)):
-        raise InputError(f"--budget {budget!r}: give a whole number of evaluations")
-    if not 8 <= budget <= MAX_BUDGET:
-        raise InputError(f"--budget {budget}: NSGA-II needs 8 to {MAX_BUDGET:,} evaluations")
+    budget = check_budget(budget, low=MIN_BUDGET)
     result = ParetoResult(problem, objectives, units)
     pop = int(np.clip(budget // 5, 4, 40))
     for unit in units:
