@@ -90,11 +90,6 @@ def check_problem(problem):
     return problem
 
 
-def workspace_gci(ev, objective):
-    """Mean LCI over every pose of the batch, 0 where the pose is not ``ok``."""
-    return design_scores(ev)[objective]
-
-
 def design_scores(ev):
     """Every objective of :data:`OBJECTIVES` over the batch of required poses ``ev``: GCI =
     mean LCI over all poses (seed's GCI), worst LCI = the smallest (a pose that is not ``ok``
