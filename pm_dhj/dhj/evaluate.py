@@ -271,7 +271,9 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
     """The common part of :func:`evaluate` from an engine's :class:`KinematicState`."""
     state = _mark_non_finite(state)
     reach = state.reachable
-    gt = np.where(reach[:, None, None], state.inverse_jacobian_t, np.eye(6))
+    gt = np.where(
+        reach[:, None, None], state.inverse_jacobian_t, np.eye(*state.inverse_jacobian_t.shape[1:])
+    )
     points = np.where(reach[:, None, None], state.points, 0.0)  # finite: _mark_non_finite
     sv_g = singular_values(gt)
     # singular is a property of the mechanism: decided on the unit-free G^T, never on G^T itself

@@ -96,8 +96,34 @@ def forward_jacobian(inverse_jacobian_t, n_actuated, singular=None):
     gt = np.asarray(inverse_jacobian_t, dtype=float)
     if singular is None:
         singular = is_singular(singular_values(gt))
+    if gt.shape[-2] != 6:
+        return redundant_forward_jacobian(gt, n_actuated, singular)
     safe = np.where(singular[..., None, None], np.eye(6), gt)
     rhs = np.broadcast_to(np.eye(6)[:, :n_actuated], gt.shape[:-2] + (6, n_actuated))
     ja = np.linalg.solve(safe, rhs)
+    ja[singular] = np.nan
+    return ja
+
+
+def permitted_twists(inverse_jacobian_t, n_actuated):
+    """An orthonormal basis ``T`` (..., 6, f) of the twists with ``G_c^T t = 0`` (the rows
+    after the first ``n_actuated``; full rank wherever ``G^T`` is not singular)."""
+    g_c = np.asarray(inverse_jacobian_t, dtype=float)[..., n_actuated:, :]
+    c = g_c.shape[-2]
+    vh = np.linalg.svd(g_c, full_matrices=True)[2]
+    return np.swapaxes(vh[..., c:, :], -1, -2)
+
+
+def redundant_forward_jacobian(inverse_jacobian_t, n_actuated, singular):
+    """``J_a = T (G_a^T T)^+`` (..., 6, n_a) where more actuators than freedoms (``n_a > f``,
+    ``G^T`` has ``n_a + 6 - f`` rows): ``T`` spans the permitted twists and ``G_a^T T`` (n_a x
+    f) is the inverse map on them; ``J_a q_dot_a`` is the twist of consistent actuator rates
+    (least squares otherwise). With ``n_a = f`` it is seed eq. frk_std's first columns."""
+    gt = np.where(
+        singular[..., None, None], np.eye(*inverse_jacobian_t.shape[-2:]), inverse_jacobian_t
+    )
+    twists = permitted_twists(gt, n_actuated)
+    inverse = gt[..., :n_actuated, :] @ twists
+    ja = twists @ np.linalg.pinv(inverse)
     ja[singular] = np.nan
     return ja

@@ -23,8 +23,9 @@ from .closure import MAX_ITERATIONS, POLISH, SANE, TOLERANCE, unclosed_error
 class Solution:
     """Batched closure results for k poses: ``q`` (k, nq), ``pose`` (k, 6) solved, ``residual``
     (k, m), ``converged`` (k,), and at ``q`` the world joint Jacobians ``joint_jacobian``
-    (k, 6, nv) and the placements of :attr:`PoseClosure.joints` (``rotations`` (k, nj, 3, 3),
-    ``translations`` (k, nj, 3))."""
+    (k, 6, nv), the placements of :attr:`PoseClosure.joints` (``rotations`` (k, nj, 3, 3),
+    ``translations`` (k, nj, 3)) and the loop-constraint Jacobian ``loop_jacobian``
+    (k, rows, nv)."""
 
     q: np.ndarray
     pose: np.ndarray
@@ -33,6 +34,7 @@ class Solution:
     joint_jacobian: np.ndarray
     rotations: np.ndarray
     translations: np.ndarray
+    loop_jacobian: np.ndarray = None
 
 
 class PoseClosure:
@@ -126,7 +128,8 @@ class PoseClosure:
             state.step(active)
         state.finish()
         coords, jw, rot, trans = state.kin
-        return Solution(state.q, coords, state.r, state.converged, jw, rot, trans)
+        loops = state.jac[:, : self.rows]
+        return Solution(state.q, coords, state.r, state.converged, jw, rot, trans, loops)
 
 
 class _State:

@@ -14,14 +14,16 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ClosureError, InputError, ModelError, Problem
+from . import loop_jacobian
 from .batched import PoseClosure
 from .closure import unclosed_error
 from .engine import KinematicState
 from .screws import (
     characteristic_length,
+    internal_loops,
     inverse_jacobian_from_twists,
     limb_twists,
-    nominal_constraint_counts,
+    screw_reference,
 )
 
 SEGMENT = 32
@@ -126,29 +128,26 @@ class _Walk:
         return np.abs(step - last).max() <= 1e-9 * (np.abs(last).max() + 1e-300)
 
     def _keep(self, i, solution, k):
+        kept = _kinematics(self.problem.clm, solution)
         if self.kin is None:
             n = len(self.poses)
-            self.kin = [np.full((n,) + a.shape[1:], np.nan) for a in _kinematics(solution)]
-        for mine, new in zip(self.kin, _kinematics(solution)):
+            self.kin = [np.full((n,) + a.shape[1:], np.nan) for a in kept]
+        for mine, new in zip(self.kin, kept):
             mine[i] = new[k]
 
     def state(self):
         """The KinematicState: actuated joints, platform points and ``G^T`` of the poses."""
         clm, reach = self.problem.clm, self.reachable
         n = len(self.poses)
-        gt = np.full((n, 6, 6), np.nan)
+        gt = np.full((n, clm.n_actuated + 6 - clm.motion.dof, 6), np.nan)
         rank_changed = np.zeros(n, dtype=bool)
         points = np.full((n, len(clm.point_frames), 3), np.nan)
         if reach.any():
-            jw, rot, trans = (a[reach] for a in self.kin)
-            centre, closures, pts = _platform_geometry(self.problem, rot, trans)
-            counts, reference = nominal_constraint_counts(clm)
-            twists = limb_twists(jw, centre, closures, clm.limbs)
-            length = np.full(reach.sum(), characteristic_length(clm))
-            gt[reach], rank_changed[reach] = inverse_jacobian_from_twists(
-                twists, clm.limbs, counts, length, reference
+            gt_reach, rank_changed[reach], points[reach] = _inverse_jacobian(
+                self.problem, [a[reach] for a in self.kin]
             )
-            points[reach] = pts
+            gt = np.full((n,) + gt_reach.shape[1:], np.nan)
+            gt[reach] = gt_reach
         return KinematicState(
             self.solved,
             reach,
@@ -161,8 +160,32 @@ class _Walk:
         )
 
 
-def _kinematics(solution):
-    return solution.joint_jacobian, solution.rotations, solution.translations
+def _kinematics(clm, solution):
+    """What a pose keeps for ``G^T``: joint Jacobians and placements, and the loop-constraint
+    Jacobian where internal loops or the screw-free path need it (else an empty array)."""
+    loops = solution.loop_jacobian
+    if clm.limbs is not None and not any(lb.internal_rows for lb in clm.limbs):
+        loops = loops[:, :0]
+    return solution.joint_jacobian, solution.rotations, solution.translations, loops
+
+
+def _inverse_jacobian(problem, kin):
+    """``G^T``, the constraint-singular flags and the platform points of closed poses: from the
+    limbs' screws, or screw-free where the mechanism does not decompose into limbs."""
+    clm = problem.clm
+    jw, rot, trans, loops = kin
+    centre, closures, points = _platform_geometry(problem, rot, trans)
+    length = np.full(len(jw), characteristic_length(clm))
+    if clm.limbs is None:
+        result = loop_jacobian.screw_free(clm, loops, jw, centre, clm.loop_freedoms.freedoms)
+        reference = loop_jacobian.home_reference(clm)
+        gt = loop_jacobian.inverse_jacobian(result, length, reference)
+        return gt, result.changed, points
+    ref = screw_reference(clm)
+    internal = internal_loops(clm, loops, ref.freedoms)
+    systems = limb_twists(jw, centre, closures, clm.limbs, internal)
+    gt, changed = inverse_jacobian_from_twists(systems, clm.limbs, ref.counts, length, ref.basis)
+    return gt, changed, points
 
 
 def _platform_geometry(problem, rot, trans):
@@ -171,8 +194,8 @@ def _platform_geometry(problem, rot, trans):
     clm = problem.clm
     frame = problem.frame
     centre = trans[:, 0] + rot[:, 0] @ frame.translation
-    closures = np.zeros((len(rot), len(clm.limbs), 3))
-    for k, limb in enumerate(clm.limbs):
+    closures = np.zeros((len(rot), len(clm.limbs or ()), 3))
+    for k, limb in enumerate(clm.limbs or ()):
         if limb.n_closure_twists:
             cm = clm.constraint_models[limb.loop_index]
             placement = cm.joint1_placement if limb.platform_side == 0 else cm.joint2_placement
@@ -204,7 +227,14 @@ def _solve_with_retry(problem, targets, starts, guesses):
         retry = problem.solve(targets[left], fallback[left])
         for m, k in enumerate(left):
             if retry.converged[m]:
-                for name in ("q", "pose", "residual", "converged", "joint_jacobian"):
+                for name in (
+                    "q",
+                    "pose",
+                    "residual",
+                    "converged",
+                    "joint_jacobian",
+                    "loop_jacobian",
+                ):
                     getattr(solution, name)[k] = getattr(retry, name)[m]
                 solution.rotations[k], solution.translations[k] = (
                     retry.rotations[m],

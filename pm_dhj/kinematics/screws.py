@@ -21,80 +21,23 @@ import pinocchio as pin
 
 from ..errors import ModelError
 from ..spatial import skew
+from .closure import constraint_residual, rank
 
 NULL_RCOND = 1e-9
 FORCE_TOL = 1e-6
 
 
 @dataclass(frozen=True)
-class Limb:
-    """One limb: its joints (ids, in order from the base) and the loop closing it."""
+class TwistSystem:
+    """A limb's twist system at a batch of N poses (world axes, at the platform centre):
+    ``twists`` (N, 6, n) span it; ``passive`` (N, 6, n') span it with the actuator locked;
+    ``actuated`` (N, 6) is the twist of a unit actuator velocity; ``changed`` (N,) marks poses
+    where its internal loops lost or gained a freedom against the home count."""
 
-    actuated: str
-    joint_ids: tuple
-    idx_v: tuple
-    actuated_column: int
-    loop: str = None
-    loop_index: int = None
-    platform_side: int = None  # 0 or 1: which side of the loop is on the platform
-    closure_kind: str = "rigid"
-
-    @property
-    def n_closure_twists(self):
-        return 3 if self.closure_kind == "spherical" else 0
-
-
-def build_limbs(path, clm):
-    """Find the limb of every actuated joint (raises :class:`ModelError` if one has none)."""
-    model = clm.model
-    platform_joint = model.frames[clm.platform_frame].parentJoint
-    platform_support = set(model.supports[platform_joint])
-    candidates = []
-    for k, loop in enumerate(clm.loops):
-        on_platform = [j == platform_joint for j in loop.joints]
-        if on_platform.count(True) != 1:
-            raise ModelError(
-                f"{path}: loop {loop.name!r} does not join a limb to the platform "
-                f"{clm.platform!r}; the screw layer needs limb-to-platform loops"
-            )
-        side = on_platform.index(True)
-        chain = [j for j in model.supports[loop.joints[1 - side]] if j not in platform_support]
-        candidates.append((chain, loop.name, k, side, loop.kind))
-    serial = [
-        j
-        for j in model.supports[platform_joint][1:]
-        if model.joints[j].shortname() != "JointModelFreeFlyer"
-    ]
-    if serial:
-        candidates.append((serial, None, None, None, "rigid"))
-    limbs = []
-    for name in clm.actuated:
-        jid = model.getJointId(name)
-        owners = [c for c in candidates if jid in c[0]]
-        if len(owners) != 1:
-            raise ModelError(
-                f"{path}: actuated joint {name!r} lies on {len(owners)} limbs that close onto "
-                "the platform; each actuated joint needs exactly one"
-            )
-        chain, loop, k, side, kind = owners[0]
-        idx_v = tuple(
-            v
-            for j in chain
-            for v in range(model.joints[j].idx_v, model.joints[j].idx_v + model.joints[j].nv)
-        )
-        limbs.append(
-            Limb(
-                name,
-                tuple(chain),
-                idx_v,
-                idx_v.index(model.joints[jid].idx_v),
-                loop,
-                k,
-                side,
-                "spherical" if kind == "spherical" else "rigid",
-            )
-        )
-    return limbs
+    twists: np.ndarray
+    passive: np.ndarray
+    actuated: np.ndarray
+    changed: np.ndarray
 
 
 def _scale_matrix(length):
@@ -105,8 +48,9 @@ def _scale_matrix(length):
     return d
 
 
-def limb_twists(joint_jacobian, centre, closure_points, limbs):
-    """Unit twists of every limb's joints and closure, world axes, at the platform centre.
+def limb_twists(joint_jacobian, centre, closure_points, limbs, internal=None):
+    """Every limb's :class:`TwistSystem`: its joints' unit twists (world axes, at the platform
+    centre) plus its closure's (a spherical loop adds the three rotations about its centre).
 
     Parameters
     ----------
@@ -116,22 +60,82 @@ def limb_twists(joint_jacobian, centre, closure_points, limbs):
         Platform centre.
     closure_points : array (N, n_limbs, 3)
         Centre of each limb's spherical closure (ignored for rigid ones).
-
-    Returns
-    -------
-    list of arrays (N, 6, n_k), one per limb.
+    internal : :class:`InternalLoops`, optional
+        Loop-constraint Jacobians of the limbs' internal loops, where some limb has one.
     """
     shifted = joint_jacobian.copy()
     shifted[:, :3] -= skew(centre) @ joint_jacobian[:, 3:]
     out = []
     for k, limb in enumerate(limbs):
-        twists = shifted[:, :, list(limb.idx_v)]
+        columns = shifted[:, :, list(limb.idx_v)] * limb.path_mask
+        closure = np.zeros(columns.shape[:2] + (0,))
         if limb.n_closure_twists:
             offset = closure_points[:, k] - centre
             eye = np.broadcast_to(np.eye(3), offset.shape[:-1] + (3, 3))
-            twists = np.concatenate([twists, np.concatenate([skew(offset), eye], axis=-2)], axis=-1)
-        out.append(twists)
+            closure = np.concatenate([skew(offset), eye], axis=-2)
+        if limb.internal_rows:
+            out.append(internal.system(k, limb, columns, closure))
+            continue
+        a = limb.actuated_column
+        out.append(
+            TwistSystem(
+                np.concatenate([columns, closure], axis=-1),
+                np.concatenate([np.delete(columns, a, axis=-1), closure], axis=-1),
+                columns[..., a],
+                np.zeros(len(columns), dtype=bool),
+            )
+        )
     return out
+
+
+@dataclass(frozen=True)
+class InternalLoops:
+    """The internal loops of the limbs at N poses: ``jacobian`` (N, rows, nv) their stacked
+    constraint Jacobian (rows: :attr:`Limb.internal_rows` of every limb, in order), the unit-free
+    row and column weights, and each limb's joint freedoms under them at home (``freedoms``).
+
+    A limb's joint velocities ``q_dot`` keep its internal loops closed where ``K q_dot = 0``:
+    in the unit-free coordinates ``z = W q_dot`` they are the null space ``N`` of
+    ``W_r K W^-1`` (SVD, the home's dimension); its twists are ``J W^-1 N``, its passive ones
+    ``J W^-1 N Q`` with ``Q`` the null space of the actuator's row of ``N``, its actuated twist
+    ``J W^-1 z*`` with ``z* = N c^T w_a / |c|^2`` the least-norm unit actuator velocity.
+    """
+
+    jacobian: np.ndarray
+    row_weights: np.ndarray
+    column_weights: np.ndarray
+    freedoms: tuple
+    limbs: tuple = ()
+
+    def limbs_before(self, k):
+        return self.limbs[:k]
+
+    @staticmethod
+    def rows(limbs):
+        """The rows of the stacked loop residual that :attr:`jacobian` keeps (limb order)."""
+        return [r for limb in limbs for r in limb.internal_rows]
+
+    def system(self, k, limb, columns, closure):
+        start = sum(len(lb.internal_rows) for lb in self.limbs_before(k))
+        rows = slice(start, start + len(limb.internal_rows))
+        cols = list(limb.idx_v)
+        w = self.column_weights[cols]
+        kz = self.jacobian[:, rows][:, :, cols] * self.row_weights[rows, None] / w
+        m = self.freedoms[k]
+        _, sv, vh = np.linalg.svd(kz, full_matrices=True)
+        basis = np.swapaxes(vh[:, len(cols) - m :, :], -1, -2)  # (N, n, m)
+        rank = np.sum(sv > NULL_RCOND * np.maximum(sv[:, :1], 1e-300), axis=-1)
+        per_z = columns / w
+        c = basis[:, limb.actuated_column, :]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            z_act = basis @ (c / np.sum(c**2, axis=-1, keepdims=True))[..., None]
+        locked = np.swapaxes(np.linalg.svd(c[:, None, :], full_matrices=True)[2][:, 1:, :], -1, -2)
+        return TwistSystem(
+            np.concatenate([per_z @ basis, closure], axis=-1),
+            np.concatenate([per_z @ basis @ locked, closure], axis=-1),
+            (per_z @ z_act)[..., 0] * w[limb.actuated_column],
+            rank != len(cols) - m,
+        )
 
 
 def null_space(matrix_t, count):
@@ -226,8 +230,8 @@ def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_forc
     return wrench - np.einsum("nij,nj->ni", constraints, alpha)
 
 
-def inverse_jacobian_from_twists(twists, limbs, n_constraints, length, reference=None):
-    """``G^T`` (N, 6, 6) from each limb's twists (list of (N, 6, n_k)): the generic seed eq.
+def inverse_jacobian_from_twists(systems, limbs, n_constraints, length, reference=None):
+    """``G^T`` (N, n_a + c, 6) from each limb's :class:`TwistSystem`: the generic seed eq.
     irk; and where the constraint wrench system changed rank (N,): a limb's twists losing or
     gaining a dimension against its count at home, or (over-constrained) the span of all
     constraint wrenches no longer having the rank of ``reference`` (a constraint singularity,
@@ -241,15 +245,13 @@ def inverse_jacobian_from_twists(twists, limbs, n_constraints, length, reference
     d = _scale_matrix(length)
     actuation, constraint_rows = [], []
     changed = np.zeros(length.shape, dtype=bool)
-    for limb, tw, c in zip(limbs, twists, n_constraints):
-        scaled = tw * d[..., :, None]
-        changed |= _rank(scaled) != 6 - c
+    for system, c in zip(systems, n_constraints):
+        scaled = system.twists * d[..., :, None]
+        changed |= (_rank(scaled) != 6 - c) | system.changed
         cons, is_force = limb_constraints(scaled, c, d)
-        passive = np.delete(scaled, limb.actuated_column, axis=-1)
+        passive = system.passive * d[..., :, None]
         p_null = null_space(np.swapaxes(passive, -1, -2), c + 1)
-        actuation.append(
-            actuation_wrench(p_null, scaled[..., limb.actuated_column], cons, is_force, d)
-        )
+        actuation.append(actuation_wrench(p_null, system.actuated * d, cons, is_force, d))
         constraint_rows.append(cons)
     constraints = np.concatenate(constraint_rows, axis=-1)
     if reference is not None:
@@ -299,17 +301,45 @@ def nominal_constraint_counts(clm):
 
     The span must have rank ``6 - f`` (numerical rank, unit-free), else a ModelError.
     """
-    data, _ = clm.new_data()
-    twists = limb_twists(*_pose_kinematics(clm, data, clm.q_home)[:3], clm.limbs)
+    reference = screw_reference(clm)
+    return reference.counts, reference.basis
+
+
+@dataclass(frozen=True)
+class ScrewReference:
+    """What the screw layer takes from the home configuration: constraint wrenches per limb
+    (``counts``), the reference basis of an over-constrained span (``basis``, else None) and
+    each limb's joint freedoms under its internal loops (``freedoms``)."""
+
+    counts: list
+    basis: object
+    freedoms: tuple
+
+
+def screw_reference(clm):
+    """The :class:`ScrewReference` of ``clm`` (computed once per model)."""
+    cached = getattr(clm, "_screw_reference", None)
+    if cached is None:
+        cached = _screw_reference(clm)
+        object.__setattr__(clm, "_screw_reference", cached)
+    return cached
+
+
+def _screw_reference(clm):
+    data, cdatas = clm.new_data()
+    jw, centre, closures, _ = _pose_kinematics(clm, data, clm.q_home)
+    freedoms = tuple(_internal_freedoms(clm, limb, data, cdatas) for limb in clm.limbs)
+    internal = internal_loops(clm, _home_loop_jacobian(clm, data, cdatas), freedoms)
+    systems = limb_twists(jw, centre, closures, clm.limbs, internal)
     d = _scale_matrix(np.array([characteristic_length(clm)]))
     counts, wrenches = [], []
-    for t in twists:
-        sv = np.linalg.svd(t * d[:, :, None], compute_uv=False)[0]
-        counts.append(6 - int(np.sum(sv > NULL_RCOND * sv[0])))
-        wrenches.append(limb_constraints(t * d[:, :, None], counts[-1], d)[0])
-    need = 6 - clm.n_actuated
+    for system in systems:
+        scaled = system.twists * d[:, :, None]
+        counts.append(6 - int(_rank(scaled)[0]))
+        wrenches.append(limb_constraints(scaled, counts[-1], d)[0])
+    need = 6 - clm.motion.dof
     if sum(counts) == need:
-        return counts, None
+        return ScrewReference(counts, None, freedoms)
     stacked = np.concatenate(wrenches, axis=-1)[0] / d[0][:, None]
     u, sv, _ = np.linalg.svd(stacked, full_matrices=False)
     rank = int(np.sum(sv > NULL_RCOND * max(sv[0], 1e-300))) if sv.size else 0
@@ -318,7 +348,47 @@ def nominal_constraint_counts(clm):
             f"{clm.path}: the limbs' constraint wrenches {counts} span {rank} dimensions but the "
             f"motion {clm.motion.name} needs {need}"
         )
-    return counts, u[:, :need]
+    return ScrewReference(counts, canonical_basis(u[:, :need]), freedoms)
+
+
+def canonical_basis(u):
+    """The orthonormal basis of span ``u`` (6, r) nearest the coordinate axes it is most aligned
+    with (orthogonal Procrustes onto those axes): ``f_z, m_x, m_y`` exactly for a planar
+    mechanism, whatever order the SVD returned; deterministic in every length unit."""
+    r = u.shape[1]
+    axes = np.sort(np.argsort(-np.round(np.sum(u**2, axis=1), 12), kind="stable")[:r])
+    w, _, vt = np.linalg.svd(u.T @ np.eye(6)[:, axes])
+    return u @ (w @ vt)
+
+
+def internal_loops(clm, jacobian, freedoms):
+    """The :class:`InternalLoops` of ``clm`` from the stacked loop Jacobian (N, rows, nv), or
+    None where no limb has an internal loop."""
+    rows = InternalLoops.rows(clm.limbs)
+    if not rows:
+        return None
+    return InternalLoops(
+        jacobian[:, rows],
+        clm.constraint_weights[rows],
+        clm.step_weights,
+        freedoms,
+        tuple(clm.limbs),
+    )
+
+
+def _home_loop_jacobian(clm, data, cdatas):
+    return constraint_residual(clm, data, cdatas, clm.q_home)[1][None]
+
+
+def _internal_freedoms(clm, limb, data, cdatas):
+    """Joint freedoms of a limb under its internal loops at home (0 where it has none)."""
+    if not limb.internal_rows:
+        return 0
+    jac = constraint_residual(clm, data, cdatas, clm.q_home)[1]
+    cols = list(limb.idx_v)
+    rows = list(limb.internal_rows)
+    kz = jac[rows][:, cols] * clm.constraint_weights[rows, None] / clm.step_weights[cols]
+    return len(cols) - rank(kz, NULL_RCOND)
 
 
 def characteristic_length(clm):

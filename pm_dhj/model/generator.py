@@ -17,7 +17,17 @@ from yourdfpy import urdf
 
 from ..conventions import POSE_COORDS
 from ..errors import InputError
-from ..kinematics.analytic import GoughStewart6UPS, Pm2PUS2PRS, Pm2RUS2RRS, Pm3PRS, Pm3RPS
+from ..kinematics.analytic import (
+    Delta,
+    GoughStewart6UPS,
+    Pm2PUS2PRS,
+    Pm2RUS2RRS,
+    Pm3PRS,
+    Pm3RPS,
+    Pm3RRR,
+    Pm3UPU,
+    Pm4RRR,
+)
 from .format import NS, NSMAP
 
 _COLORS = {
@@ -134,11 +144,25 @@ class UrdfBuilder:
         self.home_joints.append((joint, home_value))
 
     def spherical_loop(self, name, link, xyz_on_link, xyz_on_platform):
-        loop = etree.SubElement(self.ext, f"{{{NS}}}loop", name=name, type="spherical")
-        etree.SubElement(loop, f"{{{NS}}}frame", link=link, xyz=_fmt(xyz_on_link))
-        etree.SubElement(loop, f"{{{NS}}}frame", link="platform", xyz=_fmt(xyz_on_platform))
+        self.loop(name, "spherical", (link, xyz_on_link), ("platform", xyz_on_platform))
         self.points.append(xyz_on_platform)
         self.visual(self.platform, ("sphere", {"radius": 0.015}), "joint", xyz_on_platform)
+
+    def rigid_loop(self, name, link, xyz_on_platform, rpy_on_platform=(0, 0, 0)):
+        """``link``'s frame welded to the platform at ``xyz_on_platform`` (platform point), the
+        two frames coinciding at home (``rpy_on_platform``: the link frame's home rotation)."""
+        self.loop(name, "rigid", (link, (0, 0, 0)), ("platform", xyz_on_platform, rpy_on_platform))
+        self.points.append(xyz_on_platform)
+        self.visual(self.platform, ("sphere", {"radius": 0.012}), "joint", xyz_on_platform)
+
+    def loop(self, name, kind, *sides):
+        """A loop between two (link, xyz[, rpy]) sides, e.g. one inside a limb."""
+        loop = etree.SubElement(self.ext, f"{{{NS}}}loop", name=name, type=kind)
+        for link, xyz, *rpy in sides:
+            attrs = {"link": link, "xyz": _fmt(xyz)}
+            if rpy and np.any(np.abs(rpy[0]) > 1e-15):
+                attrs["rpy"] = _fmt(rpy[0])
+            etree.SubElement(loop, f"{{{NS}}}frame", **attrs)
 
     def text(self, home_pose):
         for k, xyz in enumerate(self.points):
@@ -317,7 +341,8 @@ def _leg(b, n, base_point, platform_point, offset, length, base_axes, tag):
         limit=(0.0, 3 * length),
     )
     b.actuated(f"leg_{n}", length)
-    b.spherical_loop(f"sph_{n}", f"piston_{n}", (0.0, 0.0, 0.0), offset)
+    if offset is not None:
+        b.spherical_loop(f"sph_{n}", f"piston_{n}", (0.0, 0.0, 0.0), offset)
 
 
 def gough_stewart_urdf(
@@ -342,8 +367,121 @@ def gough_stewart_urdf(
     return b.text(home)
 
 
+def _planar_rrr_urdf(model, name, tag):
+    """A planar n-RRR: revolutes about z, frames world-aligned at zero joint values; the
+    proximal link's zero points along x, so the actuated value is the absolute arm angle."""
+    ik = _home(model, model.home_pose)
+    b = UrdfBuilder(
+        name,
+        f"{tag} ra={model.ra!r} rb={model.rb!r} l1={model.l1!r} l2={model.l2!r} (m)",
+        model.ra,
+        model.rb,
+        "TxTyRz",
+        model.default_selection,
+    )
+    z = (0.0, 0.0, 1.0)
+    for i in range(model.n_actuated):
+        n, q = i + 1, float(ik.q[i])
+        turn = pin.exp3(-q * np.array(z))  # world -> arm frame at home
+        b.revolute(f"a_{n}", "base", f"proximal_{n}", z, xyz=ik.A[i])
+        b.rod(f"proximal_{n}", (model.l1, 0.0, 0.0), radius=0.01)
+        b.revolute(f"c_{n}", f"proximal_{n}", f"distal_{n}", z, xyz=(model.l1, 0.0, 0.0))
+        distal = turn @ (ik.B[i] - ik.C[i])
+        b.rod(f"distal_{n}", distal)
+        b.revolute(f"b_{n}", f"distal_{n}", f"end_{n}", z, xyz=distal)
+        b.link(f"end_{n}", mass=0.01)
+        b.actuated(f"a_{n}", q)
+        b.rigid_loop(f"weld_{n}", f"end_{n}", ik.a[i], (0.0, 0.0, q))
+    return b.text(model.home_pose)
+
+
+def pm_3rrr_urdf(ra=Pm3RRR.ra, rb=Pm3RRR.rb, l1=Pm3RRR.l1, l2=Pm3RRR.l2):
+    """Planar 3-RRR (TxTyRz, over-constrained in 3D): rigid loops onto the platform."""
+    return _planar_rrr_urdf(Pm3RRR(ra=ra, rb=rb, l1=l1, l2=l2), "pm_3rrr", "3-rrr")
+
+
+def pm_4rrr_urdf(ra=Pm4RRR.ra, rb=Pm4RRR.rb, l1=Pm4RRR.l1, l2=Pm4RRR.l2):
+    """Redundantly actuated planar 4-RRR (four actuators, three freedoms)."""
+    return _planar_rrr_urdf(Pm4RRR(ra=ra, rb=rb, l1=l1, l2=l2), "pm_4rrr", "4-rrr")
+
+
+def delta_urdf(ra=Delta.ra, rb=Delta.rb, l1=Delta.l1, l2=Delta.l2, w=Delta.w, home_z=Delta.home_z):
+    """Clavel's Delta: rotary arms, each forearm a parallelogram of four revolutes (three tree
+    revolutes and a spherical loop inside the limb), revolutes about the arm axis at both ends
+    of it, and a rigid loop onto the platform."""
+    model = Delta(ra=ra, rb=rb, l1=l1, l2=l2, w=w, home_z=home_z)
+    ik = _home(model, model.home_pose)
+    b = UrdfBuilder(
+        "pm_delta",
+        f"delta ra={ra!r} rb={rb!r} l1={l1!r} l2={l2!r} w={w!r} (m)",
+        ra,
+        rb,
+        "TxTyTz",
+        model.default_selection,
+    )
+    for i in range(3):
+        _delta_limb(b, i + 1, ik, i, model)
+    return b.text(model.home_pose)
+
+
+def _delta_limb(b, n, ik, i, model):
+    radial = ik.A[i] / np.linalg.norm(ik.A[i])
+    s = np.cross(radial, [0.0, 0.0, 1.0])
+    q = float(ik.q[i])
+    home = pin.exp3(q * s)  # arm, bars and rods frames at home
+    u = home.T @ (ik.B[i] - ik.C[i]) / model.l2  # rods' direction in those frames
+    normal = np.cross(s, u)
+    half = 0.5 * model.w * s
+    b.revolute(f"arm_{n}", "base", f"arm_{n}", s, xyz=ik.A[i])
+    b.rod(f"arm_{n}", model.l1 * radial, radius=0.01)
+    b.revolute(f"elbow_{n}", f"arm_{n}", f"upper_bar_{n}", s, xyz=model.l1 * radial)
+    b.rod(f"upper_bar_{n}", 2 * half)
+    b.revolute(f"pa_{n}_1", f"upper_bar_{n}", f"rod_{n}_1", normal, xyz=half)
+    b.rod(f"rod_{n}_1", model.l2 * u)
+    b.revolute(f"pa_{n}_2", f"rod_{n}_1", f"lower_bar_{n}", normal, xyz=model.l2 * u)
+    b.rod(f"lower_bar_{n}", -2 * half)
+    b.revolute(f"pa_{n}_3", f"upper_bar_{n}", f"rod_{n}_2", normal, xyz=-half)
+    b.rod(f"rod_{n}_2", model.l2 * u)
+    b.loop(
+        f"parallelogram_{n}",
+        "spherical",
+        (f"rod_{n}_2", model.l2 * u),
+        (f"lower_bar_{n}", -2 * half),
+    )
+    b.revolute(f"wrist_{n}", f"lower_bar_{n}", f"end_{n}", s, xyz=-half)
+    b.link(f"end_{n}", mass=0.01)
+    b.actuated(f"arm_{n}", q)
+    b.rigid_loop(f"weld_{n}", f"end_{n}", ik.a[i], tuple(pin.rpy.matrixToRpy(home)))
+
+
+def pm_3upu_urdf(ra=Pm3UPU.ra, rb=Pm3UPU.rb, home_z=Pm3UPU.home_z):
+    """Tsai's 3-UPU: base U (tangent first), actuated leg, platform U with the axes parallel to
+    the base U's in reverse order, rigid loops onto the platform."""
+    model = Pm3UPU(ra=ra, rb=rb, home_z=home_z)
+    ik = _home(model, model.home_pose)
+    b = UrdfBuilder(
+        "pm_3upu", f"3-upu ra={ra!r} rb={rb!r} (m)", ra, rb, "TxTyTz", model.default_selection
+    )
+    for i in range(3):
+        n = i + 1
+        leg = ik.B[i] - ik.A[i]
+        first = np.cross([0.0, 0.0, 1.0], ik.A[i])
+        second = np.cross(first, leg)
+        _leg(b, n, ik.A[i], ik.B[i], None, ik.q[i], [first, second], "u")
+        b.link(f"pcross_{n}", mass=0.01)
+        b.revolute(f"v_{n}_b", f"piston_{n}", f"pcross_{n}", second)
+        b.revolute(f"v_{n}_a", f"pcross_{n}", f"end_{n}", first)
+        b.link(f"end_{n}", mass=0.01)
+        b.rigid_loop(f"weld_{n}", f"end_{n}", ik.a[i])
+    return b.text(model.home_pose)
+
+
 __all__ = [
     "UrdfBuilder",
+    "delta_urdf",
+    "pm_3rrr_urdf",
+    "pm_3upu_urdf",
+    "pm_4rrr_urdf",
     "gough_stewart_urdf",
     "pm_2pus_2prs_urdf",
     "pm_2rus_2rrs_urdf",

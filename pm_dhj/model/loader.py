@@ -15,13 +15,16 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+import scipy.linalg
 import xacro
 
 from ..conventions import POSE_COORDS, MotionType, euler_xyz_to_matrix
 from ..errors import ClosureError, InputError, ModelError, UnreachablePoseError
 from ..kinematics import closure
 from ..kinematics.continuation import evaluate_poses
-from ..kinematics.screws import build_limbs
+from ..kinematics.limbs import decompose
+from ..kinematics.loop_jacobian import control_ranks, home_freedoms, perturbed_configurations
+from ..kinematics.screws import screw_reference
 from ..units import length_scale
 from ..validate import MAX_SI
 from .format import LOOP_TYPES, read_spec, read_urdf_tree
@@ -108,6 +111,9 @@ class ClosedLoopModel:
     home_pose: np.ndarray = None
     mobility: int = None
     limbs: list = field(default_factory=list)
+    """The limbs of the screw layer; None where the mechanism does not decompose (then
+    ``limb_note`` says why and ``G^T`` comes from the screw-free ``J_a``)."""
+    limb_note: str = None
     warnings: list = field(default_factory=list)
     xacro_args: dict = None
 
@@ -164,11 +170,21 @@ class ClosedLoopModel:
         ]
         return np.concatenate(rows)
 
+    @cached_property
+    def loop_freedoms(self):
+        """:class:`~pm_dhj.kinematics.loop_jacobian.LoopFreedoms` at the home configuration."""
+        return home_freedoms(self)
+
+    @property
+    def jacobian_source(self):
+        """How ``G^T`` is built: ``"screws"`` (limbs) or ``"loop-constraints"`` (screw-free)."""
+        return "screws" if self.limbs is not None else "loop-constraints"
+
     def new_data(self):
         return self.model.createData(), [cm.createData() for cm in self.constraint_models]
 
     def limb_of_loop(self, loop_name):
-        for k, limb in enumerate(self.limbs):
+        for k, limb in enumerate(self.limbs or ()):
             if limb.loop == loop_name:
                 return k + 1
         return None
@@ -465,9 +481,9 @@ def _describe_task(path, clm, spec, scale):
         clm.motion = MotionType.parse(spec.motion or "")
     except InputError as exc:
         raise ModelError(f"{path}: <pm:parallel_manipulator motion=...>: {exc}") from None
-    if clm.motion.dof != clm.n_actuated:
+    if clm.motion.dof > clm.n_actuated:
         raise ModelError(
-            f"{path}: motion {clm.motion.name} has {clm.motion.dof} DoF but "
+            f"{path}: motion {clm.motion.name} has {clm.motion.dof} DoF but only "
             f"{clm.n_actuated} joints are actuated"
         )
     if not spec.points:
@@ -478,7 +494,7 @@ def _describe_task(path, clm, spec, scale):
     )
     clm.point_offsets = np.array([p.xyz for p in spec.points]) * scale
     clm.default_selection = spec.selection
-    clm.limbs = build_limbs(path, clm)
+    clm.limbs, clm.limb_note = decompose(clm)
 
 
 def _home_and_mobility(path, clm, spec, scale, q_start=None):
@@ -508,11 +524,58 @@ def _home_and_mobility(path, clm, spec, scale, q_start=None):
         data, _ = clm.new_data()
         pin.framesForwardKinematics(clm.model, data, clm.q_home)
         clm.home_pose = closure.pose_coordinates(clm, data)
-    if clm.motion is not None and clm.mobility != clm.motion.dof:
+    if clm.motion is not None:
+        check_task_mobility(path, clm)
+
+
+def check_task_mobility(path, clm):
+    """The declared motion against the loops at home, by the ranks the evaluation uses: the
+    platform's freedoms (rank of the permitted twists ``J_p N``), the motion's independent
+    components able to parametrize them, the actuators controlling them, and (screw layer)
+    the span of the limbs' constraint wrenches. Each failure is one ModelError with numbers."""
+    fr, motion = clm.loop_freedoms, clm.motion
+    where = f"{path}: at the home configuration"
+    if fr.platform != motion.dof:
         raise ModelError(
-            f"{path}: mobility at the home configuration is {clm.mobility} but the declared "
-            f"motion {clm.motion.name} has {clm.motion.dof} DoF"
+            f"{where} the loops leave the platform {clm.platform!r} {fr.platform} DoF "
+            f"(mobility {clm.mobility}, {fr.idle} idle) but the declared motion {motion.name} "
+            f"has {motion.dof}{_suggest(fr)}"
         )
+    independent = fr.twists[list(motion.independent)]
+    if closure.rank(independent) < motion.dof:
+        raise ModelError(
+            f"{where} the platform's permitted twists have no independent "
+            f"{motion.name} components (rank {closure.rank(independent)} of {motion.dof}): "
+            f"the limbs do not allow this motion{_suggest(fr)}"
+        )
+    if fr.moving != fr.actuated and not _controlled_nearby(clm):
+        raise ModelError(
+            f"{path}: the actuated joints ({', '.join(clm.actuated)}) do not control the "
+            f"motion: with them locked {fr.moving - fr.actuated} DoF still move, at the home "
+            f"configuration and near it (rank of the actuator rates {fr.actuated}, platform "
+            f"{fr.platform})"
+        )
+    if clm.limbs is not None:
+        screw_reference(clm)  # the limbs' constraint wrench span: ModelError if its rank differs
+
+
+def _controlled_nearby(clm):
+    """True if the actuators control the motion at a closed configuration near home (a home at
+    a type II singularity, like the 2PUS-2PRS's, must not fail the check)."""
+    for q in perturbed_configurations(clm):
+        moving, actuated = control_ranks(clm, q)
+        if moving == actuated:
+            return True
+    return False
+
+
+def _suggest(fr):
+    """``" (the twists suggest TxTyRz)"``: the motion type of the best-pivoted components."""
+    if not fr.platform:
+        return ""
+    pivots = scipy.linalg.qr(fr.twists.T, pivoting=True)[2][: fr.platform]
+    name = "".join(("T" if k < 3 else "R") + "xyz"[k % 3] for k in sorted(pivots))
+    return f" (the permitted twists suggest {name})"
 
 
 def _place_platform(clm, q, pose):

@@ -12,7 +12,17 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import InputError
-from ..kinematics.analytic import GoughStewart6UPS, Pm2PUS2PRS, Pm2RUS2RRS, Pm3PRS, Pm3RPS
+from ..kinematics.analytic import (
+    Delta,
+    GoughStewart6UPS,
+    Pm2PUS2PRS,
+    Pm2RUS2RRS,
+    Pm3PRS,
+    Pm3RPS,
+    Pm3RRR,
+    Pm3UPU,
+    Pm4RRR,
+)
 from ..units import parse_quantity
 from . import generator, loader, mjcf, robots
 
@@ -48,6 +58,10 @@ MECHANISMS = {
         Mechanism("3-prs", Pm3PRS, generator.pm_3prs_urdf, "pm_3prs.urdf"),
         Mechanism("3-rps", Pm3RPS, generator.pm_3rps_urdf, "pm_3rps.urdf"),
         Mechanism("6-ups", GoughStewart6UPS, generator.gough_stewart_urdf, "pm_6ups.urdf"),
+        Mechanism("3-rrr", Pm3RRR, generator.pm_3rrr_urdf, "pm_3rrr.urdf"),
+        Mechanism("4-rrr", Pm4RRR, generator.pm_4rrr_urdf, "pm_4rrr.urdf"),
+        Mechanism("delta", Delta, generator.delta_urdf, "pm_delta.urdf"),
+        Mechanism("3-upu", Pm3UPU, generator.pm_3upu_urdf, "pm_3upu.urdf"),
     )
 }
 """name -> :class:`Mechanism` (the names ``pm-dhj model`` and ``--model`` take)."""

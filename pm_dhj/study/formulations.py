@@ -80,13 +80,13 @@ FORMULATIONS = {
 }
 
 
-def _cond(matrices):
+def _cond(matrices, dof=6):
     """cond per matrix; ``inf`` where singular or undefined (J_a does not exist where G^T is
-    singular, so those matrices hold NaN). Every matrix here is a product with ``J_a`` (6 x n),
-    so its rank is at most 6: a redundant arm's (n = 7) structural zero singular values are
-    left out."""
+    singular, so those matrices hold NaN). Every matrix here is a product with ``J_a`` (6 x n)
+    of rank ``dof`` at most: the structural zero singular values of a redundant arm (n = 7) or
+    of a redundantly actuated PM (n_a > f) are left out."""
     finite = np.all(np.isfinite(matrices), axis=(-2, -1))
-    sv = singular_values(np.where(finite[..., None, None], matrices, 0.0))[..., :6]
+    sv = singular_values(np.where(finite[..., None, None], matrices, 0.0))[..., :dof]
     return np.where(is_singular(sv) | ~finite, np.inf, condition_number(sv))
 
 
@@ -105,7 +105,8 @@ def optimal_char_length(ja, motion, guess):
             continue
 
         def log_cond(log_length, pose_ja=pose_ja):
-            return float(np.log(_cond(char_length_matrix(pose_ja, motion, np.exp(log_length)))))
+            matrix = char_length_matrix(pose_ja, motion, np.exp(log_length))
+            return float(np.log(_cond(matrix, motion.dof)))
 
         res = minimize_scalar(
             log_cond,
@@ -134,16 +135,17 @@ def compare(ev, motion, length):
     trans = [i for i in motion.independent if i < 3]
     rot = [i for i in motion.independent if i >= 3]
     vp_ja = point_velocity_matrix(points) @ ja
+    f = motion.dof
     out = {
         "conventional": ev.cond_G,
-        "char_length_geom": _cond(char_length_matrix(ja, motion, np.full(len(ja), length))),
+        "char_length_geom": _cond(char_length_matrix(ja, motion, np.full(len(ja), length)), f),
         "char_length_opt": _cond(
-            char_length_matrix(ja, motion, optimal_char_length(ja, motion, length))
+            char_length_matrix(ja, motion, optimal_char_length(ja, motion, length)), f
         ),
-        "translation": _cond(ja[:, trans]) if trans else np.full(len(ja), np.nan),
-        "rotation": _cond(ja[:, rot]) if rot else np.full(len(ja), np.nan),
-        "point_full": _cond(vp_ja),
+        "translation": _cond(ja[:, trans], len(trans)) if trans else np.full(len(ja), np.nan),
+        "rotation": _cond(ja[:, rot], len(rot)) if rot else np.full(len(ja), np.nan),
+        "point_full": _cond(vp_ja, f),
         "extended": ev.cond_Jdh,
-        "projection": _cond(projection_matrix(points, motion) @ vp_ja),
+        "projection": _cond(projection_matrix(points, motion) @ vp_ja, f),
     }
     return {k: np.where(ev.reachable, v, np.nan) for k, v in out.items()}

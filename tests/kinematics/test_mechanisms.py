@@ -86,7 +86,13 @@ def test_actuation_rows_match_finite_differences_of_the_actuator_law(mechanism):
             qs.append((q[0] if isinstance(q, tuple) else q)[0])
         fd[:, k] = (qs[0] - qs[1]) / (2 * h)
     gt = state.inverse_jacobian_t[0][: model.n_actuated]
-    assert np.abs(gt - fd).max() <= 1e-6 * np.abs(gt).max()
+    rows_c = state.inverse_jacobian_t[0][model.n_actuated :]
+    # an actuation row may differ from the actuator law's gradient by constraint wrenches only
+    # (the Delta's and the 3-UPU's moment parts are made orthogonal to their limbs' couples)
+    diff = gt - fd
+    if len(rows_c):
+        diff = diff - diff @ np.linalg.pinv(rows_c) @ rows_c
+    assert np.abs(diff).max() <= 1e-6 * np.abs(gt).max()
 
 
 @pytest.mark.parametrize(
@@ -112,6 +118,17 @@ def test_generic_forward_jacobian_matches_forward_closure(mechanism):
     ev = evaluate(clm, pose[None], clm.default_selection)
     q0, _ = close_at_pose(clm, pose, clm.q_home)
     h = 1e-6
+    if clm.n_actuated > clm.motion.dof:  # redundant: actuator rates of the pose's rates
+        for k in clm.motion.independent:
+            step = h * np.eye(6)[k]
+            ends = [close_at_pose(clm, pose + s * step, q0) for s in (1, -1)]
+            dq = (ends[0][0] - ends[1][0])[clm.actuated_idx_q] / (2 * h)
+            dp = (ends[0][1] - ends[1][1]) / (2 * h)
+            mid = ev.state.pose[0]
+            twist = np.r_[dp[:3], euler_rate_matrix(mid[3], mid[4]) @ dp[3:]]
+            assert np.allclose(ev.GT[0][: clm.n_actuated] @ twist, dq, rtol=1e-5, atol=1e-6)
+            assert np.allclose(ev.Ja[0] @ dq, twist, rtol=1e-5, atol=1e-6)
+        return
     for k in range(clm.n_actuated):
         ends = [
             close_at_actuators(clm, ev.state.q[0] + s * h * np.eye(clm.n_actuated)[k], q0)[1]
@@ -141,7 +158,11 @@ def test_formulations_unit_invariance_both_ways(mechanism):
     ev_m = evaluate(model, pose, model.default_selection)
     ev_mm = evaluate(model.scaled(1e3), pose * MM, model.default_selection)
     c_m, c_mm = compare(ev_m, model.motion, model.ra), compare(ev_mm, model.motion, model.ra * 1e3)
+    kinds = {"translation": 0, "rotation": 3}
     for key, spec in FORMULATIONS.items():
+        if key in kinds and not any(k // 3 * 3 == kinds[key] for k in model.motion.independent):
+            assert np.isnan(c_m[key][0]), key  # no such independent component: not defined
+            continue
         assert np.isfinite(c_m[key][0]) and np.isfinite(c_mm[key][0]), key
         same = np.isclose(
             c_m[key][0], c_mm[key][0], rtol=1e-6 if key == "char_length_opt" else 1e-9
@@ -150,7 +171,8 @@ def test_formulations_unit_invariance_both_ways(mechanism):
     assert c_mm["conventional"][0] / c_m["conventional"][0] > 10
     # A characteristic length kept in metres while the model is in mm breaks the invariance.
     wrong = np.linalg.cond(char_length_matrix(ev_mm.Ja, model.motion, np.array([model.ra]))[0])
-    assert not np.isclose(wrong, c_m["char_length_geom"][0], rtol=1e-3)
+    mixed = any(k >= 3 for k in model.motion.independent)  # else no rotation row to scale
+    assert np.isclose(wrong, c_m["char_length_geom"][0], rtol=1e-3) != mixed
 
 
 def test_projection_is_basis_free_and_reduces_to_point_full_without_dependent_motion():

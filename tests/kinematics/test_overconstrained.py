@@ -62,16 +62,16 @@ def test_the_constraint_basis_changes_smoothly_along_a_sweep_line(rpr):
 
 
 def test_a_change_of_rank_of_the_constraint_system_is_flagged():
-    from pm_dhj.kinematics.screws import Limb, inverse_jacobian_from_twists
+    from pm_dhj.kinematics.screws import TwistSystem, inverse_jacobian_from_twists
 
     rng = np.random.default_rng(5)
     planar = np.zeros((2, 6, 3))  # twists of a planar limb: v_x, v_y, w_z directions
     planar[:, [0, 1, 5], [0, 1, 2]] = 1.0
     planar[1, :, 2] = planar[1, :, 1]  # pose 1: the limb loses a dimension
     other = np.broadcast_to(np.eye(6)[:, [0, 1, 5]], (2, 6, 3)) + 0 * rng.normal(size=(2, 6, 3))
-    limbs = [Limb("a", (), (0, 1, 2), 0), Limb("b", (), (0, 1, 2), 0)]
+    systems = [TwistSystem(t, t[..., 1:], t[..., 0], np.zeros(2, bool)) for t in (planar, other)]
     _, flags = inverse_jacobian_from_twists(
-        [planar, other], limbs, [3, 3], np.array([0.2, 0.2]), np.eye(6)[:, :3]
+        systems, [None, None], [3, 3], np.array([0.2, 0.2]), np.eye(6)[:, :3]
     )
     assert flags.tolist() == [False, True]
 

@@ -1,0 +1,156 @@
+"""Kinematics stage, limbs: how the mechanism decomposes for the screw layer.
+
+The mechanism is a graph: bodies (Pinocchio joint ids, 0 the base) joined by tree joints and
+loops. Taking away the base and the platform leaves connected components; each is a *limb*
+when it holds exactly one actuated joint and reaches the platform exactly once (one loop onto
+the platform body, or the platform's own tree joint where the platform hangs from it). A
+limb's other loops are *internal* (a parallelogram): its joint velocities must keep them
+closed, so its twist system is the image of the null space of their constraint Jacobian.
+
+Anything else — a loop joining two limbs, two actuators in one component, a passive
+component — does not decompose: :func:`decompose` then says why, and the engine uses the
+screw-free ``J_a`` (:mod:`pm_dhj.kinematics.loop_jacobian`) instead.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Limb:
+    """One limb: its joints (ids, in tree order), their velocity indices, the loop closing it
+    onto the platform and its internal loops.
+
+    ``path`` (bool per ``idx_v``): the joint lies on the tree path from the base to the
+    closure (only those move the closure point; the others are held by internal loops).
+    ``internal_rows``: rows of the stacked loop residual of its internal loops.
+    """
+
+    actuated: str
+    joint_ids: tuple
+    idx_v: tuple
+    actuated_column: int
+    loop: str = None
+    loop_index: int = None
+    platform_side: int = None  # 0 or 1: which side of the loop is on the platform
+    closure_kind: str = "rigid"
+    path: tuple = None
+    internal_loops: tuple = ()
+    internal_rows: tuple = ()
+
+    @property
+    def n_closure_twists(self):
+        return 3 if self.closure_kind == "spherical" else 0
+
+    @property
+    def path_mask(self):
+        return np.ones(len(self.idx_v)) if self.path is None else np.array(self.path, float)
+
+
+def decompose(clm):
+    """``(limbs, None)`` where the mechanism decomposes into limbs, else ``(None, reason)``."""
+    model = clm.model
+    platform = model.frames[clm.platform_frame].parentJoint
+    components, edges = _components(model, platform, clm)
+    by_actuator = {model.getJointId(name): name for name in clm.actuated}
+    for e in edges:
+        if e["owner"] is None:
+            what = (
+                f"loop {clm.loops[e['loop']].name!r}"
+                if e["joint"] is None
+                else (f"joint {model.names[e['joint']]!r}")
+            )
+            return None, f"{what} joins the base and the platform directly"
+    limbs = []
+    for nodes in components:
+        mine = [e for e in edges if e["owner"] in nodes]
+        actuated = [by_actuator[e["joint"]] for e in mine if e["joint"] in by_actuator]
+        reaches = [e for e in mine if e["platform"]]
+        if not actuated and not reaches:
+            continue  # a chain that never touches the platform: nothing to say
+        bodies = sorted(model.names[n] for n in nodes)[:3]
+        where = f"the component of {', '.join(bodies)}"
+        if len(actuated) != 1:
+            return None, f"{where} holds {len(actuated)} actuated joints (a limb holds one)"
+        if len(reaches) != 1:
+            return None, f"{where} reaches the platform {len(reaches)} times (a limb once)"
+        if reaches[0]["joint"] is not None and reaches[0]["ends"][0] == platform:
+            return None, f"{where} is closed through a body carried by the platform"
+        limbs.append(_limb(clm, actuated[0], mine, reaches[0], platform))
+    if len(limbs) != clm.n_actuated:
+        return None, "an actuated joint lies on no limb reaching the platform"
+    order = {name: k for k, name in enumerate(clm.actuated)}
+    return sorted(limbs, key=lambda lb: order[lb.actuated]), None
+
+
+def _components(model, platform, clm):
+    """Connected components (sets of body ids, base and platform left out) and the edges: tree
+    joints and loops, each owned by the component of an endpoint that is neither."""
+    special = {0, platform}
+    parent = list(range(model.njoints))
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    edges = []
+    for j in range(1, model.njoints):
+        a = model.parents[j]
+        if j == platform and model.joints[j].shortname() == "JointModelFreeFlyer":
+            continue  # the platform's floating joint is no physical joint
+        edges.append({"ends": (a, j), "joint": j, "loop": None})
+    for k, loop in enumerate(clm.loops):
+        edges.append({"ends": tuple(loop.joints), "joint": None, "loop": k})
+    for e in edges:
+        free = [n for n in e["ends"] if n not in special]
+        if len(free) == 2:
+            parent[find(free[0])] = find(free[1])
+    groups = {}
+    for n in range(model.njoints):
+        if n not in special:
+            groups.setdefault(find(n), set()).add(n)
+    for e in edges:
+        free = [n for n in e["ends"] if n not in special]
+        e["owner"] = free[0] if free else None
+        e["platform"] = platform in e["ends"]
+    return [groups[r] for r in groups], edges
+
+
+def _limb(clm, actuated, edges, reach, platform):
+    """The :class:`Limb` of one component: the tree path to the closure and the internal loops."""
+    model = clm.model
+    joints = sorted(e["joint"] for e in edges if e["joint"] is not None)
+    if reach["loop"] is None:  # the platform hangs from this limb in the tree
+        end, loop, side, kind = platform, None, None, "rigid"
+    else:
+        k = reach["loop"]
+        side = list(clm.loops[k].joints).index(platform)
+        end, loop, kind = clm.loops[k].joints[1 - side], clm.loops[k].name, clm.loops[k].kind
+    on_path = set(model.supports[end])
+    idx_v, path = [], []
+    for j in joints:
+        joint = model.joints[j]
+        idx_v += range(joint.idx_v, joint.idx_v + joint.nv)
+        path += [j in on_path] * joint.nv
+    internal = [e["loop"] for e in edges if e["loop"] is not None and e is not reach]
+    rows = tuple(r for k in internal for r in range(*clm.loop_rows[k]))
+    act_v = model.joints[model.getJointId(actuated)].idx_v
+    return Limb(
+        actuated,
+        tuple(joints),
+        tuple(idx_v),
+        idx_v.index(act_v),
+        loop,
+        reach["loop"],
+        side,
+        "spherical" if kind == "spherical" else "rigid",
+        tuple(path),
+        tuple(clm.loops[k].name for k in internal),
+        rows,
+    )
+
+
+__all__ = ["Limb", "decompose"]
