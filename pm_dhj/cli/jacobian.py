@@ -124,6 +124,19 @@ def _matrix_text(name, mat, row_names=None):
     return "\n".join(lines)
 
 
+def _inverse_form_lines(r):
+    """The redundant-actuation lines: ``form: inverse`` and ``J_dh^-1``."""
+    if r["form"] != "inverse":
+        return []
+    lines = [
+        f"form: inverse ({len(r['q'])} actuators, {len(r['Jdh'])} DoF: the index is "
+        "cond(J_dh^-1) = cond(J_dh))"
+    ]
+    if r["Jdh_inverse"] is not None:
+        lines.append(_matrix_text("J_dh^-1 = G_a^T T (S V_p T)^-1", r["Jdh_inverse"]))
+    return lines
+
+
 def format_report(r):
     """Human-readable text of a :meth:`PoseJacobians.as_record` dict."""
     u = r["unit"]
@@ -148,6 +161,8 @@ def format_report(r):
             _matrix_text("J_a", r["Ja"], list(TWIST_NAMES)),
             _matrix_text("S", r["S"]),
             _matrix_text("J_dh = S V_p J_a", r["Jdh"]),
+            *_inverse_form_lines(r),
+            f"G^T from: {r['G_source']}",
             f"cond(G)    = {r['cond_G']:.6g}   (depends on the length unit)",
             f"cond(J_dh) = {r['cond_Jdh']:.6g}   (unit-free); Frobenius {r['cond_fro_Jdh']:.6g}, "
             f"LCI {r['lci_Jdh']:.6g}",

@@ -15,11 +15,9 @@ from ..viz.scenes import sweep_scene
 from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
 from .options import (
     add_engine_options,
-    add_grid_options,
     add_progress_option,
     add_selection_option,
     add_units_option,
-    grid_from_args,
     xacro_args_of,
 )
 from .show import check_html, deliver
@@ -30,7 +28,7 @@ def add_parser(sub):
         "sweep", help="workspace sweep: condition-number maps, mm vs m, selections, report"
     )
     add_engine_options(p, geometry=False)
-    add_grid_options(p, rx="-50deg:50deg:101", ry="-50deg:50deg:101", y="0", z="100mm:200mm:3")
+    add_sweep_grid_options(p)
     add_units_option(p)
     add_selection_option(p, "; 'all' studies every valid square selection")
     add_arm_options(p)
@@ -61,6 +59,32 @@ def add_parser(sub):
         "--meshcat-frames", type=int, default=300, help="animation frames at most (default 300)"
     )
     p.set_defaults(func=run)
+
+
+SWEEP_AXES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+def add_sweep_grid_options(parser):
+    """``--x .. --rz``: ranges of the pose coordinates the model's grid drives. The default grid
+    is the paper's (y 0, z 100mm:200mm:3, rx and ry -50deg:50deg:101) for a mechanism that
+    drives z, rx and ry, else maps over its independent coordinates (README)."""
+    for coord in SWEEP_AXES:
+        kind = "angle, e.g. -50deg:50deg:101" if coord.startswith("r") else "length, e.g. 0:0.1:11"
+        parser.add_argument(
+            f"--{coord}",
+            default=None,
+            help=f"{coord} range start:stop:count or a value ({kind}); default: the model's grid",
+        )
+
+
+def grid_overrides(args):
+    """The SI arrays of the grid flags given (coordinate -> values), None if none is."""
+    given = {
+        c: parse_range(getattr(args, c), "angle" if c.startswith("r") else "length", f"--{c}")
+        for c in SWEEP_AXES
+        if getattr(args, c, None) is not None
+    }
+    return given or None
 
 
 def _check(args):
@@ -174,7 +198,7 @@ def run(args):
     study = args.selection == "all"
     result = sweep(
         args.model,
-        grid_from_args(args),
+        grid_overrides(args),
         parse_units(args.units),
         None if study else args.selection,
         args.engine,

@@ -100,7 +100,28 @@ class Evaluation:
             status=str(self.status[i]),
             problem=self.problems[i],
             selection=str(self.selection.spec),
+            form=jdh_form(self.Ja[i].shape[-1], self.Jdh[i].shape[-2]),
+            Jdh_inverse=inverse_form(self.Jdh[i]),
         )
+
+
+FORM_DIRECT, FORM_INVERSE = "direct", "inverse"
+
+
+def jdh_form(n_actuated, dof):
+    """``"direct"`` (``J_dh`` is f x f, q_dot_a -> u) or ``"inverse"`` (redundant actuation,
+    ``n_a > f``: the index is that of ``J_dh^-1 = G_a^T T (S V_p T)^-1``, n_a x f)."""
+    return FORM_INVERSE if n_actuated > dof else FORM_DIRECT
+
+
+def inverse_form(jdh):
+    """``J_dh^-1`` (n_a x f) of a redundantly actuated pose: ``G_a^T T (S V_p T)^-1``, which
+    maps the selected point velocities ``u`` to the actuator rates, equal to the
+    pseudo-inverse of ``J_dh = S V_p J_a`` (f x n_a, ``J_a = T (G_a^T T)^+``) since both
+    factors have full rank; None where ``J_dh`` is square (direct form) or undefined."""
+    if jdh.shape[-1] == jdh.shape[-2] or not np.all(np.isfinite(jdh)):
+        return None
+    return np.linalg.pinv(jdh)
 
 
 @dataclass(frozen=True)
@@ -108,7 +129,9 @@ class PoseJacobians:
     """Everything at one pose: pose ``(x, y, z, rx, ry, rz)`` with the dependent coordinates
     solved, actuated joints ``q``, platform points (m, 3), ``G^T`` (6, 6), ``J_a`` (6, f),
     ``V_p`` (3m, 6), ``S`` (f, 3m), ``J_dh`` (f, f) (twist ``[v; w]`` at the platform centre,
-    world axes; the engine's length unit) and the indices."""
+    world axes; the engine's length unit) and the indices. With redundant actuation
+    (``n_a > f``) ``G^T`` is (n_a + 6 - f) x 6, ``J_a`` 6 x n_a, ``J_dh`` f x n_a and ``form``
+    ``"inverse"``: the index is the condition number of ``Jdh_inverse`` (n_a x f)."""
 
     pose: np.ndarray
     q: np.ndarray
@@ -129,6 +152,8 @@ class PoseJacobians:
     status: str
     problem: str
     selection: str
+    form: str = "direct"
+    Jdh_inverse: np.ndarray = None
 
     def as_record(self, engine):
         """A flat dict of this result (what ``pm-dhj jacobian --json`` prints), with the
@@ -140,6 +165,7 @@ class PoseJacobians:
             unit=engine.length_unit,
             motion=engine.motion.name,
             pose=dict(zip(POSE_COORDS, self.pose)),
+            G_source=getattr(engine, "jacobian_source", "closed form"),
         )
         return record
 

@@ -84,21 +84,26 @@ def summarize(result):
     return out
 
 
-def _grid_summary(grid):
-    def axis(values, scale=1.0):
-        return {
-            "min": float(values.min() * scale),
-            "max": float(values.max() * scale),
-            "count": len(values),
-        }
+def _is_angle(coord):
+    return coord.startswith("r")
 
-    return {
-        "y_m": axis(grid.y),
-        "z_m": axis(grid.z),
-        "rx_deg": axis(grid.rx, 180 / np.pi),
-        "ry_deg": axis(grid.ry, 180 / np.pi),
-        "n_poses": grid.size,
-    }
+
+def _grid_summary(grid):
+    """Per axis ``<coord>_m`` or ``<coord>_deg``: min, max, count (the paper's grid: ``y_m``,
+    ``z_m``, ``rx_deg``, ``ry_deg``), the axes' coordinates and the pose count."""
+    out = {}
+    for k, coord in enumerate(grid.coords):
+        values = grid.axis(k) * (180 / np.pi if _is_angle(coord) else 1.0)
+        key = f"{coord}_{'deg' if _is_angle(coord) else 'm'}"
+        out[key] = {"min": float(values.min()), "max": float(values.max()), "count": len(values)}
+    return {**out, "coords": list(grid.coords), "n_poses": grid.size}
+
+
+def _axis_text(coord, axis):
+    """``rx -50..50 deg (101)`` or ``z 100..200 mm (3)`` from a summary axis."""
+    if _is_angle(coord):
+        return f"{coord} {axis['min']:g}..{axis['max']:g} deg ({axis['count']})"
+    return f"{coord} {axis['min'] * 1000:g}..{axis['max'] * 1000:g} mm ({axis['count']})"
 
 
 def _unit_invariance(result):
@@ -146,21 +151,40 @@ def _selection_summary(result):
 
 
 def _slice(result, unit, name):
-    """(rx, ry) map at the middle z and the first y."""
+    """The map of the last two axes (rx, ry) at the middle layer (z) and the first outer value."""
     iz = len(result.grid.z) // 2
     return result.data[unit][name][0, iz], result.data[unit]["status"][0, iz]
 
 
+def _value_text(coord, value):
+    return (
+        f"{coord} = {np.degrees(value):g} deg"
+        if _is_angle(coord)
+        else (f"{coord} = {value * 1000:g} mm")
+    )
+
+
 def _slice_label(result):
     g = result.grid
-    return f"y = {g.y[0] * 1000:g} mm, z = {g.z[len(g.z) // 2] * 1000:g} mm"
+    return ", ".join(
+        [_value_text(g.coords[0], g.y[0]), _value_text(g.coords[1], g.z[len(g.z) // 2])]
+    )
+
+
+def _map_axis(grid, k):
+    """Values and label of map axis ``k`` (2: rows, 3: columns) in deg or mm."""
+    coord = grid.coords[k]
+    if _is_angle(coord):
+        names = {"rx": "rx = theta", "ry": "ry = psi"}
+        return np.degrees(grid.axis(k)), f"{names.get(coord, coord)} (deg)"
+    return grid.axis(k) * 1000, f"{coord} (mm)"
 
 
 def _heat_map(ax, result, unit, name, norm, label):
     """One (rx, ry) map: ok poses on the colour scale, the others in their status colour.
     Returns the mesh (for the colour bar) and the statuses shown."""
     values, status = _slice(result, unit, name)
-    rx, ry = np.degrees(result.grid.rx), np.degrees(result.grid.ry)
+    (rx, rx_label), (ry, ry_label) = _map_axis(result.grid, 2), _map_axis(result.grid, 3)
     shown = np.ma.masked_where(status != "ok", values)
     mesh = ax.pcolormesh(ry, rx, shown, norm=norm, cmap="viridis", shading="nearest")
     for state, (color, _) in STATUS_COLORS.items():
@@ -173,8 +197,8 @@ def _heat_map(ax, result, unit, name, norm, label):
                 cmap=ListedColormap([color]),
                 shading="nearest",
             )
-    ax.set_xlabel("ry = psi (deg)")
-    ax.set_ylabel("rx = theta (deg)")
+    ax.set_xlabel(ry_label)
+    ax.set_ylabel(rx_label)
     ax.set_title(label)
     return mesh, set(np.unique(status.astype(str)))
 
@@ -289,12 +313,12 @@ def report_markdown(summary, files):
         "",
         f"Engine `{summary['engine']}`, motion {summary['motion']}, extended selection "
         f"`{summary['selection']}`. "
-        f"Grid: rx {summary['grid']['rx_deg']['min']:g}..{summary['grid']['rx_deg']['max']:g} deg "
-        f"({summary['grid']['rx_deg']['count']}), ry {summary['grid']['ry_deg']['min']:g}.."
-        f"{summary['grid']['ry_deg']['max']:g} deg ({summary['grid']['ry_deg']['count']}), "
-        f"y {summary['grid']['y_m']['min'] * 1000:g}..{summary['grid']['y_m']['max'] * 1000:g} mm, "
-        f"z {summary['grid']['z_m']['min'] * 1000:g}..{summary['grid']['z_m']['max'] * 1000:g} mm "
-        f"({summary['grid']['z_m']['count']}): {summary['grid']['n_poses']} poses per unit.",
+        "Grid: "
+        + ", ".join(
+            _axis_text(c, summary["grid"][f"{c}_{'deg' if _is_angle(c) else 'm'}"])
+            for c in reversed(summary["grid"]["coords"])
+        )
+        + f": {summary['grid']['n_poses']} poses per unit.",
     ]
     if summary["interrupted"]:
         done = ", ".join(

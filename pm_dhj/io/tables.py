@@ -4,6 +4,8 @@ import csv
 
 import numpy as np
 
+from ..conventions import POSE_COORDS
+
 CSV_NAME, SELECTIONS_NAME = "sweep.csv", "selections.csv"
 
 
@@ -12,13 +14,14 @@ def _cell(value):
     return repr(float(value)) if isinstance(value, (float, np.floating)) else value
 
 
-def csv_columns(n_act):
-    """Column names of ``sweep.csv`` (documented in the README)."""
+def csv_columns(n_act, dof=None):
+    """Column names of ``sweep.csv`` (documented in the README); ``dof`` singular values of
+    ``J_dh`` (default ``n_act``; fewer with redundant actuation)."""
     return (
         ["unit", "y", "z", "rx", "ry", "rx_deg", "ry_deg", "x", "rz", "status", "singular"]
         + [f"q{k + 1}" for k in range(n_act)]
         + ["cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability"]
-        + [f"sv{k + 1}_Jdh" for k in range(n_act)]
+        + [f"sv{k + 1}_Jdh" for k in range(n_act if dof is None else dof)]
         + ["problem"]
     )
 
@@ -26,12 +29,14 @@ def csv_columns(n_act):
 def _csv_rows(result):
     for unit in result.units:
         d = result.data[unit]
+        asked = result.grid.poses()
+        driven = [k for k in range(6) if POSE_COORDS[k] in result.grid.coords]
+        scale = np.array([1000.0 if unit == "mm" else 1.0] * 3 + [1.0] * 3)
         for idx in np.ndindex(result.grid.shape):
-            iy, iz, irx, iry = idx
-            scale = 1000.0 if unit == "mm" else 1.0
-            pose = d["pose"][idx]
-            y, z = result.grid.y[iy] * scale, result.grid.z[iz] * scale
-            rx, ry = result.grid.rx[irx], result.grid.ry[iry]
+            # a coordinate the grid drives as asked, the others as the loops solved them
+            pose = d["pose"][idx].copy()
+            pose[driven] = (asked[idx] * scale)[driven]
+            x, y, z, rx, ry, rz = pose
             yield (
                 [
                     unit,
@@ -41,8 +46,8 @@ def _csv_rows(result):
                     ry,
                     np.degrees(rx),
                     np.degrees(ry),
-                    pose[0],
-                    pose[5],
+                    x,
+                    rz,
                     d["status"][idx],
                     int(d["status"][idx] == "singular"),
                 ]
@@ -59,7 +64,8 @@ def _csv_rows(result):
 def write_csv(result, path):
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(csv_columns(result.n_actuated))
+        dof = result.data[result.units[0]]["sv_Jdh"].shape[-1]
+        writer.writerow(csv_columns(result.n_actuated, dof))
         for row in _csv_rows(result):
             writer.writerow([_cell(v) for v in row])
 

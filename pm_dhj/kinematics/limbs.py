@@ -70,7 +70,7 @@ def decompose(clm):
         if not actuated and not reaches:
             continue  # a chain that never touches the platform: nothing to say
         bodies = sorted(model.names[n] for n in nodes)[:3]
-        where = f"the component of {', '.join(bodies)}"
+        where = f"the chain of joints {', '.join(bodies)}"
         if len(actuated) != 1:
             return None, f"{where} holds {len(actuated)} actuated joints (a limb holds one)"
         if len(reaches) != 1:

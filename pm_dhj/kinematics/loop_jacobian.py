@@ -31,7 +31,8 @@ import pinocchio as pin
 
 from ..errors import ClosureError
 from ..spatial import skew
-from .closure import constraint_residual, rank
+from .closure import close_loops, constraint_residual, rank
+from .screws import canonical_basis, characteristic_length, constraint_basis, scale_matrix
 
 RCOND = 1e-9
 """Relative singular-value threshold of every numerical rank here (unit-free matrices)."""
@@ -108,9 +109,7 @@ def screw_free(clm, loop_jacobian, joint_jacobian, centre, freedoms):
 def inverse_jacobian(result, length, reference):
     """``G^T = [G_a^T; G_c^T]`` (N, n_a + 6 - f, 6) of the screw-free result (module doc);
     ``reference`` (6, 6 - f): the home's basis of ``G_c`` (scaled), kept by Procrustes."""
-    from .screws import _scale_matrix, constraint_basis
-
-    d = _scale_matrix(length)
+    d = scale_matrix(length)
     scaled = result.twists * d[..., :, None]
     g_a = result.actuators @ _pinv(scaled) * d[..., None, :]
     u = np.linalg.svd(scaled, full_matrices=True)[0]
@@ -126,10 +125,8 @@ def home_reference(clm):
     that keeps the screw-free ``G_c`` smooth along a sweep (cached on the model)."""
     cached = getattr(clm, "_loop_reference", None)
     if cached is None:
-        from .screws import _scale_matrix, canonical_basis, characteristic_length
-
         result = screw_free_at(clm, clm.q_home[None])
-        d = _scale_matrix(np.array([characteristic_length(clm)]))
+        d = scale_matrix(np.array([characteristic_length(clm)]))
         u = np.linalg.svd(result.twists * d[..., :, None], full_matrices=True)[0][0]
         cached = canonical_basis(u[:, clm.motion.dof :])
         object.__setattr__(clm, "_loop_reference", cached)
@@ -177,8 +174,6 @@ def perturbed_configurations(clm, count=3, size=0.05, seed=0):
     """Closed configurations near home, each a step of ``size`` (rad, model sizes) along a random
     direction of the loops' null space, closed again (bounded Gauss-Newton); for checks that
     must not be fooled by a singular home configuration."""
-    from .closure import close_loops
-
     rng = np.random.default_rng(seed)
     data, cdatas = clm.new_data()
     jac = constraint_residual(clm, data, cdatas, clm.q_home)[1]

@@ -40,7 +40,7 @@ class TwistSystem:
     changed: np.ndarray
 
 
-def _scale_matrix(length):
+def scale_matrix(length):
     """``D = diag(1/L, 1/L, 1/L, 1, 1, 1)`` per pose: makes twists (and wrenches via D^-1)
     unit-free."""
     d = np.ones(length.shape + (6,))
@@ -242,7 +242,7 @@ def inverse_jacobian_from_twists(systems, limbs, n_constraints, length, referenc
     :func:`constraint_basis`, each of unit norm in ``[L f; m]`` (forces, couples or mixed
     wrenches; ``J_a`` does not depend on the choice, ``cond(G)`` does).
     """
-    d = _scale_matrix(length)
+    d = scale_matrix(length)
     actuation, constraint_rows = [], []
     changed = np.zeros(length.shape, dtype=bool)
     for system, c in zip(systems, n_constraints):
@@ -331,7 +331,7 @@ def _screw_reference(clm):
     freedoms = tuple(_internal_freedoms(clm, limb, data, cdatas) for limb in clm.limbs)
     internal = internal_loops(clm, _home_loop_jacobian(clm, data, cdatas), freedoms)
     systems = limb_twists(jw, centre, closures, clm.limbs, internal)
-    d = _scale_matrix(np.array([characteristic_length(clm)]))
+    d = scale_matrix(np.array([characteristic_length(clm)]))
     counts, wrenches = [], []
     for system in systems:
         scaled = system.twists * d[:, :, None]

@@ -22,7 +22,7 @@ Two layouts are read:
   frame names), ``type`` (``6d`` rigid / ``3d`` spherical) and ``name_mot`` (actuated joints).
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -100,10 +100,10 @@ def read_spec(path, tree):
     if len(ext) > 1:
         raise ModelError(f"{path}: more than one <pm:parallel_manipulator> element")
     if ext:
-        return _read_pm(path, ext[0])
+        return with_task_sidecar(path, _read_pm(path, ext[0]))
     for yaml_path in (path.with_suffix(".yaml"), path.with_name("robot.yaml")):
         if yaml_path.exists():
-            return read_gepetto_yaml(yaml_path)
+            return with_task_sidecar(path, read_gepetto_yaml(yaml_path))
     raise ModelError(
         f"{path}: no closed-loop declaration (<pm:parallel_manipulator> in the file, or a "
         f"Gepetto {path.with_suffix('.yaml').name} beside it)"
@@ -207,8 +207,55 @@ def _read_pm(path, ext):
     )
 
 
-def _yaml_mapping(path):
-    """A Gepetto ``robot.yaml`` as a mapping, read by PyYAML."""
+def task_sidecar_path(path):
+    """``<stem>.pm.yaml`` beside the model: a task for a file that declares none."""
+    return Path(path).with_suffix(".pm.yaml")
+
+
+def with_task_sidecar(path, spec):
+    """``spec`` with the task of the sidecar :func:`task_sidecar_path` (if there is one):
+    ``platform`` (a link or frame), ``motion``, ``points`` (``name``, ``link``, ``xyz`` in m),
+    ``selection`` and an optional ``home`` pose. It completes a model that declares no
+    platform (a real file nobody here wrote, such as a Gepetto robot), never overrides one."""
+    sidecar = task_sidecar_path(path)
+    if not sidecar.exists():
+        return spec
+    if spec.platform is not None:
+        raise ModelError(f"{sidecar}: {path} already declares its platform; remove one of them")
+    data = _yaml_mapping(sidecar, "platform, motion, points")
+    for key in ("platform", "motion", "points"):
+        if key not in data:
+            raise ModelError(f"{sidecar}: the task needs {key!r}")
+    points = data["points"]
+    if not isinstance(points, list) or not points:
+        raise ModelError(f"{sidecar}: 'points' must be a list of {{name, link, xyz}}")
+    home = data.get("home")
+    if home is not None and (not isinstance(home, dict) or set(home) - set(POSE_COORDS)):
+        raise ModelError(f"{sidecar}: 'home' must map some of {', '.join(POSE_COORDS)} to numbers")
+    return replace(
+        spec,
+        platform=str(data["platform"]),
+        motion=str(data["motion"]),
+        points=tuple(_sidecar_point(sidecar, k, p) for k, p in enumerate(points)),
+        selection=None if data.get("selection") is None else str(data["selection"]),
+        home_pose=None if home is None else {c: float(home.get(c, 0.0)) for c in POSE_COORDS},
+    )
+
+
+def _sidecar_point(sidecar, k, point):
+    try:
+        xyz = tuple(float(v) for v in point["xyz"])
+        if len(xyz) != 3 or not np.all(np.isfinite(xyz)) or np.max(np.abs(xyz)) > MAX_SI:
+            raise ValueError
+        return PointSpec(str(point["name"]), str(point["link"]), xyz)
+    except (KeyError, TypeError, ValueError):
+        raise ModelError(
+            f"{sidecar}: points[{k}] = {point!r}: need name, link and xyz (three finite numbers, m)"
+        ) from None
+
+
+def _yaml_mapping(path, keys="closed_loop, type, name_mot"):
+    """A YAML file as a mapping, read by PyYAML."""
     try:
         data = yaml.safe_load(Path(path).read_text())
     except OSError as exc:
@@ -218,9 +265,7 @@ def _yaml_mapping(path):
         where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
         raise ModelError(f"{where}: malformed YAML: {getattr(exc, 'problem', exc)}") from None
     if not isinstance(data, dict):
-        raise ModelError(
-            f"{path}: expected a mapping (closed_loop, type, name_mot), got {type(data).__name__}"
-        )
+        raise ModelError(f"{path}: expected a mapping ({keys}), got {type(data).__name__}")
     return data
 
 

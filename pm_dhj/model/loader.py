@@ -537,9 +537,9 @@ def check_task_mobility(path, clm):
     where = f"{path}: at the home configuration"
     if fr.platform != motion.dof:
         raise ModelError(
-            f"{where} the loops leave the platform {clm.platform!r} {fr.platform} DoF "
-            f"(mobility {clm.mobility}, {fr.idle} idle) but the declared motion {motion.name} "
-            f"has {motion.dof}{_suggest(fr)}"
+            f"{path}: mobility at the home configuration is {clm.mobility} (the platform "
+            f"{clm.platform!r} has {fr.platform} DoF, {fr.idle} idle) but the declared motion "
+            f"{motion.name} has {motion.dof}{_suggest(fr)}"
         )
     independent = fr.twists[list(motion.independent)]
     if closure.rank(independent) < motion.dof:

@@ -25,7 +25,7 @@ from ..model.registry import make_engine
 from ..processes import Terminated, worker_init
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, check_count, check_pose_magnitudes
-from .grid import AXES, Grid, as_grid
+from .grid import Grid, as_grid, default_grid
 from .selection_study import study
 
 STATUS_SKIPPED = "skipped"
@@ -160,16 +160,26 @@ class SweepResult:
         return self.data[unit]["status"] == "ok"
 
 
-def _empty(grid, units, n_act, n_points):
+def model_grid(engine):
+    """The default :func:`~pm_dhj.study.grid.default_grid` of ``engine`` (SI)."""
+    scale = length_scale(engine.length_unit)
+    home = scale_poses(engine.home_pose, 1.0 / scale)
+    return default_grid(engine.motion, home, engine.size / scale)
+
+
+def _empty(grid, units, n_act, n_points, dof=None):
+    """NaN arrays over the grid; ``dof`` (default ``n_act``) freedoms: ``J_dh`` has ``dof``
+    singular values and ``G^T`` ``n_act + 6 - dof`` rows (redundant actuation: more)."""
     shape = grid.shape
+    dof = n_act if dof is None else dof
     data = {}
     for unit in units:
         data[unit] = {
             "status": np.full(shape, STATUS_SKIPPED, dtype=object),
             "pose": np.full(shape + (6,), np.nan),
             "q": np.full(shape + (n_act,), np.nan),
-            "sv_Jdh": np.full(shape + (n_act,), np.nan),
-            "GT": np.full(shape + (6, 6), np.nan),
+            "sv_Jdh": np.full(shape + (dof,), np.nan),
+            "GT": np.full(shape + (n_act + 6 - dof, 6), np.nan),
             "points": np.full(shape + (n_points, 3), np.nan),
             **{
                 k: np.full(shape, np.nan)
@@ -233,13 +243,14 @@ def sweep(
         On Ctrl-C the rows finished so far are kept (``interrupted=True``) and the exception
         is not propagated; callers decide what to do.
     """
-    grid, units = as_grid(grid), parse_units(units)
+    units = parse_units(units)
     spec = engine_recipe(model, engine, xacro_args, ra=ra, rb=rb, l=l, h=h)
     probe = _engine(spec, units[0])
+    grid = as_grid(grid, model_grid(probe))
     selection = selection_of(probe, selection)
     _check_inputs(probe, grid, units, selection)
     jobs = _check_jobs(jobs, grid.size // max(len(grid.ry), 1))
-    data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names))
+    data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names), probe.motion.dof)
     result = SweepResult(
         grid,
         tuple(units),
@@ -273,7 +284,7 @@ def _check_inputs(probe, grid, units, selection):
     large for memory, poses far outside the model."""
     check_selection(selection, len(probe.point_names), probe.motion)
     check_count(grid.size, MAX_POSES, "grid poses")
-    extremes = np.array([[0.0] + [np.abs(getattr(grid, a)).max() for a in AXES] + [0.0]])
+    extremes = np.abs(grid.poses().reshape(-1, 6)).max(axis=0)[None]
     check_pose_magnitudes(scale_poses(extremes, length_scale(units[0])), probe.size, units[0])
 
 
