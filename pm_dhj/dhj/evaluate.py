@@ -285,7 +285,10 @@ def check_dependent_coordinates(engine, pose, solved, given):
     for c in engine.motion.dependent_coords:
         k = POSE_COORDS.index(c)
         tol = 1e-8 * (1.0 if k >= 3 else engine.size)
-        if c in given and abs(solved[k] - pose[k]) > tol:
+        gap = solved[k] - pose[k]
+        if k >= 3:  # angles: rx = pi and rx = -pi are the same orientation
+            gap = (gap + np.pi) % (2 * np.pi) - np.pi
+        if c in given and abs(gap) > tol:
             raise UnreachablePoseError(
                 f"pose: {c} is dependent for motion {engine.motion.name}; the loops force "
                 f"{c}={solved[k]:.12g}, not {pose[k]:.12g} (leave it out)",
