@@ -45,8 +45,27 @@ def run(args):
         f"mobility: {info['mobility_check']} (nv {info['nv']} - rank of {info['constraint_rows']} "
         f"loop-constraint rows at the closed home configuration)"
     )
+    _print_topology(info["topology"])
     for w in info["warnings"]:
         print(f"warning: {w}")
+
+
+def _print_topology(topo):
+    if topo is None:
+        return
+    if topo["G_source"] == "screws":
+        for lb in topo["limbs"]:
+            inner = f", internal loops {', '.join(lb['internal_loops'])}" * bool(
+                lb["internal_loops"]
+            )
+            print(f"limb of {lb['actuated']}: closed by {lb['closure']}{inner}")
+    else:
+        print(
+            f"G^T from the loop constraints (screw-free): the limbs do not decompose "
+            f"({topo['not_decomposed_because']})"
+        )
+    if topo["form"] == "inverse":
+        print("J_dh: inverse form (redundant actuation)")
 
 
 def _run_arm(args):

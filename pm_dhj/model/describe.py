@@ -19,7 +19,15 @@ def mobility_verdict(clm, locked):
     """One sentence: the mobility against the declared motion, and what stays with the
     actuators locked."""
     if clm.motion is not None:
+        idle = clm.loop_freedoms.idle
         verdict = f"ok: mobility {clm.mobility} = {clm.motion.dof} DoF of {clm.motion.name}"
+        if idle:
+            verdict += f" + {idle} idle (joint motions that move neither platform nor actuator)"
+        if clm.n_actuated > clm.motion.dof:
+            verdict += (
+                f"; redundantly actuated ({clm.n_actuated} actuators for {clm.motion.dof} DoF)"
+            )
+        locked -= idle
         if locked:
             verdict += (
                 f"; the home configuration is a parallel singularity ({locked} DoF remain "
@@ -63,5 +71,29 @@ def describe(clm):
         "mobility_with_actuators_locked": locked,
         "mobility_check": mobility_verdict(clm, locked),
         "home_pose": clm.home_pose,
-        "warnings": list(clm.warnings),
+        "topology": topology(clm) if clm.motion is not None else None,
+        "warnings": list(dict.fromkeys(clm.warnings)),
+    }
+
+
+def topology(clm):
+    """How the generic path builds ``G^T`` for this model (README "Topologies"): the limbs of
+    the screw layer (joints, closure, internal loops) or why they do not decompose."""
+    model = clm.model
+    limbs = [
+        {
+            "actuated": lb.actuated,
+            "joints": [model.names[j] for j in lb.joint_ids],
+            "closure": lb.loop or "the platform's own tree joint",
+            "internal_loops": list(lb.internal_loops),
+        }
+        for lb in clm.limbs or ()
+    ]
+    return {
+        "G_source": clm.jacobian_source,
+        "limbs": limbs,
+        "not_decomposed_because": clm.limb_note,
+        "platform_dof": clm.loop_freedoms.platform,
+        "idle": clm.loop_freedoms.idle,
+        "form": "inverse" if clm.n_actuated > clm.motion.dof else "direct",
     }
