@@ -283,7 +283,7 @@ def _equality(root, clm, spec):
         if loop.kind != "spherical":
             raise ModelError(
                 f"{clm.path}: loop {loop.name!r} is {loop.kind}; the MJCF export takes "
-                "spherical loops"
+                "spherical loops (Pinocchio 4.1's MJCF reader makes no loop of a <weld>)"
             )
         first, second = loop.sides
         etree.SubElement(

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from ..errors import InputError
+from ..errors import InputError, ModelError
 from ..kinematics.analytic import (
     Delta,
     GoughStewart6UPS,
@@ -81,7 +81,10 @@ def generate(name, file_format="urdf", **geometry):
     with tempfile.TemporaryDirectory(prefix="pm_dhj-model-") as folder:
         urdf = Path(folder) / mechanism(name).urdf_name
         urdf.write_text(text)
-        return mjcf.mjcf_text(loader.load_urdf(urdf))
+        try:
+            return mjcf.mjcf_text(loader.load_urdf(urdf))
+        except ModelError as exc:
+            raise ModelError(str(exc).replace(str(urdf), f"mechanism {name!r}")) from None
 
 
 def mechanism(name):

@@ -112,15 +112,18 @@ def test_constraint_rows_annihilate_feasible_motion(name):
         assert np.abs(state.inverse_jacobian_t[0][model.n_actuated :] @ twist).max() < 1e-7
 
 
-def test_generic_forward_jacobian_matches_forward_closure(mechanism):
-    name, _, clm, _ = mechanism
-    pose = random_poses(name, np.random.default_rng(10), 1)[0]
+@pytest.mark.parametrize("unit", ["m", "mm"])
+def test_generic_forward_jacobian_matches_forward_closure(mechanism, unit):
+    name, _, clm_m, clm_mm = mechanism
+    clm = clm_m if unit == "m" else clm_mm
+    pose = random_poses(name, np.random.default_rng(10), 1)[0] * (MM if unit == "mm" else 1)
     ev = evaluate(clm, pose[None], clm.default_selection)
     q0, _ = close_at_pose(clm, pose, clm.q_home)
     h = 1e-6
     if clm.n_actuated > clm.motion.dof:  # redundant: actuator rates of the pose's rates
         for k in clm.motion.independent:
             step = h * np.eye(6)[k]
+            step = step * (MM if unit == "mm" else 1)
             ends = [close_at_pose(clm, pose + s * step, q0) for s in (1, -1)]
             dq = (ends[0][0] - ends[1][0])[clm.actuated_idx_q] / (2 * h)
             dp = (ends[0][1] - ends[1][1]) / (2 * h)
@@ -129,12 +132,11 @@ def test_generic_forward_jacobian_matches_forward_closure(mechanism):
             assert np.allclose(ev.GT[0][: clm.n_actuated] @ twist, dq, rtol=1e-5, atol=1e-6)
             assert np.allclose(ev.Ja[0] @ dq, twist, rtol=1e-5, atol=1e-6)
         return
+    steps = np.where(clm.length_q[clm.actuated_idx_q], h * MM[0] if unit == "mm" else h, h)
     for k in range(clm.n_actuated):
-        ends = [
-            close_at_actuators(clm, ev.state.q[0] + s * h * np.eye(clm.n_actuated)[k], q0)[1]
-            for s in (1, -1)
-        ]
-        dp = (ends[0] - ends[1]) / (2 * h)
+        step = steps[k] * np.eye(clm.n_actuated)[k]
+        ends = [close_at_actuators(clm, ev.state.q[0] + s * step, q0)[1] for s in (1, -1)]
+        dp = (ends[0] - ends[1]) / (2 * steps[k])
         mid = ev.state.pose[0]
         twist = np.r_[dp[:3], euler_rate_matrix(mid[3], mid[4]) @ dp[3:]]
         assert np.allclose(ev.Ja[0][:, k], twist, rtol=1e-5, atol=1e-6 * np.abs(ev.Ja[0]).max())
