@@ -71,6 +71,19 @@ def actuation_force_rows(force, a, scale):
     return np.concatenate([force, np.cross(a, force)], axis=-1) / scale[..., None]
 
 
+class RingLayout:
+    """Base joints ``A_i = rb e_r`` and platform joints ``a'_i = ra e_r`` at the same angles
+    :attr:`ring_angles` (rad): the layout of every symmetric closed form but the 6-UPS."""
+
+    ring_angles = np.radians([0.0, 120.0, 240.0])
+
+    def base_points(self):
+        return ring(self.rb, self.ring_angles)
+
+    def platform_points_local(self):
+        return ring(self.ra, self.ring_angles)
+
+
 def batched(points, n):
     """Fixed points (m, 3) repeated for a batch of n poses: (n, m, 3)."""
     return np.broadcast_to(points, (n,) + np.shape(points))

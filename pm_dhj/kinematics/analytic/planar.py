@@ -21,11 +21,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...conventions import MotionType
-from .base import AnalyticModel, actuation_force_rows, batched, platform_points, ring
+from .base import AnalyticModel, RingLayout, actuation_force_rows, batched, platform_points
 
 
 @dataclass(frozen=True)
-class _PlanarRRR(AnalyticModel):
+class _PlanarRRR(RingLayout, AnalyticModel):
     ra: float = 0.15
     rb: float = 0.5
     l1: float = 0.25
@@ -36,17 +36,11 @@ class _PlanarRRR(AnalyticModel):
     point_names: tuple = ("B1", "B2", "B3")
     default_selection: str = "x@1; y@2; x@3"
     length_unit: str = "m"
-    angles_deg = (90.0, 210.0, 330.0)
+    ring_angles = np.radians([90.0, 210.0, 330.0])
 
     @property
     def home_pose(self):
         return np.zeros(6)
-
-    def base_points(self):
-        return ring(self.rb, np.radians(self.angles_deg))
-
-    def platform_points_local(self):
-        return ring(self.ra, np.radians(self.angles_deg))
 
     def _elbows(self, b):
         """Actuated angles (N, m), elbows ``C_i`` (N, m, 3) and out-of-reach mask (N, m)."""
@@ -107,5 +101,5 @@ class Pm4RRR(_PlanarRRR):
     name: str = "planar 4-RRR, redundant (analytic)"
     n_actuated: int = 4
     point_names: tuple = ("B1", "B2", "B3", "B4")
-    angles_deg = (45.0, 135.0, 225.0, 315.0)
+    ring_angles = np.radians([45.0, 135.0, 225.0, 315.0])
     registry_name = "4-rrr"

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...conventions import MotionType
-from .base import AnalyticModel, batched, platform_points, ring, tangents
+from .base import AnalyticModel, RingLayout, batched, platform_points, ring, tangents
 
 _PHI = np.radians([0.0, 120.0, 240.0])
 
@@ -37,18 +37,12 @@ def _axes():
 
 
 @dataclass(frozen=True)
-class _Translational(AnalyticModel):
+class _Translational(RingLayout, AnalyticModel):
     motion: MotionType = MotionType.parse("TxTyTz")
     n_actuated: int = 3
     point_names: tuple = ("B1", "B2", "B3")
     default_selection: str = "x@(1,2,3); y@(1,2,3); z@(1,2,3)"
     length_unit: str = "m"
-
-    def base_points(self):
-        return ring(self.rb, _PHI)
-
-    def platform_points_local(self):
-        return ring(self.ra, _PHI)
 
     def _platform(self, pose):
         pose = pose.copy()

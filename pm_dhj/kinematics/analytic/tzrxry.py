@@ -19,9 +19,9 @@ import numpy as np
 from ...conventions import MotionType
 from .base import (
     AnalyticModel,
+    RingLayout,
     actuation_force_rows,
     platform_points,
-    ring,
     solve_planar_legs,
     tangents,
 )
@@ -40,7 +40,7 @@ def _constraint_rows(tangent, a):
 
 
 @dataclass(frozen=True)
-class _ThreeLegs(AnalyticModel):
+class _ThreeLegs(RingLayout, AnalyticModel):
     """What the 3-PRS and 3-RPS share: rings 120 deg apart, legs in the radial planes."""
 
     ra: float = 0.2
@@ -52,12 +52,6 @@ class _ThreeLegs(AnalyticModel):
     point_names: tuple = ("B1", "B2", "B3")
     default_selection: str = "z@1; z@2; z@3"
     length_unit: str = "m"
-
-    def base_points(self):
-        return ring(self.rb, _PHI)
-
-    def platform_points_local(self):
-        return ring(self.ra, _PHI)
 
     def _platform(self, pose):
         """Solved pose (parasitic x, y, rz) and ``a_i``, ``B_i``."""
