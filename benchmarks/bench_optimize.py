@@ -2,8 +2,9 @@
 
 Closed form over the paper's rotational workspace sampled with 2,025 poses (45 x 45, y 10 mm,
 z 150 mm), and the URDF path (each design generated, loaded and swept) over 500 poses.
-Targets: >= 30 designs/s on the closed form, >= 1 design/s on the URDF path (2 cores).
-Last line: ``designs_per_s=<float> pose_evals_per_s=<float>`` (closed form).
+Targets: >= 30 designs/s on the closed form, >= 1 design/s on the URDF path (2 cores: two worker
+processes, ``jobs=2``; one process measured in the same run as the baseline).
+Last line: ``designs_per_s=<float> pose_evals_per_s=<float>`` (closed form, 2 processes).
 """
 
 import argparse
@@ -22,10 +23,10 @@ def grid(side):
     return Grid(y=np.array([0.01]), z=np.array([0.15]), rx=axis, ry=axis)
 
 
-def rate(engine, side, budget):
+def rate(engine, side, budget, jobs=2):
     problem = DesignProblem("2pus-2prs", BOUNDS, grid(side), engine=engine)
     start = time.perf_counter()
-    result = optimize_design(problem, units="m", budget=budget, seed=1, progress=False)
+    result = optimize_design(problem, units="m", budget=budget, seed=1, progress=False, jobs=jobs)
     seconds = time.perf_counter() - start
     designs = result.best["m"]["evaluations"]
     return designs / seconds, designs * side * side / seconds
@@ -40,8 +41,13 @@ def main():
         f"URDF path: {urdf_designs:.2f} designs/s of 484 poses "
         f"({urdf_poses:,.0f} pose evaluations/s)"
     )
+    alone, _ = rate("analytic", 45, args.budget, jobs=1)
     designs, poses = rate("analytic", 45, args.budget)
-    print(f"closed form: {designs:.1f} designs/s of 2,025 poses ({poses:,.0f} pose evaluations/s)")
+    print(
+        f"closed form: {designs:.1f} designs/s of 2,025 poses with 2 processes "
+        f"({poses:,.0f} pose evaluations/s); 1 process {alone:.1f} designs/s "
+        f"(ratio {designs / alone:.2f})"
+    )
     print(f"designs_per_s={designs:.2f} pose_evals_per_s={poses:.0f}")
 
 

@@ -20,9 +20,11 @@ from .arm_options import (
 from .options import (
     add_engine_options,
     add_json_option,
+    add_limits_option,
     add_selection_option,
     add_unit_option,
     geometry_of,
+    limits_of,
     xacro_args_of,
 )
 
@@ -34,6 +36,7 @@ def add_parser(sub):
     add_pose_option(p)
     add_arm_options(p)
     add_selection_option(p)
+    add_limits_option(p)
     add_json_option(p)
     p.add_argument(
         "--allow-singular",
@@ -69,7 +72,13 @@ def run(args):
     if is_robot_name(args.model):
         return run_arm(args)
     engine, pose = engine_and_pose(args)
-    result = query(engine, pose=pose, selection=args.selection, allow_singular=args.allow_singular)
+    result = query(
+        engine,
+        pose=pose,
+        selection=args.selection,
+        allow_singular=args.allow_singular,
+        limits=limits_of(args),
+    )
     record = result.as_record(engine)
     if args.json:
         print_json(record)

@@ -1,5 +1,7 @@
 """CLI, ``pm-dhj optimize``: architecture parameters by a grid study or differential evolution."""
 
+import os
+
 from ..errors import InputError
 from ..io.atomic import output_folder
 from ..io.design_report import write_outputs
@@ -106,7 +108,16 @@ def add_parser(sub):
         "--limits",
         choices=("off", "on"),
         default="off",
-        help="joint limits: off (no limits are enforced yet; 'on' is refused)",
+        help="joint limits: on = with --engine generic, a required pose outside a joint limit "
+        "or cone of the design's URDF counts 0 like an unreachable one; off = ignored "
+        "(default; the closed forms carry no limits)",
+    )
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        help="with --method de/nsga2 and no --dask: local worker processes sharing every "
+        "generation (default 1; they die with this process)",
     )
     p.add_argument(
         "--dask",
@@ -120,8 +131,13 @@ def add_parser(sub):
 
 def run(args):
     output_folder(args.out)
-    if args.limits == "on":
-        raise InputError("--limits on: joint limits are not enforced yet; use --limits off")
+    if not 1 <= args.jobs <= 4 * (os.cpu_count() or 1):
+        raise InputError(f"--jobs {args.jobs}: give 1 to {4 * (os.cpu_count() or 1)} processes")
+    if args.limits == "on" and (args.method == "grid" or args.engine != "generic"):
+        raise InputError(
+            "--limits on: the closed forms carry no joint limits; use --method de/nsga2 with "
+            "--engine generic (the limits of each design's URDF), or --limits off"
+        )
     if args.method in ("de", "nsga2"):
         return run_de(args)
     if args.model not in MECHANISMS:
@@ -187,7 +203,13 @@ def run_de(args):
     objectives = check_objectives(args.objectives) if args.method == "nsga2" else None
     objective = objectives[0] if objectives else args.objective
     problem = DesignProblem(
-        args.model, parse_params(args.param), grid, objective, args.selection, args.engine
+        args.model,
+        parse_params(args.param),
+        grid,
+        objective,
+        args.selection,
+        args.engine,
+        args.limits == "on",
     )
     check_problem(problem)
     log = DesignLog(args.out, problem.names)
@@ -205,10 +227,19 @@ def run_de(args):
                 chunks,
                 not args.no_progress,
                 log,
+                args.jobs,
             )
         else:
             result = optimize_design(
-                problem, units, args.budget, args.seed, client, chunks, not args.no_progress, log
+                problem,
+                units,
+                args.budget,
+                args.seed,
+                client,
+                chunks,
+                not args.no_progress,
+                log,
+                args.jobs,
             )
     finally:
         if client is not None:

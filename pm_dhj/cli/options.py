@@ -103,6 +103,21 @@ def add_selection_option(parser, extra=""):
     )
 
 
+def add_limits_option(parser, default="on"):
+    parser.add_argument(
+        "--limits",
+        choices=("on", "off"),
+        default=default,
+        help="joint limits: on = a pose outside a URDF <limit> (revolute, prismatic) or a "
+        f"<pm:cone> gets the status 'limit'; off = ignored (default {default})",
+    )
+
+
+def limits_of(args):
+    """``--limits`` as a bool (True where it is not an option of the command)."""
+    return getattr(args, "limits", "on") == "on"
+
+
 def add_json_option(parser):
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
 

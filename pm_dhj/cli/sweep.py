@@ -15,9 +15,11 @@ from ..viz.scenes import sweep_scene
 from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
 from .options import (
     add_engine_options,
+    add_limits_option,
     add_progress_option,
     add_selection_option,
     add_units_option,
+    limits_of,
     xacro_args_of,
 )
 from .show import check_html, deliver
@@ -31,6 +33,7 @@ def add_parser(sub):
     add_sweep_grid_options(p)
     add_units_option(p)
     add_selection_option(p, "; 'all' studies every valid square selection")
+    add_limits_option(p)
     add_arm_options(p)
     p.add_argument(
         "--joint",
@@ -206,6 +209,7 @@ def run(args):
         not args.no_progress,
         study,
         xacro_args=xacro_args_of(args),
+        limits=limits_of(args),
     )
     _print_summary(write_outputs(result, args.out), result, args.out)
     if args.meshcat and not result.interrupted:

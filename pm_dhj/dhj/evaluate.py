@@ -28,6 +28,7 @@ from .indices import (
 from .selection import characteristic_length, compile_selection
 
 STATUS_CONSTRAINT_SINGULAR = "constraint-singular"
+STATUS_LIMIT = "limit"
 STATUS_OK, STATUS_UNREACHABLE, STATUS_SINGULAR, STATUS_BAD_SELECTION = (
     "ok",
     "unreachable",
@@ -41,7 +42,8 @@ class Evaluation:
     """Every matrix and index at a batch of N poses, in the engine's length unit.
 
     Matrices refer the twist to the platform centre in world axes. ``status`` is one of
-    ``ok``, ``unreachable``, ``singular`` (``G^T`` or ``J_dh`` singular: type II) or
+    ``ok``, ``unreachable``, ``limit`` (the loops close but a joint limit or cone is
+    violated), ``constraint-singular``, ``singular`` (``G^T`` or ``J_dh`` singular: type II) or
     ``invalid-selection``; ``problems`` says why in words.
     """
 
@@ -192,7 +194,7 @@ def selection_of(engine, selection=None):
     return chosen
 
 
-def evaluate(engine, poses, selection=None, allow_singular=False):
+def evaluate(engine, poses, selection=None, allow_singular=False, limits=True):
     """Evaluate ``engine`` at ``poses`` with an extended selection spec (default: the model's).
 
     Parameters
@@ -203,6 +205,9 @@ def evaluate(engine, poses, selection=None, allow_singular=False):
     selection : str, optional
 
     Never raises for a bad pose: unreachable or singular poses are marked in ``status``.
+    ``limits``: a pose outside the model's joint limits or cones gets the status ``limit``
+    (False: they are ignored).
+
     Raises :class:`~pm_dhj.errors.SelectionError` only for a malformed spec or one with the
     wrong number of rows, :class:`~pm_dhj.errors.InputError` for poses that are not (N, 6)
     finite numbers.
@@ -210,10 +215,12 @@ def evaluate(engine, poses, selection=None, allow_singular=False):
     selection = selection_of(engine, selection)
     poses = check_pose_magnitudes(check_poses(poses), engine.size, engine.length_unit)
     state = engine.evaluate(poses)
-    return evaluate_state(state, engine.n_actuated, engine.motion, selection, allow_singular)
+    return evaluate_state(
+        state, engine.n_actuated, engine.motion, selection, allow_singular, limits
+    )
 
 
-def query(engine, pose=None, actuated=None, selection=None, allow_singular=False):
+def query(engine, pose=None, actuated=None, selection=None, allow_singular=False, limits=True):
     """``J_dh`` (and ``G``, ``J_a``, indices) at one configuration -> :class:`PoseJacobians`.
 
     Parameters
@@ -236,7 +243,7 @@ def query(engine, pose=None, actuated=None, selection=None, allow_singular=False
         pose, given = engine.pose_from_actuators(actuated), ()
     else:
         pose, given = _pose_and_given(pose)
-    ev = evaluate(engine, pose[None], selection, allow_singular)
+    ev = evaluate(engine, pose[None], selection, allow_singular, limits)
     ev.require_reachable()
     check_dependent_coordinates(engine, pose, ev.state.pose[0], given)
     require_valid_selection(ev, "pose")
@@ -296,8 +303,10 @@ def check_dependent_coordinates(engine, pose, solved, given):
             )
 
 
-def evaluate_state(state, n_actuated, motion, selection, allow_singular=False):
+def evaluate_state(state, n_actuated, motion, selection, allow_singular=False, limits=True):
     """The common part of :func:`evaluate` from an engine's :class:`KinematicState`."""
+    if not limits:
+        state = replace(state, limits=None)
     state = _mark_non_finite(state)
     reach = state.reachable
     gt = np.where(
@@ -390,15 +399,24 @@ def _status(state, compiled, singular, allow_singular):
     bad_sel = ~compiled.valid & ~np.asarray(allow_singular, dtype=bool)
     rank_changed = state.constraint_singular
     rank_changed = np.zeros(len(bad_sel), bool) if rank_changed is None else rank_changed
+    limit = [""] * len(bad_sel) if state.limits is None else state.limits
+    outside = np.array([bool(t) for t in limit], dtype=bool)
     status = np.select(
-        [~state.reachable, rank_changed, bad_sel, singular],
-        [STATUS_UNREACHABLE, STATUS_CONSTRAINT_SINGULAR, STATUS_BAD_SELECTION, STATUS_SINGULAR],
+        [~state.reachable, outside, rank_changed, bad_sel, singular],
+        [
+            STATUS_UNREACHABLE,
+            STATUS_LIMIT,
+            STATUS_CONSTRAINT_SINGULAR,
+            STATUS_BAD_SELECTION,
+            STATUS_SINGULAR,
+        ],
         STATUS_OK,
     )
     problems = [
         state.problems[i]
         if not state.reachable[i]
-        else (CONSTRAINT_SINGULAR_PROBLEM if rank_changed[i] else "")
+        else limit[i]
+        or (CONSTRAINT_SINGULAR_PROBLEM if rank_changed[i] else "")
         or compiled.problems[i]
         or ("singular: G^T or J_dh loses rank (parallel singularity)" if singular[i] else "")
         for i in range(len(status))

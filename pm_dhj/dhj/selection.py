@@ -87,6 +87,10 @@ def virtual_point_weights(points, term, dependent):
 def _minimum_norm_solution(system, rhs):
     """``pinv(A) b`` batched; via the normal equations ``A^T (A A^T)^-1 b`` where ``A A^T`` is
     well conditioned (fast), via the pseudo-inverse elsewhere (e.g. coincident offsets)."""
+    # rows that vanish at every pose (a dependent column the term's direction never sees)
+    # constrain nothing: dropped, so that the normal equations stay regular
+    keep = np.any(np.abs(system) > 0.0, axis=(0, 2))
+    system, rhs = system[:, keep], rhs[:, keep]
     gram = system @ np.swapaxes(system, -1, -2)
     eig = np.linalg.eigvalsh(gram)
     regular = eig[:, 0] > 1e-10 * np.maximum(eig[:, -1], 1e-300)

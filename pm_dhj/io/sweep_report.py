@@ -23,6 +23,7 @@ SUMMARY_NAME, REPORT_NAME = "summary.json", "report.md"
 STATUS_COLORS = {
     "singular": ("#ff00ff", "singular"),
     "unreachable": ("#c8c8c8", "unreachable"),
+    "limit": ("#17becf", "outside joint limits"),
     "invalid-selection": ("#ffa500", "selection invalid"),
     "constraint-singular": ("#8c564b", "constraint-singular"),
     "error": ("#d62728", "error"),
@@ -59,12 +60,16 @@ def summarize(result):
             "n_ok": int(ok.sum()),
             "share_singular": float((status == "singular").sum() / n),
             "share_unreachable": float((status == "unreachable").sum() / n),
+            "share_limit": float((status == "limit").sum() / n),
             "share_invalid_selection": float((status == "invalid-selection").sum() / n),
             "cond_G": _stats(d["cond_G"][ok]),
             "cond_Jdh": _stats(d["cond_Jdh"][ok]),
             "cond_fro_Jdh": _stats(d["cond_fro_Jdh"][ok]),
             "lci": _stats(d["lci"][ok]),
-            "gci": global_conditioning_index(d["lci"], computed & (status != "unreachable")),
+            # over the feasible workspace: poses that close within the joint limits
+            "gci": global_conditioning_index(
+                d["lci"], computed & (status != "unreachable") & (status != "limit")
+            ),
         }
     out = {
         "model": result.model,
@@ -393,7 +398,8 @@ def report_markdown(summary, files):
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in files if f.endswith(".png")]
     lines += [
         "",
-        "Magenta: singular poses (G^T or J_dh loses rank); grey: unreachable; orange: selection "
+        "Magenta: singular poses (G^T or J_dh loses rank); grey: unreachable; cyan: outside "
+        "the joint limits; orange: selection "
         "invalid; red: error; light blue: skipped (not computed). Maps show the first y and the "
         "middle z slice (z does not change any Jacobian); both cond(G) maps share one colour "
         "scale.",

@@ -45,9 +45,14 @@ class PoseClosure:
         self.clm = clm
         model = clm.model
         self.platform_joint = model.frames[clm.platform_frame].parentJoint
+        cones = [j for cone in clm.cones for j in (cone.joint1, cone.joint2)]
         self.joints = tuple(
             dict.fromkeys(
-                [self.platform_joint, *(model.frames[f].parentJoint for f in clm.point_frames)]
+                [
+                    self.platform_joint,
+                    *(model.frames[f].parentJoint for f in clm.point_frames),
+                    *cones,
+                ]
             )
         )
         self.frame = model.frames[clm.platform_frame].placement

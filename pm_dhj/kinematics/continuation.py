@@ -18,6 +18,7 @@ from . import loop_jacobian
 from .batched import PoseClosure
 from .closure import unclosed_error
 from .engine import KinematicState
+from .limits import limit_problems
 from .screws import (
     characteristic_length,
     internal_loops,
@@ -157,7 +158,21 @@ class _Walk:
             self.problems,
             self.q,
             constraint_singular=rank_changed,
+            limits=self._limits(),
         )
+
+    def _limits(self):
+        """Per pose, the joint limit or cone its solved configuration violates ("" if none)."""
+        clm, reach = self.problem.clm, self.reachable
+        out = [""] * len(self.poses)
+        if not reach.any() or not (clm.joint_limits or clm.cones):
+            return out
+        rot = self.kin[1][reach]
+        joints = self.problem.joints
+        found = limit_problems(clm, self.q[reach], lambda j: rot[:, joints.index(j)])
+        for i, text in zip(np.flatnonzero(reach), found):
+            out[i] = text
+        return out
 
 
 def _kinematics(clm, solution):

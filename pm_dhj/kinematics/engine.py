@@ -43,6 +43,8 @@ class KinematicState:
         pose or to warm-start a later call.
     constraint_singular : bool array (N,), optional
         True where the constraint wrench system changes rank (URDF engine).
+    limits : list of str, optional
+        Per pose, the joint limit or cone it violates ("" where none; None: no limits known).
     """
 
     pose: np.ndarray
@@ -53,6 +55,7 @@ class KinematicState:
     problems: list
     configurations: Optional[np.ndarray] = None
     constraint_singular: Optional[np.ndarray] = None
+    limits: Optional[list] = None
 
 
 @dataclass(frozen=True)

@@ -63,6 +63,20 @@ class PointSpec:
 
 
 @dataclass(frozen=True)
+class ConeSpec:
+    """A cone limit of a spherical or universal joint: the angle between ``along`` (in
+    ``link1``'s frame, e.g. the rod) and ``axis`` (in ``link2``'s, e.g. the platform normal)
+    stays within ``half_angle`` (rad)."""
+
+    name: str
+    link1: str
+    along: tuple
+    link2: str
+    axis: tuple
+    half_angle: float
+
+
+@dataclass(frozen=True)
 class ClosedLoopSpec:
     """Everything a URDF tree lacks to be a parallel manipulator."""
 
@@ -75,6 +89,7 @@ class ClosedLoopSpec:
     selection: str = None
     home_pose: dict = None
     home_joints: dict = field(default_factory=dict)
+    cones: tuple = ()
 
 
 def read_urdf_tree(path):
@@ -168,6 +183,35 @@ def _read_loop(path, element):
     return LoopSpec(name, kind, tuple(_side(path, s) for s in sides))
 
 
+def _read_cone(path, element):
+    """``<pm:cone name= link1= along= link2= axis= half_angle=>`` (half-angle in rad, or with
+    a ``deg`` suffix) -> :class:`ConeSpec`."""
+    name = _required(path, element, "name")
+    text = _required(path, element, "half_angle").strip()
+    try:
+        half = np.radians(float(text[:-3])) if text.endswith("deg") else float(text)
+    except ValueError:
+        half = np.nan
+    if not 0.0 < half <= np.pi:
+        raise ModelError(
+            f"{_where(path, element)} {name!r}: half_angle={text!r} is not an angle in (0, 180deg]"
+        )
+    vectors = []
+    for key in ("along", "axis"):
+        v = np.array(_floats(path, element, key, 3, (0.0, 0.0, 1.0)))
+        if not np.linalg.norm(v) > 0:
+            raise ModelError(f"{_where(path, element)} {name!r}: {key} is the zero vector")
+        vectors.append(tuple(v / np.linalg.norm(v)))
+    return ConeSpec(
+        name,
+        _required(path, element, "link1"),
+        vectors[0],
+        _required(path, element, "link2"),
+        vectors[1],
+        float(half),
+    )
+
+
 def _read_home(path, ext):
     home = ext.find(f"{{{NS}}}home")
     if home is None:
@@ -194,7 +238,9 @@ def _read_pm(path, ext):
         for e in ext.findall(f"{{{NS}}}point")
     )
     home_pose, home_joints = _read_home(path, ext)
+    cones = tuple(_read_cone(path, e) for e in ext.findall(f"{{{NS}}}cone"))
     return ClosedLoopSpec(
+        cones=cones,
         source=str(path),
         loops=loops,
         actuated=actuated,

@@ -23,6 +23,7 @@ from ..errors import ClosureError, InputError, ModelError, UnreachablePoseError
 from ..kinematics import closure
 from ..kinematics.continuation import evaluate_poses
 from ..kinematics.limbs import decompose
+from ..kinematics.limits import resolve_cones, urdf_joint_limits
 from ..kinematics.loop_jacobian import control_ranks, home_freedoms, perturbed_configurations
 from ..kinematics.screws import screw_reference
 from ..units import length_scale
@@ -114,6 +115,10 @@ class ClosedLoopModel:
     """The limbs of the screw layer; None where the mechanism does not decompose (then
     ``limb_note`` says why and ``G^T`` comes from the screw-free ``J_a``)."""
     limb_note: str = None
+    joint_limits: list = field(default_factory=list)
+    """:class:`~pm_dhj.kinematics.limits.JointLimit` of the URDF's bounded joints."""
+    cones: list = field(default_factory=list)
+    """:class:`~pm_dhj.kinematics.limits.Cone` limits of spherical and universal joints."""
     warnings: list = field(default_factory=list)
     xacro_args: dict = None
 
@@ -277,9 +282,11 @@ def load_urdf(path, length_unit="m"):
     if scale != 1.0:
         _scale_model(model, scale)
     loops, cms = _constraints(path, model, spec, scale)
-    return _assemble(
+    clm = _assemble(
         path, length_unit, model, spec, (loops, cms), visual, warnings + visual_warnings
     )
+    clm.joint_limits = urdf_joint_limits(tree, model, length_q_mask(model))
+    return clm
 
 
 def _assemble(path, length_unit, model, spec, loops, visual, warnings, q_start=None):
@@ -300,6 +307,7 @@ def _assemble(path, length_unit, model, spec, loops, visual, warnings, q_start=N
         warnings=warnings,
     )
     scale = length_scale(length_unit)
+    clm.cones = resolve_cones(path, model, spec.cones, frame_id_of)
     _describe_task(path, clm, spec, scale)
     _home_and_mobility(path, clm, spec, scale, q_start)
     return clm

@@ -10,6 +10,9 @@ Designs are evaluated a generation at a time (``vectorized`` DE with deferred up
 this process or on a Dask cluster; the numbers are the same either way, for the same seed.
 """
 
+import contextlib
+import multiprocessing
+import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +26,7 @@ from ..dhj.evaluate import evaluate
 from ..errors import InputError, PmDhjError
 from ..model.loader import load
 from ..model.registry import mechanism as find_mechanism
+from ..processes import worker_init
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, MAX_SI, check_count
 from .grid import as_grid
@@ -50,6 +54,8 @@ class DesignProblem:
     objective: str = "gci_Jdh"
     selection: str = None
     engine: str = "analytic"
+    limits: bool = False
+    """Poses outside the URDF's joint limits or cones count 0 (generic engine only)."""
 
     @property
     def names(self):
@@ -122,7 +128,7 @@ def evaluate_design(problem, values, unit, folder):
     try:
         engine = design_engine(problem, params, unit, folder)
         poses = scale_poses(as_grid(problem.grid).poses().reshape(-1, 6), length_scale(unit))
-        ev = evaluate(engine, poses, problem.selection)
+        ev = evaluate(engine, poses, problem.selection, limits=problem.limits)
     except PmDhjError as exc:
         return 0.0, f"invalid: {exc}", dict.fromkeys(OBJECTIVES, 0.0)
     scores = design_scores(ev)
@@ -135,7 +141,17 @@ def evaluate_chunk(problem, designs, unit):
         return [evaluate_design(problem, d, unit, folder) for d in designs]
 
 
-def _generation_evaluator(problem, unit, client, chunks):
+def _generation_evaluator(problem, unit, client, chunks, pool=None):
+    """``designs (S, P) -> [(objective, status, scores)]``: in this process, on a local process
+    pool (``pool``, ``chunks`` parts) or on a Dask cluster (``client``)."""
+    if pool is not None:
+
+        def on_pool(designs):
+            parts = [p for p in np.array_split(designs, chunks) if len(p)]
+            jobs = [(problem, part, unit) for part in parts]
+            return [item for part in pool.starmap(evaluate_chunk, jobs) for item in part]
+
+        return on_pool
     if client is None:
         return lambda designs: evaluate_chunk(problem, designs, unit)
 
@@ -193,8 +209,13 @@ def optimize_design(
     chunks=2,
     progress=True,
     on_design=None,
+    jobs=1,
 ):
     """Differential evolution of ``problem`` in every unit (the same seed in each).
+
+    ``jobs`` > 1 shares every generation among that many local worker processes (they die
+    with this one); ``client`` (Dask) instead sends it to a cluster. Either gives the numbers
+    of the in-process run: the designs of a generation are fixed before it is evaluated.
 
     ``on_design(unit, k, params, objective, status, scores)`` is called for every design as
     soon as it is evaluated (``scores``: every objective of :data:`OBJECTIVES`), so that
@@ -203,44 +224,67 @@ def optimize_design(
     problem, units = check_problem(problem), parse_units(units)
     check_budget(budget)
     result = OptimizationResult(problem, units)
-    bounds = [problem.bounds[n] for n in problem.names]
-    popsize, generations = population_plan(int(budget), len(bounds))
-    for unit in units:
-        result.history[unit] = []
-        run = _generation_evaluator(problem, unit, client, chunks)
-        with tqdm(
-            total=int(budget),
-            desc=f"optimize [{unit}]",
-            unit="design",
-            disable=not progress,
-            leave=False,
-        ) as bar:
-
-            def objective(x, unit=unit, run=run, bar=bar):
-                designs = np.atleast_2d(np.asarray(x, dtype=float).T)
-                history = result.history[unit]
-                scored = evaluate_generation(problem, designs, run, history, bar, on_design, unit)
-                bar.set_postfix(best=f"{max(h[1] for h in history):.5g}")
-                return -np.array([s[0] for s in scored])
-
-            found = differential_evolution(
-                objective,
-                bounds,
-                popsize=popsize,
-                maxiter=generations,
-                rng=np.random.default_rng(seed),
-                polish=False,
-                vectorized=True,
-                updating="deferred",
-                tol=0.0,
-            )
-        params = dict(zip(problem.names, np.asarray(found.x, dtype=float).tolist()))
-        result.best[unit] = {
-            "params": params,
-            "objective": float(-found.fun),
-            "evaluations": len(result.history[unit]),
-        }
+    plan = population_plan(int(budget), len(problem.names))
+    with local_pool(jobs, client) as pool:
+        for unit in units:
+            run = _generation_evaluator(problem, unit, client, jobs if pool else chunks, pool)
+            with tqdm(
+                total=int(budget),
+                desc=f"optimize [{unit}]",
+                unit="design",
+                disable=not progress,
+                leave=False,
+            ) as bar:
+                result.best[unit] = _evolve(problem, unit, result, plan, seed, run, bar, on_design)
     return result
+
+
+@contextlib.contextmanager
+def local_pool(jobs, client=None):
+    """A pool of ``jobs`` worker processes that die with this one (None for 1 job or Dask)."""
+    if client is not None or jobs <= 1:
+        yield None
+        return
+    pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(),))
+    try:
+        yield pool
+    except BaseException:
+        pool.terminate()
+        raise
+    else:
+        pool.close()
+    finally:
+        pool.join()
+
+
+def _evolve(problem, unit, result, plan, seed, run, bar, on_design):
+    """One unit's SciPy differential evolution (vectorized, deferred updating): its best."""
+    popsize, generations = plan
+    result.history[unit] = []
+
+    def objective(x):
+        designs = np.atleast_2d(np.asarray(x, dtype=float).T)
+        history = result.history[unit]
+        scored = evaluate_generation(problem, designs, run, history, bar, on_design, unit)
+        bar.set_postfix(best=f"{max(h[1] for h in history):.5g}")
+        return -np.array([s[0] for s in scored])
+
+    found = differential_evolution(
+        objective,
+        [problem.bounds[n] for n in problem.names],
+        popsize=popsize,
+        maxiter=generations,
+        rng=np.random.default_rng(seed),
+        polish=False,
+        vectorized=True,
+        updating="deferred",
+        tol=0.0,
+    )
+    return {
+        "params": dict(zip(problem.names, np.asarray(found.x, dtype=float).tolist())),
+        "objective": float(-found.fun),
+        "evaluations": len(result.history[unit]),
+    }
 
 
 def dask_client(address, workers=2):

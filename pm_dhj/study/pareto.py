@@ -19,6 +19,7 @@ from .optimize import (
     check_budget,
     check_problem,
     evaluate_generation,
+    local_pool,
 )
 
 MIN_BUDGET = 8
@@ -60,42 +61,46 @@ def pareto_design(
     chunks=2,
     progress=True,
     on_design=None,
+    jobs=1,
 ):
     """NSGA-II (pymoo) on ``objectives`` of ``problem`` in every unit, the same seed in each.
 
     At most ``budget`` designs a unit (the population is a fifth of it, 4 to 40). Returns a
     :class:`ParetoResult`; ``on_design`` as for :func:`~pm_dhj.study.optimize.optimize_design`.
     """
-    from pymoo.algorithms.moo.nsga2 import NSGA2  # heavy (0.6 s): imported on demand
-    from pymoo.optimize import minimize
-    from pymoo.termination import get_termination
-
     objectives = check_objectives(objectives)
     problem = check_problem(problem)
     units = parse_units(units)
     budget = check_budget(budget, low=MIN_BUDGET)
     result = ParetoResult(problem, objectives, units)
     pop = int(np.clip(budget // 5, 4, 40))
-    for unit in units:
-        result.history[unit] = []
-        run = _generation_evaluator(problem, unit, client, chunks)
-        with tqdm(
-            total=int(budget),
-            desc=f"nsga2 [{unit}]",
-            unit="design",
-            disable=not progress,
-            leave=False,
-        ) as bar:
-            task = _pymoo_problem(problem, objectives, unit, run, result, bar, on_design)
-            found = minimize(
-                task,
-                NSGA2(pop_size=pop),
-                get_termination("n_eval", int(budget)),
-                seed=int(seed),
-                verbose=False,
-            )
-        result.front[unit] = _front(problem, objectives, found)
+    with local_pool(jobs, client) as pool:
+        for unit in units:
+            run = _generation_evaluator(problem, unit, client, jobs if pool else chunks, pool)
+            _nsga2(problem, objectives, unit, result, (pop, budget, seed), run, progress, on_design)
     return result
+
+
+def _nsga2(problem, objectives, unit, result, plan, run, progress, on_design):
+    """One unit's pymoo NSGA-II: its Pareto front into ``result.front[unit]``."""
+    from pymoo.algorithms.moo.nsga2 import NSGA2  # heavy (0.6 s): imported on demand
+    from pymoo.optimize import minimize
+    from pymoo.termination import get_termination
+
+    pop, budget, seed = plan
+    result.history[unit] = []
+    with tqdm(
+        total=int(budget), desc=f"nsga2 [{unit}]", unit="design", disable=not progress, leave=False
+    ) as bar:
+        task = _pymoo_problem(problem, objectives, unit, run, result, bar, on_design)
+        found = minimize(
+            task,
+            NSGA2(pop_size=pop),
+            get_termination("n_eval", int(budget)),
+            seed=int(seed),
+            verbose=False,
+        )
+    result.front[unit] = _front(problem, objectives, found)
 
 
 def _pymoo_problem(problem, objectives, unit, run, result, bar, on_design):

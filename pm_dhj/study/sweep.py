@@ -51,9 +51,11 @@ def engine_recipe(model=None, engine="generic", xacro_args=None, **geometry):
     )
 
 
-def _row_result(engine, poses_si, unit, selection, segments=None):
+def _row_result(engine, poses_si, unit, task, segments=None):
+    """One batch of poses; ``task`` = (selection spec, enforce joint limits)."""
+    selection, limits = task
     state = engine.evaluate(scale_poses(poses_si, length_scale(unit)), segments=segments)
-    ev = evaluate_state(state, engine.n_actuated, engine.motion, selection)
+    ev = evaluate_state(state, engine.n_actuated, engine.motion, selection, limits=limits)
     return {
         "status": ev.status,
         "problems": ev.problems,
@@ -216,6 +218,7 @@ def sweep(
     l=None,
     h=None,
     xacro_args=None,
+    limits=True,
 ):
     """Sweep ``grid`` (default: the paper's Table 1) with the model in each of ``units``.
 
@@ -230,6 +233,8 @@ def sweep(
     units : tuple of "m" / "mm", or a text such as "m,mm"
     xacro_args : dict, optional
         With a ``.xacro`` model: its ``<xacro:arg>`` values (name -> value).
+    limits : bool
+        Poses outside the joint limits or cones get the status ``limit`` (default True).
     selection : str, optional
         Extended selection spec; default the model's declared one.
     jobs : int
@@ -267,7 +272,7 @@ def sweep(
         total=len(rows) * len(units), unit="row", desc="sweep", disable=not progress, leave=False
     )
     try:
-        for index, unit, row in _run_rows(spec, units, selection, rows, jobs):
+        for index, unit, row in _run_rows(spec, units, (selection, limits), rows, jobs):
             _store(data, problems, index, unit, row)
             bar.update(1)
     except KeyboardInterrupt as exc:

@@ -48,6 +48,7 @@ from ..processes import pid_alive
 COLORMAP = "viridis"
 SINGULAR_RGB = (1.0, 0.0, 1.0)
 UNREACHABLE_RGB = (0.6, 0.6, 0.6)
+LIMIT_RGB = (0.09, 0.745, 0.812)  # #17becf, as in the sweep maps
 INDICATOR = "pm_dhj/platform_indicator"
 SERVER_START_TIMEOUT_S = 20.0
 ZMQ_TIMEOUT_MS = 5000
@@ -74,9 +75,12 @@ class ColorScale:
         return float(np.clip(t, 0.0, 1.0))
 
     def rgb(self, cond, status="ok"):
-        """RGB in [0, 1] for a condition number (magenta if singular, grey if unreachable)."""
+        """RGB in [0, 1] for a condition number (magenta if singular, cyan outside the joint
+        limits, grey if unreachable)."""
         if status == "singular" or (status == "ok" and not np.isfinite(cond)):
             return SINGULAR_RGB
+        if status == "limit":
+            return LIMIT_RGB
         if status != "ok":
             return UNREACHABLE_RGB
         return tuple(float(c) for c in matplotlib.colormaps[COLORMAP](self.position(cond))[:3])
@@ -149,8 +153,8 @@ def legend_html(scale, title, value=None, status="ok", note="", frame_values=Non
         shown = f'<div>{html.escape(title)} at this frame = <b id="pm-frame-value">-</b></div>'
     if value is not None:
         text = (
-            "singular"
-            if status == "singular"
+            status
+            if status in ("singular", "limit")
             else ("unreachable" if status != "ok" else f"{value:.4g}")
         )
         swatch = "#%02x%02x%02x" % tuple(int(round(255 * c)) for c in scale.rgb(value, status))
@@ -168,6 +172,7 @@ def legend_html(scale, title, value=None, status="ok", note="", frame_values=Non
   <div style="display:flex;justify-content:space-between"><span>{scale.low:g}</span>
     <span>log scale</span><span>{scale.high:g}</span></div>
   <div style="margin-top:4px"><span style="color:#ff00ff">&#9632;</span> singular
+    &nbsp;<span style="color:#17becf">&#9632;</span> outside limits
     &nbsp;<span style="color:#999">&#9632;</span> unreachable</div>
   <div style="margin-top:4px;color:#444">{html.escape(note)}</div>
 </div>""" + (frame_value_script(frame_values, fps) if frame_values is not None else "")

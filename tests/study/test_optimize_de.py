@@ -118,6 +118,27 @@ def test_a_dask_local_cluster_gives_identical_numbers(tmp_path):
     assert (serial / "designs.csv").read_text() == (dask / "designs.csv").read_text()
 
 
+def test_local_worker_processes_give_identical_numbers(tmp_path):
+    problem = DesignProblem("2pus-2prs", {"l": (0.25, 0.5), "ra": (0.15, 0.25)}, GRID)
+    alone = optimize_design(problem, units="m", budget=30, seed=2, progress=False)
+    shared = optimize_design(problem, units="m", budget=30, seed=2, progress=False, jobs=2)
+    assert alone.history["m"] == shared.history["m"] and alone.best == shared.best
+    assert run(*CONTRACT, "--jobs", "0", "--out", str(tmp_path / "x"), cwd=tmp_path).returncode
+
+
+def test_limits_on_counts_poses_outside_the_urdf_limits_as_zero(tmp_path):
+    problem = DesignProblem(
+        "2pus-2prs", {"l": (0.6, 0.75)}, GRID, engine="generic", limits=True
+    )
+    free = DesignProblem("2pus-2prs", {"l": (0.6, 0.75)}, GRID, engine="generic")
+    from pm_dhj.study.optimize import evaluate_design
+
+    limited = evaluate_design(problem, [0.7], "m", tmp_path)
+    unlimited = evaluate_design(free, [0.7], "m", tmp_path)
+    assert limited[2]["share"] <= unlimited[2]["share"]  # the generated limits are generous
+    assert limited[2]["gci_Jdh"] == pytest.approx(unlimited[2]["gci_Jdh"])
+
+
 def test_every_design_reaches_the_partial_log_before_an_interruption(tmp_path):
     problem = DesignProblem("2pus-2prs", {"l": (0.25, 0.5)}, GRID)
     log = DesignLog(tmp_path, problem.names)
@@ -144,7 +165,7 @@ def test_every_design_reaches_the_partial_log_before_an_interruption(tmp_path):
         (["--param", "q=1:2"], "--param q: no design parameter of 2pus-2prs"),
         (["--param", "l=-1:2"], "--param l: need 0 < LOW < HIGH"),
         (["--budget", "0"], "--budget 0"),
-        (["--limits", "on"], "--limits on: joint limits are not enforced yet"),
+        (["--limits", "on"], "--limits on: the closed forms carry no joint limits"),
         (["--dask", "local:x"], "--dask 'local:x': write local:N"),
     ],
 )

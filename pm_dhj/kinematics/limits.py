@@ -1,0 +1,124 @@
+"""Kinematics stage, joint limits: where a closed pose leaves the mechanism's feasible workspace.
+
+Two kinds, both checked on the solved configuration of every reachable pose:
+
+* the ``<limit lower= upper=>`` of a revolute or prismatic joint of the URDF, actuated or
+  passive (a joint whose ``<limit>`` lacks ``lower`` or ``upper``, as in the Gepetto files, has
+  none; prismatic bounds are lengths, rescaled with the model);
+* a ``<pm:cone>`` of a spherical or universal joint: the angle between a direction fixed in one
+  link (``along``, e.g. the rod) and an axis fixed in the other (``axis``, e.g. the platform
+  normal) stays within a half-angle.
+
+A pose outside gets the status ``limit`` with the joint (or cone) and the value. Tolerances
+are relative (1e-9 of the model size on lengths, 1e-9 rad on angles): the same in every unit.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ModelError
+
+TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class JointLimit:
+    name: str
+    idx_q: int
+    lower: float
+    upper: float
+    length: bool
+
+
+@dataclass(frozen=True)
+class Cone:
+    """A resolved cone: ``along`` in the frame of joint ``joint1``, ``axis`` in that of
+    ``joint2`` (Pinocchio joint ids), half-angle in rad."""
+
+    name: str
+    joint1: int
+    along: np.ndarray
+    joint2: int
+    axis: np.ndarray
+    half_angle: float
+
+
+def urdf_joint_limits(tree, model, mask):
+    """The :class:`JointLimit` of every revolute or prismatic joint of the URDF ``tree`` (lxml)
+    whose ``<limit>`` has both bounds; the bounds are Pinocchio's (already in the model's
+    unit). ``mask``: which q components are lengths."""
+    out = []
+    for joint in tree.getroot().iter("joint"):
+        limit = joint.find("limit")
+        kind = joint.get("type")
+        if kind not in ("revolute", "prismatic") or limit is None:
+            continue
+        if limit.get("lower") is None or limit.get("upper") is None:
+            continue
+        name = joint.get("name")
+        if not model.existJointName(name):
+            continue
+        idx = model.joints[model.getJointId(name)].idx_q
+        lower, upper = model.lowerPositionLimit[idx], model.upperPositionLimit[idx]
+        out.append(JointLimit(name, idx, float(lower), float(upper), bool(mask[idx])))
+    return out
+
+
+def resolve_cones(path, model, specs, frame_id):
+    """:class:`Cone` objects of ``specs`` (:class:`~pm_dhj.model.format.ConeSpec`); the links
+    are looked up with ``frame_id(path, model, name, what)``."""
+    cones = []
+    for spec in specs:
+        ends = []
+        for link, vector in ((spec.link1, spec.along), (spec.link2, spec.axis)):
+            frame = model.frames[frame_id(path, model, link, f"cone {spec.name!r}")]
+            ends.append((frame.parentJoint, frame.placement.rotation @ np.asarray(vector)))
+        if ends[0][0] == ends[1][0]:
+            raise ModelError(f"{path}: cone {spec.name!r} joins two frames of the same body")
+        cones.append(
+            Cone(spec.name, ends[0][0], ends[0][1], ends[1][0], ends[1][1], spec.half_angle)
+        )
+    return cones
+
+
+def cone_angles(cone, rotation1, rotation2):
+    """The cone's angle (N,) from the joints' world rotations (N, 3, 3)."""
+    a = rotation1 @ cone.along
+    b = rotation2 @ cone.axis
+    return np.arccos(np.clip(np.sum(a * b, axis=-1), -1.0, 1.0))
+
+
+def limit_problems(clm, q, rotation_of):
+    """Per pose (N,), the first limit a configuration of ``q`` (N, nq) violates, in words
+    ("" where none): joint limits, then cones. ``rotation_of(joint_id)`` gives that joint's
+    world rotations (N, 3, 3)."""
+    out = [""] * len(q)
+    unit = clm.length_unit
+    for lim in clm.joint_limits:
+        value = q[:, lim.idx_q]
+        slack = TOLERANCE * (clm.size if lim.length else 1.0)
+        bad = (value < lim.lower - slack) | (value > lim.upper + slack)
+        for i in np.flatnonzero(bad):
+            if not out[i]:
+                shown = (
+                    f"{value[i]:.6g} {unit}" if lim.length else f"{np.degrees(value[i]):.4g} deg"
+                )
+                bounds = (
+                    f"[{lim.lower:.6g}, {lim.upper:.6g}] {unit}"
+                    if lim.length
+                    else f"[{np.degrees(lim.lower):.4g}, {np.degrees(lim.upper):.4g}] deg"
+                )
+                out[i] = f"joint {lim.name} = {shown} is outside its limits {bounds}"
+    for cone in clm.cones:
+        angle = cone_angles(cone, rotation_of(cone.joint1), rotation_of(cone.joint2))
+        for i in np.flatnonzero(angle > cone.half_angle + TOLERANCE):
+            if not out[i]:
+                out[i] = (
+                    f"cone {cone.name}: {np.degrees(angle[i]):.4g} deg is beyond its half-angle "
+                    f"{np.degrees(cone.half_angle):.4g} deg"
+                )
+    return out
+
+
+__all__ = ["Cone", "JointLimit", "cone_angles", "limit_problems", "resolve_cones"]
