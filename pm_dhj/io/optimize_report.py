@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..model.registry import mechanism as find_mechanism
-from ..study.optimize import OBJECTIVES, unit_independence
+from ..study.optimize import OBJECTIVES, unit_independence, urdf_check
 from .atomic import atomic_folder, output_folder
 from .jsonable import dumps
 
@@ -62,6 +62,7 @@ def summarize(result, extra=None):
         "n_poses": int(np.prod(problem.grid.shape)),
         "best": result.best,
         "unit_independence": unit_independence(result),
+        "engine_check": urdf_check(result),
         **(extra or {}),
     }
 
@@ -129,6 +130,13 @@ def report_markdown(summary):
             "",
             f"Same design in {ui['units'][0]} and {ui['units'][1]}: **{ui['same_design']}** "
             f"(largest relative parameter difference {ui['max_rel_param_diff']:.3g}).",
+        ]
+    for unit, check in (summary.get("engine_check") or {}).items():
+        lines += [
+            "",
+            f"[{unit}] the optimum re-evaluated on the {check['engine']} engine: "
+            f"{check['objective']:.10g} (relative difference {check['rel_diff']:.2g}; agrees "
+            f"within 1e-8: **{check['agrees']}**).",
         ]
     lines += ["", "![convergence](convergence.png)", ""]
     return "\n".join(lines)

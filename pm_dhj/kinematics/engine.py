@@ -146,6 +146,10 @@ class Engine(Protocol):
         a sweep's rows; an engine that solves poses by continuation solves each run from its
         own seed (the others ignore it)."""
 
+    @property
+    def actuated_lengths(self) -> tuple:
+        """Per actuator: True where ``q`` is a length (prismatic), False for an angle."""
+
     def pose_from_actuators(self, q_actuated) -> np.ndarray:
         """Forward kinematics: the pose (6,) at actuated joint values ``q_actuated`` (f,)."""
 

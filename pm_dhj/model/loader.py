@@ -175,6 +175,11 @@ class ClosedLoopModel:
         ]
         return np.concatenate(rows)
 
+    @property
+    def actuated_lengths(self):
+        """Per actuator: True where ``q`` is a length (prismatic)."""
+        return tuple(bool(v) for v in self.length_q[self.actuated_idx_q])
+
     @cached_property
     def loop_freedoms(self):
         """:class:`~pm_dhj.kinematics.loop_jacobian.LoopFreedoms` at the home configuration."""

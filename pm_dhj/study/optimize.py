@@ -37,9 +37,13 @@ OBJECTIVES = {
     "worst_lci_Jdh": "worst-case LCI of J_dh over the required workspace (unit-free)",
     "worst_lci_G": "worst-case LCI of the conventional G over the workspace (unit-dependent)",
     "share": "share of the required poses that are reachable and regular (unit-free)",
+    "neg_stroke": "minus the largest actuator stroke (max - min of q) that covers the whole "
+    "required workspace, SI: m for linear, rad for rotary actuators (unit-independent; "
+    "maximized = the shortest stroke; -inf where a required pose is unreachable or outside "
+    "the limits)",
 }
-"""name -> meaning. Every one is maximized, counts a pose that is not ``ok`` as 0, and is
-written for every design (``designs.csv``); ``--objective`` picks the one to optimize."""
+"""name -> meaning. Every one is maximized; the indices count a pose that is not ``ok`` as 0.
+Every one is written for every design (``designs.csv``); ``--objective`` picks the one."""
 ENGINES = ("analytic", "generic")
 MAX_BUDGET = 100_000
 
@@ -96,7 +100,7 @@ def check_problem(problem):
     return problem
 
 
-def design_scores(ev):
+def design_scores(ev, lengths=None, scale=1.0):
     """Every objective of :data:`OBJECTIVES` over the batch of required poses ``ev``: GCI =
     mean LCI over all poses (seed's GCI), worst LCI = the smallest (a pose that is not ``ok``
     counts 0 in both, so a design cannot score by reaching less), share = the fraction of poses
@@ -107,7 +111,22 @@ def design_scores(ev):
     scores = {f"gci_{k}": float(np.mean(v)) for k, v in lci.items()}
     scores.update({f"worst_lci_{k}": float(v.min()) for k, v in lci.items()})
     scores["share"] = float(np.mean(ok))
+    feasible = (ev.status != "unreachable") & (ev.status != "limit")
+    # the stroke that covers the whole required workspace: none (-inf) if a pose is infeasible
+    reach_all = bool(np.all(feasible))
+    scores["neg_stroke"] = -stroke_used(ev.state.q, lengths, scale) if reach_all else -np.inf
     return scores
+
+
+def stroke_used(q, lengths, scale):
+    """The largest actuator stroke (max - min of ``q`` (k, n_a), model unit) in SI: lengths
+    (``lengths`` per actuator) divided by ``scale``; inf where ``q`` is empty."""
+    if not len(q):
+        return np.inf
+    span = q.max(axis=0) - q.min(axis=0)
+    if lengths is not None:
+        span = np.where(np.asarray(lengths, bool), span / scale, span)
+    return float(span.max())
 
 
 def design_engine(problem, params, unit, folder):
@@ -131,7 +150,7 @@ def evaluate_design(problem, values, unit, folder):
         ev = evaluate(engine, poses, problem.selection, limits=problem.limits)
     except PmDhjError as exc:
         return 0.0, f"invalid: {exc}", dict.fromkeys(OBJECTIVES, 0.0)
-    scores = design_scores(ev)
+    scores = design_scores(ev, engine.actuated_lengths, length_scale(unit))
     return scores[problem.objective], "ok", scores
 
 
@@ -322,6 +341,36 @@ def close_dask(client):
     client.close()
     if cluster is not None:
         cluster.close()
+
+
+def urdf_check(result):
+    """The best design of every unit re-evaluated on the other engine (the closed form's optimum
+    through generator -> URDF -> generic engine, or the reverse): its objective on both and
+    their relative difference, which must stay within 1e-8 (seed's pipeline, two engines)."""
+    problem = result.problem
+    other = "generic" if problem.engine == "analytic" else "analytic"
+    twin = DesignProblem(
+        problem.mechanism,
+        problem.bounds,
+        problem.grid,
+        problem.objective,
+        problem.selection,
+        other,
+        problem.limits and other == "generic",
+    )
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="pm_dhj-check-") as folder:
+        for unit, best in result.best.items():
+            values = [best["params"][n] for n in problem.names]
+            again = evaluate_design(twin, values, unit, folder)[0]
+            rel = abs(again - best["objective"]) / max(abs(best["objective"]), 1e-300)
+            out[unit] = {
+                "engine": other,
+                "objective": again,
+                "rel_diff": rel,
+                "agrees": bool(rel <= 1e-8),
+            }
+    return out
 
 
 def unit_independence(result):

@@ -11,8 +11,9 @@ import pytest
 import pm_dhj
 from pm_dhj import InputError
 from pm_dhj.io.optimize_report import DesignLog, write_outputs
+from pm_dhj.model import MECHANISMS
 from pm_dhj.study.grid import Grid
-from pm_dhj.study.optimize import OBJECTIVES, DesignProblem, optimize_design
+from pm_dhj.study.optimize import OBJECTIVES, DesignProblem, evaluate_design, optimize_design
 
 CONTRACT = [
     "optimize",
@@ -90,6 +91,9 @@ def test_contract_writes_the_best_design_per_unit_and_a_loadable_urdf(contract):
     for name in ("designs.csv", "convergence.png", "report.md"):
         assert (out / name).exists()
     assert not (out / "designs.partial.csv").exists()
+    for unit in ("m", "mm"):  # the closed form's optimum re-evaluated on the URDF path
+        check = summary["engine_check"][unit]
+        assert check["engine"] == "generic" and check["agrees"] and check["rel_diff"] <= 1e-8
 
 
 def test_with_jdh_the_optimum_is_the_same_design_in_m_and_mm(contract):
@@ -126,17 +130,14 @@ def test_local_worker_processes_give_identical_numbers(tmp_path):
     assert run(*CONTRACT, "--jobs", "0", "--out", str(tmp_path / "x"), cwd=tmp_path).returncode
 
 
-def test_limits_on_counts_poses_outside_the_urdf_limits_as_zero(tmp_path):
-    problem = DesignProblem(
-        "2pus-2prs", {"l": (0.6, 0.75)}, GRID, engine="generic", limits=True
-    )
-    free = DesignProblem("2pus-2prs", {"l": (0.6, 0.75)}, GRID, engine="generic")
-    from pm_dhj.study.optimize import evaluate_design
-
-    limited = evaluate_design(problem, [0.7], "m", tmp_path)
-    unlimited = evaluate_design(free, [0.7], "m", tmp_path)
-    assert limited[2]["share"] <= unlimited[2]["share"]  # the generated limits are generous
-    assert limited[2]["gci_Jdh"] == pytest.approx(unlimited[2]["gci_Jdh"])
+def test_the_stroke_objective_is_the_largest_actuator_range_in_si(tmp_path):
+    problem = DesignProblem("2pus-2prs", {"l": (0.6, 0.75)}, GRID, objective="neg_stroke")
+    score = evaluate_design(problem, [0.7], "mm", tmp_path)[0]
+    model = MECHANISMS["2pus-2prs"].closed_form(l=0.7)
+    ev = pm_dhj.evaluate(model, GRID.poses().reshape(-1, 6))
+    assert np.all(ev.reachable)
+    q = ev.state.q
+    assert score == pytest.approx(-(q.max(axis=0) - q.min(axis=0)).max(), rel=1e-9)
 
 
 def test_every_design_reaches_the_partial_log_before_an_interruption(tmp_path):
@@ -194,6 +195,9 @@ def test_every_objective_is_scored_and_written(tmp_path):
         for _, score, status, scores in result.history[unit]:
             assert set(scores) == set(OBJECTIVES) and score == scores["worst_lci_Jdh"]
             assert scores["worst_lci_Jdh"] <= scores["gci_Jdh"] <= scores["share"] <= 1.0
+    strokes = {u: np.array([h[3]["neg_stroke"] for h in result.history[u]]) for u in ("m", "mm")}
+    assert np.all(strokes["m"] < 0) and np.isfinite(strokes["m"]).any()
+    assert np.allclose(strokes["m"], strokes["mm"], rtol=1e-9)
     m, mm = (np.array([h[3]["gci_Jdh"] for h in result.history[u]]) for u in ("m", "mm"))
     g_m, g_mm = (np.array([h[3]["gci_G"] for h in result.history[u]]) for u in ("m", "mm"))
     assert np.allclose(m, mm, rtol=1e-9) and not np.allclose(g_m, g_mm, rtol=1e-3)

@@ -95,6 +95,8 @@ class AnalyticModel:
     -> ClosedFormIK`` and ``inverse_jacobian_t(ik) -> (N, 6, 6)``."""
 
     _not_lengths = ()
+    linear_actuators = True
+    """Prismatic actuators (``q`` a length); False for rotary ones (``q`` an angle)."""
     kind = "analytic"
     continuation = False
     registry_name = ""
@@ -159,6 +161,11 @@ class AnalyticModel:
         if progress is not None:
             progress(len(ik.pose))
         return KinematicState(ik.pose, ik.reachable, ik.q, ik.offsets, gt, ik.problems)
+
+    @property
+    def actuated_lengths(self):
+        """Per actuator: True where ``q`` is a length."""
+        return (self.linear_actuators,) * self.n_actuated
 
     def pose_from_actuators(self, q_actuated):
         raise InputError(

@@ -26,6 +26,7 @@ from .base import AnalyticModel, RingLayout, actuation_force_rows, batched, plat
 
 @dataclass(frozen=True)
 class _PlanarRRR(RingLayout, AnalyticModel):
+    linear_actuators = False
     ra: float = 0.15
     rb: float = 0.5
     l1: float = 0.25

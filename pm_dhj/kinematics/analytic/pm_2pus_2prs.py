@@ -134,6 +134,8 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
 class Pm2RUS2RRS(_TyTzRxRyFamily):
     """The 2PUS-2PRS with rotary actuators (paper's case 2): cranks of length ``h``."""
 
+    linear_actuators = False
+
     ra: float = 0.2
     rb: float = 0.45
     h: float = 0.2

@@ -54,6 +54,8 @@ class _Translational(RingLayout, AnalyticModel):
 class Delta(_Translational):
     """Clavel's Delta with revolute parallelograms; lengths ``ra, rb, l1, l2, w``."""
 
+    linear_actuators = False
+
     ra: float = 0.05
     rb: float = 0.2
     l1: float = 0.2
