@@ -257,70 +257,70 @@
     <child link="carriage_1"/>
     <origin xyz="0.45 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-1.374" upper="1.374"/>
+    <limit effort="1000.0" velocity="10.0" lower="-1.0051476480656887" upper="0.02535235193431129"/>
   </joint>
   <joint name="u_1_x" type="revolute">
     <parent link="carriage_1"/>
     <child link="ucross_1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_1_y" type="revolute">
     <parent link="ucross_1"/>
     <child link="rod_1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="slider_2" type="prismatic">
     <parent link="base"/>
     <child link="carriage_2"/>
     <origin xyz="2.7554552980815448e-17 0.45 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-1.374" upper="1.374"/>
+    <limit effort="1000.0" velocity="10.0" lower="-1.0051476480656887" upper="0.02535235193431129"/>
   </joint>
   <joint name="r_2" type="revolute">
     <parent link="carriage_2"/>
     <child link="rod_2"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="slider_3" type="prismatic">
     <parent link="base"/>
     <child link="carriage_3"/>
     <origin xyz="-0.45 5.5109105961630896e-17 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-1.374" upper="1.374"/>
+    <limit effort="1000.0" velocity="10.0" lower="-1.0051476480656887" upper="0.02535235193431129"/>
   </joint>
   <joint name="u_3_x" type="revolute">
     <parent link="carriage_3"/>
     <child link="ucross_3"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_3_y" type="revolute">
     <parent link="ucross_3"/>
     <child link="rod_3"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="slider_4" type="prismatic">
     <parent link="base"/>
     <child link="carriage_4"/>
     <origin xyz="-8.266365894244634e-17 -0.45 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-1.374" upper="1.374"/>
+    <limit effort="1000.0" velocity="10.0" lower="-1.0051476480656887" upper="0.02535235193431129"/>
   </joint>
   <joint name="r_4" type="revolute">
     <parent link="carriage_4"/>
     <child link="rod_4"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <pm:parallel_manipulator platform="platform" motion="TyTzRxRy" selection="y@(1,3); z@1; z@2; z@3">
     <pm:actuated joint="slider_1"/>

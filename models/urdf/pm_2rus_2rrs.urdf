@@ -221,7 +221,7 @@
     <child link="crank_1"/>
     <origin xyz="0.45 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 -1.0 -0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-2.300226798443467" upper="2.935760957539522"/>
   </joint>
   <joint name="u_1_a" type="revolute">
     <parent link="crank_1"/>
@@ -242,7 +242,7 @@
     <child link="crank_2"/>
     <origin xyz="2.7554552980815448e-17 0.45 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.0 -6.123233995736766e-17 -0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-2.300226798443467" upper="2.935760957539522"/>
   </joint>
   <joint name="r_2" type="revolute">
     <parent link="crank_2"/>
@@ -256,7 +256,7 @@
     <child link="crank_3"/>
     <origin xyz="-0.45 5.5109105961630896e-17 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="1.2246467991473532e-16 1.0 -0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-2.300226798443467" upper="2.935760957539522"/>
   </joint>
   <joint name="u_3_a" type="revolute">
     <parent link="crank_3"/>
@@ -277,7 +277,7 @@
     <child link="crank_4"/>
     <origin xyz="-8.266365894244634e-17 -0.45 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-1.0 1.8369701987210297e-16 -0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-2.300226798443467" upper="2.935760957539522"/>
   </joint>
   <joint name="r_4" type="revolute">
     <parent link="crank_4"/>

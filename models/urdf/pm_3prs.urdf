@@ -193,42 +193,42 @@
     <child link="carriage_1"/>
     <origin xyz="0.4 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-1.2" upper="1.2"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.565685424949238" upper="0.33431457505076195"/>
   </joint>
   <joint name="r_1" type="revolute">
     <parent link="carriage_1"/>
     <child link="rod_1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.0 1.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="slider_2" type="prismatic">
     <parent link="base"/>
     <child link="carriage_2"/>
     <origin xyz="-0.19999999999999993 0.3464101615137755 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-1.2" upper="1.2"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.565685424949238" upper="0.33431457505076195"/>
   </joint>
   <joint name="r_2" type="revolute">
     <parent link="carriage_2"/>
     <child link="rod_2"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.8660254037844387 -0.4999999999999998 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="slider_3" type="prismatic">
     <parent link="base"/>
     <child link="carriage_3"/>
     <origin xyz="-0.20000000000000018 -0.34641016151377535 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-1.2" upper="1.2"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.565685424949238" upper="0.33431457505076195"/>
   </joint>
   <joint name="r_3" type="revolute">
     <parent link="carriage_3"/>
     <child link="rod_3"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.8660254037844384 -0.5000000000000004 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <pm:parallel_manipulator platform="platform" motion="TzRxRy" selection="z@1; z@2; z@3">
     <pm:actuated joint="slider_1"/>

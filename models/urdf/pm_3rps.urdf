@@ -166,42 +166,42 @@
     <child link="cylinder_1"/>
     <origin xyz="0.35 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_1" type="prismatic">
     <parent link="cylinder_1"/>
     <child link="piston_1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.39391929857916763 0.0 0.9191450300180579"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.1423659658795862"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.11828865529319543" upper="0.6432886552931953"/>
   </joint>
   <joint name="r_2" type="revolute">
     <parent link="base"/>
     <child link="cylinder_2"/>
     <origin xyz="-0.1749999999999999 0.30310889132455354 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.8660254037844387 -0.4999999999999998 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_2" type="prismatic">
     <parent link="cylinder_2"/>
     <child link="piston_2"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.1969596492895837 -0.3411441196105065 0.9191450300180579"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.1423659658795862"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.11828865529319543" upper="0.6432886552931953"/>
   </joint>
   <joint name="r_3" type="revolute">
     <parent link="base"/>
     <child link="cylinder_3"/>
     <origin xyz="-0.17500000000000016 -0.30310889132455343 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.8660254037844384 -0.5000000000000004 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_3" type="prismatic">
     <parent link="cylinder_3"/>
     <child link="piston_3"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.196959649289584 0.34114411961050645 0.9191450300180579"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.1423659658795862"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.11828865529319543" upper="0.6432886552931953"/>
   </joint>
   <pm:parallel_manipulator platform="platform" motion="TzRxRy" selection="z@1; z@2; z@3">
     <pm:actuated joint="leg_1"/>

@@ -187,7 +187,7 @@
     <child link="proximal_1"/>
     <origin xyz="3.061616997868383e-17 0.5 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-3.3933913746022477" upper="1.842596381380741"/>
   </joint>
   <joint name="c_1" type="revolute">
     <parent link="proximal_1"/>
@@ -208,7 +208,7 @@
     <child link="proximal_2"/>
     <origin xyz="-0.4330127018922193 -0.25000000000000006 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-1.298996272209052" upper="3.936991483773937"/>
   </joint>
   <joint name="c_2" type="revolute">
     <parent link="proximal_2"/>
@@ -229,7 +229,7 @@
     <child link="proximal_3"/>
     <origin xyz="0.4330127018922192 -0.2500000000000002 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.7953988301841428" upper="6.031386586167132"/>
   </joint>
   <joint name="c_3" type="revolute">
     <parent link="proximal_3"/>

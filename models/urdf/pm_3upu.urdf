@@ -229,105 +229,105 @@
     <child link="ucross_1"/>
     <origin xyz="0.3 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_1_b" type="revolute">
     <parent link="ucross_1"/>
     <child link="cylinder_1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.9363291775690447 -0.0 0.3511234415883917"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_1" type="prismatic">
     <parent link="cylinder_1"/>
     <child link="piston_1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.35112344158839165 0.0 0.9363291775690444"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.2816005617976298"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.20220018726587663" upper="0.6522001872658766"/>
   </joint>
   <joint name="v_1_b" type="revolute">
     <parent link="piston_1"/>
     <child link="pcross_1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.9363291775690447 -0.0 0.3511234415883917"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="v_1_a" type="revolute">
     <parent link="pcross_1"/>
     <child link="end_1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_2_a" type="revolute">
     <parent link="base"/>
     <child link="ucross_2"/>
     <origin xyz="-0.14999999999999994 0.2598076211353316 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.8660254037844388 -0.49999999999999983 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_2_b" type="revolute">
     <parent link="ucross_2"/>
     <child link="cylinder_2"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.46816458878452216 0.8108848540793834 0.3511234415883917"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_2" type="prismatic">
     <parent link="cylinder_2"/>
     <child link="piston_2"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.17556172079419574 -0.30408182027976866 0.9363291775690444"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.2816005617976298"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.20220018726587663" upper="0.6522001872658766"/>
   </joint>
   <joint name="v_2_b" type="revolute">
     <parent link="piston_2"/>
     <child link="pcross_2"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.46816458878452216 0.8108848540793834 0.3511234415883917"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="v_2_a" type="revolute">
     <parent link="pcross_2"/>
     <child link="end_2"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.8660254037844388 -0.49999999999999983 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_3_a" type="revolute">
     <parent link="base"/>
     <child link="ucross_3"/>
     <origin xyz="-0.15000000000000013 -0.2598076211353315 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.8660254037844384 -0.5000000000000004 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_3_b" type="revolute">
     <parent link="ucross_3"/>
     <child link="cylinder_3"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.46816458878452266 -0.8108848540793828 0.35112344158839165"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_3" type="prismatic">
     <parent link="cylinder_3"/>
     <child link="piston_3"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.175561720794196 0.30408182027976854 0.9363291775690444"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.2816005617976298"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.20220018726587663" upper="0.6522001872658766"/>
   </joint>
   <joint name="v_3_b" type="revolute">
     <parent link="piston_3"/>
     <child link="pcross_3"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.46816458878452266 -0.8108848540793828 0.35112344158839165"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="v_3_a" type="revolute">
     <parent link="pcross_3"/>
     <child link="end_3"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.8660254037844384 -0.5000000000000004 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <pm:parallel_manipulator platform="platform" motion="TxTyTz" selection="x@(1,2,3); y@(1,2,3); z@(1,2,3)">
     <pm:actuated joint="leg_1"/>

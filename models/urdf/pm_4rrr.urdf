@@ -235,7 +235,7 @@
     <child link="proximal_1"/>
     <origin xyz="0.3535533905932738 0.35355339059327373 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-4.1787895379996955" upper="1.057198217983293"/>
   </joint>
   <joint name="c_1" type="revolute">
     <parent link="proximal_1"/>
@@ -256,7 +256,7 @@
     <child link="proximal_2"/>
     <origin xyz="-0.35355339059327373 0.3535533905932738 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-2.6079932112047994" upper="2.6279945447781894"/>
   </joint>
   <joint name="c_2" type="revolute">
     <parent link="proximal_2"/>
@@ -277,7 +277,7 @@
     <child link="proximal_3"/>
     <origin xyz="-0.35355339059327384 -0.35355339059327373 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-1.0371968844099029" upper="4.198790871573086"/>
   </joint>
   <joint name="c_3" type="revolute">
     <parent link="proximal_3"/>
@@ -298,7 +298,7 @@
     <child link="proximal_4"/>
     <origin xyz="0.3535533905932737 -0.35355339059327384 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.5335994423849937" upper="5.769587198367983"/>
   </joint>
   <joint name="c_4" type="revolute">
     <parent link="proximal_4"/>

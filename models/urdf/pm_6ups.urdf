@@ -331,126 +331,126 @@
     <child link="ucross_1"/>
     <origin xyz="0.492403876506104 0.08682408883346517 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.43076345038294633 -0.9024648745597685 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_1_b" type="revolute">
     <parent link="ucross_1"/>
     <child link="cylinder_1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.7518591605306812 -0.3588765117869108 0.5530962411857078"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_1" type="prismatic">
     <parent link="cylinder_1"/>
     <child link="piston_1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.4991499299211393 0.23825364524699377 0.8331173674736598"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.80046660718236"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.2251555357274534" upper="0.9751555357274534"/>
   </joint>
   <joint name="u_2_a" type="revolute">
     <parent link="base"/>
     <child link="ucross_2"/>
     <origin xyz="-0.17101007166283425 0.4698463103929542 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.5661757822004234 0.8242845283333534 -0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_2_b" type="revolute">
     <parent link="ucross_2"/>
     <child link="cylinder_2"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.6867257562943507 0.4716908771941569 0.5530962411857078"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_2" type="prismatic">
     <parent link="cylinder_2"/>
     <child link="piston_2"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.4559086742887118 -0.3131496969854321 0.8331173674736598"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.80046660718236"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.2251555357274534" upper="0.9751555357274534"/>
   </joint>
   <joint name="u_3_a" type="revolute">
     <parent link="base"/>
     <child link="ucross_3"/>
     <origin xyz="-0.3213938048432695 0.3830222215594892 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.9969392325833697 0.07818034622641473 -0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_3_b" type="revolute">
     <parent link="ucross_3"/>
     <child link="cylinder_3"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.0651334042363299 0.8305673889810674 0.5530962411857081"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_3" type="prismatic">
     <parent link="cylinder_3"/>
     <child link="piston_3"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.04324125563242725 -0.5514033422324262 0.8331173674736597"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.8004666071823605"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.2251555357274535" upper="0.9751555357274535"/>
   </joint>
   <joint name="u_4_a" type="revolute">
     <parent link="base"/>
     <child link="ucross_4"/>
     <origin xyz="-0.32139380484326974 -0.38302222155948895 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.9969392325833696 0.07818034622641527 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_4_b" type="revolute">
     <parent link="ucross_4"/>
     <child link="cylinder_4"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.06513340423633036 -0.8305673889810675 0.5530962411857079"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_4" type="prismatic">
     <parent link="cylinder_4"/>
     <child link="piston_4"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.04324125563242753 0.551403342232426 0.8331173674736598"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.80046660718236"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.2251555357274534" upper="0.9751555357274534"/>
   </joint>
   <joint name="u_5_a" type="revolute">
     <parent link="base"/>
     <child link="ucross_5"/>
     <origin xyz="-0.1710100716628347 -0.4698463103929541 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.5661757822004224 0.8242845283333539 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_5_b" type="revolute">
     <parent link="ucross_5"/>
     <child link="cylinder_5"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.6867257562943511 -0.47169087719415603 0.5530962411857082"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_5" type="prismatic">
     <parent link="cylinder_5"/>
     <child link="piston_5"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.45590867428871246 0.3131496969854318 0.8331173674736596"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.800466607182361"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.22515553572745362" upper="0.9751555357274536"/>
   </joint>
   <joint name="u_6_a" type="revolute">
     <parent link="base"/>
     <child link="ucross_6"/>
     <origin xyz="0.492403876506104 -0.0868240888334652 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.43076345038294644 -0.9024648745597685 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="u_6_b" type="revolute">
     <parent link="ucross_6"/>
     <child link="cylinder_6"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.751859160530681 0.3588765117869108 0.553096241185708"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-0.7853981633974483" upper="0.7853981633974483"/>
   </joint>
   <joint name="leg_6" type="prismatic">
     <parent link="cylinder_6"/>
     <child link="piston_6"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.4991499299211394 -0.23825364524699388 0.8331173674736598"/>
-    <limit effort="1000.0" velocity="10.0" lower="0.0" upper="1.80046660718236"/>
+    <limit effort="1000.0" velocity="10.0" lower="0.2251555357274534" upper="0.9751555357274534"/>
   </joint>
   <pm:parallel_manipulator platform="platform" motion="TxTyTzRxRyRz" selection="x@3; y@1; y@3; z@1; z@3; z@5">
     <pm:actuated joint="leg_1"/>

@@ -331,7 +331,7 @@
     <child link="arm_1"/>
     <origin xyz="0.2 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-2.3282495070222877" upper="2.907738248960701"/>
   </joint>
   <joint name="elbow_1" type="revolute">
     <parent link="arm_1"/>
@@ -373,7 +373,7 @@
     <child link="arm_2"/>
     <origin xyz="-0.09999999999999996 0.17320508075688776 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.8660254037844388 0.49999999999999983 -0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-2.3282495070222877" upper="2.907738248960701"/>
   </joint>
   <joint name="elbow_2" type="revolute">
     <parent link="arm_2"/>
@@ -415,7 +415,7 @@
     <child link="arm_3"/>
     <origin xyz="-0.10000000000000009 -0.17320508075688767 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="-0.8660254037844384 0.5000000000000004 0.0"/>
-    <limit effort="1000.0" velocity="10.0" lower="-3.0" upper="3.0"/>
+    <limit effort="1000.0" velocity="10.0" lower="-2.3282495070222877" upper="2.907738248960701"/>
   </joint>
   <joint name="elbow_3" type="revolute">
     <parent link="arm_3"/>

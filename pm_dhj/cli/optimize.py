@@ -108,9 +108,9 @@ def add_parser(sub):
         "--limits",
         choices=("off", "on"),
         default="off",
-        help="joint limits: on = with --engine generic, a required pose outside a joint limit "
-        "or cone of the design's URDF counts 0 like an unreachable one; off = ignored "
-        "(default; the closed forms carry no limits)",
+        help="joint limits: on = a required pose outside the limits counts 0 like an "
+        "unreachable one (closed forms: the actuator strokes; --engine generic: every <limit> "
+        "and <pm:cone> of the design's URDF); off = ignored (default)",
     )
     p.add_argument(
         "--jobs",
@@ -133,11 +133,7 @@ def run(args):
     output_folder(args.out)
     if not 1 <= args.jobs <= 4 * (os.cpu_count() or 1):
         raise InputError(f"--jobs {args.jobs}: give 1 to {4 * (os.cpu_count() or 1)} processes")
-    if args.limits == "on" and (args.method == "grid" or args.engine != "generic"):
-        raise InputError(
-            "--limits on: the closed forms carry no joint limits; use --method de/nsga2 with "
-            "--engine generic (the limits of each design's URDF), or --limits off"
-        )
+
     if args.method in ("de", "nsga2"):
         return run_de(args)
     if args.model not in MECHANISMS:
@@ -154,7 +150,13 @@ def run(args):
     }
     grid = grid_from_args(args, closed_form().home_pose)
     study = design_study(
-        args.model, parameters, grid, parse_units(args.units), args.selection, not args.no_progress
+        args.model,
+        parameters,
+        grid,
+        parse_units(args.units),
+        args.selection,
+        not args.no_progress,
+        args.limits == "on",
     )
     summary = write_outputs(study, args.out, args.min_reach)
     for unit, best in summary["best"].items():

@@ -399,7 +399,7 @@ def _status(state, compiled, singular, allow_singular):
     bad_sel = ~compiled.valid & ~np.asarray(allow_singular, dtype=bool)
     rank_changed = state.constraint_singular
     rank_changed = np.zeros(len(bad_sel), bool) if rank_changed is None else rank_changed
-    limit = [""] * len(bad_sel) if state.limits is None else state.limits
+    limit = getattr(state, "limits", None) or [""] * len(bad_sel)
     outside = np.array([bool(t) for t in limit], dtype=bool)
     status = np.select(
         [~state.reachable, outside, rank_changed, bad_sel, singular],

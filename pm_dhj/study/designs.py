@@ -102,8 +102,10 @@ def design_study(
     units=("m", "mm"),
     selection=None,
     progress=True,
+    limits=False,
 ):
-    """Evaluate every design of ``parameters`` over ``grid`` in every unit.
+    """Evaluate every design of ``parameters`` over ``grid`` in every unit (``limits``: a
+    pose outside the closed form's actuator strokes counts as not reached).
 
     Parameters
     ----------
@@ -126,7 +128,9 @@ def design_study(
         model = cls(**dict(zip(names, values)))
         used = selection or model.default_selection
         for unit in units:
-            ev = evaluate(model.in_unit(unit), scale_poses(poses, length_scale(unit)), used)
+            ev = evaluate(
+                model.in_unit(unit), scale_poses(poses, length_scale(unit)), used, limits=limits
+            )
             for name, value in _metrics(ev).items():
                 metrics[unit][name][k] = value
     return DesignStudy(mechanism, names, designs, tuple(units), metrics, len(poses), used)

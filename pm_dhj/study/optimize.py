@@ -59,7 +59,8 @@ class DesignProblem:
     selection: str = None
     engine: str = "analytic"
     limits: bool = False
-    """Poses outside the URDF's joint limits or cones count 0 (generic engine only)."""
+    """Poses outside the limits count 0: the actuator strokes on the closed forms, every
+    ``<limit>`` and ``<pm:cone>`` of the design's URDF on the generic engine."""
 
     @property
     def names(self):
@@ -356,7 +357,7 @@ def urdf_check(result):
         problem.objective,
         problem.selection,
         other,
-        problem.limits and other == "generic",
+        problem.limits,
     )
     out = {}
     with tempfile.TemporaryDirectory(prefix="pm_dhj-check-") as folder:

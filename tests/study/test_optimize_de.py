@@ -166,7 +166,6 @@ def test_every_design_reaches_the_partial_log_before_an_interruption(tmp_path):
         (["--param", "q=1:2"], "--param q: no design parameter of 2pus-2prs"),
         (["--param", "l=-1:2"], "--param l: need 0 < LOW < HIGH"),
         (["--budget", "0"], "--budget 0"),
-        (["--limits", "on"], "--limits on: the closed forms carry no joint limits"),
         (["--dask", "local:x"], "--dask 'local:x': write local:N"),
     ],
 )

@@ -97,6 +97,10 @@ class AnalyticModel:
     _not_lengths = ()
     linear_actuators = True
     """Prismatic actuators (``q`` a length); False for rotary ones (``q`` an angle)."""
+    stroke_fraction = 0.75
+    """Linear actuators: the stroke is the home value +- this many model sizes."""
+    rotary_range = np.radians(150.0)
+    """Rotary actuators: the range is the home angle +- this."""
     kind = "analytic"
     continuation = False
     registry_name = ""
@@ -160,7 +164,34 @@ class AnalyticModel:
         gt[~ik.reachable] = np.nan
         if progress is not None:
             progress(len(ik.pose))
-        return KinematicState(ik.pose, ik.reachable, ik.q, ik.offsets, gt, ik.problems)
+        limits = self.stroke_problems(ik.q, ik.reachable)
+        return KinematicState(
+            ik.pose, ik.reachable, ik.q, ik.offsets, gt, ik.problems, limits=limits
+        )
+
+    def actuator_limits(self):
+        """``(lower, upper)`` (n_a,) of the actuated joints in the model's unit: the home value
+        +- :attr:`stroke_fraction` model sizes (linear) or +- :attr:`rotary_range` (rotary).
+        The generated URDF writes the same ``<limit>``, so both engines enforce them alike;
+        the closed forms model no passive joint angle (their limits are the URDF path's)."""
+        q = self.inverse_kinematics(self.home_pose[None]).q[0]
+        half = self.stroke_fraction * self.size if self.linear_actuators else self.rotary_range
+        return q - half, q + half
+
+    def stroke_problems(self, q, reachable):
+        """Per pose, the first actuator outside :meth:`actuator_limits` ("" where none)."""
+        lower, upper = self.actuator_limits()
+        slack = 1e-9 * (self.size if self.linear_actuators else 1.0)
+        bad = reachable[:, None] & ((q < lower - slack) | (q > upper + slack))
+        out = [""] * len(q)
+        unit = self.length_unit if self.linear_actuators else "rad"
+        for i in np.flatnonzero(bad.any(axis=1)):
+            k = int(np.argmax(bad[i]))
+            out[i] = (
+                f"limb {k + 1}: actuator q = {q[i, k]:.6g} {unit} is outside its stroke "
+                f"[{lower[k]:.6g}, {upper[k]:.6g}] {unit}"
+            )
+        return out
 
     @property
     def actuated_lengths(self):
