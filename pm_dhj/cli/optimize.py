@@ -9,6 +9,7 @@ from ..io.optimize_report import DesignLog, write_pareto_outputs
 from ..io.optimize_report import write_outputs as write_outputs_de
 from ..model.registry import MECHANISMS, mechanism
 from ..study.designs import design_study
+from ..study.families import design_family
 from ..study.optimize import (
     ENGINES,
     OBJECTIVES,
@@ -197,11 +198,12 @@ def parse_params(items):
 
 
 def run_de(args):
-    if args.model not in MECHANISMS:
+    if args.model not in MECHANISMS and not str(args.model).endswith(".xacro"):
         raise InputError(
-            f"--model {args.model!r}: use a bundled mechanism: {', '.join(MECHANISMS)}"
+            f"--model {args.model!r}: use a bundled mechanism ({', '.join(MECHANISMS)}) or a "
+            "parametric closed-loop .xacro (its <xacro:arg> are the parameters)"
         )
-    grid = grid_from_args(args, mechanism(args.model).closed_form().home_pose)
+    grid = grid_from_args(args, design_family(args.model).home_pose())
     objectives = check_objectives(args.objectives) if args.method == "nsga2" else None
     objective = objectives[0] if objectives else args.objective
     problem = DesignProblem(

@@ -11,7 +11,7 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..model.registry import mechanism as find_mechanism
+from ..study.families import design_family
 from ..study.optimize import OBJECTIVES, unit_independence, urdf_check
 from .atomic import atomic_folder, output_folder
 from .jsonable import dumps
@@ -76,7 +76,7 @@ def write_outputs(result, out, extra=None):
         summary["files"] = list(FILES)
         (tmp / "design_summary.json").write_text(dumps(summary))
         first = result.best[result.units[0]]["params"]
-        (tmp / "best.urdf").write_text(find_mechanism(result.problem.mechanism).generate(**first))
+        (tmp / "best.urdf").write_text(design_family(result.problem.mechanism).urdf_text(first))
         _plot_convergence(result, tmp / "convergence.png")
         (tmp / "report.md").write_text(report_markdown(summary))
     (out / PARTIAL).unlink(missing_ok=True)
@@ -175,7 +175,7 @@ def write_pareto_outputs(result, out, extra=None):
         _write_pareto(result, tmp / "pareto.csv")
         (tmp / "design_summary.json").write_text(dumps(summary))
         first = result.front[result.units[0]][0]["params"]
-        (tmp / "best.urdf").write_text(find_mechanism(problem.mechanism).generate(**first))
+        (tmp / "best.urdf").write_text(design_family(problem.mechanism).urdf_text(first))
         _plot_pareto(result, tmp / "pareto.png")
         (tmp / "report.md").write_text(_pareto_markdown(summary))
     (out / PARTIAL).unlink(missing_ok=True)

@@ -15,7 +15,6 @@ import multiprocessing
 import os
 import tempfile
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import differential_evolution
@@ -24,11 +23,10 @@ from tqdm import tqdm
 from ..conventions import scale_poses
 from ..dhj.evaluate import evaluate
 from ..errors import InputError, PmDhjError
-from ..model.loader import load
-from ..model.registry import mechanism as find_mechanism
 from ..processes import worker_init
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, MAX_SI, check_count
+from .families import design_family
 from .grid import as_grid
 
 OBJECTIVES = {
@@ -79,7 +77,10 @@ class OptimizationResult:
 
 def check_problem(problem):
     """Bounds, objective and engine of ``problem``, checked; returns it."""
-    allowed = find_mechanism(problem.mechanism).closed_form.geometry_fields()
+    family = design_family(problem.mechanism)
+    allowed = family.parameters()
+    if problem.engine == "analytic" and not family.has_closed_form:
+        raise InputError(f"{problem.mechanism}: a xacro has no closed form; use --engine generic")
     if not problem.bounds:
         raise InputError(
             f"give at least one --param NAME=LOW:HIGH; {problem.mechanism} has {', '.join(allowed)}"
@@ -132,13 +133,8 @@ def stroke_used(q, lengths, scale):
 
 def design_engine(problem, params, unit, folder):
     """The engine of one design (SI parameters) in ``unit``: the closed form, or the URDF the
-    generator writes for it, loaded (the generic path a user's own mechanism would take)."""
-    mech = find_mechanism(problem.mechanism)
-    if problem.engine == "analytic":
-        return mech.closed_form(**params).in_unit(unit)
-    path = Path(folder) / f"{problem.mechanism}.urdf"
-    path.write_text(mech.generate(**params))
-    return load(path, length_unit=unit)
+    generator (or the user's xacro) gives for it, loaded (:mod:`pm_dhj.study.families`)."""
+    return design_family(problem.mechanism).engine(params, unit, problem.engine, folder)
 
 
 def evaluate_design(problem, values, unit, folder):
@@ -349,6 +345,8 @@ def urdf_check(result):
     through generator -> URDF -> generic engine, or the reverse): its objective on both and
     their relative difference, which must stay within 1e-8 (seed's pipeline, two engines)."""
     problem = result.problem
+    if not design_family(problem.mechanism).has_closed_form:
+        return None  # a user's xacro: one engine only
     other = "generic" if problem.engine == "analytic" else "analytic"
     twin = DesignProblem(
         problem.mechanism,

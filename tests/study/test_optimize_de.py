@@ -203,3 +203,34 @@ def test_every_objective_is_scored_and_written(tmp_path):
     write_outputs(result, tmp_path)
     header = (tmp_path / "designs.csv").read_text().splitlines()[0].split(",")
     assert header[-len(OBJECTIVES) :] == list(OBJECTIVES)
+
+
+XACRO = pm_dhj.model.registry.MODELS_DIR.parent / "xacro" / "pm_2pus_2prs.urdf.xacro"
+
+
+def test_a_users_parametric_xacro_is_optimized_on_the_urdf_path(tmp_path):
+    small = ["--rx", "-30deg:30deg:3", "--ry", "-30deg:30deg:3", "--y", "10mm", "--z", "150mm"]
+    common = ["optimize", "--model", str(XACRO), "--method", "de", "--seed", "1", *small]
+    out = tmp_path / "xacro"
+    args = [*common, "--engine", "generic", "--param", "l=600mm:750mm", "--budget", "10"]
+    proc = run(*args, "--units", "m", "--out", str(out), "--no-progress", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads((out / "design_summary.json").read_text())
+    best = summary["best"]["m"]
+    assert 0.6 <= best["params"]["l"] <= 0.75 and summary["engine_check"] is None
+    clm = pm_dhj.load(out / "best.urdf")  # the xacro expanded with the best args
+    grid = Grid(
+        y=np.array([0.01]),
+        z=np.array([0.15]),
+        rx=np.radians([-30.0, 0.0, 30.0]),
+        ry=np.radians([-30.0, 0.0, 30.0]),
+    )
+    ev = pm_dhj.evaluate(clm, grid.poses().reshape(-1, 6), limits=False)
+    gci = float(np.mean(np.where(ev.status == "ok", ev.lci, 0.0)))
+    assert gci == pytest.approx(best["objective"], rel=1e-9)
+    for extra, needle in [
+        (["--engine", "generic", "--param", "ghost=1:2"], "no design parameter"),
+        (["--engine", "analytic", "--param", "l=600mm:750mm"], "a xacro has no closed form"),
+    ]:
+        proc = run(*common, *extra, "--out", str(tmp_path / "bad"), cwd=tmp_path)
+        assert proc.returncode != 0 and needle in proc.stderr, proc.stderr

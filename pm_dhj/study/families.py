@@ -1,0 +1,92 @@
+"""Study stage, design families: what a design optimization varies, and how a design is built.
+
+* a bundled mechanism (``2pus-2prs``, ...): its closed form's geometry fields are the
+  parameters; a design is the closed form, or the URDF its generator writes, loaded;
+* a user's own parametric mechanism, a closed-loop ``.xacro``: its ``<xacro:arg>`` are the
+  parameters (values in SI); a design is the xacro expanded with them and loaded (generic
+  engine only: it has no closed form).
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from lxml import etree
+
+from ..errors import InputError, ModelError
+from ..model.loader import expand_xacro, load
+from ..model.registry import mechanism as find_mechanism
+
+XACRO_NS = "http://www.ros.org/wiki/xacro"
+
+
+@dataclass(frozen=True)
+class BundledFamily:
+    """Designs of a bundled mechanism (closed form and generator)."""
+
+    name: str
+    has_closed_form = True
+
+    @property
+    def mechanism(self):
+        return find_mechanism(self.name)
+
+    def parameters(self):
+        return self.mechanism.closed_form.geometry_fields()
+
+    def home_pose(self):
+        return self.mechanism.closed_form().home_pose
+
+    def urdf_text(self, params):
+        return self.mechanism.generate(**params)
+
+    def engine(self, params, unit, kind, folder):
+        """The design's closed form (``kind="analytic"``) or its generated URDF, loaded."""
+        if kind == "analytic":
+            return self.mechanism.closed_form(**params).in_unit(unit)
+        path = Path(folder) / f"{self.name}.urdf"
+        path.write_text(self.urdf_text(params))
+        return load(path, length_unit=unit)
+
+
+@dataclass(frozen=True)
+class XacroFamily:
+    """Designs of a parametric closed-loop xacro: its ``<xacro:arg>`` set to SI values."""
+
+    path: Path
+    has_closed_form = False
+
+    @property
+    def name(self):
+        return str(self.path)
+
+    def parameters(self):
+        """The names of the file's ``<xacro:arg>`` elements, in order."""
+        try:
+            root = etree.parse(str(self.path)).getroot()
+        except (OSError, etree.XMLSyntaxError) as exc:
+            raise ModelError(f"{self.path}: cannot read the xacro ({exc})") from None
+        return tuple(e.get("name") for e in root.iter(f"{{{XACRO_NS}}}arg") if e.get("name"))
+
+    def home_pose(self):
+        return load(self.path).home_pose
+
+    def urdf_text(self, params):
+        return expand_xacro(self.path, params)
+
+    def engine(self, params, unit, kind, folder):
+        if kind != "generic":
+            raise InputError(f"{self.path}: a xacro has no closed form; use --engine generic")
+        return load(self.path, length_unit=unit, xacro_args=params)
+
+
+def design_family(model):
+    """The family of ``model``: a ``.xacro`` path, else a bundled mechanism's name."""
+    if str(model).endswith(".xacro"):
+        path = Path(model)
+        if not path.exists():
+            raise InputError(f"--model {model}: no such file")
+        return XacroFamily(path)
+    return BundledFamily(str(model))
+
+
+__all__ = ["BundledFamily", "XacroFamily", "design_family"]
