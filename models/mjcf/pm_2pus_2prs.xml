@@ -18,49 +18,49 @@
         <geom type="sphere" size="0.015" pos="0 -0.2 0" quat="1.0 0 0 0" contype="0" conaffinity="0" mass="0" rgba="0.8 0.2 0.2 1.0"/>
       </body>
       <body name="carriage_1" pos="0.45 0 -0.4898976480656887" quat="1.0 0 0 0">
-        <joint name="slider_1" type="slide" axis="0 0 1.0" ref="-0.4898976480656887" range="-1.374 1.374"/>
+        <joint name="slider_1" type="slide" axis="0 0 1.0" ref="-0.4898976480656887" range="-1.0051476480656887 0.02535235193431129"/>
         <inertial pos="0 0 0" mass="0.1" fullinertia="0.0001 0.0001 0.0001 0 0 0"/>
         <geom type="box" size="0.02 0.02 0.015" pos="0 0 0" quat="1.0 0 0 0" contype="0" conaffinity="0" mass="0" rgba="0.9 0.6 0.1 1.0"/>
         <body name="ucross_1" pos="0 0 0" quat="1.0 0 0 0">
-          <joint name="u_1_x" type="hinge" axis="1.0 0 0" ref="0" range="-3.0 3.0"/>
+          <joint name="u_1_x" type="hinge" axis="1.0 0 0" ref="0" range="-0.7853981633974483 0.7853981633974483"/>
           <inertial pos="0 0 0" mass="0.01" fullinertia="0.0001 0.0001 0.0001 0 0 0"/>
           <body name="rod_1" pos="0 0 0" quat="1.0 0 0 0">
-            <joint name="u_1_y" type="hinge" axis="0 1.0 0" ref="0" range="-3.0 3.0"/>
+            <joint name="u_1_y" type="hinge" axis="0 1.0 0" ref="0" range="-0.7853981633974483 0.7853981633974483"/>
             <inertial pos="0 0 0" mass="0.1" fullinertia="0.0001 0.0001 0.0001 0 0 0"/>
             <geom type="cylinder" size="0.006 0.3435" pos="-0.125 0 0.31994882403284436" quat="0.98270993292776 0 -0.1851517964404272 0" contype="0" conaffinity="0" mass="0" rgba="0.6 0.6 0.65 1.0"/>
           </body>
         </body>
       </body>
       <body name="carriage_2" pos="0 0.45 -0.4898976480656887" quat="1.0 0 0 0">
-        <joint name="slider_2" type="slide" axis="0 0 1.0" ref="-0.4898976480656887" range="-1.374 1.374"/>
+        <joint name="slider_2" type="slide" axis="0 0 1.0" ref="-0.4898976480656887" range="-1.0051476480656887 0.02535235193431129"/>
         <inertial pos="0 0 0" mass="0.1" fullinertia="0.0001 0.0001 0.0001 0 0 0"/>
         <geom type="box" size="0.02 0.02 0.015" pos="0 0 0" quat="1.0 0 0 0" contype="0" conaffinity="0" mass="0" rgba="0.9 0.6 0.1 1.0"/>
         <body name="rod_2" pos="0 0 0" quat="1.0 0 0 0">
-          <joint name="r_2" type="hinge" axis="1.0 0 0" ref="0" range="-3.0 3.0"/>
+          <joint name="r_2" type="hinge" axis="1.0 0 0" ref="0" range="-0.7853981633974483 0.7853981633974483"/>
           <inertial pos="0 0 0" mass="0.1" fullinertia="0.0001 0.0001 0.0001 0 0 0"/>
           <geom type="cylinder" size="0.006 0.3435" pos="0 -0.125 0.31994882403284436" quat="0.98270993292776 0.18515179644042723 0 0" contype="0" conaffinity="0" mass="0" rgba="0.6 0.6 0.65 1.0"/>
         </body>
       </body>
       <body name="carriage_3" pos="-0.45 0 -0.4898976480656887" quat="1.0 0 0 0">
-        <joint name="slider_3" type="slide" axis="0 0 1.0" ref="-0.4898976480656887" range="-1.374 1.374"/>
+        <joint name="slider_3" type="slide" axis="0 0 1.0" ref="-0.4898976480656887" range="-1.0051476480656887 0.02535235193431129"/>
         <inertial pos="0 0 0" mass="0.1" fullinertia="0.0001 0.0001 0.0001 0 0 0"/>
         <geom type="box" size="0.02 0.02 0.015" pos="0 0 0" quat="1.0 0 0 0" contype="0" conaffinity="0" mass="0" rgba="0.9 0.6 0.1 1.0"/>
         <body name="ucross_3" pos="0 0 0" quat="1.0 0 0 0">
-          <joint name="u_3_x" type="hinge" axis="1.0 0 0" ref="0" range="-3.0 3.0"/>
+          <joint name="u_3_x" type="hinge" axis="1.0 0 0" ref="0" range="-0.7853981633974483 0.7853981633974483"/>
           <inertial pos="0 0 0" mass="0.01" fullinertia="0.0001 0.0001 0.0001 0 0 0"/>
           <body name="rod_3" pos="0 0 0" quat="1.0 0 0 0">
-            <joint name="u_3_y" type="hinge" axis="0 1.0 0" ref="0" range="-3.0 3.0"/>
+            <joint name="u_3_y" type="hinge" axis="0 1.0 0" ref="0" range="-0.7853981633974483 0.7853981633974483"/>
             <inertial pos="0 0 0" mass="0.1" fullinertia="0.0001 0.0001 0.0001 0 0 0"/>
             <geom type="cylinder" size="0.006 0.3435" pos="0.125 0 0.31994882403284436" quat="0.98270993292776 0 0.1851517964404272 0" contype="0" conaffinity="0" mass="0" rgba="0.6 0.6 0.65 1.0"/>
           </body>
         </body>
       </body>
       <body name="carriage_4" pos="0 -0.45 -0.4898976480656887" quat="1.0 0 0 0">
-        <joint name="slider_4" type="slide" axis="0 0 1.0" ref="-0.4898976480656887" range="-1.374 1.374"/>
+        <joint name="slider_4" type="slide" axis="0 0 1.0" ref="-0.4898976480656887" range="-1.0051476480656887 0.02535235193431129"/>
         <inertial pos="0 0 0" mass="0.1" fullinertia="0.0001 0.0001 0.0001 0 0 0"/>
         <geom type="box" size="0.02 0.02 0.015" pos="0 0 0" quat="1.0 0 0 0" contype="0" conaffinity="0" mass="0" rgba="0.9 0.6 0.1 1.0"/>
         <body name="rod_4" pos="0 0 0" quat="1.0 0 0 0">
-          <joint name="r_4" type="hinge" axis="1.0 0 0" ref="0" range="-3.0 3.0"/>
+          <joint name="r_4" type="hinge" axis="1.0 0 0" ref="0" range="-0.7853981633974483 0.7853981633974483"/>
           <inertial pos="0 0 0" mass="0.1" fullinertia="0.0001 0.0001 0.0001 0 0 0"/>
           <geom type="cylinder" size="0.006 0.3435" pos="0 0.125 0.31994882403284436" quat="0.98270993292776 -0.18515179644042723 0 0" contype="0" conaffinity="0" mass="0" rgba="0.6 0.6 0.65 1.0"/>
         </body>

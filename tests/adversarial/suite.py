@@ -39,6 +39,10 @@ from pm_dhj.errors import PmDhjError
 from pm_dhj.model import MECHANISMS
 from pm_dhj.model.registry import BUNDLED_MJCF
 
+GEPETTO_DELTA = (
+    Path(__file__).resolve().parents[1] / "data" / "gepetto" / "robot_delta" / "robot.urdf"
+)
+
 HOSTILE = [
     "",
     "-",
@@ -84,7 +88,7 @@ HOSTILE = [
 ]
 """Values put in place of one option's value (or as an extra word)."""
 
-STATUSES = {"ok", "singular", "unreachable", "invalid-selection", "constraint-singular"}
+STATUSES = {"ok", "singular", "unreachable", "invalid-selection", "constraint-singular", "limit"}
 TIMEOUT_S = 120
 
 
@@ -118,8 +122,17 @@ def other_inputs(command, tmp):
     """Valid invocations on the other inputs: a serial arm of example-robot-data, the MJCF."""
     arm = ["--model", "erd:ur5", "--q", "0.1,-1.2,1.0,-0.5,0.3,0.2"]
     mjcf = ["--model", str(BUNDLED_MJCF), "--pose", "y=5mm,z=150mm,rx=10deg,ry=-15deg"]
+    redundant = ["--model", "4-rrr", "--pose", "x=5mm,y=-5mm,rz=5deg"]
+    delta = ["--model", "delta", "--pose", "x=5mm,y=-5mm,z=350mm"]
+    gepetto = ["--model", str(GEPETTO_DELTA), "--pose", "y=-1.06354mm,z=-58.35mm"]
     return {
-        "jacobian": [arm + ["--point", "p1=0.1,0,0", "--point", "p2=0,0.1,0"], mjcf],
+        "jacobian": [
+            arm + ["--point", "p1=0.1,0,0", "--point", "p2=0,0.1,0"],
+            mjcf,
+            redundant,
+            delta,
+            gepetto,
+        ],
         "selections": [arm + ["--top", "2"]],
         "sweep": [arm + ["--joint", "2=-2:-1:3", "--out", str(tmp / "arm"), "--no-progress"]],
         "compare": [arm],
