@@ -7,6 +7,7 @@ files are complete, then acted on.
 """
 
 import contextlib
+import multiprocessing
 import os
 import signal
 import sys
@@ -95,3 +96,19 @@ def pid_alive(pid):
     except PermissionError:
         return True
     return True
+
+
+@contextlib.contextmanager
+def worker_pool(jobs):
+    """A ``multiprocessing.Pool`` of ``jobs`` workers (:func:`worker_init`: they ignore Ctrl-C
+    and die with this process), terminated if the block ends by an exception, else closed."""
+    pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(),))
+    try:
+        yield pool
+    except BaseException:
+        pool.terminate()
+        raise
+    else:
+        pool.close()
+    finally:
+        pool.join()

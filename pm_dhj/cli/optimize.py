@@ -219,32 +219,21 @@ def run_de(args):
     log = DesignLog(args.out, problem.names)
     client, chunks = dask_client(args.dask) if args.dask else (None, 1)
     units = parse_units(args.units)
+    how = dict(
+        units=units,
+        budget=args.budget,
+        seed=args.seed,
+        client=client,
+        chunks=chunks,
+        progress=not args.no_progress,
+        on_design=log,
+        jobs=args.jobs,
+    )
     try:
         if objectives:
-            result = pareto_design(
-                problem,
-                objectives,
-                units,
-                args.budget,
-                args.seed,
-                client,
-                chunks,
-                not args.no_progress,
-                log,
-                args.jobs,
-            )
+            result = pareto_design(problem, objectives, **how)
         else:
-            result = optimize_design(
-                problem,
-                units,
-                args.budget,
-                args.seed,
-                client,
-                chunks,
-                not args.no_progress,
-                log,
-                args.jobs,
-            )
+            result = optimize_design(problem, **how)
     finally:
         if client is not None:
             close_dask(client)

@@ -11,8 +11,6 @@ this process or on a Dask cluster; the numbers are the same either way, for the 
 """
 
 import contextlib
-import multiprocessing
-import os
 import tempfile
 from dataclasses import dataclass, field
 
@@ -23,7 +21,7 @@ from tqdm import tqdm
 from ..conventions import scale_poses
 from ..dhj.evaluate import evaluate
 from ..errors import InputError, PmDhjError
-from ..processes import worker_init
+from ..processes import worker_pool
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, MAX_SI, check_count
 from .families import design_family
@@ -261,16 +259,8 @@ def local_pool(jobs, client=None):
     if client is not None or jobs <= 1:
         yield None
         return
-    pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(),))
-    try:
+    with worker_pool(jobs) as pool:
         yield pool
-    except BaseException:
-        pool.terminate()
-        raise
-    else:
-        pool.close()
-    finally:
-        pool.join()
 
 
 def _evolve(problem, unit, result, plan, seed, run, bar, on_design):

@@ -6,7 +6,6 @@ unit of work for parallel jobs, progress and partial results: a Ctrl-C keeps eve
 row. One bad pose never stops a sweep; it is marked ``unreachable`` or ``singular``.
 """
 
-import multiprocessing
 import os
 import pickle
 from dataclasses import dataclass
@@ -22,7 +21,7 @@ from ..errors import InputError
 from ..io.tables import write_csv
 from ..kinematics.engine import Engine
 from ..model.registry import make_engine
-from ..processes import Terminated, worker_init
+from ..processes import Terminated, worker_pool
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, check_count, check_pose_magnitudes
 from .grid import Grid, as_grid, default_grid
@@ -326,17 +325,9 @@ def _parallel_rows(spec, units, selection, rows, jobs):
     n_chunks = min(len(rows), max(4 * jobs, len(rows) // ROW_BLOCK))
     bounds = np.linspace(0, len(rows), n_chunks + 1).astype(int)
     chunks = [(spec, units, selection, rows[a:b]) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-    pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(),))
-    try:
+    with worker_pool(jobs) as pool:
         for out in pool.imap_unordered(_chunk_job, chunks):
             yield from out
-    except BaseException:
-        pool.terminate()
-        raise
-    else:
-        pool.close()
-    finally:
-        pool.join()
 
 
 def _chunk_job(args):
