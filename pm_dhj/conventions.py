@@ -98,9 +98,16 @@ def euler_xyz_to_matrix(rx, ry, rz):
     >>> np.round(euler_xyz_to_matrix(0.0, 0.0, np.pi / 2) @ [1.0, 0, 0], 12)
     array([0., 1., 0.])
     """
-    angles = np.stack(np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (rx, ry, rz))), -1)
-    flat = Rotation.from_euler("XYZ", angles.reshape(-1, 3)).as_matrix()
-    return flat.reshape(angles.shape[:-1] + (3, 3))
+    rx, ry, rz = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (rx, ry, rz)))
+    (cx, sx), (cy, sy), (cz, sz) = ((np.cos(a), np.sin(a)) for a in (rx, ry, rz))
+    # the product Rx Ry Rz written out (SciPy's from_euler("XYZ") is the tests' reference; the
+    # closed form is ~20x faster on the large batches of sweeps and design studies)
+    rows = [
+        [cy * cz, -cy * sz, sy],
+        [cx * sz + sx * sy * cz, cx * cz - sx * sy * sz, -sx * cy],
+        [sx * sz - cx * sy * cz, sx * cz + cx * sy * sz, cx * cy],
+    ]
+    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
 
 
 def matrix_to_euler_xyz(rot):

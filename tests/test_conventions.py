@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
 from pm_dhj import InputError, MotionType
 from pm_dhj.conventions import (
@@ -35,6 +36,13 @@ def test_euler_matrix_is_rx_ry_rz_and_inverts_single_and_batched(rx, ry, rz):
     assert np.allclose(matrix_to_euler_xyz(rot), [rx, ry, rz], atol=1e-9)
     batch = matrix_to_euler_xyz(np.stack([rot, rot.T @ rot]))
     assert batch.shape == (2, 3) and np.allclose(batch[0], [rx, ry, rz], atol=1e-9)
+
+
+def test_euler_matrix_equals_scipys_xyz_on_a_batch():
+    angles = np.random.default_rng(4).uniform(-4, 4, (500, 3))
+    ours = euler_xyz_to_matrix(angles[:, 0], angles[:, 1], angles[:, 2])
+    assert np.abs(ours - Rotation.from_euler("XYZ", angles).as_matrix()).max() < 1e-14
+    assert euler_xyz_to_matrix(0.1, 0.2, 0.3).shape == (3, 3)
 
 
 @given(angle, st.floats(-1.4, 1.4))
