@@ -17,6 +17,7 @@ from ..study.optimize import (
     check_problem,
     close_dask,
     dask_client,
+    minimize_design,
     optimize_design,
 )
 from ..study.pareto import check_objectives, pareto_design
@@ -56,17 +57,20 @@ def add_parser(sub):
     p.add_argument(
         "--min-reach",
         type=float,
-        default=1.0,
-        help="share of the workspace a design must reach to be ranked (default 1: all of it)",
+        default=None,
+        help="constraint: the share of the required workspace a design must reach within the "
+        "limits (--method grid: to be ranked, default 1; de/nsga2: else it is 'infeasible' and "
+        "scores -inf, default 0: no constraint; 1 = the whole workspace must be feasible)",
     )
     p.add_argument("--out", default="designs_out", help="output folder (default ./designs_out)")
     add_progress_option(p)
     p.add_argument(
         "--method",
-        choices=("grid", "de", "nsga2"),
+        choices=("grid", "de", "minimize", "nsga2"),
         default="grid",
         help="grid: rank the --ra/--rb/--l/--h grid (default); de: SciPy's differential "
-        "evolution over the --param bounds; nsga2: pymoo's NSGA-II Pareto front of "
+        "evolution over the --param bounds; minimize: SciPy's bounded minimize (Powell, a local "
+        "search from the centre of the bounds); nsga2: pymoo's NSGA-II Pareto front of "
         "--objectives over the --param bounds",
     )
     p.add_argument(
@@ -135,15 +139,16 @@ def run(args):
     if not 1 <= args.jobs <= 4 * (os.cpu_count() or 1):
         raise InputError(f"--jobs {args.jobs}: give 1 to {4 * (os.cpu_count() or 1)} processes")
 
-    if args.method in ("de", "nsga2"):
+    if args.method in ("de", "minimize", "nsga2"):
         return run_de(args)
     if args.model not in MECHANISMS:
         raise InputError(
             f"--model {args.model!r}: design studies use the closed forms: {', '.join(MECHANISMS)}"
         )
     closed_form = mechanism(args.model).closed_form
-    if not 0 < args.min_reach <= 1:
-        raise InputError(f"--min-reach must be in (0, 1], got {args.min_reach}")
+    min_reach = 1.0 if args.min_reach is None else args.min_reach
+    if not 0 < min_reach <= 1:
+        raise InputError(f"--min-reach must be in (0, 1], got {min_reach}")
     parameters = {
         k: parse_range(getattr(args, k), "length", f"--{k}")
         for k in ("ra", "rb", "l", "h")
@@ -159,7 +164,7 @@ def run(args):
         not args.no_progress,
         args.limits == "on",
     )
-    summary = write_outputs(study, args.out, args.min_reach)
+    summary = write_outputs(study, args.out, min_reach)
     for unit, best in summary["best"].items():
         for index, item in best.items():
             shown = (
@@ -214,6 +219,7 @@ def run_de(args):
         args.selection,
         args.engine,
         args.limits == "on",
+        0.0 if args.min_reach is None else args.min_reach,
     )
     check_problem(problem)
     log = DesignLog(args.out, problem.names)
@@ -232,6 +238,11 @@ def run_de(args):
     try:
         if objectives:
             result = pareto_design(problem, objectives, **how)
+        elif args.method == "minimize":
+            if args.dask or args.jobs > 1:
+                raise InputError("--method minimize is a sequential local search: no --dask/--jobs")
+            keep = ("units", "budget", "seed", "progress", "on_design")
+            result = minimize_design(problem, **{k: how[k] for k in keep})
         else:
             result = optimize_design(problem, **how)
     finally:
@@ -242,7 +253,7 @@ def run_de(args):
     summary = write_outputs_de(
         result,
         args.out,
-        {"method": "de", "budget": args.budget, "seed": args.seed, "dask": args.dask},
+        {"method": args.method, "budget": args.budget, "seed": args.seed, "dask": args.dask},
     )
     for unit, best in summary["best"].items():
         shown = ", ".join(f"{k}={v * 1000:.6g}mm" for k, v in best["params"].items())
@@ -250,6 +261,9 @@ def run_de(args):
             f"[{unit}] best by {args.objective}: {shown} ({args.objective} "
             f"{best['objective']:.6g}, {best['evaluations']} designs)"
         )
+    for unit, verdict in summary["workspace"].items():
+        if verdict["verdict"] != "ok":
+            print(f"[{unit}] {verdict['verdict']}")
     ui = summary.get("unit_independence")
     if ui:
         print(

@@ -6,6 +6,7 @@ atomically and the partial file goes.
 """
 
 import csv
+from pathlib import Path
 
 import matplotlib
 import matplotlib.pyplot as plt
@@ -63,8 +64,30 @@ def summarize(result, extra=None):
         "best": result.best,
         "unit_independence": unit_independence(result),
         "engine_check": urdf_check(result),
+        "workspace": workspace_verdict(result),
         **(extra or {}),
     }
+
+
+def workspace_verdict(result):
+    """Per unit: the best ``share`` and ``feasible`` share any design reached, the constraint,
+    and a sentence where no design reaches the required workspace or meets the constraint."""
+    out = {}
+    need = getattr(result.problem, "min_feasible", 0.0)
+    for unit, history in result.history.items():
+        share = max((h[3].get("share", 0.0) for h in history), default=0.0)
+        feasible = max((h[3].get("feasible", 0.0) for h in history), default=0.0)
+        verdict = "ok"
+        if feasible <= 0.0:
+            verdict = "no design of the bounds reaches any required pose within the limits"
+        elif feasible < need - 1e-12:
+            verdict = (
+                f"no design meets --min-reach {need:g}; the best feasible share found is "
+                f"{feasible:.4g}"
+            )
+        out[unit] = {"best_share": share, "best_feasible": feasible, "min_reach": need}
+        out[unit]["verdict"] = verdict
+    return out
 
 
 def write_outputs(result, out, extra=None):
@@ -101,9 +124,7 @@ def _plot_convergence(result, path):
         ax.scatter(np.arange(len(scores)), scores, s=4, alpha=0.4)
     ax.set_xlabel("design evaluated")
     ax.set_ylabel(result.problem.objective)
-    ax.set_title(
-        f"{result.problem.mechanism}: differential evolution of {result.problem.objective}"
-    )
+    ax.set_title(f"{Path(result.problem.mechanism).name}: {result.problem.objective} by design")
     ax.legend(fontsize=8)
     fig.savefig(path)
     plt.close(fig)
@@ -131,6 +152,9 @@ def report_markdown(summary):
             f"Same design in {ui['units'][0]} and {ui['units'][1]}: **{ui['same_design']}** "
             f"(largest relative parameter difference {ui['max_rel_param_diff']:.3g}).",
         ]
+    for unit, verdict in (summary.get("workspace") or {}).items():
+        if verdict["verdict"] != "ok":
+            lines += ["", f"[{unit}] **{verdict['verdict']}**."]
     for unit, check in (summary.get("engine_check") or {}).items():
         lines += [
             "",

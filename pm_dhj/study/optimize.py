@@ -15,7 +15,7 @@ import tempfile
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import differential_evolution
+from scipy.optimize import differential_evolution, minimize
 from tqdm import tqdm
 
 from ..conventions import scale_poses
@@ -33,6 +33,8 @@ OBJECTIVES = {
     "worst_lci_Jdh": "worst-case LCI of J_dh over the required workspace (unit-free)",
     "worst_lci_G": "worst-case LCI of the conventional G over the workspace (unit-dependent)",
     "share": "share of the required poses that are reachable and regular (unit-free)",
+    "feasible": "share of the required poses that close within the joint limits, singular "
+    "ones included (unit-free): the constraint --min-reach bounds it",
     "neg_stroke": "minus the largest actuator stroke (max - min of q) that covers the whole "
     "required workspace, SI: m for linear, rad for rotary actuators (unit-independent; "
     "maximized = the shortest stroke; -inf where a required pose is unreachable or outside "
@@ -55,6 +57,9 @@ class DesignProblem:
     selection: str = None
     engine: str = "analytic"
     limits: bool = False
+    min_feasible: float = 0.0
+    """Constraint: a design whose ``feasible`` share of the required workspace is below it is
+    ``infeasible`` and scores -inf (1: the whole required workspace must be feasible)."""
     """Poses outside the limits count 0: the actuator strokes on the closed forms, every
     ``<limit>`` and ``<pm:cone>`` of the design's URDF on the generic engine."""
 
@@ -92,6 +97,8 @@ def check_problem(problem):
             raise InputError(
                 f"--param {name}: need 0 < LOW < HIGH <= {MAX_SI:g} m, got {low:g}:{high:g}"
             )
+    if not 0.0 <= problem.min_feasible <= 1.0:
+        raise InputError(f"--min-reach {problem.min_feasible!r}: give a share from 0 to 1")
     if problem.objective not in OBJECTIVES:
         raise InputError(f"--objective {problem.objective!r}: use one of {', '.join(OBJECTIVES)}")
     if problem.engine not in ENGINES:
@@ -112,6 +119,7 @@ def design_scores(ev, lengths=None, scale=1.0):
     scores.update({f"worst_lci_{k}": float(v.min()) for k, v in lci.items()})
     scores["share"] = float(np.mean(ok))
     feasible = (ev.status != "unreachable") & (ev.status != "limit")
+    scores["feasible"] = float(np.mean(feasible))
     # the stroke that covers the whole required workspace: none (-inf) if a pose is infeasible
     reach_all = bool(np.all(feasible))
     scores["neg_stroke"] = -stroke_used(ev.state.q, lengths, scale) if reach_all else -np.inf
@@ -146,6 +154,12 @@ def evaluate_design(problem, values, unit, folder):
     except PmDhjError as exc:
         return 0.0, f"invalid: {exc}", dict.fromkeys(OBJECTIVES, 0.0)
     scores = design_scores(ev, engine.actuated_lengths, length_scale(unit))
+    if scores["feasible"] < problem.min_feasible - 1e-12:
+        status = (
+            f"infeasible: {scores['feasible']:.4g} of the required workspace is feasible "
+            f"(the constraint asks {problem.min_feasible:g})"
+        )
+        return -np.inf, status, scores
     return scores[problem.objective], "ok", scores
 
 
@@ -293,6 +307,69 @@ def _evolve(problem, unit, result, plan, seed, run, bar, on_design):
     }
 
 
+PENALTY = 1e3
+"""What a local search minimizes for a design that scores -inf (infeasible, no stroke)."""
+
+
+class _Spent(Exception):
+    """The budget of a local search is used up."""
+
+
+def minimize_design(problem, units=("m", "mm"), budget=200, seed=0, progress=True, on_design=None):
+    """SciPy's bounded ``minimize`` (Powell, derivative-free: the indices are not smooth where a
+    pose turns singular or unreachable) of ``problem`` in every unit, from the centre of the
+    bounds (``seed`` is not used: the search is deterministic), at most ``budget`` designs a
+    unit. Returns an :class:`OptimizationResult` like :func:`optimize_design`."""
+    problem, units = check_problem(problem), parse_units(units)
+    budget = check_budget(budget)
+    result = OptimizationResult(problem, units)
+    bounds = [problem.bounds[n] for n in problem.names]
+    start = np.array([(low + high) / 2 for low, high in bounds])
+    for unit in units:
+        result.history[unit] = []
+        with tqdm(
+            total=budget,
+            desc=f"minimize [{unit}]",
+            unit="design",
+            disable=not progress,
+            leave=False,
+        ) as bar:
+            run = _generation_evaluator(problem, unit, None, 1)
+            _local_search(problem, unit, result, run, bar, on_design, start, budget)
+        history = result.history[unit]
+        k = int(np.argmax([h[1] for h in history]))
+        result.best[unit] = {
+            "params": history[k][0],
+            "objective": float(history[k][1]),
+            "evaluations": len(history),
+        }
+    return result
+
+
+def _local_search(problem, unit, result, run, bar, on_design, start, budget):
+    """Powell within the bounds until it converges or ``budget`` designs are spent."""
+    history = result.history[unit]
+
+    def objective(x):
+        if len(history) >= budget:
+            raise _Spent
+        scored = evaluate_generation(problem, np.atleast_2d(x), run, history, bar, on_design, unit)
+        bar.set_postfix(best=f"{max(h[1] for h in history):.5g}")
+        value = -scored[0][0]
+        return value if np.isfinite(value) else PENALTY
+
+    try:
+        minimize(
+            objective,
+            start,
+            method="Powell",
+            bounds=[problem.bounds[n] for n in problem.names],
+            options={"maxfev": budget, "xtol": 1e-6, "ftol": 1e-10},
+        )
+    except _Spent:
+        pass
+
+
 def dask_client(address, workers=2):
     """A Dask client: ``local:N`` starts a LocalCluster of N single-threaded worker processes
     on this machine (bound to 127.0.0.1); anything else is a scheduler address."""
@@ -350,6 +427,8 @@ def urdf_check(result):
     out = {}
     with tempfile.TemporaryDirectory(prefix="pm_dhj-check-") as folder:
         for unit, best in result.best.items():
+            if not np.isfinite(best["objective"]):
+                continue  # an infeasible optimum: nothing to compare
             values = [best["params"][n] for n in problem.names]
             again = evaluate_design(twin, values, unit, folder)[0]
             rel = abs(again - best["objective"]) / max(abs(best["objective"]), 1e-300)

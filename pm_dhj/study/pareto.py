@@ -22,6 +22,8 @@ from .optimize import (
     local_pool,
 )
 
+BIG = 1e300
+"""Stands for an infinite objective in pymoo's sorting (JSON and CSV keep the -inf)."""
 MIN_BUDGET = 8
 """Fewest evaluations NSGA-II is run with (two generations of the smallest population)."""
 
@@ -112,26 +114,39 @@ def _pymoo_problem(problem, objectives, unit, run, result, bar, on_design):
     class DesignObjectives(Problem):
         def __init__(self):
             super().__init__(
-                n_var=len(bounds), n_obj=len(objectives), xl=bounds[:, 0], xu=bounds[:, 1]
+                n_var=len(bounds),
+                n_obj=len(objectives),
+                n_ieq_constr=1,
+                xl=bounds[:, 0],
+                xu=bounds[:, 1],
             )
 
         def _evaluate(self, x, out, *args, **kwargs):
             history = result.history[unit]
             designs = np.atleast_2d(x)
             scored = evaluate_generation(problem, designs, run, history, bar, on_design, unit)
-            out["F"] = -np.array([[every[o] for o in objectives] for _, _, every in scored])
+            f = -np.array([[every[o] for o in objectives] for _, _, every in scored])
+            out["F"] = np.nan_to_num(f, nan=BIG, posinf=BIG, neginf=-BIG)  # -inf stroke: worst
+            # the --min-reach constraint, G <= 0 where the design satisfies it
+            out["G"] = np.array([[problem.min_feasible - e["feasible"]] for _, _, e in scored])
 
     return DesignObjectives()
 
 
 def _front(problem, objectives, found):
-    """The non-dominated designs pymoo returns, best first objective first."""
+    """The non-dominated designs pymoo returns, best first objective first (none where no
+    evaluated design meets the --min-reach constraint)."""
+    if found.X is None:
+        return []
     x, f = np.atleast_2d(found.X), -np.atleast_2d(found.F)
     order = np.lexsort(tuple(-f[:, k] for k in reversed(range(f.shape[1]))))
     return [
         {
             "params": dict(zip(problem.names, x[i].tolist())),
-            "scores": dict(zip(objectives, f[i].tolist())),
+            "scores": {
+                o: (v if abs(v) < BIG else np.copysign(np.inf, v))
+                for o, v in zip(objectives, f[i].tolist())
+            },
         }
         for i in order
     ]

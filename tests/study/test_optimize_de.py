@@ -13,7 +13,13 @@ from pm_dhj import InputError
 from pm_dhj.io.optimize_report import DesignLog, write_outputs
 from pm_dhj.model import MECHANISMS
 from pm_dhj.study.grid import Grid
-from pm_dhj.study.optimize import OBJECTIVES, DesignProblem, evaluate_design, optimize_design
+from pm_dhj.study.optimize import (
+    OBJECTIVES,
+    DesignProblem,
+    evaluate_design,
+    minimize_design,
+    optimize_design,
+)
 
 CONTRACT = [
     "optimize",
@@ -234,3 +240,34 @@ def test_a_users_parametric_xacro_is_optimized_on_the_urdf_path(tmp_path):
     ]:
         proc = run(*common, *extra, "--out", str(tmp_path / "bad"), cwd=tmp_path)
         assert proc.returncode != 0 and needle in proc.stderr, proc.stderr
+
+
+def test_the_whole_workspace_constraint_rejects_designs_that_reach_less(tmp_path):
+    grid = Grid(y=np.array([0.0, 0.1, 0.2, 0.3]), z=np.array([0.15]), rx=[0.1], ry=[0.1])
+    free = DesignProblem("2pus-2prs", {"l": (0.25, 0.9)}, grid)
+    strict = DesignProblem("2pus-2prs", {"l": (0.25, 0.9)}, grid, min_feasible=1.0)
+    short = evaluate_design(strict, [0.5], "m", tmp_path)
+    assert short[0] == -np.inf and short[1].startswith("infeasible: 0.75 of the required")
+    assert evaluate_design(free, [0.5], "m", tmp_path)[0] > 0  # partly reachable: it scores
+    result = optimize_design(strict, units="m", budget=20, seed=1, progress=False)
+    best = result.best["m"]["params"]["l"]
+    assert evaluate_design(strict, [best], "m", tmp_path)[2]["feasible"] == 1.0
+    far = DesignProblem("2pus-2prs", {"l": (0.25, 0.5)}, Grid(y=[2.0], z=[0.15], rx=[0], ry=[0]))
+    out = write_outputs(
+        optimize_design(far, units="m", budget=10, seed=1, progress=False), tmp_path
+    )
+    assert "no design of the bounds reaches" in out["workspace"]["m"]["verdict"]
+
+
+def test_scipys_bounded_minimize_is_the_local_single_objective_method():
+    bounds = {"l": (0.25, 0.5), "ra": (0.15, 0.25)}
+    jdh = minimize_design(DesignProblem("2pus-2prs", bounds, GRID), budget=40, progress=False)
+    for unit in ("m", "mm"):
+        best, history = jdh.best[unit], jdh.history[unit]
+        assert len(history) <= 40 and best["objective"] == max(h[1] for h in history)
+        assert all(lo <= best["params"][n] <= hi for n, (lo, hi) in bounds.items())
+    assert jdh.best["m"]["params"] == pytest.approx(jdh.best["mm"]["params"], rel=1e-6)
+    g = minimize_design(
+        DesignProblem("2pus-2prs", bounds, GRID, "gci_G"), budget=40, progress=False
+    )
+    assert g.best["m"]["params"] != pytest.approx(g.best["mm"]["params"], rel=1e-3)
