@@ -199,7 +199,7 @@ def _inverse_jacobian(problem, kin):
     ref = screw_reference(clm)
     internal = internal_loops(clm, loops, ref.freedoms)
     systems = limb_twists(jw, centre, closures, clm.limbs, internal)
-    gt, changed = inverse_jacobian_from_twists(systems, clm.limbs, ref.counts, length, ref.basis)
+    gt, changed = inverse_jacobian_from_twists(systems, ref.counts, length, ref.basis)
     return gt, changed, points
 
 

@@ -141,33 +141,32 @@ def home_freedoms(clm):
     freedoms = clm.model.nv - rank(kz, RCOND)
     if clm.platform_frame is None:
         return LoopFreedoms(freedoms, 0, 0, 0, 0)
-    centre = data.oMf[clm.platform_frame].translation[None]
-    result = screw_free(clm, jac[None], data.J[None].copy(), centre, freedoms)
-    d = np.array([1 / clm.size] * 3 + [1.0] * 3)
-    platform = rank(result.twists[0] * d[:, None], RCOND)
-    actuators = _act_rows(clm, result)
-    moving = rank(np.concatenate([result.twists[0] * d[:, None], actuators]), RCOND)
+    twists, actuators = _unit_free_rates(clm, clm.q_home, freedoms)
+    moving = rank(np.concatenate([twists, actuators]), RCOND)
+    platform = rank(twists, RCOND)
     return LoopFreedoms(
-        freedoms,
-        platform,
-        freedoms - moving,
-        rank(actuators, RCOND),
-        moving,
-        result.twists[0] * d[:, None],
+        freedoms, platform, freedoms - moving, rank(actuators, RCOND), moving, twists
     )
 
 
 def control_ranks(clm, q):
     """``(moving, actuated)`` at a closed configuration ``q``: the freedoms that move the platform
     or an actuator, and the rank of the actuator rates (equal where the actuators control it)."""
+    twists, actuators = _unit_free_rates(clm, q, clm.loop_freedoms.freedoms)
+    return rank(np.concatenate([twists, actuators]), RCOND), rank(actuators, RCOND)
+
+
+def _unit_free_rates(clm, q, freedoms):
+    """At a closed ``q``: the permitted platform twists ``J_p N`` (6, m) and the actuator rates
+    ``E N`` (n_a, m), lengths divided by the model size."""
     data, cdatas = clm.new_data()
     jac = constraint_residual(clm, data, cdatas, q)[1]
     centre = data.oMf[clm.platform_frame].translation[None]
-    result = screw_free(clm, jac[None], data.J[None].copy(), centre, clm.loop_freedoms.freedoms)
+    result = screw_free(clm, jac[None], data.J[None].copy(), centre, freedoms)
     d = np.array([1 / clm.size] * 3 + [1.0] * 3)
-    actuators = _act_rows(clm, result)
-    both = np.concatenate([result.twists[0] * d[:, None], actuators])
-    return rank(both, RCOND), rank(actuators, RCOND)
+    lengths = clm.length_q[clm.actuated_idx_q]
+    actuators = result.actuators[0] * np.where(lengths, 1 / clm.size, 1.0)[:, None]
+    return result.twists[0] * d[:, None], actuators
 
 
 def perturbed_configurations(clm, count=3, size=0.05, seed=0):
@@ -187,12 +186,6 @@ def perturbed_configurations(clm, count=3, size=0.05, seed=0):
         except ClosureError:
             continue
     return out
-
-
-def _act_rows(clm, result):
-    """The actuator rows of ``E N`` made unit-free (1/size on prismatic actuators)."""
-    lengths = clm.length_q[clm.actuated_idx_q]
-    return result.actuators[0] * np.where(lengths, 1 / clm.size, 1.0)[:, None]
 
 
 def screw_free_at(clm, configurations):

@@ -105,10 +105,8 @@ class InternalLoops:
     row_weights: np.ndarray
     column_weights: np.ndarray
     freedoms: tuple
-    limbs: tuple = ()
-
-    def limbs_before(self, k):
-        return self.limbs[:k]
+    starts: tuple = ()
+    """Per limb, its first row in :attr:`jacobian`."""
 
     @staticmethod
     def rows(limbs):
@@ -116,8 +114,7 @@ class InternalLoops:
         return [r for limb in limbs for r in limb.internal_rows]
 
     def system(self, k, limb, columns, closure):
-        start = sum(len(lb.internal_rows) for lb in self.limbs_before(k))
-        rows = slice(start, start + len(limb.internal_rows))
+        rows = slice(self.starts[k], self.starts[k] + len(limb.internal_rows))
         cols = list(limb.idx_v)
         w = self.column_weights[cols]
         kz = self.jacobian[:, rows][:, :, cols] * self.row_weights[rows, None] / w
@@ -230,7 +227,7 @@ def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_forc
     return wrench - np.einsum("nij,nj->ni", constraints, alpha)
 
 
-def inverse_jacobian_from_twists(systems, limbs, n_constraints, length, reference=None):
+def inverse_jacobian_from_twists(systems, n_constraints, length, reference=None):
     """``G^T`` (N, n_a + c, 6) from each limb's :class:`TwistSystem`: the generic seed eq.
     irk; and where the constraint wrench system changed rank (N,): a limb's twists losing or
     gaining a dimension against its count at home, or (over-constrained) the span of all
@@ -367,12 +364,13 @@ def internal_loops(clm, jacobian, freedoms):
     rows = InternalLoops.rows(clm.limbs)
     if not rows:
         return None
+    starts = np.cumsum([0] + [len(lb.internal_rows) for lb in clm.limbs])[:-1]
     return InternalLoops(
         jacobian[:, rows],
         clm.constraint_weights[rows],
         clm.step_weights,
         freedoms,
-        tuple(clm.limbs),
+        tuple(int(k) for k in starts),
     )
 
 

@@ -70,9 +70,7 @@ def test_a_change_of_rank_of_the_constraint_system_is_flagged():
     planar[1, :, 2] = planar[1, :, 1]  # pose 1: the limb loses a dimension
     other = np.broadcast_to(np.eye(6)[:, [0, 1, 5]], (2, 6, 3)) + 0 * rng.normal(size=(2, 6, 3))
     systems = [TwistSystem(t, t[..., 1:], t[..., 0], np.zeros(2, bool)) for t in (planar, other)]
-    _, flags = inverse_jacobian_from_twists(
-        systems, [None, None], [3, 3], np.array([0.2, 0.2]), np.eye(6)[:, :3]
-    )
+    _, flags = inverse_jacobian_from_twists(systems, [3, 3], np.array([0.2, 0.2]), np.eye(6)[:, :3])
     assert flags.tolist() == [False, True]
 
 
