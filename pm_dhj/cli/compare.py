@@ -91,8 +91,9 @@ def run(args):
     )
     for r in rows:
         measured = r["unit_invariant_measured"]
+        undefined = not np.isfinite(r["median_m"]) and not np.isfinite(r["median_mm"])
         verdict = (
-            "n/a (singular)"
+            ("n/a (undefined)" if undefined else "n/a (singular)")
             if measured is None
             else "yes"
             if measured

@@ -13,8 +13,10 @@ from .grammar import SelectionSpec, Term
 from .selection import RANK_RCOND, ZERO_TOL, column_scale, term_weights
 
 
-def candidate_rows(points, motion):
-    """Every valid single-term row at one pose: single components and pair virtual points.
+def candidate_rows(points, motion, largest=None):
+    """Every valid single-term row at one pose: single components and pair virtual points, and
+    triples where those give fewer rows than the motion has freedoms (a translational PM on a
+    ring of three points: only the centroid's velocity has no rotation term).
 
     Parameters
     ----------
@@ -27,12 +29,12 @@ def candidate_rows(points, motion):
     dropped.
     """
     points = np.asarray(points, dtype=float)
+    if largest is None:
+        found = candidate_rows(points, motion, 2)
+        return found if len(found) >= motion.dof else candidate_rows(points, motion, 3)
     m = points.shape[0]
-    terms = [
-        Term(d, pts)
-        for d in range(3)
-        for pts in [(p,) for p in range(m)] + list(itertools.combinations(range(m), 2))
-    ]
+    groups = [g for k in range(1, largest + 1) for g in itertools.combinations(range(m), k)]
+    terms = [Term(d, pts) for d in range(3) for pts in groups]
     found = []
     scale = column_scale(points[None])[0]
     for term in terms:

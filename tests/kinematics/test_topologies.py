@@ -10,6 +10,7 @@ import pytest
 
 import pm_dhj
 from pm_dhj.cli import main
+from pm_dhj.dhj.enumerate import candidate_rows
 from pm_dhj.kinematics.closure import close_at_actuators
 from pm_dhj.kinematics.loop_jacobian import screw_free_at
 from pm_dhj.kinematics.screws import screw_reference
@@ -165,3 +166,12 @@ def test_mechanisms_that_cannot_work_are_one_line_model_errors(tmp_path, swaps, 
     assert message.startswith(str(path)) and "\n" not in message
     for word in words:
         assert word in message, (word, message)
+
+
+def test_a_translational_ring_enumerates_its_centroid_rows():
+    delta = MECHANISMS["delta"].closed_form()
+    ev = pm_dhj.evaluate(delta, (delta.home_pose + [0.01, -0.02, 0, 0, 0, 0])[None])
+    rows = [text for text, _ in candidate_rows(ev.state.points[0], delta.motion)]
+    assert any(text.count(",") == 2 for text in rows) and len(rows) >= 3  # e.g. z@(1,2,3)
+    two = [text for text, _ in candidate_rows(ev.state.points[0], delta.motion, largest=2)]
+    assert len(two) < 3  # singles and pairs alone cannot make a square selection here
