@@ -35,6 +35,15 @@ STATUS_OK, STATUS_UNREACHABLE, STATUS_SINGULAR, STATUS_BAD_SELECTION = (
     "singular",
     "invalid-selection",
 )
+STATUSES = (
+    STATUS_OK,
+    STATUS_SINGULAR,
+    STATUS_UNREACHABLE,
+    STATUS_LIMIT,
+    STATUS_CONSTRAINT_SINGULAR,
+    STATUS_BAD_SELECTION,
+)
+"""Every status an evaluation gives a pose."""
 
 
 @dataclass(frozen=True)

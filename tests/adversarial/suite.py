@@ -35,6 +35,7 @@ from lxml import etree
 
 import pm_dhj
 from pm_dhj.cli import build_parser, main
+from pm_dhj.dhj.evaluate import STATUSES as EVALUATION_STATUSES
 from pm_dhj.errors import PmDhjError
 from pm_dhj.model import MECHANISMS
 from pm_dhj.model.registry import BUNDLED_MJCF
@@ -88,7 +89,7 @@ HOSTILE = [
 ]
 """Values put in place of one option's value (or as an extra word)."""
 
-STATUSES = {"ok", "singular", "unreachable", "invalid-selection", "constraint-singular", "limit"}
+STATUSES = set(EVALUATION_STATUSES)
 TIMEOUT_S = 120
 
 

@@ -8,10 +8,10 @@ from hypothesis import strategies as st
 from lxml import etree
 
 from pm_dhj import evaluate
+from pm_dhj.dhj.evaluate import STATUSES
 from pm_dhj.errors import PmDhjError
 from pm_dhj.model import BUNDLED_MODEL, load
 
-STATUSES = ("ok", "singular", "unreachable", "invalid-selection", "constraint-singular")
 TREE = etree.parse(str(BUNDLED_MODEL))
 ELEMENTS = list(TREE.getroot().iter(etree.Element))
 VALUES = [
