@@ -73,7 +73,7 @@ def workspace_verdict(result):
     """Per unit: the best ``share`` and ``feasible`` share any design reached, the constraint,
     and a sentence where no design reaches the required workspace or meets the constraint."""
     out = {}
-    need = getattr(result.problem, "min_feasible", 0.0)
+    need = result.problem.min_feasible
     for unit, history in result.history.items():
         share = max((h[3].get("share", 0.0) for h in history), default=0.0)
         feasible = max((h[3].get("feasible", 0.0) for h in history), default=0.0)

@@ -179,7 +179,7 @@ def _kinematics(clm, solution):
     """What a pose keeps for ``G^T``: joint Jacobians and placements, and the loop-constraint
     Jacobian where internal loops or the screw-free path need it (else an empty array)."""
     loops = solution.loop_jacobian
-    if clm.limbs is not None and not any(lb.internal_rows for lb in clm.limbs):
+    if not clm.keeps_loop_jacobian:
         loops = loops[:, :0]
     return solution.joint_jacobian, solution.rotations, solution.translations, loops
 

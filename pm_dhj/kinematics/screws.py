@@ -325,8 +325,9 @@ def screw_reference(clm):
 def _screw_reference(clm):
     data, cdatas = clm.new_data()
     jw, centre, closures, _ = _pose_kinematics(clm, data, clm.q_home)
-    freedoms = tuple(_internal_freedoms(clm, limb, data, cdatas) for limb in clm.limbs)
-    internal = internal_loops(clm, _home_loop_jacobian(clm, data, cdatas), freedoms)
+    loops = constraint_residual(clm, data, cdatas, clm.q_home)[1]
+    freedoms = tuple(_internal_freedoms(clm, limb, loops) for limb in clm.limbs)
+    internal = internal_loops(clm, loops[None], freedoms)
     systems = limb_twists(jw, centre, closures, clm.limbs, internal)
     d = scale_matrix(np.array([characteristic_length(clm)]))
     counts, wrenches = [], []
@@ -374,15 +375,11 @@ def internal_loops(clm, jacobian, freedoms):
     )
 
 
-def _home_loop_jacobian(clm, data, cdatas):
-    return constraint_residual(clm, data, cdatas, clm.q_home)[1][None]
-
-
-def _internal_freedoms(clm, limb, data, cdatas):
-    """Joint freedoms of a limb under its internal loops at home (0 where it has none)."""
+def _internal_freedoms(clm, limb, jac):
+    """Joint freedoms of a limb under its internal loops at home (0 where it has none), from
+    the stacked loop Jacobian ``jac`` there."""
     if not limb.internal_rows:
         return 0
-    jac = constraint_residual(clm, data, cdatas, clm.q_home)[1]
     cols = list(limb.idx_v)
     rows = list(limb.internal_rows)
     kz = jac[rows][:, cols] * clm.constraint_weights[rows, None] / clm.step_weights[cols]

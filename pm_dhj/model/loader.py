@@ -185,6 +185,12 @@ class ClosedLoopModel:
         """:class:`~pm_dhj.kinematics.loop_jacobian.LoopFreedoms` at the home configuration."""
         return home_freedoms(self)
 
+    @cached_property
+    def keeps_loop_jacobian(self):
+        """Whether ``G^T`` needs each pose's loop-constraint Jacobian: internal loops, or the
+        screw-free path where the limbs do not decompose."""
+        return self.limbs is None or any(lb.internal_rows for lb in self.limbs)
+
     @property
     def jacobian_source(self):
         """How ``G^T`` is built: ``"screws"`` (limbs) or ``"loop-constraints"`` (screw-free)."""

@@ -12,7 +12,7 @@ this process or on a Dask cluster; the numbers are the same either way, for the 
 
 import contextlib
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import differential_evolution, minimize
@@ -415,15 +415,7 @@ def urdf_check(result):
     if not design_family(problem.mechanism).has_closed_form:
         return None  # a user's xacro: one engine only
     other = "generic" if problem.engine == "analytic" else "analytic"
-    twin = DesignProblem(
-        problem.mechanism,
-        problem.bounds,
-        problem.grid,
-        problem.objective,
-        problem.selection,
-        other,
-        problem.limits,
-    )
+    twin = replace(problem, engine=other)
     out = {}
     with tempfile.TemporaryDirectory(prefix="pm_dhj-check-") as folder:
         for unit, best in result.best.items():

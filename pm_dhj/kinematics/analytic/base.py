@@ -5,7 +5,7 @@ Ring geometry, batched Newton for parasitic motion, and the
 """
 
 from dataclasses import fields, replace
-from functools import partial
+from functools import cached_property, partial
 
 import numpy as np
 
@@ -174,6 +174,12 @@ class AnalyticModel:
         +- :attr:`stroke_fraction` model sizes (linear) or +- :attr:`rotary_range` (rotary).
         The generated URDF writes the same ``<limit>``, so both engines enforce them alike;
         the closed forms model no passive joint angle (their limits are the URDF path's)."""
+        return self._strokes
+
+    @cached_property
+    def _strokes(self):
+        """:meth:`actuator_limits`, computed once per model (one IK of the home pose), not in
+        every :meth:`evaluate`."""
         q = self.inverse_kinematics(self.home_pose[None]).q[0]
         half = self.stroke_fraction * self.size if self.linear_actuators else self.rotary_range
         return q - half, q + half

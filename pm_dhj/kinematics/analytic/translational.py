@@ -24,17 +24,6 @@ import numpy as np
 from ...conventions import MotionType
 from .base import AnalyticModel, RingLayout, batched, platform_points, ring, tangents
 
-_PHI = np.radians([0.0, 120.0, 240.0])
-
-
-def _radial():
-    return ring(1.0, _PHI)
-
-
-def _axes():
-    """``s_i = e_r x e_z`` (3, 3)."""
-    return np.cross(_radial(), [0.0, 0.0, 1.0])
-
 
 @dataclass(frozen=True)
 class _Translational(RingLayout, AnalyticModel):
@@ -43,6 +32,10 @@ class _Translational(RingLayout, AnalyticModel):
     point_names: tuple = ("B1", "B2", "B3")
     default_selection: str = "x@(1,2,3); y@(1,2,3); z@(1,2,3)"
     length_unit: str = "m"
+
+    def radial(self):
+        """The limbs' radial unit vectors ``e_r`` (3, 3)."""
+        return ring(1.0, self.ring_angles)
 
     def _platform(self, pose):
         pose = pose.copy()
@@ -68,13 +61,13 @@ class Delta(_Translational):
     def _arms(self, b):
         """Actuated angles (N, 3), elbows (N, 3, 3) and out-of-reach mask (N, 3)."""
         d = b - self.base_points()
-        d_r, d_z = np.sum(d * _radial(), axis=-1), d[..., 2]
+        d_r, d_z = np.sum(d * self.radial(), axis=-1), d[..., 2]
         k = (np.sum(d**2, axis=-1) + self.l1**2 - self.l2**2) / (2 * self.l1)
         ratio = k / np.hypot(d_r, d_z)
         out = ~(np.abs(ratio) < 1.0)
         q = np.arctan2(d_z, d_r) - np.arccos(np.clip(ratio, -1.0, 1.0))
         elbow = self.base_points() + self.l1 * (
-            np.cos(q)[..., None] * _radial() + np.sin(q)[..., None] * np.array([0.0, 0.0, 1.0])
+            np.cos(q)[..., None] * self.radial() + np.sin(q)[..., None] * np.array([0.0, 0.0, 1.0])
         )
         return q, elbow, out
 
@@ -98,7 +91,7 @@ class Delta(_Translational):
     def inverse_jacobian_t(self, ik):
         n = len(ik.pose)
         u = (ik.platform - ik.rod_start) / self.l2
-        s = batched(_axes(), n)
+        s = batched(np.cross(self.radial(), [0.0, 0.0, 1.0]), n)  # s_i = e_r x e_z
         arm = ik.rod_start - batched(self.base_points(), n)
         scale = np.sum(s * np.cross(arm, u), axis=-1)
         along = np.sum(np.cross(ik.offsets, u) * s, axis=-1)
@@ -137,7 +130,7 @@ class Pm3UPU(_Translational):
     def inverse_jacobian_t(self, ik):
         leg = ik.platform - ik.base
         u = leg / np.linalg.norm(leg, axis=-1, keepdims=True)
-        t = batched(tangents(_PHI), len(u))
+        t = batched(tangents(self.ring_angles), len(u))
         m = u - np.sum(u * t, axis=-1, keepdims=True) * t
         m /= np.linalg.norm(m, axis=-1, keepdims=True)
         m *= np.sign(np.take_along_axis(m, np.argmax(np.abs(m), axis=-1)[..., None], axis=-1))
