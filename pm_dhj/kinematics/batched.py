@@ -1,9 +1,12 @@
 """Kinematics stage, batched inverse closure: Gauss-Newton on many poses at once.
 
-The per-pose Python work is only what must be per pose: Pinocchio's kinematics and loop
-constraints on one configuration (:func:`_pinocchio_pass`, six calls for four loops). The rest
-— platform pose and Euler angles, the pose rows of the residual, weights, convergence tests,
-the Newton solves (one batched LAPACK call), the line search — runs on arrays over the poses.
+The kinematics of a batch — joint placements, the world joint Jacobian, the loop residuals and
+their Jacobian — come from the model's compiled tree (:mod:`.compiled`: a few NumPy calls per
+tree level for all poses, no Python call per pose). For a joint type the tree does not compile,
+they come from Pinocchio on one configuration at a time (:meth:`PoseClosure._pinocchio_pass`,
+six calls for four loops). The rest — platform pose and Euler angles, the pose rows of the
+residual, weights, convergence tests, the Newton solves (one batched LAPACK call), the line
+search — runs on arrays over the poses.
 Every pose follows exactly the iterations it would follow alone (its own convergence test,
 step and halvings), so a result does not depend on which other poses share the batch.
 """
@@ -17,6 +20,7 @@ import pinocchio as pin
 from ..conventions import euler_rate_inverse, matrix_to_euler_xyz
 from ..spatial import skew
 from .closure import MAX_ITERATIONS, POLISH, SANE, TOLERANCE, unclosed_error
+from .compiled import CompiledLoops, compile_tree
 
 
 @dataclass(frozen=True)
@@ -39,10 +43,14 @@ class Solution:
 
 class PoseClosure:
     """The inverse closure problem of one loaded model: loops plus the platform's independent
-    pose coordinates (seed eq. irk's configuration), solved for batches of poses."""
+    pose coordinates (seed eq. irk's configuration), solved for batches of poses.
 
-    def __init__(self, clm):
+    ``compiled``: use the compiled tree where the model's joints and loops allow it (default);
+    ``False`` forces Pinocchio's per-pose pass (the reference; tests and benchmarks)."""
+
+    def __init__(self, clm, compiled=True):
         self.clm = clm
+        self.tree, self.loops = _compiled(clm) if compiled else (None, None)
         model = clm.model
         self.platform_joint = model.frames[clm.platform_frame].parentJoint
         cones = [j for cone in clm.cones for j in (cone.joint1, cone.joint2)]
@@ -64,6 +72,10 @@ class PoseClosure:
         for j in support - {0}:
             joint = model.joints[j]
             self.columns[joint.idx_v : joint.idx_v + joint.nv] = True
+        sign = self.loops.row_sign if self.loops is not None else np.zeros((0, model.nv))
+        self.column_sign = np.concatenate(
+            [sign, np.tile(self.columns.astype(float), (len(self.indices), 1))]
+        )
         self.weights = np.concatenate(
             [clm.constraint_weights, np.where(self.indices < 3, 1 / clm.size, 1.0)]
         )
@@ -75,20 +87,43 @@ class PoseClosure:
     def evaluate(self, q, target):
         """Residuals (k, m), Jacobians (k, m, nv) and the kinematics at configurations ``q``
         (k, nq) for target poses ``target`` (k, 6)."""
+        if self.tree is not None:
+            res, rows, jw, rot, trans = self._compiled_pass(q)
+        else:
+            res, rows, jw, rot, trans = self._pinocchio_passes(q)
+        coords, platform_rows = self._platform(rot[:, 0], trans[:, 0])
+        err = coords[:, self.indices] - target[:, self.indices]
+        err[:, self.angular] = (err[:, self.angular] + np.pi) % (2 * np.pi) - np.pi
+        res[:, self.rows :] = err
+        if rows is None:  # Pinocchio's loop Jacobian is already in place
+            jac = np.empty(res.shape + (self.clm.model.nv,))
+            jac[:, : self.rows] = self._loop_jac
+            jac[:, self.rows :] = (platform_rows @ jw) * self.columns
+        else:
+            jac = (np.concatenate([rows, platform_rows], axis=1) @ jw) * self.column_sign
+        return res, jac, (coords, jw, rot, trans)
+
+    def _compiled_pass(self, q):
+        """The kinematics of all poses at once from the compiled tree: residuals (k, m) with
+        the loops' rows filled, the rows mapping ``data.J`` to the loops' Jacobian (k, rows,
+        6), ``data.J``, and the placements of :attr:`joints`."""
+        frames = self.tree.placements(q)
+        jw = self.tree.jacobians(frames)
+        res = np.empty((len(q), self.rows + len(self.indices)))
+        res[:, : self.rows], rows = self.loops.evaluate(frames)
+        picked = frames[list(self.joints)].swapaxes(0, 1)
+        return res, rows, jw, picked[..., :3], picked[..., 3]
+
+    def _pinocchio_passes(self, q):
         k, nv = len(q), self.clm.model.nv
         res = np.empty((k, self.rows + len(self.indices)))
-        jac = np.empty((k, self.rows + len(self.indices), nv))
+        self._loop_jac = np.empty((k, self.rows, nv))
         jw = np.empty((k, 6, nv))
         rot = np.empty((k, len(self.joints), 3, 3))
         trans = np.empty((k, len(self.joints), 3))
         for i in range(k):
-            self._pinocchio_pass(q[i], res[i], jac[i], jw[i], rot[i], trans[i])
-        coords, j6 = self._platform(jw, rot[:, 0], trans[:, 0])
-        err = coords[:, self.indices] - target[:, self.indices]
-        err[:, self.angular] = (err[:, self.angular] + np.pi) % (2 * np.pi) - np.pi
-        res[:, self.rows :] = err
-        jac[:, self.rows :] = j6[:, self.indices]
-        return res, jac, (coords, jw, rot, trans)
+            self._pinocchio_pass(q[i], res[i], self._loop_jac[i], jw[i], rot[i], trans[i])
+        return res, None, jw, rot, trans
 
     def _pinocchio_pass(self, q, res, jac, jw, rot, trans):
         """The per-pose part: Pinocchio's joint kinematics and loop constraints at ``q``,
@@ -101,27 +136,40 @@ class PoseClosure:
         np.concatenate([cd.constraint_position_error for cd in cdatas], out=res[:rows])
         np.concatenate(
             [cm.jacobian(clm.model, data, cd) for cm, cd in zip(clm.constraint_models, cdatas)],
-            out=jac[:rows],
+            out=jac,
         )
         jw[:] = data.J
         for n, j in enumerate(self.joints):
             placement = data.oMi[j]
             rot[n], trans[n] = placement.rotation, placement.translation
 
-    def _platform(self, jw, rot, trans):
-        """Platform pose ``(x, y, z, rx, ry, rz)`` (k, 6) and its rate Jacobian (k, 6, nv):
-        Pinocchio's LOCAL_WORLD_ALIGNED frame Jacobian with the angular rows turned into
-        Euler-angle rates."""
+    def _platform(self, rot, trans):
+        """Platform pose ``(x, y, z, rx, ry, rz)`` (k, 6) and the rows (k, len(indices), 6)
+        that turn the world joint Jacobian (restricted to the platform's support columns) into
+        the rates of its independent coordinates: the centre's velocity ``v - c x w`` and the
+        Euler-angle rates ``E^-1 w`` (LOCAL_WORLD_ALIGNED, then Euler rates)."""
         r_frame = rot @ self.frame.rotation
         centre = trans + rot @ self.frame.translation
         angles = matrix_to_euler_xyz(r_frame)
-        j6 = np.where(self.columns, jw, 0.0)
-        j6[:, :3] -= skew(centre) @ j6[:, 3:]
-        j6[:, 3:] = euler_rate_inverse(angles[:, 0], angles[:, 1]) @ j6[:, 3:]
-        return np.concatenate([centre, angles], axis=-1), j6
+        rows = np.zeros((len(rot), 6, 6))
+        rows[:, :3, :3] = np.eye(3)
+        rows[:, :3, 3:] = -skew(centre)
+        rows[:, 3:, 3:] = euler_rate_inverse(angles[:, 0], angles[:, 1])
+        return np.concatenate([centre, angles], axis=-1), rows[:, self.indices]
 
     def integrate(self, q, dq):
+        if self.tree is not None:
+            return self.tree.integrate(q, dq)
         return np.array([pin.integrate(self.clm.model, a, b) for a, b in zip(q, dq)])
+
+    def extrapolate(self, q0, q1):
+        """First-order predictor over a batch: ``q1 + (q1 - q0)`` on the configuration manifold."""
+        if self.tree is not None:
+            return self.tree.integrate(q1, self.tree.difference(q0, q1))
+        model = self.clm.model
+        return np.array(
+            [pin.integrate(model, b, pin.difference(model, a, b)) for a, b in zip(q0, q1)]
+        )
 
     def solve(self, targets, q0, max_iterations=MAX_ITERATIONS):
         """Close the loops at ``targets`` (k, 6) from ``q0`` (k, nq) -> :class:`Solution`."""
@@ -198,6 +246,14 @@ def _merit(weighted):
     """``|W r|`` per pose, inf where not sane (never chosen)."""
     sane = np.abs(weighted).max(axis=-1) <= SANE
     return np.where(sane, np.linalg.norm(np.where(sane[:, None], weighted, 0.0), axis=-1), np.inf)
+
+
+def _compiled(clm):
+    """The model's compiled tree and loops, or ``(None, None)`` where they do not compile."""
+    tree = compile_tree(clm.model)
+    if tree is None or not CompiledLoops.supported(clm.constraint_models):
+        return None, None
+    return tree, CompiledLoops(tree, clm.constraint_models)
 
 
 def newton_steps(jac, rhs, step_weights):

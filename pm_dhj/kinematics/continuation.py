@@ -11,7 +11,6 @@ the screw layer.
 """
 
 import numpy as np
-import pinocchio as pin
 
 from ..errors import ClosureError, InputError, ModelError, Problem
 from . import loop_jacobian
@@ -85,7 +84,10 @@ class _Walk:
             self.guess = seed_configurations(problem, first)
         else:
             self.guess = np.tile(np.asarray(warm_start, dtype=float), (len(segments), 1))
-        self.history = [[] for _ in segments]  # solutions of the last consecutive poses
+        # the segment's last two solutions, and how many of its last poses in a row were solved
+        self.before_last = np.zeros_like(self.guess)
+        self.solved_run = np.zeros(len(segments), dtype=int)
+        self.even = _even_steps(poses)
         self.q = np.full((n, clm.model.nq), np.nan)
         self.solved = poses.copy()
         self.reachable = np.zeros(n, dtype=bool)
@@ -94,47 +96,49 @@ class _Walk:
 
     def advance(self, j):
         """Step ``j`` of every segment that long: one batched solve (with retries)."""
-        live = [s for s, seg in enumerate(self.segments) if len(seg) > j]
+        live = np.array([s for s, seg in enumerate(self.segments) if len(seg) > j])
         idx = np.array([self.segments[s][j] for s in live])
-        starts = np.array([self._predict(s, j) for s in live])
-        guesses = self.guess[live]
-        solution, failed = _solve_with_retry(self.problem, self.poses[idx], starts, guesses)
-        for k, (s, i) in enumerate(zip(live, idx)):
-            if k in failed:
-                self.problems[i], self.history[s] = failed[k], []
-                continue
-            before = self.segments[s][j - 1] if j else None
-            chain = self.history[s] if j and self.reachable[before] else []
-            self.history[s] = (chain + [solution.q[k].copy()])[-2:]
-            self.guess[s], self.reachable[i], self.q[i] = solution.q[k], True, solution.q[k]
-            self.solved[i] = solution.pose[k]
-            self._keep(i, solution, k)
+        starts = self._predict(live, idx, j)
+        solution, failed = _solve_with_retry(
+            self.problem, self.poses[idx], starts, self.guess[live]
+        )
+        ok = np.ones(len(live), dtype=bool)
+        for k, problem in failed.items():
+            ok[k] = False
+            self.problems[idx[k]] = problem
+        self.solved_run[live[~ok]] = 0
+        kept, at = live[ok], idx[ok]
+        self.solved_run[kept] = np.minimum(self.solved_run[kept] + 1, 2)
+        self.before_last[kept] = self.guess[kept]
+        self.guess[kept], self.reachable[at], self.q[at] = solution.q[ok], True, solution.q[ok]
+        self.solved[at] = solution.pose[ok]
+        self._keep(at, solution, ok)
 
-    def _predict(self, s, j):
-        """First-order continuation: where the segment's last two poses were solved and the
-        pose steps the same way again, extrapolate the joint step on the configuration
-        manifold; else the last solution. (A quadratic predictor starts some poses below the
-        polish threshold, so that they end without a Newton step and carry the predictor's
-        error: near singular poses it broke the m-vs-mm agreement, so it is not used.)"""
-        history, seg = self.history[s], self.segments[s]
-        if len(history) < 2 or j < 2 or not self._even_step(seg, j):
-            return self.guess[s]
-        model = self.problem.clm.model
-        return pin.integrate(model, history[-1], pin.difference(model, history[-2], history[-1]))
+    def _predict(self, live, idx, j):
+        """First-order continuation: where a segment's last two poses were solved and the pose
+        steps the same way again, extrapolate the joint step on the configuration manifold
+        (one batched call); else the last solution. (A quadratic predictor starts some poses
+        below the polish threshold, so that they end without a Newton step and carry the
+        predictor's error: near singular poses it broke the m-vs-mm agreement, so it is not
+        used.)"""
+        starts = self.guess[live].copy()
+        if j < 2:
+            return starts
+        ext = (self.solved_run[live] == 2) & self.even[idx]
+        if ext.any():
+            starts[ext] = self.problem.extrapolate(
+                self.before_last[live[ext]], self.guess[live[ext]]
+            )
+        return starts
 
-    def _even_step(self, seg, j):
-        """True where pose ``seg[j]`` steps from ``seg[j-1]`` as ``seg[j-1]`` from ``seg[j-2]``."""
-        step = self.poses[seg[j]] - self.poses[seg[j - 1]]
-        last = self.poses[seg[j - 1]] - self.poses[seg[j - 2]]
-        return np.abs(step - last).max() <= 1e-9 * (np.abs(last).max() + 1e-300)
-
-    def _keep(self, i, solution, k):
+    def _keep(self, at, solution, ok):
+        """Store what poses ``at`` keep for ``G^T`` (solution entries ``ok``)."""
         kept = _kinematics(self.problem.clm, solution)
         if self.kin is None:
             n = len(self.poses)
             self.kin = [np.full((n,) + a.shape[1:], np.nan) for a in kept]
         for mine, new in zip(self.kin, kept):
-            mine[i] = new[k]
+            mine[at] = new[ok]
 
     def state(self):
         """The KinematicState: actuated joints, platform points and ``G^T`` of the poses."""
@@ -173,6 +177,17 @@ class _Walk:
         for i, text in zip(np.flatnonzero(reach), found):
             out[i] = text
         return out
+
+
+def _even_steps(poses):
+    """Per pose ``i``, whether it steps from pose ``i-1`` as pose ``i-1`` from ``i-2`` (a
+    segment's poses are consecutive, so this is the predictor's test at every position >= 2)."""
+    even = np.zeros(len(poses), dtype=bool)
+    if len(poses) > 2:
+        step, last = poses[2:] - poses[1:-1], poses[1:-1] - poses[:-2]
+        scale = np.abs(last).max(axis=-1) + 1e-300
+        even[2:] = np.abs(step - last).max(axis=-1) <= 1e-9 * scale
+    return even
 
 
 def _kinematics(clm, solution):

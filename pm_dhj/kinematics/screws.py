@@ -244,8 +244,9 @@ def inverse_jacobian_from_twists(systems, n_constraints, length, reference=None)
     changed = np.zeros(length.shape, dtype=bool)
     for system, c in zip(systems, n_constraints):
         scaled = system.twists * d[..., :, None]
-        changed |= (_rank(scaled) != 6 - c) | system.changed
-        cons, is_force = limb_constraints(scaled, c, d)
+        null = null_space(np.swapaxes(scaled, -1, -2), c) if c else scaled[..., :0]
+        changed |= _rank_changed(scaled, null, 6 - c) | system.changed
+        cons, is_force = limb_constraints(null, d)
         passive = system.passive * d[..., :, None]
         p_null = null_space(np.swapaxes(passive, -1, -2), c + 1)
         actuation.append(actuation_wrench(p_null, system.actuated * d, cons, is_force, d))
@@ -267,13 +268,34 @@ def _rank(matrices):
     return np.sum(sv > NULL_RCOND * sv[..., :1], axis=-1)
 
 
-def limb_constraints(scaled_twists, count, d):
-    """A limb's ``count`` constraint wrenches (N, 6, count) reciprocal to its scaled twists,
-    as unit forces or couples, and which are forces (N, count)."""
-    if not count:
-        shape = scaled_twists.shape[:-2]
+def _rank_changed(scaled, null, expected):
+    """Where the scaled twists (N, 6, k) do not have rank ``expected``; ``null`` (N, 6, 6 - k')
+    is the orthonormal basis of the wrenches reciprocal to them.
+
+    Where ``k == expected``, ``|det [T, null]|`` is the product of the singular values of
+    ``T`` (the basis is orthonormal and orthogonal to it), so ``sv_min / sv_max >=
+    |det| / |T|_F^k``: one LU per pose settles the full rank of all but the near-deficient
+    poses, which take the SVD of :func:`_rank`."""
+    k = scaled.shape[-1]
+    if k != expected or null.shape[-1] != 6 - k:
+        return _rank(scaled) != expected
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        volume = np.abs(np.linalg.det(np.concatenate([scaled, null], axis=-1)))
+        bound = volume / np.linalg.norm(scaled, axis=(-2, -1)) ** k
+    undecided = ~(bound >= NULL_RCOND)
+    changed = np.zeros(scaled.shape[:-2], dtype=bool)
+    if undecided.any():
+        changed[undecided] = _rank(scaled[undecided]) != expected
+    return changed
+
+
+def limb_constraints(null, d):
+    """A limb's constraint wrenches (N, 6, c) from the orthonormal basis ``null`` of the scaled
+    wrenches reciprocal to its twists: unit forces or couples, and which are forces (N, c)."""
+    if not null.shape[-1]:
+        shape = null.shape[:-2]
         return np.zeros(shape + (6, 0)), np.zeros(shape + (0,), bool)
-    return canonical_constraints(null_space(np.swapaxes(scaled_twists, -1, -2), count), d)
+    return canonical_constraints(null, d)
 
 
 def constraint_basis(constraints, d, reference):
@@ -334,7 +356,8 @@ def _screw_reference(clm):
     for system in systems:
         scaled = system.twists * d[:, :, None]
         counts.append(6 - int(_rank(scaled)[0]))
-        wrenches.append(limb_constraints(scaled, counts[-1], d)[0])
+        null = null_space(np.swapaxes(scaled, -1, -2), counts[-1])
+        wrenches.append(limb_constraints(null, d)[0])
     need = 6 - clm.motion.dof
     if sum(counts) == need:
         return ScrewReference(counts, None, freedoms)

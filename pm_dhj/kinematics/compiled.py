@@ -1,0 +1,469 @@
+"""Kinematics stage, compiled tree: a loaded Pinocchio model evaluated on N configurations.
+
+Pinocchio is the loader and the reference; this module reads a model's constant description
+(parents, joint placements, joint types and axes) once and then evaluates, for a batch of
+configurations ``q`` (N, nq) in a handful of NumPy calls per tree level:
+
+* the joint placements ``oMi`` (rotations (N, njoints, 3, 3), translations (N, njoints, 3)),
+  as ``pin.forwardKinematics``;
+* the world joint Jacobian ``data.J`` (N, 6, nv), as ``pin.computeJointJacobians`` (columns
+  ``[v; w]``, ``v`` the velocity of the point at the world origin);
+* ``integrate`` and ``difference`` on the configuration manifold, as ``pin.integrate`` /
+  ``pin.difference``;
+* the residuals and Jacobians of the loop-closure constraints (:class:`CompiledLoops`), as
+  ``calc`` / ``jacobian`` of Pinocchio 4.1's ``PointAnchorConstraintModel`` (residual
+  ``c1Mc2.translation``, Jacobian ``R1^T (v2 - v1)`` at the second anchor) and
+  ``FrameAnchorConstraintModel`` (residual ``log6(c1Mc2)``, Jacobian ``Ad(c1Mo) (J2 - J1)``).
+
+The closure then runs batched without a Python call per pose. Joint types it does not know
+(composite, mimic, planar, ...) make :func:`compile_tree` return ``None``: the caller keeps
+Pinocchio's per-pose pass. ``tests/kinematics/test_compiled.py`` checks every bundled model
+against Pinocchio to 1e-12.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..spatial import skew
+
+_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+_SMALL_ANGLE = 1e-4
+"""Below this rotation angle (rad) the exp/log coefficients use their Taylor series (their
+closed forms lose digits to cancellation there; the series' error is below 1e-17)."""
+
+
+@dataclass(frozen=True)
+class _Group:
+    """Joints of one kind: ids, their q and v indices, axes (1-DoF kinds)."""
+
+    ids: np.ndarray
+    iq: np.ndarray
+    iv: np.ndarray
+    axes: np.ndarray = None
+
+
+def _joint_kind(joint):
+    """``(kind, axis)`` of a Pinocchio joint model, or ``(None, None)`` if not compiled."""
+    name = joint.shortname()
+    for prefix, kind in (("JointModelRUB", "unbounded"), ("JointModelR", "revolute")):
+        if name[len(prefix) :] in _AXES and name.startswith(prefix):
+            return kind, np.array(_AXES[name[len(prefix) :]])
+    if name.startswith("JointModelP") and name[len("JointModelP") :] in _AXES:
+        return "prismatic", np.array(_AXES[name[-1]])
+    unaligned = {
+        "JointModelRevoluteUnaligned": "revolute",
+        "JointModelRevoluteUnboundedUnaligned": "unbounded",
+        "JointModelPrismaticUnaligned": "prismatic",
+    }
+    if name in unaligned:
+        return unaligned[name], np.array(joint.extract().axis, dtype=float)
+    fixed = {"JointModelFreeFlyer": "free", "JointModelSpherical": "spherical"}
+    return fixed.get(name), None
+
+
+class CompiledTree:
+    """The kinematic tree of one Pinocchio model, batched over configurations.
+
+    Placements are *joint-major* frames ``[R | t]``, shape (njoints, N, 3, 4): one matrix
+    product per joint and tree level composes a whole batch (the cost of NumPy's stacked 3x3
+    products, not of a Python call per pose)."""
+
+    def __init__(self, model, groups, levels):
+        self.nq, self.nv, self.njoints = model.nq, model.nv, model.njoints
+        self.parents = np.array(model.parents)
+        self.levels = levels
+        self.groups = groups
+        self.placement = np.array(
+            [np.column_stack([m.rotation, m.translation]) for m in model.jointPlacements]
+        )
+        self.supports = np.zeros((model.njoints, model.nv))
+        for j in range(1, model.njoints):
+            for i in model.supports[j][1:]:
+                joint = model.joints[i]
+                self.supports[j, joint.idx_v : joint.idx_v + joint.nv] = 1.0
+        linear = [k for k in ("revolute", "prismatic") if k in groups]
+        self.linear_q = np.concatenate([groups[k].iq for k in linear] or [np.zeros(0, int)])
+        self.linear_v = np.concatenate([groups[k].iv for k in linear] or [np.zeros(0, int)])
+        self.turns = {
+            kind: _rodrigues_terms(self.placement[g.ids, :, :3], g.axes)
+            for kind, g in groups.items()
+            if kind in ("revolute", "unbounded")
+        }
+
+    def placements(self, q):
+        """Joint placements ``oMi`` at ``q`` (N, nq) as joint-major frames (njoints, N, 3, 4),
+        ``[..., :3]`` the rotation and ``[..., 3]`` the translation; joint 0 (the universe)
+        is the identity."""
+        frames = self._local(np.asarray(q, dtype=float))
+        for ids, parent in self.levels:
+            up = frames[parent]
+            local = frames[ids]
+            frames[ids] = up[..., :3] @ local
+            frames[ids, ..., 3] += up[..., 3]
+        return frames
+
+    def _local(self, q):
+        """Each joint's placement in its parent's frame, ``jointPlacement * M_j(q)``."""
+        n = len(q)
+        frames = np.empty((self.njoints, n, 3, 4))
+        frames[:] = self.placement[:, None]
+        g = self.groups
+        if "revolute" in g:
+            angle = q[:, g["revolute"].iq].T
+            self._rotate(frames, "revolute", np.cos(angle), np.sin(angle))
+        if "unbounded" in g:
+            iq = g["unbounded"].iq
+            self._rotate(frames, "unbounded", q[:, iq].T, q[:, iq + 1].T)
+        if "prismatic" in g:
+            ids = g["prismatic"].ids
+            direction = np.einsum("nij,nj->ni", self.placement[ids, :, :3], g["prismatic"].axes)
+            frames[ids, :, :, 3] += direction[:, None] * q[:, g["prismatic"].iq].T[..., None]
+        for kind in ("free", "spherical"):
+            if kind in g:
+                ids, iq = g[kind].ids, g[kind].iq
+                rot = self.placement[ids, None, :, :3]
+                if kind == "free":
+                    frames[ids, :, :, 3] += _apply(rot, _take(q, iq, 3).swapaxes(0, 1))
+                    iq = iq + 3
+                frames[ids, :, :, :3] = rot @ quaternion_matrix(_take(q, iq, 4).swapaxes(0, 1))
+        return frames
+
+    def _rotate(self, frames, kind, cos, sin):
+        """Local rotations ``Rp Rot(a, theta) = Rp + sin Rp[a]x + (1 - cos) Rp[a]x^2``
+        (Rodrigues) for the joints of ``kind``, angles given by ``cos``, ``sin`` (joints, N)."""
+        base, first, second = self.turns[kind]
+        ids = self.groups[kind].ids
+        frames[ids, :, :, :3] = (
+            base[:, None]
+            + sin[..., None, None] * first[:, None]
+            + (1.0 - cos)[..., None, None] * second[:, None]
+        )
+
+    def jacobians(self, frames):
+        """World joint Jacobian ``data.J`` (N, 6, nv) from the placements: the column of a
+        joint's DoF is its motion subspace moved to world axes and the world origin."""
+        n = frames.shape[1]
+        jac = np.zeros((n, 6, self.nv))
+        g = self.groups
+        for kind in ("revolute", "unbounded", "prismatic"):
+            if kind not in g:
+                continue
+            ids = g[kind].ids
+            axis = _apply(frames[ids, :, :, :3], g[kind].axes[:, None])  # (joints, N, 3)
+            if kind == "prismatic":
+                jac[:, :3, g[kind].iv] = axis.transpose(1, 2, 0)
+                continue
+            jac[:, :3, g[kind].iv] = _cross(frames[ids, :, :, 3], axis).transpose(1, 2, 0)
+            jac[:, 3:, g[kind].iv] = axis.transpose(1, 2, 0)
+        for kind in ("free", "spherical"):
+            if kind not in g:
+                continue
+            for j, iv in zip(g[kind].ids, g[kind].iv):
+                r, p = frames[j, :, :, :3], frames[j, :, :, 3]
+                angular = slice(iv + 3, iv + 6) if kind == "free" else slice(iv, iv + 3)
+                if kind == "free":
+                    jac[:, :3, iv : iv + 3] = r
+                jac[:, :3, angular] = skew(p) @ r
+                jac[:, 3:, angular] = r
+        return jac
+
+    def integrate(self, q, dq):
+        """``pin.integrate`` over a batch: ``q`` (N, nq) moved by the tangent ``dq`` (N, nv)."""
+        q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
+        out = q.copy()
+        g = self.groups
+        out[:, self.linear_q] += dq[:, self.linear_v]
+        if "unbounded" in g:
+            iq, step = g["unbounded"].iq, dq[:, g["unbounded"].iv]
+            c, s, cs, sn = q[:, iq], q[:, iq + 1], np.cos(step), np.sin(step)
+            c2, s2 = c * cs - s * sn, s * cs + c * sn
+            norm = np.hypot(c2, s2)
+            out[:, iq], out[:, iq + 1] = c2 / norm, s2 / norm
+        for iq, iv in zip(g["free"].iq, g["free"].iv) if "free" in g else ():
+            v, w, quat = dq[:, iv : iv + 3], dq[:, iv + 3 : iv + 6], q[:, iq + 3 : iq + 7]
+            shift = _apply(quaternion_matrix(quat), _exp_translation(w, v))
+            out[:, iq : iq + 3] += shift
+            out[:, iq + 3 : iq + 7] = _quaternion_step(quat, w)
+        for iq, iv in zip(g["spherical"].iq, g["spherical"].iv) if "spherical" in g else ():
+            out[:, iq : iq + 4] = _quaternion_step(q[:, iq : iq + 4], dq[:, iv : iv + 3])
+        return out
+
+    def difference(self, q0, q1):
+        """``pin.difference`` over a batch: the tangent (N, nv) from ``q0`` to ``q1``."""
+        q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
+        out = np.zeros((len(q0), self.nv))
+        g = self.groups
+        out[:, self.linear_v] = q1[:, self.linear_q] - q0[:, self.linear_q]
+        if "unbounded" in g:
+            iq = g["unbounded"].iq
+            c0, s0, c1, s1 = q0[:, iq], q0[:, iq + 1], q1[:, iq], q1[:, iq + 1]
+            out[:, g["unbounded"].iv] = np.arctan2(c0 * s1 - s0 * c1, c0 * c1 + s0 * s1)
+        for iq, iv in zip(g["free"].iq, g["free"].iv) if "free" in g else ():
+            quat0, quat1 = q0[:, iq + 3 : iq + 7], q1[:, iq + 3 : iq + 7]
+            w = _quaternion_log(_quaternion_product(_conjugate(quat0), quat1))
+            shift = _apply(
+                quaternion_matrix(quat0).swapaxes(-1, -2), q1[:, iq : iq + 3] - q0[:, iq : iq + 3]
+            )
+            out[:, iv : iv + 3], out[:, iv + 3 : iv + 6] = _log_translation(w, shift), w
+        for iq, iv in zip(g["spherical"].iq, g["spherical"].iv) if "spherical" in g else ():
+            relative = _quaternion_product(_conjugate(q0[:, iq : iq + 4]), q1[:, iq : iq + 4])
+            out[:, iv : iv + 3] = _quaternion_log(relative)
+        return out
+
+
+def compile_tree(model):
+    """A :class:`CompiledTree` of ``model``, or ``None`` if a joint type is not compiled."""
+    members = {}
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        kind, axis = _joint_kind(joint)
+        if kind is None or joint.nv != {"free": 6, "spherical": 3}.get(kind, 1):
+            return None
+        members.setdefault(kind, []).append((j, joint.idx_q, joint.idx_v, axis))
+    groups = {
+        kind: _Group(
+            np.array([m[0] for m in rows]),
+            np.array([m[1] for m in rows]),
+            np.array([m[2] for m in rows]),
+            None if rows[0][3] is None else np.array([m[3] for m in rows]),
+        )
+        for kind, rows in members.items()
+    }
+    depth = np.zeros(model.njoints, dtype=int)
+    for j in range(1, model.njoints):
+        depth[j] = depth[model.parents[j]] + 1
+    # joints whose parent is the universe keep their local placement: no product
+    levels = [
+        (ids, np.array(model.parents)[ids])
+        for d in range(2, depth.max(initial=0) + 1)
+        for ids in [np.flatnonzero(depth == d)]
+    ]
+    return CompiledTree(model, groups, levels)
+
+
+class CompiledLoops:
+    """The loop-closure constraints of a loaded model (Pinocchio 4.1 anchor constraints),
+    batched over configurations: residuals (N, rows) and Jacobians (N, rows, nv)."""
+
+    def __init__(self, tree, constraint_models):
+        self.tree = tree
+        self.kinds = []
+        start = 0
+        for cm in constraint_models:
+            rows = 3 if type(cm).__name__ == "PointAnchorConstraintModel" else 6
+            self.kinds.append((rows, start))
+            start += rows
+        self.rows = start
+        self.joint1 = np.array([cm.joint1_id for cm in constraint_models])
+        self.joint2 = np.array([cm.joint2_id for cm in constraint_models])
+        self.rot1 = np.array([cm.joint1_placement.rotation for cm in constraint_models])
+        self.trans1 = np.array([cm.joint1_placement.translation for cm in constraint_models])
+        self.rot2 = np.array([cm.joint2_placement.rotation for cm in constraint_models])
+        self.trans2 = np.array([cm.joint2_placement.translation for cm in constraint_models])
+        self.sign = tree.supports[self.joint2] - tree.supports[self.joint1]
+        point = np.array([rows == 3 for rows, _ in self.kinds], dtype=bool)
+        self.point, self.frame = np.flatnonzero(point), np.flatnonzero(~point)
+        self.point_rows = _row_index(self.kinds, self.point)
+        self.frame_rows = _row_index(self.kinds, self.frame)
+        self.row_sign = np.repeat(self.sign, [rows for rows, _ in self.kinds], axis=0)
+
+    @classmethod
+    def supported(cls, constraint_models):
+        names = {"PointAnchorConstraintModel", "FrameAnchorConstraintModel"}
+        return all(type(cm).__name__ in names for cm in constraint_models)
+
+    def evaluate(self, frames):
+        """Residuals (N, rows) and the rows ``X`` (N, rows, 6) at the placements ``frames``
+        (:meth:`CompiledTree.placements`): the loops' Jacobian is ``(X @ data.J) *
+        row_sign``, ``row_sign`` (rows, nv) the +1 / -1 of each column on the second / first
+        side of a loop (``J2 - J1``)."""
+        f1, f2 = frames[self.joint1], frames[self.joint2]  # (loops, N, 3, 4)
+        r1 = f1[..., :3] @ self.rot1[:, None]
+        p1 = f1[..., 3] + _apply(f1[..., :3], self.trans1[:, None])
+        p2 = f2[..., 3] + _apply(f2[..., :3], self.trans2[:, None])
+        r1t = np.swapaxes(r1, -1, -2)
+        err_t = _apply(r1t, p2 - p1)
+        n = frames.shape[1]
+        res = np.empty((n, self.rows))
+        rows = np.zeros((n, self.rows, 6))
+        if self.point.size:
+            k = self.point
+            block = np.concatenate([r1t[k], -r1t[k] @ skew(p2[k])], axis=-1)  # (L, N, 3, 6)
+            res[:, self.point_rows] = err_t[k].swapaxes(0, 1).reshape(n, -1)
+            rows[:, self.point_rows] = block.swapaxes(0, 1).reshape(n, -1, 6)
+        if self.frame.size:
+            k = self.frame
+            r2 = f2[k, ..., :3] @ self.rot2[k, None]
+            v, w = log6(r1t[k] @ r2, err_t[k])
+            res[:, self.frame_rows] = np.concatenate([v, w], axis=-1).swapaxes(0, 1).reshape(n, -1)
+            block = np.zeros(r1t[k].shape[:2] + (6, 6))
+            block[..., :3, :3], block[..., 3:, 3:] = r1t[k], r1t[k]
+            block[..., :3, 3:] = -r1t[k] @ skew(p1[k])
+            rows[:, self.frame_rows] = block.swapaxes(0, 1).reshape(n, -1, 6)
+        return res, rows
+
+    def jacobian(self, frames, jac):
+        """Residuals (N, rows) and Jacobians (N, rows, nv), as Pinocchio's ``calc`` and
+        ``jacobian`` of each loop, from the placements and ``data.J`` (N, 6, nv)."""
+        res, rows = self.evaluate(frames)
+        return res, (rows @ jac) * self.row_sign
+
+
+def _row_index(kinds, which):
+    """The stacked residual's rows of the loops ``which``."""
+    rows = [np.arange(kinds[i][1], kinds[i][1] + kinds[i][0]) for i in which]
+    return np.concatenate(rows) if rows else np.zeros(0, dtype=int)
+
+
+def _rodrigues_terms(rot, axes):
+    """``(Rp, Rp [a]x, Rp [a]x^2)`` per joint: its local rotation is their combination with
+    ``1, sin, 1 - cos``."""
+    k = skew(axes)
+    return rot, rot @ k, rot @ k @ k
+
+
+def _cross(a, b):
+    """``a x b`` over leading dimensions (..., 3), without ``np.cross``'s axis handling."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _apply(rot, vec):
+    """``rot @ vec`` over leading dimensions: (..., 3, 3) times (..., 3) -> (..., 3)."""
+    return np.einsum("...ij,...j->...i", rot, vec)
+
+
+def _take(q, start, width):
+    """Columns ``start + 0 .. width-1`` of ``q`` (N, n) per joint: (N, joints, width)."""
+    return q[:, start[:, None] + np.arange(width)]
+
+
+def _put(out, start, values):
+    out[:, start[:, None] + np.arange(values.shape[-1])] = values
+
+
+def quaternion_matrix(quat):
+    """Rotation matrices (..., 3, 3) of quaternions ``(x, y, z, w)`` (..., 4) (Pinocchio's order;
+    not normalised first, as Pinocchio)."""
+    x, y, z, w = np.moveaxis(quat, -1, 0)
+    out = np.empty(quat.shape[:-1] + (3, 3))
+    out[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    out[..., 0, 1] = 2 * (x * y - z * w)
+    out[..., 0, 2] = 2 * (x * z + y * w)
+    out[..., 1, 0] = 2 * (x * y + z * w)
+    out[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    out[..., 1, 2] = 2 * (y * z - x * w)
+    out[..., 2, 0] = 2 * (x * z - y * w)
+    out[..., 2, 1] = 2 * (y * z + x * w)
+    out[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return out
+
+
+def _quaternion_step(quat, w):
+    """``quat * exp(w)`` (body-frame rotation vector ``w``), renormalised, sign kept."""
+    theta = np.linalg.norm(w, axis=-1)
+    half = 0.5 * theta
+    small = theta < _SMALL_ANGLE
+    scale = np.where(small, 0.5 - theta**2 / 48, np.sin(half) / np.where(small, 1.0, theta))
+    dq = np.concatenate([w * scale[..., None], np.cos(half)[..., None]], axis=-1)
+    out = _quaternion_product(quat, dq)
+    return out / np.linalg.norm(out, axis=-1, keepdims=True)
+
+
+def _quaternion_product(a, b):
+    ax, ay, az, aw = np.moveaxis(a, -1, 0)
+    bx, by, bz, bw = np.moveaxis(b, -1, 0)
+    return np.stack(
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ],
+        axis=-1,
+    )
+
+
+def _exp_translation(w, v):
+    """Translation of ``exp6([v; w])``: ``V(w) v`` with ``V = I + b [w]x + c [w]x^2``."""
+    theta2 = np.einsum("...i,...i->...", w, w)
+    theta = np.sqrt(theta2)
+    small = theta < _SMALL_ANGLE
+    safe = np.where(small, 1.0, theta)
+    b = np.where(small, 0.5 - theta2 / 24, (1 - np.cos(theta)) / safe**2)
+    c = np.where(small, 1 / 6 - theta2 / 120, (theta - np.sin(theta)) / safe**3)
+    wv = _cross(w, v)
+    return v + b[..., None] * wv + c[..., None] * _cross(w, wv)
+
+
+def log3(rot):
+    """Rotation vectors (..., 3) of rotation matrices (..., 3, 3), angle in [0, pi] (as
+    ``pin.log3``): the angle from ``atan2(|axis|, cos)`` keeps full precision near 0."""
+    axis = 0.5 * np.stack(
+        [
+            rot[..., 2, 1] - rot[..., 1, 2],
+            rot[..., 0, 2] - rot[..., 2, 0],
+            rot[..., 1, 0] - rot[..., 0, 1],
+        ],
+        axis=-1,
+    )
+    sin = np.linalg.norm(axis, axis=-1)
+    cos = 0.5 * (np.trace(rot, axis1=-2, axis2=-1) - 1.0)
+    theta = np.arctan2(sin, cos)
+    small = theta < _SMALL_ANGLE
+    factor = np.where(small, 1 + theta**2 / 6, theta / np.where(small, 1.0, sin))
+    out = axis * factor[..., None]
+    near_pi = cos < -0.99
+    if near_pi.any():
+        out[near_pi] = _log3_near_pi(rot[near_pi], theta[near_pi], axis[near_pi])
+    return out
+
+
+def _log3_near_pi(rot, theta, axis):
+    """Rotation vectors near a half turn, from the symmetric part ``(1 - cos) n n^T``."""
+    sym = 0.5 * (rot + np.swapaxes(rot, -1, -2)) - np.cos(theta)[:, None, None] * np.eye(3)
+    col = np.argmax(np.diagonal(sym, axis1=-2, axis2=-1), axis=-1)
+    n = sym[np.arange(len(sym)), :, col]
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    sign = np.where(np.einsum("ki,ki->k", n, axis) < 0, -1.0, 1.0)
+    return (sign * theta)[:, None] * n
+
+
+def log6(rot, trans):
+    """``pin.log6`` of placements (rotations (..., 3, 3), translations (..., 3)): the twist
+    ``(v, w)`` with ``exp6([v; w])`` the placement, ``v = V(w)^-1 t``."""
+    w = log3(rot)
+    return _log_translation(w, trans), w
+
+
+def _conjugate(quat):
+    return quat * np.array([-1.0, -1.0, -1.0, 1.0])
+
+
+def _quaternion_log(quat):
+    """Rotation vector of unit quaternions ``(x, y, z, w)``, angle in [0, pi]: ``theta n``
+    with ``(x, y, z) = sin(theta / 2) n`` (sign of ``w`` taken out)."""
+    vec, w = quat[..., :3], quat[..., 3]
+    half_sin = np.sqrt(np.einsum("...i,...i->...", vec, vec))
+    theta = 2.0 * np.arctan2(half_sin, np.abs(w))
+    small = theta < _SMALL_ANGLE
+    factor = np.where(small, 2.0 + theta**2 / 12, theta / np.where(small, 1.0, half_sin))
+    return vec * (np.where(w < 0, -1.0, 1.0) * factor)[..., None]
+
+
+def _log_translation(w, trans):
+    """``V(w)^-1 trans``, the translational part of ``log6`` of ``(exp3(w), trans)``."""
+    theta2 = np.einsum("...i,...i->...", w, w)
+    theta = np.sqrt(theta2)
+    small = theta < _SMALL_ANGLE
+    safe = np.where(small, 1.0, theta)
+    half = 0.5 * safe
+    # V^-1 = I - [w]x / 2 + c [w]x^2, c = (1 - (theta/2) cot(theta/2)) / theta^2
+    c = np.where(small, 1 / 12 + theta2 / 720, (1 - half / np.tan(half)) / safe**2)
+    wt = _cross(w, trans)
+    return trans - 0.5 * wt + c[..., None] * _cross(w, wt)
+
+
+__all__ = ["CompiledLoops", "CompiledTree", "compile_tree", "log3", "log6", "quaternion_matrix"]
