@@ -3,10 +3,16 @@
 Each pose: loop closure warm-started from the neighbouring pose (the grid walked in serpentine
 order, as one batch: the engine cuts it into segments of neighbouring poses and solves them
 side by side), generic ``G^T``, ``J_a``, ``J_dh`` and both condition numbers. The analytic
-batch path on the same poses, in the same run, gives the ratio. ``pin_calls_per_pose`` counts
-the Pinocchio calls of the closure (each pass: ``computeJointJacobians`` and, per loop,
-``calc`` and ``jacobian``), the floor of this design. Last line:
-``us_per_pose=<float> ratio_to_analytic=<float> pin_calls_per_pose=<float>`` (target ratio <= 6).
+batch path on the same poses, in the same run, gives the ratio (best of ``--repeat`` runs of
+each, so that a noisy machine's pauses do not count).
+
+The closure's kinematics come from the compiled kinematic tree (NumPy over all poses of a
+batch). The same closure with the kinematics from Pinocchio pose by pose is timed too, as the
+baseline of the compiled tree. ``pin_calls_per_pose`` counts the Pinocchio calls of the
+closure on the default path (each pass of the Pinocchio baseline makes
+``computeJointJacobians`` and, per loop, ``calc`` and ``jacobian``): 0 with the compiled
+tree. Last line: ``us_per_pose=<float> ratio_to_analytic=<float> pin_calls_per_pose=<float>``
+(target ratio <= 6).
 """
 
 import argparse
@@ -16,6 +22,7 @@ import numpy as np
 
 from pm_dhj import Pm2PUS2PRS, evaluate
 from pm_dhj.kinematics.batched import PoseClosure
+from pm_dhj.kinematics.continuation import evaluate_poses
 from pm_dhj.model import BUNDLED_MODEL, load
 
 DEFAULT_SELECTION = "y@(1,3); z@1; z@2; z@3"
@@ -34,29 +41,43 @@ def main():
     parser.add_argument(
         "--side", type=int, default=50, help="grid is side x side poses (default 2,500)"
     )
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each, best kept")
     args = parser.parse_args()
     poses = serpentine_grid(args.side, args.side)
-    clm = load(BUNDLED_MODEL)
+    clm, closed_form = load(BUNDLED_MODEL), Pm2PUS2PRS()
     passes = count_passes()
-    start = time.perf_counter()
-    ev = evaluate(clm, poses, DEFAULT_SELECTION)
-    t_gen = time.perf_counter() - start
-    pin_calls = passes[0] * (1 + 2 * len(clm.constraint_models)) / len(poses)
-    start = time.perf_counter()
-    ana = evaluate(Pm2PUS2PRS(), poses, DEFAULT_SELECTION)
-    t_ana = time.perf_counter() - start
+    t_gen, ev = best_of(args.repeat, lambda: evaluate(clm, poses, DEFAULT_SELECTION))
+    pin_calls = passes[0] * (1 + 2 * len(clm.constraint_models)) / (args.repeat * len(poses))
+    t_ana, ana = best_of(args.repeat, lambda: evaluate(closed_form, poses, DEFAULT_SELECTION))
+    t_tree, _ = best_of(args.repeat, lambda: evaluate_poses(clm, poses))
+    passes[0] = 0
+    t_pin, _ = best_of(args.repeat, lambda: evaluate_poses(clm, poses, compiled=False))
+    baseline_calls = passes[0] * (1 + 2 * len(clm.constraint_models)) / (args.repeat * len(poses))
     ok = ana.status == "ok"
     err = np.max(np.abs(ev.cond_Jdh[ok] - ana.cond_Jdh[ok]) / ana.cond_Jdh[ok])
     print(
         f"{len(poses)} poses, {int((ev.status == 'ok').sum())} ok; max rel. diff of cond(J_dh) vs "
         f"analytic {err:.2e}"
     )
-    print(f"generic {t_gen:.3f} s, analytic {t_ana:.4f} s")
-    print(f"closure passes per pose {passes[0] / len(poses):.2f}")
+    print(f"generic {t_gen:.3f} s, analytic {t_ana:.4f} s (best of {args.repeat})")
+    print(
+        f"closure + G^T: compiled tree {t_tree:.3f} s, Pinocchio per pose {t_pin:.3f} s "
+        f"({t_pin / t_tree:.2f}x; {baseline_calls:.1f} Pinocchio calls per pose)"
+    )
     print(
         f"us_per_pose={1e6 * t_gen / len(poses):.1f} ratio_to_analytic={t_gen / t_ana:.1f} "
         f"pin_calls_per_pose={pin_calls:.1f}"
     )
+
+
+def best_of(repeat, run):
+    """Shortest wall time of ``repeat`` runs, and the last result."""
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = run()
+        times.append(time.perf_counter() - start)
+    return min(times), result
 
 
 def count_passes():

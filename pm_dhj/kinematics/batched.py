@@ -171,9 +171,13 @@ class PoseClosure:
             [pin.integrate(model, b, pin.difference(model, a, b)) for a, b in zip(q0, q1)]
         )
 
-    def solve(self, targets, q0, max_iterations=MAX_ITERATIONS):
-        """Close the loops at ``targets`` (k, 6) from ``q0`` (k, nq) -> :class:`Solution`."""
+    def solve(self, targets, q0, max_iterations=MAX_ITERATIONS, rough=None):
+        """Close the loops at ``targets`` (k, 6) from ``q0`` (k, nq) -> :class:`Solution`.
+
+        ``rough``: a looser unit-free tolerance, met without the polish step (the stepping
+        stones of a continuation, whose only job is to stay in the working mode)."""
         state = _State(self, np.array(q0, dtype=float), np.asarray(targets, dtype=float))
+        state.rough = rough
         for _ in range(max_iterations):
             active = state.check()
             if not active.size:
@@ -187,6 +191,8 @@ class PoseClosure:
 
 class _State:
     """The iterate of a batched solve: configurations, residuals, Jacobians, flags."""
+
+    rough = None
 
     def __init__(self, problem, q, targets):
         self.p, self.q, self.targets = problem, q, targets
@@ -204,7 +210,10 @@ class _State:
         wr, wj = w * self.r[active], w[:, None] * self.jac[active]
         size = np.abs(wr).max(axis=-1)
         sane = (size <= SANE) & (np.abs(wj).max(axis=(-2, -1)) <= SANE)
-        conv = sane & ((size <= POLISH) | ((size <= TOLERANCE) & self.polished[active]))
+        if self.rough is not None:
+            conv = sane & (size <= self.rough)
+        else:
+            conv = sane & ((size <= POLISH) | ((size <= TOLERANCE) & self.polished[active]))
         self.done[active[~sane | conv]] = True
         self.converged[active[conv]] = True
         self.polished[active] = size <= TOLERANCE
@@ -249,11 +258,17 @@ def _merit(weighted):
 
 
 def _compiled(clm):
-    """The model's compiled tree and loops, or ``(None, None)`` where they do not compile."""
-    tree = compile_tree(clm.model)
-    if tree is None or not CompiledLoops.supported(clm.constraint_models):
-        return None, None
-    return tree, CompiledLoops(tree, clm.constraint_models)
+    """The model's compiled tree and loops, or ``(None, None)`` where they do not compile;
+    compiled once per loaded model."""
+    cached = getattr(clm, "_compiled_kinematics", None)
+    if cached is None:
+        tree = compile_tree(clm.model)
+        if tree is None or not CompiledLoops.supported(clm.constraint_models):
+            cached = (None, None)
+        else:
+            cached = (tree, CompiledLoops(tree, clm.constraint_models))
+        object.__setattr__(clm, "_compiled_kinematics", cached)
+    return cached
 
 
 def newton_steps(jac, rhs, step_weights):

@@ -24,10 +24,10 @@ against Pinocchio to 1e-12.
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ..spatial import skew
 
-_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 _SMALL_ANGLE = 1e-4
 """Below this rotation angle (rad) the exp/log coefficients use their Taylor series (their
 closed forms lose digits to cancellation there; the series' error is below 1e-17)."""
@@ -43,23 +43,36 @@ class _Group:
     axes: np.ndarray = None
 
 
-def _joint_kind(joint):
-    """``(kind, axis)`` of a Pinocchio joint model, or ``(None, None)`` if not compiled."""
+_ONE_DOF = {
+    "JointModelRX": "revolute",
+    "JointModelRY": "revolute",
+    "JointModelRZ": "revolute",
+    "JointModelRevoluteUnaligned": "revolute",
+    "JointModelRUBX": "unbounded",
+    "JointModelRUBY": "unbounded",
+    "JointModelRUBZ": "unbounded",
+    "JointModelRevoluteUnboundedUnaligned": "unbounded",
+    "JointModelPX": "prismatic",
+    "JointModelPY": "prismatic",
+    "JointModelPZ": "prismatic",
+    "JointModelPrismaticUnaligned": "prismatic",
+}
+_MULTI_DOF = {"JointModelFreeFlyer": ("free", 6), "JointModelSpherical": ("spherical", 3)}
+
+
+def _joint_kind(model, joint):
+    """``(kind, axis)`` of a Pinocchio joint model, or ``(None, None)`` if not compiled. The
+    axis of a 1-DoF joint is read from its motion subspace (the bindings do not expose every
+    joint type's axis)."""
     name = joint.shortname()
-    for prefix, kind in (("JointModelRUB", "unbounded"), ("JointModelR", "revolute")):
-        if name[len(prefix) :] in _AXES and name.startswith(prefix):
-            return kind, np.array(_AXES[name[len(prefix) :]])
-    if name.startswith("JointModelP") and name[len("JointModelP") :] in _AXES:
-        return "prismatic", np.array(_AXES[name[-1]])
-    unaligned = {
-        "JointModelRevoluteUnaligned": "revolute",
-        "JointModelRevoluteUnboundedUnaligned": "unbounded",
-        "JointModelPrismaticUnaligned": "prismatic",
-    }
-    if name in unaligned:
-        return unaligned[name], np.array(joint.extract().axis, dtype=float)
-    fixed = {"JointModelFreeFlyer": "free", "JointModelSpherical": "spherical"}
-    return fixed.get(name), None
+    if name in _ONE_DOF:
+        jdata = joint.createData()
+        joint.calc(jdata, pin.neutral(model))
+        motion = np.array(jdata.S).reshape(6)
+        kind = _ONE_DOF[name]
+        return kind, motion[:3] if kind == "prismatic" else motion[3:]
+    kind, nv = _MULTI_DOF.get(name, (None, None))
+    return (kind, None) if kind and joint.nv == nv else (None, None)
 
 
 class CompiledTree:
@@ -217,8 +230,8 @@ def compile_tree(model):
     members = {}
     for j in range(1, model.njoints):
         joint = model.joints[j]
-        kind, axis = _joint_kind(joint)
-        if kind is None or joint.nv != {"free": 6, "spherical": 3}.get(kind, 1):
+        kind, axis = _joint_kind(model, joint)
+        if kind is None:
             return None
         members.setdefault(kind, []).append((j, joint.idx_q, joint.idx_v, axis))
     groups = {

@@ -26,28 +26,33 @@ from .screws import (
     screw_reference,
 )
 
-SEGMENT = 32
+SEGMENT = 12
 """Longest run of poses solved in sequence: longer runs are cut, so that a batch without
 explicit segments still has segments to solve side by side (each costs one seed)."""
 SEED_STEP_RAD = 0.15
 SEED_STEP_SIZES = 0.05
 SEED_MAX_STEPS = 40
+SEED_TOLERANCE = 1e-4
+"""Unit-free closure tolerance of a seed's intermediate steps: they only carry the working
+mode from the home to a segment's first pose, which is then solved to the full tolerance."""
 
 
-def evaluate_poses(clm, poses, progress=None, warm_start=None, segments=None):
+def evaluate_poses(clm, poses, progress=None, warm_start=None, segments=None, compiled=True):
     """Close the loops at ``poses`` (N, 6), then ``G^T`` batched -> KinematicState.
 
     ``segments``: lengths of consecutive runs of poses that continue one another (a sweep's
     rows; they sum to N). Without it, runs are cut wherever a pose is not a neighbour of the
     previous one (more than two continuation steps apart), and every run longer than
     :data:`SEGMENT` is cut again. ``warm_start`` (nq,), if given, replaces every segment's seed.
+    ``compiled=False`` takes the kinematics from Pinocchio pose by pose instead of the compiled
+    tree (the reference; same numbers to round-off, slower).
     """
     if clm.platform is None:
         raise ModelError(
             f"{clm.path}: no platform declared; only loading and mobility are available"
         )
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    problem = PoseClosure(clm)
+    problem = PoseClosure(clm, compiled=compiled)
     walk = _Walk(problem, poses, _segments(clm, poses, segments), warm_start)
     for j in range(max(len(s) for s in walk.segments)):
         walk.advance(j)
@@ -64,10 +69,12 @@ def _segments(clm, poses, lengths):
         lengths = np.asarray(lengths, dtype=int)
         if lengths.min(initial=1) < 1 or lengths.sum() != n:
             raise InputError(f"segments {lengths.tolist()} do not cover the {n} poses")
-        return np.split(np.arange(n), np.cumsum(lengths)[:-1])
-    breaks = np.flatnonzero(seed_steps(clm, np.diff(poses, axis=0)) > 2) + 1
+        runs = np.split(np.arange(n), np.cumsum(lengths)[:-1])
+    else:
+        breaks = np.flatnonzero(seed_steps(clm, np.diff(poses, axis=0)) > 2) + 1
+        runs = np.split(np.arange(n), breaks)
     out = []
-    for run in np.split(np.arange(n), breaks):
+    for run in runs:
         out.extend(run[a : a + SEGMENT] for a in range(0, len(run), SEGMENT))
     return out
 
@@ -308,7 +315,7 @@ def seed_configurations(problem, targets):
         if not sel.size:
             break
         t = (k / steps[sel])[:, None]
-        solution = problem.solve(home + t * delta[sel], q[sel])
+        solution = problem.solve(home + t * delta[sel], q[sel], rough=SEED_TOLERANCE)
         q[sel[solution.converged]] = solution.q[solution.converged]
         alive[sel[~solution.converged]] = False
     return q

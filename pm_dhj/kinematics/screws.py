@@ -184,8 +184,12 @@ def canonical_constraints(basis_scaled, d):
     """
     wrench = basis_scaled * d[..., :, None]
     forces_scaled = basis_scaled[..., :3, :]
-    _, sv, vt = np.linalg.svd(forces_scaled, full_matrices=True)
     c = basis_scaled.shape[-1]
+    if c == 1:  # the SVD of a 3x1 force part: its norm, and a unit right factor
+        sv = np.linalg.norm(forces_scaled, axis=-2)
+        vt = np.ones(sv.shape + (1,))
+    else:
+        _, sv, vt = np.linalg.svd(forces_scaled, full_matrices=True)
     sv_full = np.zeros(sv.shape[:-1] + (c,))
     sv_full[..., : sv.shape[-1]] = sv
     mixed = wrench @ np.swapaxes(vt, -1, -2)
@@ -223,8 +227,18 @@ def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_forc
         np.einsum("nik,ni->nk", moments, wrench[..., 3:]),
     )
     # pinv, not solve: one degenerate pose (a limb at a serial singularity) must not fail the batch
-    alpha = np.einsum("nkj,nj->nk", np.linalg.pinv(gram), rhs)
+    alpha = np.einsum("nkj,nj->nk", _pinv(gram), rhs)
     return wrench - np.einsum("nij,nj->ni", constraints, alpha)
+
+
+def _pinv(gram):
+    """Pseudo-inverses of symmetric Gram matrices (N, c, c); ``1/g`` (0 where ``g`` is 0, as
+    ``pinv``'s cutoff) when ``c`` is 1, without an SVD per pose."""
+    if gram.shape[-1] != 1:
+        return np.linalg.pinv(gram)
+    cutoff = 1e-15 * np.abs(gram)  # pinv's default rcond on a 1x1 matrix: only 0 is dropped
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(np.abs(gram) > cutoff, 1.0 / gram, 0.0)
 
 
 def inverse_jacobian_from_twists(systems, n_constraints, length, reference=None):
