@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.spatial.transform import Rotation
 
 from .errors import InputError
 
@@ -121,8 +120,11 @@ def matrix_to_euler_xyz(rot):
     -------
     array, shape (..., 3): ``(rx, ry, rz)``
 
-    One matrix goes through Pinocchio (a hot path of the loop closure): ``R^T = Rz(-rz) Ry(-ry)
-    Rx(-rx)`` is URDF's roll-pitch-yaw of ``(-rx, -ry, -rz)``. Batches go through SciPy.
+    One matrix goes through Pinocchio: ``R^T = Rz(-rz) Ry(-ry) Rx(-rx)`` is URDF's
+    roll-pitch-yaw of ``(-rx, -ry, -rz)``. Batches (the loop closure's hot path) use the closed
+    form of ``R = Rx Ry Rz``: ``rx = atan2(-R12, R22)``, ``ry = atan2(R02, |(R12, R22)|)``,
+    ``rz = atan2(-R01, R00)``; at gimbal lock (``cos ry`` below 1e-12) ``rz = 0`` and ``rx``
+    carries the whole turn about x, as SciPy's ``as_euler("XYZ")`` does.
 
     >>> np.round(matrix_to_euler_xyz(euler_xyz_to_matrix(0.1, -0.2, 0.3)), 12).tolist()
     [0.1, -0.2, 0.3]
@@ -130,9 +132,16 @@ def matrix_to_euler_xyz(rot):
     rot = np.asarray(rot, dtype=float)
     if rot.ndim == 2:
         return -pin.rpy.matrixToRpy(rot.T)
-    # the matrices come from rotations composed by Pinocchio or SciPy: orthonormal to round-off
-    flat = Rotation.from_matrix(rot.reshape(-1, 3, 3), assume_valid=True).as_euler("XYZ")
-    return flat.reshape(rot.shape[:-2] + (3,))
+    cos_ry = np.hypot(rot[..., 1, 2], rot[..., 2, 2])
+    locked = cos_ry < 1e-12
+    rx = np.where(
+        locked,
+        np.arctan2(rot[..., 2, 1], rot[..., 1, 1]),
+        np.arctan2(-rot[..., 1, 2], rot[..., 2, 2]),
+    )
+    ry = np.arctan2(rot[..., 0, 2], cos_ry)
+    rz = np.where(locked, 0.0, np.arctan2(-rot[..., 0, 1], rot[..., 0, 0]))
+    return np.stack([rx, ry, rz], axis=-1)
 
 
 def euler_rate_matrix(rx, ry):

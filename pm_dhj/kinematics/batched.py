@@ -217,12 +217,15 @@ class _State:
         self.done[active[~sane | conv]] = True
         self.converged[active[conv]] = True
         self.polished[active] = size <= TOLERANCE
-        return active[sane & ~conv]
+        going = sane & ~conv
+        self.weighted = wr[going], wj[going]  # the next step's system
+        return active[going]
 
     def step(self, active):
-        """One damped Newton step for the poses ``active``, with backtracking."""
+        """One damped Newton step for the poses ``active`` (those :meth:`check` returned),
+        with backtracking."""
         w = self.p.weights
-        wr, wj = w * self.r[active], w[:, None] * self.jac[active]
+        wr, wj = self.weighted
         step = newton_steps(wj, -wr, self.p.clm.step_weights)
         merit = np.linalg.norm(wr, axis=-1)
         alpha = np.ones(len(active))

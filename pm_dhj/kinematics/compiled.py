@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from scipy.spatial.transform import Rotation
 
 from ..spatial import skew
 
@@ -95,6 +96,9 @@ class CompiledTree:
             for i in model.supports[j][1:]:
                 joint = model.joints[i]
                 self.supports[j, joint.idx_v : joint.idx_v + joint.nv] = 1.0
+        if "prismatic" in groups:  # each prismatic joint's direction in its parent's frame
+            ids = groups["prismatic"].ids
+            self.slides = _apply(self.placement[ids, :, :3], groups["prismatic"].axes)
         linear = [k for k in ("revolute", "prismatic") if k in groups]
         self.linear_q = np.concatenate([groups[k].iq for k in linear] or [np.zeros(0, int)])
         self.linear_v = np.concatenate([groups[k].iv for k in linear] or [np.zeros(0, int)])
@@ -130,8 +134,7 @@ class CompiledTree:
             self._rotate(frames, "unbounded", q[:, iq].T, q[:, iq + 1].T)
         if "prismatic" in g:
             ids = g["prismatic"].ids
-            direction = np.einsum("nij,nj->ni", self.placement[ids, :, :3], g["prismatic"].axes)
-            frames[ids, :, :, 3] += direction[:, None] * q[:, g["prismatic"].iq].T[..., None]
+            frames[ids, :, :, 3] += self.slides[:, None] * q[:, g["prismatic"].iq].T[..., None]
         for kind in ("free", "spherical"):
             if kind in g:
                 ids, iq = g[kind].ids, g[kind].iq
@@ -145,13 +148,10 @@ class CompiledTree:
     def _rotate(self, frames, kind, cos, sin):
         """Local rotations ``Rp Rot(a, theta) = Rp + sin Rp[a]x + (1 - cos) Rp[a]x^2``
         (Rodrigues) for the joints of ``kind``, angles given by ``cos``, ``sin`` (joints, N)."""
-        base, first, second = self.turns[kind]
         ids = self.groups[kind].ids
-        frames[ids, :, :, :3] = (
-            base[:, None]
-            + sin[..., None, None] * first[:, None]
-            + (1.0 - cos)[..., None, None] * second[:, None]
-        )
+        coefficients = np.stack([np.ones_like(cos), sin, 1.0 - cos], axis=-1)  # (joints, N, 3)
+        turned = coefficients @ self.turns[kind]  # one product: (joints, N, 3) x (joints, 3, 9)
+        frames[ids, :, :, :3] = turned.reshape(cos.shape + (3, 3))
 
     def jacobians(self, frames):
         """World joint Jacobian ``data.J`` (N, 6, nv) from the placements: the column of a
@@ -330,10 +330,10 @@ def _row_index(kinds, which):
 
 
 def _rodrigues_terms(rot, axes):
-    """``(Rp, Rp [a]x, Rp [a]x^2)`` per joint: its local rotation is their combination with
-    ``1, sin, 1 - cos``."""
+    """``(Rp, Rp [a]x, Rp [a]x^2)`` per joint, stacked (joints, 3, 9): its local rotation is
+    their combination with ``1, sin, 1 - cos``."""
     k = skew(axes)
-    return rot, rot @ k, rot @ k @ k
+    return np.stack([rot, rot @ k, rot @ k @ k], axis=1).reshape(len(rot), 3, 9)
 
 
 def _cross(a, b):
@@ -358,20 +358,10 @@ def _put(out, start, values):
 
 
 def quaternion_matrix(quat):
-    """Rotation matrices (..., 3, 3) of quaternions ``(x, y, z, w)`` (..., 4) (Pinocchio's order;
-    not normalised first, as Pinocchio)."""
-    x, y, z, w = np.moveaxis(quat, -1, 0)
-    out = np.empty(quat.shape[:-1] + (3, 3))
-    out[..., 0, 0] = 1 - 2 * (y * y + z * z)
-    out[..., 0, 1] = 2 * (x * y - z * w)
-    out[..., 0, 2] = 2 * (x * z + y * w)
-    out[..., 1, 0] = 2 * (x * y + z * w)
-    out[..., 1, 1] = 1 - 2 * (x * x + z * z)
-    out[..., 1, 2] = 2 * (y * z - x * w)
-    out[..., 2, 0] = 2 * (x * z - y * w)
-    out[..., 2, 1] = 2 * (y * z + x * w)
-    out[..., 2, 2] = 1 - 2 * (x * x + y * y)
-    return out
+    """Rotation matrices (..., 3, 3) of unit quaternions ``(x, y, z, w)`` (..., 4) (Pinocchio's
+    order, SciPy's scalar-last; SciPy normalises, a no-op to round-off on configurations)."""
+    flat = Rotation.from_quat(np.reshape(quat, (-1, 4))).as_matrix()
+    return flat.reshape(np.shape(quat)[:-1] + (3, 3))
 
 
 def _quaternion_step(quat, w):

@@ -31,6 +31,9 @@ SEGMENT = 12
 explicit segments still has segments to solve side by side (each costs one seed)."""
 SEED_STEP_RAD = 0.15
 SEED_STEP_SIZES = 0.05
+"""Continuation step: poses further apart than two steps are not neighbours (a new segment)."""
+SEED_STRIDE = 2
+"""A seed's stepping stones are this many continuation steps apart (solved roughly)."""
 SEED_MAX_STEPS = 40
 SEED_TOLERANCE = 1e-4
 """Unit-free closure tolerance of a seed's intermediate steps: they only carry the working
@@ -301,13 +304,14 @@ def seed_steps(clm, delta):
 
 def seed_configurations(problem, targets):
     """Closed configurations (k, nq) near ``targets`` (k, 6), each reached from the home by
-    continuation along the straight line of poses (steps of at most 0.15 rad and 0.05 model
-    sizes): deterministic, in the home's working mode. Where a step fails, the last closed
+    continuation along the straight line of poses (stepping stones at most 0.3 rad and 0.1
+    model sizes apart, closed to :data:`SEED_TOLERANCE`): deterministic, in the home's
+    working mode. Where a step fails, the last closed
     configuration. The last step (the target itself) is left to the caller."""
     clm = problem.clm
     home = np.asarray(clm.home_pose, dtype=float)
     delta = np.asarray(targets, dtype=float) - home
-    steps = np.clip(np.ceil(seed_steps(clm, delta)), 1, SEED_MAX_STEPS).astype(int)
+    steps = np.clip(np.ceil(seed_steps(clm, delta) / SEED_STRIDE), 1, SEED_MAX_STEPS).astype(int)
     q = np.tile(clm.q_home, (len(targets), 1))
     alive = np.ones(len(targets), dtype=bool)
     for k in range(1, int(steps.max(initial=1))):
