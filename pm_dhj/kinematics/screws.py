@@ -38,6 +38,8 @@ class TwistSystem:
     passive: np.ndarray
     actuated: np.ndarray
     changed: np.ndarray
+    plain: bool = True
+    """The twists are the passive ones and the actuated one (a limb without internal loops)."""
 
 
 def scale_matrix(length):
@@ -132,6 +134,7 @@ class InternalLoops:
             np.concatenate([per_z @ basis @ locked, closure], axis=-1),
             (per_z @ z_act)[..., 0] * w[limb.actuated_column],
             rank != len(cols) - m,
+            plain=False,
         )
 
 
@@ -151,23 +154,31 @@ def null_space(matrix_t, count):
     return householder_complement(np.swapaxes(matrix_t, -1, -2))
 
 
-def householder_complement(a):
-    """Columns ``n..5`` of ``Q`` in ``a = Q R`` (Householder), for ``a`` of shape (..., 6, n)."""
+def householder_complement(a, first=None, diagonal=None):
+    """Columns ``first..5`` of ``Q`` in ``a = Q R`` (Householder), for ``a`` of shape
+    (..., 6, n); ``first`` defaults to ``n`` (the complement of the span of ``a``). A list
+    given as ``diagonal`` receives ``|R_kk|`` (..., ) for each column ``k``."""
     a = np.array(a, dtype=float)
     n = a.shape[-1]
+    first = n if first is None else first
     reflectors = []
     for k in range(n):
         v = a[..., k:, k].copy()
         norm = np.linalg.norm(v, axis=-1)
+        if diagonal is not None:
+            diagonal.append(norm)
         v[..., 0] += np.where(v[..., 0] >= 0, norm, -norm)
         length = np.linalg.norm(v, axis=-1, keepdims=True)
         v = np.divide(v, length, out=np.zeros_like(v), where=length > 0)
-        a[..., k:, k:] -= (
-            2 * v[..., :, None] * np.einsum("...i,...ij->...j", v, a[..., k:, k:])[..., None, :]
-        )
+        if k + 1 < n:  # the last column's R entry is not needed
+            a[..., k:, k + 1 :] -= (
+                2
+                * v[..., :, None]
+                * np.einsum("...i,...ij->...j", v, a[..., k:, k + 1 :])[..., None, :]
+            )
         reflectors.append(v)
-    q = np.zeros(a.shape[:-2] + (6, 6 - n))
-    q[..., n:, :] = np.eye(6 - n)
+    q = np.zeros(a.shape[:-2] + (6, 6 - first))
+    q[..., first:, :] = np.eye(6 - first)
     for k in reversed(range(n)):
         v = reflectors[k]
         q[..., k:, :] -= (
@@ -231,6 +242,26 @@ def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_forc
     return wrench - np.einsum("nij,nj->ni", constraints, alpha)
 
 
+def _complements(scaled, passive, actuated, c):
+    """Orthonormal bases of the scaled wrenches reciprocal to a limb's twists (N, 6, c) and to
+    its passive twists (N, 6, c + 1).
+
+    Where the limb has exactly ``6 - c`` twists and one passive twist fewer (the twists span
+    the passive ones plus the actuated one), one Householder QR of ``[passive, actuated]``
+    gives both: its ``Q``'s columns from ``6 - c - 1`` on are orthogonal to the passive twists,
+    from ``6 - c`` on to all of them; and ``prod |R_kk|``, the volume the twists span (else
+    ``None``)."""
+    k = scaled.shape[-1]
+    if k == 6 - c and passive.shape[-1] == k - 1 and k >= 1:
+        diagonal = []
+        both = householder_complement(
+            np.concatenate([passive, actuated[..., None]], axis=-1), k - 1, diagonal
+        )
+        return both[..., 1:], both, np.prod(diagonal, axis=0)
+    null = null_space(np.swapaxes(scaled, -1, -2), c) if c else scaled[..., :0]
+    return null, null_space(np.swapaxes(passive, -1, -2), c + 1), None
+
+
 def _pinv(gram):
     """Pseudo-inverses of symmetric Gram matrices (N, c, c); ``1/g`` (0 where ``g`` is 0, as
     ``pinv``'s cutoff) when ``c`` is 1, without an SVD per pose."""
@@ -258,11 +289,11 @@ def inverse_jacobian_from_twists(systems, n_constraints, length, reference=None)
     changed = np.zeros(length.shape, dtype=bool)
     for system, c in zip(systems, n_constraints):
         scaled = system.twists * d[..., :, None]
-        null = null_space(np.swapaxes(scaled, -1, -2), c) if c else scaled[..., :0]
-        changed |= _rank_changed(scaled, null, 6 - c) | system.changed
-        cons, is_force = limb_constraints(null, d)
         passive = system.passive * d[..., :, None]
-        p_null = null_space(np.swapaxes(passive, -1, -2), c + 1)
+        null, p_null, volume = _complements(scaled, passive, system.actuated * d, c)
+        volume = volume if system.plain else None  # else [passive, actuated] is not a T
+        changed |= _rank_changed(scaled, null, 6 - c, volume) | system.changed
+        cons, is_force = limb_constraints(null, d)
         actuation.append(actuation_wrench(p_null, system.actuated * d, cons, is_force, d))
         constraint_rows.append(cons)
     constraints = np.concatenate(constraint_rows, axis=-1)
@@ -282,20 +313,21 @@ def _rank(matrices):
     return np.sum(sv > NULL_RCOND * sv[..., :1], axis=-1)
 
 
-def _rank_changed(scaled, null, expected):
+def _rank_changed(scaled, null, expected, volume=None):
     """Where the scaled twists (N, 6, k) do not have rank ``expected``; ``null`` (N, 6, 6 - k')
     is the orthonormal basis of the wrenches reciprocal to them.
 
-    Where ``k == expected``, ``|det [T, null]|`` is the product of the singular values of
-    ``T`` (the basis is orthonormal and orthogonal to it), so ``sv_min / sv_max >=
-    |det| / |T|_F^k``: one LU per pose settles the full rank of all but the near-deficient
-    poses, which take the SVD of :func:`_rank`."""
+    Where ``k == expected``, the volume they span, ``|det [T, null]|`` (or ``volume`` if the
+    caller has it from a QR), is the product of the singular values of ``T`` (the basis is
+    orthonormal and orthogonal to it), so ``sv_min / sv_max >= volume / |T|_F^k``: that settles
+    the full rank of all but the near-deficient poses, which take the SVD of :func:`_rank`."""
     k = scaled.shape[-1]
     if k != expected or null.shape[-1] != 6 - k:
         return _rank(scaled) != expected
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        volume = np.abs(np.linalg.det(np.concatenate([scaled, null], axis=-1)))
-        bound = volume / np.linalg.norm(scaled, axis=(-2, -1)) ** k
+        if volume is None:
+            volume = np.linalg.det(np.concatenate([scaled, null], axis=-1))
+        bound = np.abs(volume) / np.linalg.norm(scaled, axis=(-2, -1)) ** k
     undecided = ~(bound >= NULL_RCOND)
     changed = np.zeros(scaled.shape[:-2], dtype=bool)
     if undecided.any():
