@@ -107,10 +107,11 @@ class PoseClosure:
         """The kinematics of all poses at once from the compiled tree: residuals (k, m) with
         the loops' rows filled, the rows mapping ``data.J`` to the loops' Jacobian (k, rows,
         6), ``data.J``, and the placements of :attr:`joints`."""
-        frames = self.tree.placements(q)
-        jw = self.tree.jacobians(frames)
-        res = np.empty((len(q), self.rows + len(self.indices)))
-        res[:, : self.rows], rows = self.loops.evaluate(frames)
+        with np.errstate(all="ignore"):  # non-finite poses are caught by the sanity test
+            frames = self.tree.placements(q)
+            jw = self.tree.jacobians(frames)
+            res = np.empty((len(q), self.rows + len(self.indices)))
+            res[:, : self.rows], rows = self.loops.evaluate(frames)
         picked = frames[list(self.joints)].swapaxes(0, 1)
         return res, rows, jw, picked[..., :3], picked[..., 3]
 
@@ -159,13 +160,15 @@ class PoseClosure:
 
     def integrate(self, q, dq):
         if self.tree is not None:
-            return self.tree.integrate(q, dq)
+            with np.errstate(all="ignore"):
+                return self.tree.integrate(q, dq)
         return np.array([pin.integrate(self.clm.model, a, b) for a, b in zip(q, dq)])
 
     def extrapolate(self, q0, q1):
         """First-order predictor over a batch: ``q1 + (q1 - q0)`` on the configuration manifold."""
         if self.tree is not None:
-            return self.tree.integrate(q1, self.tree.difference(q0, q1))
+            with np.errstate(all="ignore"):
+                return self.tree.integrate(q1, self.tree.difference(q0, q1))
         model = self.clm.model
         return np.array(
             [pin.integrate(model, b, pin.difference(model, a, b)) for a, b in zip(q0, q1)]

@@ -359,9 +359,18 @@ def _put(out, start, values):
 
 def quaternion_matrix(quat):
     """Rotation matrices (..., 3, 3) of unit quaternions ``(x, y, z, w)`` (..., 4) (Pinocchio's
-    order, SciPy's scalar-last; SciPy normalises, a no-op to round-off on configurations)."""
-    flat = Rotation.from_quat(np.reshape(quat, (-1, 4))).as_matrix()
-    return flat.reshape(np.shape(quat)[:-1] + (3, 3))
+    order, SciPy's scalar-last; SciPy normalises, a no-op to round-off on configurations). A
+    quaternion that is not finite or of zero norm gives NaN (the closure's sanity test then
+    stops that pose), not SciPy's error."""
+    flat = np.reshape(quat, (-1, 4))
+    norm = np.linalg.norm(flat, axis=-1)
+    bad = ~(np.isfinite(norm) & (norm > 0))
+    if bad.any():
+        flat = np.where(bad[:, None], [0.0, 0.0, 0.0, 1.0], flat)
+    out = Rotation.from_quat(flat).as_matrix()
+    if bad.any():
+        out[bad] = np.nan
+    return out.reshape(np.shape(quat)[:-1] + (3, 3))
 
 
 def _quaternion_step(quat, w):

@@ -1,6 +1,8 @@
 """The compiled kinematic tree against Pinocchio, its reference: every bundled model, every joint
 type it compiles, the log maps, and the closure it feeds."""
 
+import warnings
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -155,3 +157,15 @@ def test_the_compiled_closure_gives_the_pinocchio_closures_solutions():
     assert np.abs(fast.q[ok] - reference.q[ok]).max() <= 1e-12
     assert np.abs(fast.joint_jacobian[ok] - reference.joint_jacobian[ok]).max() <= 1e-12
     assert np.abs(fast.loop_jacobian[ok] - reference.loop_jacobian[ok]).max() <= 1e-12
+
+
+def test_broken_starts_stop_their_poses_quietly():
+    """A zero or non-finite quaternion, a NaN or infinite joint: those poses end unconverged
+    (the sanity test), without a warning or an error from NumPy or SciPy; the others close."""
+    clm = load(BUNDLED_MODEL)
+    starts = np.tile(clm.q_home, (4, 1))
+    starts[0, 3:7], starts[1, 5], starts[2, 8] = 0.0, np.nan, np.inf
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        solution = PoseClosure(clm).solve(np.tile(clm.home_pose, (4, 1)), starts)
+    assert solution.converged.tolist() == [False, False, False, True]
