@@ -4,8 +4,8 @@ Pinocchio is the loader and the reference; this module reads a model's constant 
 (parents, joint placements, joint types and axes) once and then evaluates, for a batch of
 configurations ``q`` (N, nq) in a handful of NumPy calls per tree level:
 
-* the joint placements ``oMi`` (rotations (N, njoints, 3, 3), translations (N, njoints, 3)),
-  as ``pin.forwardKinematics``;
+* the joint placements ``oMi`` as joint-major frames ``[R | t]`` (njoints, N, 3, 4), as
+  ``pin.forwardKinematics``;
 * the world joint Jacobian ``data.J`` (N, 6, nv), as ``pin.computeJointJacobians`` (columns
   ``[v; w]``, ``v`` the velocity of the point at the world origin);
 * ``integrate`` and ``difference`` on the configuration manifold, as ``pin.integrate`` /
@@ -283,6 +283,7 @@ class CompiledLoops:
 
     @classmethod
     def supported(cls, constraint_models):
+        """Whether every loop is an anchor constraint this class evaluates."""
         names = {"PointAnchorConstraintModel", "FrameAnchorConstraintModel"}
         return all(type(cm).__name__ in names for cm in constraint_models)
 
@@ -351,10 +352,6 @@ def _apply(rot, vec):
 def _take(q, start, width):
     """Columns ``start + 0 .. width-1`` of ``q`` (N, n) per joint: (N, joints, width)."""
     return q[:, start[:, None] + np.arange(width)]
-
-
-def _put(out, start, values):
-    out[:, start[:, None] + np.arange(values.shape[-1])] = values
 
 
 def quaternion_matrix(quat):
