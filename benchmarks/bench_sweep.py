@@ -1,7 +1,8 @@
 """The default study (101 x 101 x 3 poses x 2 units) through both engines.
 
-Targets: analytic <= 1 s, generic <= 30 s on 2 cores (``--jobs 2``). Output files are not
-written (that is I/O, not the study). Last line: ``analytic_s=<float> generic_s=<float>``.
+Targets: analytic <= 1 s; the URDF path (``--jobs 2``) <= 8x the analytic study of the same
+run. Output files are not written (that is I/O, not the study). Last line:
+``analytic_s=<float> generic_s=<float>``.
 """
 
 import argparse
@@ -32,7 +33,10 @@ def main():
         f"{ana.grid.size} poses x 2 units; generic vs analytic: same status {same}, "
         f"max rel diff cond(J_dh) {rel:.2e}"
     )
-    print(f"analytic {t_ana:.3f} s (1 process), generic {t_gen:.2f} s ({args.jobs} jobs)")
+    print(
+        f"analytic {t_ana:.3f} s (1 process), generic {t_gen:.2f} s ({args.jobs} jobs), "
+        f"ratio {t_gen / t_ana:.2f}"
+    )
     print(f"analytic_s={t_ana:.3f} generic_s={t_gen:.2f}")
 
 

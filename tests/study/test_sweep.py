@@ -322,11 +322,13 @@ def test_maps_share_one_cond_g_scale_and_name_their_slice(tmp_path):
 
 
 def test_results_do_not_depend_on_the_number_of_jobs():
+    """Rows of 25 poses: each is cut into segments (12, 12, 1) that are seeded on their own,
+    so a row's numbers depend on the row alone, whichever process solves it."""
     grid = {
         "y": [0.0, 0.01],
         "z": [0.15],
         "rx": np.radians(np.linspace(-50, 50, 9)),
-        "ry": np.radians(np.linspace(-50, 50, 11)),
+        "ry": np.radians(np.linspace(-50, 50, 25)),
     }
     one = pm_dhj.sweep(None, grid, jobs=1, progress=False)
     two = pm_dhj.sweep(None, grid, jobs=2, progress=False)
@@ -334,7 +336,7 @@ def test_results_do_not_depend_on_the_number_of_jobs():
         a, b = one.data[unit], two.data[unit]
         assert np.array_equal(a["status"], b["status"])
         ok = a["status"] == "ok"
-        assert ok.sum() > 150
+        assert ok.sum() > 350
         for name in ("cond_Jdh", "cond_G", "q", "GT"):
             rel = np.abs(a[name][ok] - b[name][ok]) / np.maximum(np.abs(a[name][ok]), 1e-300)
             assert np.nanmax(rel) <= 1e-13, name
