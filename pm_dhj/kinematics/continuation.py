@@ -106,8 +106,8 @@ class _Walk:
 
     def advance(self, j):
         """Step ``j`` of every segment that long: one batched solve (with retries)."""
-        live = np.array([s for s, seg in enumerate(self.segments) if len(seg) > j])
-        idx = np.array([self.segments[s][j] for s in live])
+        live = np.array([s for s, seg in enumerate(self.segments) if len(seg) > j], dtype=int)
+        idx = np.array([self.segments[s][j] for s in live], dtype=int)
         starts = self._predict(live, idx, j)
         solution, failed = _solve_with_retry(
             self.problem, self.poses[idx], starts, self.guess[live]
