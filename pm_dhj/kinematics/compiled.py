@@ -163,7 +163,7 @@ class CompiledTree:
             if kind not in g:
                 continue
             ids = g[kind].ids
-            axis = _apply(frames[ids, :, :, :3], g[kind].axes[:, None])  # (joints, N, 3)
+            axis = np.einsum("nkij,nj->nki", frames[ids][..., :3], g[kind].axes)  # (joints, N, 3)
             if kind == "prismatic":
                 jac[:, :3, g[kind].iv] = axis.transpose(1, 2, 0)
                 continue
@@ -294,10 +294,10 @@ class CompiledLoops:
         side of a loop (``J2 - J1``)."""
         f1, f2 = frames[self.joint1], frames[self.joint2]  # (loops, N, 3, 4)
         r1 = f1[..., :3] @ self.rot1[:, None]
-        p1 = f1[..., 3] + _apply(f1[..., :3], self.trans1[:, None])
-        p2 = f2[..., 3] + _apply(f2[..., :3], self.trans2[:, None])
+        p1 = f1[..., 3] + np.einsum("lkij,lj->lki", f1[..., :3], self.trans1)
+        p2 = f2[..., 3] + np.einsum("lkij,lj->lki", f2[..., :3], self.trans2)
         r1t = np.swapaxes(r1, -1, -2)
-        err_t = _apply(r1t, p2 - p1)
+        err_t = np.einsum("lkji,lkj->lki", r1, p2 - p1)  # R1^T (p2 - p1)
         n = frames.shape[1]
         res = np.empty((n, self.rows))
         rows = np.zeros((n, self.rows, 6))
