@@ -90,15 +90,13 @@ class PoseClosure:
         if self.tree is not None:
             res, rows, jw, rot, trans = self._compiled_pass(q)
         else:
-            res, rows, jw, rot, trans = self._pinocchio_passes(q)
+            res, loop_jac, jw, rot, trans = self._pinocchio_passes(q)
         coords, platform_rows = self._platform(rot[:, 0], trans[:, 0])
         err = coords[:, self.indices] - target[:, self.indices]
         err[:, self.angular] = (err[:, self.angular] + np.pi) % (2 * np.pi) - np.pi
         res[:, self.rows :] = err
-        if rows is None:  # Pinocchio's loop Jacobian is already in place
-            jac = np.empty(res.shape + (self.clm.model.nv,))
-            jac[:, : self.rows] = self._loop_jac
-            jac[:, self.rows :] = (platform_rows @ jw) * self.columns
+        if self.tree is None:  # Pinocchio gave the loops' Jacobian itself
+            jac = np.concatenate([loop_jac, (platform_rows @ jw) * self.columns], axis=1)
         else:
             jac = (np.concatenate([rows, platform_rows], axis=1) @ jw) * self.column_sign
         return res, jac, (coords, jw, rot, trans)
@@ -116,15 +114,17 @@ class PoseClosure:
         return res, rows, jw, picked[..., :3], picked[..., 3]
 
     def _pinocchio_passes(self, q):
+        """The kinematics pose by pose from Pinocchio: residuals (k, m) with the loops' rows
+        filled, the loops' Jacobian (k, rows, nv), ``data.J`` and the placements."""
         k, nv = len(q), self.clm.model.nv
         res = np.empty((k, self.rows + len(self.indices)))
-        self._loop_jac = np.empty((k, self.rows, nv))
+        loop_jac = np.empty((k, self.rows, nv))
         jw = np.empty((k, 6, nv))
         rot = np.empty((k, len(self.joints), 3, 3))
         trans = np.empty((k, len(self.joints), 3))
         for i in range(k):
-            self._pinocchio_pass(q[i], res[i], self._loop_jac[i], jw[i], rot[i], trans[i])
-        return res, None, jw, rot, trans
+            self._pinocchio_pass(q[i], res[i], loop_jac[i], jw[i], rot[i], trans[i])
+        return res, loop_jac, jw, rot, trans
 
     def _pinocchio_pass(self, q, res, jac, jw, rot, trans):
         """The per-pose part: Pinocchio's joint kinematics and loop constraints at ``q``,
