@@ -179,8 +179,7 @@ class PoseClosure:
 
         ``rough``: a looser unit-free tolerance, met without the polish step (the stepping
         stones of a continuation, whose only job is to stay in the working mode)."""
-        state = _State(self, np.array(q0, dtype=float), np.asarray(targets, dtype=float))
-        state.rough = rough
+        state = _State(self, np.array(q0, dtype=float), np.asarray(targets, dtype=float), rough)
         for _ in range(max_iterations):
             active = state.check()
             if not active.size:
@@ -195,10 +194,8 @@ class PoseClosure:
 class _State:
     """The iterate of a batched solve: configurations, residuals, Jacobians, flags."""
 
-    rough = None
-
-    def __init__(self, problem, q, targets):
-        self.p, self.q, self.targets = problem, q, targets
+    def __init__(self, problem, q, targets, rough=None):
+        self.p, self.q, self.targets, self.rough = problem, q, targets, rough
         self.r, self.jac, self.kin = problem.evaluate(q, targets)
         n = len(q)
         self.done = np.zeros(n, dtype=bool)

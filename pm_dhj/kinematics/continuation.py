@@ -45,8 +45,9 @@ def evaluate_poses(clm, poses, progress=None, warm_start=None, segments=None, co
 
     ``segments``: lengths of consecutive runs of poses that continue one another (a sweep's
     rows; they sum to N). Without it, runs are cut wherever a pose is not a neighbour of the
-    previous one (more than two continuation steps apart), and every run longer than
-    :data:`SEGMENT` is cut again. ``warm_start`` (nq,), if given, replaces every segment's seed.
+    previous one (more than two continuation steps apart). Every run longer than
+    :data:`SEGMENT` is cut again (its pieces seeded each on its own, so that a run's numbers
+    still depend on that run alone). ``warm_start`` (nq,), if given, replaces every segment's seed.
     ``compiled=False`` takes the kinematics from Pinocchio pose by pose instead of the compiled
     tree (the reference; same numbers to round-off, slower).
     """

@@ -86,9 +86,10 @@ def _worker_rows(spec, units, selection, rows):
     """Evaluate consecutive rows (engines cached per process).
 
     All the rows go to the engine as one batch. An engine that closes loops numerically gets
-    them as segments: each row is solved by continuation from its own seed (side by side with
-    the others), so a row's result depends on that row alone and any split of the rows among
-    processes gives the same numbers. A batch that fails unexpectedly is retried row by row.
+    them as segments: each row (cut into pieces of at most ``SEGMENT`` poses) is solved by
+    continuation from its own seeds, side by side with the others, so a row's result depends on
+    that row alone and any split of the rows among processes gives the same numbers. A batch
+    that fails unexpectedly is retried row by row.
     """
     out = []
     for unit in units:
