@@ -275,9 +275,10 @@ def _compiled(clm):
 
 
 def newton_steps(jac, rhs, step_weights):
-    """Plain Newton steps of square systems (k, m, m), one batched LAPACK solve; per pose a
-    truncated minimum-norm lstsq step where the system is singular or the plain step would
-    move more than one model size or one radian (a singular start)."""
+    """Plain Newton steps of square systems (k, m, m), one batched LAPACK solve; a truncated
+    minimum-norm least-squares step (relative cutoff 1e-9, one batched SVD for all such
+    poses) where the system is not square (redundant loops), singular, or the plain step
+    would move more than one model size or one radian (a singular start)."""
     k, m, n = jac.shape
     steps = np.zeros((k, n))
     fallback = np.ones(k, dtype=bool)
@@ -287,8 +288,20 @@ def newton_steps(jac, rhs, step_weights):
         except np.linalg.LinAlgError:
             steps = np.array([_solve_one(a, b) for a, b in zip(jac, rhs)])
         fallback = ~(np.max(np.abs(step_weights * steps), axis=-1) <= 1.0)
-    for i in np.flatnonzero(fallback):
-        steps[i] = _lstsq_one(jac[i], rhs[i])
+    idx = np.flatnonzero(fallback)
+    if idx.size:
+        steps[idx] = _least_squares(jac[idx], rhs[idx])
+    return steps
+
+
+def _least_squares(jac, rhs):
+    """Minimum-norm least-squares solutions (k, n) with singular values below 1e-9 of the
+    largest dropped (``lstsq(rcond=1e-9)``), batched through ``pinv``; zero where not finite."""
+    try:
+        steps = (np.linalg.pinv(jac, rcond=1e-9) @ rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return np.array([_lstsq_one(a, b) for a, b in zip(jac, rhs)])
+    steps[~np.all(np.isfinite(steps), axis=-1)] = 0.0
     return steps
 
 

@@ -169,3 +169,19 @@ def test_broken_starts_stop_their_poses_quietly():
         warnings.simplefilter("error")
         solution = PoseClosure(clm).solve(np.tile(clm.home_pose, (4, 1)), starts)
     assert solution.converged.tolist() == [False, False, False, True]
+
+
+def test_least_squares_steps_are_lstsqs_batched():
+    """Redundant or rank-deficient systems (over-constrained loops): the batched truncated
+    minimum-norm step equals NumPy's ``lstsq(rcond=1e-9)`` pose by pose."""
+    from pm_dhj.kinematics.batched import newton_steps
+
+    rng = np.random.default_rng(0)
+    jac = rng.standard_normal((20, 18, 15))
+    jac[:, 15:] = jac[:, :3]  # redundant rows
+    jac[:10, :, 14] = jac[:10, :, 13]  # and a lost column on half of them
+    rhs = rng.standard_normal((20, 18))
+    steps = newton_steps(jac, rhs, np.full(15, 1e-6))
+    for k in range(20):
+        ref = np.linalg.lstsq(jac[k], rhs[k], rcond=1e-9)[0]
+        assert np.abs(steps[k] - ref).max() <= 1e-12 * max(1.0, np.abs(ref).max())
