@@ -61,14 +61,14 @@ _ONE_DOF = {
 _MULTI_DOF = {"JointModelFreeFlyer": ("free", 6), "JointModelSpherical": ("spherical", 3)}
 
 
-def _joint_kind(model, joint):
+def _joint_kind(joint, neutral):
     """``(kind, axis)`` of a Pinocchio joint model, or ``(None, None)`` if not compiled. The
     axis of a 1-DoF joint is read from its motion subspace (the bindings do not expose every
     joint type's axis)."""
     name = joint.shortname()
     if name in _ONE_DOF:
         jdata = joint.createData()
-        joint.calc(jdata, pin.neutral(model))
+        joint.calc(jdata, neutral)
         motion = np.array(jdata.S).reshape(6)
         kind = _ONE_DOF[name]
         return kind, motion[:3] if kind == "prismatic" else motion[3:]
@@ -228,9 +228,10 @@ class CompiledTree:
 def compile_tree(model):
     """A :class:`CompiledTree` of ``model``, or ``None`` if a joint type is not compiled."""
     members = {}
+    neutral = pin.neutral(model)
     for j in range(1, model.njoints):
         joint = model.joints[j]
-        kind, axis = _joint_kind(model, joint)
+        kind, axis = _joint_kind(joint, neutral)
         if kind is None:
             return None
         members.setdefault(kind, []).append((j, joint.idx_q, joint.idx_v, axis))

@@ -289,12 +289,12 @@ def inverse_jacobian_from_twists(systems, n_constraints, length, reference=None)
     changed = np.zeros(length.shape, dtype=bool)
     for system, c in zip(systems, n_constraints):
         scaled = system.twists * d[..., :, None]
-        passive = system.passive * d[..., :, None]
-        null, p_null, volume = _complements(scaled, passive, system.actuated * d, c)
+        passive, actuated = system.passive * d[..., :, None], system.actuated * d
+        null, p_null, volume = _complements(scaled, passive, actuated, c)
         volume = volume if system.plain else None  # else [passive, actuated] is not a T
         changed |= _rank_changed(scaled, null, 6 - c, volume) | system.changed
         cons, is_force = limb_constraints(null, d)
-        actuation.append(actuation_wrench(p_null, system.actuated * d, cons, is_force, d))
+        actuation.append(actuation_wrench(p_null, actuated, cons, is_force, d))
         constraint_rows.append(cons)
     constraints = np.concatenate(constraint_rows, axis=-1)
     if reference is not None:
