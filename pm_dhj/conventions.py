@@ -14,7 +14,6 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from .errors import InputError
 
@@ -109,31 +108,38 @@ def euler_xyz_to_matrix(rx, ry, rz):
     return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
 
 
+GIMBAL_LOCK_COS = 1e-12
+"""Below this ``cos(ry)`` a rotation is at gimbal lock for :func:`matrix_to_euler_xyz`."""
+
+
 def matrix_to_euler_xyz(rot):
     """Inverse of :func:`euler_xyz_to_matrix` on the branch ``|ry| <= pi/2``.
 
     Parameters
     ----------
-    rot : array, shape (..., 3, 3)
+    rot : array, shape (..., 3, 3) or (3, 3)
 
     Returns
     -------
-    array, shape (..., 3): ``(rx, ry, rz)``
+    array, shape (..., 3): ``(rx, ry, rz)``, rad
 
-    One matrix goes through Pinocchio: ``R^T = Rz(-rz) Ry(-ry) Rx(-rx)`` is URDF's
-    roll-pitch-yaw of ``(-rx, -ry, -rz)``. Batches (the loop closure's hot path) use the closed
-    form of ``R = Rx Ry Rz``: ``rx = atan2(-R12, R22)``, ``ry = atan2(R02, |(R12, R22)|)``,
-    ``rz = atan2(-R01, R00)``; at gimbal lock (``cos ry`` below 1e-12) ``rz = 0`` and ``rx``
-    carries the whole turn about x, as SciPy's ``as_euler("XYZ")`` does.
+    One closed form of ``R = Rx Ry Rz`` serves one matrix and a batch alike (one matrix is a
+    batch of one, so a query and a sweep report the same angles): ``rx = atan2(-R12, R22)``,
+    ``ry = atan2(R02, |(R12, R22)|)``, ``rz = atan2(-R01, R00)``.
+
+    Gimbal lock: where ``cos ry = |(R12, R22)|`` is below :data:`GIMBAL_LOCK_COS` only
+    ``rx + rz`` (at ``ry = pi/2``) or ``rx - rz`` (at ``ry = -pi/2``) is defined. Then
+    ``rz = 0`` and ``rx = atan2(R21, R11)`` carries the whole turn about x, as SciPy's
+    ``Rotation.as_euler("XYZ")`` does; the angles still map back to ``rot``.
 
     >>> np.round(matrix_to_euler_xyz(euler_xyz_to_matrix(0.1, -0.2, 0.3)), 12).tolist()
     [0.1, -0.2, 0.3]
+    >>> np.round(matrix_to_euler_xyz(euler_xyz_to_matrix(0.3, np.pi / 2, 0.2)), 12).tolist()
+    [0.5, 1.570796326795, 0.0]
     """
     rot = np.asarray(rot, dtype=float)
-    if rot.ndim == 2:
-        return -pin.rpy.matrixToRpy(rot.T)
     cos_ry = np.hypot(rot[..., 1, 2], rot[..., 2, 2])
-    locked = cos_ry < 1e-12
+    locked = cos_ry < GIMBAL_LOCK_COS
     rx = np.where(
         locked,
         np.arctan2(rot[..., 2, 1], rot[..., 1, 1]),

@@ -30,3 +30,20 @@ ROOT = Path(__file__).resolve().parent.parent
 """The repository (examples/, models/, README.md)."""
 DATA = ROOT / "tests" / "data"
 GEPETTO = DATA / "gepetto"
+
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def assert_text_close(actual, expected, rel=1e-12, abs_floor=1e-13):
+    """The two texts are equal but for their numbers, which agree to ``rel`` (relative) or to
+    ``abs_floor`` (a zero's round-off): generated files are compared this way, never byte for
+    byte, because the last ulps of NumPy's trigonometry differ between CPUs."""
+    import math
+    import re
+
+    split_a, split_b = re.split(_NUMBER, actual), re.split(_NUMBER, expected)
+    assert split_a == split_b, "the texts differ outside their numbers"
+    nums_a, nums_b = re.findall(_NUMBER, actual), re.findall(_NUMBER, expected)
+    for k, (a, b) in enumerate(zip(nums_a, nums_b)):
+        assert math.isclose(float(a), float(b), rel_tol=rel, abs_tol=abs_floor), (k, a, b)

@@ -38,6 +38,31 @@ def test_euler_matrix_is_rx_ry_rz_and_inverts_single_and_batched(rx, ry, rz):
     assert batch.shape == (2, 3) and np.allclose(batch[0], [rx, ry, rz], atol=1e-9)
 
 
+@pytest.mark.parametrize(
+    "angles",
+    [(0.3, np.pi / 2, 0.2), (-0.7, -np.pi / 2, 0.4), (2.9, np.pi / 2, 0.8), (0.3, 0.4, -0.5)]
+    + [(0.2, np.pi / 2 - d, -0.1) for d in (1e-13, 1e-9, 1e-6)],
+)
+def test_one_matrix_and_a_batch_give_the_same_angles_that_map_back(angles):
+    rot = euler_xyz_to_matrix(*angles)
+    single = matrix_to_euler_xyz(rot)
+    batch = matrix_to_euler_xyz(np.stack([np.eye(3), rot, rot]))
+    assert np.array_equal(single, batch[1]) and np.array_equal(batch[1], batch[2])
+    assert np.abs(euler_xyz_to_matrix(*single) - rot).max() < 1e-12
+    assert abs(single[1]) <= np.pi / 2
+
+
+def test_at_gimbal_lock_rz_is_zero_and_rx_carries_the_turn_as_in_scipy():
+    rot = euler_xyz_to_matrix(0.3, np.pi / 2, 0.2)
+    rx, ry, rz = matrix_to_euler_xyz(rot)
+    assert rz == 0.0 and rx == pytest.approx(0.5, rel=1e-12) and ry == pytest.approx(np.pi / 2)
+    rx, _, rz = matrix_to_euler_xyz(euler_xyz_to_matrix(-0.7, -np.pi / 2, 0.4))
+    assert rz == 0.0 and rx == pytest.approx(-1.1, rel=1e-12)
+    with pytest.warns(UserWarning, match="Gimbal lock"):
+        scipy_angles = Rotation.from_matrix(rot).as_euler("XYZ")
+    assert np.allclose(scipy_angles, matrix_to_euler_xyz(rot), atol=1e-12)
+
+
 def test_euler_matrix_equals_scipys_xyz_on_a_batch():
     angles = np.random.default_rng(4).uniform(-4, 4, (500, 3))
     ours = euler_xyz_to_matrix(angles[:, 0], angles[:, 1], angles[:, 2])

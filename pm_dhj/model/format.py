@@ -37,6 +37,47 @@ NS = "https://github.com/pm-dhj/closed-loop-urdf"
 NSMAP = {"pm": NS}
 LOOP_TYPES = {"spherical": 3, "rigid": 6, "3d": 3, "6d": 6}
 
+SIGNIFICANT_DIGITS = 12
+"""Numbers in generated files carry 12 significant digits: the last ulps of NumPy's SIMD
+trigonometry differ between CPUs, so a file written with ``repr`` would differ from machine to
+machine in its 16th digit."""
+
+_NON_NUMERIC_ATTRIBUTES = frozenset({"name", "version", "link", "joint", "type", "parent", "child"})
+
+
+def format_number(value):
+    """``value`` at :data:`SIGNIFICANT_DIGITS` significant digits; below 1e-13 in magnitude
+    (round-off of a zero) and ``-0`` are written ``0``.
+
+    >>> format_number(0.44999999999999996), format_number(-1e-17), format_number(2.5e-7)
+    ('0.45', '0', '2.5e-07')
+    """
+    value = float(value)
+    if abs(value) < 1e-13:
+        return "0"
+    return f"{value:.{SIGNIFICANT_DIGITS}g}"
+
+
+def format_numbers(values):
+    """Numbers (a scalar or a sequence) as written in files: :func:`format_number` of each,
+    separated by spaces."""
+    return " ".join(format_number(v) for v in np.atleast_1d(values))
+
+
+def numbers_at_stated_precision(root):
+    """Rewrite every numeric attribute of ``root``'s tree (yourdfpy writes ``repr``) with
+    :func:`format_number`."""
+    for element in root.iter(etree.Element):
+        for key, text in element.attrib.items():
+            if etree.QName(key).localname in _NON_NUMERIC_ATTRIBUTES:
+                continue
+            try:
+                values = [float(token) for token in text.split()]
+            except ValueError:
+                continue
+            if values:
+                element.set(key, format_numbers(values))
+
 
 @dataclass(frozen=True)
 class LoopSide:

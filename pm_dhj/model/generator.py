@@ -28,7 +28,7 @@ from ..kinematics.analytic import (
     Pm3UPU,
     Pm4RRR,
 )
-from .format import NS, NSMAP
+from .format import NS, NSMAP, format_numbers, numbers_at_stated_precision
 
 _COLORS = {
     "base": "0.35 0.35 0.4 0.35",
@@ -43,10 +43,6 @@ _COLORS = {
 PASSIVE_LIMIT = np.pi / 4
 """Range of the passive revolutes of the universal and revolute joints of the linear PMs
 (+-45 deg); the others keep +-3 rad. Actuated joints get the closed form's stroke."""
-
-
-def _fmt(values):
-    return " ".join(repr(float(v)) if abs(v) > 1e-15 else "0.0" for v in np.atleast_1d(values))
 
 
 def _rpy_z_onto(vector):
@@ -180,27 +176,31 @@ class UrdfBuilder:
         """A loop between two (link, xyz[, rpy]) sides, e.g. one inside a limb."""
         loop = etree.SubElement(self.ext, f"{{{NS}}}loop", name=name, type=kind)
         for link, xyz, *rpy in sides:
-            attrs = {"link": link, "xyz": _fmt(xyz)}
+            attrs = {"link": link, "xyz": format_numbers(xyz)}
             if rpy and np.any(np.abs(rpy[0]) > 1e-15):
-                attrs["rpy"] = _fmt(rpy[0])
+                attrs["rpy"] = format_numbers(rpy[0])
             etree.SubElement(loop, f"{{{NS}}}frame", **attrs)
 
     def text(self, home_pose):
         for k, xyz in enumerate(self.points):
             etree.SubElement(
-                self.ext, f"{{{NS}}}point", name=f"B{k + 1}", link="platform", xyz=_fmt(xyz)
+                self.ext,
+                f"{{{NS}}}point",
+                name=f"B{k + 1}",
+                link="platform",
+                xyz=format_numbers(xyz),
             )
-        home = etree.SubElement(
-            self.ext, f"{{{NS}}}home", **{k: repr(float(v)) for k, v in zip(POSE_COORDS, home_pose)}
-        )
+        home_attrs = {k: format_numbers(v) for k, v in zip(POSE_COORDS, home_pose)}
+        home = etree.SubElement(self.ext, f"{{{NS}}}home", **home_attrs)
         for joint, value in self.home_joints:
-            etree.SubElement(home, f"{{{NS}}}joint", name=joint, value=_fmt(value))
+            etree.SubElement(home, f"{{{NS}}}joint", name=joint, value=format_numbers(value))
         written = urdf.URDF(robot=self.robot, build_scene_graph=False, load_meshes=False)
         standard = written.write_xml().getroot()
         root = etree.Element("robot", attrib=dict(standard.attrib), nsmap=NSMAP)
         root.append(etree.Comment(self.comment))
         root.extend(list(standard))
         root.append(self.ext)
+        numbers_at_stated_precision(root)
         return etree.tostring(
             root, pretty_print=True, xml_declaration=True, encoding="utf-8"
         ).decode()

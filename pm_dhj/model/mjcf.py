@@ -28,7 +28,7 @@ from lxml import etree
 from ..conventions import POSE_COORDS
 from ..errors import ModelError
 from ..validate import MAX_SI
-from .format import ClosedLoopSpec, PointSpec, read_spec, read_urdf_tree
+from .format import ClosedLoopSpec, PointSpec, format_numbers, read_spec, read_urdf_tree
 from .native import captured_native_stderr
 from .tree import read_standard_part
 
@@ -133,13 +133,9 @@ def home_configuration(model):
 # --- writing ---------------------------------------------------------------------------------
 
 
-def _fmt(values):
-    return " ".join(repr(float(v)) if abs(v) > 1e-15 else "0" for v in np.atleast_1d(values))
-
-
 def _quat(rotation):
     x, y, z, w = pin.Quaternion(np.asarray(rotation)).coeffs()
-    return _fmt((w, x, y, z))
+    return format_numbers((w, x, y, z))
 
 
 def mjcf_text(clm):
@@ -193,7 +189,7 @@ def _joint_motion(clm, joint):
 
 def _body(parent, urdf, clm, link_name, placement, joint, children):
     body = etree.SubElement(parent, "body", name=link_name)
-    body.set("pos", _fmt(placement[:3, 3]))
+    body.set("pos", format_numbers(placement[:3, 3]))
     body.set("quat", _quat(placement[:3, :3]))
     if joint is not None:
         _joint(body, clm, joint)
@@ -229,10 +225,15 @@ def _joint(body, clm, joint):
     home = clm.q_home[clm.model.joints[jid].idx_q]
     kind = "slide" if joint.type == "prismatic" else "hinge"
     element = etree.SubElement(
-        body, "joint", name=joint.name, type=kind, axis=_fmt(joint.axis), ref=_fmt(home)
+        body,
+        "joint",
+        name=joint.name,
+        type=kind,
+        axis=format_numbers(joint.axis),
+        ref=format_numbers(home),
     )
     if joint.limit is not None and joint.type != "continuous" and joint.limit.lower is not None:
-        element.set("range", _fmt((joint.limit.lower, joint.limit.upper)))
+        element.set("range", format_numbers((joint.limit.lower, joint.limit.upper)))
 
 
 def _inertial(body, link):
@@ -244,9 +245,9 @@ def _inertial(body, link):
     etree.SubElement(
         body,
         "inertial",
-        pos=_fmt(inertial.origin[:3, 3]),
-        mass=_fmt(inertial.mass),
-        fullinertia=_fmt((i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2])),
+        pos=format_numbers(inertial.origin[:3, 3]),
+        mass=format_numbers(inertial.mass),
+        fullinertia=format_numbers((i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2])),
     )
 
 
@@ -266,15 +267,15 @@ def _geom(body, visual):
         body,
         "geom",
         type=kind,
-        size=_fmt(size),
-        pos=_fmt(origin[:3, 3]),
+        size=format_numbers(size),
+        pos=format_numbers(origin[:3, 3]),
         quat=_quat(origin[:3, :3]),
         contype="0",
         conaffinity="0",
         mass="0",
     )
     if color is not None:
-        geom.set("rgba", _fmt(color))
+        geom.set("rgba", format_numbers(color))
 
 
 def _equality(root, clm, spec):
@@ -292,7 +293,7 @@ def _equality(root, clm, spec):
             name=loop.name,
             body1=first.frame,
             body2=second.frame,
-            anchor=_fmt(first.xyz),
+            anchor=format_numbers(first.xyz),
         )
 
 
@@ -311,5 +312,7 @@ def _custom_data(root, clm, spec):
                 f"{clm.path}: point {point.name!r} is on {point.frame!r}; the MJCF export "
                 "takes points on the platform"
             )
-        etree.SubElement(custom, "numeric", name=f"{PM}point:{point.name}", data=_fmt(point.xyz))
-    etree.SubElement(custom, "numeric", name=PM + "home", data=_fmt(clm.home_pose))
+        etree.SubElement(
+            custom, "numeric", name=f"{PM}point:{point.name}", data=format_numbers(point.xyz)
+        )
+    etree.SubElement(custom, "numeric", name=PM + "home", data=format_numbers(clm.home_pose))

@@ -1,12 +1,11 @@
 """The generic URDF/Pinocchio path against the analytic model and finite differences."""
 
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from pm_dhj import Pm2PUS2PRS, evaluate
+from pm_dhj.cli import main
 from pm_dhj.conventions import euler_rate_matrix
 from pm_dhj.dhj.forward_jacobian import forward_jacobian
 from pm_dhj.errors import InputError
@@ -14,7 +13,7 @@ from pm_dhj.kinematics.batched import close_at_pose
 from pm_dhj.kinematics.closure import close_at_actuators, constraint_residual
 from pm_dhj.model import BUNDLED_MODEL, load
 from pm_dhj.model.generator import pm_2pus_2prs_urdf
-from tests.helpers import GEPETTO, random_poses
+from tests.helpers import GEPETTO, assert_text_close, random_poses
 
 SEL = "y@(1,3); z@1; z@2; z@3"
 MM = np.array([1e3, 1e3, 1e3, 1, 1, 1])
@@ -31,19 +30,11 @@ def urdf_mm():
 
 
 def test_committed_model_equals_generator_output(tmp_path):
-    assert BUNDLED_MODEL.read_text() == pm_2pus_2prs_urdf()
+    assert_text_close(pm_2pus_2prs_urdf(), BUNDLED_MODEL.read_text())
     out = tmp_path / "m.urdf"
-    subprocess.run(
-        [sys.executable, "-m", "pm_dhj.cli", "model", "2pus-2prs", "-o", str(out)],
-        check=True,
-        capture_output=True,
-    )
-    assert out.read_text() == BUNDLED_MODEL.read_text()
-    subprocess.run(
-        [sys.executable, "-m", "pm_dhj.cli", "model", "2pus-2prs", "--ra", "250mm", "-o", str(out)],
-        check=True,
-        capture_output=True,
-    )
+    assert main(["model", "2pus-2prs", "-o", str(out)]) == 0
+    assert_text_close(out.read_text(), BUNDLED_MODEL.read_text())
+    assert main(["model", "2pus-2prs", "--ra", "250mm", "-o", str(out)]) == 0
     assert "0.25" in out.read_text() and out.read_text() != BUNDLED_MODEL.read_text()
 
 

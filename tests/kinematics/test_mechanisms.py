@@ -11,7 +11,7 @@ from pm_dhj.kinematics.closure import close_at_actuators
 from pm_dhj.model import MECHANISMS, load
 from pm_dhj.spatial import point_velocity_matrix
 from pm_dhj.study.formulations import FORMULATIONS, char_length_matrix, compare, projection_matrix
-from tests.helpers import rodrigues
+from tests.helpers import assert_text_close, rodrigues
 
 NAMES = list(MECHANISMS)
 MM = np.array([1e3, 1e3, 1e3, 1, 1, 1])
@@ -43,7 +43,7 @@ def mechanism(request):
 
 def test_committed_urdf_equals_generator_and_loads_with_declared_mobility(mechanism):
     name, model, clm, _ = mechanism
-    assert MECHANISMS[name].urdf.read_text() == MECHANISMS[name].generate()
+    assert_text_close(MECHANISMS[name].generate(), MECHANISMS[name].urdf.read_text())
     assert clm.mobility == clm.motion.dof == model.motion.dof
     assert clm.motion == model.motion and clm.default_selection == model.default_selection
 

@@ -8,13 +8,13 @@ from pm_dhj.dhj.evaluate import evaluate
 from pm_dhj.errors import ModelError
 from pm_dhj.model import load
 from pm_dhj.model.registry import BUNDLED_MJCF, BUNDLED_MODEL, generate
-from tests.helpers import random_poses
+from tests.helpers import assert_text_close, random_poses
 
 MM = np.r_[1000.0, 1000.0, 1000.0, 1.0, 1.0, 1.0]
 
 
 def test_committed_mjcf_equals_the_generator():
-    assert BUNDLED_MJCF.read_text() == generate("2pus-2prs", "mjcf")
+    assert_text_close(generate("2pus-2prs", "mjcf"), BUNDLED_MJCF.read_text())
     assert "<connect" in BUNDLED_MJCF.read_text() and 'type="free"' in BUNDLED_MJCF.read_text()
 
 
