@@ -47,3 +47,57 @@ def assert_text_close(actual, expected, rel=1e-12, abs_floor=1e-13):
     nums_a, nums_b = re.findall(_NUMBER, actual), re.findall(_NUMBER, expected)
     for k, (a, b) in enumerate(zip(nums_a, nums_b)):
         assert math.isclose(float(a), float(b), rel_tol=rel, abs_tol=abs_floor), (k, a, b)
+
+
+def swap(text, pattern, new):
+    """``text`` with the one match of the regular expression ``pattern`` replaced by ``new``;
+    fails when nothing matches, so that a test never edits a file silently into itself."""
+    import re
+
+    out, count = re.subn(pattern, lambda _: new, text, count=1)
+    assert count == 1, f"{pattern!r} not found"
+    return out
+
+
+_HIDDEN_BY_DEFAULT = (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning)
+
+
+def run_cli(*args, cwd=None):
+    """``pm-dhj ARGS`` called in-process, as a ``subprocess.CompletedProcess``.
+
+    What a user would see on stderr is kept: argparse's and ``main``'s messages, the warnings
+    a fresh interpreter shows (NumPy's RuntimeWarnings among them), and a traceback if ``main``
+    lets an exception through, so that "one line, no traceback" checks hold as in a subprocess.
+    Tests of signals, orphaned workers and fresh-process behaviour keep real subprocesses.
+    """
+    import contextlib
+    import io
+    import os
+    import subprocess
+    import traceback
+    import warnings
+
+    from pm_dhj.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    argv = [str(a) for a in args]
+    with (
+        contextlib.chdir(cwd or os.getcwd()),
+        contextlib.redirect_stdout(out),
+        contextlib.redirect_stderr(err),
+        warnings.catch_warnings(record=True) as caught,
+    ):
+        warnings.simplefilter("default")
+        try:
+            code = main(argv)
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+            if isinstance(exc.code, str):
+                err.write(exc.code + "\n")
+        except BaseException:  # noqa: BLE001 - shown as a fresh process would show it
+            traceback.print_exc(file=err)
+            code = 1
+    for w in caught:
+        if not issubclass(w.category, _HIDDEN_BY_DEFAULT):
+            err.write(warnings.formatwarning(w.message, w.category, w.filename, w.lineno))
+    return subprocess.CompletedProcess(argv, code, out.getvalue(), err.getvalue())

@@ -2,8 +2,6 @@
 traceback from inside NumPy/LAPACK, or a silent wrong answer."""
 
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -16,9 +14,10 @@ from pm_dhj.model import BUNDLED_MODEL
 from pm_dhj.study import design_study
 from pm_dhj.units import parse_range
 from pm_dhj.validate import check_pose_magnitudes, check_poses, positive_length, real_array
+from tests.helpers import run_cli, swap
 
 TEXT = BUNDLED_MODEL.read_text()
-HOME_SLIDER = '<pm:joint name="slider_1" value="-0.4898976480656887"/>'
+HOME_SLIDER = r'<pm:joint name="slider_1" value="[^"]*"/>'
 
 
 def write(tmp_path, text, name="m.urdf"):
@@ -44,28 +43,23 @@ def test_validators_name_what_is_wrong():
 
 
 def test_a_home_joint_value_of_1e308_is_refused_at_once(tmp_path):
-    path = write(tmp_path, TEXT.replace(HOME_SLIDER, '<pm:joint name="slider_1" value="1e308"/>'))
-    proc = subprocess.run(
-        [sys.executable, "-m", "pm_dhj.cli", "info", str(path)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    path = write(tmp_path, swap(TEXT, HOME_SLIDER, '<pm:joint name="slider_1" value="1e308"/>'))
+    proc = run_cli("info", path)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert re.search(r"m.urdf:\d+: <joint>: value='1e308' is beyond", proc.stderr), proc.stderr
 
 
 def test_huge_numbers_in_a_model_name_the_element(tmp_path):
-    points = TEXT.replace(
-        'name="B1" link="platform" xyz="0.2 0.0 0.0"', 'name="B1" link="platform" xyz="1e299 0 0"'
+    points = swap(
+        TEXT, 'name="B1" link="platform" xyz="[^"]*"', 'name="B1" link="platform" xyz="1e299 0 0"'
     )
     with pytest.raises(ModelError, match=r"<point>: xyz='1e299 0 0' is beyond"):
         pm_dhj.load(write(tmp_path, points))
-    origin = TEXT.replace(
-        '<child link="carriage_1"/>\n    <origin xyz="0.45 0.0 0.0"',
-        '<child link="carriage_1"/>\n    <origin xyz="1e299 0.0 0.0"',
+    origin = swap(
+        TEXT,
+        r'<child link="carriage_1"/>\n    <origin xyz="[^"]*"',
+        '<child link="carriage_1"/>\n    <origin xyz="1e299 0 0"',
     )
-    assert origin != TEXT
     with pytest.raises(ModelError, match="origin of joint 'slider_1' is not finite or beyond"):
         pm_dhj.load(write(tmp_path, origin, "o.urdf"))
 
@@ -128,13 +122,7 @@ def test_a_far_start_fails_the_closure_with_a_typed_error():
     ],
 )
 def test_cli_refuses_hostile_values_in_one_line(args, needle, tmp_path):
-    proc = subprocess.run(
-        [sys.executable, "-m", "pm_dhj.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        cwd=tmp_path,
-    )
+    proc = run_cli(*args, cwd=tmp_path)
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1 and needle in lines[0], proc.stderr
     assert not (tmp_path / "never").exists()

@@ -92,6 +92,29 @@ HOSTILE = [
 STATUSES = set(EVALUATION_STATUSES)
 TIMEOUT_S = 120
 
+MODEL_VALUES = HOSTILE + [
+    "1e299 0 0",
+    "0 0",
+    "1 2 3",
+    "1 2 3 4",
+    "0.0 0.0 1.0",
+    "-0.5 0.2 9",
+    "rod_1",
+    "platform",
+    "base",
+    "slider_2",
+    "floating",
+    "fixed",
+    "continuous",
+    "spherical",
+    "rigid",
+    "TyTzRxRy",
+    "TzRxRy",
+    "Tq",
+    "x@1",
+]
+"""Values a fuzzed model file's attributes take: hostile numbers and names of its own kind."""
+
 
 def base_args(command, tmp):
     """A valid, quick invocation of each subcommand (tiny grids, pages instead of servers)."""
@@ -271,7 +294,7 @@ def mutate(rng, tree):
             element.getparent().remove(element)
         elif kind == "attribute" and element.attrib:
             name = sorted(element.attrib)[rng.integers(len(element.attrib))]
-            element.set(name, str(rng.choice(HOSTILE + ["1e299 0 0", "0 0", "1 2 3 4", "rigid"])))
+            element.set(name, str(rng.choice(MODEL_VALUES)))
         elif kind == "duplicate" and element.getparent() is not None:
             element.getparent().append(copy.deepcopy(element))
         elif kind == "truncate":

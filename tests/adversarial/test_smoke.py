@@ -1,11 +1,12 @@
-"""A sample of the adversarial suite in every test run (the full run's figures: README)."""
+"""A sample of the adversarial suite in every test run (the full run's figures: README); its
+fuzzer runs in ``tests/model/test_fuzz_loader.py``."""
 
 from tests.adversarial.suite import run_suite
 
 
 def test_adversarial_sample_is_clean():
-    counts, failures = run_suite(cli=80, api=132, fuzz=150, signals=2, seed=11, log=lambda _: None)
-    assert counts == {"cli": 80, "api": 132, "fuzzed": 150, "signals": 2}
+    counts, failures = run_suite(cli=80, api=132, fuzz=0, signals=2, seed=11, log=lambda _: None)
+    assert counts == {"cli": 80, "api": 132, "fuzzed": 0, "signals": 2}
     assert failures == []
 
 

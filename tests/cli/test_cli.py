@@ -1,6 +1,4 @@
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -9,6 +7,7 @@ from pm_dhj.cli import main
 from pm_dhj.kinematics.batched import close_at_pose
 from pm_dhj.model import BUNDLED_MODEL, MECHANISMS, load, locked_mobility
 from pm_dhj.study.formulations import FORMULATIONS
+from tests.helpers import run_cli
 
 POSE = "y=0,z=150mm,rx=20deg,ry=-30deg"
 
@@ -106,12 +105,7 @@ def test_selections_command_sorted(capsys):
     ],
 )
 def test_bad_input_is_one_line_error_no_traceback(args, needle):
-    proc = subprocess.run(
-        [sys.executable, "-m", "pm_dhj.cli", "jacobian", "--engine", "analytic"] + args,
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    proc = run_cli("jacobian", "--engine", "analytic", *args)
     assert proc.returncode != 0
     assert "Traceback" not in proc.stderr
     lines = proc.stderr.strip().splitlines()

@@ -1,25 +1,16 @@
 """What a new user and an adversarial run tried: one line, exit code 2, never a traceback."""
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
 import pm_dhj
-from tests.helpers import GEPETTO
+from tests.helpers import GEPETTO, run_cli
 
 FIVE_BAR = str(GEPETTO / "5bar_linkage" / "robot.urdf")
 
 
-def run(*args, cwd=None, timeout=180):
-    return subprocess.run(
-        [sys.executable, "-m", "pm_dhj.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        cwd=cwd,
-    )
+def run(*args, cwd=None):
+    return run_cli(*args, cwd=cwd)
 
 
 @pytest.mark.parametrize(

@@ -1,6 +1,5 @@
 """The generic URDF/Pinocchio path against the analytic model and finite differences."""
 
-
 import numpy as np
 import pytest
 

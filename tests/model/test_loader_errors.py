@@ -1,12 +1,10 @@
 """Bad model files give a ModelError naming the file and the element."""
 
-import subprocess
-import sys
-
 import pytest
 
 from pm_dhj.errors import ModelError
 from pm_dhj.model import BUNDLED_MODEL, load
+from tests.helpers import run_cli
 
 TEXT = BUNDLED_MODEL.read_text()
 
@@ -43,7 +41,7 @@ def write(tmp_path, text, name="bad.urdf"):
             "type 'ball'",
         ),
         (
-            '<pm:point name="B1" link="platform" xyz="0.2 0.0 0.0"/>',
+            '<pm:point name="B1" link="platform" xyz="0.2 0 0"/>',
             '<pm:point name="B1" link="platform" xyz="0.2 nan 0.0"/>',
             "xyz='0.2 nan 0.0'",
         ),
@@ -74,12 +72,7 @@ def test_cli_info_on_bad_file_prints_one_line(tmp_path):
     path = write(
         tmp_path, TEXT.replace('<pm:actuated joint="slider_3"/>', '<pm:actuated joint="nope"/>')
     )
-    proc = subprocess.run(
-        [sys.executable, "-m", "pm_dhj.cli", "info", str(path)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    proc = run_cli("info", path)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert proc.stderr.strip().count("\n") == 0 and "'nope' does not exist" in proc.stderr
 

@@ -1,10 +1,12 @@
 """MJCF input: Pinocchio's MJCF loops give the URDF's results; bad files are one-line errors."""
 
+import re
+
 import numpy as np
 import pytest
 
 from pm_dhj.cli import main
-from pm_dhj.dhj.evaluate import evaluate
+from pm_dhj.dhj.evaluate import evaluate, query
 from pm_dhj.errors import ModelError
 from pm_dhj.model import load
 from pm_dhj.model.registry import BUNDLED_MJCF, BUNDLED_MODEL, generate
@@ -74,4 +76,6 @@ def test_cli_takes_the_mjcf_like_a_urdf(capsys):
         == 0
     )
     out = capsys.readouterr().out
-    assert "cond(J_dh) = 161.835" in out
+    printed = float(re.search(r"cond\(J_dh\) = (\S+)", out).group(1))
+    pose = {"z": 0.15, "rx": np.radians(20), "ry": np.radians(-30)}
+    assert printed == pytest.approx(query(load(BUNDLED_MODEL), pose).cond_Jdh, rel=1e-5)

@@ -1,14 +1,13 @@
 """Design studies rank by a unit-free index; the unit-dependent GCI(G) changes its mind."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 import pm_dhj
 from pm_dhj.study.designs import design_study, summarize
+from tests.helpers import run_cli
 
 GRID = {
     "z": [0.15],
@@ -69,27 +68,19 @@ def test_bad_design_parameters(params, needle):
 
 
 def test_cli_end_to_end(tmp_path):
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pm_dhj.cli",
-            "optimize",
-            "--ra",
-            "100mm:200mm:2",
-            "--l",
-            "500mm:700mm:2",
-            "--rx",
-            "-30deg:30deg:5",
-            "--ry",
-            "-30deg:30deg:5",
-            "--out",
-            str(tmp_path),
-            "--no-progress",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
+    proc = run_cli(
+        "optimize",
+        "--ra",
+        "100mm:200mm:2",
+        "--l",
+        "500mm:700mm:2",
+        "--rx",
+        "-30deg:30deg:5",
+        "--ry",
+        "-30deg:30deg:5",
+        "--out",
+        str(tmp_path),
+        "--no-progress",
     )
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((tmp_path / "design_summary.json").read_text())
@@ -100,10 +91,5 @@ def test_cli_end_to_end(tmp_path):
     assert (tmp_path / "designs.png").stat().st_size > 10_000
     rows = (tmp_path / "designs.csv").read_text().splitlines()
     assert rows[0].startswith("ra_m,l_m,gci_Jdh_m") and len(rows) == 5
-    bad = subprocess.run(
-        [sys.executable, "-m", "pm_dhj.cli", "optimize", "--model", "x.urdf", "--ra", "0.1"],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    bad = run_cli("optimize", "--model", "x.urdf", "--ra", "0.1")
     assert bad.returncode == 2 and "closed forms" in bad.stderr

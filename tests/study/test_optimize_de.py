@@ -2,8 +2,6 @@
 absence with G), identical numbers on a 2-worker Dask LocalCluster, kept partial results."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -20,6 +18,7 @@ from pm_dhj.study.optimize import (
     minimize_design,
     optimize_design,
 )
+from tests.helpers import run_cli
 
 CONTRACT = [
     "optimize",
@@ -59,13 +58,7 @@ GRID = Grid(
 
 
 def run(*args, cwd):
-    return subprocess.run(
-        [sys.executable, "-m", "pm_dhj.cli", *args],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        cwd=cwd,
-    )
+    return run_cli(*args, cwd=cwd)
 
 
 @pytest.fixture(scope="module")

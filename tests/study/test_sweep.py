@@ -1,7 +1,6 @@
 import csv
 import importlib
 import json
-import subprocess
 import sys
 
 import matplotlib.image as mpimg
@@ -13,7 +12,7 @@ import pm_dhj.io.sweep_report
 from pm_dhj.cli import main
 from pm_dhj.io.sweep_report import write_outputs
 from pm_dhj.io.tables import csv_columns
-from tests.helpers import ROOT
+from tests.helpers import ROOT, run_cli
 
 sweep_module = importlib.import_module("pm_dhj.study.sweep")
 
@@ -184,27 +183,19 @@ def test_parallel_jobs_equal_serial(generic_result):
 
 def test_cli_end_to_end(tmp_path):
     out = tmp_path / "o"
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pm_dhj.cli",
-            "sweep",
-            "--rx",
-            "-20deg:20deg:5",
-            "--ry",
-            "-20deg:20deg:3",
-            "--z",
-            "150mm",
-            "--units",
-            "m,mm",
-            "--out",
-            str(out),
-            "--no-progress",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+    proc = run_cli(
+        "sweep",
+        "--rx",
+        "-20deg:20deg:5",
+        "--ry",
+        "-20deg:20deg:3",
+        "--z",
+        "150mm",
+        "--units",
+        "m,mm",
+        "--out",
+        str(out),
+        "--no-progress",
     )
     assert proc.returncode == 0, proc.stderr
     assert "unit invariance" in proc.stdout
@@ -217,12 +208,7 @@ def test_cli_end_to_end(tmp_path):
         "cond_Jdh.png",
     ):
         assert (out / name).exists(), name
-    bad = subprocess.run(
-        [sys.executable, "-m", "pm_dhj.cli", "sweep", "--rx", "-20deg:20deg:x", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    bad = run_cli("sweep", "--rx", "-20deg:20deg:x", "--out", out)
     assert bad.returncode == 2 and "--rx" in bad.stderr and "Traceback" not in bad.stderr
 
 
@@ -263,29 +249,21 @@ def test_python_api_takes_loaded_and_analytic_models_and_dict_grids():
 
 def test_sweep_without_a_regular_pose_still_reports(tmp_path):
     paper = "z@1+y@(1,2); z@2+y@(2,3); z@3+y@(3,4); z@1+y@(1,4)"
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pm_dhj.cli",
-            "sweep",
-            "--engine",
-            "analytic",
-            "--rx",
-            "-10deg:10deg:3",
-            "--ry",
-            "0",
-            "--z",
-            "150mm",
-            "--selection",
-            paper,
-            "--out",
-            str(tmp_path),
-            "--no-progress",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
+    proc = run_cli(
+        "sweep",
+        "--engine",
+        "analytic",
+        "--rx",
+        "-10deg:10deg:3",
+        "--ry",
+        "0",
+        "--z",
+        "150mm",
+        "--selection",
+        paper,
+        "--out",
+        str(tmp_path),
+        "--no-progress",
     )
     assert proc.returncode == 0 and "Traceback" not in proc.stderr
     assert "columns v_y and v_z of S V_p coincide" in proc.stderr and "n/a" in proc.stdout
