@@ -71,3 +71,11 @@ class ClosureError(PmDhjError):
     def problem(self):
         """This failure as the :class:`Problem` of one pose of a batch."""
         return Problem(str(self), limb=self.limb, loop=self.loop)
+
+
+class PmDhjWarning(UserWarning):
+    """Base class of pm_dhj's warnings (the CLI prints them as ``pm-dhj: warning: ...``)."""
+
+
+class OutputWarning(PmDhjWarning):
+    """Something in an output folder was kept or moved aside instead of being overwritten."""

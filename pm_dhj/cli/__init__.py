@@ -6,9 +6,10 @@ argparse's ``set_defaults(func=...)``.
 """
 
 import sys
+import warnings
 
 from .. import __version__
-from ..errors import PmDhjError
+from ..errors import PmDhjError, PmDhjWarning
 from ..processes import Terminated, sigterm_as_interrupt
 from . import compare, info, jacobian, model, optimize, robots, selections, show, sweep
 from .options import Parser
@@ -29,16 +30,30 @@ def build_parser():
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """pm_dhj's own warnings as one line ``pm-dhj: warning: ...``; others as Python shows them."""
+    if issubclass(category, PmDhjWarning):
+        print(f"pm-dhj: warning: {message}", file=sys.stderr)
+    else:
+        _PYTHON_SHOWWARNING(message, category, filename, lineno, file, line)
+
+
+_PYTHON_SHOWWARNING = warnings.showwarning
+
+
 def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(sys.argv[1:] if argv is None else list(argv))
     try:
-        with sigterm_as_interrupt():
+        with sigterm_as_interrupt(), warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            warnings.simplefilter("always", PmDhjWarning)
             return args.func(args) or 0
     except PmDhjError as exc:
         parser.exit(2, f"pm-dhj: error: {exc}\n")
     except OSError as exc:
-        parser.exit(2, f"pm-dhj: error: {exc.filename or ''}: {exc.strerror or exc}\n")
+        where = f"{exc.filename}: " if exc.filename else ""
+        parser.exit(2, f"pm-dhj: error: {where}{exc.strerror or exc}\n")
     except Terminated:
         parser.exit(143, "pm-dhj: terminated\n")
     except KeyboardInterrupt:

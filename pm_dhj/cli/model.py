@@ -1,7 +1,7 @@
 """CLI, ``pm-dhj model``: write a bundled mechanism's closed-loop URDF (or MJCF)."""
 
-from pathlib import Path
 
+from ..io.atomic import atomic_write_text, check_output_file
 from ..model.registry import FORMATS, MECHANISMS, generate, geometry_values
 from .options import add_geometry_options, geometry_of
 
@@ -21,9 +21,9 @@ def add_parser(sub):
 
 
 def run(args):
+    check_output_file(args.output, "-o", new_folders=True)
     values = geometry_values(args.mechanism, **geometry_of(args))
     text = generate(args.mechanism, args.format, **values)
-    Path(args.output).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.output).write_text(text)
+    atomic_write_text(args.output, text)
     shown = ", ".join(f"{k}={v:g} m" for k, v in values.items()) or "default geometry"
     print(f"wrote {args.output} ({args.mechanism} as {args.format}, {shown})")

@@ -3,7 +3,7 @@
 import os
 
 from ..errors import InputError
-from ..io.atomic import output_folder
+from ..io.atomic import check_output_folder
 from ..io.design_report import write_outputs
 from ..io.optimize_report import DesignLog, write_pareto_outputs
 from ..io.optimize_report import write_outputs as write_outputs_de
@@ -14,13 +14,15 @@ from ..study.optimize import (
     ENGINES,
     OBJECTIVES,
     DesignProblem,
+    check_budget,
     check_problem,
+    check_seed,
     close_dask,
     dask_client,
     minimize_design,
     optimize_design,
 )
-from ..study.pareto import check_objectives, pareto_design
+from ..study.pareto import MIN_BUDGET, check_objectives, pareto_design
 from ..units import parse_quantity, parse_range, parse_units
 from .options import (
     add_grid_options,
@@ -135,7 +137,7 @@ def add_parser(sub):
 
 
 def run(args):
-    output_folder(args.out)
+    check_output_folder(args.out)
     if not 1 <= args.jobs <= 4 * (os.cpu_count() or 1):
         raise InputError(f"--jobs {args.jobs}: give 1 to {4 * (os.cpu_count() or 1)} processes")
 
@@ -222,38 +224,26 @@ def run_de(args):
         0.0 if args.min_reach is None else args.min_reach,
     )
     check_problem(problem)
-    log = DesignLog(args.out, problem.names)
-    client, chunks = dask_client(args.dask) if args.dask else (None, 1)
     units = parse_units(args.units)
-    how = dict(
-        units=units,
-        budget=args.budget,
-        seed=args.seed,
-        client=client,
-        chunks=chunks,
-        progress=not args.no_progress,
-        on_design=log,
-        jobs=args.jobs,
-    )
+    check_budget(args.budget, low=MIN_BUDGET if objectives else 1)
+    check_seed(args.seed)
+    if args.method == "minimize" and (args.dask or args.jobs > 1):
+        raise InputError("--method minimize is a sequential local search: no --dask/--jobs")
+    check_output_folder(args.out)  # every option is checked before the folder is touched
+    client, chunks = dask_client(args.dask) if args.dask else (None, 1)
     try:
-        if objectives:
-            result = pareto_design(problem, objectives, **how)
-        elif args.method == "minimize":
-            if args.dask or args.jobs > 1:
-                raise InputError("--method minimize is a sequential local search: no --dask/--jobs")
-            keep = ("units", "budget", "seed", "progress", "on_design")
-            result = minimize_design(problem, **{k: how[k] for k in keep})
-        else:
-            result = optimize_design(problem, **how)
+        log = DesignLog(args.out, problem.names)
+        result = _optimize(args, problem, objectives, units, client, chunks, log)
     finally:
         if client is not None:
             close_dask(client)
     if objectives:
-        return _report_pareto(args, result)
+        return _report_pareto(args, result, log)
     summary = write_outputs_de(
         result,
         args.out,
         {"method": args.method, "budget": args.budget, "seed": args.seed, "dask": args.dask},
+        log,
     )
     for unit, best in summary["best"].items():
         shown = ", ".join(f"{k}={v * 1000:.6g}mm" for k, v in best["params"].items())
@@ -273,11 +263,32 @@ def run_de(args):
     print(f"wrote {', '.join(summary['files'])} to {args.out}")
 
 
-def _report_pareto(args, result):
+def _optimize(args, problem, objectives, units, client, chunks, log):
+    """The run of ``--method de|minimize|nsga2``, every design appended to ``log``."""
+    how = dict(
+        units=units,
+        budget=args.budget,
+        seed=args.seed,
+        client=client,
+        chunks=chunks,
+        progress=not args.no_progress,
+        on_design=log,
+        jobs=args.jobs,
+    )
+    if objectives:
+        return pareto_design(problem, objectives, **how)
+    if args.method == "minimize":
+        keep = ("units", "budget", "seed", "progress", "on_design")
+        return minimize_design(problem, **{k: how[k] for k in keep})
+    return optimize_design(problem, **how)
+
+
+def _report_pareto(args, result, log):
     summary = write_pareto_outputs(
         result,
         args.out,
         {"method": "nsga2", "budget": args.budget, "seed": args.seed, "dask": args.dask},
+        log,
     )
     for unit, front in result.front.items():
         print(f"[{unit}] Pareto front of {', '.join(result.objectives)}: {len(front)} designs")

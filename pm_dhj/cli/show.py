@@ -1,6 +1,7 @@
 """CLI, ``pm-dhj show``: a Meshcat view of the PM at a pose, platform coloured by cond(J_dh)."""
 
 from ..errors import InputError
+from ..io.atomic import check_output_file
 from ..model.registry import load
 from ..model.robots import is_robot_name
 from ..units import parse_pose, pose_vector
@@ -52,9 +53,12 @@ def deliver(builder, legend, html_path, what):
 
 
 def check_html(path):
-    """``--html`` names a file when given (an empty name would silently serve instead)."""
+    """``--html`` names a new file or a regular one when given (an empty name would silently
+    serve instead; a FIFO or a device would be replaced)."""
     if path is not None and not str(path).strip():
         raise InputError("--html: the file name is empty; give e.g. --html view.html")
+    if path is not None:
+        check_output_file(path, "--html")
 
 
 def run(args):

@@ -3,13 +3,13 @@
 import sys
 
 from ..errors import InputError
-from ..io.atomic import output_folder
+from ..io.atomic import check_output_folder
 from ..io.joint_sweep_report import write_joint_outputs
 from ..io.sweep_report import fmt, write_outputs
 from ..model.registry import load
 from ..model.robots import is_robot_name
 from ..study.joint_sweep import joint_sweep
-from ..study.sweep import sweep
+from ..study.sweep import add_selection_study, sweep
 from ..units import parse_range, parse_units
 from ..viz.scenes import sweep_scene
 from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
@@ -91,7 +91,7 @@ def grid_overrides(args):
 
 
 def _check(args):
-    output_folder(args.out)
+    check_output_folder(args.out)
     check_html(args.html)
     if args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}")
@@ -207,18 +207,28 @@ def run(args):
         args.engine,
         args.jobs,
         not args.no_progress,
-        study,
         xacro_args=xacro_args_of(args),
         limits=limits_of(args),
     )
-    _print_summary(write_outputs(result, args.out), result, args.out)
+    summary = write_outputs(result, args.out)
+    swept = not result.interrupted
+    if study and swept:
+        # the sweep's files are on disk before the selection study starts: a Ctrl-C there
+        # keeps them
+        add_selection_study(result, not args.no_progress)
+        if not result.interrupted:
+            summary = write_outputs(result, args.out)
+    _print_summary(summary, result, args.out)
     if args.meshcat and not result.interrupted:
         clm = load(args.model, xacro_args=xacro_args_of(args))
         builder, legend = sweep_scene(result, clm, args.meshcat_frames)
         deliver(builder, legend, args.html, "sweep")
     if result.interrupted:
         print(
-            "interrupted: partial results written (poses not computed are marked 'skipped')",
+            "interrupted during the selection study: the sweep's files are complete, the "
+            "selection study was not written"
+            if swept
+            else "interrupted: partial results written (poses not computed are marked 'skipped')",
             file=sys.stderr,
         )
         return 143 if result.interrupted == "SIGTERM" else 130

@@ -3,18 +3,30 @@
 Files are written into a hidden temporary folder inside ``out`` (named after the writing
 process), then moved into place while SIGINT and SIGTERM are held. A manifest
 (:data:`MANIFEST`) lists what a run wrote, so the next run into the same folder removes the
-files it does not write again (the folder holds one run) and leaves other files alone. A
-temporary folder left by a process that was killed (SIGKILL) is removed by the next run.
+files it does not write again (the folder holds one run) and leaves other files alone.
+
+Safety rules (nothing of the user's is lost):
+
+* the folder is checked before any computation (:func:`check_output_folder`): it can be
+  created, it is no dangling link and no file, and a temporary folder can be made in it;
+* a manifest is trusted only as a JSON list of plain file names; only regular files that the
+  previous run listed are removed, never a folder, a link or a device;
+* a user's file (or folder) that has an output's name and was not written by an earlier run
+  is kept: it is renamed ``<name>.user`` (``.user-2``, ... if taken) and an
+  :class:`~pm_dhj.errors.OutputWarning` says so;
+* a temporary folder left by a process that was killed (SIGKILL) is removed by the next run.
 """
 
 import contextlib
 import json
 import os
 import shutil
+import stat
 import tempfile
+import warnings
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, OutputWarning
 from ..processes import deferred_signals, pid_alive
 
 MANIFEST = ".pm_dhj-run.json"
@@ -25,9 +37,59 @@ def output_folder(out):
     if out is None or not str(out).strip():
         raise InputError("--out: the output folder is empty; give a folder name such as sweep_out")
     out = Path(out)
+    if out.is_symlink() and not out.exists():
+        raise InputError(f"--out {out}: is a symbolic link to nothing")
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out}: exists and is not a folder")
     return out
+
+
+def check_output_folder(out):
+    """Check, before computing, that files can be written into ``out``: it is created if need
+    be, and a temporary folder is made (and removed) inside it. Folders this check created are
+    removed again, so a refused run leaves nothing behind. Returns ``out`` as a Path."""
+    out = output_folder(out)
+    missing = []
+    probe = out
+    while not probe.exists() and not probe.is_symlink() and probe != probe.parent:
+        missing.append(probe)
+        probe = probe.parent
+    if not probe.is_dir():
+        raise InputError(f"--out {out}: {probe} is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        os.rmdir(tempfile.mkdtemp(prefix=".pm_dhj-probe-", dir=out))
+    except OSError as exc:
+        raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
+    finally:
+        for folder in missing:
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+    return out
+
+
+def check_output_file(path, option, new_folders=False):
+    """``path`` is a new path or a regular file (never a FIFO, a device, a folder or a link,
+    which a write would replace or block on) in an existing folder (or, with
+    ``new_folders``, one that can be created); an InputError names ``option`` otherwise.
+    Returns ``path`` as a Path."""
+    if path is None or not str(path).strip():
+        raise InputError(f"{option}: the file name is empty")
+    path = Path(path)
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        if new_folders:
+            check_output_folder(path.parent)
+        elif not path.parent.is_dir():
+            raise InputError(f"{option} {path}: the folder {path.parent} does not exist") from None
+        return path
+    except OSError as exc:
+        raise InputError(f"{option} {path}: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+        raise InputError(f"{option} {path}: is {kind}; give a new file name or a regular file")
+    return path
 
 
 @contextlib.contextmanager
@@ -38,10 +100,10 @@ def atomic_folder(out, prefix=".pm_dhj-"):
     SIGINT and SIGTERM are held until the files are in place (then raised); an exception in
     the block leaves ``out`` as it was.
     """
-    out = output_folder(out)
+    out = check_output_folder(out)
     out.mkdir(parents=True, exist_ok=True)
     remove_stale(out, prefix)
-    with deferred_signals():
+    with deferred_signals(), _naming(out):
         tmp = Path(tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}-", dir=out))
         try:
             yield tmp
@@ -50,29 +112,81 @@ def atomic_folder(out, prefix=".pm_dhj-"):
             shutil.rmtree(tmp, ignore_errors=True)
 
 
+@contextlib.contextmanager
+def _naming(path):
+    """An OSError without a file name (a full disk while a library writes) names ``path``."""
+    try:
+        yield
+    except OSError as exc:
+        if exc.filename:
+            raise
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
+
+
 def _install(tmp, out):
     written = sorted(item.name for item in tmp.iterdir())
+    previous = set(_previous_run(out))
     for name in written:
-        os.replace(tmp / name, out / name)
-    for name in sorted(set(_previous_run(out)) - set(written)):
-        (out / name).unlink(missing_ok=True)
+        target = out / name
+        if _occupied(target) and not (name in previous and _regular(target)):
+            _keep_users(target)
+        os.replace(tmp / name, target)
+    for name in sorted(previous - set(written)):
+        if _regular(out / name):
+            (out / name).unlink()
     atomic_write_text(out / MANIFEST, json.dumps(written, indent=1) + "\n")
 
 
+def _occupied(path):
+    return path.exists() or path.is_symlink()
+
+
+def _regular(path):
+    try:
+        return stat.S_ISREG(os.lstat(path).st_mode)
+    except OSError:
+        return False
+
+
+def _keep_users(target):
+    """Rename a user's ``target`` (an output's name, not written by us) out of the way."""
+    aside, k = target.with_name(target.name + ".user"), 1
+    while _occupied(aside):
+        k += 1
+        aside = target.with_name(f"{target.name}.user-{k}")
+    os.rename(target, aside)
+    warnings.warn(
+        f"{target} was not written by pm_dhj: kept as {aside.name}", OutputWarning, stacklevel=4
+    )
+
+
+def _plain_name(name):
+    return (
+        isinstance(name, str)
+        and name not in ("", ".", "..", MANIFEST)
+        and "/" not in name
+        and "\\" not in name
+        and name == Path(name).name
+    )
+
+
 def _previous_run(out):
+    """The file names the previous run's manifest lists: only a JSON list of plain names is
+    trusted (never a path out of the folder, never a string read letter by letter)."""
     try:
         names = json.loads((out / MANIFEST).read_text())
     except (OSError, ValueError):
         return []
-    # only plain names listed by a run of ours: never a path out of the folder
-    return [n for n in names if isinstance(n, str) and n == Path(n).name and n != MANIFEST]
+    if not isinstance(names, list):
+        return []
+    return [n for n in names if _plain_name(n)]
 
 
 def remove_stale(folder, prefix):
     """Remove temporary folders ``<prefix><pid>-*`` in ``folder`` whose process is gone."""
     for item in Path(folder).glob(f"{prefix}*"):
         pid = item.name[len(prefix) :].split("-", 1)[0]
-        if item.is_dir() and not (pid.isdigit() and pid_alive(int(pid))):
+        if item.is_dir() and not item.is_symlink() and not (pid.isdigit() and pid_alive(int(pid))):
             shutil.rmtree(item, ignore_errors=True)
 
 
@@ -82,8 +196,23 @@ def atomic_write_text(path, text):
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
+        with _naming(path):
+            tmp.write_text(text, encoding="utf-8")
+            os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
     return path
+
+
+def exclusive_file(folder, name):
+    """Create ``folder/name`` for this run alone (``stem-2.ext``, ``stem-3.ext``, ... when
+    taken), so that no run truncates or interleaves with another's file. Returns the open
+    text file; its ``name`` is the path."""
+    stem, dot, ext = name.rpartition(".")
+    for k in range(1, 10_000):
+        candidate = Path(folder) / (name if k == 1 else f"{stem}-{k}{dot}{ext}")
+        try:
+            return open(candidate, "x", newline="", encoding="utf-8")
+        except FileExistsError:
+            continue
+    raise InputError(f"--out {folder}: 10,000 files named like {name} already; clean it up")

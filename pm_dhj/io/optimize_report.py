@@ -14,7 +14,7 @@ import numpy as np
 
 from ..study.families import design_family
 from ..study.optimize import OBJECTIVES, unit_independence, urdf_check
-from .atomic import atomic_folder, output_folder
+from .atomic import atomic_folder, check_output_folder, exclusive_file, output_folder
 from .jsonable import dumps
 
 matplotlib.use("Agg")  # files only, never a window
@@ -23,20 +23,27 @@ FILES = ("designs.csv", "design_summary.json", "best.urdf", "convergence.png", "
 
 
 class DesignLog:
-    """Appends every evaluated design to ``out/designs.partial.csv`` as it completes."""
+    """Appends every evaluated design to this run's own partial file in ``out`` as it
+    completes: ``designs.partial.csv``, or ``designs.partial-2.csv`` ... when an earlier
+    (interrupted or concurrent) run's file is there, which is never truncated."""
 
     def __init__(self, out, names):
-        self.path = output_folder(out) / PARTIAL
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        out = check_output_folder(out)
+        out.mkdir(parents=True, exist_ok=True)
         self.names = tuple(names)
-        with open(self.path, "w", newline="") as fh:
+        with exclusive_file(out, PARTIAL) as fh:
             csv.writer(fh).writerow(design_header(self.names))
+            self.path = Path(fh.name)
 
     def __call__(self, unit, k, params, objective, status, scores):
         with open(self.path, "a", newline="") as fh:
             csv.writer(fh).writerow(
                 design_row(self.names, unit, k, params, objective, status, scores)
             )
+
+    def remove(self):
+        """Remove this run's partial file (its designs are in ``designs.csv`` now)."""
+        self.path.unlink(missing_ok=True)
 
 
 def design_header(names):
@@ -90,8 +97,9 @@ def workspace_verdict(result):
     return out
 
 
-def write_outputs(result, out, extra=None):
-    """Write the optimization's files into ``out`` atomically. Returns the summary."""
+def write_outputs(result, out, extra=None, log=None):
+    """Write the optimization's files into ``out`` atomically, then remove the partial file of
+    ``log`` (the run's :class:`DesignLog`, if any). Returns the summary."""
     out = output_folder(out)
     with atomic_folder(out, prefix=".optimize-") as tmp:
         _write_designs(result, tmp / "designs.csv")
@@ -102,7 +110,8 @@ def write_outputs(result, out, extra=None):
         (tmp / "best.urdf").write_text(design_family(result.problem.mechanism).urdf_text(first))
         _plot_convergence(result, tmp / "convergence.png")
         (tmp / "report.md").write_text(report_markdown(summary))
-    (out / PARTIAL).unlink(missing_ok=True)
+    if log is not None:
+        log.remove()
     return summary
 
 
@@ -176,7 +185,7 @@ PARETO_FILES = (
 )
 
 
-def write_pareto_outputs(result, out, extra=None):
+def write_pareto_outputs(result, out, extra=None, log=None):
     """The files of an NSGA-II run, atomically: every design, the front per unit
     (``pareto.csv``), the summary (``pareto.<unit>``), the front design best in the first
     objective as ``best.urdf``, the front plot and the report. Returns the summary."""
@@ -202,7 +211,8 @@ def write_pareto_outputs(result, out, extra=None):
         (tmp / "best.urdf").write_text(design_family(problem.mechanism).urdf_text(first))
         _plot_pareto(result, tmp / "pareto.png")
         (tmp / "report.md").write_text(_pareto_markdown(summary))
-    (out / PARTIAL).unlink(missing_ok=True)
+    if log is not None:
+        log.remove()
     return summary
 
 

@@ -220,6 +220,18 @@ def check_budget(budget, low=1):
     return int(budget)
 
 
+def check_seed(seed):
+    """``seed`` is a whole number from 0 to 2**32 - 1 (NumPy's and pymoo's seeds); else an
+    :class:`~pm_dhj.errors.InputError`. Returns it as an int."""
+    if (
+        isinstance(seed, bool)
+        or not isinstance(seed, (int, np.integer))
+        or not 0 <= int(seed) < 2**32
+    ):
+        raise InputError(f"--seed {seed!r}: give a whole number from 0 to {2**32 - 1:,}")
+    return int(seed)
+
+
 def population_plan(budget, n_params):
     """DE population size multiplier and generations that fit ``budget`` evaluations."""
     size = int(np.clip(budget // 4, 5, 15 * n_params))
@@ -251,6 +263,7 @@ def optimize_design(
     """
     problem, units = check_problem(problem), parse_units(units)
     check_budget(budget)
+    check_seed(seed)
     result = OptimizationResult(problem, units)
     plan = population_plan(int(budget), len(problem.names))
     with local_pool(jobs, client) as pool:

@@ -18,6 +18,7 @@ from .optimize import (
     _generation_evaluator,
     check_budget,
     check_problem,
+    check_seed,
     evaluate_generation,
     local_pool,
 )
@@ -74,6 +75,7 @@ def pareto_design(
     problem = check_problem(problem)
     units = parse_units(units)
     budget = check_budget(budget, low=MIN_BUDGET)
+    check_seed(seed)
     result = ParetoResult(problem, objectives, units)
     pop = int(np.clip(budget // 5, 4, 40))
     with local_pool(jobs, client) as pool:

@@ -280,7 +280,18 @@ def sweep(
     finally:
         bar.close()
     if study_selections and not result.interrupted:
+        add_selection_study(result, progress)
+    return result
+
+
+def add_selection_study(result, progress=True):
+    """Fill ``result.selection_study`` (``--selection all``): ``cond(J_dh)`` of every valid
+    square selection over the swept poses. A Ctrl-C (or SIGTERM) during it leaves the sweep's
+    numbers as they are, sets ``result.interrupted`` and returns ``result``."""
+    try:
         result.selection_study = study(result, progress)
+    except KeyboardInterrupt as exc:
+        result.interrupted = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
     return result
 
 

@@ -42,7 +42,7 @@ from meshcat.servers.zmqserver import VIEWER_ROOT
 from pinocchio.visualize import MeshcatVisualizer
 
 from ..errors import PmDhjError
-from ..io.atomic import atomic_write_text
+from ..io.atomic import atomic_write_text, check_output_file
 from ..processes import pid_alive
 
 COLORMAP = "viridis"
@@ -349,7 +349,9 @@ def draw_sweep(
 
 
 def write_html(path, window, legend):
-    """Write the recorded scene as a self-contained page (opens offline from ``file://``)."""
+    """Write the recorded scene as a self-contained page (opens offline from ``file://``);
+    ``path`` must be a new file or a regular one."""
+    check_output_file(path, "path")
     return atomic_write_text(path, page_html(window.scene_script(), legend))
 
 
