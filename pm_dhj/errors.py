@@ -6,8 +6,22 @@ catches one class and prints a one-line message that names the offending thing. 
 """
 
 
+MAX_MESSAGE = 2000
+"""Longest error message shown: a user's value quoted in full could be megabytes."""
+
+
 class PmDhjError(Exception):
-    """Base class of every error pm_dhj raises on bad input or an impossible request."""
+    """Base class of every error pm_dhj raises on bad input or an impossible request.
+
+    Its text is cut to :data:`MAX_MESSAGE` characters (a quoted value of a user's file or
+    option can be arbitrarily long).
+    """
+
+    def __str__(self):
+        text = super().__str__()
+        if len(text) <= MAX_MESSAGE:
+            return text
+        return f"{text[: MAX_MESSAGE - 40]}... ({len(text):,} characters)"
 
 
 class InputError(PmDhjError, ValueError):

@@ -341,9 +341,35 @@ def _sidecar_point(sidecar, k, point):
         ) from None
 
 
+MAX_YAML_BYTES = 1 << 20
+"""Largest YAML file (a task sidecar, a Gepetto ``robot.yaml``) read: 1 MiB."""
+MAX_YAML_VALUES = 100_000
+"""Most values a YAML file may hold once its aliases are expanded (a 1 KB alias bomb expands
+to billions, and quoting it in a message would never end)."""
+
+
+def _expanded_size(data, budget=MAX_YAML_VALUES):
+    """The number of values in ``data`` with aliases counted each time they are used, counted
+    only up to ``budget`` + 1 (so a bomb is measured in bounded time)."""
+    count, stack = 0, [data]
+    while stack and count <= budget:
+        item = stack.pop()
+        count += 1
+        if isinstance(item, dict):
+            stack.extend(item.keys())
+            stack.extend(item.values())
+        elif isinstance(item, (list, tuple)):
+            stack.extend(item)
+    return count
+
+
 def _yaml_mapping(path, keys="closed_loop, type, name_mot"):
-    """A YAML file as a mapping, read by PyYAML."""
+    """A YAML file as a mapping, read by PyYAML (at most :data:`MAX_YAML_BYTES`, and
+    :data:`MAX_YAML_VALUES` values with its aliases expanded)."""
     try:
+        size = Path(path).stat().st_size
+        if size > MAX_YAML_BYTES:
+            raise ModelError(f"{path}: {size:,} bytes; a task YAML is at most {MAX_YAML_BYTES:,}")
         data = yaml.safe_load(Path(path).read_text())
     except OSError as exc:
         raise ModelError(f"{path}: cannot read the file ({exc})") from None
@@ -351,6 +377,10 @@ def _yaml_mapping(path, keys="closed_loop, type, name_mot"):
         mark = getattr(exc, "problem_mark", None)
         where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
         raise ModelError(f"{where}: malformed YAML: {getattr(exc, 'problem', exc)}") from None
+    if _expanded_size(data) > MAX_YAML_VALUES:
+        raise ModelError(
+            f"{path}: more than {MAX_YAML_VALUES:,} values once its aliases are expanded"
+        )
     if not isinstance(data, dict):
         raise ModelError(f"{path}: expected a mapping ({keys}), got {type(data).__name__}")
     return data

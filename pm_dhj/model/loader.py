@@ -32,6 +32,7 @@ from .format import LOOP_TYPES, read_spec, read_urdf_tree
 from .mjcf import build_mjcf, home_configuration, is_mjcf, read_mjcf_spec
 from .native import captured_native_stderr
 from .tree import read_standard_part
+from .xacro_eval import restricted_xacro
 
 _LENGTH_Q = {"JointModelFreeFlyer": 3, "JointModelPlanar": 2, "JointModelTranslation": 3}
 
@@ -264,11 +265,19 @@ def _load_xacro(path, length_unit, args):
 
 def expand_xacro(path, args):
     """The URDF text of the xacro at ``path`` with ``args`` set; a ModelError with xacro's own
-    message and the file where it cannot be expanded."""
+    message and the file where it cannot be expanded.
+
+    A xacro is code: its expressions are evaluated in the safe subset of
+    :mod:`pm_dhj.model.xacro_eval` (no introspection, no builtins such as ``open``), and an
+    expression outside it is refused."""
     if not path.exists():
         raise ModelError(f"{path}: no such file")
     try:
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        with (
+            contextlib.redirect_stdout(io.StringIO()),
+            contextlib.redirect_stderr(io.StringIO()),
+            restricted_xacro(),
+        ):
             doc = xacro.process_file(str(path), mappings={str(k): str(v) for k, v in args.items()})
     except Exception as exc:  # xacro raises its own, XML and evaluation errors alike
         detail = " ".join(str(exc).split()) or type(exc).__name__

@@ -10,6 +10,7 @@
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from lxml import etree
 
 from ..errors import InputError, ModelError
@@ -71,12 +72,24 @@ class XacroFamily:
         return load(self.path).home_pose
 
     def urdf_text(self, params):
-        return expand_xacro(self.path, params)
+        return expand_xacro(self.path, _numbers(params))
 
     def engine(self, params, unit, kind, folder):
         if kind != "generic":
             raise InputError(f"{self.path}: a xacro has no closed form; use --engine generic")
-        return load(self.path, length_unit=unit, xacro_args=params)
+        return load(self.path, length_unit=unit, xacro_args=_numbers(params))
+
+
+def _numbers(params):
+    """A design's xacro args: finite numbers only (a design study never passes text)."""
+    out = {}
+    for name, value in params.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise InputError(f"design parameter {name}: {type(value).__name__} is not a number")
+        if not np.isfinite(value):
+            raise InputError(f"design parameter {name}: {value} is not finite")
+        out[name] = repr(float(value))
+    return out
 
 
 def design_family(model):

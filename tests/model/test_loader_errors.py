@@ -85,3 +85,43 @@ def test_gepetto_yaml_errors(tmp_path):
     (tmp_path / "robot.yaml").write_text("closed_loop: [['a', 'b'\n")
     with pytest.raises(ModelError, match=r"robot.yaml:\d+: malformed YAML"):
         load(tmp_path / "robot.urdf")
+
+
+def _five_bar_with_sidecar(tmp_path, sidecar_text):
+    import shutil
+
+    from tests.helpers import GEPETTO
+
+    for name in ("robot.urdf", "robot.yaml"):
+        shutil.copy(GEPETTO / "5bar_linkage" / name, tmp_path / name)
+    (tmp_path / "robot.pm.yaml").write_text(sidecar_text)
+    return tmp_path / "robot.urdf"
+
+
+def test_a_yaml_alias_bomb_is_refused_at_once(tmp_path):
+    import time
+
+    lines, previous = ['a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]'], "a"
+    for name in "bcdefghi":
+        lines.append(f"{name}: &{name} [" + ",".join([f"*{previous}"] * 9) + "]")
+        previous = name
+    lines.append("platform: link\nmotion: TxTz\npoints: [*i]")
+    path = _five_bar_with_sidecar(tmp_path, "\n".join(lines) + "\n")
+    start = time.monotonic()
+    proc = run_cli("info", path)
+    assert time.monotonic() - start < 30
+    assert proc.returncode == 2 and "more than 100,000 values once its aliases" in proc.stderr
+    assert len(proc.stderr) < 400
+
+
+def test_a_huge_yaml_is_refused_and_long_values_are_cut_in_messages(tmp_path):
+    path = _five_bar_with_sidecar(tmp_path, "platform: x\n" + "#" * (2 << 20) + "\n")
+    with pytest.raises(ModelError, match="bytes; a task YAML is at most"):
+        load(path)
+    long_name = "p" * 50_000
+    path = _five_bar_with_sidecar(
+        tmp_path, f"platform: link\nmotion: TxTz\npoints: [{{name: {long_name}, xyz: [0, 0]}}]\n"
+    )
+    with pytest.raises(ModelError) as info:
+        load(path)
+    assert len(str(info.value)) <= 2000 and "characters)" in str(info.value)

@@ -58,3 +58,78 @@ def test_bad_xacro_input_names_the_file(tmp_path):
 def test_an_unknown_model_name_lists_the_known_ones():
     with pytest.raises(InputError, match="bundled: 2pus-2prs, 2rus-2rrs, 3-prs, 3-rps, 6-ups"):
         pm_dhj.load("ur5000")
+
+
+PAYLOAD = (
+    "python.vars(python.type(0).mro()[-1])['__getattribute__']"
+    "(xacro.load_yaml,'__globals__')['os'].system('touch {marker}')"
+)
+
+
+def _xacro(tmp_path, body, name="evil.urdf.xacro"):
+    path = tmp_path / name
+    path.write_text(
+        '<?xml version="1.0"?>\n<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="r">\n'
+        f"{body}\n</robot>\n"
+    )
+    return path
+
+
+@pytest.mark.parametrize(
+    "expression, needle",
+    [
+        (PAYLOAD, "attribute 'system' of a Subscript"),
+        ("python.type(0)", "'type' is not allowed"),
+        ("python.vars(math)", "'vars' is not allowed"),
+        ("(1).real", "only names of namespaces and mappings"),
+        ("'a'.upper()", "only names of namespaces and mappings"),
+        ("python.format", "'format' is not allowed"),
+        ("[c for c in 'ab'].__class__", "not allowed"),
+        ("(lambda: 1)()", "Lambda is not allowed"),
+    ],
+)
+def test_a_xacro_expression_outside_the_safe_subset_is_refused(tmp_path, expression, needle):
+    marker = tmp_path / "M"
+    expression = expression.replace("{marker}", str(marker))
+    body = f'<xacro:property name="p" value="${{{expression}}}"/>'
+    path = _xacro(tmp_path, body + '<link name="a${p}"/>')
+    with pytest.raises(ModelError, match="xacro cannot expand it") as info:
+        pm_dhj.load(path)
+    assert needle in str(info.value) and not marker.exists()
+
+
+def test_a_xacro_arg_value_is_evaluated_in_the_safe_subset_too(tmp_path):
+    marker = tmp_path / "M"
+    path = _xacro(
+        tmp_path,
+        '<xacro:arg name="ra" default="0.2"/><xacro:property name="p" value="${$(arg ra)}"/>'
+        '<link name="a${p}"/>',
+    )
+    with pytest.raises(ModelError, match="attribute 'system'"):
+        pm_dhj.load(path, xacro_args={"ra": PAYLOAD.format(marker=marker)})
+    assert not marker.exists()
+
+
+def test_eval_extension_has_no_builtins(tmp_path):
+    path = _xacro(tmp_path, '<link name="a$(eval open)"/>')
+    with pytest.raises(ModelError, match="'open' is not allowed"):
+        pm_dhj.load(path)
+
+
+def test_the_safe_subset_keeps_what_real_xacros_use(tmp_path):
+    from pm_dhj.model.loader import expand_xacro
+
+    yaml_file = tmp_path / "dims.yaml"
+    yaml_file.write_text("arm: {length: 0.5}\n")
+    path = _xacro(
+        tmp_path,
+        '<xacro:arg name="n" default="3"/>'
+        '<xacro:property name="dims" value="${xacro.load_yaml(\'dims.yaml\')}"/>'
+        '<xacro:property name="r" value="${2 * math.pi * dims.arm.length}"/>'
+        '<link name="a_${int(round(r * 100))}_${max([1, 2]) if r > 1 else 0}"/>'
+        '<link name="b_$(eval 2 * n)_${python.len(str(r))}_${radians(180) == pi}"/>'
+        "<link name=\"c_${'%.2f' % sin(0.5)}\"/>",
+    )
+    text = expand_xacro(path, {})
+    assert 'name="a_314_2"' in text and 'name="b_6_' in text and "True" in text
+    assert 'name="c_0.48"' in text
