@@ -299,6 +299,7 @@ def load_urdf(path, length_unit="m"):
     _, warnings = read_standard_part(path, tree)
     model = _build_pinocchio(path)
     visual, visual_warnings = _build_visual(path, model)
+    visual_warnings += confine_meshes(path, tree, visual)
     if scale != 1.0:
         _scale_model(model, scale)
     loops, cms = _constraints(path, model, spec, scale)
@@ -431,6 +432,38 @@ def _build_visual(path, model):
             return pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.VISUAL), []
         except (RuntimeError, ValueError) as exc:
             return None, [f"visual geometry not loaded ({str(exc).splitlines()[0][:120]})"]
+
+
+def confine_meshes(path, tree, visual):
+    """Remove from ``visual`` every mesh outside the model's folder that the URDF does not
+    name by ``package://`` (a ``file://`` or absolute path, or a relative one that climbs
+    out): a page of the model embeds its meshes' bytes, so a model file must not pull in
+    arbitrary files. Returns the warnings, one per mesh left out."""
+    if visual is None:
+        return []
+    folder = Path(path).resolve().parent
+    packaged = [
+        uri.split("://", 1)[1].split("/", 1)[-1]
+        for uri in (m.get("filename", "") for m in tree.getroot().iter("mesh"))
+        if uri.startswith("package://")
+    ]
+    warnings = []
+    for obj in list(visual.geometryObjects):
+        mesh = Path(obj.meshPath) if obj.meshPath else None
+        if mesh is None or not mesh.suffix or _inside(mesh, folder):
+            continue
+        if any(tail and str(mesh).endswith("/" + tail) for tail in packaged):
+            continue
+        visual.removeGeometryObject(obj.name)
+        warnings.append(f"mesh {mesh} is outside the model's folder: not shown")
+    return warnings
+
+
+def _inside(path, folder):
+    try:
+        return path.resolve().is_relative_to(folder)
+    except OSError:
+        return False
 
 
 def frame_id_of(path, model, name, what):
