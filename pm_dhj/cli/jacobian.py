@@ -161,7 +161,7 @@ def format_report(r):
         [
             f"model: {r['model']} ({r['engine']} engine), motion {r['motion']}, lengths in {u}",
             "pose: " + ", ".join(shown(k, v) for k, v in r["pose"].items()),
-            "q: " + ", ".join(f"{v:.6g}" for v in r["q"]) + f" {u}",
+            "q: " + ", ".join(f"{v:.6g} {q_unit}" for v, q_unit in zip(r["q"], r["q_units"])),
             f"selection: {r['selection']}",
             _matrix_text(
                 "G^T (rows: actuation, then constraint; columns v, w at the platform centre)",

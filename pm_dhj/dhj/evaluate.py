@@ -177,6 +177,9 @@ class PoseJacobians:
             motion=engine.motion.name,
             pose=dict(zip(POSE_COORDS, self.pose)),
             G_source=getattr(engine, "jacobian_source", "closed form"),
+            q_units=[
+                engine.length_unit if length else "rad" for length in engine.actuated_lengths
+            ],
         )
         return record
 
@@ -316,7 +319,7 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False, l
     """The common part of :func:`evaluate` from an engine's :class:`KinematicState`."""
     if not limits:
         state = replace(state, limits=None)
-    state = _mark_non_finite(state)
+    state = _mark_gimbal_lock(_mark_non_finite(state))
     reach = state.reachable
     gt = np.where(
         reach[:, None, None], state.inverse_jacobian_t, np.eye(*state.inverse_jacobian_t.shape[1:])
@@ -396,6 +399,23 @@ def _mark_non_finite(state):
         for b, p in zip(bad, state.problems)
     ]
     return replace(state, reachable=state.reachable & finite, problems=problems)
+
+
+GIMBAL_LOCK_PROBLEM = (
+    "gimbal lock: at ry = ±90° the x-y'-z'' angles do not tell rx from rz, so the pose has no "
+    "coordinates there (take |ry| < 90°)"
+)
+
+
+def _mark_gimbal_lock(state):
+    """A pose at ``|cos ry| < 1e-9`` has no x-y'-z'' coordinates (only ``rx ± rz`` is defined):
+    it is unreachable with that reason on every engine and in every unit, instead of a closure
+    that stalls there on one engine and a selection that fails on the other."""
+    locked = np.abs(np.cos(state.pose[:, 4])) < 1e-9
+    if not locked.any():
+        return state
+    problems = [Problem(GIMBAL_LOCK_PROBLEM) if b else p for b, p in zip(locked, state.problems)]
+    return replace(state, reachable=state.reachable & ~locked, problems=problems)
 
 
 CONSTRAINT_SINGULAR_PROBLEM = (

@@ -235,12 +235,14 @@ def _reduced_problem(reduced, points, motion):
         return Problem("")
     rows = np.flatnonzero(np.abs(u[:, -1]) > 1e-6) + 1
     return Problem(
-        f"rows {_ranges(rows)} are dependent: {_column_reason(reduced, motion)}",
+        f"rows {_ranges(rows)} are dependent: {_column_reason(reduced, motion, sv)}",
         rows=tuple(int(r) for r in rows),
     )
 
 
-def _column_reason(reduced, motion):
+def _column_reason(reduced, motion, sv):
+    """Why the independent columns of S V_p are dependent; ``sv``: the singular values the
+    rank test used (so that the rank named is the one that failed it)."""
     cols = list(motion.independent)
     scale = max(np.abs(reduced).max(), 1e-300)
     for i, j in itertools.combinations(cols, 2):
@@ -249,7 +251,7 @@ def _column_reason(reduced, motion):
     for j in cols:
         if np.abs(reduced[:, j]).max() < ZERO_TOL * scale:
             return f"column {TWIST_NAMES[j]} of S V_p is zero (no row sees {TWIST_NAMES[j]})"
-    rank = np.linalg.matrix_rank(reduced[:, cols] / scale, tol=RANK_RCOND)
+    rank = int(np.sum(sv >= RANK_RCOND * max(sv[0], 1e-300)))
     return f"S V_p has rank {rank} < {motion.dof} on the independent columns"
 
 

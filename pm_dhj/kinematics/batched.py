@@ -21,6 +21,7 @@ from ..conventions import euler_rate_inverse, matrix_to_euler_xyz
 from ..spatial import skew
 from .closure import MAX_ITERATIONS, POLISH, SANE, TOLERANCE, unclosed_error
 from .compiled import CompiledLoops, compile_tree
+from .working_mode import branch_signs, mode_geometry
 
 
 @dataclass(frozen=True)
@@ -54,12 +55,21 @@ class PoseClosure:
         model = clm.model
         self.platform_joint = model.frames[clm.platform_frame].parentJoint
         cones = [j for cone in clm.cones for j in (cone.joint1, cone.joint2)]
+        self.mode = mode_geometry(clm)
+        loop_joints = [
+            cm.joint1_id if side == 0 else cm.joint2_id
+            for cm, side in (
+                (clm.constraint_models[loop[0]], loop[1]) for loop in self.mode.loop if loop
+            )
+        ]
         self.joints = tuple(
             dict.fromkeys(
                 [
                     self.platform_joint,
                     *(model.frames[f].parentJoint for f in clm.point_frames),
                     *cones,
+                    *self.mode.joints,
+                    *loop_joints,
                 ]
             )
         )
@@ -83,6 +93,23 @@ class PoseClosure:
     @cached_property
     def work(self):
         return self.clm.new_data()
+
+    def branch_signs(self, solution, which=slice(None)):
+        """The working-mode signs (k, n_limbs) of ``solution``'s poses ``which``
+        (:func:`~pm_dhj.kinematics.working_mode.branch_signs`)."""
+        rot, trans = solution.rotations[which], solution.translations[which]
+        return branch_signs(
+            self.clm,
+            solution.joint_jacobian[which],
+            lambda j: (rot[:, self.joints.index(j)], trans[:, self.joints.index(j)]),
+        )
+
+    @cached_property
+    def home_signs(self):
+        """The working-mode signs of the home configuration (the mode every pose keeps)."""
+        clm = self.clm
+        home = self.solve(np.asarray(clm.home_pose, dtype=float)[None], clm.q_home[None])
+        return self.branch_signs(home)[0]
 
     def evaluate(self, q, target):
         """Residuals (k, m), Jacobians (k, m, nv) and the kinematics at configurations ``q``

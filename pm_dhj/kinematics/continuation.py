@@ -25,6 +25,7 @@ from .screws import (
     limb_twists,
     screw_reference,
 )
+from .working_mode import same_mode
 
 SEGMENT = 12
 """Longest run of poses solved in sequence: longer runs are cut, so that a batch without
@@ -113,6 +114,7 @@ class _Walk:
         solution, failed = _solve_with_retry(
             self.problem, self.poses[idx], starts, self.guess[live]
         )
+        failed.update(_keep_working_mode(self.problem, self.poses[idx], solution, failed))
         ok = np.ones(len(live), dtype=bool)
         for k, problem in failed.items():
             ok[k] = False
@@ -288,6 +290,60 @@ def _solve_with_retry(problem, targets, starts, guesses):
     return solution, failed
 
 
+def _keep_working_mode(problem, targets, solution, failed):
+    """Poses whose solution left the home's working mode (a continuation step that jumped
+    branch, a retry from the home that converged to another assembly) are solved again from
+    fresh seeds of the home along deterministic paths (:func:`seed_configurations`), as a
+    pose alone would be; where none keeps the mode they fail, naming the limb. Updates
+    ``solution`` in place; returns index -> Problem of the poses that fail now."""
+    if not problem.mode.joints:
+        return {}
+    home = problem.home_signs
+    check = np.array([k for k in range(len(targets)) if k not in failed], dtype=int)
+    if not check.size:
+        return {}
+    keep, limb = same_mode(problem.branch_signs(solution, check), home)
+    wrong = check[~keep]
+    for path in range(3):
+        if not wrong.size:
+            break
+        via = _seed_via(problem, targets[wrong], path)
+        retry = problem.solve(targets[wrong], seed_configurations(problem, targets[wrong], via))
+        good, _ = same_mode(problem.branch_signs(retry), home)
+        good &= retry.converged
+        _copy_entries(solution, retry, wrong[good], np.flatnonzero(good))
+        wrong = wrong[~good]
+    _, limb = same_mode(problem.branch_signs(solution, wrong), home)
+    return {
+        int(k): Problem(
+            f"limb {int(i)}: the loops close here only in another working mode than the home's",
+            limb=int(i),
+        )
+        for k, i in zip(wrong, limb)
+    }
+
+
+def _seed_via(problem, targets, path):
+    """The intermediate poses of seed path ``path`` from the home: 0 none (the straight
+    line), 1 the translations first, 2 the rotations first."""
+    if path == 0:
+        return None
+    via = np.tile(np.asarray(problem.clm.home_pose, dtype=float), (len(targets), 1))
+    moved = slice(0, 3) if path == 1 else slice(3, 6)
+    via[:, moved] = targets[:, moved]
+    return via
+
+
+def _copy_entries(solution, other, into, take):
+    """``solution``'s entries ``into`` replaced by ``other``'s entries ``take``."""
+    for name in ("q", "pose", "residual", "converged", "joint_jacobian", "loop_jacobian"):
+        getattr(solution, name)[into] = getattr(other, name)[take]
+    solution.rotations[into], solution.translations[into] = (
+        other.rotations[take],
+        other.translations[take],
+    )
+
+
 def _problem(clm, residual):
     try:
         raise unclosed_error(clm, residual, "the pose")
@@ -303,27 +359,40 @@ def seed_steps(clm, delta):
     return spans[..., list(clm.motion.independent)].max(axis=-1, initial=0.0)
 
 
-def seed_configurations(problem, targets):
+def seed_configurations(problem, targets, via=None):
     """Closed configurations (k, nq) near ``targets`` (k, 6), each reached from the home by
-    continuation along the straight line of poses (stepping stones at most 0.3 rad and 0.1
-    model sizes apart, closed to :data:`SEED_TOLERANCE`): deterministic, in the home's
-    working mode. Where a step fails, the last closed
-    configuration. The last step (the target itself) is left to the caller."""
+    continuation along the straight line of poses (or the two lines home -> ``via`` ->
+    target, ``via`` (k, 6)), stepping stones at most 0.3 rad and 0.1 model sizes apart,
+    closed to :data:`SEED_TOLERANCE`: deterministic, in the home's working mode. Where a
+    step fails, the last closed configuration. The last step (the target itself) is left to
+    the caller."""
     clm = problem.clm
-    home = np.asarray(clm.home_pose, dtype=float)
-    delta = np.asarray(targets, dtype=float) - home
-    steps = np.clip(np.ceil(seed_steps(clm, delta) / SEED_STRIDE), 1, SEED_MAX_STEPS).astype(int)
+    targets = np.asarray(targets, dtype=float)
+    home = np.tile(np.asarray(clm.home_pose, dtype=float), (len(targets), 1))
     q = np.tile(clm.q_home, (len(targets), 1))
     alive = np.ones(len(targets), dtype=bool)
-    for k in range(1, int(steps.max(initial=1))):
-        sel = np.flatnonzero(alive & (steps > k))
+    if via is not None:
+        q, alive = _stepping_stones(problem, home, np.asarray(via, dtype=float), q, alive, True)
+        home = np.asarray(via, dtype=float)
+    return _stepping_stones(problem, home, targets, q, alive, False)[0]
+
+
+def _stepping_stones(problem, start, end, q, alive, to_the_end):
+    """Continue ``q`` (closed at ``start``) along the line to ``end`` by rough stones; with
+    ``to_the_end`` the last stone is ``end`` itself. Returns ``(q, alive)``."""
+    delta = end - start
+    steps = np.clip(np.ceil(seed_steps(problem.clm, delta) / SEED_STRIDE), 1, SEED_MAX_STEPS)
+    steps = steps.astype(int)
+    last = int(steps.max(initial=1)) + (1 if to_the_end else 0)
+    for k in range(1, last):
+        sel = np.flatnonzero(alive & ((steps >= k) if to_the_end else (steps > k)))
         if not sel.size:
             break
-        t = (k / steps[sel])[:, None]
-        solution = problem.solve(home + t * delta[sel], q[sel], rough=SEED_TOLERANCE)
+        t = np.minimum(k / steps[sel], 1.0)[:, None]
+        solution = problem.solve(start[sel] + t * delta[sel], q[sel], rough=SEED_TOLERANCE)
         q[sel[solution.converged]] = solution.q[solution.converged]
         alive[sel[~solution.converged]] = False
-    return q
+    return q, alive
 
 
 __all__ = ["SEGMENT", "evaluate_poses", "seed_configurations", "seed_steps"]

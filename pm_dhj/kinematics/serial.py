@@ -124,6 +124,11 @@ class SerialArm:
             ["P" in j.shortname().replace("JointModel", "") for j in self.model.joints[1:]]
         )
 
+    @property
+    def actuated_lengths(self):
+        """Per joint (every joint of an arm is actuated): True where its value is a length."""
+        return tuple(bool(v) for v in self.prismatic)
+
     def in_unit(self, unit):
         """The same arm with every length in and out in ``unit``."""
         length_scale(unit)

@@ -1,5 +1,6 @@
-"""Model stage, xacro expressions: the ``${...}`` and ``$(eval ...)`` of a xacro evaluated in a
-restricted subset of Python instead of xacro's own ``eval``.
+"""Model stage, xacro expressions: ``${...}`` and ``$(eval ...)`` in a safe subset of Python.
+
+xacro's own evaluator is replaced while pm_dhj expands a file.
 
 A xacro is code: xacro evaluates its expressions with Python's ``eval`` and only refuses names
 with a double underscore, so ``${python.vars(python.type(0).mro()[-1])[...]}`` reaches ``os``
@@ -23,6 +24,9 @@ The safe subset:
 import ast
 import contextlib
 import threading
+
+import xacro
+from xacro import substitution_args
 
 DENIED_NAMES = frozenset(
     {
@@ -177,9 +181,6 @@ def restricted_xacro():
     xacro is a module of globals, so its evaluators are swapped for the block's duration
     (under a lock: one expansion at a time in a process) and restored after it.
     """
-    import xacro
-    from xacro import substitution_args
-
     def functions_of(context):
         args = context.setdefault("arg", {})
         names = {k: substitution_args.convert_value(v, "auto") for k, v in args.items()}

@@ -6,6 +6,7 @@ unit of work for parallel jobs, progress and partial results: a Ctrl-C keeps eve
 row. One bad pose never stops a sweep; it is marked ``unreachable`` or ``singular``.
 """
 
+import hashlib
 import os
 import pickle
 from dataclasses import dataclass
@@ -36,11 +37,24 @@ STATUS_ERROR = "error"
 __all__ = ["Grid", "SweepResult", "as_grid", "engine_recipe", "sweep"]
 
 
+class OwnEngine:
+    """``unit -> Engine`` for an engine object a caller passed: the object itself, as it is
+    (with any change the caller made to it), in its own unit; other units (and worker
+    processes, which get :attr:`rebuild`) rebuild it from its recipe."""
+
+    def __init__(self, engine):
+        self.engine, self.rebuild = engine, engine.recipe()
+
+    def __call__(self, unit):
+        return self.engine if unit == self.engine.length_unit else _engine(self.rebuild, unit)
+
+
 def engine_recipe(model=None, engine="generic", xacro_args=None, **geometry):
-    """A picklable ``unit -> Engine`` for a model given as an engine (loaded URDF, closed form
-    in any unit), a URDF path or a bundled name; worker processes rebuild engines from it."""
+    """``unit -> Engine`` for a model given as an engine (loaded URDF, closed form in any
+    unit: :class:`OwnEngine`), a URDF path or a bundled name (picklable: worker processes
+    rebuild engines from it)."""
     if isinstance(model, Engine):
-        return model.recipe()
+        return OwnEngine(model)
     return partial(
         make_engine,
         engine,
@@ -75,11 +89,25 @@ _WORKER = {}
 
 
 def _engine(recipe, unit):
-    """The engine of ``recipe`` in ``unit``, built once per process."""
-    key = pickle.dumps((recipe, unit))
+    """The engine of ``recipe`` in ``unit``, built once per process and per content of the
+    files it reads (an edited model file is loaded again)."""
+    if isinstance(recipe, OwnEngine):
+        return recipe(unit)
+    key = pickle.dumps((recipe, unit, _fingerprints(recipe)))
     if key not in _WORKER:
         _WORKER[key] = recipe(unit)
     return _WORKER[key]
+
+
+def _fingerprints(recipe):
+    """SHA-256 of every existing file a recipe names (its arguments and keywords)."""
+    values = list(getattr(recipe, "args", ())) + list(getattr(recipe, "keywords", {}).values())
+    out = []
+    for value in values:
+        if isinstance(value, (str, os.PathLike)) and os.path.isfile(value):
+            with open(value, "rb") as fh:
+                out.append(hashlib.sha256(fh.read()).hexdigest())
+    return tuple(out)
 
 
 def _worker_rows(spec, units, selection, rows):
@@ -325,6 +353,8 @@ def _run_rows(spec, units, selection, rows, jobs):
         for start in range(0, len(rows), block):
             yield from _worker_rows(spec, units, selection, rows[start : start + block])
         return
+    if isinstance(spec, OwnEngine):  # workers cannot share the caller's object: they rebuild it
+        spec = spec.rebuild
     yield from _parallel_rows(spec, units, selection, rows, jobs)
 
 

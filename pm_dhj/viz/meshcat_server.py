@@ -9,6 +9,7 @@ Run by :class:`pm_dhj.viz.viewer.LocalMeshcatServer`; not meant to be started by
 """
 
 import argparse
+import socket
 import sys
 from pathlib import Path
 
@@ -53,6 +54,13 @@ class LoopbackBridge(zmqserver.ZMQWebSocketBridge):
         )
 
 
+def _free_port():
+    """A TCP port on 127.0.0.1 that the OS has just found free (random, per run)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--page", required=True, help="HTML file served at /pm_dhj.html")
@@ -61,8 +69,11 @@ def main(argv=None):
     parser.add_argument("--http-port", type=int, default=None)
     args = parser.parse_args(argv)
     LoopbackBridge.page_file = args.page
-    zmq_url = None if args.zmq_port is None else f"tcp://127.0.0.1:{args.zmq_port}"
-    bridge = LoopbackBridge(zmq_url=zmq_url, host="127.0.0.1", port=args.http_port)
+    # per-run ports picked by the OS instead of meshcat's fixed 6000/7000 upward, so that
+    # another local process cannot find the viewer at a well-known address
+    zmq_port = _free_port() if args.zmq_port is None else args.zmq_port
+    http_port = _free_port() if args.http_port is None else args.http_port
+    bridge = LoopbackBridge(zmq_url=f"tcp://127.0.0.1:{zmq_port}", host="127.0.0.1", port=http_port)
     page_url = bridge.web_url.replace("/static/", "/pm_dhj.html")
     bridge.web_url = page_url
     print(f"zmq_url={bridge.zmq_url}", flush=True)

@@ -275,3 +275,14 @@ def test_get_image_is_refused():
     window = viewer._TimeoutWindow.__new__(viewer._TimeoutWindow)
     with pytest.raises(ViewerError, match="block forever"):
         window.get_image()
+
+
+def test_each_live_viewer_gets_its_own_random_ports():
+    with viewer.LocalMeshcatServer(legend="") as a, viewer.LocalMeshcatServer(legend="") as b:
+        ports = {url.rsplit(":", 1)[1].split("/")[0] for url in (a.web_url, b.web_url)}
+        ports |= {url.rsplit(":", 1)[1] for url in (a.zmq_url, b.zmq_url)}
+        assert len(ports) == 4 and not ports & {"6000", "7000"}
+        assert all(
+            url.startswith(("http://127.0.0.1:", "tcp://127.0.0.1:"))
+            for url in (a.web_url, b.web_url, a.zmq_url, b.zmq_url)
+        )

@@ -68,7 +68,8 @@ def solve_planar_legs(pose, local, tangent, iterations=30, tol=1e-14):
 def actuation_force_rows(force, a, scale):
     """``[f, a x f] / scale`` per limb (seed eq. irk): wrench rows (N, k, 6) at the platform
     centre of forces ``f`` (N, k, 3) through the points at offsets ``a`` (N, k, 3)."""
-    return np.concatenate([force, np.cross(a, force)], axis=-1) / scale[..., None]
+    with np.errstate(divide="ignore", invalid="ignore"):  # singular poses: marked later
+        return np.concatenate([force, np.cross(a, force)], axis=-1) / scale[..., None]
 
 
 class RingLayout:

@@ -185,7 +185,8 @@ class Pm2RUS2RRS(_TyTzRxRyFamily):
         k = (np.sum(d**2, axis=-1) + self.h**2 - self.l**2) / (2 * self.h)
         rho = np.hypot(d_r, d_z)
         with np.errstate(invalid="ignore"):
-            return np.arctan2(d_z, d_r) - np.arccos(k / rho), rho - np.abs(k)
+            angle = np.arctan2(d_z, d_r) - np.arccos(k / rho)
+        return (angle + np.pi) % (2 * np.pi) - np.pi, rho - np.abs(k)  # in [-pi, pi)
 
     def inverse_jacobian_t(self, ik):
         """Actuation row: the rod force ``[l_i, a_i x l_i]`` over its moment about the crank

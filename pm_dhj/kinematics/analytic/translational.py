@@ -95,7 +95,8 @@ class Delta(_Translational):
         arm = ik.rod_start - batched(self.base_points(), n)
         scale = np.sum(s * np.cross(arm, u), axis=-1)
         along = np.sum(np.cross(ik.offsets, u) * s, axis=-1)
-        rows_a = np.concatenate([u, along[..., None] * s], axis=-1) / scale[..., None]
+        with np.errstate(divide="ignore", invalid="ignore"):  # singular poses: marked later
+            rows_a = np.concatenate([u, along[..., None] * s], axis=-1) / scale[..., None]
         rows_c = np.zeros((n, 3, 6))
         rows_c[:, [0, 1, 2], [3, 4, 5]] = 1.0
         return np.concatenate([rows_a, rows_c], axis=1)

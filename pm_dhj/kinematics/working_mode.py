@@ -1,0 +1,144 @@
+"""Kinematics stage, working mode: which assembly branch a closed configuration is in.
+
+A limb's inverse kinematics has discrete solutions (a crank's elbow out or in, a slider below
+or above the rod's other end). They meet at the limb's inverse (type I) singularity, where the
+actuated joint's twist is reciprocal to the limb's transmission wrench. So the *sign* of that
+reciprocal product tells the branch, and it is the definition both engines share:
+
+    s_i = sign( f_i . v_a,i(B_i) )
+
+* ``B_i`` — the limb's closure point on the platform (its spherical joint's centre, or the
+  origin of its rigid loop's platform frame);
+* ``f_i`` — the unit vector from ``C_i`` to ``B_i``, ``C_i`` the first joint after the
+  actuated one on the limb's path that is not at ``B_i`` (the rod's or distal link's start),
+  else the actuated joint itself: the line of the limb's transmission force;
+* ``v_a,i(B_i)`` — the velocity at ``B_i`` of the actuated joint's unit twist.
+
+For a crank (revolute input about ``u`` at ``A``) this is the sign of ``u . ((C - A) x f)``,
+the closed forms' "elbow" sign; for a slider along ``u`` the sign of ``f . u``. A pose keeps
+the home's working mode when every limb's sign equals its sign at the home configuration; a
+limb at (or within round-off of) its singularity has sign 0 and matches either side.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+SINGULAR_COS = 1e-9
+"""Below this ``|cos|`` of the angle between ``f_i`` and ``v_a,i(B_i)`` a limb is taken as
+singular (sign 0): there the branches meet."""
+
+
+@dataclass(frozen=True)
+class ModeGeometry:
+    """Per limb: the actuated velocity index, the joint ``C_i`` is the origin of, and the loop
+    (index, platform side) that places ``B_i``; ``None`` entries mark limbs without a sign."""
+
+    actuated_v: tuple
+    rod_joint: tuple
+    loop: tuple
+
+    @property
+    def joints(self):
+        """The joints whose placements the signs need (besides the platform's)."""
+        return tuple(j for j in self.rod_joint if j is not None)
+
+
+def mode_geometry(clm):
+    """The :class:`ModeGeometry` of a loaded model (read at its home configuration), built
+    once per model."""
+    cached = getattr(clm, "_mode_geometry", None)
+    if cached is None:
+        cached = _mode_geometry(clm)
+        object.__setattr__(clm, "_mode_geometry", cached)
+    return cached
+
+
+def _mode_geometry(clm):
+    model, data = clm.model, clm.model.createData()
+    pin.forwardKinematics(model, data, clm.q_home)
+    actuated, rods, loops = [], [], []
+    for limb in clm.limbs or ():
+        if limb.loop_index is None:
+            actuated.append(None), rods.append(None), loops.append(None)
+            continue
+        b = _closure_point(clm, data, limb.loop_index, limb.platform_side)
+        a_v = limb.idx_v[limb.actuated_column]
+        a_joint = next(j for j in limb.joint_ids if _owns_velocity(model, j, a_v))
+        after = [j for j in limb.joint_ids if j > a_joint and _on_path(model, limb, j)]
+        far = [
+            j
+            for j in after + [a_joint]
+            if np.linalg.norm(data.oMi[j].translation - b) > 1e-6 * clm.size
+        ]
+        actuated.append(a_v)
+        rods.append(far[0] if far else None)
+        loops.append((limb.loop_index, limb.platform_side))
+    return ModeGeometry(tuple(actuated), tuple(rods), tuple(loops))
+
+
+def _owns_velocity(model, joint, v):
+    return model.joints[joint].idx_v <= v < model.joints[joint].idx_v + model.joints[joint].nv
+
+
+def _on_path(model, limb, joint):
+    mask = limb.path_mask
+    return any(
+        mask[k] > 0 for k, v in enumerate(limb.idx_v) if _owns_velocity(model, joint, v)
+    )
+
+
+def _closure_point(clm, data, loop_index, side):
+    cm = clm.constraint_models[loop_index]
+    joint = cm.joint1_id if side == 0 else cm.joint2_id
+    placement = cm.joint1_placement if side == 0 else cm.joint2_placement
+    return (data.oMi[joint] * placement).translation
+
+
+def branch_signs(clm, joint_jacobian, placement_of):
+    """Per pose and limb, the working-mode sign ``s_i`` in {-1, 0, 1} (module docstring).
+
+    Parameters
+    ----------
+    joint_jacobian : array (N, 6, nv)
+        Pinocchio's ``data.J`` (WORLD: twists at the world origin).
+    placement_of : callable
+        ``joint id -> (rotations (N, 3, 3), translations (N, 3))`` of the closed poses.
+
+    Returns
+    -------
+    array (N, n_limbs) of int
+    """
+    geometry = mode_geometry(clm)
+    n = len(joint_jacobian)
+    out = np.zeros((n, len(geometry.actuated_v)), dtype=int)
+    limbs = zip(geometry.actuated_v, geometry.rod_joint, geometry.loop)
+    for k, (a_v, rod, loop) in enumerate(limbs):
+        if rod is None:
+            continue
+        cm = clm.constraint_models[loop[0]]
+        joint = cm.joint1_id if loop[1] == 0 else cm.joint2_id
+        local = (cm.joint1_placement if loop[1] == 0 else cm.joint2_placement).translation
+        rot, trans = placement_of(joint)
+        b = trans + rot @ local
+        f = b - placement_of(rod)[1]
+        twist = joint_jacobian[:, :, a_v]
+        v_b = twist[:, :3] + np.cross(twist[:, 3:], b)
+        dot = np.einsum("ni,ni->n", f, v_b)
+        scale = np.linalg.norm(f, axis=-1) * np.linalg.norm(v_b, axis=-1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos = np.where(scale > 0, dot / scale, 0.0)
+        out[:, k] = np.where(np.abs(cos) > SINGULAR_COS, np.sign(cos), 0).astype(int)
+    return out
+
+
+def same_mode(signs, home_signs):
+    """Per pose, whether ``signs`` (N, n_limbs) keep the home's working mode (a 0 on either
+    side matches), and the 1-based limb of the first that does not (0 where all do)."""
+    clash = signs * np.asarray(home_signs)[None, :] < 0
+    first = np.where(clash.any(axis=1), clash.argmax(axis=1) + 1, 0)
+    return ~clash.any(axis=1), first
+
+
+__all__ = ["ModeGeometry", "branch_signs", "mode_geometry", "same_mode"]
