@@ -11,6 +11,7 @@ this process or on a Dask cluster; the numbers are the same either way, for the 
 """
 
 import contextlib
+import logging
 import tempfile
 from dataclasses import dataclass, field, replace
 
@@ -383,10 +384,24 @@ def _local_search(problem, unit, result, run, bar, on_design, start, budget):
         pass
 
 
+class _DropAllExit(logging.Filter):
+    """Drops asyncio's "Task exception was never retrieved ... AllExit" records: the gathers a
+    Dask client cancels when it closes on Ctrl-C or SIGTERM, which are no error of the run."""
+
+    def filter(self, record):
+        exc = record.exc_info[1] if record.exc_info else None
+        return type(exc).__name__ != "AllExit"
+
+
+_ALL_EXIT_FILTER = _DropAllExit()
+
+
 def dask_client(address, workers=2):
     """A Dask client: ``local:N`` starts a LocalCluster of N single-threaded worker processes
     on this machine (bound to 127.0.0.1); anything else is a scheduler address."""
     from dask.distributed import Client, LocalCluster  # optional heavy dependency: on demand
+
+    logging.getLogger("asyncio").addFilter(_ALL_EXIT_FILTER)
 
     if str(address).startswith("local"):
         _, _, count = str(address).partition(":")
@@ -402,6 +417,7 @@ def dask_client(address, workers=2):
             processes=True,
             host="127.0.0.1",
             dashboard_address=None,
+            silence_logs=logging.ERROR,  # a cancelled chunk on Ctrl-C/SIGTERM is no warning
         )
         return Client(cluster), n
     try:

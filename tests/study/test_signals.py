@@ -147,3 +147,22 @@ def test_an_output_folder_holds_one_run_and_stale_temporaries_are_swept(tmp_path
         (tmp / "sweep.csv").write_text("3")
     assert not (tmp_path / "selections.csv").exists()
     assert (tmp_path / "sweep.csv").read_text() == "3" and (tmp_path / "mine.txt").exists()
+
+
+def test_sigterm_during_a_dask_optimization_prints_one_line_and_keeps_the_partial_file(tmp_path):
+    out = tmp_path / "d"
+    cmd = [sys.executable, "-m", "pm_dhj.cli", "optimize", "--method", "de"]
+    cmd += ["--param", "l=0.5:0.8", "--param", "ra=0.1:0.25", "--budget", "20000"]
+    cmd += ["--dask", "local:2", "--out", str(out), "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    end = time.monotonic() + 90
+    partial = out / "designs.partial.csv"
+    while time.monotonic() < end and proc.poll() is None:
+        if partial.exists() and len(partial.read_text().splitlines()) > 20:
+            break
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    assert err.strip() == "pm-dhj: terminated", err
+    assert len(partial.read_text().splitlines()) > 20
