@@ -21,6 +21,7 @@ from ..conventions import euler_rate_inverse, matrix_to_euler_xyz
 from ..spatial import skew
 from .closure import MAX_ITERATIONS, POLISH, SANE, TOLERANCE, unclosed_error
 from .compiled import CompiledLoops, compile_tree
+from .engine import once_per_model
 from .working_mode import branch_signs, mode_geometry
 
 
@@ -290,15 +291,14 @@ def _merit(weighted):
 def _compiled(clm):
     """The model's compiled tree and loops, or ``(None, None)`` where they do not compile;
     compiled once per loaded model."""
-    cached = getattr(clm, "_compiled_kinematics", None)
-    if cached is None:
-        tree = compile_tree(clm.model)
-        if tree is None or not CompiledLoops.supported(clm.constraint_models):
-            cached = (None, None)
-        else:
-            cached = (tree, CompiledLoops(tree, clm.constraint_models))
-        object.__setattr__(clm, "_compiled_kinematics", cached)
-    return cached
+    return once_per_model(clm, "compiled_kinematics", _compile)
+
+
+def _compile(clm):
+    tree = compile_tree(clm.model)
+    if tree is None or not CompiledLoops.supported(clm.constraint_models):
+        return (None, None)
+    return (tree, CompiledLoops(tree, clm.constraint_models))
 
 
 def newton_steps(jac, rhs, step_weights):

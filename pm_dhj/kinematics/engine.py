@@ -20,6 +20,17 @@ import numpy as np
 from ..conventions import MotionType
 
 
+def once_per_model(clm, name, build):
+    """``build(clm)``, computed once per loaded model and kept on it as ``_<name>`` (a model is
+    a constant description: what is derived from it never changes)."""
+    key = f"_{name}"
+    cached = getattr(clm, key, None)
+    if cached is None:
+        cached = build(clm)
+        object.__setattr__(clm, key, cached)
+    return cached
+
+
 @dataclass(frozen=True)
 class KinematicState:
     """What an engine returns for a batch of N poses (lengths in the engine's unit).

@@ -32,6 +32,7 @@ import pinocchio as pin
 from ..errors import ClosureError
 from ..spatial import skew
 from .closure import close_loops, constraint_residual, rank
+from .engine import once_per_model
 from .screws import canonical_basis, characteristic_length, constraint_basis, scale_matrix
 
 RCOND = 1e-9
@@ -123,14 +124,14 @@ def home_reference(clm):
     """The home configuration's basis (6, 6 - f), in ``[L f; m]`` (``L`` the characteristic
     length of the points), of the wrenches reciprocal to the permitted twists: the reference
     that keeps the screw-free ``G_c`` smooth along a sweep (cached on the model)."""
-    cached = getattr(clm, "_loop_reference", None)
-    if cached is None:
-        result = screw_free_at(clm, clm.q_home[None])
-        d = scale_matrix(np.array([characteristic_length(clm)]))
-        u = np.linalg.svd(result.twists * d[..., :, None], full_matrices=True)[0][0]
-        cached = canonical_basis(u[:, clm.motion.dof :])
-        object.__setattr__(clm, "_loop_reference", cached)
-    return cached
+    return once_per_model(clm, "loop_reference", _home_reference)
+
+
+def _home_reference(clm):
+    result = screw_free_at(clm, clm.q_home[None])
+    d = scale_matrix(np.array([characteristic_length(clm)]))
+    u = np.linalg.svd(result.twists * d[..., :, None], full_matrices=True)[0][0]
+    return canonical_basis(u[:, clm.motion.dof :])
 
 
 def home_freedoms(clm):

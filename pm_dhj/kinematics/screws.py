@@ -22,6 +22,7 @@ import pinocchio as pin
 from ..errors import ModelError
 from ..spatial import skew
 from .closure import constraint_residual, rank
+from .engine import once_per_model
 
 NULL_RCOND = 1e-9
 FORCE_TOL = 1e-6
@@ -383,11 +384,7 @@ class ScrewReference:
 
 def screw_reference(clm):
     """The :class:`ScrewReference` of ``clm`` (computed once per model)."""
-    cached = getattr(clm, "_screw_reference", None)
-    if cached is None:
-        cached = _screw_reference(clm)
-        object.__setattr__(clm, "_screw_reference", cached)
-    return cached
+    return once_per_model(clm, "screw_reference", _screw_reference)
 
 
 def _screw_reference(clm):

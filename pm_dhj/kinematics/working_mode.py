@@ -25,6 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from .engine import once_per_model
+
 SINGULAR_COS = 1e-9
 """Below this ``|cos|`` of the angle between ``f_i`` and ``v_a,i(B_i)`` a limb is taken as
 singular (sign 0): there the branches meet."""
@@ -48,11 +50,7 @@ class ModeGeometry:
 def mode_geometry(clm):
     """The :class:`ModeGeometry` of a loaded model (read at its home configuration), built
     once per model."""
-    cached = getattr(clm, "_mode_geometry", None)
-    if cached is None:
-        cached = _mode_geometry(clm)
-        object.__setattr__(clm, "_mode_geometry", cached)
-    return cached
+    return once_per_model(clm, "mode_geometry", _mode_geometry)
 
 
 def _mode_geometry(clm):
