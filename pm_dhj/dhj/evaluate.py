@@ -327,7 +327,7 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False, l
     points = np.where(reach[:, None, None], state.points, 0.0)  # finite: _mark_non_finite
     sv_g = singular_values(gt)
     # singular is a property of the mechanism: decided on the unit-free G^T, never on G^T itself
-    length = np.where(reach, characteristic_length(points), 1.0)
+    length = np.where(reach, characteristic_length(points, wrench_arm(gt)), 1.0)
     sing_g = unit_free_singular(gt, length, sv_g) | ~reach
     if state.constraint_singular is not None:  # G_c, hence J_a, undefined there
         sing_g |= state.constraint_singular
@@ -405,6 +405,19 @@ GIMBAL_LOCK_PROBLEM = (
     "gimbal lock: at ry = ±90° the x-y'-z'' angles do not tell rx from rz, so the pose has no "
     "coordinates there (take |ry| < 90°)"
 )
+
+
+def wrench_arm(gt):
+    """Per pose, the largest moment arm ``|m| / |f|`` of the rows of ``G^T`` (N, r, 6) about the
+    platform centre: a length of the mechanism where its points give none (one point at the
+    platform origin); 0 where no row has a force."""
+    force = np.linalg.norm(gt[..., :3], axis=-1)
+    moment = np.linalg.norm(gt[..., 3:], axis=-1)
+    # rows with a real force only: a couple's round-off force would give an absurd arm
+    real = force > 1e-6 * force.max(axis=-1, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        arm = np.where(real, moment / np.where(real, force, 1.0), 0.0)
+    return arm.max(axis=-1)
 
 
 def _mark_gimbal_lock(state):

@@ -53,9 +53,18 @@ class CompiledSelection:
         return np.array([not p for p in self.problems], dtype=bool)
 
 
-def characteristic_length(points):
-    """Largest distance of a platform point from the platform centre, per pose (>= tiny)."""
-    return np.maximum(np.max(np.linalg.norm(points, axis=-1), axis=-1), 1e-300)
+def characteristic_length(points, fallback=None):
+    """Largest distance of a platform point from the platform centre, per pose.
+
+    Where the points coincide with the centre (below 1e-9 of ``fallback``, e.g. one point at
+    the platform origin) the length is ``fallback`` (per pose, in the same unit); without one,
+    or where it is 0 too, 1 (the ``w`` columns of ``S V_p`` are then zero and any scale fits).
+    """
+    length = np.max(np.linalg.norm(points, axis=-1), axis=-1)
+    if fallback is not None:
+        fallback = np.broadcast_to(np.asarray(fallback, dtype=float), length.shape)
+        length = np.where(length > 1e-9 * fallback, length, fallback)
+    return np.where(length > 0, length, 1.0)
 
 
 def column_scale(points):

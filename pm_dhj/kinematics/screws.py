@@ -453,7 +453,10 @@ def _internal_freedoms(clm, limb, jac):
 
 
 def characteristic_length(clm):
-    return max(float(np.max(np.linalg.norm(clm.point_offsets, axis=-1))), 1e-300)
+    """The largest offset of a platform point, or the model size where the points coincide
+    with the platform origin (a single point there)."""
+    length = float(np.max(np.linalg.norm(clm.point_offsets, axis=-1), initial=0.0))
+    return length if length > 1e-9 * clm.size else clm.size
 
 
 def _closure_point(clm, data, limb):
