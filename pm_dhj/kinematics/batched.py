@@ -57,12 +57,6 @@ class PoseClosure:
         self.platform_joint = model.frames[clm.platform_frame].parentJoint
         cones = [j for cone in clm.cones for j in (cone.joint1, cone.joint2)]
         self.mode = mode_geometry(clm)
-        loop_joints = [
-            cm.joint1_id if side == 0 else cm.joint2_id
-            for cm, side in (
-                (clm.constraint_models[loop[0]], loop[1]) for loop in self.mode.loop if loop
-            )
-        ]
         self.joints = tuple(
             dict.fromkeys(
                 [
@@ -70,7 +64,6 @@ class PoseClosure:
                     *(model.frames[f].parentJoint for f in clm.point_frames),
                     *cones,
                     *self.mode.joints,
-                    *loop_joints,
                 ]
             )
         )
@@ -100,17 +93,10 @@ class PoseClosure:
         (:func:`~pm_dhj.kinematics.working_mode.branch_signs`)."""
         rot, trans = solution.rotations[which], solution.translations[which]
         return branch_signs(
-            self.clm,
+            self.mode,
             solution.joint_jacobian[which],
             lambda j: (rot[:, self.joints.index(j)], trans[:, self.joints.index(j)]),
         )
-
-    @cached_property
-    def home_signs(self):
-        """The working-mode signs of the home configuration (the mode every pose keeps)."""
-        clm = self.clm
-        home = self.solve(np.asarray(clm.home_pose, dtype=float)[None], clm.q_home[None])
-        return self.branch_signs(home)[0]
 
     def evaluate(self, q, target):
         """Residuals (k, m), Jacobians (k, m, nv) and the kinematics at configurations ``q``

@@ -268,21 +268,8 @@ def _solve_with_retry(problem, targets, starts, guesses):
         if not left:
             continue
         retry = problem.solve(targets[left], fallback[left])
-        for m, k in enumerate(left):
-            if retry.converged[m]:
-                for name in (
-                    "q",
-                    "pose",
-                    "residual",
-                    "converged",
-                    "joint_jacobian",
-                    "loop_jacobian",
-                ):
-                    getattr(solution, name)[k] = getattr(retry, name)[m]
-                solution.rotations[k], solution.translations[k] = (
-                    retry.rotations[m],
-                    retry.translations[m],
-                )
+        took = np.flatnonzero(retry.converged)
+        _copy_entries(solution, retry, np.asarray(left)[took], took)
     failed = {
         int(k): _problem(problem.clm, solution.residual[k])
         for k in np.flatnonzero(~solution.converged)
@@ -298,11 +285,11 @@ def _keep_working_mode(problem, targets, solution, failed):
     ``solution`` in place; returns index -> Problem of the poses that fail now."""
     if not problem.mode.joints:
         return {}
-    home = problem.home_signs
+    home = problem.mode.home_signs
     check = np.array([k for k in range(len(targets)) if k not in failed], dtype=int)
     if not check.size:
         return {}
-    keep, limb = same_mode(problem.branch_signs(solution, check), home)
+    keep, _ = same_mode(problem.branch_signs(solution, check), home)
     wrong = check[~keep]
     for path in range(3):
         if not wrong.size:

@@ -20,7 +20,7 @@ the home's working mode when every limb's sign equals its sign at the home confi
 limb at (or within round-off of) its singularity has sign 0 and matches either side.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -34,34 +34,45 @@ singular (sign 0): there the branches meet."""
 
 @dataclass(frozen=True)
 class ModeGeometry:
-    """Per limb: the actuated velocity index, the joint ``C_i`` is the origin of, and the loop
-    (index, platform side) that places ``B_i``; ``None`` entries mark limbs without a sign."""
+    """Per limb (``None`` entries mark limbs without a sign): the actuated velocity index, the
+    joint ``C_i`` is the origin of, and the joint and offset that place ``B_i`` on the
+    platform side of its loop; and the signs of the home configuration, the mode every pose
+    keeps."""
 
     actuated_v: tuple
     rod_joint: tuple
-    loop: tuple
+    closure_joint: tuple
+    closure_offset: tuple
+    home_signs: np.ndarray = None
 
     @property
     def joints(self):
-        """The joints whose placements the signs need (besides the platform's)."""
-        return tuple(j for j in self.rod_joint if j is not None)
+        """The joints whose placements the signs need."""
+        return tuple(j for pair in zip(self.rod_joint, self.closure_joint) for j in pair if j)
 
 
 def mode_geometry(clm):
-    """The :class:`ModeGeometry` of a loaded model (read at its home configuration), built
-    once per model."""
+    """The :class:`ModeGeometry` of a loaded model (read at its closed home configuration),
+    built once per model."""
     return once_per_model(clm, "mode_geometry", _mode_geometry)
 
 
 def _mode_geometry(clm):
     model, data = clm.model, clm.model.createData()
-    pin.forwardKinematics(model, data, clm.q_home)
-    actuated, rods, loops = [], [], []
+    pin.computeJointJacobians(model, data, clm.q_home)
+    actuated, rods, joints, offsets = [], [], [], []
     for limb in clm.limbs or ():
         if limb.loop_index is None:
-            actuated.append(None), rods.append(None), loops.append(None)
+            for column in (actuated, rods, joints, offsets):
+                column.append(None)
             continue
-        b = _closure_point(clm, data, limb.loop_index, limb.platform_side)
+        cm = clm.constraint_models[limb.loop_index]
+        joint, placement = (
+            (cm.joint1_id, cm.joint1_placement)
+            if limb.platform_side == 0
+            else (cm.joint2_id, cm.joint2_placement)
+        )
+        b = data.oMi[joint].act(placement.translation)
         a_v = limb.idx_v[limb.actuated_column]
         a_joint = next(j for j in limb.joint_ids if _owns_velocity(model, j, a_v))
         after = [j for j in limb.joint_ids if j > a_joint and _on_path(model, limb, j)]
@@ -72,8 +83,15 @@ def _mode_geometry(clm):
         ]
         actuated.append(a_v)
         rods.append(far[0] if far else None)
-        loops.append((limb.loop_index, limb.platform_side))
-    return ModeGeometry(tuple(actuated), tuple(rods), tuple(loops))
+        joints.append(joint)
+        offsets.append(placement.translation.copy())
+    geometry = ModeGeometry(tuple(actuated), tuple(rods), tuple(joints), tuple(offsets))
+    home = branch_signs(
+        geometry,
+        data.J[None],
+        lambda j: (data.oMi[j].rotation[None], data.oMi[j].translation[None]),
+    )[0]
+    return replace(geometry, home_signs=home)
 
 
 def _owns_velocity(model, joint, v):
@@ -87,18 +105,12 @@ def _on_path(model, limb, joint):
     )
 
 
-def _closure_point(clm, data, loop_index, side):
-    cm = clm.constraint_models[loop_index]
-    joint = cm.joint1_id if side == 0 else cm.joint2_id
-    placement = cm.joint1_placement if side == 0 else cm.joint2_placement
-    return (data.oMi[joint] * placement).translation
-
-
-def branch_signs(clm, joint_jacobian, placement_of):
+def branch_signs(geometry, joint_jacobian, placement_of):
     """Per pose and limb, the working-mode sign ``s_i`` in {-1, 0, 1} (module docstring).
 
     Parameters
     ----------
+    geometry : ModeGeometry
     joint_jacobian : array (N, 6, nv)
         Pinocchio's ``data.J`` (WORLD: twists at the world origin).
     placement_of : callable
@@ -108,18 +120,13 @@ def branch_signs(clm, joint_jacobian, placement_of):
     -------
     array (N, n_limbs) of int
     """
-    geometry = mode_geometry(clm)
-    n = len(joint_jacobian)
-    out = np.zeros((n, len(geometry.actuated_v)), dtype=int)
-    limbs = zip(geometry.actuated_v, geometry.rod_joint, geometry.loop)
-    for k, (a_v, rod, loop) in enumerate(limbs):
+    out = np.zeros((len(joint_jacobian), len(geometry.actuated_v)), dtype=int)
+    limbs = zip(geometry.actuated_v, geometry.rod_joint, geometry.closure_joint)
+    for k, (a_v, rod, joint) in enumerate(limbs):
         if rod is None:
             continue
-        cm = clm.constraint_models[loop[0]]
-        joint = cm.joint1_id if loop[1] == 0 else cm.joint2_id
-        local = (cm.joint1_placement if loop[1] == 0 else cm.joint2_placement).translation
         rot, trans = placement_of(joint)
-        b = trans + rot @ local
+        b = trans + rot @ geometry.closure_offset[k]
         f = b - placement_of(rod)[1]
         twist = joint_jacobian[:, :, a_v]
         v_b = twist[:, :3] + np.cross(twist[:, 3:], b)

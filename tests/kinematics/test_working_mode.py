@@ -76,23 +76,23 @@ def test_generic_equals_the_closed_form_over_a_wide_grid(name):
 def test_the_branch_sign_flips_where_the_delta_arm_is_stretched():
     clm = pm_dhj.load(MECHANISMS["delta"].urdf)
     problem = PoseClosure(clm)
-    assert np.all(problem.home_signs == 1)
+    assert np.all(problem.mode.home_signs == 1)
     closed = MECHANISMS["delta"].closed_form()
     poses = np.tile(closed.home_pose, (5, 1))
     poses[:, 2] += np.linspace(-0.05, 0.05, 5)
     solution = problem.solve(poses, np.tile(clm.q_home, (5, 1)))
     assert solution.converged.all()
-    keep, limb = same_mode(problem.branch_signs(solution), problem.home_signs)
+    keep, limb = same_mode(problem.branch_signs(solution), problem.mode.home_signs)
     assert keep.all() and not limb.any()
     flipped = solution.joint_jacobian.copy()
     flipped[:, :, problem.mode.actuated_v[0]] *= -1  # limb 1's actuated twist reversed
     signs = branch_signs(
-        clm,
+        problem.mode,
         flipped,
         lambda j: (
             solution.rotations[:, problem.joints.index(j)],
             solution.translations[:, problem.joints.index(j)],
         ),
     )
-    keep, limb = same_mode(signs, problem.home_signs)
+    keep, limb = same_mode(signs, problem.mode.home_signs)
     assert not keep.any() and np.all(limb == 1)
