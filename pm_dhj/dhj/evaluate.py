@@ -420,11 +420,17 @@ def wrench_arm(gt):
     return arm.max(axis=-1)
 
 
+GIMBAL_LOCK_POSE_COS = 1e-9
+"""A pose closer to ``ry = ±90°`` than this ``|cos ry|`` is at gimbal lock (a band wider than
+:data:`~pm_dhj.conventions.GIMBAL_LOCK_COS`, where the closure of the angles already stalls)."""
+
+
 def _mark_gimbal_lock(state):
-    """A pose at ``|cos ry| < 1e-9`` has no x-y'-z'' coordinates (only ``rx ± rz`` is defined):
-    it is unreachable with that reason on every engine and in every unit, instead of a closure
-    that stalls there on one engine and a selection that fails on the other."""
-    locked = np.abs(np.cos(state.pose[:, 4])) < 1e-9
+    """A pose at ``|cos ry| <`` :data:`GIMBAL_LOCK_POSE_COS` has no x-y'-z'' coordinates (only
+    ``rx ± rz`` is defined): it is unreachable with that reason on every engine and in every
+    unit, instead of a closure that stalls there on one engine and a selection that fails on
+    the other."""
+    locked = np.abs(np.cos(state.pose[:, 4])) < GIMBAL_LOCK_POSE_COS
     if not locked.any():
         return state
     problems = [Problem(GIMBAL_LOCK_PROBLEM) if b else p for b, p in zip(locked, state.problems)]

@@ -44,10 +44,11 @@ def output_folder(out):
     return out
 
 
-def check_output_folder(out):
+def check_output_folder(out, keep=False):
     """Check, before computing, that files can be written into ``out``: it is created if need
     be, and a temporary folder is made (and removed) inside it. Folders this check created are
-    removed again, so a refused run leaves nothing behind. Returns ``out`` as a Path."""
+    removed again (unless ``keep``: the caller writes there now), so a refused run leaves
+    nothing behind. Returns ``out`` as a Path."""
     out = output_folder(out)
     missing = []
     probe = out
@@ -62,7 +63,7 @@ def check_output_folder(out):
     except OSError as exc:
         raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
     finally:
-        for folder in missing:
+        for folder in [] if keep else missing:
             with contextlib.suppress(OSError):
                 folder.rmdir()
     return out
@@ -100,8 +101,7 @@ def atomic_folder(out, prefix=".pm_dhj-"):
     SIGINT and SIGTERM are held until the files are in place (then raised); an exception in
     the block leaves ``out`` as it was.
     """
-    out = check_output_folder(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output_folder(out, keep=True)
     remove_stale(out, prefix)
     with deferred_signals(), _naming(out):
         tmp = Path(tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}-", dir=out))

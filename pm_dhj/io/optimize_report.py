@@ -28,8 +28,7 @@ class DesignLog:
     (interrupted or concurrent) run's file is there, which is never truncated."""
 
     def __init__(self, out, names):
-        out = check_output_folder(out)
-        out.mkdir(parents=True, exist_ok=True)
+        out = check_output_folder(out, keep=True)
         self.names = tuple(names)
         with exclusive_file(out, PARTIAL) as fh:
             csv.writer(fh).writerow(design_header(self.names))
