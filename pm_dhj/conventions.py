@@ -82,6 +82,29 @@ class MotionType:
         return tuple(POSE_COORDS[i] for i in self.dependent)
 
 
+@dataclass(frozen=True)
+class JointMotion(MotionType):
+    """The motion of a platform queried by joint values (``motion: joints``): ``J`` is its
+    twist per actuator rate (6 x n), every twist component may move, and an extended
+    selection has one row per actuator (``dof = n``).
+
+    >>> m = JointMotion("joints", (0, 1, 2, 3, 4, 5), 5)
+    >>> m.dof, m.dependent
+    (5, ())
+    """
+
+    count: int = 6
+
+    @property
+    def dof(self):
+        return self.count
+
+    @classmethod
+    def of(cls, count):
+        """The joint-space motion of ``count`` actuators."""
+        return cls("joints", tuple(range(6)), int(count))
+
+
 def euler_xyz_to_matrix(rx, ry, rz):
     """Rotation matrix ``Rx(rx) @ Ry(ry) @ Rz(rz)`` (intrinsic x-y'-z'', SciPy's ``"XYZ"``).
 

@@ -5,7 +5,6 @@ catches one class and prints a one-line message that names the offending thing. 
 (``limb``, ``loop``, ``row``, ...) carry the culprit, so no caller parses a message.
 """
 
-
 MAX_MESSAGE = 2000
 """Longest error message shown: a user's value quoted in full could be megabytes."""
 

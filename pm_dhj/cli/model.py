@@ -1,6 +1,5 @@
 """CLI, ``pm-dhj model``: write a bundled mechanism's closed-loop URDF (or MJCF)."""
 
-
 from ..io.atomic import atomic_write_text, check_output_file
 from ..model.registry import FORMATS, MECHANISMS, generate, geometry_values
 from .options import add_geometry_options, geometry_of

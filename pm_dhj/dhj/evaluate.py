@@ -177,9 +177,7 @@ class PoseJacobians:
             motion=engine.motion.name,
             pose=dict(zip(POSE_COORDS, self.pose)),
             G_source=getattr(engine, "jacobian_source", "closed form"),
-            q_units=[
-                engine.length_unit if length else "rad" for length in engine.actuated_lengths
-            ],
+            q_units=[engine.length_unit if length else "rad" for length in engine.actuated_lengths],
         )
         return record
 

@@ -219,7 +219,11 @@ def _reduced_ok(reduced, points, motion):
         no_leak = np.all(np.abs(scaled[..., list(motion.dependent)]) < ZERO_TOL, axis=(-2, -1))
         finite = np.all(np.isfinite(scaled), axis=(-2, -1))
         block = np.where(finite[:, None, None], scaled, 0.0)[..., list(motion.independent)]
-        eig = np.linalg.eigvalsh(np.swapaxes(block, -1, -2) @ block)  # squared singular values
+        if block.shape[-2] < block.shape[-1]:  # fewer rows than twist components (joints)
+            gram = block @ np.swapaxes(block, -1, -2)  # the rows' rank
+        else:
+            gram = np.swapaxes(block, -1, -2) @ block
+        eig = np.linalg.eigvalsh(gram)  # squared singular values
         full_rank = eig[:, 0] >= RANK_RCOND**2 * np.maximum(eig[:, -1], 1e-300)
     return no_leak & finite & full_rank
 

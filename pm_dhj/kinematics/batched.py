@@ -19,7 +19,7 @@ import pinocchio as pin
 
 from ..conventions import euler_rate_inverse, matrix_to_euler_xyz
 from ..spatial import skew
-from .closure import MAX_ITERATIONS, POLISH, SANE, TOLERANCE, unclosed_error
+from .closure import MAX_ITERATIONS, POLISH, RANK_RCOND, SANE, tolerance_of, unclosed_error
 from .compiled import CompiledLoops, compile_tree
 from .engine import once_per_model
 from .working_mode import branch_signs, mode_geometry
@@ -52,6 +52,7 @@ class PoseClosure:
 
     def __init__(self, clm, compiled=True):
         self.clm = clm
+        self.tolerance, self.rcond = tolerance_of(clm)
         self.tree, self.loops = _compiled(clm) if compiled else (None, None)
         model = clm.model
         self.platform_joint = model.frames[clm.platform_frame].parentJoint
@@ -227,10 +228,10 @@ class _State:
         if self.rough is not None:
             conv = sane & (size <= self.rough)
         else:
-            conv = sane & ((size <= POLISH) | ((size <= TOLERANCE) & self.polished[active]))
+            conv = sane & ((size <= POLISH) | ((size <= self.p.tolerance) & self.polished[active]))
         self.done[active[~sane | conv]] = True
         self.converged[active[conv]] = True
-        self.polished[active] = size <= TOLERANCE
+        self.polished[active] = size <= self.p.tolerance
         going = sane & ~conv
         self.weighted = wr[going], wj[going]  # the next step's system
         return active[going]
@@ -240,7 +241,7 @@ class _State:
         with backtracking."""
         w = self.p.weights
         wr, wj = self.weighted
-        step = newton_steps(wj, -wr, self.p.clm.step_weights)
+        step = newton_steps(wj, -wr, self.p.clm.step_weights, self.p.rcond)
         merit = np.linalg.norm(wr, axis=-1)
         alpha = np.ones(len(active))
         pending = np.arange(len(active))
@@ -265,7 +266,7 @@ class _State:
         left = np.flatnonzero(~self.done)
         size = np.abs(self.p.weights * self.r[left]).max(axis=-1)
         sane = np.abs(self.jac[left]).max(axis=(-2, -1)) <= SANE
-        self.converged[left] = (size <= TOLERANCE) & sane
+        self.converged[left] = (size <= self.p.tolerance) & sane
 
 
 def _merit(weighted):
@@ -287,7 +288,7 @@ def _compile(clm):
     return (tree, CompiledLoops(tree, clm.constraint_models))
 
 
-def newton_steps(jac, rhs, step_weights):
+def newton_steps(jac, rhs, step_weights, rcond=RANK_RCOND):
     """Plain Newton steps of square systems (k, m, m), one batched LAPACK solve; a truncated
     minimum-norm least-squares step (relative cutoff 1e-9, one batched SVD for all such
     poses) where the system is not square (redundant loops), singular, or the plain step
@@ -295,7 +296,7 @@ def newton_steps(jac, rhs, step_weights):
     k, m, n = jac.shape
     steps = np.zeros((k, n))
     fallback = np.ones(k, dtype=bool)
-    if m == n:
+    if m == n and rcond <= RANK_RCOND:
         try:
             steps = np.linalg.solve(jac, rhs[..., None])[..., 0]
         except np.linalg.LinAlgError:
@@ -303,17 +304,17 @@ def newton_steps(jac, rhs, step_weights):
         fallback = ~(np.max(np.abs(step_weights * steps), axis=-1) <= 1.0)
     idx = np.flatnonzero(fallback)
     if idx.size:
-        steps[idx] = _least_squares(jac[idx], rhs[idx])
+        steps[idx] = _least_squares(jac[idx], rhs[idx], rcond)
     return steps
 
 
-def _least_squares(jac, rhs):
+def _least_squares(jac, rhs, rcond=RANK_RCOND):
     """Minimum-norm least-squares solutions (k, n) with singular values below 1e-9 of the
     largest dropped (``lstsq(rcond=1e-9)``), batched through ``pinv``; zero where not finite."""
     try:
-        steps = (np.linalg.pinv(jac, rcond=1e-9) @ rhs[..., None])[..., 0]
+        steps = (np.linalg.pinv(jac, rcond=rcond) @ rhs[..., None])[..., 0]
     except np.linalg.LinAlgError:
-        return np.array([_lstsq_one(a, b) for a, b in zip(jac, rhs)])
+        return np.array([_lstsq_one(a, b, rcond) for a, b in zip(jac, rhs)])
     steps[~np.all(np.isfinite(steps), axis=-1)] = 0.0
     return steps
 
@@ -325,9 +326,9 @@ def _solve_one(jac, rhs):
         return np.full(len(rhs), np.nan)
 
 
-def _lstsq_one(jac, rhs):
+def _lstsq_one(jac, rhs, rcond=RANK_RCOND):
     try:
-        step = np.linalg.lstsq(jac, rhs, rcond=1e-9)[0]
+        step = np.linalg.lstsq(jac, rhs, rcond=rcond)[0]
     except np.linalg.LinAlgError:
         return np.zeros(jac.shape[1])
     return step if np.all(np.isfinite(step)) else np.zeros(jac.shape[1])

@@ -73,7 +73,15 @@ def loop_residuals(clm, residual):
 
 
 def gauss_newton(
-    evaluate, q0, integrate, weights, step_weights, square=False, max_iterations=MAX_ITERATIONS
+    evaluate,
+    q0,
+    integrate,
+    weights,
+    step_weights,
+    square=False,
+    max_iterations=MAX_ITERATIONS,
+    tolerance=TOLERANCE,
+    rcond=RANK_RCOND,
 ):
     """Minimise ``|W r(q)|`` from ``q0`` by least-squares steps with backtracking.
 
@@ -82,7 +90,8 @@ def gauss_newton(
     and meet the same :data:`TOLERANCE`. ``step_weights`` likewise over the tangent space (1/L
     on lengths). ``square``: the problem is well-posed (as many independent rows as unknowns),
     so plain Newton solves are used; otherwise minimum-norm least-squares steps (redundant
-    loops). At most ``max_iterations`` steps, each with at most 11 halvings.
+    loops). At most ``max_iterations`` steps, each with at most 11 halvings. ``tolerance``
+    and ``rcond`` (the least-squares cutoff) are the model's (:func:`tolerance_of`).
 
     Returns ``(q, r, converged)``. A residual or Jacobian that is not finite or beyond
     :data:`SANE` ends the solve unconverged before it reaches LAPACK.
@@ -97,10 +106,10 @@ def gauss_newton(
             return q, r, False
         # converged; one more (quadratic) step where it only just made it, so that Jacobians
         # built at q carry round-off, not the tolerance, whatever start the solve had
-        if size <= POLISH or (size <= TOLERANCE and polished):
+        if size <= POLISH or (size <= tolerance and polished):
             return q, r, True
-        polished = size <= TOLERANCE
-        step = _newton_step(wjac, -wr, square, step_weights)
+        polished = size <= tolerance
+        step = _newton_step(wjac, -wr, square, step_weights, rcond)
         alpha, merit = 1.0, float(np.linalg.norm(wr))
         while True:
             q_new = integrate(q, alpha * step)
@@ -110,7 +119,7 @@ def gauss_newton(
             alpha *= 0.5
         q, r, jac = q_new, r_new, jac_new
     size = np.abs(weights * r).max(initial=0.0)
-    return q, r, bool(size <= TOLERANCE and _sane(jac))
+    return q, r, bool(size <= tolerance and _sane(jac))
 
 
 def _merit(weighted_residual):
@@ -123,11 +132,11 @@ def _sane(*arrays):
     return all(np.abs(a).max(initial=0.0) <= SANE for a in arrays)
 
 
-def _newton_step(jac, rhs, square, step_weights):
+def _newton_step(jac, rhs, square, step_weights, rcond=RANK_RCOND):
     """A plain solve for a well-posed square system (fast); a truncated minimum-norm lstsq step
     where the system is redundant, or so ill-conditioned (a singular start) that the plain step
     would move more than one model size or one radian."""
-    if square and jac.shape[0] == jac.shape[1]:
+    if square and jac.shape[0] == jac.shape[1] and rcond <= RANK_RCOND:
         try:
             step = np.linalg.solve(jac, rhs)
             if np.max(np.abs(step_weights * step)) <= 1.0:
@@ -135,10 +144,17 @@ def _newton_step(jac, rhs, square, step_weights):
         except np.linalg.LinAlgError:
             pass
     try:
-        step = np.linalg.lstsq(jac, rhs, rcond=1e-9)[0]
+        step = np.linalg.lstsq(jac, rhs, rcond=rcond)[0]
     except np.linalg.LinAlgError:
         return np.zeros(jac.shape[1])
     return step if np.all(np.isfinite(step)) else np.zeros(jac.shape[1])
+
+
+def tolerance_of(clm):
+    """``(closure tolerance, rank cutoff)`` of a model: 1e-10 model sizes and 1e-9 unless
+    the model's loops are over-constrained with rounded numbers (then looser, see
+    :mod:`pm_dhj.model.closed_loop`)."""
+    return getattr(clm, "closure_tolerance", TOLERANCE), getattr(clm, "rank_rcond", RANK_RCOND)
 
 
 def _integrate(clm):
@@ -175,12 +191,15 @@ def unclosed_error(clm, r, what):
 def close_loops(clm, q0):
     """Close every loop from ``q0`` with nothing else imposed (minimum-norm steps)."""
     data, cdatas = clm.new_data()
+    tolerance, rcond = tolerance_of(clm)
     q, r, converged = gauss_newton(
         lambda q: constraint_residual(clm, data, cdatas, q),
         q0,
         _integrate(clm),
         clm.constraint_weights,
         clm.step_weights,
+        tolerance=tolerance,
+        rcond=rcond,
     )
     if not converged:
         _fail(clm, r, "the home configuration")
@@ -196,6 +215,7 @@ def pose_coordinates(clm, data):
 def close_at_actuators(clm, q_actuated, q0, work=None):
     """Forward closure: platform pose and passive joints for given actuated joint values."""
     data, cdatas = work or clm.new_data()
+    q0 = np.array(q0, dtype=float)
     selector = np.zeros((clm.n_actuated, clm.model.nv))
     selector[np.arange(clm.n_actuated), clm.actuated_idx_v] = 1.0
     target = np.asarray(q_actuated, float)
@@ -209,9 +229,45 @@ def close_at_actuators(clm, q_actuated, q0, work=None):
 
     act_weights = np.where(clm.length_q[clm.actuated_idx_q], 1 / clm.size, 1.0)
     weights = np.concatenate([clm.constraint_weights, act_weights])
+    tolerance, rcond = tolerance_of(clm)
     q, r, converged = gauss_newton(
-        evaluate, q0, _integrate(clm), weights, clm.step_weights, square=True
+        evaluate,
+        q0,
+        _integrate(clm),
+        weights,
+        clm.step_weights,
+        square=True,
+        tolerance=tolerance,
+        rcond=rcond,
     )
     if not converged:
         _fail(clm, r, "the actuator position")
     return q, pose_coordinates(clm, data)
+
+
+ACTUATOR_STEP = 0.1
+"""Largest actuator change of one continuation step: 0.1 rad, or 0.1 model sizes."""
+MAX_CONTINUATION_STEPS = 200
+
+
+def close_by_continuation(clm, q_actuated, q_start):
+    """Forward closure from the closed configuration ``q_start`` to the actuator values
+    ``q_actuated`` (f,): the actuators move along a straight line in steps of at most
+    :data:`ACTUATOR_STEP` (at most :data:`MAX_CONTINUATION_STEPS`), each closed from the last,
+    so the result stays in ``q_start``'s assembly mode. Where a step does not close (a start
+    at a parallel singularity, such as the 2PUS-2PRS's home, has unreachable neighbours) the
+    target is solved directly from ``q_start``. Returns the configuration (nq,)."""
+    target = np.asarray(q_actuated, float)
+    start = q_start[clm.actuated_idx_q]
+    unit = np.where(clm.length_q[clm.actuated_idx_q], clm.size, 1.0)
+    distance = np.abs((target - start) / unit).max(initial=0.0)
+    steps = int(min(MAX_CONTINUATION_STEPS, max(1, np.ceil(distance / ACTUATOR_STEP))))
+    q, work = q_start, clm.new_data()
+    try:
+        for k in range(1, steps + 1):
+            q, _ = close_at_actuators(clm, start + (target - start) * (k / steps), q, work)
+        return q
+    except ClosureError:
+        if steps == 1:
+            raise
+    return close_at_actuators(clm, target, q_start, work)[0]

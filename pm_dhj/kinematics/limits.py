@@ -44,25 +44,19 @@ class Cone:
     half_angle: float
 
 
-def urdf_joint_limits(tree, model, mask):
-    """The :class:`JointLimit` of every revolute or prismatic joint of the URDF ``tree`` (lxml)
-    whose ``<limit>`` has both bounds; the bounds are Pinocchio's (already in the model's
-    unit). ``mask``: which q components are lengths."""
+def urdf_limited_joints(tree):
+    """Names of the revolute and prismatic joints of the URDF ``tree`` (lxml) whose
+    ``<limit>`` has both bounds: their Pinocchio bounds are limits (a ``<limit>`` without
+    ``lower``, which urdfdom reads as 0, is none)."""
     out = []
     for joint in tree.getroot().iter("joint"):
         limit = joint.find("limit")
-        kind = joint.get("type")
-        if kind not in ("revolute", "prismatic") or limit is None:
+        if joint.get("type") not in ("revolute", "prismatic") or limit is None:
             continue
         if limit.get("lower") is None or limit.get("upper") is None:
             continue
-        name = joint.get("name")
-        if not model.existJointName(name):
-            continue
-        idx = model.joints[model.getJointId(name)].idx_q
-        lower, upper = model.lowerPositionLimit[idx], model.upperPositionLimit[idx]
-        out.append(JointLimit(name, idx, float(lower), float(upper), bool(mask[idx])))
-    return out
+        out.append(joint.get("name"))
+    return tuple(out)
 
 
 def resolve_cones(path, model, specs, frame_id):

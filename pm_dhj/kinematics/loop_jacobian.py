@@ -76,8 +76,14 @@ def _null_basis(clm, loop_jacobian, freedoms):
     kz = loop_jacobian * clm.constraint_weights[:, None] / clm.step_weights
     nv = kz.shape[-1]
     _, sv, vh = np.linalg.svd(kz, full_matrices=True)
-    changed = np.sum(sv > RCOND * np.maximum(sv[:, :1], 1e-300), axis=-1) != nv - freedoms
+    rcond = _rcond(clm)
+    changed = np.sum(sv > rcond * np.maximum(sv[:, :1], 1e-300), axis=-1) != nv - freedoms
     return np.swapaxes(vh[:, nv - freedoms :, :], -1, -2), changed
+
+
+def _rcond(clm):
+    """The model's rank cutoff: :data:`RCOND`, or looser for rounded over-constrained loops."""
+    return max(RCOND, getattr(clm, "rank_rcond", RCOND))
 
 
 def _pinv(matrices):
@@ -139,14 +145,15 @@ def home_freedoms(clm):
     data, cdatas = clm.new_data()
     jac = constraint_residual(clm, data, cdatas, clm.q_home)[1]
     kz = jac * clm.constraint_weights[:, None] / clm.step_weights
-    freedoms = clm.model.nv - rank(kz, RCOND)
+    rcond = _rcond(clm)
+    freedoms = clm.model.nv - rank(kz, rcond)
     if clm.platform_frame is None:
         return LoopFreedoms(freedoms, 0, 0, 0, 0)
     twists, actuators = _unit_free_rates(clm, clm.q_home, freedoms)
-    moving = rank(np.concatenate([twists, actuators]), RCOND)
-    platform = rank(twists, RCOND)
+    moving = rank(np.concatenate([twists, actuators]), rcond)
+    platform = rank(twists, rcond)
     return LoopFreedoms(
-        freedoms, platform, freedoms - moving, rank(actuators, RCOND), moving, twists
+        freedoms, platform, freedoms - moving, rank(actuators, rcond), moving, twists
     )
 
 
@@ -154,7 +161,8 @@ def control_ranks(clm, q):
     """``(moving, actuated)`` at a closed configuration ``q``: the freedoms that move the platform
     or an actuator, and the rank of the actuator rates (equal where the actuators control it)."""
     twists, actuators = _unit_free_rates(clm, q, clm.loop_freedoms.freedoms)
-    return rank(np.concatenate([twists, actuators]), RCOND), rank(actuators, RCOND)
+    rcond = _rcond(clm)
+    return rank(np.concatenate([twists, actuators]), rcond), rank(actuators, rcond)
 
 
 def _unit_free_rates(clm, q, freedoms):

@@ -100,9 +100,7 @@ def _owns_velocity(model, joint, v):
 
 def _on_path(model, limb, joint):
     mask = limb.path_mask
-    return any(
-        mask[k] > 0 for k, v in enumerate(limb.idx_v) if _owns_velocity(model, joint, v)
-    )
+    return any(mask[k] > 0 for k, v in enumerate(limb.idx_v) if _owns_velocity(model, joint, v))
 
 
 def branch_signs(geometry, joint_jacobian, placement_of):

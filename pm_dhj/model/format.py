@@ -22,7 +22,7 @@ Two layouts are read:
   frame names), ``type`` (``6d`` rigid / ``3d`` spherical) and ``name_mot`` (actuated joints).
 """
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -131,6 +131,11 @@ class ClosedLoopSpec:
     home_pose: dict = None
     home_joints: dict = field(default_factory=dict)
     cones: tuple = ()
+    locked: tuple = ()
+    fixed_base: bool = False
+    closure_tolerance: float = None
+    joint_changes: tuple = ()
+    """Gepetto ``joint_name`` / ``joint_type`` pairs (SPHERICAL, FIXED, UJOINT_XY, ...)."""
 
 
 def read_urdf_tree(path):
@@ -147,7 +152,7 @@ def read_urdf_tree(path):
 
 def read_spec(path, tree):
     """The closed-loop declaration of the URDF at ``path``: in-file, else a Gepetto YAML
-    beside it."""
+    beside it (a task file completes it: :func:`with_task_sidecar`)."""
     path = Path(path)
     root = tree.getroot()
     if root.tag != "robot":
@@ -156,10 +161,10 @@ def read_spec(path, tree):
     if len(ext) > 1:
         raise ModelError(f"{path}: more than one <pm:parallel_manipulator> element")
     if ext:
-        return with_task_sidecar(path, _read_pm(path, ext[0]))
+        return _read_pm(path, ext[0])
     for yaml_path in (path.with_suffix(".yaml"), path.with_name("robot.yaml")):
         if yaml_path.exists():
-            return with_task_sidecar(path, read_gepetto_yaml(yaml_path))
+            return read_gepetto_yaml(yaml_path)
     raise ModelError(
         f"{path}: no closed-loop declaration (<pm:parallel_manipulator> in the file, or a "
         f"Gepetto {path.with_suffix('.yaml').name} beside it)"
@@ -280,7 +285,14 @@ def _read_pm(path, ext):
     )
     home_pose, home_joints = _read_home(path, ext)
     cones = tuple(_read_cone(path, e) for e in ext.findall(f"{{{NS}}}cone"))
+    locked = tuple(_required(path, e, "joint") for e in ext.findall(f"{{{NS}}}locked"))
+    tolerance = ext.get("closure_tolerance")
     return ClosedLoopSpec(
+        locked=locked,
+        fixed_base=_flag(path, ext, "fixed_base"),
+        closure_tolerance=None
+        if tolerance is None
+        else _floats(path, ext, "closure_tolerance", 1)[0],
         cones=cones,
         source=str(path),
         loops=loops,
@@ -294,51 +306,11 @@ def _read_pm(path, ext):
     )
 
 
-def task_sidecar_path(path):
-    """``<stem>.pm.yaml`` beside the model: a task for a file that declares none."""
-    return Path(path).with_suffix(".pm.yaml")
-
-
-def with_task_sidecar(path, spec):
-    """``spec`` with the task of the sidecar :func:`task_sidecar_path` (if there is one):
-    ``platform`` (a link or frame), ``motion``, ``points`` (``name``, ``link``, ``xyz`` in m),
-    ``selection`` and an optional ``home`` pose. It completes a model that declares no
-    platform (a real file nobody here wrote, such as a Gepetto robot), never overrides one."""
-    sidecar = task_sidecar_path(path)
-    if not sidecar.exists():
-        return spec
-    if spec.platform is not None:
-        raise ModelError(f"{sidecar}: {path} already declares its platform; remove one of them")
-    data = _yaml_mapping(sidecar, "platform, motion, points")
-    for key in ("platform", "motion", "points"):
-        if key not in data:
-            raise ModelError(f"{sidecar}: the task needs {key!r}")
-    points = data["points"]
-    if not isinstance(points, list) or not points:
-        raise ModelError(f"{sidecar}: 'points' must be a list of {{name, link, xyz}}")
-    home = data.get("home")
-    if home is not None and (not isinstance(home, dict) or set(home) - set(POSE_COORDS)):
-        raise ModelError(f"{sidecar}: 'home' must map some of {', '.join(POSE_COORDS)} to numbers")
-    return replace(
-        spec,
-        platform=str(data["platform"]),
-        motion=str(data["motion"]),
-        points=tuple(_sidecar_point(sidecar, k, p) for k, p in enumerate(points)),
-        selection=None if data.get("selection") is None else str(data["selection"]),
-        home_pose=None if home is None else {c: float(home.get(c, 0.0)) for c in POSE_COORDS},
-    )
-
-
-def _sidecar_point(sidecar, k, point):
-    try:
-        xyz = tuple(float(v) for v in point["xyz"])
-        if len(xyz) != 3 or not np.all(np.isfinite(xyz)) or np.max(np.abs(xyz)) > MAX_SI:
-            raise ValueError
-        return PointSpec(str(point["name"]), str(point["link"]), xyz)
-    except (KeyError, TypeError, ValueError):
-        raise ModelError(
-            f"{sidecar}: points[{k}] = {point!r}: need name, link and xyz (three finite numbers, m)"
-        ) from None
+def _flag(path, element, name):
+    text = (element.get(name) or "false").strip().lower()
+    if text not in ("true", "false", "1", "0"):
+        raise ModelError(f"{_where(path, element)}: {name}={text!r} is not true or false")
+    return text in ("true", "1")
 
 
 MAX_YAML_BYTES = 1 << 20
@@ -420,5 +392,37 @@ def read_gepetto_yaml(path):
     if not isinstance(actuated, list):
         raise ModelError(f"{path}: 'name_mot' must be a list of joint names")
     return ClosedLoopSpec(
-        source=str(path), loops=tuple(loops), actuated=tuple(str(a) for a in actuated)
+        source=str(path),
+        loops=tuple(loops),
+        actuated=tuple(str(a) for a in actuated),
+        joint_changes=_joint_changes(path, data),
     )
+
+
+GEPETTO_JOINT_TYPES = (
+    "SPHERICAL",
+    "FIXED",
+    "UJOINT_XY",
+    "UJOINT_YZ",
+    "UJOINT_ZX",
+    "UJOINT_ZY",
+    "UJOINT_XZ",
+    "UJOINT_YX",
+)
+
+
+def _joint_changes(path, data):
+    """Gepetto's ``joint_name`` / ``joint_type``: joints of the URDF to make spherical, fixed or
+    universal (two revolute joints about the named axes)."""
+    names, kinds = data.get("joint_name") or [], data.get("joint_type") or []
+    if not isinstance(names, list) or not isinstance(kinds, list) or len(names) != len(kinds):
+        raise ModelError(f"{path}: 'joint_name' and 'joint_type' must be lists of one length")
+    out = []
+    for name, kind in zip(names, kinds):
+        if str(kind).upper() not in GEPETTO_JOINT_TYPES:
+            raise ModelError(
+                f"{path}: joint_type {kind!r} of {name!r} is not one of "
+                f"{', '.join(GEPETTO_JOINT_TYPES)}"
+            )
+        out.append((str(name), str(kind).upper()))
+    return tuple(out)

@@ -19,6 +19,7 @@ assembled there. The rest of the task comes from this module's reading of the fi
 mjcf``), every body placed at the home configuration and every joint's ``ref`` its home value.
 """
 
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +29,14 @@ from lxml import etree
 from ..conventions import POSE_COORDS
 from ..errors import ModelError
 from ..validate import MAX_SI
-from .format import ClosedLoopSpec, PointSpec, format_numbers, read_spec, read_urdf_tree
+from .format import (
+    ClosedLoopSpec,
+    PointSpec,
+    format_numbers,
+    read_spec,
+    read_urdf_tree,
+)
+from .task_file import apply_task_keys, task_keys, with_task_sidecar
 from .native import captured_native_stderr
 from .tree import read_standard_part
 
@@ -48,22 +56,72 @@ def is_mjcf(path):
     return False
 
 
-def read_mjcf_spec(path):
-    """The task of an MJCF (actuators and ``pm:`` custom data) as a ClosedLoopSpec (its loops
-    come from Pinocchio), plus the names of the ``<equality>`` loops in file order."""
+MAX_INCLUDE_DEPTH = 16
+
+
+def expanded_tree(path):
+    """The MJCF at ``path`` as an lxml tree with every ``<include file=...>`` replaced by the
+    included file's elements (MuJoCo resolves them against the main file's folder), and
+    whether there was any. A missing or circular include is a ModelError naming it."""
     tree = read_urdf_tree(path)
     root = tree.getroot()
     if root.tag != "mujoco":
         raise ModelError(f"{path}: root element is <{root.tag}>, not <mujoco>")
-    loops = [
-        e.get("name") or f"{e.tag}_{k + 1}"
-        for k, e in enumerate(root.findall("equality/*"))
-        if e.tag in ("connect", "weld")
-    ]
-    if not loops:
+    found = _expand(path, Path(path).parent, root, [Path(path).resolve()])
+    if found:
+        _absolute_dirs(Path(path).parent, root)
+    return tree, found
+
+
+def _expand(path, folder, element, stack):
+    found = False
+    for include in list(element.iter("include")):
+        name = include.get("file")
+        target = (folder / name).resolve() if name else None
+        if target is None or not target.is_file():
+            raise ModelError(f"{path}:{include.sourceline}: <include file={name!r}>: no such file")
+        if target in stack or len(stack) > MAX_INCLUDE_DEPTH:
+            raise ModelError(f"{path}: <include file={name!r}> includes itself")
+        sub = read_urdf_tree(target).getroot()
+        _expand(target, folder, sub, [*stack, target])
+        parent = include.getparent()
+        index = parent.index(include)
+        parent.remove(include)
+        for k, child in enumerate(list(sub)):
+            parent.insert(index + k, child)
+        found = True
+    return found
+
+
+def _absolute_dirs(folder, root):
+    """``<compiler meshdir/texturedir/assetdir>`` made absolute, so the expanded copy (written
+    elsewhere) finds the same files."""
+    compiler = root.find("compiler")
+    if compiler is None:
+        compiler = etree.SubElement(root, "compiler")
+    for key in ("meshdir", "texturedir", "assetdir"):
+        value = compiler.get(key)
+        compiler.set(key, str((folder / value).resolve()) if value else str(folder.resolve()))
+
+
+LOOP_EQUALITIES = ("connect", "weld")
+
+
+def read_mjcf_spec(path):
+    """The task of an MJCF (actuators and ``pm:`` custom data) as a ClosedLoopSpec (its loops
+    come from Pinocchio), the names of its ``<connect>`` and of its ``<weld>`` loops (each in
+    file order) and the expanded tree (``<include>`` followed) or None where it has none."""
+    tree, included = expanded_tree(path)
+    root = tree.getroot()
+    _refuse_couplings(path, root)
+    names = {kind: [] for kind in LOOP_EQUALITIES}
+    for k, e in enumerate(root.findall("equality/*")):
+        if e.tag in LOOP_EQUALITIES:
+            names[e.tag].append(e.get("name") or f"{e.tag}_{k + 1}")
+    if not any(names.values()):
         raise ModelError(f"{path}: declares no loop closure (<equality><connect>/<weld>)")
-    actuated = tuple(e.get("joint") for e in root.findall("actuator/*") if e.get("joint"))
     custom = _custom(path, root)
+    actuated = _actuated(path, root, custom)
     points = tuple(
         PointSpec(name[len(PM + "point:") :], custom.get(PM + "platform"), _xyz(path, name, v))
         for name, v in custom.items()
@@ -82,7 +140,62 @@ def read_mjcf_spec(path):
         if home is None
         else dict(zip(POSE_COORDS, _numbers(path, PM + "home", home, 6))),
     )
-    return spec, loops
+    spec = _custom_task_keys(path, custom, spec)
+    return spec, names, tree if included else None
+
+
+def _refuse_couplings(path, root):
+    """``<equality><joint>`` (a coupling), ``<distance>`` and ``<tendon>`` equalities are no
+    loop closure of the screw model: refused by name, never dropped without a word."""
+    for e in root.findall("equality/*"):
+        if e.tag in LOOP_EQUALITIES or not isinstance(e.tag, str):
+            continue
+        what = e.get("name") or f"between {e.get('joint1') or e.get('tendon1')}"
+        raise ModelError(
+            f"{path}:{e.sourceline}: <equality><{e.tag}> {what!r} couples joints; pm_dhj "
+            "takes loop closures (<connect>, <weld>) only: remove it, or replace the coupling "
+            "by the linkage it stands for"
+        )
+
+
+def _actuated(path, root, custom):
+    """Joints driven by ``<actuator>`` children; a tendon actuator is named in an error when
+    no joint actuator is left (a task file's ``actuated`` replaces them)."""
+    if PM + "actuated" in custom:
+        return tuple(custom[PM + "actuated"].replace(",", " ").split())
+    joints, others = [], []
+    for e in root.findall("actuator/*"):
+        if e.get("joint"):
+            joints.append(e.get("joint"))
+        elif e.get("tendon") or e.get("site") or e.get("body"):
+            target = next(k for k in ("tendon", "site", "body") if e.get(k))
+            others.append(f"{e.tag} {e.get('name') or '?'!r} drives {target} {e.get(target)!r}")
+    if not joints and others:
+        raise ModelError(
+            f"{path}: no actuator drives a joint ({'; '.join(others)}); name the actuated "
+            "joints with 'actuated' in a task file (<stem>.pm.yaml) or <text name='pm:actuated'>"
+        )
+    return tuple(joints)
+
+
+def _custom_task_keys(path, custom, spec):
+    """The task keys of ``<custom>``: ``pm:locked`` and ``pm:fixed_base`` (text),
+    ``pm:closure_tolerance`` and ``pm:home_q:JOINT`` (numeric)."""
+    raw = {}
+    if PM + "locked" in custom:
+        raw["locked"] = custom[PM + "locked"]
+    if PM + "fixed_base" in custom:
+        raw["fixed_base"] = custom[PM + "fixed_base"]
+    if PM + "closure_tolerance" in custom:
+        raw["closure_tolerance"] = custom[PM + "closure_tolerance"]
+    home_q = {
+        name[len(PM + "home_q:") :]: [float(v) for v in value.split()]
+        for name, value in custom.items()
+        if name.startswith(PM + "home_q:") and _numbers(path, name, value, len(value.split()))
+    }
+    if home_q:
+        raw["home_q"] = home_q
+    return apply_task_keys(spec, task_keys(f"{path}: <custom>", raw), f"{path}: <custom>", path)
 
 
 def _custom(path, root):
@@ -91,7 +204,13 @@ def _custom(path, root):
         name = element.get("name", "")
         if name.startswith(PM):
             out[name] = element.get("data", "")
-    if out and PM + "platform" not in out:
+    needs_platform = [
+        k
+        for k in out
+        if k.startswith((PM + "point:", PM + "motion", PM + "home"))
+        and not k.startswith(PM + "home_q:")
+    ]
+    if needs_platform and PM + "platform" not in out:
         raise ModelError(f"{path}: <custom> has pm: data but no <text name='pm:platform'>")
     return out
 
@@ -110,18 +229,35 @@ def _xyz(path, name, text):
     return tuple(_numbers(path, name, text, 3))
 
 
-def build_mjcf(path):
-    """Pinocchio's model and constraint models of the MJCF at ``path`` (SI), or a ModelError
-    with Pinocchio's reason (e.g. a loop naming a missing body)."""
-    with captured_native_stderr() as messages:
-        try:
-            model, constraints = pin.buildModelAndConstraintsFromMJCF(str(path))[:2]
-        except (RuntimeError, ValueError) as exc:
-            model, error = None, exc
+def build_mjcf(path, expanded=None):
+    """Pinocchio's model, constraint models (its connects, then its welds: Pinocchio returns
+    them in two lists) and visual model (None where it cannot be built) of the MJCF at
+    ``path`` (SI), or a ModelError with Pinocchio's reason (e.g. a loop naming a missing
+    body). ``expanded``: the tree with its includes followed, written to a temporary file
+    for Pinocchio (which does not follow them)."""
+    with tempfile.TemporaryDirectory(prefix="pm_dhj-mjcf-") as folder:
+        source = Path(path)
+        if expanded is not None:
+            source = Path(folder) / Path(path).name
+            expanded.write(str(source))
+        with captured_native_stderr() as messages:
+            try:
+                model, points, frames = pin.buildModelAndConstraintsFromMJCF(str(source))[:3]
+            except (RuntimeError, ValueError) as exc:
+                model, error = None, exc
+            visual = _visual(model, source) if model is not None else None
     if model is None:
         detail = next((m for m in messages if "rror" in m), "") or str(error)
+        detail = " ".join(detail.split())[-300:]
         raise ModelError(f"{path}: Pinocchio cannot build the MJCF model: {detail}") from None
-    return model, list(constraints)
+    return model, list(points), list(frames), visual
+
+
+def _visual(model, source):
+    try:
+        return pin.buildGeomFromMJCF(model, str(source), pin.GeometryType.VISUAL)
+    except (RuntimeError, ValueError):
+        return None
 
 
 def home_configuration(model):
@@ -147,7 +283,9 @@ def mjcf_text(clm):
     here (rigid loops, joints other than revolute, prismatic, fixed and floating).
     """
     urdf, _ = read_standard_part(clm.path, read_urdf_tree(clm.path))
-    spec = read_spec(clm.path, read_urdf_tree(clm.path))
+    spec = with_task_sidecar(
+        clm.path, read_spec(clm.path, read_urdf_tree(clm.path)), clm.origin.task_file
+    )
     root = etree.Element("mujoco", model=clm.name)
     etree.SubElement(root, "compiler", angle="radian", autolimits="true")
     world = etree.SubElement(root, "worldbody")

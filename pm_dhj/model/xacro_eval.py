@@ -181,6 +181,7 @@ def restricted_xacro():
     xacro is a module of globals, so its evaluators are swapped for the block's duration
     (under a lock: one expansion at a time in a process) and restored after it.
     """
+
     def functions_of(context):
         args = context.setdefault("arg", {})
         names = {k: substitution_args.convert_value(v, "auto") for k, v in args.items()}

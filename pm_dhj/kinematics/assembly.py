@@ -1,0 +1,192 @@
+"""Kinematics stage, assembly: the home configuration of a model from a guess far from closed.
+
+Exported models are rarely assembled at their zero configuration, and plain Gauss-Newton (the
+pose solver of :mod:`.closure`) diverges from there. :func:`assemble` runs, in this order and
+each bounded:
+
+1. damped least squares (Levenberg-Marquardt, Marquardt-scaled damping) with a backtracking
+   line search on ``|W r|``, from the guess;
+2. the same along a continuation on the residual: ``r(q) - (1 - t) r(q0)`` for
+   ``t`` in :data:`HOMOTOPY`, each stage warm-started by the previous one;
+3. both again from :data:`RESTARTS` deterministic perturbations of the guess (a fixed seed:
+   the same file always gives the same home).
+
+The weighted residual ``W r`` is unit-free (lengths / model size), so the same file closes
+(or not) in m and in mm. The result says which case it is: ``closed``; ``inconsistent`` (the
+least-squares residual stalls at a stationary point where the loop Jacobian is rank-deficient:
+over-constrained loops whose numbers do not agree, such as CAD-rounded ones); or ``not found``
+(the solver did not find an assembly).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .closure import POLISH, SANE
+
+LM_ITERATIONS = 150
+"""Levenberg-Marquardt iterations of one run (each with at most :data:`LM_TRIES` trial steps)."""
+LM_TRIES = 12
+HOMOTOPY = (0.25, 0.5, 0.75, 1.0)
+"""Continuation stages on the residual (fractions of the initial residual removed)."""
+RESTARTS = 4
+"""Perturbed restarts after the guess itself."""
+RESTART_SEED = 2026
+RESTART_ANGLE = 0.3
+"""Restart perturbation: normal, standard deviation 0.3 rad on angles, 0.3 model sizes on
+lengths."""
+MAX_STEP = 0.5
+"""Largest scaled step of one iteration (half a model size, half a radian)."""
+STATIONARY = 1e-6
+"""A least-squares point is stationary where ``|A^T b| <= STATIONARY |A| |b|`` (the residual
+is orthogonal to every direction the joints can move it in)."""
+RANK_RCOND = 1e-9
+
+
+@dataclass(frozen=True)
+class Assembly:
+    """An assembly attempt's outcome: ``q``, the raw residual ``r`` and Jacobian ``jac`` at
+    ``q``, the unit-free size ``max |W r|``, and ``status`` (``closed``, ``inconsistent``,
+    ``not found``) with the numerical ``rank`` of the unit-free Jacobian and its ``rows``."""
+
+    q: np.ndarray
+    r: np.ndarray
+    jac: np.ndarray
+    size: float
+    status: str
+    rank: int
+    rows: int
+    stationary: bool
+
+
+def _scaled(r, jac, weights, step_weights, offset):
+    b = weights * (r - offset)
+    a = weights[:, None] * jac / step_weights[None, :]
+    return b, a
+
+
+def _sane(*arrays):
+    return all(np.abs(x).max(initial=0.0) <= SANE for x in arrays)
+
+
+def levenberg_marquardt(problem, q0, offset, tolerance, max_iterations=LM_ITERATIONS):
+    """Minimise ``|W (r(q) - offset)|`` from ``q0``; returns ``(q, r, jac)`` at the best point.
+
+    ``problem`` has ``evaluate(q) -> (r, jac)``, ``integrate(q, dq)``, ``weights`` and
+    ``step_weights``. Stops at ``max |W (r - offset)| <= tolerance`` (then takes Newton-like
+    steps down to :data:`~pm_dhj.kinematics.closure.POLISH`), when no trial step lowers the
+    merit, or after ``max_iterations``."""
+    q = q0
+    r, jac = problem.evaluate(q)
+    lam = 1e-3
+    for _ in range(max_iterations):
+        b, a = _scaled(r, jac, problem.weights, problem.step_weights, offset)
+        if not _sane(b, a) or np.abs(b).max(initial=0.0) <= min(tolerance, POLISH):
+            break
+        moved = _trial_steps(problem, q, b, a, offset, lam)
+        if moved is None:
+            break
+        q, r, jac, lam = moved
+    return q, r, jac
+
+
+def _trial_steps(problem, q, b, a, offset, lam):
+    """One LM iteration: damped steps with a line search, the damping raised until the merit
+    falls. ``(q, r, jac, damping)`` of the accepted step, or None (stalled)."""
+    merit = float(b @ b)
+    gradient = a.T @ b
+    hessian = a.T @ a
+    scale = np.maximum(np.diag(hessian), 1e-12 * max(np.trace(hessian), 1e-300))
+    for _ in range(LM_TRIES):
+        try:
+            x = np.linalg.solve(hessian + lam * np.diag(scale), -gradient)
+        except np.linalg.LinAlgError:
+            lam *= 10.0
+            continue
+        largest = np.abs(x).max(initial=0.0)
+        if not np.isfinite(largest):
+            lam *= 10.0
+            continue
+        if largest > MAX_STEP:
+            x *= MAX_STEP / largest
+        for alpha in (1.0, 0.5, 0.25):
+            q_new = problem.integrate(q, alpha * x / problem.step_weights)
+            r_new, jac_new = problem.evaluate(q_new)
+            b_new = problem.weights * (r_new - offset)
+            if _sane(b_new, jac_new) and float(b_new @ b_new) < merit * (1 - 1e-14):
+                return q_new, r_new, jac_new, max(lam / 3.0, 1e-12)
+        lam *= 10.0
+    return None
+
+
+def _continuation(problem, q0, tolerance):
+    """The loops closed along ``r(q) - (1 - t) r(q0)``, ``t`` = :data:`HOMOTOPY`."""
+    r0, _ = problem.evaluate(q0)
+    if not _sane(r0):
+        return q0
+    q = q0
+    for t in HOMOTOPY:
+        stage = tolerance if t == 1.0 else max(tolerance, 1e-6)
+        q, _, _ = levenberg_marquardt(problem, q, (1.0 - t) * r0, stage)
+    return q
+
+
+def _starts(problem, q0):
+    """The guess, then :data:`RESTARTS` deterministic perturbations of it."""
+    yield q0
+    rng = np.random.default_rng(RESTART_SEED)
+    for _ in range(RESTARTS):
+        dq = rng.normal(0.0, RESTART_ANGLE, size=len(problem.step_weights))
+        yield problem.integrate(q0, dq / problem.step_weights)
+
+
+def assemble(problem, q0, tolerance):
+    """Close the loops from ``q0`` (see the module docstring) -> :class:`Assembly`.
+
+    ``tolerance`` is unit-free (max of ``|W r|``). The first start that closes is returned;
+    else the best least-squares point found, classified ``inconsistent`` or ``not found``."""
+    best = None
+    zero = np.zeros(len(problem.weights))
+    for start in _starts(problem, q0):
+        for attempt in (
+            lambda s: levenberg_marquardt(problem, s, zero, tolerance)[0],
+            lambda s: _continuation(problem, s, tolerance),
+        ):
+            q = attempt(start)
+            r, jac = problem.evaluate(q)
+            size = np.abs(problem.weights * r).max(initial=0.0)
+            if not np.isfinite(size):
+                continue
+            if best is None or size < best[0]:
+                best = (size, q, r, jac)
+            if size <= tolerance:
+                return classify(problem, q, r, jac, tolerance)
+    if best is None:
+        r, jac = problem.evaluate(q0)
+        return Assembly(q0, r, jac, np.inf, "not found", 0, len(problem.weights), False)
+    return classify(problem, *best[1:], tolerance)
+
+
+def classify(problem, q, r, jac, tolerance):
+    """The :class:`Assembly` at ``q``: closed within ``tolerance``, else inconsistent (a
+    stationary least-squares point with a rank-deficient loop Jacobian) or not found."""
+    b, a = _scaled(r, jac, problem.weights, problem.step_weights, 0.0)
+    size = float(np.abs(b).max(initial=0.0))
+    if not _sane(b, a):
+        return Assembly(q, r, jac, np.inf, "not found", 0, len(b), False)
+    sv = np.linalg.svd(a, compute_uv=False)
+    top = sv[0] if sv.size else 0.0
+    # singular values at or below the residual's own size cannot be told from the mismatch
+    rank = int(np.sum(sv > max(RANK_RCOND * top, np.linalg.norm(b))))
+    gradient = np.linalg.norm(a.T @ b)
+    stationary = bool(gradient <= STATIONARY * max(top, 1e-300) * np.linalg.norm(b))
+    if size <= tolerance:
+        status = "closed"
+    elif stationary and rank < len(b):
+        status = "inconsistent"
+    else:
+        status = "not found"
+    return Assembly(q, r, jac, size, status, rank, len(b), stationary)
+
+
+__all__ = ["Assembly", "assemble", "classify", "levenberg_marquardt"]

@@ -1,0 +1,148 @@
+"""Kinematics stage, joint space: a closed-loop model queried by actuated joint values.
+
+A mechanism whose motion is no set of pose coordinates (a 5-motor leg's foot, a gripper pad
+moving on a curve) declares ``motion: joints``. It is queried as a serial arm is
+(:mod:`pm_dhj.dhj.arm`): at actuator values ``q_a`` the loops are closed by continuation in
+actuator space from the home's assembly (:func:`~pm_dhj.kinematics.closure.close_by_continuation`)
+and ``J`` is the platform twist ``[v; w]`` (platform frame origin, world axes) per actuator
+rate, ``J = J_p N (E N)^+`` of the screw-free layer (6 x n, :mod:`.loop_jacobian`). Then
+``J_dh = S V_p J`` with an n-row selection.
+"""
+
+import numpy as np
+import pinocchio as pin
+
+from ..conventions import JointMotion
+from ..errors import InputError, ModelError, UnreachablePoseError
+from ..units import length_scale
+from .closure import pose_coordinates
+from .loop_jacobian import screw_free_at
+from .serial import ArmState
+
+
+class LoopArm:
+    """The joint-space view of a :class:`~pm_dhj.model.closed_loop.ClosedLoopModel` with a
+    platform: the interface of :class:`~pm_dhj.kinematics.serial.SerialArm` that
+    :func:`~pm_dhj.dhj.arm.query_arm` and :func:`~pm_dhj.dhj.arm.evaluate_arm` use."""
+
+    kind = "generic"
+
+    def __init__(self, clm):
+        if clm.platform_frame is None:
+            raise ModelError(f"{clm.source}: no platform declared; nothing to query")
+        self.clm = clm
+        self.motion = JointMotion.of(clm.n_actuated)
+        self.frame = clm.platform
+
+    def __repr__(self):
+        return f"LoopArm({self.clm!r})"
+
+    name = property(lambda self: self.clm.name)
+    source = property(lambda self: self.clm.source)
+    length_unit = property(lambda self: self.clm.length_unit)
+    joint_names = property(lambda self: tuple(self.clm.actuated))
+    n_joints = property(lambda self: self.clm.n_actuated)
+    n_actuated = property(lambda self: self.clm.n_actuated)
+    point_names = property(lambda self: tuple(self.clm.point_names))
+    actuated_lengths = property(lambda self: self.clm.actuated_lengths)
+
+    @property
+    def default_selection(self):
+        if not self.clm.default_selection:
+            raise InputError(
+                f"{self.source}: motion joints: give a selection of {self.n_joints} rows (the "
+                "task's 'selection', or --selection)"
+            )
+        return self.clm.default_selection
+
+    @property
+    def prismatic(self):
+        return np.array(self.clm.actuated_lengths, dtype=bool)
+
+    @property
+    def q_reference(self):
+        """The home's actuator values, SI."""
+        s = length_scale(self.length_unit)
+        q = self.clm.q_home[self.clm.actuated_idx_q]
+        return np.where(self.prismatic, q / s, q)
+
+    @property
+    def points_in_frame(self):
+        """The points in the platform frame at home, SI (m, 3)."""
+        data = self.clm.model.createData()
+        pin.framesForwardKinematics(self.clm.model, data, self.clm.q_home)
+        world = _points_world(self.clm, data)
+        placement = data.oMf[self.clm.platform_frame]
+        s = length_scale(self.length_unit)
+        return (world - placement.translation) @ placement.rotation / s
+
+    def _home_points(self):
+        data = self.clm.model.createData()
+        pin.framesForwardKinematics(self.clm.model, data, self.clm.q_home)
+        return _points_world(self.clm, data) - data.oMf[self.clm.platform_frame].translation
+
+    def in_unit(self, unit):
+        length_scale(unit)
+        if unit == self.length_unit:
+            return self
+        rebuild = self.clm.recipe()
+        return LoopArm(rebuild(unit))
+
+    def check_configurations(self, q):
+        """``q`` as a finite array (N, n); an InputError names the shape or the joint."""
+        try:
+            q = np.atleast_2d(np.array(q, dtype=float))
+        except (TypeError, ValueError):
+            raise InputError(f"actuated: not numbers: {q!r}") from None
+        if q.ndim != 2 or q.shape[1] != self.n_joints:
+            raise InputError(
+                f"actuated: {q.shape[-1]} values given; {self.source} has {self.n_joints} "
+                f"actuated joints: {', '.join(self.joint_names)}"
+            )
+        for row in q:
+            self.clm.check_actuators(row)
+        return q
+
+    def evaluate(self, q):
+        """The platform at actuator values ``q`` (N, n) (rad; prismatic in the unit): an
+        :class:`~pm_dhj.kinematics.serial.ArmState`; a pose that does not close is marked
+        unreachable, never raised."""
+        q = self.check_configurations(q)
+        clm, n = self.clm, len(q)
+        poses = np.full((n, 6), np.nan)
+        jac = np.zeros((n, 6, self.n_joints))  # unreachable: zero (singular), never NaN
+        points = np.tile(self._home_points(), (n, 1, 1))
+        configurations = np.tile(clm.q_home, (n, 1))
+        reachable = np.zeros(n, dtype=bool)
+        problems = [""] * n
+        data = clm.model.createData()
+        for i, row in enumerate(q):
+            try:
+                configuration = clm.configuration_at_actuators(row)
+            except UnreachablePoseError as exc:
+                problems[i] = str(exc)
+                continue
+            pin.framesForwardKinematics(clm.model, data, configuration)
+            poses[i] = pose_coordinates(clm, data)
+            points[i] = _points_world(clm, data) - data.oMf[clm.platform_frame].translation
+            jac[i] = screw_free_at(clm, configuration[None]).Ja[0]
+            configurations[i], reachable[i] = configuration, True
+        return ArmState(
+            pose=poses,
+            q=q,
+            points=points,
+            forward_jacobian=jac,
+            configurations=configurations,
+            reachable=reachable,
+            problems=problems,
+        )
+
+
+def _points_world(clm, data):
+    """World positions (m, 3) of the model's points (after frame placements are updated)."""
+    return np.array(
+        [data.oMf[f].act(np.asarray(p)) for f, p in zip(clm.point_frames, clm.point_offsets)]
+    ).reshape(-1, 3)
+
+
+__all__ = ["LoopArm"]

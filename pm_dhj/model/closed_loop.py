@@ -1,0 +1,1110 @@
+"""Model stage, the closed-loop engine: model, loops and task -> engine (:func:`from_pinocchio`).
+
+A Pinocchio model, its loop constraints and a task become a :class:`ClosedLoopModel`.
+
+Every reader (closed-loop URDF, Gepetto URDF + YAML, xacro, MJCF, SDF) builds only a
+``pin.Model``, Pinocchio 4.1 constraint models and a :class:`Task`, and hands them here; a new
+format is one more reader. The engine is immutable: its constructor builds it whole, in this
+order, and no attribute can be set afterwards:
+
+1. the ``locked`` joints (and, with ``fixed_base``, the root's free joint) are fixed at their
+   home values (``pin.buildReducedModel``); the loops are re-attached to the joints left;
+2. a copy of the model and of the loops is rescaled to ``length_unit``;
+3. the task is resolved: actuated joints, platform frame, motion, points, limbs;
+4. the home is assembled from the start configuration (:mod:`pm_dhj.kinematics.assembly`);
+   loops that are inconsistent by construction are accepted under the rule of
+   :func:`accepts_inconsistent` and their anchors moved onto each other at the home;
+5. actuators whose column of ``J`` is zero at the home (a gripper's) are left out with a
+   warning, and the build starts again with them held;
+6. the mobility is checked against the declared motion.
+"""
+
+from dataclasses import dataclass, field, replace
+from functools import cached_property, partial
+from pathlib import Path
+from typing import Callable, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import pinocchio as pin
+import scipy.linalg
+
+from ..conventions import POSE_COORDS, MotionType, euler_xyz_to_matrix
+from ..errors import ClosureError, InputError, ModelError, UnreachablePoseError
+from ..kinematics import closure
+from ..kinematics.assembly import RESTARTS, assemble
+from ..kinematics.continuation import evaluate_poses
+from ..kinematics.limbs import decompose
+from ..kinematics.limits import JointLimit, resolve_cones
+from ..kinematics.loop_arm import LoopArm
+from ..kinematics.loop_jacobian import (
+    control_ranks,
+    home_freedoms,
+    perturbed_configurations,
+    screw_free_at,
+)
+from ..kinematics.screws import screw_reference
+from ..units import length_scale
+from ..validate import MAX_SI
+from .format import PointSpec
+
+DEFAULT_CLOSURE_TOLERANCE = closure.TOLERANCE
+"""Default ``closure_tolerance``: 1e-10 model sizes (unit-free)."""
+INCONSISTENT_LIMIT = 1e-5
+"""Largest least-squares residual (model sizes) accepted for loops that are inconsistent by
+construction (over-constrained loops whose numbers were rounded, e.g. by CAD export)."""
+ZERO_COLUMN = 1e-9
+"""An actuator's column of ``J`` (unit-free) below this times the largest column is zero."""
+JOINT_MOTION = "joints"
+"""``motion: joints``: a platform whose motion is no set of pose coordinates."""
+
+_LENGTH_Q = {"JointModelFreeFlyer": 3, "JointModelPlanar": 2, "JointModelTranslation": 3}
+
+
+def _length_q_count(joint):
+    """How many leading q components of ``joint`` are lengths."""
+    name = joint.shortname()
+    if name.startswith("JointModelP") and name != "JointModelPlanar" or "Prismatic" in name:
+        return joint.nq
+    return _LENGTH_Q.get(name, 0)
+
+
+def length_q_mask(model):
+    """Bool mask over q: True where the component is a length (prismatic, free-flyer position)."""
+    mask = np.zeros(model.nq, dtype=bool)
+    for joint in model.joints[1:]:
+        mask[joint.idx_q : joint.idx_q + _length_q_count(joint)] = True
+    return mask
+
+
+def _length_v_mask(model):
+    mask = np.zeros(model.nv, dtype=bool)
+    for joint in model.joints[1:]:
+        mask[joint.idx_v : joint.idx_v + _length_q_count(joint)] = True
+    return mask
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a tree and its loops lack to be a parallel manipulator (SI: m, rad).
+
+    Attributes
+    ----------
+    actuated : tuple of str
+        Actuated joint names (1-DoF joints).
+    platform : str, optional
+        Link or frame of the platform (end body); None: the model is only inspected.
+    points : tuple of PointSpec
+        Platform points: name, frame, xyz in that frame.
+    motion : str, optional
+        Motion type (``TyTzRxRy``), or ``"joints"`` (or None) for a platform queried by
+        joint values only.
+    selection : str, optional
+        Default extended selection.
+    home_pose : tuple of 6 floats, optional
+        Home pose ``x..rz`` of the platform.
+    home_q : mapping
+        Joint name -> value (a number, or a list of ``nq`` numbers): the start of the
+        assembly, and the value a locked joint is held at.
+    locked : tuple of str
+        Joints held at their home values (springs, a gripper, a base joint).
+    fixed_base : bool
+        Remove the root's free joint (the base is fixed at its home placement).
+    closure_tolerance : float
+        Loop closure tolerance, in model sizes (default 1e-10).
+    cones : tuple
+        Cone limits (:class:`~pm_dhj.model.format.ConeSpec`).
+    """
+
+    actuated: tuple = ()
+    platform: Optional[str] = None
+    points: tuple = ()
+    motion: Optional[str] = None
+    selection: Optional[str] = None
+    home_pose: Optional[tuple] = None
+    home_q: Mapping = field(default_factory=dict)
+    locked: tuple = ()
+    fixed_base: bool = False
+    closure_tolerance: float = DEFAULT_CLOSURE_TOLERANCE
+    cones: tuple = ()
+
+
+@dataclass(frozen=True)
+class Origin:
+    """Where a model came from (set by the readers): the file, its visual model, the
+    reader's warnings, the joints whose Pinocchio bounds are limits, the reader's start
+    configuration (MJCF ``qpos0``) and how to load it again."""
+
+    path: Optional[Path] = None
+    visual_model: object = None
+    warnings: tuple = ()
+    limited: tuple = ()
+    q_start: Optional[np.ndarray] = None
+    xacro_args: Optional[dict] = None
+    task_file: Optional[Path] = None
+    reload: Optional[Callable] = None
+    """A picklable ``unit -> engine`` that reads the file again (worker processes, units)."""
+
+
+@dataclass(frozen=True)
+class Loop:
+    name: str
+    kind: str
+    frames: tuple
+    joints: tuple
+
+
+def frame_id_of(path, model, name, what):
+    """Frame of a link (preferred) or joint named ``name``; URDF keeps the two namespaces apart."""
+    for kind in (
+        pin.FrameType.BODY,
+        pin.FrameType.JOINT,
+        pin.FrameType.FIXED_JOINT,
+        pin.FrameType.OP_FRAME,
+    ):
+        if model.existFrame(name, kind):
+            return model.getFrameId(name, kind)
+    known = sorted(
+        {f.name for f in model.frames if f.type in (pin.FrameType.BODY, pin.FrameType.JOINT)}
+    )
+    raise ModelError(
+        f"{path}: {what} names {name!r}, which is no link or joint of the model "
+        f"(known: {', '.join(known[:12])}{', ...' if len(known) > 12 else ''})"
+    )
+
+
+class ClosedLoopModel:
+    """A loaded parallel manipulator: Pinocchio model, loop constraints and task description.
+
+    It is the URDF :class:`~pm_dhj.kinematics.engine.Engine`: loops closed numerically pose
+    by pose (``continuation``), ``G^T`` from the generic screw layer. Immutable: built whole
+    by the constructor (the module docstring lists the steps); per-evaluation scratch space
+    comes from :meth:`new_data`. Lengths are in ``length_unit``. Build it with
+    :func:`from_pinocchio` or a reader (:func:`pm_dhj.load`).
+    """
+
+    kind = "generic"
+    continuation = True
+    """Loop closure is numerical: poses are solved in order, each from its neighbour's solution."""
+
+    def __init__(
+        self, model, constraint_models, task=None, *, length_unit="m", name=None, origin=None
+    ):
+        task, origin = task or Task(), origin or Origin()
+        warnings, left = list(origin.warnings), ()
+        for _ in range(2):
+            self.__dict__.clear()
+            _Build(self, model, list(constraint_models), task, length_unit, name, origin).run(
+                warnings
+            )
+            self._put(warnings=tuple(dict.fromkeys(warnings)), task=task, left_out=left)
+            self._check_task()
+            zero = _zero_columns(self)
+            if not zero:
+                break
+            left += zero
+            warnings.append(
+                f"actuated joints {', '.join(zero)} do not move the platform at the home "
+                "configuration (their columns of J are zero): left out and held at home"
+            )
+            task = replace(
+                task,
+                actuated=tuple(a for a in task.actuated if a not in zero),
+                locked=(*task.locked, *zero),
+            )
+        if origin.reload is None:
+            self._put(inputs=_Inputs.of(model, constraint_models, task, origin, name))
+
+    def _check_task(self):
+        if self.motion is not None:
+            check_task_mobility(self.source, self)
+        elif self.platform is not None:
+            check_joint_control(self)
+
+    def _put(self, **fields):
+        for key, value in fields.items():
+            object.__setattr__(self, key, value)
+
+    def __setattr__(self, key, value):
+        raise AttributeError(f"ClosedLoopModel is immutable: {key!r} cannot be set")
+
+    def __delattr__(self, key):
+        raise AttributeError(f"ClosedLoopModel is immutable: {key!r} cannot be deleted")
+
+    def __repr__(self):
+        return f"ClosedLoopModel({self.name!r}, {self.source}, {self.length_unit})"
+
+    @property
+    def source(self):
+        return str(self.path) if self.path is not None else self.name
+
+    @property
+    def n_actuated(self):
+        return len(self.actuated)
+
+    @property
+    def joint_space(self):
+        """True for a platform queried by joint values only (``motion: joints``)."""
+        return self.platform is not None and self.motion is None
+
+    @cached_property
+    def loop_rows(self):
+        rows, start = [], 0
+        for cm in self.constraint_models:
+            rows.append((start, start + cm.residualSize()))
+            start += cm.residualSize()
+        return rows
+
+    @cached_property
+    def n_constraint_rows(self):
+        return sum(cm.residualSize() for cm in self.constraint_models)
+
+    @cached_property
+    def size(self):
+        """Characteristic length of the model (largest joint offset), for unit-free weighting."""
+        offsets = [np.linalg.norm(m.translation) for m in self.model.jointPlacements]
+        return max(max(offsets), 1e-300)
+
+    @cached_property
+    def length_q(self):
+        return length_q_mask(self.model)
+
+    @cached_property
+    def step_weights(self):
+        """1/size on the tangent (velocity) components that are lengths, 1 on angles."""
+        return np.where(_length_v_mask(self.model), 1 / self.size, 1.0)
+
+    @cached_property
+    def constraint_weights(self):
+        """1/size on the length rows of the loop residual, 1 on its angle rows."""
+        rows = [
+            np.full(3, 1 / self.size)
+            if cm.residualSize() == 3
+            else np.r_[np.full(3, 1 / self.size), np.ones(3)]
+            for cm in self.constraint_models
+        ]
+        return np.concatenate(rows) if rows else np.zeros(0)
+
+    @property
+    def actuated_lengths(self):
+        """Per actuator: True where ``q`` is a length (prismatic)."""
+        return tuple(bool(v) for v in self.length_q[self.actuated_idx_q])
+
+    @cached_property
+    def loop_freedoms(self):
+        """:class:`~pm_dhj.kinematics.loop_jacobian.LoopFreedoms` at the home configuration."""
+        return home_freedoms(self)
+
+    @cached_property
+    def keeps_loop_jacobian(self):
+        """Whether ``G^T`` needs each pose's loop-constraint Jacobian: internal loops, or the
+        screw-free path where the limbs do not decompose."""
+        return self.limbs is None or any(lb.internal_rows for lb in self.limbs)
+
+    @property
+    def jacobian_source(self):
+        """How ``G^T`` is built: ``"screws"`` (limbs) or ``"loop-constraints"`` (screw-free)."""
+        return "screws" if self.limbs is not None else "loop-constraints"
+
+    def new_data(self):
+        return self.model.createData(), [cm.createData() for cm in self.constraint_models]
+
+    def limb_of_loop(self, loop_name):
+        for k, limb in enumerate(self.limbs or ()):
+            if limb.loop == loop_name:
+                return k + 1
+        return None
+
+    def evaluate(self, poses, warm_start=None, progress=None, segments=None):
+        """Close the loops at each pose (N, 6), segments side by side, then the generic
+        ``G^T`` -> KinematicState (:func:`pm_dhj.kinematics.continuation.evaluate_poses`)."""
+        if self.motion is None:
+            raise InputError(
+                f"{self.source}: the task declares no motion type (motion: joints); query it "
+                "by actuated joint values (query(model, actuated=...), --q)"
+            )
+        return evaluate_poses(self, poses, progress, warm_start, segments)
+
+    def check_actuators(self, q_actuated):
+        """``q_actuated`` as a finite array (f,) of sane magnitude; an InputError names it."""
+        try:
+            values = np.asarray(q_actuated, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(f"actuated: not numbers: {q_actuated!r}") from None
+        if (
+            values.shape != (self.n_actuated,)
+            or not np.all(np.isfinite(values))
+            or (np.abs(values).max(initial=0.0) > MAX_SI * length_scale(self.length_unit))
+        ):
+            raise InputError(
+                f"actuated: {np.ravel(values).tolist()} is not {self.n_actuated} finite values "
+                f"of sane magnitude; the model has {self.n_actuated} actuated joints "
+                f"({', '.join(self.actuated)})"
+            )
+        return values
+
+    def configuration_at_actuators(self, q_actuated):
+        """Forward closure by continuation in actuator space from the home's assembly: the
+        closed configuration (nq,) at ``q_actuated`` (f,) (length unit for prismatic
+        joints, rad for revolute ones); an UnreachablePoseError where it does not close."""
+        values = self.check_actuators(q_actuated)
+        try:
+            return closure.close_by_continuation(self, values, self.q_home)
+        except ClosureError as exc:
+            raise UnreachablePoseError(
+                f"actuated joints {values.tolist()}: {exc}", limb=exc.limb
+            ) from None
+
+    def pose_from_actuators(self, q_actuated):
+        """The platform pose (6,) at ``q_actuated`` (:meth:`configuration_at_actuators`)."""
+        q = self.configuration_at_actuators(q_actuated)
+        data, _ = self.new_data()
+        pin.framesForwardKinematics(self.model, data, q)
+        return closure.pose_coordinates(self, data)
+
+    def joint_arm(self):
+        """The joint-space view of this model (:class:`~pm_dhj.kinematics.loop_arm.LoopArm`):
+        ``J`` is the platform twist per actuator rate, queried by actuator values."""
+        return LoopArm(self)
+
+    def recipe(self):
+        """A picklable ``unit -> engine``: the reader's (it loads the file again), else a
+        rebuild from this engine's own SI inputs."""
+        return self.origin.reload or partial(_rebuild, self.inputs)
+
+
+@dataclass(frozen=True)
+class _Inputs:
+    """A picklable copy of what an engine was built from (Pinocchio's constraint models do
+    not pickle: their joints and placements are kept instead)."""
+
+    model: pin.Model
+    loops: tuple
+    task: Task
+    origin: Origin
+    name: Optional[str]
+
+    @classmethod
+    def of(cls, model, cms, task, origin, name):
+        loops = tuple(
+            (
+                type(cm).__name__,
+                cm.joint1_id,
+                cm.joint1_placement.homogeneous,
+                cm.joint2_id,
+                cm.joint2_placement.homogeneous,
+                cm.name,
+            )
+            for cm in cms
+        )
+        return cls(pin.Model(model), loops, task, replace(origin, visual_model=None), name)
+
+    def constraint_models(self):
+        out = []
+        for kind, j1, p1, j2, p2, loop_name in self.loops:
+            cm = getattr(pin, kind)(self.model, j1, pin.SE3(p1), j2, pin.SE3(p2))
+            cm.name = loop_name
+            out.append(cm)
+        return out
+
+
+def _rebuild(inputs, unit):
+    return ClosedLoopModel(
+        inputs.model,
+        inputs.constraint_models(),
+        inputs.task,
+        length_unit=unit,
+        name=inputs.name,
+        origin=inputs.origin,
+    )
+
+
+class _Build:
+    """The constructor's steps (module docstring), writing onto the engine being built."""
+
+    def __init__(self, clm, model, cms, task, length_unit, name, origin):
+        self.clm, self.task, self.origin, self.warnings = clm, task, origin, []
+        self.model_in, self.cms_in, self.unit = model, cms, length_unit
+        self.label = (
+            str(origin.path) if origin.path is not None else (name or model.name or "model")
+        )
+        self.name = name or model.name or (Path(origin.path).stem if origin.path else "model")
+
+    def run(self, warnings):
+        """Build; the warnings go to ``warnings``; returns the actuators with a zero column."""
+        self.warnings = warnings
+        clm, task = self.clm, self.task
+        scale = length_scale(self.unit)
+        _check_tolerance(self.label, task.closure_tolerance)
+        q_start = self._start_configuration()
+        model, cms, visual, q_start = self._reduce(q_start)
+        model, cms, q_start = _scaled(model, cms, q_start, scale)
+        loops = [_loop(self.label, model, cm, k) for k, cm in enumerate(cms)]
+        if not loops:
+            raise ModelError(f"{self.label}: declares no loop closure")
+        act_q, act_v = _actuated(self.label, model, task.actuated)
+        clm._put(
+            path=self.origin.path,
+            name=self.name,
+            length_unit=self.unit,
+            model=model,
+            visual_model=visual,
+            loops=loops,
+            constraint_models=cms,
+            actuated=task.actuated,
+            actuated_idx_q=act_q,
+            actuated_idx_v=act_v,
+            origin=self.origin,
+            xacro_args=self.origin.xacro_args,
+            closure_tolerance=task.closure_tolerance,
+            rank_rcond=closure.RANK_RCOND,
+            assembly_residual=0.0,
+        )
+        self._describe_task(scale)
+        self._home(q_start, scale)
+        clm._put(
+            cones=resolve_cones(self.label, model, task.cones, frame_id_of),
+            joint_limits=_joint_limits(model, self.origin.limited),
+            mobility=mobility(clm, clm.q_home),
+        )
+
+    # --- step 1: locked joints ------------------------------------------------------------
+
+    def _start_configuration(self):
+        model = self.model_in
+        q = (
+            pin.neutral(model)
+            if self.origin.q_start is None
+            else np.array(self.origin.q_start, dtype=float)
+        )
+        if q.shape != (model.nq,):
+            raise ModelError(
+                f"{self.label}: the start configuration has {q.size} values, "
+                f"the model nq = {model.nq}"
+            )
+        for joint_name, value in dict(self.task.home_q).items():
+            if not model.existJointName(joint_name):
+                raise ModelError(
+                    f"{self.label}: home_q sets joint {joint_name!r}, which does not exist"
+                )
+            joint = model.joints[model.getJointId(joint_name)]
+            values = np.atleast_1d(np.asarray(value, dtype=float))
+            if values.size != joint.nq or not np.all(np.isfinite(values)):
+                raise ModelError(
+                    f"{self.label}: home_q {joint_name!r} = {value!r}: the joint "
+                    f"takes {joint.nq} finite value(s)"
+                )
+            q[joint.idx_q : joint.idx_q + joint.nq] = values
+        return q
+
+    def _lock_ids(self):
+        model, task = self.model_in, self.task
+        ids = []
+        for joint_name in task.locked:
+            if not model.existJointName(joint_name):
+                raise ModelError(
+                    f"{self.label}: locked joint {joint_name!r} does not exist "
+                    f"(joints: {', '.join(model.names[1:][:12])})"
+                )
+            ids.append(model.getJointId(joint_name))
+        if task.fixed_base:
+            roots = [
+                j
+                for j in range(1, model.njoints)
+                if model.parents[j] == 0 and model.joints[j].shortname() == "JointModelFreeFlyer"
+            ]
+            if not roots:
+                self.warnings.append("fixed_base: the model has no floating root joint")
+            ids += roots
+        overlap = set(model.names[j] for j in ids) & set(task.actuated)
+        if overlap:
+            raise ModelError(f"{self.label}: joints {sorted(overlap)} are both actuated and locked")
+        return sorted(set(ids))
+
+    def _reduce(self, q_full):
+        model, cms, visual = self.model_in, self.cms_in, self.origin.visual_model
+        ids = self._lock_ids()
+        if not ids:
+            return model, cms, visual, q_full
+        try:
+            if visual is not None:
+                reduced, visual = pin.buildReducedModel(model, visual, ids, q_full)
+            else:
+                reduced = pin.buildReducedModel(model, ids, q_full)
+        except (RuntimeError, ValueError) as exc:
+            raise ModelError(f"{self.label}: cannot lock joints: {exc}") from None
+        q_red = _reduced_configuration(model, reduced, q_full)
+        kept = _reattached(self.label, model, reduced, cms, q_full, q_red, self.warnings)
+        return reduced, kept, visual, q_red
+
+    # --- step 3: the task ------------------------------------------------------------------
+
+    def _describe_task(self, scale):
+        clm, task = self.clm, self.task
+        clm._put(
+            platform=task.platform,
+            platform_frame=None,
+            motion=None,
+            point_names=(),
+            point_frames=(),
+            point_offsets=np.zeros((0, 3)),
+            default_selection=task.selection,
+            limbs=[],
+            limb_note=None,
+        )
+        if task.platform is None:
+            return
+        clm._put(platform_frame=frame_id_of(self.label, clm.model, task.platform, "the platform"))
+        motion = None if task.motion in (None, "", JOINT_MOTION) else task.motion
+        if motion is not None:
+            try:
+                clm._put(motion=MotionType.parse(motion))
+            except InputError as exc:
+                raise ModelError(f"{self.label}: motion: {exc}") from None
+            if clm.motion.dof > clm.n_actuated:
+                raise ModelError(
+                    f"{self.label}: motion {clm.motion.name} has {clm.motion.dof} DoF but only "
+                    f"{clm.n_actuated} joints are actuated"
+                )
+        if not task.points:
+            raise ModelError(f"{self.label}: declares no platform points for V_p")
+        clm._put(
+            point_names=tuple(p.name for p in task.points),
+            point_frames=tuple(
+                frame_id_of(self.label, clm.model, p.frame, f"point {p.name!r}")
+                for p in task.points
+            ),
+            point_offsets=np.array([p.xyz for p in task.points], dtype=float) * scale,
+        )
+        if clm.motion is not None:
+            limbs, note = decompose(clm)
+            clm._put(limbs=limbs, limb_note=note)
+        else:
+            clm._put(limbs=None, limb_note="motion: joints (queried by joint values)")
+
+    # --- step 4: the home ------------------------------------------------------------------
+
+    def _home(self, q, scale):
+        clm, task = self.clm, self.task
+        clm._put(home_pose=None)
+        if task.home_pose is not None and clm.platform is not None:
+            pose = np.array(task.home_pose, dtype=float)
+            pose[:3] *= scale
+            clm._put(home_pose=pose)
+            _place_platform(clm, q, pose)
+        result = assemble(_Problem(clm), q, clm.closure_tolerance)
+        if result.status != "closed":
+            self._accept_inconsistent(result)
+        clm._put(q_home=result.q)
+        if result.status != "closed":
+            _move_anchors(clm, result.q)
+        _rounded_overconstraint(clm, self.warnings)
+        if clm.home_pose is None and clm.platform is not None:
+            data, _ = clm.new_data()
+            pin.framesForwardKinematics(clm.model, data, clm.q_home)
+            clm._put(home_pose=closure.pose_coordinates(clm, data))
+
+    def _accept_inconsistent(self, result):
+        clm = self.clm
+        per_loop = closure.loop_residuals(clm, result.r)
+        worst = int(np.argmax(per_loop))
+        loop, value = clm.loops[worst].name, per_loop[worst]
+        number = f"residual {value:.3g} {clm.length_unit} ({result.size:.3g} model sizes)"
+        if accepts_inconsistent(result, clm.closure_tolerance):
+            self.warnings.append(
+                f"the loops are inconsistent by construction (over-constrained, numbers that "
+                f"do not agree): they close in the least-squares sense, loop {loop} keeps "
+                f"{number}; its anchors are moved onto each other at the home"
+            )
+            clm._put(
+                assembly_residual=result.size,
+                closure_tolerance=max(clm.closure_tolerance, 10 * result.size),
+            )
+            return
+        if result.status == "inconsistent":
+            raise ModelError(
+                f"{self.label}: the loops are inconsistent: loop {loop} keeps {number} at the "
+                f"least-squares optimum (rank {result.rank} of {result.rows} loop rows), above "
+                f"closure_tolerance {clm.closure_tolerance:g} and {INCONSISTENT_LIMIT:g} model "
+                "sizes; check the loop frames, or set home_q near an assembly"
+            )
+        raise ModelError(
+            f"{self.label}: the solver did not find an assembly: loop {loop} keeps {number} "
+            f"from the start configuration and {RESTARTS} restarts; set home_q near an "
+            "assembly"
+        )
+
+
+class _Problem:
+    """The assembly problem of a model being built: its loop residuals, unit-free."""
+
+    def __init__(self, clm):
+        self.clm = clm
+        self.data, self.cdatas = clm.new_data()
+        self.weights = clm.constraint_weights
+        self.step_weights = clm.step_weights
+
+    def evaluate(self, q):
+        return closure.constraint_residual(self.clm, self.data, self.cdatas, q)
+
+    def integrate(self, q, dq):
+        return pin.integrate(self.clm.model, q, dq)
+
+
+def accepts_inconsistent(result, tolerance):
+    """The rule for loops that are inconsistent by construction: accepted where the
+    least-squares residual is within ``tolerance``, or within :data:`INCONSISTENT_LIMIT`
+    model sizes at a stationary point where the loop Jacobian is rank-deficient (the residual
+    lies in over-constrained directions only: no joint motion can reduce it)."""
+    if result.size <= tolerance:
+        return True
+    return result.status == "inconsistent" and result.size <= INCONSISTENT_LIMIT
+
+
+def _move_anchors(clm, q):
+    """Re-place each loop's second anchor where the first is at ``q`` (a residual that lies
+    in over-constrained directions, left by rounding), so the model closes exactly there."""
+    data = clm.model.createData()
+    pin.forwardKinematics(clm.model, data, q)
+    moved = []
+    for cm in clm.constraint_models:
+        world1 = data.oMi[cm.joint1_id] * cm.joint1_placement
+        local = data.oMi[cm.joint2_id].inverse() * world1
+        p2 = cm.joint2_placement
+        placement2 = local if cm.residualSize() == 6 else pin.SE3(p2.rotation, local.translation)
+        new = type(cm)(clm.model, cm.joint1_id, cm.joint1_placement, cm.joint2_id, placement2)
+        new.name = cm.name
+        moved.append(new)
+    clm._put(constraint_models=moved)
+
+
+ROUNDING_BAND = 1e-4
+"""Singular values of the unit-free loop Jacobian below this (relative), separated by a gap
+of at least :data:`ROUNDING_GAP` from the next, are rounded-away zeros of over-constrained
+loops (exact parallel axes written with 5 digits), not freedoms the loops remove."""
+ROUNDING_GAP = 1e2
+
+
+def _rounded_overconstraint(clm, warnings):
+    """Raise the model's rank threshold into the gap above rounded-away zero singular values
+    (see :data:`ROUNDING_BAND`), with a warning; nothing where there is none."""
+    sv = np.linalg.svd(closure.unit_free_jacobian(clm, clm.q_home), compute_uv=False)
+    if not sv.size or sv[0] <= 0:
+        return
+    rel = sv / sv[0]
+    small = np.flatnonzero((rel <= ROUNDING_BAND) & (rel > closure.RANK_RCOND))
+    if not small.size:
+        return
+    k = small[0]
+    if k == 0 or rel[k - 1] < ROUNDING_GAP * rel[k]:
+        return
+    threshold = float(np.sqrt(rel[k - 1] * rel[k]))
+    warnings.append(
+        f"over-constrained loops written to limited precision: {len(small)} singular values "
+        f"of the loop Jacobian ({rel[k]:.2g} relative and below) are taken as zero; poses "
+        f"close to {max(clm.closure_tolerance, rel[k]):.2g} model sizes"
+    )
+    clm._put(
+        rank_rcond=threshold,
+        closure_tolerance=max(clm.closure_tolerance, min(INCONSISTENT_LIMIT, float(rel[k]))),
+    )
+
+
+def _zero_columns(clm):
+    """Actuated joints whose column of ``J`` (platform twist per actuator rate) is zero at the
+    home: they drive something that does not move the platform (a gripper)."""
+    if clm.platform_frame is None or clm.n_actuated < 2:
+        return ()
+    try:
+        ja = screw_free_at(clm, clm.q_home[None]).Ja[0]
+    except (ClosureError, np.linalg.LinAlgError):
+        return ()
+    d = np.r_[np.full(3, 1 / clm.size), np.ones(3)]
+    cols = np.where(np.array(clm.actuated_lengths), clm.size, 1.0)
+    norms = np.linalg.norm(d[:, None] * ja * cols[None, :], axis=0)
+    if not np.all(np.isfinite(norms)) or norms.max(initial=0.0) <= 0:
+        return ()
+    return tuple(a for a, n in zip(clm.actuated, norms) if n <= ZERO_COLUMN * norms.max())
+
+
+def _check_tolerance(label, tolerance):
+    if not (
+        isinstance(tolerance, (int, float)) and np.isfinite(tolerance) and 0 < tolerance <= 1e-3
+    ):
+        raise ModelError(
+            f"{label}: closure_tolerance {tolerance!r}: give a number in (0, 1e-3] (model sizes)"
+        )
+
+
+def _reduced_configuration(full, reduced, q_full):
+    q = pin.neutral(reduced)
+    for j in range(1, reduced.njoints):
+        src = full.joints[full.getJointId(reduced.names[j])]
+        dst = reduced.joints[j]
+        q[dst.idx_q : dst.idx_q + dst.nq] = q_full[src.idx_q : src.idx_q + src.nq]
+    return q
+
+
+def _kept_ancestor(full, reduced, joint_id):
+    """The reduced model's joint that carries what joint ``joint_id`` of the full model did."""
+    while joint_id > 0 and not reduced.existJointName(full.names[joint_id]):
+        joint_id = full.parents[joint_id]
+    return reduced.getJointId(full.names[joint_id]) if joint_id > 0 else 0
+
+
+def _reattached(label, full, reduced, cms, q_full, q_red, warnings):
+    """The loops of ``full`` on the joints of ``reduced`` (same world placements at the
+    reference); a loop whose two sides end on one body is now rigid: dropped if closed there."""
+    data, rdata = full.createData(), reduced.createData()
+    pin.forwardKinematics(full, data, q_full)
+    pin.forwardKinematics(reduced, rdata, q_red)
+    out = []
+    for k, cm in enumerate(cms):
+        name = cm.name or f"loop_{k + 1}"
+        sides = []
+        for joint, placement in (
+            (cm.joint1_id, cm.joint1_placement),
+            (cm.joint2_id, cm.joint2_placement),
+        ):
+            world = data.oMi[joint] * placement
+            new = _kept_ancestor(full, reduced, joint)
+            sides.append((new, rdata.oMi[new].inverse() * world))
+        if sides[0][0] == sides[1][0]:
+            gap = np.linalg.norm((sides[0][1].inverse() * sides[1][1]).translation)
+            warnings.append(
+                f"loop {name} is rigid with the locked joints held (gap {gap:.3g} m): dropped"
+            )
+            continue
+        new_cm = type(cm)(reduced, sides[0][0], sides[0][1], sides[1][0], sides[1][1])
+        new_cm.name = name
+        out.append(new_cm)
+    return out
+
+
+def _scaled(model, cms, q, s):
+    """Copies of the model, its loops and ``q`` with every length times ``s``."""
+    model = pin.Model(model)
+    q = np.array(q, dtype=float)
+    if s != 1.0:
+        _scale_model(model, s)
+        q[length_q_mask(model)] *= s
+    out = []
+    for k, cm in enumerate(cms):
+        p1, p2 = cm.joint1_placement, cm.joint2_placement
+        new = type(cm)(
+            model,
+            cm.joint1_id,
+            pin.SE3(p1.rotation, p1.translation * s),
+            cm.joint2_id,
+            pin.SE3(p2.rotation, p2.translation * s),
+        )
+        new.name = cm.name or f"loop_{k + 1}"
+        out.append(new)
+    return model, out, q
+
+
+def _scale_model(model, s):
+    for i in range(model.njoints):
+        m = model.jointPlacements[i]
+        model.jointPlacements[i] = pin.SE3(m.rotation, m.translation * s)
+        inertia = model.inertias[i]
+        model.inertias[i] = pin.Inertia(inertia.mass, inertia.lever * s, inertia.inertia * s**2)
+    for i in range(model.nframes):
+        frame = model.frames[i]
+        frame.placement = pin.SE3(frame.placement.rotation, frame.placement.translation * s)
+        model.frames[i] = frame
+    mask = length_q_mask(model)
+    lower, upper = model.lowerPositionLimit.copy(), model.upperPositionLimit.copy()
+    lower[mask] *= s
+    upper[mask] *= s
+    model.lowerPositionLimit, model.upperPositionLimit = lower, upper
+
+
+def _loop(label, model, cm, k):
+    name = cm.name or f"loop_{k + 1}"
+    if cm.joint1_id == cm.joint2_id:
+        raise ModelError(
+            f"{label}: loop {name!r} joins two frames on the same body; it closes nothing"
+        )
+    kind = "spherical" if cm.residualSize() == 3 else "rigid"
+    bodies = tuple(_body_of(model, j) for j in (cm.joint1_id, cm.joint2_id))
+    return Loop(name, kind, bodies, (cm.joint1_id, cm.joint2_id))
+
+
+def _body_of(model, joint_id):
+    """The name of the body a joint carries (its first BODY frame), for messages."""
+    if joint_id == 0:
+        return "world"
+    for frame in model.frames:
+        if frame.parentJoint == joint_id and frame.type == pin.FrameType.BODY:
+            return frame.name
+    return model.names[joint_id]
+
+
+def _actuated(label, model, names):
+    if not names:
+        raise ModelError(f"{label}: declares no actuated joint")
+    q_idx, v_idx = [], []
+    for joint_name in names:
+        if not model.existJointName(joint_name):
+            raise ModelError(
+                f"{label}: actuated joint {joint_name!r} does not exist (joints: "
+                f"{', '.join(model.names[1:][:20])})"
+            )
+        joint = model.joints[model.getJointId(joint_name)]
+        if joint.nv != 1:
+            raise ModelError(
+                f"{label}: actuated joint {joint_name!r} has {joint.nv} DoF; only 1-DoF actuators"
+            )
+        q_idx.append(joint.idx_q)
+        v_idx.append(joint.idx_v)
+    if len(set(names)) != len(names):
+        raise ModelError(f"{label}: an actuated joint is listed twice ({', '.join(names)})")
+    return np.array(q_idx, dtype=int), np.array(v_idx, dtype=int)
+
+
+def _joint_limits(model, limited):
+    """:class:`JointLimit` of the named 1-DoF joints still in the model (Pinocchio's bounds,
+    already in the model's unit)."""
+    mask = length_q_mask(model)
+    out = []
+    for joint_name in limited:
+        if not model.existJointName(joint_name):
+            continue
+        joint = model.joints[model.getJointId(joint_name)]
+        if joint.nq != 1:
+            continue
+        idx = joint.idx_q
+        lower, upper = model.lowerPositionLimit[idx], model.upperPositionLimit[idx]
+        if np.isfinite(lower) and np.isfinite(upper) and lower <= upper:
+            out.append(JointLimit(joint_name, idx, float(lower), float(upper), bool(mask[idx])))
+    return out
+
+
+def _place_platform(clm, q, pose):
+    """Set the platform's floating joint (if it has one) from a pose; other trees are left as is."""
+    joint_id = clm.model.frames[clm.platform_frame].parentJoint
+    joint = clm.model.joints[joint_id]
+    if joint.shortname() != "JointModelFreeFlyer":
+        return
+    target = pin.SE3(euler_xyz_to_matrix(*pose[3:]), pose[:3])
+    # oMf = jointPlacement * M(q) * framePlacement, solved for the joint's own motion M(q).
+    motion = (
+        clm.model.jointPlacements[joint_id].inverse()
+        * target
+        * clm.model.frames[clm.platform_frame].placement.inverse()
+    )
+    q[joint.idx_q : joint.idx_q + 7] = pin.SE3ToXYZQUAT(motion)
+
+
+def mobility(clm, q):
+    """``nv - rank(J_c)`` of the unit-free loop-constraint Jacobian at ``q`` (the same in every
+    length unit)."""
+    return clm.model.nv - closure.rank(closure.unit_free_jacobian(clm, q), clm.rank_rcond)
+
+
+def check_task_mobility(path, clm):
+    """The declared motion against the loops at home, by the ranks the evaluation uses: the
+    platform's freedoms (rank of the permitted twists ``J_p N``), the motion's independent
+    components able to parametrize them, the actuators controlling them, and (screw layer)
+    the span of the limbs' constraint wrenches. Each failure is one ModelError with numbers."""
+    fr, motion = clm.loop_freedoms, clm.motion
+    where = f"{path}: at the home configuration"
+    if fr.platform != motion.dof:
+        raise ModelError(
+            f"{path}: mobility at the home configuration is {clm.mobility} (the platform "
+            f"{clm.platform!r} has {fr.platform} DoF, {fr.idle} idle) but the declared motion "
+            f"{motion.name} has {motion.dof}{_suggest(fr)}"
+        )
+    independent = fr.twists[list(motion.independent)]
+    if closure.rank(independent, clm.rank_rcond) < motion.dof:
+        raise ModelError(
+            f"{where} the platform's permitted twists have no independent "
+            f"{motion.name} components (rank {closure.rank(independent)} of {motion.dof}): "
+            f"the limbs do not allow this motion{_suggest(fr)}"
+        )
+    check_joint_control(clm)
+    if clm.limbs is not None:
+        screw_reference(clm)  # the limbs' constraint wrench span: ModelError if its rank differs
+
+
+def check_joint_control(clm):
+    """The actuators control every freedom that moves the platform or an actuator (at home or
+    close to it); else a ModelError with the counts."""
+    fr = clm.loop_freedoms
+    if fr.moving != fr.actuated and not _controlled_nearby(clm):
+        raise ModelError(
+            f"{clm.source}: the actuated joints ({', '.join(clm.actuated)}) do not control the "
+            f"motion: with them locked {fr.moving - fr.actuated} DoF still move, at the home "
+            f"configuration and near it (rank of the actuator rates {fr.actuated}, platform "
+            f"{fr.platform}); lock the joints that must not move (locked:)"
+        )
+
+
+def _controlled_nearby(clm):
+    """True if the actuators control the motion at a closed configuration near home (a home at
+    a type II singularity, like the 2PUS-2PRS's, must not fail the check)."""
+    for q in perturbed_configurations(clm):
+        moving, actuated = control_ranks(clm, q)
+        if moving == actuated:
+            return True
+    return False
+
+
+def _suggest(fr):
+    """``" (the twists suggest TxTyRz)"``: the motion type of the best-pivoted components."""
+    if not fr.platform:
+        return ""
+    pivots = scipy.linalg.qr(fr.twists.T, pivoting=True)[2][: fr.platform]
+    name = "".join(("T" if k < 3 else "R") + "xyz"[k % 3] for k in sorted(pivots))
+    return f" (the permitted twists suggest {name})"
+
+
+# --- the public entry point --------------------------------------------------------------------
+
+
+def _points(label, platform, points):
+    """``points`` (name -> xyz in the platform frame, or name -> (frame, xyz)) as PointSpecs."""
+    out = []
+    for point_name, value in dict(points or {}).items():
+        frame = platform
+        if isinstance(value, (tuple, list)) and len(value) == 2 and isinstance(value[0], str):
+            frame, value = value
+        try:
+            xyz = tuple(float(v) for v in value)
+        except (TypeError, ValueError):
+            xyz = ()
+        if len(xyz) != 3 or not np.all(np.isfinite(xyz)) or np.max(np.abs(xyz)) > MAX_SI:
+            raise InputError(
+                f"points[{point_name!r}]: {value!r} is not three finite SI coordinates"
+            )
+        out.append(PointSpec(str(point_name), str(frame), xyz))
+    return tuple(out)
+
+
+def _home(label, model, home):
+    """``home`` -> (home pose or None, start configuration or None)."""
+    if home is None:
+        return None, None
+    if isinstance(home, Mapping):
+        unknown = set(home) - set(POSE_COORDS)
+        if unknown:
+            raise InputError(
+                f"home: unknown coordinates {sorted(unknown)}; use "
+                f"{', '.join(POSE_COORDS)}, or give a configuration of nq values"
+            )
+        return tuple(float(home.get(c, 0.0)) for c in POSE_COORDS), None
+    values = np.asarray(home, dtype=float).ravel()
+    if not np.all(np.isfinite(values)):
+        raise InputError(f"home: {values.tolist()} is not finite")
+    if values.size == 6:
+        return tuple(values), None
+    if values.size == model.nq:
+        return None, values
+    raise InputError(
+        f"home: {values.size} values; give a pose x..rz (6) or a configuration of nq = {model.nq}"
+    )
+
+
+def from_pinocchio(
+    model: pin.Model,
+    constraint_models: Sequence,
+    *,
+    actuated: Sequence[str],
+    platform: Optional[str],
+    points: Optional[Mapping[str, Union[Sequence[float], tuple]]],
+    motion: Optional[str] = None,
+    selection: Optional[str] = None,
+    home: Optional[Union[Mapping[str, float], Sequence[float]]] = None,
+    locked: Optional[Sequence[str]] = None,
+    length_unit: str = "m",
+    name: Optional[str] = None,
+    fixed_base: bool = False,
+    home_q: Optional[Mapping[str, float]] = None,
+    closure_tolerance: float = DEFAULT_CLOSURE_TOLERANCE,
+) -> ClosedLoopModel:
+    """The engine of a Pinocchio model with loop constraints (the entry point of every reader).
+
+    Parameters
+    ----------
+    model : pin.Model
+        The kinematic tree, SI (m). It is not modified: the engine works on a copy.
+    constraint_models : sequence of pin.PointAnchorConstraintModel / FrameAnchorConstraintModel
+        Pinocchio 4.1 loop constraints, as ``pin.buildModelAndConstraintsFromMJCF`` returns
+        them (SI placements). Their ``name`` names the loop in messages.
+    actuated : sequence of str
+        Actuated joint names (1-DoF joints).
+    platform : str or None
+        Link or frame of the platform; None builds a model that is only inspected.
+    points : mapping
+        Point name -> xyz in the platform frame, SI (or -> ``(frame, xyz)``).
+    motion : str, optional
+        Motion type, e.g. ``"TyTzRxRy"``; ``"joints"`` or None: query by joint values only.
+    selection : str, optional
+        Default extended selection, e.g. ``"y@(1,3); z@1; z@2; z@3"``.
+    home : mapping or sequence, optional
+        Home pose (``{"z": 0.15}`` or 6 values ``x..rz``, SI) or a configuration of ``nq``
+        values (the start of the assembly).
+    locked : sequence of str, optional
+        Joints held at their home values.
+    length_unit : {"m", "mm"}
+        Unit of every length of the engine (inputs and outputs).
+    name : str, optional
+        Model name for messages (default ``model.name``).
+    fixed_base : bool
+        Remove the root's free joint.
+    home_q : mapping, optional
+        Joint name -> value: the assembly's starting guess (and locked joints' values).
+    closure_tolerance : float
+        Loop closure tolerance in model sizes (default 1e-10).
+
+    Returns
+    -------
+    ClosedLoopModel
+
+    Raises
+    ------
+    ModelError
+        For anything unusable, in one line naming the joint, frame or loop and the number.
+    """
+    if not isinstance(model, pin.Model):
+        raise InputError(f"model: a pin.Model is needed, got {type(model).__name__}")
+    label = name or model.name or "model"
+    pose, q_start = _home(label, model, home)
+    task = Task(
+        actuated=tuple(actuated or ()),
+        platform=platform,
+        points=_points(label, platform, points),
+        motion=motion,
+        selection=selection,
+        home_pose=pose,
+        home_q=dict(home_q or {}),
+        locked=tuple(locked or ()),
+        fixed_base=bool(fixed_base),
+        closure_tolerance=closure_tolerance,
+    )
+    return build_engine(model, constraint_models, task, Origin(q_start=q_start), length_unit, name)
+
+
+def build_engine(model, constraint_models, task, origin, length_unit="m", name=None):
+    """The readers' way in: :class:`ClosedLoopModel` of a model, loops, :class:`Task` and
+    :class:`Origin` (what :func:`from_pinocchio` builds from its arguments)."""
+    return ClosedLoopModel(
+        model, constraint_models, task, length_unit=length_unit, name=name, origin=origin
+    )
+
+
+__all__ = [
+    "ClosedLoopModel",
+    "DEFAULT_CLOSURE_TOLERANCE",
+    "INCONSISTENT_LIMIT",
+    "Loop",
+    "Origin",
+    "Task",
+    "accepts_inconsistent",
+    "build_engine",
+    "check_task_mobility",
+    "frame_id_of",
+    "from_pinocchio",
+    "length_q_mask",
+    "mobility",
+]

@@ -1,0 +1,216 @@
+"""Model stage, task keys: what a foreign file lacks, in a task file (sidecar or ``--task``).
+
+The task file is a sidecar ``<stem>.pm.yaml`` beside the model, or a file given with
+``--task FILE`` / ``load(task=...)``.
+
+The same keys work in the sidecar, in an MJCF ``<custom>`` (``pm:KEY``) and in the URDF
+``pm:`` extension (README, "Task keys"):
+
+================== =========================================================================
+``platform``       link or frame of the platform
+``motion``         motion type (``TyTzRxRy``), or ``joints`` (queried by joint values)
+``points``         list of ``{name, link, xyz}`` (m, in that link's frame)
+``selection``      default extended selection
+``home``           home pose: some of ``x, y, z, rx, ry, rz`` (m, rad)
+``actuated``       actuated joints: overrides ``<actuator>`` / ``name_mot`` / ``pm:actuated``
+``locked``         joints held at their home values (springs, a gripper, a base joint)
+``fixed_base``     ``true``: remove the root's free joint
+``home_q``         joint name -> value (rad, m; a list for a multi-DoF joint): the assembly's
+                   starting guess, and the value a locked joint is held at
+``closure_tolerance`` loop closure tolerance in model sizes (default 1e-10)
+================== =========================================================================
+"""
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from ..conventions import POSE_COORDS
+from ..errors import ModelError
+from ..validate import MAX_SI
+from .format import PointSpec, _yaml_mapping
+
+TASK_KEYS = (
+    "platform",
+    "motion",
+    "points",
+    "selection",
+    "home",
+    "actuated",
+    "locked",
+    "fixed_base",
+    "home_q",
+    "closure_tolerance",
+)
+
+
+def read_task_file(path):
+    """The task keys of the YAML file at ``path`` (validated); a ModelError names the file
+    and the key."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelError(f"{path}: no such task file")
+    data = _yaml_mapping(path, ", ".join(TASK_KEYS))
+    unknown = sorted(set(data) - set(TASK_KEYS))
+    if unknown:
+        raise ModelError(
+            f"{path}: unknown task keys {unknown}; the keys are {', '.join(TASK_KEYS)}"
+        )
+    return task_keys(path, data)
+
+
+def task_keys(where, data):
+    """``data`` (key -> raw value) checked and converted: names to tuples of str, ``points``
+    to PointSpecs, ``home`` to a pose dict, ``home_q`` to name -> tuple of floats."""
+    out = {}
+    for key, value in data.items():
+        if value is None:
+            continue
+        out[key] = _CONVERT[key](where, key, value)
+    return out
+
+
+def _text(where, key, value):
+    if not isinstance(value, (str, int, float)):
+        raise ModelError(f"{where}: {key!r} must be a name, got {value!r}")
+    return str(value)
+
+
+def _names(where, key, value):
+    if isinstance(value, str):
+        value = value.replace(",", " ").split()
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise ModelError(f"{where}: {key!r} must be a list of joint names, got {value!r}")
+    return tuple(value)
+
+
+def _flag(where, key, value):
+    if isinstance(value, str) and value.strip().lower() in ("true", "false", "1", "0"):
+        return value.strip().lower() in ("true", "1")
+    if isinstance(value, bool):
+        return value
+    raise ModelError(f"{where}: {key!r} must be true or false, got {value!r}")
+
+
+def _number(where, key, value):
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = np.nan
+    if not (np.isfinite(number) and 0 < number <= 1e-3):
+        raise ModelError(f"{where}: {key!r} = {value!r}: give a number in (0, 1e-3] (model sizes)")
+    return number
+
+
+def _values(where, what, value):
+    values = np.atleast_1d(np.asarray(value if value is not None else [], dtype=object))
+    try:
+        numbers = tuple(float(v) for v in values)
+    except (TypeError, ValueError):
+        numbers = ()
+    if not numbers or not np.all(np.isfinite(numbers)) or np.max(np.abs(numbers)) > MAX_SI:
+        raise ModelError(f"{where}: {what} = {value!r} is not finite SI numbers")
+    return numbers
+
+
+def _home_q(where, key, value):
+    if not isinstance(value, dict):
+        raise ModelError(f"{where}: {key!r} must map joint names to values (rad, m)")
+    return {str(k): _values(where, f"home_q[{k!r}]", v) for k, v in value.items()}
+
+
+def _home(where, key, value):
+    if not isinstance(value, dict) or set(value) - set(POSE_COORDS):
+        raise ModelError(f"{where}: 'home' must map some of {', '.join(POSE_COORDS)} to numbers")
+    return {c: _values(where, f"home[{c!r}]", value.get(c, 0.0))[0] for c in POSE_COORDS}
+
+
+def _points(where, key, value):
+    if not isinstance(value, list) or not value:
+        raise ModelError(f"{where}: 'points' must be a list of {{name, link, xyz}}")
+    out = []
+    for k, point in enumerate(value):
+        try:
+            xyz = tuple(float(v) for v in point["xyz"])
+            if len(xyz) != 3 or not np.all(np.isfinite(xyz)) or np.max(np.abs(xyz)) > MAX_SI:
+                raise ValueError
+            out.append(PointSpec(str(point["name"]), str(point["link"]), xyz))
+        except (KeyError, TypeError, ValueError):
+            raise ModelError(
+                f"{where}: points[{k}] = {point!r}: need name, link and xyz (three finite "
+                "numbers, m)"
+            ) from None
+    return tuple(out)
+
+
+_CONVERT = {
+    "platform": _text,
+    "motion": _text,
+    "selection": _text,
+    "points": _points,
+    "home": _home,
+    "actuated": _names,
+    "locked": _names,
+    "fixed_base": _flag,
+    "home_q": _home_q,
+    "closure_tolerance": _number,
+}
+
+
+def apply_task_keys(spec, keys, where, model_path):
+    """``spec`` (:class:`~pm_dhj.model.format.ClosedLoopSpec`) completed by task ``keys``
+    from ``where``: a platform is declared once (the file or the task), ``actuated``
+    overrides, ``locked`` adds, ``home_q`` updates the file's home joint values."""
+    if "platform" in keys and spec.platform is not None:
+        raise ModelError(f"{where}: {model_path} already declares its platform; remove one of them")
+    if "platform" in keys and "points" not in keys:
+        raise ModelError(f"{where}: the task needs 'points'")
+    if "platform" not in keys and any(k in keys for k in ("points", "motion", "selection", "home")):
+        if spec.platform is None:
+            raise ModelError(f"{where}: the task needs 'platform'")
+    changes = {}
+    for key in ("platform", "motion", "selection", "points"):
+        if key in keys:
+            changes[key] = keys[key]
+    if "home" in keys:
+        changes["home_pose"] = keys["home"]
+    if "actuated" in keys:
+        changes["actuated"] = keys["actuated"]
+    if "locked" in keys:
+        changes["locked"] = tuple(dict.fromkeys((*spec.locked, *keys["locked"])))
+    if "fixed_base" in keys:
+        changes["fixed_base"] = keys["fixed_base"]
+    if "closure_tolerance" in keys:
+        changes["closure_tolerance"] = keys["closure_tolerance"]
+    if "home_q" in keys:
+        merged = dict(spec.home_joints)
+        merged.update({k: (v[0] if len(v) == 1 else v) for k, v in keys["home_q"].items()})
+        changes["home_joints"] = merged
+    return replace(spec, **changes)
+
+
+def task_sidecar_path(path):
+    """``<stem>.pm.yaml`` beside the model: a task for a file that declares none."""
+    return Path(path).with_suffix(".pm.yaml")
+
+
+def with_task_sidecar(path, spec, task_file=None):
+    """``spec`` with the task of ``task_file`` (``--task FILE``), else of the sidecar
+    :func:`task_sidecar_path` if there is one (:mod:`pm_dhj.model.task_file` reads the keys).
+    It completes a model that declares no platform (a real file nobody here wrote, such as a
+    Gepetto robot) and overrides its actuation; it never redeclares a platform."""
+    sidecar = Path(task_file) if task_file is not None else task_sidecar_path(path)
+    if task_file is None and not sidecar.exists():
+        return spec
+    return apply_task_keys(spec, read_task_file(sidecar), sidecar, path)
+
+
+__all__ = [
+    "TASK_KEYS",
+    "apply_task_keys",
+    "read_task_file",
+    "task_keys",
+    "task_sidecar_path",
+    "with_task_sidecar",
+]
