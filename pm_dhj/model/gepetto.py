@@ -1,8 +1,9 @@
 """Model stage, Gepetto's joint changes: spherical, universal and fixed joints of a YAML.
 
-The ``joint_name`` / ``joint_type`` keys of a Gepetto ``robot.yaml`` turn URDF joints into spherical joints (``SPHERICAL``), universal joints
-(``UJOINT_XY``: a revolute joint about x, then one about y, named ``NAME_X`` and ``NAME_Y``,
-as Gepetto's loader names them) or fixed ones (``FIXED``: locked at the start configuration).
+The ``joint_name`` / ``joint_type`` keys of a Gepetto ``robot.yaml`` turn URDF joints into
+spherical joints (``SPHERICAL``), universal joints (``UJOINT_XY``: a revolute joint about x,
+then one about y, named ``NAME_X`` and ``NAME_Y``, as Gepetto's loader names them) or fixed
+ones (``FIXED``: locked at the start configuration).
 
 :func:`apply_joint_changes` rebuilds the Pinocchio model with the new joint types (same
 placements, bodies and frames) and returns the joints to lock; the loops are declared on

@@ -37,11 +37,11 @@ from .closed_loop import (
     mobility,
 )
 from .format import LOOP_TYPES, ClosedLoopSpec, read_spec, read_urdf_tree
-from .task_file import with_task_sidecar
 from .gepetto import apply_joint_changes
 from .mjcf import build_mjcf, home_configuration, is_mjcf, read_mjcf_spec
 from .native import captured_native_stderr
 from .sdf import is_sdf, read_sdf
+from .task_file import with_task_sidecar
 from .tree import read_standard_part
 from .xacro_eval import restricted_xacro
 

@@ -36,8 +36,8 @@ from .format import (
     read_spec,
     read_urdf_tree,
 )
-from .task_file import apply_task_keys, task_keys, with_task_sidecar
 from .native import captured_native_stderr
+from .task_file import apply_task_keys, task_keys, with_task_sidecar
 from .tree import read_standard_part
 
 PM = "pm:"
