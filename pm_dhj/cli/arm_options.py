@@ -12,8 +12,9 @@ def add_arm_options(parser, q_required_text="the SRDF reference configuration"):
     parser.add_argument(
         "--q",
         default=None,
-        help="serial arm (erd:NAME): joint values, comma-separated (bare numbers rad and m; "
-        f"units allowed, e.g. 10deg); default {q_required_text}",
+        help="joint values, comma-separated (bare numbers rad and m; units allowed, e.g. "
+        "10deg): a serial arm's joints (erd:NAME; default "
+        f"{q_required_text}), or a closed-loop model's actuated joints instead of --pose",
     )
     parser.add_argument(
         "--frame",
@@ -82,9 +83,10 @@ def reject_pm_options(args, *names):
             )
 
 
-def reject_arm_options(args):
-    """``--q/--frame/--point`` given with a PM model is an InputError."""
-    for name in ("q", "frame", "point"):
+def reject_arm_options(args, allow_q=False):
+    """``--q/--frame/--point`` given with a PM model is an InputError (``allow_q``: a
+    command where ``--q`` gives a PM's actuated joint values)."""
+    for name in ("frame", "point") if allow_q else ("q", "frame", "point"):
         if getattr(args, name, None) not in (None, []):
             raise InputError(
                 f"--{name} applies to a serial arm (--model erd:NAME); "

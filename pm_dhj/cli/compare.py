@@ -5,7 +5,7 @@ import numpy as np
 from ..conventions import POSE_COORDS
 from ..dhj.evaluate import require_task
 from ..io.jsonable import print_json
-from ..model.robots import is_robot_name
+from ..model.robots import is_serial_robot
 from ..study.compare import arm_formulations_table, formulations_table, summarize_formulations
 from ..study.sweep import engine_recipe
 from ..units import parse_pose
@@ -16,6 +16,7 @@ from .options import (
     add_json_option,
     add_selection_option,
     grid_from_args,
+    task_of,
     xacro_args_of,
 )
 
@@ -56,16 +57,16 @@ def _arm_table(args):
 
 
 def run(args):
-    if is_robot_name(args.model):
+    if is_serial_robot(args.model):
         (table, selection, status), poses = _arm_table(args)
         args.pose = args.q or "reference"  # one configuration: reported like one pose
         args.engine = "serial"
     else:
         reject_arm_options(args)
-        recipe = engine_recipe(args.model, args.engine, xacro_args_of(args))
+        recipe = engine_recipe(args.model, args.engine, xacro_args_of(args), task_of(args))
         poses = poses_from_args(args, np.asarray(require_task(recipe("m")).home_pose, float))
         table, selection, status = formulations_table(recipe, poses, args.selection)
-    rows = summarize_formulations(table, status, arm=is_robot_name(args.model))
+    rows = summarize_formulations(table, status, arm=is_serial_robot(args.model))
     name = str(args.model or "2pus-2prs")
     if args.json:
         print_json(

@@ -3,8 +3,8 @@
 from ..io.jsonable import print_json
 from ..model.describe import describe
 from ..model.registry import load
-from ..model.robots import is_robot_name, load_robot
-from .options import add_json_option, add_unit_option, add_xacro_option, xacro_args_of
+from ..model.robots import is_serial_robot, load_robot
+from .options import add_json_option, add_unit_option, add_xacro_option, task_of, xacro_args_of
 
 
 def add_parser(sub):
@@ -21,9 +21,9 @@ def add_parser(sub):
 
 
 def run(args):
-    if is_robot_name(args.path):
+    if is_serial_robot(args.path):
         return _run_arm(args)
-    info = describe(load(args.path, args.unit, xacro_args_of(args)))
+    info = describe(load(args.path, args.unit, xacro_args_of(args), task_of(args)))
     if args.json:
         print_json(info)
         return

@@ -8,8 +8,8 @@ from ..dhj.evaluate import query
 from ..errors import InputError
 from ..io.jsonable import print_json
 from ..model.registry import make_engine
-from ..model.robots import is_robot_name
-from ..units import parse_pose, pose_vector
+from ..model.robots import is_serial_robot
+from ..units import length_scale, parse_pose, parse_quantity, pose_vector
 from .arm_options import (
     add_arm_options,
     arm_of,
@@ -25,6 +25,7 @@ from .options import (
     add_unit_option,
     geometry_of,
     limits_of,
+    task_of,
     xacro_args_of,
 )
 
@@ -56,34 +57,102 @@ def add_pose_option(parser):
 
 
 def engine_and_pose(args):
-    """The engine of ``--engine/--model/--unit`` and ``--pose`` as a dict in that unit."""
-    reject_arm_options(args)
-    if args.pose is None:
-        raise InputError("--pose is required for a parallel manipulator (e.g. --pose z=150mm)")
+    """The engine of ``--engine/--model/--unit`` and ``--pose`` as a dict in that unit (None
+    where ``--q`` gives the actuated joint values instead)."""
+    reject_arm_options(args, allow_q=True)
+    if args.pose is None and getattr(args, "q", None) is None:
+        raise InputError(
+            "--pose or --q is required for a parallel manipulator (e.g. --pose z=150mm, or "
+            "--q with one value per actuated joint)"
+        )
+    if args.pose is not None and getattr(args, "q", None) is not None:
+        raise InputError("give --pose or --q, not both")
     engine = make_engine(
-        args.engine, args.unit, args.model, xacro_args_of(args), **geometry_of(args)
+        args.engine,
+        args.unit,
+        args.model,
+        xacro_args_of(args),
+        task_of(args),
+        **geometry_of(args),
     )
+    if args.pose is None:
+        return engine, None
     given = parse_pose(args.pose)
     vector = pose_vector(given, args.unit)
     return engine, {c: vector[POSE_COORDS.index(c)] for c in given}
 
 
+def parse_actuated(text, engine):
+    """``--q`` of a PM -> actuated joint values (f,) in the engine's unit (rad for revolute
+    actuators, the length unit for prismatic ones; units allowed, e.g. ``10deg,150mm``)."""
+    parts = [p for p in str(text).split(",") if p.strip()]
+    names = list(getattr(engine, "actuated", ()))
+    if len(parts) != engine.n_actuated:
+        raise InputError(
+            f"--q: {len(parts)} values given; {engine.source} has {engine.n_actuated} actuated "
+            f"joints{': ' + ', '.join(names) if names else ''}"
+        )
+    lengths = engine.actuated_lengths
+    names = names or [f"q{k + 1}" for k in range(engine.n_actuated)]
+    scale = length_scale(engine.length_unit)
+    return np.array(
+        [
+            parse_quantity(p, "length", f"--q {n}") * scale
+            if length
+            else parse_quantity(p, "angle", f"--q {n}")
+            for p, n, length in zip(parts, names, lengths)
+        ]
+    )
+
+
 def run(args):
-    if is_robot_name(args.model):
+    if is_serial_robot(args.model):
         return run_arm(args)
     engine, pose = engine_and_pose(args)
+    target = (
+        {"pose": pose} if pose is not None else {"actuated": parse_actuated(args.q, engine)}
+    )
     result = query(
         engine,
-        pose=pose,
+        **target,
         selection=args.selection,
         allow_singular=args.allow_singular,
         limits=limits_of(args),
     )
-    record = result.as_record(engine)
+    joint_space = getattr(engine, "joint_space", False)
+    record = result.as_record(engine.joint_arm() if joint_space else engine)
+    if joint_space:
+        record.update(joints=list(engine.actuated), frame=engine.platform)
     if args.json:
         print_json(record)
     else:
-        print(format_report(record))
+        print(format_joint_report(record) if joint_space else format_report(record))
+
+
+def format_joint_report(r):
+    """Human-readable text of a joint-space model's record (``motion: joints``)."""
+    u = r["unit"]
+    return "\n".join(
+        [
+            f"model: {r['model']} ({r['engine']} engine), motion joints, lengths in {u}",
+            "q: "
+            + ", ".join(f"{n}={v:.6g} {qu}" for n, v, qu in zip(r["joints"], r["q"], r["q_units"])),
+            "platform pose: "
+            + ", ".join(
+                f"{k}={v:.6g}{u if k in LENGTH_COORDS else 'rad'}" for k, v in r["pose"].items()
+            ),
+            f"selection: {r['selection']}",
+            _matrix_text(
+                f"J (twist v, w of {r['frame']}'s origin, world axes, per actuator rate)",
+                r["Ja"],
+                list(TWIST_NAMES),
+            ),
+            _matrix_text("J_dh = S V_p J", r["Jdh"]),
+            f"cond(J_dh) = {r['cond_Jdh']:.6g}   (unit-free); LCI {r['lci_Jdh']:.6g}",
+            "singular values of J_dh: " + ", ".join(f"{v:.6g}" for v in r["singular_values_Jdh"]),
+            f"status: {r['status']}" + (f" ({r['problem']})" if r["problem"] else ""),
+        ]
+    )
 
 
 def run_arm(args):

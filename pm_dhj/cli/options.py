@@ -46,6 +46,15 @@ def add_engine_options(parser, geometry=True):
 
 
 def add_xacro_option(parser):
+    """``--xacro-arg`` and ``--task``: what completes a model file."""
+    parser.add_argument(
+        "--task",
+        default=None,
+        metavar="FILE",
+        help="task file (YAML: platform, motion, points, selection, actuated, locked, "
+        "fixed_base, home_q, closure_tolerance) for a model that lacks them, instead of "
+        "<stem>.pm.yaml beside it",
+    )
     parser.add_argument(
         "--xacro-arg",
         action="append",
@@ -53,6 +62,11 @@ def add_xacro_option(parser):
         metavar="NAME:=VALUE",
         help="set an <xacro:arg> of a .xacro model (repeatable)",
     )
+
+
+def task_of(args):
+    """``--task FILE`` (None where not given or not an option of the command)."""
+    return getattr(args, "task", None)
 
 
 def xacro_args_of(args):

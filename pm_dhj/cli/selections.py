@@ -4,9 +4,9 @@ from ..conventions import POSE_COORDS
 from ..dhj.enumerate import arm_selections_at, selections_at
 from ..errors import InputError
 from ..io.jsonable import print_json
-from ..model.robots import is_robot_name
+from ..model.robots import is_serial_robot
 from .arm_options import add_arm_options, arm_of, parse_q, reject_pm_options
-from .jacobian import add_pose_option, engine_and_pose
+from .jacobian import add_pose_option, engine_and_pose, parse_actuated
 from .options import add_engine_options, add_json_option, add_unit_option
 
 
@@ -24,12 +24,15 @@ def add_parser(sub):
 def run(args):
     if args.top is not None and args.top < 1:
         raise InputError(f"--top must be at least 1, got {args.top}")
-    if is_robot_name(args.model):
+    if is_serial_robot(args.model):
         reject_pm_options(args, "pose", "xacro_arg", "ra", "rb", "l", "h")
         arm = arm_of(args, args.unit)
         found = arm_selections_at(arm, parse_q(args.q, arm))
     else:
         engine, pose = engine_and_pose(args)
+        if pose is None:
+            solved = engine.pose_from_actuators(parse_actuated(args.q, engine))
+            pose = dict(zip(POSE_COORDS, solved))
         found = selections_at(engine, pose)
     selections, total = found["selections"], len(found["selections"])
     if args.top:

@@ -3,12 +3,12 @@
 from ..errors import InputError
 from ..io.atomic import check_output_file
 from ..model.registry import load
-from ..model.robots import is_robot_name
+from ..model.robots import is_serial_robot
 from ..units import parse_pose, pose_vector
 from ..viz.scenes import arm_scene, parse_cond_range, pose_scene
 from ..viz.viewer import LocalMeshcatServer, RecordingWindow, serve_until_interrupted, write_html
 from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
-from .options import MODEL_HELP, add_selection_option, add_xacro_option, xacro_args_of
+from .options import MODEL_HELP, add_selection_option, add_xacro_option, task_of, xacro_args_of
 
 
 def add_parser(sub):
@@ -64,7 +64,7 @@ def check_html(path):
 def run(args):
     check_html(args.html)
     scale = parse_cond_range(args.cond_range)
-    if is_robot_name(args.model):
+    if is_serial_robot(args.model):
         reject_pm_options(args, "pose", "xacro_arg")
         arm = arm_of(args)
         q = parse_q(args.q, arm)
@@ -74,7 +74,7 @@ def run(args):
     reject_arm_options(args)
     if args.pose is None:
         raise InputError("--pose is required for a parallel manipulator (e.g. --pose z=150mm)")
-    clm = load(args.model, xacro_args=xacro_args_of(args))
+    clm = load(args.model, xacro_args=xacro_args_of(args), task=task_of(args))
     builder, legend, cond, status = pose_scene(
         clm, pose_vector(parse_pose(args.pose)), args.selection, scale, args.pose
     )

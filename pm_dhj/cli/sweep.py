@@ -7,7 +7,7 @@ from ..io.atomic import check_output_folder
 from ..io.joint_sweep_report import write_joint_outputs
 from ..io.sweep_report import fmt, write_outputs
 from ..model.registry import load
-from ..model.robots import is_robot_name
+from ..model.robots import is_serial_robot
 from ..study.joint_sweep import joint_sweep
 from ..study.sweep import add_selection_study, sweep
 from ..units import parse_range, parse_units
@@ -20,6 +20,7 @@ from .options import (
     add_selection_option,
     add_units_option,
     limits_of,
+    task_of,
     xacro_args_of,
 )
 from .show import check_html, deliver
@@ -193,7 +194,7 @@ def parse_joint_ranges(items, arm):
 
 def run(args):
     _check(args)
-    if is_robot_name(args.model):
+    if is_serial_robot(args.model):
         return run_arm(args)
     reject_arm_options(args)
     if args.joint:
@@ -209,6 +210,7 @@ def run(args):
         not args.no_progress,
         xacro_args=xacro_args_of(args),
         limits=limits_of(args),
+        task=task_of(args),
     )
     summary = write_outputs(result, args.out)
     swept = not result.interrupted
@@ -220,7 +222,7 @@ def run(args):
             summary = write_outputs(result, args.out)
     _print_summary(summary, result, args.out)
     if args.meshcat and not result.interrupted:
-        clm = load(args.model, xacro_args=xacro_args_of(args))
+        clm = load(args.model, xacro_args=xacro_args_of(args), task=task_of(args))
         builder, legend = sweep_scene(result, clm, args.meshcat_frames)
         deliver(builder, legend, args.html, "sweep")
     if result.interrupted:

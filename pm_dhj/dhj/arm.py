@@ -10,36 +10,11 @@ no ``G``): ``J_dh = S V_p J`` (seed eq. jdh with ``J_a = J``) is ``6 x n``; its 
 import numpy as np
 
 from ..units import length_scale
-from .evaluate import Conventional, project, require_valid_selection
+from .evaluate import evaluate_arm, require_valid_selection
 from .forward_jacobian import singular_values
 from .indices import condition_number
 
 CONVENTIONAL_UNITS = ("m", "mm")
-
-
-def evaluate_arm(arm, q, selection=None, allow_singular=False):
-    """Evaluate a :class:`~pm_dhj.kinematics.serial.SerialArm` at joint values ``q`` (N, n).
-
-    ``selection`` defaults to the arm's (three points, Kim & Ryu). Returns an
-    :class:`~pm_dhj.dhj.evaluate.Evaluation` whose ``GT`` is None and whose ``cond_G`` /
-    ``sv_G`` hold the conventional ``cond(J)`` in the arm's unit. Singular poses are marked,
-    never raised.
-    """
-    state = arm.evaluate(q)
-    ja = state.forward_jacobian
-    sv = singular_values(ja)
-    conventional = Conventional(None, sv, condition_number(sv))
-    singular = np.zeros(len(ja), dtype=bool)  # J always exists; its rank is judged on J_dh
-    return project(
-        state,
-        state.points,
-        ja,
-        singular,
-        arm.motion,
-        selection or arm.default_selection,
-        allow_singular,
-        conventional,
-    )
 
 
 def conventional_conds(arm, q_si):

@@ -249,6 +249,8 @@ def query(engine, pose=None, actuated=None, selection=None, allow_singular=False
     """
     if (pose is None) == (actuated is None):
         raise InputError("query: give exactly one of pose= and actuated=")
+    if getattr(engine, "joint_space", False):
+        return _joint_space_query(engine, actuated, selection, allow_singular)
     if actuated is not None:
         pose, given = engine.pose_from_actuators(actuated), ()
     else:
@@ -257,6 +259,48 @@ def query(engine, pose=None, actuated=None, selection=None, allow_singular=False
     ev.require_reachable()
     check_dependent_coordinates(engine, pose, ev.state.pose[0], given)
     require_valid_selection(ev, "pose")
+    return ev.at(0)
+
+
+def evaluate_arm(arm, q, selection=None, allow_singular=False):
+    """Evaluate a serial arm (:class:`~pm_dhj.kinematics.serial.SerialArm`) or a closed-loop
+    model's joint-space view (:class:`~pm_dhj.kinematics.loop_arm.LoopArm`) at joint values
+    ``q`` (N, n).
+
+    ``selection`` defaults to the arm's (three points, Kim & Ryu). Returns an
+    :class:`~pm_dhj.dhj.evaluate.Evaluation` whose ``GT`` is None and whose ``cond_G`` /
+    ``sv_G`` hold the conventional ``cond(J)`` in the arm's unit. Singular poses are marked,
+    never raised.
+    """
+    state = arm.evaluate(q)
+    ja = state.forward_jacobian
+    sv = singular_values(ja)
+    conventional = Conventional(None, sv, condition_number(sv))
+    singular = np.zeros(len(ja), dtype=bool)  # J always exists; its rank is judged on J_dh
+    return project(
+        state,
+        state.points,
+        ja,
+        singular,
+        arm.motion,
+        selection or arm.default_selection,
+        allow_singular,
+        conventional,
+    )
+
+
+def _joint_space_query(engine, actuated, selection, allow_singular):
+    """:func:`query` of a model queried by joint values (``motion: joints``)."""
+    if actuated is None:
+        raise InputError(
+            f"query: {engine.source} declares motion joints: query it by actuated joint "
+            "values (actuated=...), not by a pose"
+        )
+    ev = evaluate_arm(
+        engine.joint_arm(), np.asarray(actuated, dtype=float)[None], selection, allow_singular
+    )
+    ev.require_reachable()
+    require_valid_selection(ev, "configuration")
     return ev.at(0)
 
 

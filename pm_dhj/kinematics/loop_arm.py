@@ -26,6 +26,7 @@ class LoopArm:
     :func:`~pm_dhj.dhj.arm.query_arm` and :func:`~pm_dhj.dhj.arm.evaluate_arm` use."""
 
     kind = "generic"
+    jacobian_source = "loop-constraints"
 
     def __init__(self, clm):
         if clm.platform_frame is None:

@@ -135,25 +135,36 @@ def resolve_model(model):
     return path
 
 
-def load(model=None, length_unit="m", xacro_args=None, **arm):
-    """Load a closed-loop URDF, xacro or MJCF given by path, or a bundled mechanism by name
-    (``"3-prs"``; default the 2PUS-2PRS), as the URDF engine in ``length_unit``; or a serial
-    arm of example-robot-data (``"erd:ur5"``, keywords ``frame`` and ``points``) as a
+def load(model=None, length_unit="m", xacro_args=None, task=None, **arm):
+    """Load a closed-loop URDF, xacro, MJCF or SDF given by path, or a bundled mechanism by
+    name (``"3-prs"``; default the 2PUS-2PRS), as the URDF engine in ``length_unit``; or a
+    robot of example-robot-data: a closed-loop one (``"erd:cassie"``) as the URDF engine, a
+    serial arm (``"erd:ur5"``, keywords ``frame`` and ``points``) as a
     :class:`~pm_dhj.kinematics.serial.SerialArm`.
 
-    ``xacro_args`` (name -> value) set a xacro's ``<xacro:arg>`` s. See
+    ``xacro_args`` (name -> value) set a xacro's ``<xacro:arg>`` s; ``task`` is a task file
+    (its keys complete the model: README "Task keys"), for files in read-only places. See
     :func:`pm_dhj.model.loader.load` and :func:`pm_dhj.model.robots.load_robot`.
     """
     if robots.is_robot_name(model):
         if xacro_args:
             raise InputError(f"{model}: xacro args apply to a .xacro model")
+        closed = robots.closed_loop_path(model)
+        if closed is not None:
+            if arm:
+                raise InputError(f"{sorted(arm)} apply to a serial arm, not to {model}")
+            return loader.load(closed, length_unit=length_unit, task=task)
+        if task is not None:
+            raise InputError(f"task: {model} is a serial arm; a task file is for closed loops")
         return robots.load_robot(model, length_unit=length_unit, **arm)
     if arm:
         raise InputError(f"{sorted(arm)} apply to a serial arm (erd:NAME), not to {model}")
-    return loader.load(resolve_model(model), length_unit=length_unit, xacro_args=xacro_args)
+    return loader.load(
+        resolve_model(model), length_unit=length_unit, xacro_args=xacro_args, task=task
+    )
 
 
-def make_engine(kind="generic", unit="m", model=None, xacro_args=None, **geometry):
+def make_engine(kind="generic", unit="m", model=None, xacro_args=None, task=None, **geometry):
     """The engine ``kind`` (``"generic"``: the URDF; ``"analytic"``: the closed form) of
     ``model`` (a path or a bundled name; default 2pus-2prs) in length unit ``unit``.
 
@@ -161,6 +172,8 @@ def make_engine(kind="generic", unit="m", model=None, xacro_args=None, **geometr
     the closed forms; for a URDF generate a model with that geometry instead.
     """
     if kind == "analytic":
+        if task is not None:
+            raise InputError("task: a task file applies to a model file (--engine generic)")
         if xacro_args:
             raise InputError("--xacro-arg applies to a xacro model (--engine generic)")
         name = str(model or DEFAULT_MECHANISM)
@@ -172,5 +185,5 @@ def make_engine(kind="generic", unit="m", model=None, xacro_args=None, **geometr
                 "--ra/--rb/--l/--h apply to --engine analytic; for the URDF generate a "
                 "model with 'pm-dhj model NAME --ra ... -o FILE' and pass --model FILE"
             )
-        return load(model, length_unit=unit, xacro_args=xacro_args)
+        return load(model, length_unit=unit, xacro_args=xacro_args, task=task)
     raise InputError(f"unknown engine {kind!r}; use {' or '.join(ENGINE_KINDS)}")

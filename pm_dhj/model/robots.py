@@ -34,6 +34,29 @@ DEFAULT_ARM_SELECTION = "x@1; y@1; z@1; y@2; z@2; x@3"
 REFERENCE_STATES = ("default", "home", "ready", "neutral")
 
 
+CLOSED_LOOP_ROBOTS = {"cassie": ("cassie_description", "robots", "cassie_v2.sdf")}
+"""``erd:NAME`` of example-robot-data's closed-loop robots -> their file (SDF) in the data."""
+
+
+def closed_loop_path(model):
+    """The file of a closed-loop ``erd:NAME`` (``erd:cassie``: its ``cassie_v2.sdf``; any
+    ``erd:STEM`` of an SDF under ``*/robots/``), or None for a serial arm."""
+    if not is_robot_name(model):
+        return None
+    name = str(model)[len(PREFIX) :]
+    if name in CLOSED_LOOP_ROBOTS:
+        return robots_folder().joinpath(*CLOSED_LOOP_ROBOTS[name])
+    if name in available_robots():
+        return None
+    matches = sorted(robots_folder().glob(f"*/robots/{name}.sdf"))
+    return matches[0] if matches else None
+
+
+def is_serial_robot(model):
+    """True for ``erd:NAME`` naming a serial arm (not a closed-loop robot)."""
+    return is_robot_name(model) and closed_loop_path(model) is None
+
+
 def is_robot_name(model):
     """True for ``erd:NAME`` (a serial arm of example-robot-data), the CLI's and API's switch."""
     return str(model or "").startswith(PREFIX)
@@ -220,7 +243,10 @@ def robot_rows():
 
 
 __all__ = [
+    "CLOSED_LOOP_ROBOTS",
     "DEFAULT_ARM_SELECTION",
+    "closed_loop_path",
+    "is_serial_robot",
     "POINT_SHARE",
     "RobotFile",
     "available_robots",

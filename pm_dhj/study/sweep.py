@@ -49,7 +49,7 @@ class OwnEngine:
         return self.engine if unit == self.engine.length_unit else _engine(self.rebuild, unit)
 
 
-def engine_recipe(model=None, engine="generic", xacro_args=None, **geometry):
+def engine_recipe(model=None, engine="generic", xacro_args=None, task=None, **geometry):
     """``unit -> Engine`` for a model given as an engine (loaded URDF, closed form in any
     unit: :class:`OwnEngine`), a URDF path or a bundled name (picklable: worker processes
     rebuild engines from it)."""
@@ -60,6 +60,7 @@ def engine_recipe(model=None, engine="generic", xacro_args=None, **geometry):
         engine,
         model=None if model is None else str(model),
         xacro_args=xacro_args,
+        task=None if task is None else str(task),
         **geometry,
     )
 
@@ -247,6 +248,7 @@ def sweep(
     h=None,
     xacro_args=None,
     limits=True,
+    task=None,
 ):
     """Sweep ``grid`` (default: the paper's Table 1) with the model in each of ``units``.
 
@@ -263,6 +265,8 @@ def sweep(
         With a ``.xacro`` model: its ``<xacro:arg>`` values (name -> value).
     limits : bool
         Poses outside the joint limits or cones get the status ``limit`` (default True).
+    task : str or Path, optional
+        A task file completing the model file (README "Task keys").
     selection : str, optional
         Extended selection spec; default the model's declared one.
     jobs : int
@@ -277,7 +281,7 @@ def sweep(
         is not propagated; callers decide what to do.
     """
     units = parse_units(units)
-    spec = engine_recipe(model, engine, xacro_args, ra=ra, rb=rb, l=l, h=h)
+    spec = engine_recipe(model, engine, xacro_args, task, ra=ra, rb=rb, l=l, h=h)
     probe = _engine(spec, units[0])
     grid = as_grid(grid, model_grid(probe))
     selection = selection_of(probe, selection)

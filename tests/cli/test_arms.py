@@ -62,7 +62,10 @@ def test_points_take_units_and_give_the_same_result(capsys):
         (["--model", "erd:ur5", "--q", "1,2"], "2 values given"),
         (["--model", "erd:ur5", "--point", "p1=1,2"], "NAME=X,Y,Z"),
         (["--model", "erd:ur5", "--pose", "z=1"], "serial arm"),
-        (["--q", "1,2,3,4"], "applies to a serial arm"),
+        (["--q", "1,2,3,4"], "actuated joints [1.0, 2.0, 3.0, 4.0]"),  # a PM's actuators
+        (["--q", "1,2"], "2 values given; "),
+        (["--q", "0,0,0,0", "--frame", "tool"], "applies to a serial arm"),
+        (["--q", "0,0,0,0", "--pose", "z=0.15"], "not both"),
         (["--model", "erd:ur5", "--engine", "analytic"], "no closed form"),
     ],
 )
