@@ -252,9 +252,8 @@ def query(engine, pose=None, actuated=None, selection=None, allow_singular=False
     if getattr(engine, "joint_space", False):
         return _joint_space_query(engine, actuated, selection, allow_singular)
     if actuated is not None:
-        pose, given = engine.pose_from_actuators(actuated), ()
-    else:
-        pose, given = _pose_and_given(pose)
+        return _actuated_query(engine, actuated, selection, allow_singular, limits)
+    pose, given = _pose_and_given(pose)
     ev = evaluate(engine, pose[None], selection, allow_singular, limits)
     ev.require_reachable()
     check_dependent_coordinates(engine, pose, ev.state.pose[0], given)
@@ -287,6 +286,24 @@ def evaluate_arm(arm, q, selection=None, allow_singular=False):
         allow_singular,
         conventional,
     )
+
+
+def _actuated_query(engine, actuated, selection, allow_singular, limits):
+    """:func:`query` by actuated joint values: the forward closure's pose, evaluated from the
+    forward closure's own configuration (a pose can be reached in several working modes,
+    with other actuator values: the one of ``actuated`` is kept)."""
+    selection = selection_of(engine, selection)
+    if hasattr(engine, "configuration_at_actuators"):
+        configuration = engine.configuration_at_actuators(actuated)
+        pose = engine.pose_at_configuration(configuration)
+        state = engine.evaluate(pose[None], warm_start=configuration)
+    else:
+        pose = engine.pose_from_actuators(actuated)
+        state = engine.evaluate(pose[None])
+    ev = evaluate_state(state, engine.n_actuated, engine.motion, selection, allow_singular, limits)
+    ev.require_reachable()
+    require_valid_selection(ev, "pose")
+    return ev.at(0)
 
 
 def _joint_space_query(engine, actuated, selection, allow_singular):

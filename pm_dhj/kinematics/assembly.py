@@ -75,7 +75,9 @@ def levenberg_marquardt(problem, q0, offset, tolerance, max_iterations=LM_ITERAT
     ``problem`` has ``evaluate(q) -> (r, jac)``, ``integrate(q, dq)``, ``weights`` and
     ``step_weights``. Stops at ``max |W (r - offset)| <= tolerance`` (then takes Newton-like
     steps down to :data:`~pm_dhj.kinematics.closure.POLISH`), when no trial step lowers the
-    merit, or after ``max_iterations``."""
+    merit (``stalled``: even a short, heavily damped gradient step does not, so the point is
+    a stationary point of the least-squares merit), or after ``max_iterations``. Returns
+    ``(q, r, jac, stalled)``."""
     q = q0
     r, jac = problem.evaluate(q)
     lam = 1e-3
@@ -85,9 +87,9 @@ def levenberg_marquardt(problem, q0, offset, tolerance, max_iterations=LM_ITERAT
             break
         moved = _trial_steps(problem, q, b, a, offset, lam)
         if moved is None:
-            break
+            return q, r, jac, True
         q, r, jac, lam = moved
-    return q, r, jac
+    return q, r, jac, False
 
 
 def _trial_steps(problem, q, b, a, offset, lam):
@@ -127,8 +129,8 @@ def _continuation(problem, q0, tolerance):
     q = q0
     for t in HOMOTOPY:
         stage = tolerance if t == 1.0 else max(tolerance, 1e-6)
-        q, _, _ = levenberg_marquardt(problem, q, (1.0 - t) * r0, stage)
-    return q
+        q, _, _, stalled = levenberg_marquardt(problem, q, (1.0 - t) * r0, stage)
+    return q, stalled
 
 
 def _starts(problem, q0):
@@ -145,18 +147,20 @@ def assemble(problem, q0, tolerance):
 
     ``tolerance`` is unit-free (max of ``|W r|``). The first start that closes is returned;
     else the best least-squares point found, classified ``inconsistent`` or ``not found``."""
-    best = None
+    best, stalls = None, []
     zero = np.zeros(len(problem.weights))
     for start in _starts(problem, q0):
         for attempt in (
-            lambda s: levenberg_marquardt(problem, s, zero, tolerance)[0],
+            lambda s: levenberg_marquardt(problem, s, zero, tolerance)[::3],
             lambda s: _continuation(problem, s, tolerance),
         ):
-            q = attempt(start)
+            q, stalled = attempt(start)
             r, jac = problem.evaluate(q)
             size = np.abs(problem.weights * r).max(initial=0.0)
             if not np.isfinite(size):
                 continue
+            if stalled:
+                stalls.append(size)
             if best is None or size < best[0]:
                 best = (size, q, r, jac)
             if size <= tolerance:
@@ -164,22 +168,28 @@ def assemble(problem, q0, tolerance):
     if best is None:
         r, jac = problem.evaluate(q0)
         return Assembly(q0, r, jac, np.inf, "not found", 0, len(problem.weights), False)
-    return classify(problem, *best[1:], tolerance)
+    # the same least-squares residual from different starts: a minimum, not bad luck
+    repeated = sum(abs(s - best[0]) <= SAME_MINIMUM * best[0] for s in stalls) >= 2
+    return classify(problem, *best[1:], tolerance, stalled=repeated)
 
 
-def classify(problem, q, r, jac, tolerance):
+SAME_MINIMUM = 0.02
+"""Stalled runs whose residuals agree within 2 % reached the same least-squares minimum."""
+
+
+def classify(problem, q, r, jac, tolerance, stalled=False):
     """The :class:`Assembly` at ``q``: closed within ``tolerance``, else inconsistent (a
-    stationary least-squares point with a rank-deficient loop Jacobian) or not found."""
+    stationary least-squares point with a rank-deficient loop Jacobian) or not found.
+    ``stalled``: several starts stalled at this residual (a stationary point)."""
     b, a = _scaled(r, jac, problem.weights, problem.step_weights, 0.0)
     size = float(np.abs(b).max(initial=0.0))
     if not _sane(b, a):
         return Assembly(q, r, jac, np.inf, "not found", 0, len(b), False)
     sv = np.linalg.svd(a, compute_uv=False)
     top = sv[0] if sv.size else 0.0
-    # singular values at or below the residual's own size cannot be told from the mismatch
-    rank = int(np.sum(sv > max(RANK_RCOND * top, np.linalg.norm(b))))
+    rank = int(np.sum(sv > RANK_RCOND * top))
     gradient = np.linalg.norm(a.T @ b)
-    stationary = bool(gradient <= STATIONARY * max(top, 1e-300) * np.linalg.norm(b))
+    stationary = stalled or bool(gradient <= STATIONARY * max(top, 1e-300) * np.linalg.norm(b))
     if size <= tolerance:
         status = "closed"
     elif stationary and rank < len(b):

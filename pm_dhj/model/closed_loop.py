@@ -356,7 +356,10 @@ class ClosedLoopModel:
 
     def pose_from_actuators(self, q_actuated):
         """The platform pose (6,) at ``q_actuated`` (:meth:`configuration_at_actuators`)."""
-        q = self.configuration_at_actuators(q_actuated)
+        return self.pose_at_configuration(self.configuration_at_actuators(q_actuated))
+
+    def pose_at_configuration(self, q):
+        """The platform pose (6,) ``x..rz`` at the configuration ``q`` (nq,)."""
         data, _ = self.new_data()
         pin.framesForwardKinematics(self.model, data, q)
         return closure.pose_coordinates(self, data)

@@ -12,23 +12,25 @@ frames, so they are built on the new model as on the old.
 
 import pinocchio as pin
 
-from ..errors import ModelError
 
 _AXES = {"X": pin.JointModelRX, "Y": pin.JointModelRY, "Z": pin.JointModelRZ}
 
 
 def apply_joint_changes(path, model, changes):
-    """``(model, locked joint names)`` after Gepetto's ``changes`` ((name, type) pairs)."""
+    """``(model, locked joint names, warnings)`` after Gepetto's ``changes`` ((name, type)
+    pairs); a name that is no joint of the URDF is skipped with a warning, as Gepetto's own
+    loader skips it."""
+    missing = [name for name, _ in changes if not model.existJointName(name)]
+    warnings = [f"joint_name {name!r} of the YAML is no joint of the URDF: skipped"
+                for name in missing]
+    changes = tuple((n, k) for n, k in changes if n not in missing)
     if not changes:
-        return model, ()
+        return model, (), warnings
     kinds = dict(changes)
-    for name in kinds:
-        if not model.existJointName(name):
-            raise ModelError(f"{path}: joint_name {name!r} is no joint of the URDF")
     locked = tuple(name for name, kind in changes if kind == "FIXED")
     if all(kind == "FIXED" for kind in kinds.values()):
-        return model, locked
-    return _rebuilt(model, kinds), locked
+        return model, locked, warnings
+    return _rebuilt(model, kinds), locked, warnings
 
 
 def _rebuilt(model, kinds):

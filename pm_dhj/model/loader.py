@@ -153,7 +153,7 @@ def load_urdf(path, length_unit="m", task=None, shown=None, xacro_args=None):
     model = _build_pinocchio(path)
     visual, visual_warnings = _build_visual(path, model)
     visual_warnings += confine_meshes(path, tree, visual)
-    model, locked = apply_joint_changes(path, model, spec.joint_changes)
+    model, locked, change_warnings = apply_joint_changes(path, model, spec.joint_changes)
     if spec.joint_changes and any(kind != "FIXED" for _, kind in spec.joint_changes):
         visual = None  # the rebuilt tree's joint ids no longer match the geometry's
     cms = _constraints(path, model, spec)
@@ -163,7 +163,7 @@ def load_urdf(path, length_unit="m", task=None, shown=None, xacro_args=None):
     origin = Origin(
         path=Path(shown) if shown is not None else path,
         visual_model=visual,
-        warnings=tuple(warnings + visual_warnings),
+        warnings=tuple(warnings + visual_warnings + change_warnings),
         limited=urdf_limited_joints(tree),
         xacro_args=xacro_args,
         task_file=None if task is None else Path(task),
