@@ -28,7 +28,7 @@ from .errors import (
     UnreachablePoseError,
 )
 from .kinematics import Engine, KinematicState, Pm2PUS2PRS, SerialArm
-from .model import ClosedLoopModel, load, make_engine
+from .model import ClosedLoopModel, from_pinocchio, load, make_engine
 from .study import Grid, SweepResult, design_study, sweep
 
 __version__ = "0.1.0"
@@ -55,6 +55,7 @@ __all__ = [
     "design_study",
     "evaluate",
     "evaluate_arm",
+    "from_pinocchio",
     "load",
     "make_engine",
     "query",

@@ -109,9 +109,7 @@ def run(args):
     if is_serial_robot(args.model):
         return run_arm(args)
     engine, pose = engine_and_pose(args)
-    target = (
-        {"pose": pose} if pose is not None else {"actuated": parse_actuated(args.q, engine)}
-    )
+    target = {"pose": pose} if pose is not None else {"actuated": parse_actuated(args.q, engine)}
     result = query(
         engine,
         **target,

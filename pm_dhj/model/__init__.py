@@ -6,7 +6,7 @@ writes the bundled mechanisms, ``registry`` maps names and options to engines.
 
 from .describe import describe, locked_mobility
 from .generator import UrdfBuilder
-from .loader import ClosedLoopModel, mobility
+from .closed_loop import ClosedLoopModel, Task, from_pinocchio, mobility
 from .registry import (
     BUNDLED_MODEL,
     MECHANISMS,
@@ -27,6 +27,7 @@ __all__ = [
     "Mechanism",
     "UrdfBuilder",
     "describe",
+    "from_pinocchio",
     "geometry_values",
     "load",
     "locked_mobility",
@@ -34,4 +35,5 @@ __all__ = [
     "mechanism",
     "mobility",
     "resolve_model",
+    "Task",
 ]

@@ -510,14 +510,7 @@ class _Build:
                 )
             ids.append(model.getJointId(joint_name))
         if task.fixed_base:
-            roots = [
-                j
-                for j in range(1, model.njoints)
-                if model.parents[j] == 0 and model.joints[j].shortname() == "JointModelFreeFlyer"
-            ]
-            if not roots:
-                self.warnings.append("fixed_base: the model has no floating root joint")
-            ids += roots
+            ids += _floating_root(model, self.warnings)
         overlap = set(model.names[j] for j in ids) & set(task.actuated)
         if overlap:
             raise ModelError(f"{self.label}: joints {sorted(overlap)} are both actuated and locked")
@@ -727,6 +720,20 @@ def _zero_columns(clm):
     if not np.all(np.isfinite(norms)) or norms.max(initial=0.0) <= 0:
         return ()
     return tuple(a for a, n in zip(clm.actuated, norms) if n <= ZERO_COLUMN * norms.max())
+
+
+def _floating_root(model, warnings):
+    """``[id]`` of the root's free joint: of the free joints on the world, the one carrying
+    the most joints (a floating platform closed by loops is free too, and carries few)."""
+    free = [
+        j
+        for j in range(1, model.njoints)
+        if model.parents[j] == 0 and model.joints[j].shortname() == "JointModelFreeFlyer"
+    ]
+    if not free:
+        warnings.append("fixed_base: the model has no floating root joint")
+        return []
+    return [max(free, key=lambda j: (len(model.subtrees[j]), -j))]
 
 
 def _check_tolerance(label, tolerance):

@@ -21,8 +21,9 @@ def apply_joint_changes(path, model, changes):
     pairs); a name that is no joint of the URDF is skipped with a warning, as Gepetto's own
     loader skips it."""
     missing = [name for name, _ in changes if not model.existJointName(name)]
-    warnings = [f"joint_name {name!r} of the YAML is no joint of the URDF: skipped"
-                for name in missing]
+    warnings = [
+        f"joint_name {name!r} of the YAML is no joint of the URDF: skipped" for name in missing
+    ]
     changes = tuple((n, k) for n, k in changes if n not in missing)
     if not changes:
         return model, (), warnings

@@ -1,0 +1,152 @@
+"""``pm_dhj.from_pinocchio``: the one entry point every reader goes through.
+
+A Pinocchio user's model and constraint models (as ``pin.buildModelAndConstraintsFromMJCF``
+returns them) give the same engine as the file; the engine is immutable and leaves the
+caller's model alone; locked joints, a floating base and bad arguments behave as documented.
+"""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import pm_dhj
+from pm_dhj.model.registry import MODELS_DIR
+
+MJCF = MODELS_DIR.parent / "mjcf" / "pm_2pus_2prs.xml"
+POSE = np.array([0.0, 0.0, 0.15, 0.3, -0.2, 0.0])
+TASK = dict(
+    actuated=["slider_1", "slider_2", "slider_3", "slider_4"],
+    platform="platform",
+    motion="TyTzRxRy",
+    selection="y@(1,3); z@1; z@2; z@3",
+)
+
+
+def pinocchio_objects():
+    model, points, frames = pin.buildModelAndConstraintsFromMJCF(str(MJCF))[:3]
+    return model, list(points) + list(frames)
+
+
+def points_of(engine):
+    return {n: tuple(p) for n, p in zip(engine.point_names, engine.point_offsets)}
+
+
+@pytest.fixture(scope="module")
+def by_file():
+    return pm_dhj.load(MJCF)
+
+
+def test_pinocchio_objects_give_the_files_jacobians(by_file):
+    model, cms = pinocchio_objects()
+    engine = pm_dhj.from_pinocchio(
+        model, cms, points=points_of(by_file), home=by_file.home_pose, **TASK
+    )
+    a, b = pm_dhj.query(by_file, pose=POSE), pm_dhj.query(engine, pose=POSE)
+    assert np.allclose(a.Jdh, b.Jdh, rtol=0, atol=1e-12 * np.abs(a.Jdh).max())
+    assert b.cond_Jdh == pytest.approx(a.cond_Jdh, rel=1e-12)
+
+
+def test_the_engine_is_immutable_and_the_callers_model_untouched(by_file):
+    model, cms = pinocchio_objects()
+    before = [m.translation.copy() for m in model.jointPlacements]
+    engine = pm_dhj.from_pinocchio(model, cms, points=points_of(by_file), length_unit="mm", **TASK)
+    assert engine.size == pytest.approx(1000 * by_file.size)
+    assert all(np.array_equal(a, m.translation) for a, m in zip(before, model.jointPlacements))
+    for name in ("q_home", "motion", "actuated", "model", "anything"):
+        with pytest.raises(AttributeError, match="immutable"):
+            setattr(engine, name, None)
+    with pytest.raises(AttributeError, match="immutable"):
+        del engine.q_home
+
+
+def test_the_mm_engine_rebuilt_in_metres_by_its_recipe(by_file):
+    model, cms = pinocchio_objects()
+    engine = pm_dhj.from_pinocchio(model, cms, points=points_of(by_file), length_unit="mm", **TASK)
+    metre = engine.recipe()("m")
+    assert metre.length_unit == "m" and metre.size == pytest.approx(by_file.size)
+    a = pm_dhj.query(metre, pose=POSE)
+    b = pm_dhj.query(engine, pose=POSE * np.r_[1000, 1000, 1000, 1, 1, 1])
+    assert b.cond_Jdh == pytest.approx(a.cond_Jdh, rel=1e-9)
+
+
+def test_a_locked_joint_is_held_and_its_loop_re_attached():
+    """Locking the platform's rotation of a 2-DoF planar five-bar? No: lock one slider of the
+    2PUS-2PRS and its remaining three actuators move a 3-DoF platform."""
+    model, cms = pinocchio_objects()
+    engine = pm_dhj.from_pinocchio(
+        model,
+        cms,
+        actuated=["slider_1", "slider_2", "slider_3"],
+        locked=["slider_4"],
+        home_q={"slider_4": -0.45},
+        platform=None,
+        points=None,
+    )
+    assert engine.model.nv == model.nv - 1 and not engine.model.existJointName("slider_4")
+    assert len(engine.loops) == 4
+    full = pm_dhj.load(MJCF)
+    assert engine.mobility == full.mobility - 1
+
+
+def test_fixed_base_removes_the_free_flyer(by_file):
+    model, points, frames = pin.buildModelAndConstraintsFromMJCF(
+        str(MJCF), pin.JointModelFreeFlyer()
+    )[:3]
+    assert model.names[1] == "root_joint"
+    free = pm_dhj.from_pinocchio(
+        model,
+        list(points) + list(frames),
+        points=points_of(by_file),
+        fixed_base=True,
+        home=by_file.home_pose,
+        **TASK,
+    )
+    assert not free.model.existJointName("root_joint") and free.model.nv == model.nv - 6
+    a, b = pm_dhj.query(by_file, pose=POSE), pm_dhj.query(free, pose=POSE)
+    assert b.cond_Jdh == pytest.approx(a.cond_Jdh, rel=1e-9)
+
+
+def test_fixed_base_on_a_fixed_model_is_a_warning(by_file):
+    model, cms = pinocchio_objects()
+    engine = pm_dhj.from_pinocchio(
+        model, cms, points=points_of(by_file), fixed_base=True, home=by_file.home_pose, **TASK
+    )
+    assert any("no floating root joint" in w for w in engine.warnings)
+
+
+@pytest.mark.parametrize(
+    "change, words",
+    [
+        ({"actuated": ["nope"]}, ["actuated joint 'nope' does not exist"]),
+        ({"locked": ["nope"]}, ["locked joint 'nope'"]),
+        ({"platform": "nope"}, ["the platform names 'nope'"]),
+        ({"motion": "TqTz"}, ["motion"]),
+        ({"home": [1.0, 2.0]}, ["home: 2 values"]),
+        ({"closure_tolerance": 0.5}, ["closure_tolerance 0.5"]),
+        ({"points": {"A": (0.0, np.nan, 0.0)}}, ["points['A']"]),
+        ({"locked": ["slider_1"]}, ["both actuated and locked"]),
+    ],
+)
+def test_bad_arguments_are_one_line_errors(change, words):
+    model, cms = pinocchio_objects()
+    kwargs = dict(
+        TASK,
+        points={
+            "B1": (0.2, 0.0, 0.0),
+            "B2": (0.0, 0.2, 0.0),
+            "B3": (-0.2, 0.0, 0.0),
+            "B4": (0.0, -0.2, 0.0),
+        },
+    )
+    kwargs.update(change)
+    with pytest.raises(pm_dhj.PmDhjError) as info:
+        pm_dhj.from_pinocchio(model, cms, **kwargs)
+    message = str(info.value)
+    assert "\n" not in message
+    for word in words:
+        assert word in message, message
+
+
+def test_not_a_model_is_an_input_error():
+    with pytest.raises(pm_dhj.InputError, match="pin.Model"):
+        pm_dhj.from_pinocchio("robot.urdf", [], actuated=[], platform=None, points=None)
