@@ -4,9 +4,9 @@
 writes the bundled mechanisms, ``registry`` maps names and options to engines.
 """
 
+from .closed_loop import ClosedLoopModel, Task, from_pinocchio, mobility
 from .describe import describe, locked_mobility
 from .generator import UrdfBuilder
-from .closed_loop import ClosedLoopModel, Task, from_pinocchio, mobility
 from .registry import (
     BUNDLED_MODEL,
     MECHANISMS,

@@ -723,17 +723,21 @@ def _zero_columns(clm):
 
 
 def _floating_root(model, warnings):
-    """``[id]`` of the root's free joint: of the free joints on the world, the one carrying
-    the most joints (a floating platform closed by loops is free too, and carries few)."""
+    """``[id]`` of the root's free joint: ``root_joint`` (Pinocchio's and the SDF reader's
+    name), else of the free joints on the world the one carrying the most joints. A free
+    joint that carries no joint (a floating platform closed by loops) is never the root."""
     free = [
         j
         for j in range(1, model.njoints)
-        if model.parents[j] == 0 and model.joints[j].shortname() == "JointModelFreeFlyer"
+        if model.parents[j] == 0
+        and model.joints[j].shortname() == "JointModelFreeFlyer"
+        and len(model.subtrees[j]) > 1
     ]
     if not free:
         warnings.append("fixed_base: the model has no floating root joint")
         return []
-    return [max(free, key=lambda j: (len(model.subtrees[j]), -j))]
+    named = [j for j in free if model.names[j] == "root_joint"]
+    return named or [max(free, key=lambda j: (len(model.subtrees[j]), -j))]
 
 
 def _check_tolerance(label, tolerance):

@@ -12,7 +12,6 @@ frames, so they are built on the new model as on the old.
 
 import pinocchio as pin
 
-
 _AXES = {"X": pin.JointModelRX, "Y": pin.JointModelRY, "Z": pin.JointModelRZ}
 
 
