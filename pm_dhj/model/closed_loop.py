@@ -613,7 +613,9 @@ class _Build:
             )
             clm._put(
                 assembly_residual=result.size,
-                closure_tolerance=max(clm.closure_tolerance, 10 * result.size),
+                closure_tolerance=max(
+                    clm.closure_tolerance, min(INCONSISTENT_LIMIT, 10 * result.size)
+                ),
             )
             return
         if result.status == "inconsistent":
