@@ -522,10 +522,7 @@ class _Build:
         if not ids:
             return model, cms, visual, q_full
         try:
-            if visual is not None:
-                reduced, visual = pin.buildReducedModel(model, visual, ids, q_full)
-            else:
-                reduced = pin.buildReducedModel(model, ids, q_full)
+            reduced, visual = _reduced_model(model, visual, ids, q_full)
         except (RuntimeError, ValueError) as exc:
             raise ModelError(f"{self.label}: cannot lock joints: {exc}") from None
         q_red = _reduced_configuration(model, reduced, q_full)
@@ -749,6 +746,46 @@ def _check_tolerance(label, tolerance):
         raise ModelError(
             f"{label}: closure_tolerance {tolerance!r}: give a number in (0, 1e-3] (model sizes)"
         )
+
+
+_UNIQUE = "#pm_dhj#"
+
+
+def _reduced_model(model, visual, ids, q_full):
+    """``pin.buildReducedModel`` of ``model`` (and ``visual``) with joints ``ids`` locked at
+    ``q_full``. Pinocchio 4.1's reduction looks frames up by name alone and fails where a
+    link and a joint share one (URDF allows it): such names are made unique for the call
+    and restored after."""
+    work = pin.Model(model)
+    names = [f.name for f in work.frames]
+    for k, frame in enumerate(work.frames):
+        if names.count(frame.name) > 1 and frame.type != pin.FrameType.BODY:
+            frame.name = f"{frame.name}{_UNIQUE}{k}"
+            work.frames[k] = frame
+    reduced = pin.buildReducedModel(work, ids, q_full)
+    for k, frame in enumerate(reduced.frames):
+        if _UNIQUE in frame.name:
+            frame.name = frame.name.split(_UNIQUE)[0]
+            reduced.frames[k] = frame
+    return reduced, _reduced_geometry(model, reduced, visual, q_full)
+
+
+def _reduced_geometry(full, reduced, visual, q_full):
+    """``visual`` re-attached to the joints of ``reduced`` (same world placements at
+    ``q_full``), or None."""
+    if visual is None:
+        return None
+    data, rdata = full.createData(), reduced.createData()
+    pin.forwardKinematics(full, data, q_full)
+    pin.forwardKinematics(reduced, rdata, _reduced_configuration(full, reduced, q_full))
+    out = visual.copy()
+    for obj in out.geometryObjects:
+        world = data.oMi[obj.parentJoint] * obj.placement
+        joint = _kept_ancestor(full, reduced, obj.parentJoint)
+        obj.parentJoint = joint
+        obj.parentFrame = 0
+        obj.placement = rdata.oMi[joint].inverse() * world
+    return out
 
 
 def _reduced_configuration(full, reduced, q_full):

@@ -136,6 +136,8 @@ class ClosedLoopSpec:
     closure_tolerance: float = None
     joint_changes: tuple = ()
     """Gepetto ``joint_name`` / ``joint_type`` pairs (SPHERICAL, FIXED, UJOINT_XY, ...)."""
+    other_actuators: tuple = ()
+    """Actuators that drive no joint (MJCF tendon, site, body actuators), in words."""
 
 
 def read_urdf_tree(path):

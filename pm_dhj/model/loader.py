@@ -38,7 +38,13 @@ from .closed_loop import (
 )
 from .format import LOOP_TYPES, ClosedLoopSpec, read_spec, read_urdf_tree
 from .gepetto import apply_joint_changes
-from .mjcf import build_mjcf, home_configuration, is_mjcf, read_mjcf_spec
+from .mjcf import (
+    build_mjcf,
+    home_configuration,
+    is_mjcf,
+    read_mjcf_spec,
+    require_joint_actuators,
+)
 from .native import captured_native_stderr
 from .sdf import is_sdf, read_sdf
 from .task_file import with_task_sidecar
@@ -179,6 +185,7 @@ def load_mjcf(path, length_unit="m", task=None):
     path = Path(path)
     spec, names, expanded = read_mjcf_spec(path)
     spec = with_task_sidecar(path, spec, task)
+    require_joint_actuators(path, spec)
     model, points, frames, visual = build_mjcf(path, expanded)
     _check_placements(path, model)
     for kind, made in (("connect", points), ("weld", frames)):

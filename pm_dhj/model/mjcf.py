@@ -121,7 +121,7 @@ def read_mjcf_spec(path):
     if not any(names.values()):
         raise ModelError(f"{path}: declares no loop closure (<equality><connect>/<weld>)")
     custom = _custom(path, root)
-    actuated = _actuated(path, root, custom)
+    actuated, others = _actuated(root, custom)
     points = tuple(
         PointSpec(name[len(PM + "point:") :], custom.get(PM + "platform"), _xyz(path, name, v))
         for name, v in custom.items()
@@ -132,6 +132,7 @@ def read_mjcf_spec(path):
         source=str(path),
         loops=(),
         actuated=actuated,
+        other_actuators=others,
         platform=custom.get(PM + "platform"),
         motion=custom.get(PM + "motion"),
         points=points,
@@ -158,11 +159,11 @@ def _refuse_couplings(path, root):
         )
 
 
-def _actuated(path, root, custom):
-    """Joints driven by ``<actuator>`` children; a tendon actuator is named in an error when
-    no joint actuator is left (a task file's ``actuated`` replaces them)."""
+def _actuated(root, custom):
+    """Joints driven by ``<actuator>`` children, and the actuators that drive no joint
+    (tendon, site, body), in words for the error raised when no actuated joint is left."""
     if PM + "actuated" in custom:
-        return tuple(custom[PM + "actuated"].replace(",", " ").split())
+        return tuple(custom[PM + "actuated"].replace(",", " ").split()), ()
     joints, others = [], []
     for e in root.findall("actuator/*"):
         if e.get("joint"):
@@ -170,12 +171,17 @@ def _actuated(path, root, custom):
         elif e.get("tendon") or e.get("site") or e.get("body"):
             target = next(k for k in ("tendon", "site", "body") if e.get(k))
             others.append(f"{e.tag} {e.get('name') or '?'!r} drives {target} {e.get(target)!r}")
-    if not joints and others:
+    return tuple(joints), tuple(others)
+
+
+def require_joint_actuators(path, spec):
+    """A ModelError naming the tendon (site, body) actuators where no joint is actuated."""
+    if not spec.actuated and spec.other_actuators:
         raise ModelError(
-            f"{path}: no actuator drives a joint ({'; '.join(others)}); name the actuated "
-            "joints with 'actuated' in a task file (<stem>.pm.yaml) or <text name='pm:actuated'>"
+            f"{path}: no actuator drives a joint ({'; '.join(spec.other_actuators)}); name the "
+            "actuated joints with 'actuated' in a task file (<stem>.pm.yaml) or "
+            "<text name='pm:actuated'>"
         )
-    return tuple(joints)
 
 
 def _custom_task_keys(path, custom, spec):

@@ -90,8 +90,8 @@ def _numbers(path, element, text, count):
     try:
         values = [float(v) for v in (text or "").split()]
     except ValueError:
-        values = []
-    if len(values) not in count or not np.all(np.isfinite(values)):
+        values = None
+    if values is None or len(values) not in count or not np.all(np.isfinite(values)):
         raise ModelError(
             f"{path}:{element.sourceline}: <{element.tag}> {text!r} is not "
             f"{' or '.join(map(str, count))} finite numbers"

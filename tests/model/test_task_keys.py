@@ -1,0 +1,122 @@
+"""Task keys for foreign files: the same keys in a sidecar, an explicit ``--task`` file, the
+URDF ``pm:`` extension and an MJCF ``<custom>``; actuators that move nothing are left out."""
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pm_dhj
+from pm_dhj.model.registry import MECHANISMS
+from tests.helpers import run_cli, swap
+
+DATA = Path(__file__).parents[1] / "data"
+FIVE_BAR = DATA / "gepetto" / "5bar_linkage"
+FIVE_BAR_TASK = DATA / "conformance" / "5bar_linkage.pm.yaml"
+GRIPPER = """
+  <joint name="finger" type="revolute">
+    <origin xyz="0 0 -0.02" rpy="0 0 0"/><parent link="platform"/><child link="finger"/>
+    <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <link name="finger"><inertial><mass value="0.01"/><inertia ixx="1e-6" ixy="0" ixz="0"
+    iyy="1e-6" iyz="0" izz="1e-6"/></inertial></link>
+"""
+
+
+def test_a_gripper_actuator_that_moves_no_platform_is_left_out(tmp_path):
+    """A delta carrying a gripper joint declared actuated: its column of J is zero, so it
+    is reported and held, not counted as redundant actuation."""
+    text = MECHANISMS["delta"].urdf.read_text()
+    text = swap(text, r"</robot>", GRIPPER + "</robot>")
+    text = swap(
+        text,
+        r'<pm:actuated joint="arm_1"/>',
+        '<pm:actuated joint="arm_1"/><pm:actuated joint="finger"/>',
+    )
+    path = tmp_path / "delta_gripper.urdf"
+    path.write_text(text)
+    engine = pm_dhj.load(path)
+    assert engine.actuated == ("arm_1", "arm_2", "arm_3") and engine.left_out == ("finger",)
+    assert any("finger" in w and "columns of J are zero" in w for w in engine.warnings)
+    info = run_cli("info", str(path))
+    assert "redundantly actuated" not in info.stdout and "finger" in info.stdout
+    plain = pm_dhj.load("delta")
+    pose = plain.home_pose + np.r_[0.01, -0.01, 0.0, 0, 0, 0]
+    a, b = pm_dhj.query(plain, pose=pose), pm_dhj.query(engine, pose=pose)
+    assert b.cond_Jdh == pytest.approx(a.cond_Jdh, rel=1e-10)
+
+
+def test_an_explicit_task_file_for_a_read_only_model(tmp_path):
+    """``task=`` / ``--task`` complete a model in a place where no sidecar can be written."""
+    engine = pm_dhj.load(FIVE_BAR / "robot.urdf", task=FIVE_BAR_TASK)
+    assert engine.platform == "effector" and engine.motion.name == "TyTz"
+    for command in (
+        ["info", str(FIVE_BAR / "robot.urdf")],
+        ["jacobian", "--model", str(FIVE_BAR / "robot.urdf"), "--pose", "y=0"],
+        ["selections", "--model", str(FIVE_BAR / "robot.urdf"), "--pose", "y=0"],
+        ["compare", "--model", str(FIVE_BAR / "robot.urdf"), "--pose", "y=0"],
+    ):
+        proc = run_cli(*command, "--task", str(FIVE_BAR_TASK))
+        assert proc.returncode == 0, (command, proc.stderr)
+    proc = run_cli("jacobian", "--model", str(FIVE_BAR / "robot.urdf"), "--pose", "y=0")
+    assert proc.returncode == 2 and "no platform declared" in proc.stderr
+
+
+def test_sidecar_keys_actuated_locked_home_q_and_tolerance(tmp_path):
+    folder = tmp_path / "five_bar"
+    shutil.copytree(FIVE_BAR, folder)
+    (folder / "robot.pm.yaml").write_text(
+        FIVE_BAR_TASK.read_text() + "actuated: [mot1, free2]\nlocked: []\nhome_q: {mot1: -0.05}\n"
+        "closure_tolerance: 1e-9\n"
+    )
+    engine = pm_dhj.load(folder / "robot.urdf")
+    assert engine.actuated == ("mot1", "free2") and engine.closure_tolerance == 1e-9
+    assert engine.task.home_q == {"mot1": -0.05}
+
+
+def test_locking_a_joint_by_task_holds_it(tmp_path):
+    folder = tmp_path / "five_bar"
+    shutil.copytree(FIVE_BAR, folder)
+    (folder / "robot.pm.yaml").write_text("actuated: [mot1]\nlocked: [mot2]\nhome_q: {mot2: 0.1}\n")
+    engine = pm_dhj.load(folder / "robot.urdf")
+    assert not engine.model.existJointName("mot2") and engine.mobility == 2
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("locked: 3\n", ["'locked' must be a list of joint names"]),
+        ("fixed_base: maybe\n", ["'fixed_base' must be true or false"]),
+        ("closure_tolerance: 1\n", ["'closure_tolerance' = 1", "(0, 1e-3]"]),
+        ("home_q: {mot1: [1, nan]}\n", ["home_q['mot1']"]),
+        ("spare: 1\n", ["unknown task keys ['spare']"]),
+        ("locked: [nope]\n", ["locked joint 'nope' does not exist"]),
+        ("home_q: {nope: 1}\n", ["home_q sets joint 'nope'"]),
+    ],
+)
+def test_bad_task_keys_are_one_line(tmp_path, text, words):
+    task = tmp_path / "bad.pm.yaml"
+    task.write_text(text)
+    with pytest.raises(pm_dhj.ModelError) as info:
+        pm_dhj.load(FIVE_BAR / "robot.urdf", task=task)
+    message = str(info.value)
+    assert "\n" not in message
+    for word in words:
+        assert word in message, message
+
+
+def test_a_missing_task_file_is_an_input_error(tmp_path):
+    with pytest.raises(pm_dhj.InputError, match="no such task file"):
+        pm_dhj.load(FIVE_BAR / "robot.urdf", task=tmp_path / "none.yaml")
+
+
+def test_urdf_pm_extension_takes_the_same_keys(tmp_path):
+    text = MECHANISMS["3-rrr"].urdf.read_text()
+    text = swap(
+        text, r"<pm:parallel_manipulator ", '<pm:parallel_manipulator closure_tolerance="1e-9" '
+    )
+    path = tmp_path / "rrr.urdf"
+    path.write_text(text)
+    engine = pm_dhj.load(path)
+    assert engine.closure_tolerance == 1e-9
