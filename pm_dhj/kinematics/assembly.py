@@ -122,11 +122,12 @@ def _trial_steps(problem, q, b, a, offset, lam):
 
 
 def _continuation(problem, q0, tolerance):
-    """The loops closed along ``r(q) - (1 - t) r(q0)``, ``t`` = :data:`HOMOTOPY`."""
+    """The loops closed along ``r(q) - (1 - t) r(q0)``, ``t`` = :data:`HOMOTOPY`; returns
+    ``(q, stalled)`` of the last stage."""
     r0, _ = problem.evaluate(q0)
     if not _sane(r0):
-        return q0
-    q = q0
+        return q0, False
+    q, stalled = q0, False
     for t in HOMOTOPY:
         stage = tolerance if t == 1.0 else max(tolerance, 1e-6)
         q, _, _, stalled = levenberg_marquardt(problem, q, (1.0 - t) * r0, stage)

@@ -69,7 +69,8 @@ def rank(matrix, rcond=RANK_RCOND):
 
 def loop_residuals(clm, residual):
     """Split a stacked residual into one norm per loop."""
-    return [float(np.linalg.norm(residual[a:b])) for a, b in clm.loop_rows]
+    with np.errstate(over="ignore", invalid="ignore"):  # an insane residual: inf, no warning
+        return [float(np.linalg.norm(residual[a:b])) for a, b in clm.loop_rows]
 
 
 def gauss_newton(

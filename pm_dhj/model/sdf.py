@@ -271,11 +271,11 @@ class _Reader:
         if inertial is None:
             return pin.Inertia.Zero()
         local, relative = parse_pose(self.path, inertial.find("pose"))
-        mass = float(inertial.findtext("mass") or 0.0)
+        mass = _scalar(self.path, inertial, "mass")
         tensor = inertial.find("inertia")
         values = {}
         for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
-            values[key] = float(tensor.findtext(key) or 0.0) if tensor is not None else 0.0
+            values[key] = _scalar(self.path, tensor, key) if tensor is not None else 0.0
         inertia = np.array(
             [
                 [values["ixx"], values["ixy"], values["ixz"]],
@@ -419,6 +419,17 @@ class _Reader:
         jid = self.carrier.get(link, 0)
         placement = self.joint_world[jid].inverse() * self.placement(name)
         self.model.addFrame(pin.Frame(name, jid, placement, pin.FrameType.OP_FRAME))
+
+
+def _scalar(path, parent, tag):
+    """The number in ``parent``'s child ``tag`` (0 where absent); a ModelError names it."""
+    element = parent.find(tag)
+    if element is None:
+        return 0.0
+    values = _numbers(path, element, element.text, (1,))
+    if abs(values[0]) > MAX_SI**2:
+        raise ModelError(f"{path}:{element.sourceline}: <{tag}> {values[0]:g} is not sane")
+    return values[0]
 
 
 def _text(path, element, tag):

@@ -284,12 +284,13 @@ def run_api(call):
 
 
 def mutate(rng, tree):
-    """A copy of ``tree`` with 1-3 random deletions, hostile attributes, duplicates, or cut."""
+    """A copy of ``tree`` with 1-3 random deletions, hostile attributes or texts, duplicates,
+    or cut."""
     tree = copy.deepcopy(tree)
     elements = list(tree.getroot().iter(etree.Element))[1:]
     for _ in range(rng.integers(1, 4)):
         element = elements[rng.integers(len(elements))]
-        kind = rng.choice(["delete", "attribute", "duplicate", "truncate"])
+        kind = rng.choice(["delete", "attribute", "duplicate", "truncate", "text"])
         if kind == "delete" and element.getparent() is not None:
             element.getparent().remove(element)
         elif kind == "attribute" and element.attrib:
@@ -297,6 +298,9 @@ def mutate(rng, tree):
             element.set(name, str(rng.choice(MODEL_VALUES)))
         elif kind == "duplicate" and element.getparent() is not None:
             element.getparent().append(copy.deepcopy(element))
+        elif kind == "text" and (element.text or "").strip():  # SDF keeps numbers in texts
+            count = len(element.text.split())
+            element.text = " ".join(str(rng.choice(MODEL_VALUES)) for _ in range(count))
         elif kind == "truncate":
             text = etree.tostring(tree).decode()
             return text[: rng.integers(len(text))]
