@@ -5,9 +5,10 @@ from ..io.atomic import check_output_file
 from ..model.registry import load
 from ..model.robots import is_serial_robot
 from ..units import parse_pose, pose_vector
-from ..viz.scenes import arm_scene, parse_cond_range, pose_scene
+from ..viz.scenes import actuated_scene, arm_scene, parse_cond_range, pose_scene
 from ..viz.viewer import LocalMeshcatServer, RecordingWindow, serve_until_interrupted, write_html
 from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
+from .jacobian import parse_actuated
 from .options import MODEL_HELP, add_selection_option, add_xacro_option, task_of, xacro_args_of
 
 
@@ -71,12 +72,20 @@ def run(args):
         builder, legend, cond, status = arm_scene(arm, q, args.selection, scale, args.q or "ref")
         print(f"cond(J_dh) = {cond:.6g} ({status})", flush=True)
         return deliver(builder, legend, args.html, "arm")
-    reject_arm_options(args)
-    if args.pose is None:
-        raise InputError("--pose is required for a parallel manipulator (e.g. --pose z=150mm)")
+    reject_arm_options(args, allow_q=True)
+    if (args.pose is None) == (args.q is None):
+        raise InputError(
+            "give --pose or --q for a parallel manipulator (e.g. --pose z=150mm, or --q with "
+            "one value per actuated joint)"
+        )
     clm = load(args.model, xacro_args=xacro_args_of(args), task=task_of(args))
-    builder, legend, cond, status = pose_scene(
-        clm, pose_vector(parse_pose(args.pose)), args.selection, scale, args.pose
-    )
+    if args.q is not None:
+        builder, legend, cond, status = actuated_scene(
+            clm, parse_actuated(args.q, clm), args.selection, scale, args.q
+        )
+    else:
+        builder, legend, cond, status = pose_scene(
+            clm, pose_vector(parse_pose(args.pose)), args.selection, scale, args.pose
+        )
     print(f"cond(J_dh) = {cond:.6g} ({status})", flush=True)
     deliver(builder, legend, args.html, "pose")

@@ -185,6 +185,11 @@ class PoseJacobians:
 def require_task(engine):
     """The engine, if it describes a task (platform, motion, points); else a ModelError: a model
     without a platform loads and reports its mobility, but has no ``J_dh``."""
+    if getattr(engine, "joint_space", False):
+        raise ModelError(
+            f"{engine.source}: the task declares motion joints (no pose coordinates): query "
+            "it by actuated joint values (query(model, actuated=...))"
+        )
     if engine.motion is None or engine.home_pose is None:
         raise ModelError(
             f"{engine.source}: no platform declared; only loading and mobility are "

@@ -16,7 +16,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ..conventions import scale_poses
-from ..dhj.evaluate import evaluate_state, selection_of
+from ..dhj.evaluate import evaluate_state, require_task, selection_of
 from ..dhj.selection import check_selection
 from ..errors import InputError
 from ..io.tables import write_csv
@@ -282,7 +282,7 @@ def sweep(
     """
     units = parse_units(units)
     spec = engine_recipe(model, engine, xacro_args, task, ra=ra, rb=rb, l=l, h=h)
-    probe = _engine(spec, units[0])
+    probe = require_task(_engine(spec, units[0]))
     grid = as_grid(grid, model_grid(probe))
     selection = selection_of(probe, selection)
     _check_inputs(probe, grid, units, selection)

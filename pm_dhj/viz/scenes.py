@@ -9,7 +9,7 @@ import numpy as np
 
 from ..conventions import euler_xyz_to_matrix
 from ..dhj.arm import evaluate_arm
-from ..dhj.evaluate import evaluate
+from ..dhj.evaluate import evaluate, query
 from ..errors import InputError
 from .viewer import ColorScale, draw_arm, draw_pose, draw_sweep, legend_html
 
@@ -38,6 +38,22 @@ def pose_scene(clm, pose, selection=None, scale=None, label=""):
         scale, "cond(J_dh)", cond, status, f"pose {label}; selection {ev.selection.spec}"
     )
     q = ev.state.configurations[0]
+    return (lambda window: draw_pose(clm, window, q, cond, status, scale)), legend, cond, status
+
+
+def actuated_scene(clm, q_actuated, selection=None, scale=None, label=""):
+    """The mechanism at actuated joint values ``q_actuated`` (f,) (the forward closure's
+    configuration), platform coloured by its ``cond(J_dh)``: also for ``motion: joints``.
+
+    Returns ``(builder, legend, cond, status)``.
+    """
+    scale = scale or ColorScale()
+    result = query(clm, actuated=q_actuated, selection=selection, allow_singular=True)
+    q = clm.configuration_at_actuators(q_actuated)
+    cond, status = float(result.cond_Jdh), str(result.status)
+    legend = legend_html(
+        scale, "cond(J_dh)", cond, status, f"q = {label}; selection {result.selection}"
+    )
     return (lambda window: draw_pose(clm, window, q, cond, status, scale)), legend, cond, status
 
 

@@ -78,3 +78,15 @@ def test_bad_actuator_values_are_one_line(q, words):
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     for word in words:
         assert word in proc.stderr
+
+
+def test_a_joint_space_model_refuses_a_sweep_and_shows_by_q(tmp_path):
+    task = "examples/tasks/cassie_left_foot.pm.yaml"
+    proc = run_cli("sweep", "--model", "erd:cassie", "--task", task, "--out", str(tmp_path / "s"))
+    assert proc.returncode == 2 and "motion joints" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+    html = tmp_path / "view.html"
+    q = "-0.6909283396141451,1.2980975128143446,3.344196368208431"
+    proc = run_cli("show", "--model", "3-rrr", "--q", q, "--html", str(html))
+    assert proc.returncode == 0, proc.stderr
+    assert html.stat().st_size > 10_000 and "cond(J_dh) = 2.53" in proc.stdout

@@ -150,3 +150,35 @@ def test_bad_arguments_are_one_line_errors(change, words):
 def test_not_a_model_is_an_input_error():
     with pytest.raises(pm_dhj.InputError, match="pin.Model"):
         pm_dhj.from_pinocchio("robot.urdf", [], actuated=[], platform=None, points=None)
+
+
+@pytest.mark.parametrize("scale", [1e-6, 1e4])
+def test_tiny_and_huge_models_give_the_same_index_or_one_line(by_file, scale):
+    """The 2PUS-2PRS scaled to micrometres and to kilometres: the unit-free index is the
+    same (every tolerance is relative to the model size), nothing overflows."""
+    model, cms = pinocchio_objects()
+    for k in range(model.njoints):
+        m = model.jointPlacements[k]
+        model.jointPlacements[k] = pin.SE3(m.rotation, m.translation * scale)
+    for k in range(model.nframes):
+        f = model.frames[k]
+        f.placement = pin.SE3(f.placement.rotation, f.placement.translation * scale)
+        model.frames[k] = f
+    scaled = []
+    for cm in cms:
+        p1, p2 = cm.joint1_placement, cm.joint2_placement
+        new = type(cm)(
+            model,
+            cm.joint1_id,
+            pin.SE3(p1.rotation, p1.translation * scale),
+            cm.joint2_id,
+            pin.SE3(p2.rotation, p2.translation * scale),
+        )
+        new.name = cm.name
+        scaled.append(new)
+    points = {n: tuple(np.asarray(p) * scale) for n, p in points_of(by_file).items()}
+    home = np.asarray(by_file.home_pose) * np.r_[scale, scale, scale, 1, 1, 1]
+    engine = pm_dhj.from_pinocchio(model, scaled, points=points, home=home, **TASK)
+    pose = POSE * np.r_[scale, scale, scale, 1, 1, 1]
+    a, b = pm_dhj.query(by_file, pose=POSE), pm_dhj.query(engine, pose=pose)
+    assert b.cond_Jdh == pytest.approx(a.cond_Jdh, rel=1e-8)
