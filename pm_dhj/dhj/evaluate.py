@@ -26,6 +26,7 @@ from .indices import (
     manipulability,
 )
 from .selection import characteristic_length, compile_selection
+from .transmission import transmission
 
 STATUS_CONSTRAINT_SINGULAR = "constraint-singular"
 STATUS_LIMIT = "limit"
@@ -72,6 +73,20 @@ class Evaluation:
     manipulability: np.ndarray
     status: np.ndarray
     problems: list
+    transmission: object = None
+    """:class:`~pm_dhj.dhj.transmission.Transmission` (``iti``, ``oti``, ``lti``,
+    ``singularity``), or None where the engine gives no actuation geometry."""
+
+    @property
+    def singularity(self):
+        """Per pose ``none``, ``inverse``, ``direct`` or ``constraint`` (None: not known)."""
+        return None if self.transmission is None else self.transmission.singularity
+
+    @property
+    def lti(self):
+        """Per pose the local transmission index (NaN where undefined)."""
+        n = len(self.status)
+        return np.full(n, np.nan) if self.transmission is None else self.transmission.lti
 
     @property
     def singular(self):
@@ -113,10 +128,32 @@ class Evaluation:
             selection=str(self.selection.spec),
             form=jdh_form(self.Ja[i].shape[-1], self.Jdh[i].shape[-2]),
             Jdh_inverse=inverse_form(self.Jdh[i]),
+            **_transmission_at(self.transmission, i),
         )
 
 
 FORM_DIRECT, FORM_INVERSE = "direct", "inverse"
+
+
+def _finite_list(values):
+    return [None if not np.isfinite(v) else float(v) for v in values]
+
+
+def _transmission_at(tr, i):
+    """The transmission fields of pose ``i`` (JSON-ready: ``None`` where undefined)."""
+    if tr is None:
+        return {
+            "transmission_problem": "no actuation geometry (serial arm, or the limbs do "
+            "not decompose): transmission indices are not defined"
+        }
+    lti = float(tr.lti[i])
+    return {
+        "iti": _finite_list(tr.iti[i]),
+        "oti": _finite_list(tr.oti[i]),
+        "lti": lti if np.isfinite(lti) else None,
+        "singularity": str(tr.singularity[i]),
+        "transmission_problem": tr.problems[i],
+    }
 
 
 def jdh_form(n_actuated, dof):
@@ -165,6 +202,15 @@ class PoseJacobians:
     selection: str
     form: str = "direct"
     Jdh_inverse: np.ndarray = None
+    iti: list = None
+    """Input transmission index per actuator (None where undefined)."""
+    oti: list = None
+    """Output transmission index per actuator."""
+    lti: float = None
+    """Local transmission index ``min_i min(iti_i, oti_i)``."""
+    singularity: str = None
+    """``none``, ``inverse``, ``direct`` or ``constraint``; None where not known."""
+    transmission_problem: str = ""
 
     def as_record(self, engine):
         """A flat dict of this result (what ``pm-dhj jacobian --json`` prints), with the
@@ -399,7 +445,10 @@ def evaluate_state(state, n_actuated, motion, selection, allow_singular=False, l
     sv_g[~reach] = np.nan
     cond_g = np.where(reach, np.where(sing_g, np.inf, condition_number(sv_g)), np.nan)
     conventional = Conventional(state.inverse_jacobian_t, sv_g, cond_g)
-    return project(state, points, ja, sing_g, motion, selection, allow_singular, conventional)
+    tr = None
+    if state.actuation is not None:
+        tr = transmission(gt, n_actuated, state.actuation, length, reach)
+    return project(state, points, ja, sing_g, motion, selection, allow_singular, conventional, tr)
 
 
 @dataclass(frozen=True)
@@ -412,7 +461,7 @@ class Conventional:
     cond: np.ndarray
 
 
-def project(state, points, ja, sing_g, motion, selection, allow_singular, conventional):
+def project(state, points, ja, sing_g, motion, selection, allow_singular, conventional, tr=None):
     """``J_dh = S V_p J_a`` (seed eq. jdh) and its indices from the forward Jacobian ``J_a``
     (N, 6, f), where ``sing_g`` marks the poses where ``J_a`` does not exist."""
     reach = state.reachable
@@ -424,7 +473,7 @@ def project(state, points, ja, sing_g, motion, selection, allow_singular, conven
     sv_j = singular_values(jdh)
     sing = sing_g | is_singular(sv_j)
     cond_j = np.where(sing, np.inf, condition_number(sv_j))
-    status, problems = _status(state, compiled, sing, allow_singular)
+    status, problems = _status(state, compiled, sing, allow_singular, tr)
     # Where G^T is singular J_a does not exist: J_dh and its singular values are undefined.
     sv_j[sing_g], jdh[sing_g] = np.nan, np.nan
     return Evaluation(
@@ -446,6 +495,7 @@ def project(state, points, ja, sing_g, motion, selection, allow_singular, conven
         manipulability=np.where(reach, np.where(sing, 0.0, manipulability(sv_j)), np.nan),
         status=status,
         problems=problems,
+        transmission=tr,
     )
 
 
@@ -506,11 +556,27 @@ CONSTRAINT_SINGULAR_PROBLEM = (
 )
 
 
-def _status(state, compiled, singular, allow_singular):
-    """Per-pose status; an invalid selection counts as such unless ``allow_singular``."""
+def _singular_problem(classes, i):
+    kind = None if classes is None else classes[i]
+    if kind == "inverse":
+        return (
+            "singular: inverse (type I) singularity: an actuator's transmission wrench is "
+            "reciprocal to its input twist (ITI < 1e-4)"
+        )
+    return "singular: G^T or J_dh loses rank (parallel singularity)"
+
+
+def _status(state, compiled, singular, allow_singular, tr=None):
+    """Per-pose status; an invalid selection counts as such unless ``allow_singular``. A pose
+    of a singularity class (:mod:`~pm_dhj.dhj.transmission`) is ``singular`` (``inverse``,
+    ``direct``) or ``constraint-singular``, whatever the unit."""
     bad_sel = ~compiled.valid & ~np.asarray(allow_singular, dtype=bool)
     rank_changed = state.constraint_singular
     rank_changed = np.zeros(len(bad_sel), bool) if rank_changed is None else rank_changed
+    classes = None if tr is None else tr.singularity
+    if classes is not None:
+        rank_changed = rank_changed | (classes == "constraint")
+        singular = singular | (classes == "inverse") | (classes == "direct")
     limit = getattr(state, "limits", None) or [""] * len(bad_sel)
     outside = np.array([bool(t) for t in limit], dtype=bool)
     status = np.select(
@@ -530,7 +596,7 @@ def _status(state, compiled, singular, allow_singular):
         else limit[i]
         or (CONSTRAINT_SINGULAR_PROBLEM if rank_changed[i] else "")
         or compiled.problems[i]
-        or ("singular: G^T or J_dh loses rank (parallel singularity)" if singular[i] else "")
+        or (_singular_problem(classes, i) if singular[i] else "")
         for i in range(len(status))
     ]
     return status, problems

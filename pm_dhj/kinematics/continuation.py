@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import ClosureError, InputError, ModelError, Problem
 from . import loop_jacobian
+from .actuation import generic_actuation
 from .batched import PoseClosure
 from .closure import unclosed_error
 from .engine import KinematicState
@@ -176,6 +177,7 @@ class _Walk:
             self.q,
             constraint_singular=rank_changed,
             limits=self._limits(),
+            actuation=generic_actuation(clm, self.q, reach),
         )
 
     def _limits(self):

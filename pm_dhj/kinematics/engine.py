@@ -32,6 +32,30 @@ def once_per_model(clm, name, build):
 
 
 @dataclass(frozen=True)
+class Actuation:
+    """Each actuator's input joint and limb at N poses (world axes, the engine's unit).
+
+    Attributes
+    ----------
+    prismatic : bool array (n_a,)
+    axis : array (N, n_a, 3)
+        Unit axis ``u_i`` of the input joint.
+    origin : array (N, n_a, 3)
+        A point ``A_i`` on that axis.
+    tip : array (N, n_a, 3)
+        The crank tip ``C_i`` of a revolute input (NaN for a prismatic one).
+    anchor : array (N, n_a, 3)
+        ``a_i = B_i - p``: the limb's platform joint from the platform centre.
+    """
+
+    prismatic: np.ndarray
+    axis: np.ndarray
+    origin: np.ndarray
+    tip: np.ndarray
+    anchor: np.ndarray
+
+
+@dataclass(frozen=True)
 class KinematicState:
     """What an engine returns for a batch of N poses (lengths in the engine's unit).
 
@@ -56,6 +80,9 @@ class KinematicState:
         True where the constraint wrench system changes rank (URDF engine).
     limits : list of str, optional
         Per pose, the joint limit or cone it violates ("" where none; None: no limits known).
+    actuation : Actuation, optional
+        Each actuator's input joint and limb (the transmission indices' geometry); None
+        where the engine has none (serial arms, the screw-free path).
     """
 
     pose: np.ndarray
@@ -67,6 +94,7 @@ class KinematicState:
     configurations: Optional[np.ndarray] = None
     constraint_singular: Optional[np.ndarray] = None
     limits: Optional[list] = None
+    actuation: Optional[Actuation] = None
 
 
 @dataclass(frozen=True)

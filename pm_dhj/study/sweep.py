@@ -83,7 +83,22 @@ def _row_result(engine, poses_si, unit, task, segments=None):
         "sv_Jdh": ev.sv_Jdh,
         "GT": state.inverse_jacobian_t,
         "points": state.points,
+        **_transmission_columns(ev, engine.n_actuated),
     }
+
+
+def _transmission_columns(ev, n_act):
+    """``iti``/``oti`` (N, n_a), ``lti`` (N,) and ``singularity`` (N,) of an evaluation; NaN
+    and ``"unknown"`` where the engine has no actuation geometry."""
+    tr, n = ev.transmission, len(ev.status)
+    if tr is None:
+        return {
+            "iti": np.full((n, n_act), np.nan),
+            "oti": np.full((n, n_act), np.nan),
+            "lti": np.full(n, np.nan),
+            "singularity": np.full(n, "unknown", dtype=object),
+        }
+    return {"iti": tr.iti, "oti": tr.oti, "lti": tr.lti, "singularity": tr.singularity}
 
 
 _WORKER = {}
@@ -212,9 +227,12 @@ def _empty(grid, units, n_act, n_points, dof=None):
             "sv_Jdh": np.full(shape + (dof,), np.nan),
             "GT": np.full(shape + (n_act + 6 - dof, 6), np.nan),
             "points": np.full(shape + (n_points, 3), np.nan),
+            "iti": np.full(shape + (n_act,), np.nan),
+            "oti": np.full(shape + (n_act,), np.nan),
+            "singularity": np.full(shape, "", dtype=object),
             **{
                 k: np.full(shape, np.nan)
-                for k in ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability")
+                for k in ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability", "lti")
             },
         }
     return data, {unit: {} for unit in units}

@@ -26,7 +26,11 @@ def test_cond_jdh_is_unit_invariant_across_the_singular_band(band):
         m, mm = result.data["m"], result.data["mm"]
         assert np.array_equal(m["status"], mm["status"]), engine
         ok = m["status"] == "ok"
-        assert ok.sum() > 60 and np.nanmax(m["cond_Jdh"][ok]) > 1e5  # the band is in the slice
+        # the band is in the slice: its core is a direct singularity (an OTI below 1e-4),
+        # its flanks are ok up to a cond of 1e4 and more
+        assert ok.sum() > 60 and np.nanmax(m["cond_Jdh"][ok]) > 1e4
+        core = m["status"] == "singular"
+        assert core.any() and np.nanmin(m["lti"][core]) < 1e-4
         # beyond cond 1e8 no digit of the smallest direction is right: such a pose is singular
         assert np.nanmax(m["cond_Jdh"][ok]) < 1e8 and np.nanmax(m["cond_G"][ok]) < 1e10
         rel = np.abs(mm["cond_Jdh"][ok] - m["cond_Jdh"][ok]) / m["cond_Jdh"][ok]

@@ -13,7 +13,7 @@ from ...conventions import euler_xyz_to_matrix
 from ...errors import InputError, Problem
 from ...units import length_scale
 from ...validate import positive_length, real_array
-from ..engine import ClosedFormIK, KinematicState
+from ..engine import Actuation, ClosedFormIK, KinematicState
 
 
 def ring(radius, angles):
@@ -167,8 +167,38 @@ class AnalyticModel:
             progress(len(ik.pose))
         limits = self.stroke_problems(ik.q, ik.reachable)
         return KinematicState(
-            ik.pose, ik.reachable, ik.q, ik.offsets, gt, ik.problems, limits=limits
+            ik.pose,
+            ik.reachable,
+            ik.q,
+            ik.offsets,
+            gt,
+            ik.problems,
+            limits=limits,
+            actuation=self.actuation(ik),
         )
+
+    input_joint = "leg"
+    """The actuated joint: ``"leg"`` (prismatic along ``A_i B_i``), ``"slider"`` (prismatic
+    along :meth:`input_axes`) or ``"crank"`` (revolute about :meth:`input_axes` through
+    ``A_i``, crank tip ``C_i`` = ``rod_start``)."""
+
+    def input_axes(self, ik):
+        """Unit axes (N, m, 3) of the actuated joints (sliders and cranks)."""
+        raise NotImplementedError
+
+    def actuation(self, ik):
+        """:class:`~pm_dhj.kinematics.engine.Actuation` of a closed-form IK."""
+        n, m = ik.q.shape
+        if self.input_joint == "leg":
+            leg = ik.platform - ik.base
+            with np.errstate(divide="ignore", invalid="ignore"):
+                axis = leg / np.linalg.norm(leg, axis=-1, keepdims=True)
+        else:
+            axis = np.broadcast_to(self.input_axes(ik), (n, m, 3))
+        crank = self.input_joint == "crank"
+        tip = ik.rod_start if crank else np.full((n, m, 3), np.nan)
+        prismatic = np.full(m, not crank)
+        return Actuation(prismatic, axis, np.broadcast_to(ik.base, (n, m, 3)), tip, ik.offsets)
 
     def actuator_limits(self):
         """``(lower, upper)`` (n_a,) of the actuated joints in the model's unit: the home value

@@ -39,6 +39,11 @@ class _PlanarRRR(RingLayout, AnalyticModel):
     length_unit: str = "m"
     ring_angles = np.radians([90.0, 210.0, 330.0])
 
+    input_joint = "crank"
+
+    def input_axes(self, ik):
+        return np.array([0.0, 0.0, 1.0])
+
     @property
     def home_pose(self):
         return np.zeros(6)

@@ -77,6 +77,11 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
     length_unit: str = "m"
     registry_name = "2pus-2prs"
 
+    input_joint = "slider"
+
+    def input_axes(self, ik):
+        return _E_Z
+
     def inverse_kinematics(self, pose):
         """Closed-form IK (``MODEL_2PUS_2PRS.md``, working mode: sliders below the platform).
 
@@ -148,6 +153,11 @@ class Pm2RUS2RRS(_TyTzRxRyFamily):
     default_selection: str = "y@(1,3); z@1; z@2; z@3"
     length_unit: str = "m"
     registry_name = "2rus-2rrs"
+
+    input_joint = "crank"
+
+    def input_axes(self, ik):
+        return self.crank_axes()
 
     def crank_axes(self):
         """Unit axes ``-t_i`` of the actuated revolutes (a positive angle lifts the crank)."""

@@ -43,6 +43,11 @@ class _Translational(RingLayout, AnalyticModel):
         return (pose, *platform_points(pose, self.platform_points_local()))
 
 
+STRETCHED = 1e-12
+"""Relative round-off of the reach test: an arm exactly stretched (its inverse singularity)
+is reachable, as the URDF path closes it."""
+
+
 @dataclass(frozen=True)
 class Delta(_Translational):
     """Clavel's Delta with revolute parallelograms; lengths ``ra, rb, l1, l2, w``."""
@@ -58,13 +63,19 @@ class Delta(_Translational):
     name: str = "Delta, revolute parallelograms (analytic)"
     registry_name = "delta"
 
+    input_joint = "crank"
+
+    def input_axes(self, ik):
+        """``s_i = e_r x e_z``: the arms' revolute axes."""
+        return np.cross(self.radial(), [0.0, 0.0, 1.0])
+
     def _arms(self, b):
         """Actuated angles (N, 3), elbows (N, 3, 3) and out-of-reach mask (N, 3)."""
         d = b - self.base_points()
         d_r, d_z = np.sum(d * self.radial(), axis=-1), d[..., 2]
         k = (np.sum(d**2, axis=-1) + self.l1**2 - self.l2**2) / (2 * self.l1)
         ratio = k / np.hypot(d_r, d_z)
-        out = ~(np.abs(ratio) < 1.0)
+        out = ~(np.abs(ratio) <= 1.0 + STRETCHED)  # an arm stretched straight is reached
         q = np.arctan2(d_z, d_r) - np.arccos(np.clip(ratio, -1.0, 1.0))
         elbow = self.base_points() + self.l1 * (
             np.cos(q)[..., None] * self.radial() + np.sin(q)[..., None] * np.array([0.0, 0.0, 1.0])

@@ -67,6 +67,11 @@ class Pm3PRS(_ThreeLegs):
     l: float = 0.6
     registry_name = "3-prs"
 
+    input_joint = "slider"
+
+    def input_axes(self, ik):
+        return np.array([0.0, 0.0, 1.0])
+
     def inverse_kinematics(self, pose):
         """Closed-form IK of poses (N, 6) -> ClosedFormIK (``rod_start`` = revolute centres)."""
         pose, a, b = self._platform(pose)

@@ -1,0 +1,262 @@
+"""DHJ stage, transmission: motion/force transmission indices and singularity classes per pose.
+
+From the screws the engines already build — the actuation rows ``G_a`` and the constraint rows
+``G_c`` of ``G^T`` (wrenches ``[f; m]`` at the platform centre ``p``, reciprocal product
+``$_T o $ = f . v + m . w``) — and each actuator's input joint (:class:`Actuation`), following
+Wang, Wu & Liu, *Mech. Mach. Theory* 45 (2010) 1462-1476, per actuator ``i``:
+
+* ``$_T,i``, the **transmission wrench**: the unit pure force ``[f_i; a_i x f_i]`` through the
+  limb's platform joint ``B_i = p + a_i`` in span(row ``i`` of ``G_a``, ``G_c``), with ``f_i``
+  orthogonal to every pure force through ``B_i`` in span(``G_c``) (:func:`transmission_forces`);
+* ``$_O,i``, the **output twist**: the null vector of ``[$_T,j (j != i); G_c]``;
+* ``iti[i] = lambda_i``, the input transmission index: ``|f_i . u_i|`` for a prismatic input,
+  ``|f_i . (u_i x (C_i - A_i))| / |u_i x (C_i - A_i)|`` for a revolute one (``A_i`` on its
+  axis ``u_i``, ``C_i`` the crank tip: the force's pinned point);
+* ``oti[i] = eta_i = |f_i . v_B| / |v_B|``, ``v_B = v + w x a_i`` of ``$_O,i`` (0 where the
+  null space is not one-dimensional, or ``v_B = 0``);
+* ``lti = min_i min(lambda_i, eta_i)``.
+
+Redundant actuation (``n_a > f``, Xie, Liu & Wang, *IJARS* 2012): sub-mechanism ``k`` makes
+actuator ``k`` passive; ``oti[i] = max_{k != i} eta_i^(k)`` and
+``lti = max_k min_{i != k} min(lambda_i, eta_i^(k))``. Lower mobility: ``G_c`` enters every
+null space and nothing else.
+
+``singularity`` is the first class that holds: ``constraint`` (rank ``G_c`` < ``6 - f``, tolerance
+:data:`RANK_TOL_NULL`), ``direct`` (rank ``[$_T; G_c]`` < 6 at :data:`RANK_TOL_DIRECT`, or
+``min eta`` < :data:`DIRECT_OTI`), ``inverse`` (``min lambda`` < :data:`INVERSE_ITI`), else
+``none``. Ranks are unit-free: the moment
+columns divided by the platform radius ``L``, rows normalised, singular values counted above
+``tau sigma_1``. Every index is a ratio of reciprocal products: dimensionless, the same in m and
+in mm.
+"""
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from ..kinematics.engine import Actuation
+
+RANK_TOL_DIRECT = 1e-8
+"""Relative singular-value threshold of the ``direct`` test (as the ``singular`` test's)."""
+RANK_TOL_NULL = 1e-4
+"""Relative threshold of the ``G_c`` rank and of the output twists' null spaces: at folds and
+constraint singularities the closure itself is only about sqrt(1e-10) accurate."""
+INVERSE_ITI = 1e-4
+"""Below this ``min lambda`` a pose is an ``inverse`` (type I) singularity."""
+DIRECT_OTI = 1e-4
+"""Below this ``min eta`` (or where ``[$_T; G_c]`` loses rank at :data:`RANK_TOL_DIRECT`) a
+pose is a ``direct`` (type II) singularity: the same threshold as the inverse class, so a
+pose given to a few digits next to a fold is classified as the fold it is next to."""
+PURE_FORCE_TOL = 1e-6
+"""Relative residual below which a wrench of span(``g_i``, ``G_c``) is a pure force through
+``B_i``."""
+CLASSES = ("none", "inverse", "direct", "constraint")
+
+
+@dataclass(frozen=True)
+class Transmission:
+    """Indices at N poses; NaN where an index is not defined (``problems`` says why)."""
+
+    iti: np.ndarray
+    oti: np.ndarray
+    lti: np.ndarray
+    singularity: np.ndarray
+    problems: list
+    forces: Optional[np.ndarray] = None
+    """The transmission forces ``f_i`` (N, n_a, 3), unit, NaN where undefined."""
+
+
+def _scaled_rows(rows, length):
+    """Wrench rows ``[f; m / L]`` (unit-free) with each row normalised."""
+    scaled = np.concatenate([rows[..., :3], rows[..., 3:] / length[:, None, None]], axis=-1)
+    norm = np.linalg.norm(scaled, axis=-1, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(norm > 0, scaled / norm, 0.0)
+
+
+def _rank(matrices, tol):
+    if matrices.shape[-2] == 0:
+        return np.zeros(matrices.shape[0], dtype=int)
+    sv = np.linalg.svd(matrices, compute_uv=False)
+    return np.sum(sv > tol * np.maximum(sv[..., :1], 1e-300), axis=-1)
+
+
+def transmission_forces(ga, gc, anchor, length):
+    """The unit transmission forces ``f_i`` (N, n_a, 3) (NaN where none or not unique).
+
+    For each actuator the particular pure force through ``B_i``, ``g_i + x G_c`` with the
+    moment about ``B_i`` cancelled by least squares, then made orthogonal to the pure forces
+    through ``B_i`` that ``G_c`` holds (the null space of its moments about ``B_i``)."""
+    n, n_a = ga.shape[:2]
+    forces = np.full((n, n_a, 3), np.nan)
+    scale = length[:, None]
+    for i in range(n_a):
+        a = anchor[:, i]
+        g_f, g_m = ga[:, i, :3], ga[:, i, 3:]
+        rhs = -(g_m - np.cross(a, g_f)) / scale  # moment of g_i about B_i, unit-free
+        f = g_f.copy()
+        if gc.shape[1]:
+            c_f, c_m = gc[..., :3], gc[..., 3:]
+            mc = np.swapaxes((c_m - np.cross(a[:, None], c_f)) / scale[:, None], -1, -2)
+            u, s, vh = np.linalg.svd(mc, full_matrices=True)  # mc: (N, 3, c)
+            keep = s > PURE_FORCE_TOL * np.maximum(s[:, :1], 1e-300)
+            inv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
+            coef = np.einsum(
+                "nkj,nk,nik,ni->nj", vh[:, : s.shape[1]], inv, u[..., : s.shape[1]], rhs
+            )
+            residual = np.einsum("nij,nj->ni", mc, coef) - rhs
+            f = g_f + np.einsum("nj,nji->ni", coef, c_f)
+            null = np.ones((n, mc.shape[-1]), dtype=bool)
+            null[:, : s.shape[1]] = ~keep
+            basis = np.swapaxes(vh, -1, -2) * null[:, None, :]  # (N, c, c): null columns
+            pure = np.einsum("nji,njk->nik", c_f, basis)  # (N, 3, c): constraint forces at B_i
+            f = f - np.einsum("nik,nk->ni", pure, np.einsum("nki,ni->nk", np.linalg.pinv(pure), f))
+        else:
+            residual = rhs
+        size = np.linalg.norm(f, axis=-1)
+        exists = np.linalg.norm(residual, axis=-1) <= PURE_FORCE_TOL * np.maximum(
+            1.0, np.linalg.norm(ga[:, i], axis=-1)
+        )
+        ok = exists & (size > PURE_FORCE_TOL * np.maximum(np.linalg.norm(g_f, axis=-1), 1e-300))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            forces[ok, i] = f[ok] / size[ok, None]
+    return forces
+
+
+def _null_twist(rows, length):
+    """The unit-free null vector (N, 6) -> ``(v, w)`` and whether it is one-dimensional,
+    of wrench rows (N, 5.., 6)."""
+    scaled = _scaled_rows(rows, length)
+    _, sv, vh = np.linalg.svd(scaled, full_matrices=True)
+    rank = np.sum(sv > RANK_TOL_NULL * np.maximum(sv[..., :1], 1e-300), axis=-1)
+    twist = vh[:, -1]  # [v; L w] in scaled coordinates
+    v, w = twist[:, :3], twist[:, 3:] / length[:, None]
+    return v, w, rank == 5
+
+
+def _eta(rows, length, force, anchor):
+    """``|f . v_B| / |v_B|`` of the null twist of ``rows`` (0 where it is not unique)."""
+    v, w, unique = _null_twist(rows, length)
+    v_b = v + np.cross(w, anchor)
+    speed = np.linalg.norm(v_b, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        eta = np.abs(np.sum(force * v_b, axis=-1)) / speed
+    return np.where(unique & (speed > 0), eta, 0.0)
+
+
+def _lambda(actuation, forces):
+    """``lambda_i`` (N, n_a): prismatic ``|f . u|``; revolute about the crank radius."""
+    u = actuation.axis
+    lever = np.cross(u, actuation.tip - actuation.origin)
+    radius = np.linalg.norm(lever, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        revolute = np.abs(np.sum(forces * lever, axis=-1)) / radius
+        revolute = np.where(radius > 0, revolute, np.nan)
+    prismatic = np.abs(np.sum(forces * u, axis=-1))
+    return np.where(actuation.prismatic[None, :], prismatic, revolute)
+
+
+def transmission(gt, n_actuated, actuation, length, reachable):
+    """:class:`Transmission` of ``G^T`` (N, n_a + c, 6) with the engine's :class:`Actuation`;
+    ``length`` (N,) the platform radius (unit-free ranks)."""
+    ga, gc = gt[:, :n_actuated], gt[:, n_actuated:]
+    f_dof = 6 - gc.shape[1]
+    anchor = np.where(reachable[:, None, None], actuation.anchor, 0.0)
+    forces = transmission_forces(ga, gc, anchor, length)
+    defined = np.all(np.isfinite(forces), axis=-1)
+    wrench = np.concatenate([forces, np.cross(anchor, forces)], axis=-1)
+    wrench = np.where(defined[..., None], wrench, ga)  # rank tests: G_a's row where undefined
+    lam = _lambda(actuation, np.where(defined[..., None], forces, 0.0))
+    lam = np.where(defined, lam, np.nan)
+    # an actuation row that is not finite: the input twist is reciprocal to the transmission
+    # wrench (a closed form's 1/0 at an exact inverse singularity): ITI 0
+    lam = np.where(np.all(np.isfinite(ga), axis=-1), lam, 0.0)
+    wrench = np.where(np.isfinite(wrench), wrench, 0.0)
+    oti, lti = _output_indices(wrench, gc, length, forces, anchor, lam, n_actuated, f_dof)
+    oti = np.where(defined, oti, np.nan)
+    singularity = _classes(gc, wrench, length, lam, oti, f_dof)
+    problems = _problems(defined, lam, singularity, reachable)
+    bad = ~reachable
+    for array in (lam, oti):
+        array[bad] = np.nan
+    lti[bad] = np.nan
+    singularity[bad] = "none"
+    return Transmission(lam, oti, lti, singularity, problems, forces)
+
+
+def _output_indices(wrench, gc, length, forces, anchor, lam, n_a, f_dof):
+    """``oti`` (N, n_a) and ``lti`` (N,), with the sub-mechanisms of redundant actuation."""
+    n = wrench.shape[0]
+    if n_a <= f_dof:
+        eta = np.zeros((n, n_a))
+        for i in range(n_a):
+            others = [j for j in range(n_a) if j != i]
+            eta[:, i] = _eta(
+                np.concatenate([wrench[:, others], gc], 1), length, forces[:, i], anchor[:, i]
+            )
+        with np.errstate(invalid="ignore"):
+            return eta, np.min(np.minimum(lam, eta), axis=-1)
+    eta_k = np.full((n, n_a, n_a), np.nan)  # [k, i]: actuator k passive
+    for k in range(n_a):
+        active = [j for j in range(n_a) if j != k]
+        for i in active:
+            others = [j for j in active if j != i]
+            rows = np.concatenate([wrench[:, others], gc], 1)
+            eta_k[:, k, i] = _eta(rows, length, forces[:, i], anchor[:, i])
+    with np.errstate(invalid="ignore"):
+        oti = np.nanmax(np.where(np.isnan(eta_k), -np.inf, eta_k), axis=1)
+        per_sub = np.nanmin(
+            np.where(np.isnan(eta_k), np.inf, np.minimum(lam[:, None, :], eta_k)), axis=-1
+        )
+        return oti, np.max(per_sub, axis=-1)
+
+
+def _classes(gc, wrench, length, lam, oti, f_dof):
+    n = wrench.shape[0]
+    out = np.full(n, "none", dtype=object)
+    with np.errstate(invalid="ignore"):
+        inverse = np.nanmin(np.where(np.isnan(lam), np.inf, lam), axis=-1) < INVERSE_ITI
+    direct = _rank(_scaled_rows(np.concatenate([wrench, gc], 1), length), RANK_TOL_DIRECT) < 6
+    with np.errstate(invalid="ignore"):  # the actuators lose control: an OTI vanishes
+        direct |= np.nanmin(np.where(np.isnan(oti), np.inf, oti), axis=-1) < DIRECT_OTI
+    constraint = np.zeros(n, dtype=bool)
+    if gc.shape[1]:
+        constraint = _rank(_scaled_rows(gc, length), RANK_TOL_NULL) < 6 - f_dof
+    out[inverse] = "inverse"
+    out[direct] = "direct"
+    out[constraint] = "constraint"
+    return out
+
+
+def _problems(defined, lam, singularity, reachable):
+    problems = []
+    for k in range(len(singularity)):
+        if not reachable[k]:
+            problems.append("")
+            continue
+        missing = [str(i + 1) for i in np.flatnonzero(~defined[k])]
+        crank = [str(i + 1) for i in np.flatnonzero(defined[k] & np.isnan(lam[k]))]
+        text = []
+        if missing:
+            text.append(
+                f"actuators {', '.join(missing)}: no unique pure force through the limb's "
+                "platform joint in span(G_a row, G_c): no transmission wrench"
+            )
+        if crank:
+            text.append(f"actuators {', '.join(crank)}: the crank tip lies on the input axis")
+        problems.append("; ".join(text))
+    return problems
+
+
+__all__ = [
+    "Actuation",
+    "CLASSES",
+    "DIRECT_OTI",
+    "INVERSE_ITI",
+    "RANK_TOL_DIRECT",
+    "RANK_TOL_NULL",
+    "Transmission",
+    "transmission",
+    "transmission_forces",
+]
