@@ -243,6 +243,26 @@ def format_report(r):
             f"cond(J_dh) = {r['cond_Jdh']:.6g}   (unit-free); Frobenius {r['cond_fro_Jdh']:.6g}, "
             f"LCI {r['lci_Jdh']:.6g}",
             "singular values of J_dh: " + ", ".join(f"{v:.6g}" for v in r["singular_values_Jdh"]),
+            *_transmission_lines(r),
             f"status: {r['status']}" + (f" ({r['problem']})" if r["problem"] else ""),
         ]
     )
+
+
+def _indices_text(values):
+    return ", ".join("undefined" if v is None else f"{v:.6g}" for v in values)
+
+
+def _transmission_lines(r):
+    """ITI, OTI, LTI and the singularity class (or why they are not defined)."""
+    if r.get("iti") is None:
+        return [f"transmission indices: not defined ({r.get('transmission_problem', '')})"]
+    lti = "undefined" if r["lti"] is None else f"{r['lti']:.6g}"
+    lines = [
+        f"ITI (input transmission, per actuator)  = {_indices_text(r['iti'])}",
+        f"OTI (output transmission, per actuator) = {_indices_text(r['oti'])}",
+        f"LTI = {lti}   (unit-free, 0..1); singularity: {r['singularity']}",
+    ]
+    if r.get("transmission_problem"):
+        lines.append(f"transmission: {r['transmission_problem']}")
+    return lines

@@ -10,7 +10,7 @@ from pathlib import Path
 import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.colors import ListedColormap, LogNorm
+from matplotlib.colors import ListedColormap, LogNorm, Normalize
 from matplotlib.patches import Patch
 
 from ..dhj.indices import global_conditioning_index
@@ -22,14 +22,24 @@ matplotlib.use("Agg")  # files only, never a window
 SUMMARY_NAME, REPORT_NAME = "summary.json", "report.md"
 STATUS_COLORS = {
     "singular": ("#ff00ff", "singular"),
+    "singular-inverse": ("#e377c2", "singular: inverse (type I)"),
+    "singular-direct": ("#9467bd", "singular: direct (type II)"),
     "unreachable": ("#c8c8c8", "unreachable"),
     "limit": ("#17becf", "outside joint limits"),
     "invalid-selection": ("#ffa500", "selection invalid"),
-    "constraint-singular": ("#8c564b", "constraint-singular"),
+    "constraint-singular": ("#8c564b", "constraint-singular (a constraint singularity)"),
     "error": ("#d62728", "error"),
     "skipped": ("#9fd8ff", "skipped (not computed)"),
 }
 """Map colour and legend text of every status but ``ok`` (which takes the colour scale)."""
+
+
+def _classed(status, singularity):
+    """Statuses with ``singular`` split by singularity class (each class its own colour)."""
+    out = status.astype(object).copy()
+    for kind in ("inverse", "direct"):
+        out[(status == "singular") & (singularity == kind)] = f"singular-{kind}"
+    return out
 
 
 def _stats(values):
@@ -70,6 +80,7 @@ def summarize(result):
             "gci": global_conditioning_index(
                 d["lci"], computed & (status != "unreachable") & (status != "limit")
             ),
+            **_transmission_summary(d, computed, status, n),
         }
     out = {
         "model": result.model,
@@ -87,6 +98,23 @@ def summarize(result):
     if result.selection_study is not None:
         out["selection_study"] = _selection_summary(result)
     return out
+
+
+def _transmission_summary(d, computed, status, n):
+    """``gti`` (mean LTI over the reachable workspace: closed poses within the limits),
+    LTI statistics of the ok poses and the share of each singularity class."""
+    reachable = computed & (status != "unreachable") & (status != "limit")
+    lti = d["lti"][reachable]
+    lti = lti[np.isfinite(lti)]
+    classes = d["singularity"]
+    return {
+        "gti": float(lti.mean()) if lti.size else None,
+        "lti": _stats(d["lti"][status == "ok"]),
+        "share_singularity": {
+            kind: float((classes[computed] == kind).sum() / n)
+            for kind in ("none", "inverse", "direct", "constraint")
+        },
+    }
 
 
 def _is_angle(coord):
@@ -189,6 +217,7 @@ def _heat_map(ax, result, unit, name, norm, label):
     """One (rx, ry) map: ok poses on the colour scale, the others in their status colour.
     Returns the mesh (for the colour bar) and the statuses shown."""
     values, status = _slice(result, unit, name)
+    status = _classed(status, _slice(result, unit, "singularity")[0])
     (rx, rx_label), (ry, ry_label) = _map_axis(result.grid, 2), _map_axis(result.grid, 3)
     shown = np.ma.masked_where(status != "ok", values)
     mesh = ax.pcolormesh(ry, rx, shown, norm=norm, cmap="viridis", shading="nearest")
@@ -271,9 +300,35 @@ def plot_maps(result, folder):
     fig.savefig(Path(folder) / "cond_Jdh.png")
     plt.close(fig)
     files.append("cond_Jdh.png")
+    if np.isfinite(np.asarray(result.data[result.units[0]]["lti"], float)).any():
+        files.append(_plot_lti(result, folder, where))
     if result.selection_study:
         files.append(_plot_selections(result, folder))
     return files
+
+
+def _plot_lti(result, folder, where):
+    """``lti.png``: the local transmission index (0..1, linear) of every unit side by side,
+    singular poses in their class's colour."""
+    fig, axes = plt.subplots(
+        1,
+        len(result.units),
+        figsize=(5.6 * len(result.units), 5.2),
+        dpi=100,
+        squeeze=False,
+        layout="constrained",
+    )
+    shown = set()
+    for ax, unit in zip(axes[0], result.units):
+        mesh, seen = _heat_map(
+            ax, result, unit, "lti", Normalize(0.0, 1.0), f"LTI, lengths in {unit}  ({where})"
+        )
+        shown |= seen
+    fig.colorbar(mesh, ax=list(axes[0]), label="local transmission index (unit-free)")
+    _legend(fig, shown)
+    fig.savefig(Path(folder) / "lti.png")
+    plt.close(fig)
+    return "lti.png"
 
 
 def _plot_selections(result, folder):
@@ -344,14 +399,17 @@ def report_markdown(summary, files):
             )
     lines += [
         "",
-        "| unit | poses finished | GCI (mean LCI of J_dh) | singular | unreachable |",
-        "|---|---|---|---|---|",
+        "| unit | poses finished | GCI (mean LCI of J_dh) | GTI (mean LTI) | singular | "
+        "unreachable | inverse | direct | constraint |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for unit, pu in summary["per_unit"].items():
+        share = pu["share_singularity"]
         lines.append(
             f"| {unit} | {pu['n_finished']} of {pu['n_poses']} | {fmt(pu['gci'])} | "
-            f"{100 * pu['share_singular']:.2f} % | "
-            f"{100 * pu['share_unreachable']:.2f} % |"
+            f"{fmt(pu['gti'])} | {100 * pu['share_singular']:.2f} % | "
+            f"{100 * pu['share_unreachable']:.2f} % | {100 * share['inverse']:.2f} % | "
+            f"{100 * share['direct']:.2f} % | {100 * share['constraint']:.2f} % |"
         )
     ui = summary.get("unit_invariance")
     if ui:
@@ -398,7 +456,9 @@ def report_markdown(summary, files):
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in files if f.endswith(".png")]
     lines += [
         "",
-        "Magenta: singular poses (G^T or J_dh loses rank); grey: unreachable; cyan: outside "
+        "Magenta: singular poses (G^T or J_dh loses rank), pink where the class is inverse "
+        "(type I), purple where it is direct (type II), brown: constraint-singular; grey: "
+        "unreachable; cyan: outside "
         "the joint limits; orange: selection "
         "invalid; red: error; light blue: skipped (not computed). Maps show the first y and the "
         "middle z slice (z does not change any Jacobian); both cond(G) maps share one colour "

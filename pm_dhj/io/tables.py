@@ -22,8 +22,16 @@ def csv_columns(n_act, dof=None):
         + [f"q{k + 1}" for k in range(n_act)]
         + ["cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability"]
         + [f"sv{k + 1}_Jdh" for k in range(n_act if dof is None else dof)]
-        + ["problem"]
+        + ["lti"]
+        + [f"iti{k + 1}" for k in range(n_act)]
+        + [f"oti{k + 1}" for k in range(n_act)]
+        + ["singularity", "problem"]
     )
+
+
+def _index_cell(value):
+    """A transmission index: empty where it is not defined (never NaN in a CSV)."""
+    return "" if not np.isfinite(value) else float(value)
 
 
 def _csv_rows(result):
@@ -57,6 +65,10 @@ def _csv_rows(result):
                     for k in ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability")
                 ]
                 + list(d["sv_Jdh"][idx])
+                + [_index_cell(d["lti"][idx])]
+                + [_index_cell(v) for v in d["iti"][idx]]
+                + [_index_cell(v) for v in d["oti"][idx]]
+                + [d["singularity"][idx]]
                 + [result.problems[unit].get(idx, "")]
             )
 

@@ -286,6 +286,11 @@ class _Reader:
         if relative not in (None, link):
             local = self.placement(link).inverse() * self.placement(relative) * local
         rotated = local.rotation @ inertia @ local.rotation.T
+        if mass < 0 or np.linalg.eigvalsh(rotated).min() < -1e-12 * max(np.abs(rotated).max(), 1):
+            raise ModelError(
+                f"{self.path}: link {link!r}: its <inertial> is not physical (mass {mass:g}, "
+                "inertia not positive semi-definite)"
+            )
         return pin.Inertia(mass, local.translation, rotated)
 
     def _axis(self, joint, tag="axis"):

@@ -99,10 +99,13 @@ def test_pngs_exist_with_size_and_content(outputs):
         assert img.shape[:2] == shape, name
         assert img[..., :3].std() > 0.05, f"{name} looks blank"
         assert name in summary["files"]
-    # the singular colour (magenta) is drawn on the rx = 0 line
+    # the rx = 0 line is singular, of class direct: drawn in that class's colour (#9467bd)
     img = mpimg.imread(out / "cond_Jdh.png")[..., :3]
-    magenta = (img[..., 0] > 0.9) & (img[..., 1] < 0.1) & (img[..., 2] > 0.9)
-    assert magenta.sum() > 100
+    purple = np.all(np.abs(img - np.array([0x94, 0x67, 0xBD]) / 255) < 0.02, axis=-1)
+    assert purple.sum() > 100
+    assert summary["per_unit"]["m"]["share_singularity"]["direct"] > 0
+    lti = mpimg.imread(out / "lti.png")[..., :3]
+    assert lti.shape[:2] == (520, 1120) and lti.std() > 0.05 and "lti.png" in summary["files"]
 
 
 def test_summary_and_report(outputs):
@@ -294,7 +297,8 @@ def test_maps_share_one_cond_g_scale_and_name_their_slice(tmp_path):
     limits = [fig.axes[0].collections[0].norm.vmax for fig in figs[:2]]
     assert limits[0] == limits[1]  # cond_G_m.png and cond_G_mm.png: one colour scale
     titles = [ax.get_title() for fig in figs for ax in fig.axes if ax.get_title()]
-    assert len(titles) == 4 and all("z = 200 mm" in t for t in titles), titles
+    assert len(titles) == 6 and all("z = 200 mm" in t for t in titles), titles
+    assert sum(t.startswith("LTI") for t in titles) == 2
     legends = [t.get_text() for fig in figs for leg in fig.legends for t in leg.get_texts()]
     assert "skipped (not computed)" not in legends and "error" not in legends
 
