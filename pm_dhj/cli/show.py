@@ -5,7 +5,7 @@ from ..io.atomic import check_output_file
 from ..model.registry import load
 from ..model.robots import is_serial_robot
 from ..units import parse_pose, pose_vector
-from ..viz.scenes import actuated_scene, arm_scene, parse_cond_range, pose_scene
+from ..viz.scenes import COLOR_BY, actuated_scene, arm_scene, parse_cond_range, pose_scene
 from ..viz.viewer import LocalMeshcatServer, RecordingWindow, serve_until_interrupted, write_html
 from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
 from .jacobian import parse_actuated
@@ -31,7 +31,18 @@ def add_parser(sub):
         default="1:1000",
         help="colour bar range LOW:HIGH (log scale, default 1:1000)",
     )
+    add_color_by_option(p)
     p.set_defaults(func=run)
+
+
+def add_color_by_option(parser):
+    parser.add_argument(
+        "--color-by",
+        choices=COLOR_BY,
+        default="cond",
+        help="cond: colour by cond(J_dh) (default); lti: by the local transmission index, "
+        "drawn as 1/LTI on the same scale",
+    )
 
 
 def deliver(builder, legend, html_path, what):
@@ -81,11 +92,17 @@ def run(args):
     clm = load(args.model, xacro_args=xacro_args_of(args), task=task_of(args))
     if args.q is not None:
         builder, legend, cond, status = actuated_scene(
-            clm, parse_actuated(args.q, clm), args.selection, scale, args.q
+            clm, parse_actuated(args.q, clm), args.selection, scale, args.q, args.color_by
         )
     else:
         builder, legend, cond, status = pose_scene(
-            clm, pose_vector(parse_pose(args.pose)), args.selection, scale, args.pose
+            clm,
+            pose_vector(parse_pose(args.pose)),
+            args.selection,
+            scale,
+            args.pose,
+            args.color_by,
         )
-    print(f"cond(J_dh) = {cond:.6g} ({status})", flush=True)
+    label = "1/LTI" if args.color_by == "lti" else "cond(J_dh)"
+    print(f"{label} = {cond:.6g} ({status})", flush=True)
     deliver(builder, legend, args.html, "pose")

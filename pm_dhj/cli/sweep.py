@@ -23,7 +23,7 @@ from .options import (
     task_of,
     xacro_args_of,
 )
-from .show import check_html, deliver
+from .show import add_color_by_option, check_html, deliver
 
 
 def add_parser(sub):
@@ -62,6 +62,7 @@ def add_parser(sub):
     p.add_argument(
         "--meshcat-frames", type=int, default=300, help="animation frames at most (default 300)"
     )
+    add_color_by_option(p)
     p.set_defaults(func=run)
 
 
@@ -223,7 +224,7 @@ def run(args):
     _print_summary(summary, result, args.out)
     if args.meshcat and not result.interrupted:
         clm = load(args.model, xacro_args=xacro_args_of(args), task=task_of(args))
-        builder, legend = sweep_scene(result, clm, args.meshcat_frames)
+        builder, legend = sweep_scene(result, clm, args.meshcat_frames, args.color_by)
         deliver(builder, legend, args.html, "sweep")
     if result.interrupted:
         print(

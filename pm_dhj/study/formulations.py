@@ -77,6 +77,13 @@ FORMULATIONS = {
         "depends on the chosen points",
         "unit_invariant": True,
     },
+    "transmission": {
+        "formula": "1 / LTI, LTI = min_i min(ITI_i, OTI_i) (Wang, Wu & Liu 2010): force/motion "
+        "transmission, not velocity conditioning",
+        "units": "dimensionless (ratios of reciprocal products)",
+        "invariant_to": "the length unit, the frame and the chosen points",
+        "unit_invariant": True,
+    },
 }
 
 
@@ -126,6 +133,12 @@ def projection_matrix(points, motion):
     return np.eye(vd.shape[-2]) - vd @ np.linalg.pinv(vd)
 
 
+def _inverse_lti(ev):
+    """``1 / LTI`` per pose (inf where LTI is 0, NaN where it is not defined)."""
+    with np.errstate(divide="ignore"):
+        return 1.0 / np.asarray(ev.lti, dtype=float)
+
+
 def compare(ev, motion, length):
     """Condition numbers of every formulation for an :class:`~pm_dhj.dhj.evaluate.Evaluation`.
 
@@ -147,5 +160,6 @@ def compare(ev, motion, length):
         "point_full": _cond(vp_ja, f),
         "extended": ev.cond_Jdh,
         "projection": _cond(projection_matrix(points, motion) @ vp_ja, f),
+        "transmission": _inverse_lti(ev),
     }
     return {k: np.where(ev.reachable, v, np.nan) for k, v in out.items()}

@@ -36,6 +36,9 @@ OBJECTIVES = {
     "share": "share of the required poses that are reachable and regular (unit-free)",
     "feasible": "share of the required poses that close within the joint limits, singular "
     "ones included (unit-free): the constraint --min-reach bounds it",
+    "gti": "global transmission index: mean LTI over the required workspace, a pose that is "
+    "not ok counting 0 (unit-free)",
+    "min_lti": "worst-case LTI over the required workspace, 0 if a pose is not ok (unit-free)",
     "neg_stroke": "minus the largest actuator stroke (max - min of q) that covers the whole "
     "required workspace, SI: m for linear, rad for rotary actuators (unit-independent; "
     "maximized = the shortest stroke; -inf where a required pose is unreachable or outside "
@@ -112,13 +115,15 @@ def design_scores(ev, lengths=None, scale=1.0):
     """Every objective of :data:`OBJECTIVES` over the batch of required poses ``ev``: GCI =
     mean LCI over all poses (seed's GCI), worst LCI = the smallest (a pose that is not ``ok``
     counts 0 in both, so a design cannot score by reaching less), share = the fraction of poses
-    that are ``ok``."""
+    that are ``ok``; GTI and worst LTI likewise of the local transmission index."""
     ok = ev.status == "ok"
     with np.errstate(divide="ignore"):
         lci = {"Jdh": np.where(ok, ev.lci, 0.0), "G": np.where(ok, 1.0 / ev.cond_G, 0.0)}
     scores = {f"gci_{k}": float(np.mean(v)) for k, v in lci.items()}
     scores.update({f"worst_lci_{k}": float(v.min()) for k, v in lci.items()})
     scores["share"] = float(np.mean(ok))
+    lti = np.where(ok, np.nan_to_num(ev.lti, nan=0.0), 0.0)
+    scores["gti"], scores["min_lti"] = float(np.mean(lti)), float(lti.min())
     feasible = (ev.status != "unreachable") & (ev.status != "limit")
     scores["feasible"] = float(np.mean(feasible))
     # the stroke that covers the whole required workspace: none (-inf) if a pose is infeasible

@@ -25,23 +25,37 @@ def parse_cond_range(text):
     return ColorScale(low, high)
 
 
-def pose_scene(clm, pose, selection=None, scale=None, label=""):
-    """The mechanism at one pose (6,) (SI), platform coloured by its ``cond(J_dh)``.
+COLOR_BY = ("cond", "lti")
+"""What the platform's colour shows: ``cond`` = cond(J_dh); ``lti`` = the local transmission
+index, drawn as 1/LTI on the same log scale (1: perfect transmission, large: near a
+singularity)."""
+
+
+def coloured_value(cond, lti, color_by):
+    """The value drawn on the colour scale and its title."""
+    if color_by == "lti":
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return 1.0 / np.asarray(lti, dtype=float), "1/LTI (transmission)"
+    return np.asarray(cond, dtype=float), "cond(J_dh)"
+
+
+def pose_scene(clm, pose, selection=None, scale=None, label="", color_by="cond"):
+    """The mechanism at one pose (6,) (SI), platform coloured by its ``cond(J_dh)`` (or by
+    ``1/LTI``: ``color_by="lti"``).
 
     Returns ``(builder, legend, cond, status)``.
     """
     scale = scale or ColorScale()
     ev = evaluate(clm, np.asarray(pose, float)[None], selection)
     ev.require_reachable()
-    cond, status = float(ev.cond_Jdh[0]), str(ev.status[0])
-    legend = legend_html(
-        scale, "cond(J_dh)", cond, status, f"pose {label}; selection {ev.selection.spec}"
-    )
+    value, title = coloured_value(ev.cond_Jdh[0], ev.lti[0], color_by)
+    cond, status = float(value), str(ev.status[0])
+    legend = legend_html(scale, title, cond, status, f"pose {label}; selection {ev.selection.spec}")
     q = ev.state.configurations[0]
     return (lambda window: draw_pose(clm, window, q, cond, status, scale)), legend, cond, status
 
 
-def actuated_scene(clm, q_actuated, selection=None, scale=None, label=""):
+def actuated_scene(clm, q_actuated, selection=None, scale=None, label="", color_by="cond"):
     """The mechanism at actuated joint values ``q_actuated`` (f,) (the forward closure's
     configuration), platform coloured by its ``cond(J_dh)``: also for ``motion: joints``.
 
@@ -50,10 +64,10 @@ def actuated_scene(clm, q_actuated, selection=None, scale=None, label=""):
     scale = scale or ColorScale()
     result = query(clm, actuated=q_actuated, selection=selection, allow_singular=True)
     q = clm.configuration_at_actuators(q_actuated)
-    cond, status = float(result.cond_Jdh), str(result.status)
-    legend = legend_html(
-        scale, "cond(J_dh)", cond, status, f"q = {label}; selection {result.selection}"
-    )
+    lti = np.nan if result.lti is None else result.lti
+    value, title = coloured_value(result.cond_Jdh, lti, color_by)
+    cond, status = float(value), str(result.status)
+    legend = legend_html(scale, title, cond, status, f"q = {label}; selection {result.selection}")
     return (lambda window: draw_pose(clm, window, q, cond, status, scale)), legend, cond, status
 
 
@@ -93,17 +107,18 @@ def sweep_frames(result, max_frames):
     return [(0, iz, a, b) for a, b in picked], poses
 
 
-def visited_points(result, unit, arm=0.3):
+def visited_points(result, unit, arm=0.3, color_by="cond"):
     """One point per visited pose: the platform normal's tip ``arm`` m above the centre (SI),
-    with that pose's ``cond(J_dh)`` and status, flattened over the grid."""
+    with that pose's coloured value (:func:`coloured_value`) and status, over the grid."""
     poses = result.grid.poses()
     rot = euler_xyz_to_matrix(poses[..., 3], poses[..., 4], 0.0)
     points = poses[..., :3] + arm * rot[..., :, 2]
     d = result.data[unit]
-    return points.reshape(-1, 3), d["cond_Jdh"].reshape(-1), d["status"].reshape(-1)
+    value, _ = coloured_value(d["cond_Jdh"], d["lti"], color_by)
+    return points.reshape(-1, 3), value.reshape(-1), d["status"].reshape(-1)
 
 
-def sweep_scene(result, clm, max_frames=300):
+def sweep_scene(result, clm, max_frames=300, color_by="cond"):
     """An animation through the sweep's middle slice plus the cloud of every visited pose.
 
     ``clm`` is the loaded SI model the sweep ran on. Returns ``(builder, legend)``; an
@@ -116,13 +131,15 @@ def sweep_scene(result, clm, max_frames=300):
             "sweep --meshcat: no pose of the animated slice is reachable; nothing to draw"
         )
     unit = result.units[0]
-    conds = np.array([result.data[unit]["cond_Jdh"][i] for i in indices])
-    statuses = [str(result.data[unit]["status"][i]) for i in indices]
-    points, cloud_conds, cloud_status = visited_points(result, unit)
+    d = result.data[unit]
+    values, title = coloured_value(d["cond_Jdh"], d["lti"], color_by)
+    conds = np.array([values[i] for i in indices])
+    statuses = [str(d["status"][i]) for i in indices]
+    points, cloud_conds, cloud_status = visited_points(result, unit, color_by=color_by)
     scale = _cloud_scale(cloud_conds[cloud_status == "ok"])
     legend = legend_html(
         scale,
-        "cond(J_dh)",
+        title,
         note=(
             f"{len(poses)} animated poses (z = {poses[0, 2] * 1000:g} mm), {len(points)} visited "
             "poses "
