@@ -82,6 +82,34 @@ def _rank(matrices, tol):
     return np.sum(sv > tol * np.maximum(sv[..., :1], 1e-300), axis=-1)
 
 
+def _least_squares_and_null(mc, rhs):
+    """Least-squares ``x`` of ``mc x = rhs`` (N, 3, c) and the null space of ``mc`` as
+    columns (N, c, c) (zero columns where not null), from the eigenvectors of ``mc^T mc``
+    (relative threshold ``PURE_FORCE_TOL`` on the singular values)."""
+    gram = np.swapaxes(mc, -1, -2) @ mc
+    lam, vec = np.linalg.eigh(gram)
+    keep = lam > PURE_FORCE_TOL**2 * np.maximum(lam[:, -1:], 1e-300)
+    inv = np.where(keep, 1.0 / np.where(keep, lam, 1.0), 0.0)
+    proj = np.einsum("nij,nj->ni", np.swapaxes(mc, -1, -2), rhs)
+    coef = np.einsum("nij,nj,nkj,nk->ni", vec, inv, vec, proj)
+    return coef, vec * (~keep)[:, None, :]
+
+
+def _orthogonal_to(f, columns):
+    """``f`` (N, 3) minus its projection on the span of ``columns`` (N, 3, k; zero columns
+    ignored)."""
+    used = np.any(columns != 0, axis=1)
+    if not used.any():
+        return f
+    gram = np.swapaxes(columns, -1, -2) @ columns + np.eye(columns.shape[-1]) * ~used[:, :, None]
+    rhs = np.einsum("nik,ni->nk", columns, f)
+    try:
+        coef = np.linalg.solve(gram, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:  # parallel constraint forces: the least-norm projection
+        coef = np.einsum("nki,ni->nk", np.linalg.pinv(columns), f)
+    return f - np.einsum("nik,nk->ni", columns, coef)
+
+
 def transmission_forces(ga, gc, anchor, length):
     """The unit transmission forces ``f_i`` (N, n_a, 3) (NaN where none or not unique).
 
@@ -99,19 +127,10 @@ def transmission_forces(ga, gc, anchor, length):
         if gc.shape[1]:
             c_f, c_m = gc[..., :3], gc[..., 3:]
             mc = np.swapaxes((c_m - np.cross(a[:, None], c_f)) / scale[:, None], -1, -2)
-            u, s, vh = np.linalg.svd(mc, full_matrices=True)  # mc: (N, 3, c)
-            keep = s > PURE_FORCE_TOL * np.maximum(s[:, :1], 1e-300)
-            inv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
-            coef = np.einsum(
-                "nkj,nk,nik,ni->nj", vh[:, : s.shape[1]], inv, u[..., : s.shape[1]], rhs
-            )
+            coef, null = _least_squares_and_null(mc, rhs)
             residual = np.einsum("nij,nj->ni", mc, coef) - rhs
             f = g_f + np.einsum("nj,nji->ni", coef, c_f)
-            null = np.ones((n, mc.shape[-1]), dtype=bool)
-            null[:, : s.shape[1]] = ~keep
-            basis = np.swapaxes(vh, -1, -2) * null[:, None, :]  # (N, c, c): null columns
-            pure = np.einsum("nji,njk->nik", c_f, basis)  # (N, 3, c): constraint forces at B_i
-            f = f - np.einsum("nik,nk->ni", pure, np.einsum("nki,ni->nk", np.linalg.pinv(pure), f))
+            f = _orthogonal_to(f, np.einsum("nji,njk->nik", c_f, null))
         else:
             residual = rhs
         size = np.linalg.norm(f, axis=-1)
@@ -125,19 +144,63 @@ def transmission_forces(ga, gc, anchor, length):
 
 
 def _null_twist(rows, length):
-    """The unit-free null vector (N, 6) -> ``(v, w)`` and whether it is one-dimensional,
-    of wrench rows (N, 5.., 6)."""
+    """The null vector of wrench rows (N, 5, 6) as ``(v, w)`` and whether it is unique (rank 5
+    at :data:`RANK_TOL_NULL`, unit-free)."""
     scaled = _scaled_rows(rows, length)
     _, sv, vh = np.linalg.svd(scaled, full_matrices=True)
     rank = np.sum(sv > RANK_TOL_NULL * np.maximum(sv[..., :1], 1e-300), axis=-1)
     twist = vh[:, -1]  # [v; L w] in scaled coordinates
-    v, w = twist[:, :3], twist[:, 3:] / length[:, None]
-    return v, w, rank == 5
+    return twist[:, :3], twist[:, 3:] / length[:, None], rank == 5
 
 
-def _eta(rows, length, force, anchor):
-    """``|f . v_B| / |v_B|`` of the null twist of ``rows`` (0 where it is not unique)."""
-    v, w, unique = _null_twist(rows, length)
+def _unit_free_inverse(scaled):
+    """``(inverse, sigma_min / sigma_max)`` of square unit-free matrices (N, 6, 6) with
+    normalised rows: the inverse by LU (exactly singular ones: zeros), the ratio from
+    Frobenius bounds (``1 <= sigma_1 <= sqrt(6)``, ``1/|M^-1|_F <= sigma_6 <= sqrt(6)/|M^-1|_F``),
+    refined by an SVD only where the bounds straddle one of the thresholds used."""
+    n = scaled.shape[0]
+    with np.errstate(over="ignore", invalid="ignore"):
+        det = np.linalg.det(scaled)
+    exact = ~(np.abs(det) > 0)
+    inverse = np.zeros_like(scaled)
+    if (~exact).any():
+        inverse[~exact] = np.linalg.inv(scaled[~exact])
+    norm = np.linalg.norm(inverse, axis=(-2, -1))
+    with np.errstate(divide="ignore"):
+        low, high = 1.0 / (np.sqrt(6.0) * norm), np.sqrt(6.0) / norm
+    ratio = np.where(exact, 0.0, np.sqrt(low * high))
+    undecided = ~exact & np.zeros(n, dtype=bool)
+    for tau in (RANK_TOL_NULL, RANK_TOL_DIRECT):
+        undecided |= ~exact & (low < tau) & (high >= tau)
+    if undecided.any():
+        sv = np.linalg.svd(scaled[undecided], compute_uv=False)
+        ratio[undecided] = sv[:, -1] / np.maximum(sv[:, 0], 1e-300)
+    return inverse, ratio
+
+
+def _output_twists(rows, length):
+    """The output twists of a square set of wrench rows (N, 6, 6): for each row ``i`` the
+    null vector of the other five, ``(v, w)`` (N, 6, 3) and ``unique`` (N, 6), and the
+    unit-free ``sigma_6 / sigma_1`` (N,).
+
+    Where ``sigma_6 >= RANK_TOL_NULL sigma_1`` every five rows have rank 5 (interlacing) and
+    the null vectors are the columns of the inverse (one batched solve for all rows, =
+    ``J_a``'s columns); elsewhere each one comes from an SVD."""
+    scaled = _scaled_rows(rows, length)
+    inverse, ratio = _unit_free_inverse(scaled)
+    regular = ratio >= RANK_TOL_NULL
+    v = np.swapaxes(inverse[:, :3], -1, -2)  # columns: scaled twists [v; L w]
+    w = np.swapaxes(inverse[:, 3:], -1, -2) / length[:, None, None]
+    unique = np.repeat(regular[:, None], 6, axis=1)
+    odd = np.flatnonzero(~regular)
+    for i in range(6) if odd.size else ():
+        others = [j for j in range(6) if j != i]
+        v[odd, i], w[odd, i], unique[odd, i] = _null_twist(rows[odd][:, others], length[odd])
+    return v, w, unique, ratio
+
+
+def _eta_of(v, w, unique, force, anchor):
+    """``|f . v_B| / |v_B|``, ``v_B = v + w x a`` (0 where not unique or ``v_B = 0``)."""
     v_b = v + np.cross(w, anchor)
     speed = np.linalg.norm(v_b, axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -173,9 +236,9 @@ def transmission(gt, n_actuated, actuation, length, reachable):
     # wrench (a closed form's 1/0 at an exact inverse singularity): ITI 0
     lam = np.where(np.all(np.isfinite(ga), axis=-1), lam, 0.0)
     wrench = np.where(np.isfinite(wrench), wrench, 0.0)
-    oti, lti = _output_indices(wrench, gc, length, forces, anchor, lam, n_actuated, f_dof)
+    oti, lti, sv = _output_indices(wrench, gc, length, forces, anchor, lam, n_actuated, f_dof)
     oti = np.where(defined, oti, np.nan)
-    singularity = _classes(gc, wrench, length, lam, oti, f_dof)
+    singularity = _classes(gc, wrench, length, lam, oti, f_dof, sv)
     problems = _problems(defined, lam, singularity, reachable)
     bad = ~reachable
     for array in (lam, oti):
@@ -186,43 +249,53 @@ def transmission(gt, n_actuated, actuation, length, reachable):
 
 
 def _output_indices(wrench, gc, length, forces, anchor, lam, n_a, f_dof):
-    """``oti`` (N, n_a) and ``lti`` (N,), with the sub-mechanisms of redundant actuation."""
+    """``oti`` (N, n_a) and ``lti`` (N,), with the sub-mechanisms of redundant actuation;
+    also the singular values of ``[$_T; G_c]`` (unit-free) where it is square."""
     n = wrench.shape[0]
+    forces = np.where(np.isfinite(forces), forces, 0.0)
     if n_a <= f_dof:
-        eta = np.zeros((n, n_a))
-        for i in range(n_a):
-            others = [j for j in range(n_a) if j != i]
-            eta[:, i] = _eta(
-                np.concatenate([wrench[:, others], gc], 1), length, forces[:, i], anchor[:, i]
-            )
+        v, w, unique, sv = _output_twists(np.concatenate([wrench, gc], 1), length)
+        eta = _eta_of(v[:, :n_a], w[:, :n_a], unique[:, :n_a], forces, anchor)
         with np.errstate(invalid="ignore"):
-            return eta, np.min(np.minimum(lam, eta), axis=-1)
+            return eta, np.min(np.minimum(lam, eta), axis=-1), sv
     eta_k = np.full((n, n_a, n_a), np.nan)  # [k, i]: actuator k passive
     for k in range(n_a):
         active = [j for j in range(n_a) if j != k]
-        for i in active:
-            others = [j for j in active if j != i]
-            rows = np.concatenate([wrench[:, others], gc], 1)
-            eta_k[:, k, i] = _eta(rows, length, forces[:, i], anchor[:, i])
+        v, w, unique, _ = _output_twists(np.concatenate([wrench[:, active], gc], 1), length)
+        eta_k[:, k, active] = _eta_of(
+            v[:, : len(active)],
+            w[:, : len(active)],
+            unique[:, : len(active)],
+            forces[:, active],
+            anchor[:, active],
+        )
     with np.errstate(invalid="ignore"):
         oti = np.nanmax(np.where(np.isnan(eta_k), -np.inf, eta_k), axis=1)
         per_sub = np.nanmin(
             np.where(np.isnan(eta_k), np.inf, np.minimum(lam[:, None, :], eta_k)), axis=-1
         )
-        return oti, np.max(per_sub, axis=-1)
+        return oti, np.max(per_sub, axis=-1), None
 
 
-def _classes(gc, wrench, length, lam, oti, f_dof):
+def _classes(gc, wrench, length, lam, oti, f_dof, sv=None):
     n = wrench.shape[0]
     out = np.full(n, "none", dtype=object)
     with np.errstate(invalid="ignore"):
         inverse = np.nanmin(np.where(np.isnan(lam), np.inf, lam), axis=-1) < INVERSE_ITI
-    direct = _rank(_scaled_rows(np.concatenate([wrench, gc], 1), length), RANK_TOL_DIRECT) < 6
+    if sv is None:  # redundant actuation: the full matrix is not square
+        sv = np.linalg.svd(_scaled_rows(np.concatenate([wrench, gc], 1), length), compute_uv=False)
+        ratio = sv[:, 5] / np.maximum(sv[:, 0], 1e-300)
+    else:
+        ratio = sv
+    direct = ~(ratio >= RANK_TOL_DIRECT)
     with np.errstate(invalid="ignore"):  # the actuators lose control: an OTI vanishes
         direct |= np.nanmin(np.where(np.isnan(oti), np.inf, oti), axis=-1) < DIRECT_OTI
     constraint = np.zeros(n, dtype=bool)
     if gc.shape[1]:
-        constraint = _rank(_scaled_rows(gc, length), RANK_TOL_NULL) < 6 - f_dof
+        rows = _scaled_rows(gc, length)
+        eig = np.linalg.eigvalsh(rows @ np.swapaxes(rows, -1, -2))  # squared singular values
+        rank = np.sum(eig > RANK_TOL_NULL**2 * np.maximum(eig[:, -1:], 1e-300), axis=-1)
+        constraint = rank < 6 - f_dof
     out[inverse] = "inverse"
     out[direct] = "direct"
     out[constraint] = "constraint"
@@ -230,22 +303,20 @@ def _classes(gc, wrench, length, lam, oti, f_dof):
 
 
 def _problems(defined, lam, singularity, reachable):
-    problems = []
-    for k in range(len(singularity)):
-        if not reachable[k]:
-            problems.append("")
-            continue
+    problems = [""] * len(singularity)
+    crank = defined & np.isnan(lam)
+    for k in np.flatnonzero(reachable & (~defined | crank).any(axis=-1)):
         missing = [str(i + 1) for i in np.flatnonzero(~defined[k])]
-        crank = [str(i + 1) for i in np.flatnonzero(defined[k] & np.isnan(lam[k]))]
+        tips = [str(i + 1) for i in np.flatnonzero(crank[k])]
         text = []
         if missing:
             text.append(
                 f"actuators {', '.join(missing)}: no unique pure force through the limb's "
                 "platform joint in span(G_a row, G_c): no transmission wrench"
             )
-        if crank:
-            text.append(f"actuators {', '.join(crank)}: the crank tip lies on the input axis")
-        problems.append("; ".join(text))
+        if tips:
+            text.append(f"actuators {', '.join(tips)}: the crank tip lies on the input axis")
+        problems[k] = "; ".join(text)
     return problems
 
 
