@@ -117,15 +117,13 @@ def test_planar_3rrr_distal_links_meeting_in_a_point_is_direct():
     )
     r = at(engine, rz=found.x)
     assert r.singularity == "direct" and max(r.oti) < 1e-6
-    # the forces' lines meet: the moments of the three forces about their common point vanish
+    # the forces' lines meet in one point: least squares on the lines' equations f x (o - b) = 0
     ev = pm_dhj.evaluate(engine, np.array([[0, 0, 0, 0, 0, found.x]]))
-    f, b = ev.transmission.forces[0], ev.state.points[0]
-    point = np.linalg.lstsq(
-        np.stack([[-fi[1], fi[0]] for fi in f]),
-        [np.cross(bi[:2], fi[:2]) for bi, fi in zip(b, f)],
-        rcond=None,
-    )[1]
-    assert point.size == 0 or point[0] < 1e-10
+    f, b = ev.transmission.forces[0][:, :2], ev.state.points[0][:, :2]
+    lines = np.stack([[-fi[1], fi[0]] for fi in f])  # normals of the lines
+    offsets = np.array([n @ bi for n, bi in zip(lines, b)])
+    point, residual = np.linalg.lstsq(lines, offsets, rcond=None)[:2]
+    assert residual.size == 0 or residual[0] < 1e-10
 
 
 def test_the_2pus_2prs_singular_line_is_direct():
