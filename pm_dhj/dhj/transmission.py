@@ -226,7 +226,10 @@ def transmission(gt, n_actuated, actuation, length, reachable):
     ga, gc = gt[:, :n_actuated], gt[:, n_actuated:]
     f_dof = 6 - gc.shape[1]
     anchor = np.where(reachable[:, None, None], actuation.anchor, 0.0)
-    forces = transmission_forces(ga, gc, anchor, length)
+    if actuation.force is not None:  # a closed form's legs and rods
+        forces = np.where(reachable[:, None, None], actuation.force, np.nan)
+    else:
+        forces = transmission_forces(ga, gc, anchor, length)
     defined = np.all(np.isfinite(forces), axis=-1)
     wrench = np.concatenate([forces, np.cross(anchor, forces)], axis=-1)
     wrench = np.where(defined[..., None], wrench, ga)  # rank tests: G_a's row where undefined

@@ -46,6 +46,8 @@ class Actuation:
         The crank tip ``C_i`` of a revolute input (NaN for a prismatic one).
     anchor : array (N, n_a, 3)
         ``a_i = B_i - p``: the limb's platform joint from the platform centre.
+    force : array (N, n_a, 3), optional
+        The transmission forces in closed form (see the attribute).
     """
 
     prismatic: np.ndarray
@@ -53,6 +55,9 @@ class Actuation:
     origin: np.ndarray
     tip: np.ndarray
     anchor: np.ndarray
+    force: Optional[np.ndarray] = None
+    """The unit transmission forces (N, n_a, 3), where the engine knows them in closed form
+    (along each leg or rod); None: derived from ``G^T``."""
 
 
 @dataclass(frozen=True)

@@ -753,18 +753,25 @@ _UNIQUE = "#pm_dhj#"
 
 def _reduced_model(model, visual, ids, q_full):
     """``pin.buildReducedModel`` of ``model`` (and ``visual``) with joints ``ids`` locked at
-    ``q_full``. Pinocchio 4.1's reduction looks frames up by name alone and fails where a
-    link and a joint share one (URDF allows it): such names are made unique for the call
-    and restored after."""
+    ``q_full``. Pinocchio 4.1's reduction looks frames up by name and fails where a link and
+    a joint share one (URDF allows it); renaming the joint's frame instead makes it fail now
+    and then (it looks the joint frame up by the joint's name). The links' frames are made
+    unique for the call and restored after."""
     work = pin.Model(model)
-    names = [f.name for f in work.frames]
-    for k, frame in enumerate(work.frames):
-        if names.count(frame.name) > 1 and frame.type != pin.FrameType.BODY:
-            frame.name = f"{frame.name}{_UNIQUE}{k}"
-            work.frames[k] = frame
-    reduced = pin.buildReducedModel(work, ids, q_full)
-    for k, frame in enumerate(reduced.frames):
-        if _UNIQUE in frame.name:
+    names = [f.name for f in model.frames]
+    duplicated = [  # the links: the reduction finds each joint's own frame by the joint's name
+        k
+        for k in range(model.nframes)
+        if names.count(names[k]) > 1 and model.frames[k].type == pin.FrameType.BODY
+    ]
+    for k in duplicated:  # a fresh Frame per assignment: no reference into the container
+        frame = pin.Frame(model.frames[k])
+        frame.name = f"{names[k]}{_UNIQUE}{k}"
+        work.frames[k] = frame
+    reduced = pin.buildReducedModel(work, list(ids), np.array(q_full, dtype=float))
+    for k in range(reduced.nframes):
+        if _UNIQUE in reduced.frames[k].name:
+            frame = pin.Frame(reduced.frames[k])
             frame.name = frame.name.split(_UNIQUE)[0]
             reduced.frames[k] = frame
     return reduced, _reduced_geometry(model, reduced, visual, q_full)

@@ -198,7 +198,12 @@ class AnalyticModel:
         crank = self.input_joint == "crank"
         tip = ik.rod_start if crank else np.full((n, m, 3), np.nan)
         prismatic = np.full(m, not crank)
-        return Actuation(prismatic, axis, np.broadcast_to(ik.base, (n, m, 3)), tip, ik.offsets)
+        start = ik.base if ik.rod_start is None else ik.rod_start
+        rod = ik.platform - start  # the leg, or the rod from the slider or crank to B_i
+        with np.errstate(divide="ignore", invalid="ignore"):
+            force = rod / np.linalg.norm(rod, axis=-1, keepdims=True)
+        origin = np.broadcast_to(ik.base, (n, m, 3))
+        return Actuation(prismatic, axis, origin, tip, ik.offsets, force)
 
     def actuator_limits(self):
         """``(lower, upper)`` (n_a,) of the actuated joints in the model's unit: the home value
