@@ -7,31 +7,58 @@ registry) -> ``kinematics`` (engines: loop closure, screws ``G_a``/``G_c``, clos
 conventions.
 """
 
-from .conventions import MotionType
-from .dhj import (
-    Evaluation,
-    PoseJacobians,
-    SelectionSpec,
-    compile_selection,
-    evaluate,
-    evaluate_arm,
-    query,
-    query_arm,
-    selections_at,
-)
-from .errors import (
-    ClosureError,
-    InputError,
-    ModelError,
-    PmDhjError,
-    SelectionError,
-    UnreachablePoseError,
-)
-from .kinematics import Engine, KinematicState, Pm2PUS2PRS, SerialArm
-from .model import ClosedLoopModel, from_pinocchio, load, make_engine
-from .study import Grid, SweepResult, design_study, sweep
+import importlib
 
 __version__ = "0.1.0"
+
+_EXPORTS = {
+    "ClosedLoopModel": ".model",
+    "ClosureError": ".errors",
+    "Engine": ".kinematics",
+    "Evaluation": ".dhj",
+    "Grid": ".study",
+    "InputError": ".errors",
+    "KinematicState": ".kinematics",
+    "ModelError": ".errors",
+    "MotionType": ".conventions",
+    "Pm2PUS2PRS": ".kinematics",
+    "PmDhjError": ".errors",
+    "PoseJacobians": ".dhj",
+    "SelectionError": ".errors",
+    "SelectionSpec": ".dhj",
+    "SerialArm": ".kinematics",
+    "SweepResult": ".study",
+    "UnreachablePoseError": ".errors",
+    "compile_selection": ".dhj",
+    "design_study": ".study",
+    "evaluate": ".dhj",
+    "evaluate_arm": ".dhj",
+    "from_pinocchio": ".model",
+    "load": ".model",
+    "make_engine": ".model",
+    "query": ".dhj",
+    "query_arm": ".dhj",
+    "selections_at": ".dhj",
+    "sweep": ".study",
+}
+"""Public name -> the module that defines it, imported on first use: ``import pm_dhj`` (and
+``pm-dhj --version``) loads neither Pinocchio nor Matplotlib."""
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name], __name__), name)
+        globals()[name] = value
+        return value
+    if name in ("cli", "conventions", "dhj", "errors", "io", "kinematics", "model", "study",
+                "viz", "units", "validate", "spatial", "processes"):
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'pm_dhj' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))
+
 
 __all__ = [
     "ClosedLoopModel",

@@ -5,19 +5,33 @@ traceback. Each subcommand is one module with ``add_parser(subparsers)``, dispat
 argparse's ``set_defaults(func=...)``.
 """
 
+import importlib
 import sys
 import warnings
 
 from .. import __version__
 from ..errors import PmDhjError, PmDhjWarning
 from ..processes import Terminated, sigterm_as_interrupt
-from . import compare, info, jacobian, model, optimize, robots, selections, show, sweep
-from .options import Parser
+from .parser import Parser
 
-SUBCOMMANDS = (jacobian, selections, sweep, show, model, info, compare, optimize, robots)
+COMMANDS = {
+    "jacobian": "G, J_a, S, J_dh and indices at one pose",
+    "selections": "valid selection rows and square selections at a pose",
+    "sweep": "workspace sweep: condition-number maps, mm vs m, selections, report",
+    "show": "Meshcat view of the PM at a pose, platform coloured by cond(J_dh)",
+    "model": "generate a bundled mechanism's closed-loop URDF",
+    "info": "links, joints, loops, actuation, motion and mobility of a URDF",
+    "compare": "conventional vs dimensionally homogeneous formulations, m vs mm",
+    "optimize": "rank designs (grids of ra, rb, l, h) by the GCI of J_dh, in m and mm",
+    "robots": "list the robots of example-robot-data usable as --model erd:NAME",
+}
+"""Subcommand -> its one-line help; each is the module ``pm_dhj.cli.<name>``, imported only
+when it runs (``pm-dhj --version`` and ``pm-dhj --help`` import no library code)."""
 
 
-def build_parser():
+def build_parser(only=None, light=False):
+    """The ``pm-dhj`` parser: every subcommand's options (default), only those of ``only``
+    (the others listed with their help), or none (``light``: names and help only)."""
     parser = Parser(
         prog="pm-dhj",
         description="Dimensionally homogeneous Jacobians (extended selection "
@@ -25,9 +39,20 @@ def build_parser():
     )
     parser.add_argument("--version", action="version", version=f"pm-dhj {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for module in SUBCOMMANDS:
-        module.add_parser(sub)
+    for name, text in COMMANDS.items():
+        if light or (only is not None and name != only):
+            sub.add_parser(name, help=text)
+        else:
+            importlib.import_module(f".{name}", __name__).add_parser(sub)
     return parser
+
+
+def _parser_for(argv):
+    """The parser ``argv`` needs: only its subcommand's options are built."""
+    command = next((a for a in argv if not a.startswith("-")), None)
+    if command in COMMANDS:
+        return build_parser(only=command)
+    return build_parser(light=True)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -42,8 +67,9 @@ _PYTHON_SHOWWARNING = warnings.showwarning
 
 
 def main(argv=None):
-    parser = build_parser()
-    args = parser.parse_args(sys.argv[1:] if argv is None else list(argv))
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = _parser_for(argv)
+    args = parser.parse_args(argv)
     try:
         with sigterm_as_interrupt(), warnings.catch_warnings():
             warnings.showwarning = _show_warning

@@ -1,33 +1,17 @@
 """CLI, shared options: the parser class and every option more than one subcommand takes."""
 
-import argparse
-import re
-
 import numpy as np
 
 from ..errors import InputError
 from ..model.registry import DEFAULT_MECHANISM, ENGINE_KINDS, MECHANISMS
 from ..study.grid import Grid
 from ..units import LENGTH_SCALE, parse_range
+from .parser import Parser  # noqa: F401  (the parser class, re-exported)
 
 MODEL_HELP = (
     f"closed-loop URDF or xacro, or a bundled mechanism ({', '.join(MECHANISMS)}); "
     f"default {DEFAULT_MECHANISM}"
 )
-
-
-class Parser(argparse.ArgumentParser):
-    """argparse, with option values that start with '-' (``--rx -50deg:50deg:101``,
-    ``--selection '-x@2; ...'``) read as values.
-
-    argparse takes such a value for an unknown option unless it looks like a negative number;
-    widening its negative-number pattern to any single-dash word that is no option of the
-    parser makes it a value (registered options such as ``-o`` still match first).
-    """
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self._negative_number_matcher = re.compile(r"^-[^-]")
 
 
 def add_engine_options(parser, geometry=True):

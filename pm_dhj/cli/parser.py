@@ -1,0 +1,18 @@
+"""CLI, the parser class: light (no library import), so ``--version`` and ``--help`` are fast."""
+
+import argparse
+import re
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse, with option values that start with '-' (``--rx -50deg:50deg:101``,
+    ``--selection '-x@2; ...'``) read as values.
+
+    argparse takes such a value for an unknown option unless it looks like a negative number;
+    widening its negative-number pattern to any single-dash word that is no option of the
+    parser makes it a value (registered options such as ``-o`` still match first).
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-[^-]")
