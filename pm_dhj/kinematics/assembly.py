@@ -60,8 +60,11 @@ class Assembly:
 
 
 def _scaled(r, jac, weights, step_weights, offset):
-    b = weights * (r - offset)
-    a = weights[:, None] * jac / step_weights[None, :]
+    """``W (r - offset)`` and ``W J S^-1``; an overflow gives inf, which :func:`_sane` stops
+    before LAPACK (no warning)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        b = weights * (r - offset)
+        a = weights[:, None] * jac / step_weights[None, :]
     return b, a
 
 
@@ -114,7 +117,8 @@ def _trial_steps(problem, q, b, a, offset, lam):
         for alpha in (1.0, 0.5, 0.25):
             q_new = problem.integrate(q, alpha * x / problem.step_weights)
             r_new, jac_new = problem.evaluate(q_new)
-            b_new = problem.weights * (r_new - offset)
+            with np.errstate(over="ignore", invalid="ignore"):
+                b_new = problem.weights * (r_new - offset)
             if _sane(b_new, jac_new) and float(b_new @ b_new) < merit * (1 - 1e-14):
                 return q_new, r_new, jac_new, max(lam / 3.0, 1e-12)
         lam *= 10.0
@@ -157,7 +161,8 @@ def assemble(problem, q0, tolerance):
         ):
             q, stalled = attempt(start)
             r, jac = problem.evaluate(q)
-            size = np.abs(problem.weights * r).max(initial=0.0)
+            with np.errstate(over="ignore", invalid="ignore"):
+                size = np.abs(problem.weights * r).max(initial=0.0)
             if not np.isfinite(size):
                 continue
             if stalled:
