@@ -50,8 +50,21 @@ def __getattr__(name):
         value = getattr(importlib.import_module(_EXPORTS[name], __name__), name)
         globals()[name] = value
         return value
-    if name in ("cli", "conventions", "dhj", "errors", "io", "kinematics", "model", "study",
-                "viz", "units", "validate", "spatial", "processes"):
+    if name in (
+        "cli",
+        "conventions",
+        "dhj",
+        "errors",
+        "io",
+        "kinematics",
+        "model",
+        "study",
+        "viz",
+        "units",
+        "validate",
+        "spatial",
+        "processes",
+    ):
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'pm_dhj' has no attribute {name!r}")
 

@@ -281,25 +281,18 @@ def plot_maps(result, folder):
         fig.savefig(Path(folder) / name)
         plt.close(fig)
         files.append(name)
-    fig, axes = plt.subplots(
-        1,
-        len(result.units),
-        figsize=(5.6 * len(result.units), 5.2),
-        dpi=100,
-        squeeze=False,
-        layout="constrained",
-    )
-    norm, shown = _norm(result, [("cond_Jdh", u) for u in result.units]), set()
-    for ax, unit in zip(axes[0], result.units):
-        mesh, seen = _heat_map(
-            ax, result, unit, "cond_Jdh", norm, f"cond(J_dh), lengths in {unit}  ({where})"
+    norm = _norm(result, [("cond_Jdh", u) for u in result.units])
+    files.append(
+        _side_by_side(
+            result,
+            folder,
+            "cond_Jdh",
+            norm,
+            "cond(J_dh)",
+            "cond(J_dh) (unit-free, log scale)",
+            where,
         )
-        shown |= seen
-    fig.colorbar(mesh, ax=list(axes[0]), label="cond(J_dh) (unit-free, log scale)")
-    _legend(fig, shown)
-    fig.savefig(Path(folder) / "cond_Jdh.png")
-    plt.close(fig)
-    files.append("cond_Jdh.png")
+    )
     if np.isfinite(np.asarray(result.data[result.units[0]]["lti"], float)).any():
         files.append(_plot_lti(result, folder, where))
     if result.selection_study:
@@ -307,9 +300,9 @@ def plot_maps(result, folder):
     return files
 
 
-def _plot_lti(result, folder, where):
-    """``lti.png``: the local transmission index (0..1, linear) of every unit side by side,
-    singular poses in their class's colour."""
+def _side_by_side(result, folder, name, norm, title, label, where):
+    """``<name>.png``: the map of ``name`` in every unit side by side on one colour scale,
+    the other statuses (singular classes apart) in their colours."""
     fig, axes = plt.subplots(
         1,
         len(result.units),
@@ -321,14 +314,27 @@ def _plot_lti(result, folder, where):
     shown = set()
     for ax, unit in zip(axes[0], result.units):
         mesh, seen = _heat_map(
-            ax, result, unit, "lti", Normalize(0.0, 1.0), f"LTI, lengths in {unit}  ({where})"
+            ax, result, unit, name, norm, f"{title}, lengths in {unit}  ({where})"
         )
         shown |= seen
-    fig.colorbar(mesh, ax=list(axes[0]), label="local transmission index (unit-free)")
+    fig.colorbar(mesh, ax=list(axes[0]), label=label)
     _legend(fig, shown)
-    fig.savefig(Path(folder) / "lti.png")
+    fig.savefig(Path(folder) / f"{name}.png")
     plt.close(fig)
-    return "lti.png"
+    return f"{name}.png"
+
+
+def _plot_lti(result, folder, where):
+    """``lti.png``: the local transmission index (0..1, linear) of every unit side by side."""
+    return _side_by_side(
+        result,
+        folder,
+        "lti",
+        Normalize(0.0, 1.0),
+        "LTI",
+        "local transmission index (unit-free)",
+        where,
+    )
 
 
 def _plot_selections(result, folder):

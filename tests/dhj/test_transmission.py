@@ -35,9 +35,12 @@ def test_known_answers(kind, unit):
     assert ups.singularity == "direct" and ups.status == "singular"
 
 
+@pytest.mark.parametrize("kind", ["generic", "analytic"])
 @pytest.mark.parametrize("unit", ["m", "mm"])
-def test_a_delta_arm_stretched_straight_is_an_inverse_singularity(unit):
-    delta = make_engine("generic", unit, "delta")
+def test_a_delta_arm_stretched_straight_is_an_inverse_singularity(kind, unit):
+    """The same status in m and mm on both engines (the closed form's lever is exactly 0 in
+    m: kept from 0 by round-off, not infinite)."""
+    delta = make_engine(kind, unit, "delta")
     r = at(delta, x=-0.1, z=0.6)  # arm 1 stretched
     assert r.singularity == "inverse" and r.status == "singular"
     assert r.iti[0] < 1e-4 < min(r.iti[1:])

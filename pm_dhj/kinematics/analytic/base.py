@@ -65,6 +65,19 @@ def solve_planar_legs(pose, local, tangent, iterations=30, tol=1e-14):
     return pose
 
 
+CRANK_ROUNDOFF = 1e-14
+"""The lever of a crank (``k . ((C - A) x u)``) is kept at least this many model sizes from
+0: at an arm stretched exactly straight (an inverse singularity) the actuation row is then
+huge instead of infinite, as round-off leaves it in another unit, so the pose is
+``singular`` in every unit rather than unreachable in one."""
+
+
+def nonzero_lever(lever, size):
+    """``lever`` (N, m) with its magnitude at least :data:`CRANK_ROUNDOFF` ``size``."""
+    floor = CRANK_ROUNDOFF * size
+    return np.where(np.abs(lever) < floor, np.where(lever < 0, -floor, floor), lever)
+
+
 def actuation_force_rows(force, a, scale):
     """``[f, a x f] / scale`` per limb (seed eq. irk): wrench rows (N, k, 6) at the platform
     centre of forces ``f`` (N, k, 3) through the points at offsets ``a`` (N, k, 3)."""

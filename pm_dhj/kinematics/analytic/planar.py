@@ -21,7 +21,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...conventions import MotionType
-from .base import AnalyticModel, RingLayout, actuation_force_rows, batched, platform_points
+from .base import (
+    AnalyticModel,
+    RingLayout,
+    actuation_force_rows,
+    batched,
+    nonzero_lever,
+    platform_points,
+)
 
 
 @dataclass(frozen=True)
@@ -85,7 +92,7 @@ class _PlanarRRR(RingLayout, AnalyticModel):
     def inverse_jacobian_t(self, ik):
         u = (ik.platform - ik.rod_start) / self.l2
         arm = ik.rod_start - batched(self.base_points(), len(u))
-        scale = arm[..., 0] * u[..., 1] - arm[..., 1] * u[..., 0]
+        scale = nonzero_lever(arm[..., 0] * u[..., 1] - arm[..., 1] * u[..., 0], self.l1)
         rows_a = actuation_force_rows(u, ik.offsets, scale)
         rows_c = np.zeros((len(u), 3, 6))
         rows_c[:, [0, 1, 2], [2, 3, 4]] = [1.0 / self.ra, 1.0, 1.0]

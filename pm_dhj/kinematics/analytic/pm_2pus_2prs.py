@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...conventions import MotionType
-from .base import AnalyticModel, actuation_force_rows, platform_points, ring
+from .base import AnalyticModel, actuation_force_rows, nonzero_lever, platform_points, ring
 
 PAPER_RA, PAPER_RB, PAPER_L = 0.200, 0.450, 0.687
 """Table 1 of the seed paper, in metres."""
@@ -203,6 +203,7 @@ class Pm2RUS2RRS(_TyTzRxRyFamily):
         axis, ``k_i . ((C_i - A_i) x l_i)``; constraint rows as for the 2PUS-2PRS."""
         rod = ik.platform - ik.rod_start
         lever = np.einsum("ki,nki->nk", self.crank_axes(), np.cross(ik.rod_start - ik.base, rod))
+        lever = nonzero_lever(lever, self.h)
         return np.concatenate(
             [actuation_force_rows(rod, ik.offsets, lever), self.constraint_rows(ik.offsets)], axis=1
         )

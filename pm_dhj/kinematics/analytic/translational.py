@@ -22,7 +22,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...conventions import MotionType
-from .base import AnalyticModel, RingLayout, batched, platform_points, ring, tangents
+from .base import (
+    AnalyticModel,
+    RingLayout,
+    batched,
+    nonzero_lever,
+    platform_points,
+    ring,
+    tangents,
+)
 
 
 @dataclass(frozen=True)
@@ -104,7 +112,7 @@ class Delta(_Translational):
         u = (ik.platform - ik.rod_start) / self.l2
         s = batched(np.cross(self.radial(), [0.0, 0.0, 1.0]), n)  # s_i = e_r x e_z
         arm = ik.rod_start - batched(self.base_points(), n)
-        scale = np.sum(s * np.cross(arm, u), axis=-1)
+        scale = nonzero_lever(np.sum(s * np.cross(arm, u), axis=-1), self.l1)
         along = np.sum(np.cross(ik.offsets, u) * s, axis=-1)
         with np.errstate(divide="ignore", invalid="ignore"):  # singular poses: marked later
             rows_a = np.concatenate([u, along[..., None] * s], axis=-1) / scale[..., None]
