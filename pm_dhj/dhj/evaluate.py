@@ -25,7 +25,7 @@ from .indices import (
     local_conditioning_index,
     manipulability,
 )
-from .selection import characteristic_length, compile_selection
+from .selection import ZERO_TOL, characteristic_length, compile_selection
 from .transmission import transmission
 
 STATUS_CONSTRAINT_SINGULAR = "constraint-singular"
@@ -465,7 +465,10 @@ def project(state, points, ja, sing_g, motion, selection, allow_singular, conven
     """``J_dh = S V_p J_a`` (seed eq. jdh) and its indices from the forward Jacobian ``J_a``
     (N, 6, f), where ``sing_g`` marks the poses where ``J_a`` does not exist."""
     reach = state.reachable
-    compiled = compile_selection(selection, points, motion, allow_singular=True)
+    leak = getattr(state, "leak_tolerance", None)
+    compiled = compile_selection(
+        selection, points, motion, allow_singular=True, zero_tol=leak or ZERO_TOL
+    )
     vp = point_velocity_matrix(points)
     jdh = dimensionally_homogeneous_jacobian(
         compiled.matrix, vp, np.where(sing_g[:, None, None], 0.0, ja)

@@ -126,7 +126,7 @@ def check_selection(spec, n_points, motion):
     return spec
 
 
-def compile_selection(spec, points, motion, allow_singular=False):
+def compile_selection(spec, points, motion, allow_singular=False, zero_tol=ZERO_TOL):
     """Evaluate ``spec`` at a batch of platform-point offsets (seed eq. sel_mat, vps).
 
     Parameters
@@ -138,6 +138,10 @@ def compile_selection(spec, points, motion, allow_singular=False):
     allow_singular : bool
         Build ``S`` even where it is invalid (the problems are still reported), so that for
         instance the paper's printed S can be studied.
+    zero_tol : float
+        The unit-free size below which a dependent column of ``S V_p`` counts as zero
+        (:data:`ZERO_TOL`; larger for a model whose loops are rounded: its platform is tilted
+        by the rounding, so the dependent motions leak at that level).
 
     Returns
     -------
@@ -162,8 +166,8 @@ def compile_selection(spec, points, motion, allow_singular=False):
             for i in np.flatnonzero(~exact):
                 problems[i] = problems[i] or _virtual_point_problem(points[i], term, r + 1, motion)
     reduced = matrix @ point_velocity_matrix(points)
-    for i in np.flatnonzero(~_reduced_ok(reduced, points, motion)):
-        problems[i] = problems[i] or _reduced_problem(reduced[i], points[i], motion)
+    for i in np.flatnonzero(~_reduced_ok(reduced, points, motion, zero_tol)):
+        problems[i] = problems[i] or _reduced_problem(reduced[i], points[i], motion, zero_tol)
     result = CompiledSelection(spec, matrix, reduced, problems)
     if not allow_singular and not result.valid.any():
         first = problems[0]
@@ -212,11 +216,11 @@ def _equal_coefficient_reason(term, component, value, labels):
     )
 
 
-def _reduced_ok(reduced, points, motion):
+def _reduced_ok(reduced, points, motion, zero_tol=ZERO_TOL):
     """Batched test: dependent columns of ``S V_p`` vanish and the reduced block has full rank."""
     scaled = reduced * column_scale(points)[:, None, :]
     with np.errstate(invalid="ignore"):
-        no_leak = np.all(np.abs(scaled[..., list(motion.dependent)]) < ZERO_TOL, axis=(-2, -1))
+        no_leak = np.all(np.abs(scaled[..., list(motion.dependent)]) < zero_tol, axis=(-2, -1))
         finite = np.all(np.isfinite(scaled), axis=(-2, -1))
         block = np.where(finite[:, None, None], scaled, 0.0)[..., list(motion.independent)]
         if block.shape[-2] < block.shape[-1]:  # fewer rows than twist components (joints)
@@ -228,12 +232,12 @@ def _reduced_ok(reduced, points, motion):
     return no_leak & finite & full_rank
 
 
-def _reduced_problem(reduced, points, motion):
+def _reduced_problem(reduced, points, motion, zero_tol=ZERO_TOL):
     """Dependent columns must vanish; the independent block must be nonsingular."""
     scale = column_scale(points[None])[0]
     scaled = reduced * scale
     for r, row in enumerate(scaled):
-        leaks = [j for j in motion.dependent if abs(row[j]) >= ZERO_TOL]
+        leaks = [j for j in motion.dependent if abs(row[j]) >= zero_tol]
         if leaks:
             j = leaks[0]
             return Problem(

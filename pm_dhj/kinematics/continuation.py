@@ -178,6 +178,7 @@ class _Walk:
             constraint_singular=rank_changed,
             limits=self._limits(),
             actuation=generic_actuation(clm, self.q, reach),
+            leak_tolerance=getattr(clm, "leak_tolerance", None),
         )
 
     def _limits(self):

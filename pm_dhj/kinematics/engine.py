@@ -100,6 +100,9 @@ class KinematicState:
     constraint_singular: Optional[np.ndarray] = None
     limits: Optional[list] = None
     actuation: Optional[Actuation] = None
+    leak_tolerance: Optional[float] = None
+    """Where the engine's loops are rounded: the unit-free level below which a dependent
+    motion's leak into ``S V_p`` is the rounding's (None: the default)."""
 
 
 @dataclass(frozen=True)

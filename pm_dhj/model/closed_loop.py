@@ -238,6 +238,14 @@ class ClosedLoopModel:
         return str(self.path) if self.path is not None else self.name
 
     @property
+    def leak_tolerance(self):
+        """The level (unit-free) below which a dependent motion's leak into ``S V_p`` is the
+        rounding of loops accepted as inconsistent by construction (1000 times the accepted
+        residual or rounding band); None for a model whose loops agree."""
+        level = max(self.assembly_residual, self.rounding_band)
+        return None if level <= 0 else max(1e-9, 1e3 * level)
+
+    @property
     def n_actuated(self):
         return len(self.actuated)
 
@@ -461,6 +469,7 @@ class _Build:
             closure_tolerance=task.closure_tolerance,
             rank_rcond=closure.RANK_RCOND,
             assembly_residual=0.0,
+            rounding_band=0.0,
         )
         self._describe_task(scale)
         self._home(q_start, scale)
@@ -699,6 +708,7 @@ def _rounded_overconstraint(clm, warnings):
         f"close to {max(clm.closure_tolerance, rel[k]):.2g} model sizes"
     )
     clm._put(
+        rounding_band=float(rel[k]),
         rank_rcond=threshold,
         closure_tolerance=max(clm.closure_tolerance, min(INCONSISTENT_LIMIT, float(rel[k]))),
     )

@@ -163,3 +163,22 @@ def test_assemble_is_bounded_and_returns_the_best_point():
     result = assemble(Problem(), pin.neutral(engine.model), 1e-30)  # never met
     assert result.status in ("inconsistent", "not found", "closed")
     assert Problem.calls < 50_000
+
+
+@pytest.mark.parametrize("unit", ["m", "mm"])
+def test_a_rounded_planar_pm_gives_the_exact_ones_index(tmp_path, unit):
+    """The bundled planar 3-RRR with one weld's anchor 1e-7 m off its plane: accepted, and the
+    platform tilted by the rounding leaks its dependent motions into S V_p at that level only,
+    so the selection stays valid and cond(J_dh) is the exact model's (1e-9)."""
+    from pm_dhj.model.registry import MECHANISMS
+
+    text = MECHANISMS["3-rrr"].urdf.read_text()
+    old = '<pm:frame link="platform" xyz="0 0.15 0"'
+    assert old in text
+    path = tmp_path / "rrr.urdf"
+    path.write_text(text.replace(old, '<pm:frame link="platform" xyz="0 0.15 1e-07"'))
+    rounded, exact = pm_dhj.load(path, unit), pm_dhj.load("3-rrr", unit)
+    assert any("inconsistent by construction" in w for w in rounded.warnings)
+    pose = exact.home_pose + np.r_[0.01 * exact.size, 0, 0, 0, 0, 0.05]
+    a, b = pm_dhj.query(exact, pose=pose), pm_dhj.query(rounded, pose=pose)
+    assert b.status == "ok" and b.cond_Jdh == pytest.approx(a.cond_Jdh, rel=1e-9)
