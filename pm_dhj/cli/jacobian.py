@@ -109,6 +109,11 @@ def run(args):
     if is_serial_robot(args.model):
         return run_arm(args)
     engine, pose = engine_and_pose(args)
+    if pose is not None and getattr(engine, "joint_space", False):
+        raise InputError(
+            f"--pose: {engine.source} declares motion joints (no pose coordinates): give --q "
+            f"with one value per actuated joint ({', '.join(engine.actuated)})"
+        )
     target = {"pose": pose} if pose is not None else {"actuated": parse_actuated(args.q, engine)}
     result = query(
         engine,
