@@ -9,7 +9,7 @@ import argparse
 import numpy as np
 
 import pm_dhj
-from pm_dhj.io.sweep_report import write_outputs
+from pm_dhj.reports.sweep_report import write_outputs
 
 
 def main(argv=None):

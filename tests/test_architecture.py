@@ -9,7 +9,7 @@ import pytest
 from tests.helpers import ROOT
 
 PACKAGE = ROOT / "pm_dhj"
-STAGES = ("model", "kinematics", "dhj", "study", "io", "viz", "cli")
+STAGES = ("model", "kinematics", "dhj", "study", "io", "reports", "viz", "cli")
 # Heavy or optional modules that may be imported inside a function (with a comment saying so).
 LAZY_OK = ("matplotlib", "meshcat", "dask", "pymoo")
 
@@ -109,6 +109,42 @@ def test_only_the_cli_imports_the_cli():
         if t.startswith("pm_dhj.cli") and not m.startswith("pm_dhj.cli")
     ]
     assert offenders == []
+
+
+LAYERS = ("kinematics", "model", "dhj", "io", "study", "reports", "viz", "cli")
+"""Sub-packages from the bottom up: a package imports only packages below it (and the
+top-level helper modules: errors, units, validate, spatial, processes)."""
+
+
+def _package(module):
+    parts = module.split(".")
+    return parts[1] if len(parts) > 2 else None
+
+
+def test_packages_form_acyclic_layers():
+    """model -> kinematics is allowed only one way, io below study, reports above study: the
+    graph of sub-packages (modules merged into their package) has no cycle."""
+    graph, _ = import_graph()
+    packages = {}
+    for module, targets in graph.items():
+        source = _package(module)
+        if source is None:
+            continue
+        for target in targets:
+            other = _package(target)
+            if other is not None and other != source:
+                packages.setdefault(source, set()).add(other)
+    for name in list(packages):
+        for target in packages[name]:
+            packages.setdefault(target, set())
+    assert find_cycle(packages) is None, find_cycle(packages)
+    upward = [
+        (a, b)
+        for a, targets in packages.items()
+        for b in targets
+        if LAYERS.index(b) > LAYERS.index(a)
+    ]
+    assert upward == [], upward
 
 
 def test_no_import_inside_a_function_but_heavy_optional_ones():

@@ -4,10 +4,10 @@ import os
 
 from ..errors import InputError
 from ..io.atomic import check_output_folder
-from ..io.design_report import write_outputs
-from ..io.optimize_report import DesignLog, write_pareto_outputs
-from ..io.optimize_report import write_outputs as write_outputs_de
 from ..model.registry import MECHANISMS, mechanism
+from ..reports.design_report import write_outputs
+from ..reports.optimize_report import DesignLog, write_pareto_outputs
+from ..reports.optimize_report import write_outputs as write_outputs_de
 from ..study.designs import design_study
 from ..study.families import design_family
 from ..study.optimize import (

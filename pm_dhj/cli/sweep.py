@@ -4,10 +4,10 @@ import sys
 
 from ..errors import InputError
 from ..io.atomic import check_output_folder
-from ..io.joint_sweep_report import write_joint_outputs
-from ..io.sweep_report import fmt, write_outputs
 from ..model.registry import load
 from ..model.robots import is_serial_robot
+from ..reports.joint_sweep_report import write_joint_outputs
+from ..reports.sweep_report import fmt, write_outputs
 from ..study.joint_sweep import joint_sweep
 from ..study.sweep import add_selection_study, sweep
 from ..units import parse_range, parse_units

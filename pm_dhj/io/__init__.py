@@ -1,4 +1,4 @@
-"""Output stage: CSV tables, JSON, sweep and design reports (PNG, Markdown), atomic writes."""
+"""Output stage: CSV tables, JSON and atomic writes (below study; reports: pm_dhj.reports)."""
 
 from .atomic import atomic_folder, atomic_write_text
 from .jsonable import dumps, print_json, to_jsonable

@@ -147,7 +147,7 @@ def test_no_indices_without_actuation_geometry_are_null_with_a_reason(tmp_path):
         {"y": [0.0], "z": [0.15], "rx": [0.0, 0.1], "ry": [0.0]},
         progress=False,
     )
-    from pm_dhj.io.sweep_report import write_outputs
+    from pm_dhj.reports.sweep_report import write_outputs
 
     write_outputs(proc, out)
     with open(out / "sweep.csv") as fh:

@@ -200,7 +200,7 @@ def test_a_full_disk_names_the_output(tmp_path, monkeypatch):
     def full(*_, **__):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr("pm_dhj.io.sweep_report.write_csv", full)
+    monkeypatch.setattr("pm_dhj.reports.sweep_report.write_csv", full)
     proc = run_cli(*SMALL_SWEEP, "--units", "m", "--out", tmp_path / "D")
     assert proc.returncode == 2
     assert proc.stderr.strip() == f"pm-dhj: error: {tmp_path / 'D'}: No space left on device"

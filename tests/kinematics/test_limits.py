@@ -9,8 +9,8 @@ import pinocchio as pin
 import pytest
 
 import pm_dhj
-from pm_dhj.io.sweep_report import summarize
 from pm_dhj.model import MECHANISMS
+from pm_dhj.reports.sweep_report import summarize
 from tests.helpers import DATA
 
 RPR = DATA / "planar" / "pm_3rpr.urdf"

@@ -8,8 +8,8 @@ import pytest
 
 import pm_dhj
 from pm_dhj import InputError
-from pm_dhj.io.optimize_report import DesignLog, write_outputs
 from pm_dhj.model import MECHANISMS
+from pm_dhj.reports.optimize_report import DesignLog, write_outputs
 from pm_dhj.study.grid import Grid
 from pm_dhj.study.optimize import (
     OBJECTIVES,

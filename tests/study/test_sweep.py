@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 import pm_dhj
-import pm_dhj.io.sweep_report
+import pm_dhj.reports.sweep_report
 from pm_dhj.cli import main
-from pm_dhj.io.sweep_report import write_outputs
 from pm_dhj.io.tables import csv_columns
+from pm_dhj.reports.sweep_report import write_outputs
 from tests.helpers import ROOT, run_cli
 
 sweep_module = importlib.import_module("pm_dhj.study.sweep")
@@ -124,7 +124,7 @@ def test_selection_study_refutes_same_result_claim():
         z=np.array([0.15]), rx=np.radians([-30.0, 20.0]), ry=np.radians([-20.0, 30.0])
     )
     result = pm_dhj.sweep(grid=grid, engine="analytic", progress=False, study_selections=True)
-    summary = pm_dhj.io.sweep_report.summarize(result)["selection_study"]
+    summary = pm_dhj.reports.sweep_report.summarize(result)["selection_study"]
     assert summary["n_valid_selections"] > 100
     assert summary["same_result_claim_holds"] is False
     assert summary["each_unit_invariant_max_rel_diff"] < 1e-8
@@ -283,17 +283,17 @@ def test_to_csv_writes_the_same_table_as_the_outputs(outputs, generic_result, tm
 def test_maps_share_one_cond_g_scale_and_name_their_slice(tmp_path):
     result = pm_dhj.sweep(pm_dhj.Pm2PUS2PRS(), small_grid(), progress=False)
     figs = []
-    real = pm_dhj.io.sweep_report.plt.Figure.savefig
+    real = pm_dhj.reports.sweep_report.plt.Figure.savefig
 
     def keep(fig, *args, **kwargs):
         figs.append(fig)
         return real(fig, *args, **kwargs)
 
-    pm_dhj.io.sweep_report.plt.Figure.savefig = keep
+    pm_dhj.reports.sweep_report.plt.Figure.savefig = keep
     try:
-        pm_dhj.io.sweep_report.plot_maps(result, tmp_path)
+        pm_dhj.reports.sweep_report.plot_maps(result, tmp_path)
     finally:
-        pm_dhj.io.sweep_report.plt.Figure.savefig = real
+        pm_dhj.reports.sweep_report.plt.Figure.savefig = real
     limits = [fig.axes[0].collections[0].norm.vmax for fig in figs[:2]]
     assert limits[0] == limits[1]  # cond_G_m.png and cond_G_mm.png: one colour scale
     titles = [ax.get_title() for fig in figs for ax in fig.axes if ax.get_title()]

@@ -14,9 +14,9 @@ from matplotlib.colors import ListedColormap, LogNorm, Normalize
 from matplotlib.patches import Patch
 
 from ..dhj.indices import global_conditioning_index
-from .atomic import atomic_folder
-from .jsonable import dumps
-from .tables import CSV_NAME, SELECTIONS_NAME, write_csv, write_selection_csv
+from ..io.atomic import atomic_folder
+from ..io.jsonable import dumps
+from ..io.tables import CSV_NAME, SELECTIONS_NAME, write_csv, write_selection_csv
 
 matplotlib.use("Agg")  # files only, never a window
 SUMMARY_NAME, REPORT_NAME = "summary.json", "report.md"

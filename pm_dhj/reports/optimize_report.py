@@ -12,10 +12,10 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..io.atomic import atomic_folder, check_output_folder, exclusive_file, output_folder
+from ..io.jsonable import dumps
 from ..study.families import design_family
 from ..study.optimize import OBJECTIVES, unit_independence, urdf_check
-from .atomic import atomic_folder, check_output_folder, exclusive_file, output_folder
-from .jsonable import dumps
 
 matplotlib.use("Agg")  # files only, never a window
 PARTIAL = "designs.partial.csv"

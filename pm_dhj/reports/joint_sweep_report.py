@@ -10,8 +10,8 @@ import numpy as np
 from matplotlib.colors import LogNorm
 
 from ..dhj.indices import global_conditioning_index
-from .atomic import atomic_folder
-from .jsonable import dumps
+from ..io.atomic import atomic_folder
+from ..io.jsonable import dumps
 from .sweep_report import fmt  # also selects matplotlib's file-only Agg backend
 
 CSV_NAME, SUMMARY_NAME, PLOT_NAME, REPORT_NAME = (

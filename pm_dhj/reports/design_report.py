@@ -3,10 +3,10 @@
 import matplotlib
 import matplotlib.pyplot as plt
 
+from ..io.atomic import atomic_folder
+from ..io.jsonable import dumps
+from ..io.tables import write_design_csv
 from ..study.designs import summarize
-from .atomic import atomic_folder
-from .jsonable import dumps
-from .tables import write_design_csv
 
 matplotlib.use("Agg")  # files only, never a window
 FILES = ["designs.csv", "designs.png", "design_summary.json"]
