@@ -163,9 +163,12 @@ def _unit_free_inverse(scaled):
         det = np.linalg.det(scaled)
     exact = ~(np.abs(det) > 0)
     inverse = np.zeros_like(scaled)
-    if (~exact).any():
-        inverse[~exact] = np.linalg.inv(scaled[~exact])
-    norm = np.linalg.norm(inverse, axis=(-2, -1))
+    with np.errstate(over="ignore", invalid="ignore"):  # nearly singular: inf, ratio 0
+        if (~exact).any():
+            inverse[~exact] = np.linalg.inv(scaled[~exact])
+        norm = np.linalg.norm(inverse, axis=(-2, -1))
+    exact |= ~np.isfinite(norm)
+    inverse[exact] = 0.0
     with np.errstate(divide="ignore"):
         low, high = 1.0 / (np.sqrt(6.0) * norm), np.sqrt(6.0) / norm
     ratio = np.where(exact, 0.0, np.sqrt(low * high))

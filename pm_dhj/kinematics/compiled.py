@@ -167,7 +167,7 @@ class CompiledTree:
             if kind == "prismatic":
                 jac[:, :3, g[kind].iv] = axis.transpose(1, 2, 0)
                 continue
-            jac[:, :3, g[kind].iv] = _cross(frames[ids, :, :, 3], axis).transpose(1, 2, 0)
+            jac[:, :3, g[kind].iv] = np.cross(frames[ids, :, :, 3], axis).transpose(1, 2, 0)
             jac[:, 3:, g[kind].iv] = axis.transpose(1, 2, 0)
         for kind in ("free", "spherical"):
             if kind not in g:
@@ -338,13 +338,6 @@ def _rodrigues_terms(rot, axes):
     return np.stack([rot, rot @ k, rot @ k @ k], axis=1).reshape(len(rot), 3, 9)
 
 
-def _cross(a, b):
-    """``a x b`` over leading dimensions (..., 3), without ``np.cross``'s axis handling."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
 def _apply(rot, vec):
     """``rot @ vec`` over leading dimensions: (..., 3, 3) times (..., 3) -> (..., 3)."""
     return np.einsum("...ij,...j->...i", rot, vec)
@@ -404,8 +397,8 @@ def _exp_translation(w, v):
     safe = np.where(small, 1.0, theta)
     b = np.where(small, 0.5 - theta2 / 24, (1 - np.cos(theta)) / safe**2)
     c = np.where(small, 1 / 6 - theta2 / 120, (theta - np.sin(theta)) / safe**3)
-    wv = _cross(w, v)
-    return v + b[..., None] * wv + c[..., None] * _cross(w, wv)
+    wv = np.cross(w, v)
+    return v + b[..., None] * wv + c[..., None] * np.cross(w, wv)
 
 
 def log3(rot):
@@ -472,8 +465,8 @@ def _log_translation(w, trans):
     half = 0.5 * safe
     # V^-1 = I - [w]x / 2 + c [w]x^2, c = (1 - (theta/2) cot(theta/2)) / theta^2
     c = np.where(small, 1 / 12 + theta2 / 720, (1 - half / np.tan(half)) / safe**2)
-    wt = _cross(w, trans)
-    return trans - 0.5 * wt + c[..., None] * _cross(w, wt)
+    wt = np.cross(w, trans)
+    return trans - 0.5 * wt + c[..., None] * np.cross(w, wt)
 
 
 __all__ = ["CompiledLoops", "CompiledTree", "compile_tree", "log3", "log6", "quaternion_matrix"]

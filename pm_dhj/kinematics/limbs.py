@@ -15,6 +15,8 @@ screw-free ``J_a`` (:mod:`pm_dhj.kinematics.loop_jacobian`) instead.
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse
+import scipy.sparse.csgraph
 
 
 @dataclass(frozen=True)
@@ -88,14 +90,6 @@ def _components(model, platform, clm):
     """Connected components (sets of body ids, base and platform left out) and the edges: tree
     joints and loops, each owned by the component of an endpoint that is neither."""
     special = {0, platform}
-    parent = list(range(model.njoints))
-
-    def find(a):
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
     edges = []
     for j in range(1, model.njoints):
         a = model.parents[j]
@@ -104,14 +98,16 @@ def _components(model, platform, clm):
         edges.append({"ends": (a, j), "joint": j, "loop": None})
     for k, loop in enumerate(clm.loops):
         edges.append({"ends": tuple(loop.joints), "joint": None, "loop": k})
-    for e in edges:
-        free = [n for n in e["ends"] if n not in special]
-        if len(free) == 2:
-            parent[find(free[0])] = find(free[1])
+    pairs = [e["ends"] for e in edges if not special & set(e["ends"])]
+    rows, cols = (list(side) for side in zip(*pairs)) if pairs else ([], [])
+    graph = scipy.sparse.coo_matrix(
+        (np.ones(len(rows)), (rows, cols)), shape=(model.njoints, model.njoints)
+    )
+    _, labels = scipy.sparse.csgraph.connected_components(graph, directed=False)
     groups = {}
     for n in range(model.njoints):
         if n not in special:
-            groups.setdefault(find(n), set()).add(n)
+            groups.setdefault(labels[n], set()).add(n)
     for e in edges:
         free = [n for n in e["ends"] if n not in special]
         e["owner"] = free[0] if free else None
