@@ -159,14 +159,14 @@ def _unit_free_inverse(scaled):
     Frobenius bounds (``1 <= sigma_1 <= sqrt(6)``, ``1/|M^-1|_F <= sigma_6 <= sqrt(6)/|M^-1|_F``),
     refined by an SVD only where the bounds straddle one of the thresholds used."""
     n = scaled.shape[0]
-    with np.errstate(over="ignore", invalid="ignore"):
-        det = np.linalg.det(scaled)
-    exact = ~(np.abs(det) > 0)
-    inverse = np.zeros_like(scaled)
-    with np.errstate(over="ignore", invalid="ignore"):  # nearly singular: inf, ratio 0
-        if (~exact).any():
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):  # nearly singular: inf
+        try:
+            inverse, exact = np.linalg.inv(scaled), np.zeros(n, dtype=bool)
+        except np.linalg.LinAlgError:  # an exactly singular one in the batch: LU per pose
+            exact = ~(np.abs(np.linalg.det(scaled)) > 0)
+            inverse = np.zeros_like(scaled)
             inverse[~exact] = np.linalg.inv(scaled[~exact])
-        norm = np.linalg.norm(inverse, axis=(-2, -1))
+        norm = np.sqrt(np.einsum("nij,nij->n", inverse, inverse))
     exact |= ~np.isfinite(norm)
     inverse[exact] = 0.0
     with np.errstate(divide="ignore"):
@@ -199,7 +199,7 @@ def _output_twists(rows, length):
     for i in range(6) if odd.size else ():
         others = [j for j in range(6) if j != i]
         v[odd, i], w[odd, i], unique[odd, i] = _null_twist(rows[odd][:, others], length[odd])
-    return v, w, unique, ratio
+    return v, w, unique, (ratio, scaled)
 
 
 def _eta_of(v, w, unique, force, anchor):
@@ -284,7 +284,10 @@ def _output_indices(wrench, gc, length, forces, anchor, lam, n_a, f_dof):
 
 
 def _classes(gc, wrench, length, lam, oti, f_dof, sv=None):
+    """The singularity class per pose (module docstring). ``sv``: ``(sigma_6 / sigma_1,
+    unit-free rows)`` of the square ``[$_T; G_c]`` when the caller has them."""
     n = wrench.shape[0]
+    rows_gc = None
     out = np.full(n, "none", dtype=object)
     with np.errstate(invalid="ignore"):
         inverse = np.nanmin(np.where(np.isnan(lam), np.inf, lam), axis=-1) < INVERSE_ITI
@@ -292,13 +295,14 @@ def _classes(gc, wrench, length, lam, oti, f_dof, sv=None):
         sv = np.linalg.svd(_scaled_rows(np.concatenate([wrench, gc], 1), length), compute_uv=False)
         ratio = sv[:, 5] / np.maximum(sv[:, 0], 1e-300)
     else:
-        ratio = sv
+        ratio, scaled = sv
+        rows_gc = scaled[:, wrench.shape[1] :]
     direct = ~(ratio >= RANK_TOL_DIRECT)
     with np.errstate(invalid="ignore"):  # the actuators lose control: an OTI vanishes
         direct |= np.nanmin(np.where(np.isnan(oti), np.inf, oti), axis=-1) < DIRECT_OTI
     constraint = np.zeros(n, dtype=bool)
     if gc.shape[1]:
-        rows = _scaled_rows(gc, length)
+        rows = _scaled_rows(gc, length) if rows_gc is None else rows_gc
         eig = np.linalg.eigvalsh(rows @ np.swapaxes(rows, -1, -2))  # squared singular values
         rank = np.sum(eig > RANK_TOL_NULL**2 * np.maximum(eig[:, -1:], 1e-300), axis=-1)
         constraint = rank < 6 - f_dof
