@@ -68,19 +68,19 @@ def _length_q_count(joint):
     return _LENGTH_Q.get(name, 0)
 
 
+def _length_mask(model, velocity=False):
+    """Bool mask over q (or v): True where the component is a length (prismatic, free-flyer
+    position); the lengths lead each joint's q and v alike."""
+    mask = np.zeros(model.nv if velocity else model.nq, dtype=bool)
+    for joint in model.joints[1:]:
+        start = joint.idx_v if velocity else joint.idx_q
+        mask[start : start + _length_q_count(joint)] = True
+    return mask
+
+
 def length_q_mask(model):
     """Bool mask over q: True where the component is a length (prismatic, free-flyer position)."""
-    mask = np.zeros(model.nq, dtype=bool)
-    for joint in model.joints[1:]:
-        mask[joint.idx_q : joint.idx_q + _length_q_count(joint)] = True
-    return mask
-
-
-def _length_v_mask(model):
-    mask = np.zeros(model.nv, dtype=bool)
-    for joint in model.joints[1:]:
-        mask[joint.idx_v : joint.idx_v + _length_q_count(joint)] = True
-    return mask
+    return _length_mask(model)
 
 
 @dataclass(frozen=True)
@@ -279,7 +279,7 @@ class ClosedLoopModel:
     @cached_property
     def step_weights(self):
         """1/size on the tangent (velocity) components that are lengths, 1 on angles."""
-        return np.where(_length_v_mask(self.model), 1 / self.size, 1.0)
+        return np.where(_length_mask(self.model, velocity=True), 1 / self.size, 1.0)
 
     @cached_property
     def constraint_weights(self):
@@ -601,9 +601,7 @@ class _Build:
             _move_anchors(clm, result.q)
         _rounded_overconstraint(clm, self.warnings)
         if clm.home_pose is None and clm.platform is not None:
-            data, _ = clm.new_data()
-            pin.framesForwardKinematics(clm.model, data, clm.q_home)
-            clm._put(home_pose=closure.pose_coordinates(clm, data))
+            clm._put(home_pose=clm.pose_at_configuration(clm.q_home))
 
     def _accept_inconsistent(self, result):
         clm = self.clm
@@ -675,9 +673,11 @@ def _move_anchors(clm, q):
         local = data.oMi[cm.joint2_id].inverse() * world1
         p2 = cm.joint2_placement
         placement2 = local if cm.residualSize() == 6 else pin.SE3(p2.rotation, local.translation)
-        new = type(cm)(clm.model, cm.joint1_id, cm.joint1_placement, cm.joint2_id, placement2)
-        new.name = cm.name
-        moved.append(new)
+        moved.append(
+            _loop_like(
+                cm, clm.model, (cm.joint1_id, cm.joint1_placement), (cm.joint2_id, placement2)
+            )
+        )
     clm._put(constraint_models=moved)
 
 
@@ -829,7 +829,7 @@ def _reattached(label, full, reduced, cms, q_full, q_red, warnings):
     pin.forwardKinematics(reduced, rdata, q_red)
     out = []
     for k, cm in enumerate(cms):
-        name = cm.name or f"loop_{k + 1}"
+        name = _loop_name(cm, k)
         sides = []
         for joint, placement in (
             (cm.joint1_id, cm.joint1_placement),
@@ -844,9 +844,7 @@ def _reattached(label, full, reduced, cms, q_full, q_red, warnings):
                 f"loop {name} is rigid with the locked joints held (gap {gap:.3g} m): dropped"
             )
             continue
-        new_cm = type(cm)(reduced, sides[0][0], sides[0][1], sides[1][0], sides[1][1])
-        new_cm.name = name
-        out.append(new_cm)
+        out.append(_loop_like(cm, reduced, *sides, name))
     return out
 
 
@@ -857,19 +855,35 @@ def _scaled(model, cms, q, s):
     if s != 1.0:
         _scale_model(model, s)
         q[length_q_mask(model)] *= s
-    out = []
-    for k, cm in enumerate(cms):
-        p1, p2 = cm.joint1_placement, cm.joint2_placement
-        new = type(cm)(
+    out = [
+        _loop_like(
+            cm,
             model,
-            cm.joint1_id,
-            pin.SE3(p1.rotation, p1.translation * s),
-            cm.joint2_id,
-            pin.SE3(p2.rotation, p2.translation * s),
+            *(
+                (joint, pin.SE3(placement.rotation, placement.translation * s))
+                for joint, placement in (
+                    (cm.joint1_id, cm.joint1_placement),
+                    (cm.joint2_id, cm.joint2_placement),
+                )
+            ),
+            _loop_name(cm, k),
         )
-        new.name = cm.name or f"loop_{k + 1}"
-        out.append(new)
+        for k, cm in enumerate(cms)
+    ]
     return model, out, q
+
+
+def _loop_name(cm, k):
+    """A loop's name: its constraint model's, else ``loop_<k+1>``."""
+    return cm.name or f"loop_{k + 1}"
+
+
+def _loop_like(cm, model, side1, side2, name=None):
+    """A constraint model of ``cm``'s kind on ``model`` between ``side1`` and ``side2``
+    (``(joint id, placement)`` each), named ``name`` (default ``cm``'s)."""
+    new = type(cm)(model, *side1, *side2)
+    new.name = cm.name if name is None else name
+    return new
 
 
 def _scale_model(model, s):
@@ -890,7 +904,7 @@ def _scale_model(model, s):
 
 
 def _loop(label, model, cm, k):
-    name = cm.name or f"loop_{k + 1}"
+    name = _loop_name(cm, k)
     if cm.joint1_id == cm.joint2_id:
         raise ModelError(
             f"{label}: loop {name!r} joins two frames on the same body; it closes nothing"

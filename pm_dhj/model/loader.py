@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 import xacro
 
+from ..conventions import POSE_COORDS
 from ..errors import InputError, ModelError
 from ..kinematics.limits import urdf_limited_joints
 from ..units import length_scale
@@ -82,11 +83,23 @@ def _reload(path, xacro_args, task, unit):
     return load(path, unit, xacro_args=xacro_args, task=task)
 
 
+def _file_origin(path, task, xacro_args=None, **fields):
+    """The :class:`Origin` of a model read from ``path`` with the task file ``task``: its
+    ``reload`` reads the same file, args and task again."""
+    return Origin(
+        path=path,
+        xacro_args=xacro_args,
+        task_file=None if task is None else Path(task),
+        reload=partial(_reload, path, xacro_args, task),
+        **fields,
+    )
+
+
 def task_of(spec):
     """The :class:`Task` of a file's closed-loop declaration (SI)."""
     pose = None
     if spec.home_pose is not None:
-        pose = tuple(float(spec.home_pose.get(c, 0.0)) for c in ("x", "y", "z", "rx", "ry", "rz"))
+        pose = tuple(float(spec.home_pose.get(c, 0.0)) for c in POSE_COORDS)
     return Task(
         actuated=tuple(spec.actuated),
         platform=spec.platform,
@@ -166,14 +179,13 @@ def load_urdf(path, length_unit="m", task=None, shown=None, xacro_args=None):
     task_spec = task_of(spec)
     if locked:
         task_spec = replace(task_spec, locked=(*task_spec.locked, *locked))
-    origin = Origin(
-        path=Path(shown) if shown is not None else path,
+    origin = _file_origin(
+        Path(shown) if shown is not None else path,
+        task,
+        xacro_args,
         visual_model=visual,
         warnings=tuple(warnings + visual_warnings + change_warnings),
         limited=urdf_limited_joints(tree),
-        xacro_args=xacro_args,
-        task_file=None if task is None else Path(task),
-        reload=partial(_reload, Path(shown) if shown is not None else path, xacro_args, task),
     )
     return build_engine(model, cms, task_spec, origin, length_unit)
 
@@ -196,13 +208,7 @@ def load_mjcf(path, length_unit="m", task=None):
         for name, cm in zip(names[kind], made):
             cm.name = name
     constraints = points + frames
-    origin = Origin(
-        path=path,
-        visual_model=visual,
-        q_start=home_configuration(model),
-        task_file=None if task is None else Path(task),
-        reload=partial(_reload, path, None, task),
-    )
+    origin = _file_origin(path, task, visual_model=visual, q_start=home_configuration(model))
     return build_engine(model, constraints, task_of(spec), origin, length_unit)
 
 
@@ -212,25 +218,15 @@ def load_sdf(path, length_unit="m", task=None):
     path = Path(path)
     sdf = read_sdf(path)
     _check_placements(path, sdf.model)
-    spec = with_task_sidecar(path, _empty_spec(path), task)
-    origin = Origin(
-        path=path,
-        limited=sdf.limited,
-        warnings=tuple(sdf.notes),
-        task_file=None if task is None else Path(task),
-        reload=partial(_reload, path, None, task),
-    )
-    task_spec = task_of(spec)
+    task_spec = task_of(with_task_sidecar(path, _empty_spec(path), task))
+    notes = list(sdf.notes)
     if not task_spec.actuated:
         task_spec = replace(task_spec, actuated=_all_one_dof(sdf.model))
-        origin = replace(
-            origin,
-            warnings=(
-                *origin.warnings,
-                "the SDF names no actuators: every 1-DoF joint is taken as actuated (give "
-                "'actuated' in a task file)",
-            ),
+        notes.append(
+            "the SDF names no actuators: every 1-DoF joint is taken as actuated (give "
+            "'actuated' in a task file)"
         )
+    origin = _file_origin(path, task, limited=sdf.limited, warnings=tuple(notes))
     return build_engine(sdf.model, sdf.constraint_models, task_spec, origin, length_unit)
 
 

@@ -195,9 +195,9 @@ def _custom_task_keys(path, custom, spec):
     if PM + "closure_tolerance" in custom:
         raw["closure_tolerance"] = custom[PM + "closure_tolerance"]
     home_q = {
-        name[len(PM + "home_q:") :]: [float(v) for v in value.split()]
+        name[len(PM + "home_q:") :]: _numbers(path, name, value, len(value.split()) or 1)
         for name, value in custom.items()
-        if name.startswith(PM + "home_q:") and _numbers(path, name, value, len(value.split()))
+        if name.startswith(PM + "home_q:")
     }
     if home_q:
         raw["home_q"] = home_q

@@ -261,10 +261,7 @@ class _Reader:
         self.carrier[link] = jid
         placement = self.joint_world[jid].inverse() * self.placement(link)
         self.model.appendBodyToJoint(jid, self._inertia(link), placement)
-        parent_frame = (
-            self.model.getFrameId(self.model.names[jid], pin.FrameType.JOINT) if jid else 0
-        )
-        self.model.addBodyFrame(link, jid, placement, parent_frame)
+        self.model.addBodyFrame(link, jid, placement, self._joint_frame(jid))
 
     def _inertia(self, link):
         inertial = self.links[link].find("inertial")
@@ -323,7 +320,7 @@ class _Reader:
             return None
         return lower, upper
 
-    def _add_joint(self, parent_jid, joint, model_joint, placement_world, name, bounds=None):
+    def _add_joint(self, parent_jid, model_joint, placement_world, name, bounds=None):
         placement = self.joint_world[parent_jid].inverse() * placement_world
         if bounds is None:
             jid = self.model.addJoint(parent_jid, model_joint, placement, name)
@@ -341,32 +338,30 @@ class _Reader:
             )
             self.limited.append(name)
         self.joint_world[jid] = placement_world
-        parent_frame = (
-            self.model.getFrameId(self.model.names[parent_jid], pin.FrameType.JOINT)
-            if parent_jid
-            else 0
-        )
-        self.model.addJointFrame(jid, parent_frame)
+        self.model.addJointFrame(jid, self._joint_frame(parent_jid))
         return jid
+
+    def _joint_frame(self, jid):
+        """The frame of Pinocchio joint ``jid`` (the universe's for 0)."""
+        return self.model.getFrameId(self.model.names[jid], pin.FrameType.JOINT) if jid else 0
 
     def _moving_joint(self, parent_jid, joint, world, name):
         """The Pinocchio joint(s) of an SDF joint at ``world``; returns the id of the last."""
         kind = joint.get("type")
         if kind == "ball":
-            return self._add_joint(parent_jid, joint, pin.JointModelSpherical(), world, name)
+            return self._add_joint(parent_jid, pin.JointModelSpherical(), world, name)
         axis, axis_element = self._axis(joint)
         bounds = self._limits(joint, axis_element, kind)
         if kind == "prismatic":
             model_joint = pin.JointModelPrismaticUnaligned(axis)
         else:
             model_joint = pin.JointModelRevoluteUnaligned(axis)
-        jid = self._add_joint(parent_jid, joint, model_joint, world, name, bounds)
+        jid = self._add_joint(parent_jid, model_joint, world, name, bounds)
         if kind == "universal":
             axis2, axis2_element = self._axis(joint, "axis2")
             second = pin.JointModelRevoluteUnaligned(axis2)
             jid = self._add_joint(
                 jid,
-                joint,
                 second,
                 world,
                 name + SECOND_AXIS,
@@ -404,8 +399,9 @@ class _Reader:
             cm = pin.FrameAnchorConstraintModel(self.model, first, placement1, second, placement2)
         else:
             jid = self._moving_joint(first, joint, world, name)
-            frame = self.model.getFrameId(self.model.names[jid], pin.FrameType.JOINT)
-            self.model.addBodyFrame(f"{name}.closure", jid, pin.SE3.Identity(), frame)
+            self.model.addBodyFrame(
+                f"{name}.closure", jid, pin.SE3.Identity(), self._joint_frame(jid)
+            )
             cm = pin.FrameAnchorConstraintModel(
                 self.model, jid, pin.SE3.Identity(), second, placement2
             )

@@ -87,3 +87,11 @@ def test_custom_task_keys(tmp_path):
     engine = pm_dhj.load(path)
     assert engine.closure_tolerance == 1e-9
     assert engine.task.home_q == {"slider_1": -0.45}
+
+
+def test_an_empty_custom_home_q_is_a_model_error(tmp_path):
+    path = _variant(
+        tmp_path, "</custom>", '  <numeric name="pm:home_q:slider_1" data=""/>\n  </custom>'
+    )
+    with pytest.raises(pm_dhj.ModelError, match="pm:home_q:slider_1"):
+        pm_dhj.load(path)
