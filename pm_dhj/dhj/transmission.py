@@ -75,13 +75,6 @@ def _scaled_rows(rows, length):
         return np.where(norm > 0, scaled / norm, 0.0)
 
 
-def _rank(matrices, tol):
-    if matrices.shape[-2] == 0:
-        return np.zeros(matrices.shape[0], dtype=int)
-    sv = np.linalg.svd(matrices, compute_uv=False)
-    return np.sum(sv > tol * np.maximum(sv[..., :1], 1e-300), axis=-1)
-
-
 def _least_squares_and_null(mc, rhs):
     """Least-squares ``x`` of ``mc x = rhs`` (N, 3, c) and the null space of ``mc`` as
     columns (N, c, c) (zero columns where not null), from the eigenvectors of ``mc^T mc``
@@ -172,7 +165,7 @@ def _unit_free_inverse(scaled):
     with np.errstate(divide="ignore"):
         low, high = 1.0 / (np.sqrt(6.0) * norm), np.sqrt(6.0) / norm
     ratio = np.where(exact, 0.0, np.sqrt(low * high))
-    undecided = ~exact & np.zeros(n, dtype=bool)
+    undecided = np.zeros(n, dtype=bool)
     for tau in (RANK_TOL_NULL, RANK_TOL_DIRECT):
         undecided |= ~exact & (low < tau) & (high >= tau)
     if undecided.any():
@@ -183,8 +176,8 @@ def _unit_free_inverse(scaled):
 
 def _output_twists(rows, length):
     """The output twists of a square set of wrench rows (N, 6, 6): for each row ``i`` the
-    null vector of the other five, ``(v, w)`` (N, 6, 3) and ``unique`` (N, 6), and the
-    unit-free ``sigma_6 / sigma_1`` (N,).
+    null vector of the other five, ``(v, w)`` (N, 6, 3) and ``unique`` (N, 6), and
+    ``(sigma_6 / sigma_1 (N,), the unit-free rows (N, 6, 6))``.
 
     Where ``sigma_6 >= RANK_TOL_NULL sigma_1`` every five rows have rank 5 (interlacing) and
     the null vectors are the columns of the inverse (one batched solve for all rows, =
@@ -234,17 +227,17 @@ def transmission(gt, n_actuated, actuation, length, reachable):
     else:
         forces = transmission_forces(ga, gc, anchor, length)
     defined = np.all(np.isfinite(forces), axis=-1)
-    wrench = np.concatenate([forces, np.cross(anchor, forces)], axis=-1)
+    known = np.where(defined[..., None], forces, 0.0)
+    wrench = np.concatenate([known, np.cross(anchor, known)], axis=-1)
     wrench = np.where(defined[..., None], wrench, ga)  # rank tests: G_a's row where undefined
-    lam = _lambda(actuation, np.where(defined[..., None], forces, 0.0))
-    lam = np.where(defined, lam, np.nan)
+    lam = np.where(defined, _lambda(actuation, known), np.nan)
     # an actuation row that is not finite: the input twist is reciprocal to the transmission
     # wrench (a closed form's 1/0 at an exact inverse singularity): ITI 0
     lam = np.where(np.all(np.isfinite(ga), axis=-1), lam, 0.0)
     wrench = np.where(np.isfinite(wrench), wrench, 0.0)
-    oti, lti, sv = _output_indices(wrench, gc, length, forces, anchor, lam, n_actuated, f_dof)
+    oti, lti, square = _output_indices(wrench, gc, length, known, anchor, lam, n_actuated, f_dof)
     oti = np.where(defined, oti, np.nan)
-    singularity = _classes(gc, wrench, length, lam, oti, f_dof, sv)
+    singularity = _classes(gc, wrench, length, lam, oti, f_dof, square)
     problems = _problems(defined, lam, singularity, reachable)
     bad = ~reachable
     for array in (lam, oti):
@@ -255,15 +248,15 @@ def transmission(gt, n_actuated, actuation, length, reachable):
 
 
 def _output_indices(wrench, gc, length, forces, anchor, lam, n_a, f_dof):
-    """``oti`` (N, n_a) and ``lti`` (N,), with the sub-mechanisms of redundant actuation;
-    also the singular values of ``[$_T; G_c]`` (unit-free) where it is square."""
+    """``oti`` (N, n_a) and ``lti`` (N,), with the sub-mechanisms of redundant actuation
+    (``forces``: finite, 0 where undefined); also ``(sigma_6 / sigma_1, unit-free rows)`` of
+    ``[$_T; G_c]`` where it is square (else None)."""
     n = wrench.shape[0]
-    forces = np.where(np.isfinite(forces), forces, 0.0)
     if n_a <= f_dof:
-        v, w, unique, sv = _output_twists(np.concatenate([wrench, gc], 1), length)
+        v, w, unique, square = _output_twists(np.concatenate([wrench, gc], 1), length)
         eta = _eta_of(v[:, :n_a], w[:, :n_a], unique[:, :n_a], forces, anchor)
         with np.errstate(invalid="ignore"):
-            return eta, np.min(np.minimum(lam, eta), axis=-1), sv
+            return eta, np.min(np.minimum(lam, eta), axis=-1), square
     eta_k = np.full((n, n_a, n_a), np.nan)  # [k, i]: actuator k passive
     for k in range(n_a):
         active = [j for j in range(n_a) if j != k]
@@ -283,19 +276,19 @@ def _output_indices(wrench, gc, length, forces, anchor, lam, n_a, f_dof):
         return oti, np.max(per_sub, axis=-1), None
 
 
-def _classes(gc, wrench, length, lam, oti, f_dof, sv=None):
-    """The singularity class per pose (module docstring). ``sv``: ``(sigma_6 / sigma_1,
+def _classes(gc, wrench, length, lam, oti, f_dof, square=None):
+    """The singularity class per pose (module docstring). ``square``: ``(sigma_6 / sigma_1,
     unit-free rows)`` of the square ``[$_T; G_c]`` when the caller has them."""
     n = wrench.shape[0]
     rows_gc = None
     out = np.full(n, "none", dtype=object)
     with np.errstate(invalid="ignore"):
         inverse = np.nanmin(np.where(np.isnan(lam), np.inf, lam), axis=-1) < INVERSE_ITI
-    if sv is None:  # redundant actuation: the full matrix is not square
+    if square is None:  # redundant actuation: the full matrix is not square
         sv = np.linalg.svd(_scaled_rows(np.concatenate([wrench, gc], 1), length), compute_uv=False)
         ratio = sv[:, 5] / np.maximum(sv[:, 0], 1e-300)
     else:
-        ratio, scaled = sv
+        ratio, scaled = square
         rows_gc = scaled[:, wrench.shape[1] :]
     direct = ~(ratio >= RANK_TOL_DIRECT)
     with np.errstate(invalid="ignore"):  # the actuators lose control: an OTI vanishes

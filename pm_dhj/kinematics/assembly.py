@@ -127,15 +127,15 @@ def _trial_steps(problem, q, b, a, offset, lam):
 
 def _continuation(problem, q0, tolerance):
     """The loops closed along ``r(q) - (1 - t) r(q0)``, ``t`` = :data:`HOMOTOPY`; returns
-    ``(q, stalled)`` of the last stage."""
-    r0, _ = problem.evaluate(q0)
+    ``(q, r, jac, stalled)`` of the last stage (its offset is 0: ``r`` is the residual)."""
+    r0, jac0 = problem.evaluate(q0)
     if not _sane(r0):
-        return q0, False
-    q, stalled = q0, False
+        return q0, r0, jac0, False
+    q = q0
     for t in HOMOTOPY:
         stage = tolerance if t == 1.0 else max(tolerance, 1e-6)
-        q, _, _, stalled = levenberg_marquardt(problem, q, (1.0 - t) * r0, stage)
-    return q, stalled
+        q, r, jac, stalled = levenberg_marquardt(problem, q, (1.0 - t) * r0, stage)
+    return q, r, jac, stalled
 
 
 def _starts(problem, q0):
@@ -156,11 +156,10 @@ def assemble(problem, q0, tolerance):
     zero = np.zeros(len(problem.weights))
     for start in _starts(problem, q0):
         for attempt in (
-            lambda s: levenberg_marquardt(problem, s, zero, tolerance)[::3],
+            lambda s: levenberg_marquardt(problem, s, zero, tolerance),
             lambda s: _continuation(problem, s, tolerance),
         ):
-            q, stalled = attempt(start)
-            r, jac = problem.evaluate(q)
+            q, r, jac, stalled = attempt(start)  # r, jac at q: no second evaluation
             with np.errstate(over="ignore", invalid="ignore"):
                 size = np.abs(problem.weights * r).max(initial=0.0)
             if not np.isfinite(size):

@@ -72,15 +72,13 @@ class LoopArm:
         """The points in the platform frame at home, SI (m, 3)."""
         data = self.clm.model.createData()
         pin.framesForwardKinematics(self.clm.model, data, self.clm.q_home)
-        world = _points_world(self.clm, data)
-        placement = data.oMf[self.clm.platform_frame]
-        s = length_scale(self.length_unit)
-        return (world - placement.translation) @ placement.rotation / s
+        rotation = data.oMf[self.clm.platform_frame].rotation
+        return _offsets(self.clm, data) @ rotation / length_scale(self.length_unit)
 
     def _home_points(self):
         data = self.clm.model.createData()
         pin.framesForwardKinematics(self.clm.model, data, self.clm.q_home)
-        return _points_world(self.clm, data) - data.oMf[self.clm.platform_frame].translation
+        return _offsets(self.clm, data)
 
     def in_unit(self, unit):
         length_scale(unit)
@@ -125,7 +123,7 @@ class LoopArm:
                 continue
             pin.framesForwardKinematics(clm.model, data, configuration)
             poses[i] = pose_coordinates(clm, data)
-            points[i] = _points_world(clm, data) - data.oMf[clm.platform_frame].translation
+            points[i] = _offsets(clm, data)
             jac[i] = screw_free_at(clm, configuration[None]).Ja[0]
             configurations[i], reachable[i] = configuration, True
         return ArmState(
@@ -139,11 +137,13 @@ class LoopArm:
         )
 
 
-def _points_world(clm, data):
-    """World positions (m, 3) of the model's points (after frame placements are updated)."""
-    return np.array(
+def _offsets(clm, data):
+    """The model's points from the platform frame's origin (m, 3), world axes (after frame
+    placements are updated)."""
+    world = np.array(
         [data.oMf[f].act(np.asarray(p)) for f, p in zip(clm.point_frames, clm.point_offsets)]
     ).reshape(-1, 3)
+    return world - data.oMf[clm.platform_frame].translation
 
 
 __all__ = ["LoopArm"]
