@@ -39,18 +39,21 @@ def without_transmission():
 
 
 def overhead(engine, repeat):
-    """``(with, without)`` seconds, best of ``repeat``, one process."""
+    """``(with, without)`` seconds, best of ``repeat``, one process; the two runs alternate, so
+    a burst of load on the shared machine hits both."""
     grid = {"y": [0.0], "z": [0.15]} if engine == "generic" else None
-    best_with = min(timed(engine=engine, grid=grid)[0] for _ in range(repeat))
-    with without_transmission():
-        best_without = min(timed(engine=engine, grid=grid)[0] for _ in range(repeat))
+    best_with = best_without = np.inf
+    for _ in range(repeat):
+        best_with = min(best_with, timed(engine=engine, grid=grid)[0])
+        with without_transmission():
+            best_without = min(best_without, timed(engine=engine, grid=grid)[0])
     return best_with, best_without
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--repeat", type=int, default=4)
     args = parser.parse_args()
     t_ana, ana = timed(engine="analytic")
     t_gen, gen = timed(engine="generic", jobs=args.jobs)

@@ -68,11 +68,11 @@ class Transmission:
 
 
 def _scaled_rows(rows, length):
-    """Wrench rows ``[f; m / L]`` (unit-free) with each row normalised."""
-    scaled = np.concatenate([rows[..., :3], rows[..., 3:] / length[:, None, None]], axis=-1)
-    norm = np.linalg.norm(scaled, axis=-1, keepdims=True)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(norm > 0, scaled / norm, 0.0)
+    """Wrench rows ``[f; m / L]`` (unit-free) with each row normalised (zero rows stay 0)."""
+    scaled = np.array(rows, dtype=float)
+    scaled[..., 3:] /= length[:, None, None]
+    norm = np.sqrt(np.einsum("...i,...i->...", scaled, scaled))[..., None]
+    return np.divide(scaled, norm, out=np.zeros_like(scaled), where=norm > 0)
 
 
 def _least_squares_and_null(mc, rhs):
@@ -189,31 +189,36 @@ def _output_twists(rows, length):
     w = np.swapaxes(inverse[:, 3:], -1, -2) / length[:, None, None]
     unique = np.repeat(regular[:, None], 6, axis=1)
     odd = np.flatnonzero(~regular)
-    for i in range(6) if odd.size else ():
-        others = [j for j in range(6) if j != i]
-        v[odd, i], w[odd, i], unique[odd, i] = _null_twist(rows[odd][:, others], length[odd])
+    if odd.size:  # one batch: the five other rows of each row i (axis 1) at each odd pose
+        others = np.array([[j for j in range(6) if j != i] for i in range(6)])
+        fives = rows[odd][:, others]  # (n_odd, 6, 5, 6)
+        v_o, w_o, u_o = _null_twist(fives.reshape(-1, 5, 6), np.repeat(length[odd], 6))
+        v[odd], w[odd] = v_o.reshape(-1, 6, 3), w_o.reshape(-1, 6, 3)
+        unique[odd] = u_o.reshape(-1, 6)
     return v, w, unique, (ratio, scaled)
 
 
 def _eta_of(v, w, unique, force, anchor):
     """``|f . v_B| / |v_B|``, ``v_B = v + w x a`` (0 where not unique or ``v_B = 0``)."""
     v_b = v + np.cross(w, anchor)
-    speed = np.linalg.norm(v_b, axis=-1)
+    speed = np.sqrt(np.einsum("...i,...i->...", v_b, v_b))
     with np.errstate(divide="ignore", invalid="ignore"):
-        eta = np.abs(np.sum(force * v_b, axis=-1)) / speed
+        eta = np.abs(np.einsum("...i,...i->...", force, v_b)) / speed
     return np.where(unique & (speed > 0), eta, 0.0)
 
 
 def _lambda(actuation, forces):
     """``lambda_i`` (N, n_a): prismatic ``|f . u|``; revolute about the crank radius."""
     u = actuation.axis
+    lam = np.abs(np.einsum("...i,...i->...", forces, u))
+    if actuation.prismatic.all():
+        return lam
     lever = np.cross(u, actuation.tip - actuation.origin)
-    radius = np.linalg.norm(lever, axis=-1)
+    radius = np.sqrt(np.einsum("...i,...i->...", lever, lever))
     with np.errstate(divide="ignore", invalid="ignore"):
-        revolute = np.abs(np.sum(forces * lever, axis=-1)) / radius
+        revolute = np.abs(np.einsum("...i,...i->...", forces, lever)) / radius
         revolute = np.where(radius > 0, revolute, np.nan)
-    prismatic = np.abs(np.sum(forces * u, axis=-1))
-    return np.where(actuation.prismatic[None, :], prismatic, revolute)
+    return np.where(actuation.prismatic[None, :], lam, revolute)
 
 
 def transmission(gt, n_actuated, actuation, length, reachable):
