@@ -24,7 +24,19 @@ class PmDhjError(Exception):
 
 
 class InputError(PmDhjError, ValueError):
-    """A malformed value given by the user (pose string, unit, range, option)."""
+    """A malformed value given by the user (pose string, unit, range, option).
+
+    ``param`` names the API parameter (or parameters, a tuple) at fault, e.g. ``"out"``; the
+    message spells it as in a call, ``out='sweep_out': ...``. The command line shows its own
+    flag there instead (:mod:`pm_dhj.cli.flags`), so neither reads about the other's names.
+
+    >>> InputError("seed=-1: give a whole number", param="seed").param
+    'seed'
+    """
+
+    def __init__(self, message: str = "", param: "str | tuple[str, ...] | None" = None) -> None:
+        super().__init__(message)
+        self.param = param
 
 
 class Problem(str):

@@ -12,6 +12,7 @@ import warnings
 from .. import __version__
 from ..errors import PmDhjError, PmDhjWarning
 from ..processes import Terminated, sigterm_as_interrupt
+from .flags import flag_message
 from .parser import Parser
 
 COMMANDS = {
@@ -76,7 +77,7 @@ def main(argv=None):
             warnings.simplefilter("always", PmDhjWarning)
             return args.func(args) or 0
     except PmDhjError as exc:
-        parser.exit(2, f"pm-dhj: error: {exc}\n")
+        parser.exit(2, f"pm-dhj: error: {flag_message(exc)}\n")
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
         parser.exit(2, f"pm-dhj: error: {where}{exc.strerror or exc}\n")

@@ -20,7 +20,7 @@ def add_parser(sub):
 
 
 def run(args):
-    check_output_file(args.output, "-o", new_folders=True)
+    check_output_file(args.output, "output", new_folders=True)
     values = geometry_values(args.mechanism, **geometry_of(args))
     text = generate(args.mechanism, args.format, **values)
     atomic_write_text(args.output, text)

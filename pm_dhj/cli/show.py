@@ -70,7 +70,7 @@ def check_html(path):
     if path is not None and not str(path).strip():
         raise InputError("--html: the file name is empty; give e.g. --html view.html")
     if path is not None:
-        check_output_file(path, "--html")
+        check_output_file(path, "html")
 
 
 def run(args):

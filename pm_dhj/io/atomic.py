@@ -32,36 +32,41 @@ from ..processes import deferred_signals, pid_alive
 MANIFEST = ".pm_dhj-run.json"
 
 
-def output_folder(out):
+def output_folder(out, param="out"):
     """``out`` as a Path that can be a folder, or an InputError naming it."""
     if out is None or not str(out).strip():
-        raise InputError("--out: the output folder is empty; give a folder name such as sweep_out")
+        raise InputError(
+            f"{param}=: the output folder is empty; give a folder name such as sweep_out",
+            param=param,
+        )
     out = Path(out)
     if out.is_symlink() and not out.exists():
-        raise InputError(f"--out {out}: is a symbolic link to nothing")
+        raise InputError(f"{param}={str(out)!r}: is a symbolic link to nothing", param=param)
     if out.exists() and not out.is_dir():
-        raise InputError(f"--out {out}: exists and is not a folder")
+        raise InputError(f"{param}={str(out)!r}: exists and is not a folder", param=param)
     return out
 
 
-def check_output_folder(out, keep=False):
+def check_output_folder(out, keep=False, param="out"):
     """Check, before computing, that files can be written into ``out``: it is created if need
     be, and a temporary folder is made (and removed) inside it. Folders this check created are
     removed again (unless ``keep``: the caller writes there now), so a refused run leaves
     nothing behind. Returns ``out`` as a Path."""
-    out = output_folder(out)
+    out = output_folder(out, param)
     missing = []
     probe = out
     while not probe.exists() and not probe.is_symlink() and probe != probe.parent:
         missing.append(probe)
         probe = probe.parent
     if not probe.is_dir():
-        raise InputError(f"--out {out}: {probe} is not a folder")
+        raise InputError(f"{param}={str(out)!r}: {probe} is not a folder", param=param)
     try:
         out.mkdir(parents=True, exist_ok=True)
         os.rmdir(tempfile.mkdtemp(prefix=".pm_dhj-probe-", dir=out))
     except OSError as exc:
-        raise InputError(f"--out {out}: cannot write there ({exc.strerror or exc})") from None
+        raise InputError(
+            f"{param}={str(out)!r}: cannot write there ({exc.strerror or exc})", param=param
+        ) from None
     finally:
         for folder in [] if keep else missing:
             with contextlib.suppress(OSError):
@@ -69,27 +74,31 @@ def check_output_folder(out, keep=False):
     return out
 
 
-def check_output_file(path, option, new_folders=False):
+def check_output_file(path, param, new_folders=False):
     """``path`` is a new path or a regular file (never a FIFO, a device, a folder or a link,
     which a write would replace or block on) in an existing folder (or, with
-    ``new_folders``, one that can be created); an InputError names ``option`` otherwise.
-    Returns ``path`` as a Path."""
+    ``new_folders``, one that can be created); an InputError names the caller's parameter
+    ``param`` otherwise. Returns ``path`` as a Path."""
     if path is None or not str(path).strip():
-        raise InputError(f"{option}: the file name is empty")
+        raise InputError(f"{param}=: the file name is empty", param=param)
     path = Path(path)
     try:
         info = os.lstat(path)
     except FileNotFoundError:
         if new_folders:
-            check_output_folder(path.parent)
+            check_output_folder(path.parent, param=param)
         elif not path.parent.is_dir():
-            raise InputError(f"{option} {path}: the folder {path.parent} does not exist") from None
+            raise InputError(
+                f"{param}={str(path)!r}: the folder {path.parent} does not exist", param=param
+            ) from None
         return path
     except OSError as exc:
-        raise InputError(f"{option} {path}: {exc.strerror or exc}") from None
+        raise InputError(f"{param}={str(path)!r}: {exc.strerror or exc}", param=param) from None
     if not stat.S_ISREG(info.st_mode):
         kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
-        raise InputError(f"{option} {path}: is {kind}; give a new file name or a regular file")
+        raise InputError(
+            f"{param}={str(path)!r}: is {kind}; give a new file name or a regular file", param=param
+        )
     return path
 
 
@@ -215,4 +224,6 @@ def exclusive_file(folder, name):
             return open(candidate, "x", newline="", encoding="utf-8")
         except FileExistsError:
             continue
-    raise InputError(f"--out {folder}: 10,000 files named like {name} already; clean it up")
+    raise InputError(
+        f"out={str(folder)!r}: 10,000 files named like {name} already; clean it up", param="out"
+    )

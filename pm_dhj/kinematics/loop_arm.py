@@ -52,7 +52,8 @@ class LoopArm:
         if not self.clm.default_selection:
             raise InputError(
                 f"{self.source}: motion joints: give a selection of {self.n_joints} rows (the "
-                "task's 'selection', or --selection)"
+                "task's 'selection', or selection=)",
+                param="selection",
             )
         return self.clm.default_selection
 

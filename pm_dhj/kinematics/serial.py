@@ -178,19 +178,21 @@ class SerialArm:
         try:
             q = np.array(q, dtype=float)
         except (TypeError, ValueError):
-            raise InputError(f"--q: not numbers: {q!r}") from None
+            raise InputError(f"q={q!r}: not numbers", param="q") from None
         q = np.atleast_2d(q)
         if q.ndim != 2 or q.shape[1] != self.n_joints:
             raise InputError(
-                f"--q: {q.shape[-1]} values given; {self.source} (frame {self.frame}) has "
-                f"{self.n_joints} joints: {', '.join(self.joint_names)}"
+                f"q=: {q.shape[-1]} values given; {self.source} (frame {self.frame}) has "
+                f"{self.n_joints} joints: {', '.join(self.joint_names)}",
+                param="q",
             )
         bad = ~np.isfinite(q) | (np.abs(q) > MAX_SI)
         if bad.any():
             k = int(np.flatnonzero(bad.any(axis=0))[0])
             raise InputError(
-                f"--q: joint {self.joint_names[k]!r} is not a finite value of sane magnitude "
-                f"({q[:, k][bad[:, k]][0]})"
+                f"q=: joint {self.joint_names[k]!r} is not a finite value of sane magnitude "
+                f"({q[:, k][bad[:, k]][0]})",
+                param="q",
             )
         return q
 
@@ -214,7 +216,8 @@ def _check_points(source, frame, points):
         value = np.asarray(value, dtype=float)
         if value.shape != (3,) or not np.all(np.isfinite(value)) or np.abs(value).max() > MAX_SI:
             raise InputError(
-                f"--point {name}: {value.tolist()} is not three finite coordinates in {frame}"
+                f"points=: {name}: {value.tolist()} is not three finite coordinates in {frame}",
+                param="points",
             )
         names.append(str(name))
         xyz.append(value)

@@ -328,7 +328,7 @@ class ClosedLoopModel:
         if self.motion is None:
             raise InputError(
                 f"{self.source}: the task declares no motion type (motion: joints); query it "
-                "by actuated joint values (query(model, actuated=...), --q)"
+                "by actuated joint values (query(model, actuated=...))"
             )
         return evaluate_poses(self, poses, progress, warm_start, segments)
 

@@ -116,8 +116,9 @@ def robot_file(model):
     robots = available_robots()
     if name not in robots:
         raise InputError(
-            f"--model erd:{name}: example-robot-data has no robot of that name; "
-            f"known: {', '.join(robots)} (see 'pm-dhj robots')"
+            f"model='erd:{name}': example-robot-data has no robot of that name; "
+            f"known: {', '.join(robots)}",
+            param="model",
         )
     return robots[name]
 

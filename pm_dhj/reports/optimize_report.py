@@ -88,7 +88,7 @@ def workspace_verdict(result):
             verdict = "no design of the bounds reaches any required pose within the limits"
         elif feasible < need - 1e-12:
             verdict = (
-                f"no design meets --min-reach {need:g}; the best feasible share found is "
+                f"no design meets min_reach {need:g}; the best feasible share found is "
                 f"{feasible:.4g}"
             )
         out[unit] = {"best_share": share, "best_feasible": feasible, "min_reach": need}

@@ -76,7 +76,9 @@ class XacroFamily:
 
     def engine(self, params, unit, kind, folder):
         if kind != "generic":
-            raise InputError(f"{self.path}: a xacro has no closed form; use --engine generic")
+            raise InputError(
+                f"{self.path}: a xacro has no closed form; use engine='generic'", param="engine"
+            )
         return load(self.path, length_unit=unit, xacro_args=_numbers(params))
 
 
@@ -97,7 +99,7 @@ def design_family(model):
     if str(model).endswith(".xacro"):
         path = Path(model)
         if not path.exists():
-            raise InputError(f"--model {model}: no such file")
+            raise InputError(f"model={str(model)!r}: no such file", param="model")
         return XacroFamily(path)
     return BundledFamily(str(model))
 

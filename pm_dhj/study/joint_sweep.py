@@ -51,21 +51,26 @@ def check_axes(arm, axes):
     """``axes`` (joint name or 1-based index -> SI values) as ``((name, array), ...)``."""
     if not axes:
         raise InputError(
-            f"{arm.source}: give at least one --joint NAME=LOW:HIGH:COUNT "
-            f"(joints: {', '.join(arm.joint_names)})"
+            f"{arm.source}: axes=: give at least one joint and its values "
+            f"(joints: {', '.join(arm.joint_names)})",
+            param="axes",
         )
     out = []
     for key, values in dict(axes).items():
         name = _joint_name(arm, key)
         values = np.atleast_1d(np.asarray(values, dtype=float))
         if values.ndim != 1 or not values.size or not np.all(np.isfinite(values)):
-            raise InputError(f"--joint {name}: need a non-empty range of finite values")
+            raise InputError(
+                f"axes=: {name}: need a non-empty range of finite values", param="axes"
+            )
         if name in (n for n, _ in out):
-            raise InputError(f"--joint {name}: given twice")
+            raise InputError(f"axes=: {name}: given twice", param="axes")
         out.append((name, values))
     total = int(np.prod([len(v) for _, v in out]))
     if total > MAX_POSES:
-        raise InputError(f"--joint: {total:,} configurations, more than {MAX_POSES:,.0f}")
+        raise InputError(
+            f"axes=: {total:,} configurations, more than {MAX_POSES:,.0f}", param="axes"
+        )
     return tuple(out)
 
 
@@ -75,8 +80,9 @@ def _joint_name(arm, key):
     if str(key).isdigit() and 1 <= int(key) <= arm.n_joints:
         return arm.joint_names[int(key) - 1]
     raise InputError(
-        f"--joint {key}: {arm.source} has no such joint; use a name or 1..{arm.n_joints} "
-        f"({', '.join(arm.joint_names)})"
+        f"axes=: {key}: {arm.source} has no such joint; use a name or 1..{arm.n_joints} "
+        f"({', '.join(arm.joint_names)})",
+        param="axes",
     )
 
 

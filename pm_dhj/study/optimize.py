@@ -35,7 +35,7 @@ OBJECTIVES = {
     "worst_lci_G": "worst-case LCI of the conventional G over the workspace (unit-dependent)",
     "share": "share of the required poses that are reachable and regular (unit-free)",
     "feasible": "share of the required poses that close within the joint limits, singular "
-    "ones included (unit-free): the constraint --min-reach bounds it",
+    "ones included (unit-free): the min_feasible constraint bounds it",
     "gti": "global transmission index: mean LTI over the required workspace, a pose that is "
     "not ok counting 0 (unit-free)",
     "min_lti": "worst-case LTI over the required workspace, 0 if a pose is not ok (unit-free)",
@@ -87,26 +87,40 @@ def check_problem(problem):
     family = design_family(problem.mechanism)
     allowed = family.parameters()
     if problem.engine == "analytic" and not family.has_closed_form:
-        raise InputError(f"{problem.mechanism}: a xacro has no closed form; use --engine generic")
+        raise InputError(
+            f"{problem.mechanism}: a xacro has no closed form; use engine='generic'", param="engine"
+        )
     if not problem.bounds:
         raise InputError(
-            f"give at least one --param NAME=LOW:HIGH; {problem.mechanism} has {', '.join(allowed)}"
+            f"bounds=: give at least one NAME: (LOW, HIGH); {problem.mechanism} has "
+            f"{', '.join(allowed)}",
+            param="bounds",
         )
     for name, (low, high) in problem.bounds.items():
         if name not in allowed:
             raise InputError(
-                f"--param {name}: no design parameter of {problem.mechanism} ({', '.join(allowed)})"
+                f"bounds=: {name}: no design parameter of {problem.mechanism} "
+                f"({', '.join(allowed)})",
+                param="bounds",
             )
         if not (np.isfinite(low) and np.isfinite(high) and 0 < low < high <= MAX_SI):
             raise InputError(
-                f"--param {name}: need 0 < LOW < HIGH <= {MAX_SI:g} m, got {low:g}:{high:g}"
+                f"bounds=: {name}: need 0 < LOW < HIGH <= {MAX_SI:g} m, got {low:g}:{high:g}",
+                param="bounds",
             )
     if not 0.0 <= problem.min_feasible <= 1.0:
-        raise InputError(f"--min-reach {problem.min_feasible!r}: give a share from 0 to 1")
+        raise InputError(
+            f"min_feasible={problem.min_feasible!r}: give a share from 0 to 1", param="min_feasible"
+        )
     if problem.objective not in OBJECTIVES:
-        raise InputError(f"--objective {problem.objective!r}: use one of {', '.join(OBJECTIVES)}")
+        raise InputError(
+            f"objective={problem.objective!r}: use one of {', '.join(OBJECTIVES)}",
+            param="objective",
+        )
     if problem.engine not in ENGINES:
-        raise InputError(f"--engine {problem.engine!r}: use one of {', '.join(ENGINES)}")
+        raise InputError(
+            f"engine={problem.engine!r}: use one of {', '.join(ENGINES)}", param="engine"
+        )
     check_count(as_grid(problem.grid).size, MAX_POSES, "workspace poses")
     return problem
 
@@ -221,7 +235,8 @@ def check_budget(budget, low=1):
         or not (low <= budget <= MAX_BUDGET)
     ):
         raise InputError(
-            f"--budget {budget!r}: give a whole number of evaluations from {low} to {MAX_BUDGET:,}"
+            f"budget={budget!r}: give a whole number of evaluations from {low} to {MAX_BUDGET:,}",
+            param="budget",
         )
     return int(budget)
 
@@ -234,7 +249,9 @@ def check_seed(seed):
         or not isinstance(seed, (int, np.integer))
         or not 0 <= int(seed) < 2**32
     ):
-        raise InputError(f"--seed {seed!r}: give a whole number from 0 to {2**32 - 1:,}")
+        raise InputError(
+            f"seed={seed!r}: give a whole number from 0 to {2**32 - 1:,}", param="seed"
+        )
     return int(seed)
 
 
@@ -413,9 +430,11 @@ def dask_client(address, workers=2):
         try:
             n = int(count or workers)
         except ValueError:
-            raise InputError(f"--dask {address!r}: write local:N, e.g. local:2") from None
+            raise InputError(
+                f"address={address!r}: write local:N, e.g. local:2", param="address"
+            ) from None
         if not 1 <= n <= 64:
-            raise InputError(f"--dask {address!r}: N must be from 1 to 64")
+            raise InputError(f"address={address!r}: N must be from 1 to 64", param="address")
         cluster = LocalCluster(
             n_workers=n,
             threads_per_worker=1,
@@ -428,7 +447,9 @@ def dask_client(address, workers=2):
     try:
         client = Client(str(address), timeout="10s")
     except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError(f"--dask {address!r}: cannot reach the scheduler ({exc})") from None
+        raise InputError(
+            f"address={address!r}: cannot reach the scheduler ({exc})", param="address"
+        ) from None
     return client, max(1, len(client.scheduler_info().get("workers", {})))
 
 

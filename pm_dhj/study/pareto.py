@@ -48,8 +48,9 @@ def check_objectives(objectives):
     unknown = [o for o in items if o not in OBJECTIVES]
     if unknown or len(items) < 2 or len(set(items)) != len(items):
         raise InputError(
-            f"--objectives {','.join(items)!r}: give two or more distinct ones of "
-            f"{', '.join(OBJECTIVES)}, e.g. gci_Jdh,share"
+            f"objectives={','.join(items)!r}: give two or more distinct ones of "
+            f"{', '.join(OBJECTIVES)}, e.g. gci_Jdh,share",
+            param="objectives",
         )
     return items
 

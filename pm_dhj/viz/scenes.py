@@ -14,14 +14,16 @@ from ..errors import InputError
 from .viewer import ColorScale, draw_arm, draw_pose, draw_sweep, legend_html
 
 
-def parse_cond_range(text):
+def parse_cond_range(cond_range):
     """``"LOW:HIGH"`` -> :class:`ColorScale` (log scale, 0 < LOW < HIGH)."""
     try:
-        low, high = (float(v) for v in str(text).split(":"))
+        low, high = (float(v) for v in str(cond_range).split(":"))
     except ValueError:
-        raise InputError(f"--cond-range: {text!r} is not LOW:HIGH") from None
+        raise InputError(f"cond_range={cond_range!r}: not LOW:HIGH", param="cond_range") from None
     if not (0 < low < high and np.isfinite(high)):
-        raise InputError(f"--cond-range: need 0 < LOW < HIGH < inf, got {text!r}")
+        raise InputError(
+            f"cond_range={cond_range!r}: need 0 < LOW < HIGH < inf", param="cond_range"
+        )
     return ColorScale(low, high)
 
 
@@ -127,9 +129,7 @@ def sweep_scene(result, clm, max_frames=300, color_by="cond"):
     indices, poses = sweep_frames(result, max_frames)
     state = clm.evaluate(poses)
     if not state.reachable.any():
-        raise InputError(
-            "sweep --meshcat: no pose of the animated slice is reachable; nothing to draw"
-        )
+        raise InputError("sweep scene: no pose of the animated slice is reachable; nothing to draw")
     unit = result.units[0]
     d = result.data[unit]
     values, title = coloured_value(d["cond_Jdh"], d["lti"], color_by)

@@ -139,7 +139,7 @@ def test_show_draws_the_arm_with_its_points(tmp_path, capsys):
     [
         (["--joint", "nope=0:1:3"], "no such joint"),
         (["--joint", "elbow_joint=0:1"], "neither a value nor"),
-        ([], "at least one --joint"),
+        ([], "--joint: give at least one joint"),
         (["--joint", "3=0:1:3", "--selection", "all"], "parallel manipulators"),
     ],
 )

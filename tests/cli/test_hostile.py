@@ -55,7 +55,7 @@ def run(*args, cwd=None):
         (["optimize", "--ra", "0.1:0.3:3", "--out", ""], "--out: the output folder is empty"),
         (
             ["show", "--pose", "z=150mm", "--cond-range", "1:inf"],
-            "--cond-range: need 0 < LOW < HIGH < inf",
+            "--cond-range '1:inf': need 0 < LOW < HIGH < inf",
         ),
         (["sweep", "--rx", "-50:50:3", "--out", "o"], "did you mean -50deg:50deg:3?"),
         (["jacobian", "--pose", "rx=30,z=150mm"], "did you mean 30deg?"),

@@ -96,7 +96,7 @@ def test_bad_arm_inputs_are_one_line_errors(ur5):
         load("erd:no_such_robot")
     with pytest.raises(ModelError, match="'nope'.*tool0"):
         load_robot("erd:ur5", frame="nope")
-    with pytest.raises(InputError, match="--point p1"):
+    with pytest.raises(InputError, match="points=: p1"):
         load_robot("erd:ur5", points={"p1": (1.0, np.nan, 0.0), "p2": (0, 0, 0)})
     with pytest.raises(InputError, match="6 joints: shoulder_pan_joint"):
         evaluate_arm(ur5, np.zeros((1, 5)))

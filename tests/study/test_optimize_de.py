@@ -160,10 +160,10 @@ def test_every_design_reaches_the_partial_log_before_an_interruption(tmp_path):
 @pytest.mark.parametrize(
     "args, needle",
     [
-        (["--param", "l=500mm:250mm"], "--param l: need 0 < LOW < HIGH"),
+        (["--param", "l=500mm:250mm"], "--param: l: need 0 < LOW < HIGH"),
         (["--param", "l="], "--param 'l=': write NAME=LOW:HIGH"),
-        (["--param", "q=1:2"], "--param q: no design parameter of 2pus-2prs"),
-        (["--param", "l=-1:2"], "--param l: need 0 < LOW < HIGH"),
+        (["--param", "q=1:2"], "--param: q: no design parameter of 2pus-2prs"),
+        (["--param", "l=-1:2"], "--param: l: need 0 < LOW < HIGH"),
         (["--budget", "0"], "--budget 0"),
         (["--dask", "local:x"], "--dask 'local:x': write local:N"),
     ],
@@ -180,7 +180,7 @@ def test_bad_optimization_input_is_one_line(args, needle, tmp_path):
 
 
 def test_the_api_refuses_an_empty_problem():
-    with pytest.raises(InputError, match="at least one --param"):
+    with pytest.raises(InputError, match=r"bounds=: give at least one"):
         optimize_design(DesignProblem("2pus-2prs", {}, GRID), progress=False)
 
 

@@ -1,0 +1,51 @@
+"""CLI, the one place where API parameters become flags (library errors name parameters).
+
+A library error spells the parameter as in a call, ``out='x': ...``, and says which in
+:attr:`pm_dhj.errors.InputError.param`; the CLI shows ``--out 'x': ...`` instead.
+"""
+
+import re
+
+FLAGS = {
+    "actuated": "--q",
+    "address": "--dask",
+    "axes": "--joint",
+    "bounds": "--param",
+    "budget": "--budget",
+    "cond_range": "--cond-range",
+    "engine": "--engine",
+    "format": "--format",
+    "h": "--h",
+    "html": "--html",
+    "kind": "--engine",
+    "l": "--l",
+    "min_feasible": "--min-reach",
+    "model": "--model",
+    "objective": "--objective",
+    "objectives": "--objectives",
+    "out": "--out",
+    "output": "-o",
+    "points": "--point",
+    "q": "--q",
+    "ra": "--ra",
+    "rb": "--rb",
+    "seed": "--seed",
+    "selection": "--selection",
+    "task": "--task",
+    "xacro_args": "--xacro-arg",
+}
+"""API parameter -> the flag that sets it."""
+
+
+def flag_message(exc: Exception) -> str:
+    """The text of ``exc`` with each of its API parameters (``exc.param``) written as the flag
+    that sets it: ``name=VALUE`` becomes ``--flag VALUE`` and a bare ``name=`` the flag."""
+    text = str(exc)
+    names = getattr(exc, "param", None)
+    for name in (names,) if isinstance(names, str) else names or ():
+        flag = FLAGS.get(name)
+        if flag is None:
+            continue
+        text = re.sub(rf"(?<![\w.-]){re.escape(name)}=(?=[^\s:,)])", f"{flag} ", text)
+        text = re.sub(rf"(?<![\w.-]){re.escape(name)}=", flag, text)
+    return text
