@@ -17,7 +17,7 @@ CLI = [sys.executable, "-m", "pm_dhj.cli"]
 COMMANDS = {
     "version": [*CLI, "--version"],
     "help": [*CLI, "--help"],
-    "jacobian": [*CLI, "jacobian", "--model", "3-upu", "--pose", "z=0.4"],
+    "jacobian": [*CLI, "jacobian", "--pose", "y=0,z=150mm,rx=20deg,ry=-30deg"],
 }
 
 

@@ -68,3 +68,63 @@ def point_velocity_matrix(points):
     """
     rows = point_velocity_rows(points)
     return rows.reshape(rows.shape[:-3] + (-1, 6))
+
+
+def line_wrench(force, point):
+    """The wrench ``[f; p x f]`` of a force ``f`` acting along a line through ``point``, about
+    the reference point (a leg's or a rod's force, a constraint force).
+
+    Parameters
+    ----------
+    force : array, shape (..., 3)
+    point : array, shape (..., 3)
+        A point of the line, offset from the reference point.
+
+    Returns
+    -------
+    array, shape (..., 6)
+
+    >>> line_wrench([0.0, 0.0, 1.0], [1.0, 0.0, 0.0])
+    array([ 0.,  0.,  1.,  0., -1.,  0.])
+    """
+    force, point = np.broadcast_arrays(np.asarray(force, float), np.asarray(point, float))
+    return np.concatenate([force, np.cross(point, force)], axis=-1)
+
+
+def point_velocity(v, w, point):
+    """The velocity ``v + w x p`` of the point at offset ``point`` from a twist's reference
+    point (the twist ``[v; w]`` moved to that point; seed eq. pts_vel).
+
+    Parameters
+    ----------
+    v, w : array, shape (..., 3)
+        The twist's linear and angular parts.
+    point : array, shape (..., 3)
+
+    Returns
+    -------
+    array, shape (..., 3)
+
+    >>> point_velocity([0.0, 0, 0], [0.0, 0, 1], [1.0, 0, 0])
+    array([0., 1., 0.])
+    """
+    return np.asarray(v, float) + np.cross(w, point)
+
+
+def moment_about(force, moment, point):
+    """The moment ``m - p x f`` of the wrench ``[f; m]`` about the point at offset ``point``
+    (zero exactly when the wrench is a pure force through that point).
+
+    Parameters
+    ----------
+    force, moment : array, shape (..., 3)
+    point : array, shape (..., 3)
+
+    Returns
+    -------
+    array, shape (..., 3)
+
+    >>> moment_about([0.0, 0, 1], [0.0, -1, 0], [1.0, 0, 0])
+    array([0., 0., 0.])
+    """
+    return np.asarray(moment, float) - np.cross(point, force)

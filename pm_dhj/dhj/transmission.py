@@ -36,6 +36,7 @@ from typing import Optional
 import numpy as np
 
 from ..kinematics.engine import Actuation
+from ..spatial import line_wrench, moment_about, point_velocity
 
 RANK_TOL_DIRECT = 1e-8
 """Relative singular-value threshold of the ``direct`` test (as the ``singular`` test's)."""
@@ -115,11 +116,11 @@ def transmission_forces(ga, gc, anchor, length):
     for i in range(n_a):
         a = anchor[:, i]
         g_f, g_m = ga[:, i, :3], ga[:, i, 3:]
-        rhs = -(g_m - np.cross(a, g_f)) / scale  # moment of g_i about B_i, unit-free
+        rhs = -moment_about(g_f, g_m, a) / scale  # moment of g_i about B_i, unit-free
         f = g_f.copy()
         if gc.shape[1]:
             c_f, c_m = gc[..., :3], gc[..., 3:]
-            mc = np.swapaxes((c_m - np.cross(a[:, None], c_f)) / scale[:, None], -1, -2)
+            mc = np.swapaxes(moment_about(c_f, c_m, a[:, None]) / scale[:, None], -1, -2)
             coef, null = _least_squares_and_null(mc, rhs)
             residual = np.einsum("nij,nj->ni", mc, coef) - rhs
             f = g_f + np.einsum("nj,nji->ni", coef, c_f)
@@ -200,7 +201,7 @@ def _output_twists(rows, length):
 
 def _eta_of(v, w, unique, force, anchor):
     """``|f . v_B| / |v_B|``, ``v_B = v + w x a`` (0 where not unique or ``v_B = 0``)."""
-    v_b = v + np.cross(w, anchor)
+    v_b = point_velocity(v, w, anchor)
     speed = np.sqrt(np.einsum("...i,...i->...", v_b, v_b))
     with np.errstate(divide="ignore", invalid="ignore"):
         eta = np.abs(np.einsum("...i,...i->...", force, v_b)) / speed
@@ -233,7 +234,7 @@ def transmission(gt, n_actuated, actuation, length, reachable):
         forces = transmission_forces(ga, gc, anchor, length)
     defined = np.all(np.isfinite(forces), axis=-1)
     known = np.where(defined[..., None], forces, 0.0)
-    wrench = np.concatenate([known, np.cross(anchor, known)], axis=-1)
+    wrench = line_wrench(known, anchor)
     wrench = np.where(defined[..., None], wrench, ga)  # rank tests: G_a's row where undefined
     lam = np.where(defined, _lambda(actuation, known), np.nan)
     # an actuation row that is not finite: the input twist is reciprocal to the transmission

@@ -25,6 +25,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pinocchio as pin
 
+from ..spatial import point_velocity
 from .engine import once_per_model
 
 SINGULAR_COS = 1e-9
@@ -127,7 +128,7 @@ def branch_signs(geometry, joint_jacobian, placement_of):
         b = trans + rot @ geometry.closure_offset[k]
         f = b - placement_of(rod)[1]
         twist = joint_jacobian[:, :, a_v]
-        v_b = twist[:, :3] + np.cross(twist[:, 3:], b)
+        v_b = point_velocity(twist[:, :3], twist[:, 3:], b)
         dot = np.einsum("ni,ni->n", f, v_b)
         scale = np.linalg.norm(f, axis=-1) * np.linalg.norm(v_b, axis=-1)
         with np.errstate(invalid="ignore", divide="ignore"):

@@ -11,6 +11,7 @@ import numpy as np
 
 from ...conventions import euler_xyz_to_matrix
 from ...errors import InputError, Problem
+from ...spatial import line_wrench
 from ...units import length_scale
 from ...validate import positive_length, real_array
 from ..engine import Actuation, ClosedFormIK, KinematicState
@@ -82,7 +83,7 @@ def actuation_force_rows(force, a, scale):
     """``[f, a x f] / scale`` per limb (seed eq. irk): wrench rows (N, k, 6) at the platform
     centre of forces ``f`` (N, k, 3) through the points at offsets ``a`` (N, k, 3)."""
     with np.errstate(divide="ignore", invalid="ignore"):  # singular poses: marked later
-        return np.concatenate([force, np.cross(a, force)], axis=-1) / scale[..., None]
+        return line_wrench(force, a) / scale[..., None]
 
 
 class RingLayout:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...conventions import MotionType
+from ...spatial import line_wrench
 from .base import AnalyticModel, actuation_force_rows, nonzero_lever, platform_points, ring
 
 PAPER_RA, PAPER_RB, PAPER_L = 0.200, 0.450, 0.687
@@ -58,7 +59,7 @@ class _TyTzRxRyFamily(AnalyticModel):
     def constraint_rows(a):
         """Unit forces along x through ``B_2``, ``B_4``: ``[e_x, a_i x e_x]`` (N, 2, 6)."""
         e_x = np.broadcast_to([1.0, 0.0, 0.0], a[:, _CONSTRAINT_LIMBS].shape)
-        return np.concatenate([e_x, np.cross(a[:, _CONSTRAINT_LIMBS], e_x)], axis=-1)
+        return line_wrench(e_x, a[:, _CONSTRAINT_LIMBS])
 
 
 @dataclass(frozen=True)

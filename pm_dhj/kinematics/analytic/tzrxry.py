@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...conventions import MotionType
+from ...spatial import line_wrench
 from .base import (
     AnalyticModel,
     RingLayout,
@@ -36,7 +37,7 @@ def _constraint_rows(tangent, a):
         np.take_along_axis(tangent, np.argmax(np.abs(tangent), axis=-1)[:, None], axis=-1)
     )
     t = np.broadcast_to(tangent * sign, a.shape)
-    return np.concatenate([t, np.cross(a, t)], axis=-1)
+    return line_wrench(t, a)
 
 
 @dataclass(frozen=True)
