@@ -63,6 +63,7 @@ def __getattr__(name):
         "units",
         "validate",
         "spatial",
+        "rotations",
         "processes",
     ):
         return importlib.import_module(f".{name}", __name__)

@@ -16,6 +16,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
+from .rotations import (  # noqa: F401 (re-exported: the pose convention's angles)
+    GIMBAL_LOCK_COS,
+    euler_rate_inverse,
+    euler_rate_matrix,
+    euler_xyz_to_matrix,
+    matrix_to_euler_xyz,
+)
 
 LENGTH_COORDS = ("x", "y", "z")
 ANGLE_COORDS = ("rx", "ry", "rz")
@@ -103,110 +110,3 @@ class JointMotion(MotionType):
     def of(cls, count):
         """The joint-space motion of ``count`` actuators."""
         return cls("joints", tuple(range(6)), int(count))
-
-
-def euler_xyz_to_matrix(rx, ry, rz):
-    """Rotation matrix ``Rx(rx) @ Ry(ry) @ Rz(rz)`` (intrinsic x-y'-z'', SciPy's ``"XYZ"``).
-
-    Parameters
-    ----------
-    rx, ry, rz : array_like, broadcastable shapes (...), rad
-
-    Returns
-    -------
-    array, shape (..., 3, 3)
-
-    >>> np.round(euler_xyz_to_matrix(0.0, 0.0, np.pi / 2) @ [1.0, 0, 0], 12)
-    array([0., 1., 0.])
-    """
-    rx, ry, rz = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (rx, ry, rz)))
-    (cx, sx), (cy, sy), (cz, sz) = ((np.cos(a), np.sin(a)) for a in (rx, ry, rz))
-    # the product Rx Ry Rz written out (SciPy's from_euler("XYZ") is the tests' reference; the
-    # closed form is ~20x faster on the large batches of sweeps and design studies)
-    rows = [
-        [cy * cz, -cy * sz, sy],
-        [cx * sz + sx * sy * cz, cx * cz - sx * sy * sz, -sx * cy],
-        [sx * sz - cx * sy * cz, sx * cz + cx * sy * sz, cx * cy],
-    ]
-    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
-
-
-GIMBAL_LOCK_COS = 1e-12
-"""Below this ``cos(ry)`` a rotation is at gimbal lock for :func:`matrix_to_euler_xyz`."""
-
-
-def matrix_to_euler_xyz(rot):
-    """Inverse of :func:`euler_xyz_to_matrix` on the branch ``|ry| <= pi/2``.
-
-    Parameters
-    ----------
-    rot : array, shape (..., 3, 3) or (3, 3)
-
-    Returns
-    -------
-    array, shape (..., 3): ``(rx, ry, rz)``, rad
-
-    One closed form of ``R = Rx Ry Rz`` serves one matrix and a batch alike (one matrix is a
-    batch of one, so a query and a sweep report the same angles): ``rx = atan2(-R12, R22)``,
-    ``ry = atan2(R02, |(R12, R22)|)``, ``rz = atan2(-R01, R00)``.
-
-    Gimbal lock: where ``cos ry = |(R12, R22)|`` is below :data:`GIMBAL_LOCK_COS` only
-    ``rx + rz`` (at ``ry = pi/2``) or ``rx - rz`` (at ``ry = -pi/2``) is defined. Then
-    ``rz = 0`` and ``rx = atan2(R21, R11)`` carries the whole turn about x, as SciPy's
-    ``Rotation.as_euler("XYZ")`` does; the angles still map back to ``rot``.
-
-    >>> np.round(matrix_to_euler_xyz(euler_xyz_to_matrix(0.1, -0.2, 0.3)), 12).tolist()
-    [0.1, -0.2, 0.3]
-    >>> np.round(matrix_to_euler_xyz(euler_xyz_to_matrix(0.3, np.pi / 2, 0.2)), 12).tolist()
-    [0.5, 1.570796326795, 0.0]
-    """
-    rot = np.asarray(rot, dtype=float)
-    cos_ry = np.hypot(rot[..., 1, 2], rot[..., 2, 2])
-    locked = cos_ry < GIMBAL_LOCK_COS
-    rx = np.where(
-        locked,
-        np.arctan2(rot[..., 2, 1], rot[..., 1, 1]),
-        np.arctan2(-rot[..., 1, 2], rot[..., 2, 2]),
-    )
-    ry = np.arctan2(rot[..., 0, 2], cos_ry)
-    rz = np.where(locked, 0.0, np.arctan2(-rot[..., 0, 1], rot[..., 0, 0]))
-    return np.stack([rx, ry, rz], axis=-1)
-
-
-def euler_rate_matrix(rx, ry):
-    """Matrix ``E`` with ``w = E @ (rx_dot, ry_dot, rz_dot)``, ``w`` in world axes.
-
-    For ``R = Rx Ry Rz`` the columns are ``e_x``, ``Rx e_y`` and ``Rx Ry e_z``.
-
-    Returns
-    -------
-    array, shape (..., 3, 3)
-    """
-    rx, ry = np.broadcast_arrays(np.asarray(rx, float), np.asarray(ry, float))
-    out = np.zeros(rx.shape + (3, 3))
-    out[..., 0, 0] = 1.0
-    out[..., 1, 1], out[..., 2, 1] = np.cos(rx), np.sin(rx)
-    out[..., 0, 2] = np.sin(ry)
-    out[..., 1, 2] = -np.sin(rx) * np.cos(ry)
-    out[..., 2, 2] = np.cos(rx) * np.cos(ry)
-    return out
-
-
-def euler_rate_inverse(rx, ry):
-    """``E^-1`` of :func:`euler_rate_matrix`: ``w -> angle rates``, shape ``(..., 3, 3)`` for
-    ``rx``, ``ry`` of shape ``(...)``.
-
-    Closed form (the lower 2x2 block of ``E`` has determinant ``cos(ry)``).
-
-    >>> e = euler_rate_matrix(0.3, -0.4)
-    >>> np.allclose(euler_rate_inverse(0.3, -0.4) @ e, np.eye(3))
-    True
-    """
-    rx, ry = np.broadcast_arrays(np.asarray(rx, float), np.asarray(ry, float))
-    sx, cx, sy, cy = np.sin(rx), np.cos(rx), np.sin(ry), np.cos(ry)
-    out = np.zeros(rx.shape + (3, 3))
-    out[..., 0, 0] = 1.0
-    out[..., 0, 1], out[..., 0, 2] = sy * sx / cy, -sy * cx / cy
-    out[..., 1, 1], out[..., 1, 2] = cx, sx
-    out[..., 2, 1], out[..., 2, 2] = -sx / cy, cx / cy
-    return out

@@ -25,11 +25,18 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.spatial.transform import Rotation
 
+from ..rotations import (
+    SMALL_ANGLE,
+    log3,
+    quaternion_conjugate,
+    quaternion_log,
+    quaternion_matrix,
+    quaternion_product,
+    quaternion_step,
+)
 from ..spatial import skew
 
-_SMALL_ANGLE = 1e-4
 """Below this rotation angle (rad) the exp/log coefficients use their Taylor series (their
 closed forms lose digits to cancellation there; the series' error is below 1e-17)."""
 
@@ -197,9 +204,9 @@ class CompiledTree:
             v, w, quat = dq[:, iv : iv + 3], dq[:, iv + 3 : iv + 6], q[:, iq + 3 : iq + 7]
             shift = _apply(quaternion_matrix(quat), _exp_translation(w, v))
             out[:, iq : iq + 3] += shift
-            out[:, iq + 3 : iq + 7] = _quaternion_step(quat, w)
+            out[:, iq + 3 : iq + 7] = quaternion_step(quat, w)
         for iq, iv in zip(g["spherical"].iq, g["spherical"].iv) if "spherical" in g else ():
-            out[:, iq : iq + 4] = _quaternion_step(q[:, iq : iq + 4], dq[:, iv : iv + 3])
+            out[:, iq : iq + 4] = quaternion_step(q[:, iq : iq + 4], dq[:, iv : iv + 3])
         return out
 
     def difference(self, q0, q1):
@@ -214,14 +221,15 @@ class CompiledTree:
             out[:, g["unbounded"].iv] = np.arctan2(c0 * s1 - s0 * c1, c0 * c1 + s0 * s1)
         for iq, iv in zip(g["free"].iq, g["free"].iv) if "free" in g else ():
             quat0, quat1 = q0[:, iq + 3 : iq + 7], q1[:, iq + 3 : iq + 7]
-            w = _quaternion_log(_quaternion_product(_conjugate(quat0), quat1))
+            w = quaternion_log(quaternion_product(quaternion_conjugate(quat0), quat1))
             shift = _apply(
                 quaternion_matrix(quat0).swapaxes(-1, -2), q1[:, iq : iq + 3] - q0[:, iq : iq + 3]
             )
             out[:, iv : iv + 3], out[:, iv + 3 : iv + 6] = _log_translation(w, shift), w
         for iq, iv in zip(g["spherical"].iq, g["spherical"].iv) if "spherical" in g else ():
-            relative = _quaternion_product(_conjugate(q0[:, iq : iq + 4]), q1[:, iq : iq + 4])
-            out[:, iv : iv + 3] = _quaternion_log(relative)
+            start, end = q0[:, iq : iq + 4], q1[:, iq : iq + 4]
+            relative = quaternion_product(quaternion_conjugate(start), end)
+            out[:, iv : iv + 3] = quaternion_log(relative)
         return out
 
 
@@ -348,90 +356,16 @@ def _take(q, start, width):
     return q[:, start[:, None] + np.arange(width)]
 
 
-def quaternion_matrix(quat):
-    """Rotation matrices (..., 3, 3) of unit quaternions ``(x, y, z, w)`` (..., 4) (Pinocchio's
-    order, SciPy's scalar-last; SciPy normalises, a no-op to round-off on configurations). A
-    quaternion that is not finite or of zero norm gives NaN (the closure's sanity test then
-    stops that pose), not SciPy's error."""
-    flat = np.reshape(quat, (-1, 4))
-    norm = np.linalg.norm(flat, axis=-1)
-    bad = ~(np.isfinite(norm) & (norm > 0))
-    if bad.any():
-        flat = np.where(bad[:, None], [0.0, 0.0, 0.0, 1.0], flat)
-    out = Rotation.from_quat(flat).as_matrix()
-    if bad.any():
-        out[bad] = np.nan
-    return out.reshape(np.shape(quat)[:-1] + (3, 3))
-
-
-def _quaternion_step(quat, w):
-    """``quat * exp(w)`` (body-frame rotation vector ``w``), renormalised, sign kept."""
-    theta = np.linalg.norm(w, axis=-1)
-    half = 0.5 * theta
-    small = theta < _SMALL_ANGLE
-    scale = np.where(small, 0.5 - theta**2 / 48, np.sin(half) / np.where(small, 1.0, theta))
-    dq = np.concatenate([w * scale[..., None], np.cos(half)[..., None]], axis=-1)
-    out = _quaternion_product(quat, dq)
-    return out / np.linalg.norm(out, axis=-1, keepdims=True)
-
-
-def _quaternion_product(a, b):
-    ax, ay, az, aw = np.moveaxis(a, -1, 0)
-    bx, by, bz, bw = np.moveaxis(b, -1, 0)
-    return np.stack(
-        [
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ],
-        axis=-1,
-    )
-
-
 def _exp_translation(w, v):
     """Translation of ``exp6([v; w])``: ``V(w) v`` with ``V = I + b [w]x + c [w]x^2``."""
     theta2 = np.einsum("...i,...i->...", w, w)
     theta = np.sqrt(theta2)
-    small = theta < _SMALL_ANGLE
+    small = theta < SMALL_ANGLE
     safe = np.where(small, 1.0, theta)
     b = np.where(small, 0.5 - theta2 / 24, (1 - np.cos(theta)) / safe**2)
     c = np.where(small, 1 / 6 - theta2 / 120, (theta - np.sin(theta)) / safe**3)
     wv = np.cross(w, v)
     return v + b[..., None] * wv + c[..., None] * np.cross(w, wv)
-
-
-def log3(rot):
-    """Rotation vectors (..., 3) of rotation matrices (..., 3, 3), angle in [0, pi] (as
-    ``pin.log3``): the angle from ``atan2(|axis|, cos)`` keeps full precision near 0."""
-    axis = 0.5 * np.stack(
-        [
-            rot[..., 2, 1] - rot[..., 1, 2],
-            rot[..., 0, 2] - rot[..., 2, 0],
-            rot[..., 1, 0] - rot[..., 0, 1],
-        ],
-        axis=-1,
-    )
-    sin = np.linalg.norm(axis, axis=-1)
-    cos = 0.5 * (np.trace(rot, axis1=-2, axis2=-1) - 1.0)
-    theta = np.arctan2(sin, cos)
-    small = theta < _SMALL_ANGLE
-    factor = np.where(small, 1 + theta**2 / 6, theta / np.where(small, 1.0, sin))
-    out = axis * factor[..., None]
-    near_pi = cos < -0.99
-    if near_pi.any():
-        out[near_pi] = _log3_near_pi(rot[near_pi], theta[near_pi], axis[near_pi])
-    return out
-
-
-def _log3_near_pi(rot, theta, axis):
-    """Rotation vectors near a half turn, from the symmetric part ``(1 - cos) n n^T``."""
-    sym = 0.5 * (rot + np.swapaxes(rot, -1, -2)) - np.cos(theta)[:, None, None] * np.eye(3)
-    col = np.argmax(np.diagonal(sym, axis1=-2, axis2=-1), axis=-1)
-    n = sym[np.arange(len(sym)), :, col]
-    n /= np.linalg.norm(n, axis=-1, keepdims=True)
-    sign = np.where(np.einsum("ki,ki->k", n, axis) < 0, -1.0, 1.0)
-    return (sign * theta)[:, None] * n
 
 
 def log6(rot, trans):
@@ -441,26 +375,11 @@ def log6(rot, trans):
     return _log_translation(w, trans), w
 
 
-def _conjugate(quat):
-    return quat * np.array([-1.0, -1.0, -1.0, 1.0])
-
-
-def _quaternion_log(quat):
-    """Rotation vector of unit quaternions ``(x, y, z, w)``, angle in [0, pi]: ``theta n``
-    with ``(x, y, z) = sin(theta / 2) n`` (sign of ``w`` taken out)."""
-    vec, w = quat[..., :3], quat[..., 3]
-    half_sin = np.sqrt(np.einsum("...i,...i->...", vec, vec))
-    theta = 2.0 * np.arctan2(half_sin, np.abs(w))
-    small = theta < _SMALL_ANGLE
-    factor = np.where(small, 2.0 + theta**2 / 12, theta / np.where(small, 1.0, half_sin))
-    return vec * (np.where(w < 0, -1.0, 1.0) * factor)[..., None]
-
-
 def _log_translation(w, trans):
     """``V(w)^-1 trans``, the translational part of ``log6`` of ``(exp3(w), trans)``."""
     theta2 = np.einsum("...i,...i->...", w, w)
     theta = np.sqrt(theta2)
-    small = theta < _SMALL_ANGLE
+    small = theta < SMALL_ANGLE
     safe = np.where(small, 1.0, theta)
     half = 0.5 * safe
     # V^-1 = I - [w]x / 2 + c [w]x^2, c = (1 - (theta/2) cot(theta/2)) / theta^2
@@ -469,4 +388,4 @@ def _log_translation(w, trans):
     return trans - 0.5 * wt + c[..., None] * np.cross(w, wt)
 
 
-__all__ = ["CompiledLoops", "CompiledTree", "compile_tree", "log3", "log6", "quaternion_matrix"]
+__all__ = ["CompiledLoops", "CompiledTree", "compile_tree", "log6"]
