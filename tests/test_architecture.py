@@ -3,6 +3,7 @@
 import ast
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -10,8 +11,25 @@ from tests.helpers import ROOT
 
 PACKAGE = ROOT / "pm_dhj"
 STAGES = ("model", "kinematics", "dhj", "study", "io", "reports", "viz", "cli")
-# Heavy or optional modules that may be imported inside a function (with a comment saying so).
-LAZY_OK = ("matplotlib", "meshcat", "dask", "pymoo")
+HEAVY = {
+    "matplotlib": "plots: the reports package and the viewer's colour scale",
+    "meshcat": "the viewer",
+    "dask": "optimize --dask",
+    "distributed": "optimize --dask",
+    "pymoo": "NSGA-II",
+    "yourdfpy": "validating a user's URDF, writing a generated one (it imports trimesh)",
+    "trimesh": "through yourdfpy",
+    "scipy.sparse": "the limbs' connected components",
+    "scipy.linalg": "one error message's pivoted QR",
+    "scipy.optimize": "design optimization, the optimal characteristic length",
+    "scipy.spatial": "the tests' reference for rotations only",
+    "xacro": "a .xacro model",
+    "yaml": "a YAML task or loop file",
+    "tqdm": "progress bars of long work",
+}
+"""Modules that are slow to import or optional: imported only inside the function that needs
+them (with a comment saying so), never by ``import pm_dhj`` or a stage's package."""
+LAZY_OK = tuple(HEAVY)
 
 
 def module_name(path):
@@ -149,7 +167,74 @@ def test_packages_form_acyclic_layers():
 
 def test_no_import_inside_a_function_but_heavy_optional_ones():
     _, inner = import_graph()
-    assert [i for i in inner if not any(lazy in i[2] for lazy in LAZY_OK)] == []
+    allowed = LAZY_OK + ("importlib.metadata", "pm_dhj.model.xacro_eval", ".xacro_eval")
+    assert [i for i in inner if not any(lazy in i[2] for lazy in allowed)] == []
+
+
+TOP_LEVEL_OK = {
+    "pm_dhj/reports": ("matplotlib",),
+    "pm_dhj/viz": ("matplotlib", "meshcat"),
+    "pm_dhj/model/xacro_eval.py": ("xacro",),  # itself imported only with a .xacro model
+}
+"""Packages whose modules are the users of a heavy module and may import it at the top."""
+
+
+def test_heavy_modules_are_imported_only_where_declared():
+    found = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(ROOT).as_posix()
+        allowed = next((v for k, v in TOP_LEVEL_OK.items() if rel.startswith(k)), ())
+        for node in ast.parse(path.read_text()).body:  # module level only
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and not node.level:
+                names = [node.module or ""]
+            for name in names:
+                heavy = [h for h in HEAVY if name == h or name.startswith(h + ".")]
+                if heavy and not any(name.startswith(a) for a in allowed):
+                    found.append(f"{rel}:{node.lineno}: {name}")
+    assert found == []
+
+
+def test_the_stages_import_nothing_heavy():
+    code = (
+        "import sys, pm_dhj.model, pm_dhj.kinematics, pm_dhj.dhj, pm_dhj.study, pm_dhj.io, "
+        "pm_dhj.conventions, pm_dhj.rotations, pm_dhj.spatial; "
+        f"print(sorted(h for h in {sorted(HEAVY)!r} if h in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
+
+
+def test_no_pyplot_and_no_backend_switch():
+    """Reports build :class:`matplotlib.figure.Figure` s: writing one leaves the caller's
+    backend and pyplot alone (a notebook keeps its inline backend)."""
+    for path in sorted(PACKAGE.rglob("*.py")):
+        tree = ast.parse(path.read_text())
+        imported = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+        imported += [n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+        assert not [m for m in imported if m.startswith("matplotlib.pyplot")], path
+        calls = [ast.unparse(n.func) for n in ast.walk(tree) if isinstance(n, ast.Call)]
+        assert "matplotlib.use" not in calls, path
+    code = (
+        "import sys, matplotlib; matplotlib.use('svg'); import pm_dhj; "
+        "from pm_dhj.reports.sweep_report import write_outputs; "
+        "r = pm_dhj.sweep(engine='analytic', grid={'y': [-0.01, 0.0, 0.01], 'z': [0.15], "
+        "'rx': [-0.1, 0.0, 0.1], 'ry': [0.0]}, progress=False); "
+        "write_outputs(r, sys.argv[1]); "
+        "print(matplotlib.get_backend(), 'matplotlib.pyplot' in sys.modules)"
+    )
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as out:
+        proc = subprocess.run(
+            [sys.executable, "-c", code, out], capture_output=True, text=True, timeout=300
+        )
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stdout.split() == ["svg", "False"]
+        assert (Path(out) / "cond_Jdh.png").stat().st_size > 1000
 
 
 def test_importing_pm_dhj_loads_no_cli_module():

@@ -15,8 +15,6 @@ screw-free ``J_a`` (:mod:`pm_dhj.kinematics.loop_jacobian`) instead.
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.csgraph
 
 
 @dataclass(frozen=True)
@@ -100,6 +98,8 @@ def _components(model, platform, clm):
         edges.append({"ends": tuple(loop.joints), "joint": None, "loop": k})
     pairs = [e["ends"] for e in edges if not special & set(e["ends"])]
     rows, cols = (list(side) for side in zip(*pairs)) if pairs else ([], [])
+    import scipy.sparse.csgraph  # heavy (0.2 s): only where limbs are decomposed
+
     graph = scipy.sparse.coo_matrix(
         (np.ones(len(rows)), (rows, cols)), shape=(model.njoints, model.njoints)
     )

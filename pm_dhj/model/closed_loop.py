@@ -26,7 +26,6 @@ from typing import Callable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 
 from ..conventions import POSE_COORDS, MotionType, euler_xyz_to_matrix
 from ..errors import ClosureError, InputError, ModelError, UnreachablePoseError
@@ -1038,6 +1037,8 @@ def _suggest(fr):
     """``" (the twists suggest TxTyRz)"``: the motion type of the best-pivoted components."""
     if not fr.platform:
         return ""
+    import scipy.linalg  # heavy (0.25 s): only for this error's suggestion
+
     pivots = scipy.linalg.qr(fr.twists.T, pivoting=True)[2][: fr.platform]
     name = "".join(("T" if k < 3 else "R") + "xyz"[k % 3] for k in sorted(pivots))
     return f" (the permitted twists suggest {name})"

@@ -26,7 +26,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 from lxml import etree
 
 from ..conventions import POSE_COORDS
@@ -340,6 +339,8 @@ def _expanded_size(data, budget=MAX_YAML_VALUES):
 def _yaml_mapping(path, keys="closed_loop, type, name_mot"):
     """A YAML file as a mapping, read by PyYAML (at most :data:`MAX_YAML_BYTES`, and
     :data:`MAX_YAML_VALUES` values with its aliases expanded)."""
+    import yaml  # only where a YAML file is read
+
     try:
         size = Path(path).stat().st_size
         if size > MAX_YAML_BYTES:

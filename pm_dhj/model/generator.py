@@ -13,7 +13,6 @@ fixed-axis roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), converted by Pinocch
 import numpy as np
 import pinocchio as pin
 from lxml import etree
-from yourdfpy import urdf
 
 from ..conventions import POSE_COORDS
 from ..errors import InputError
@@ -57,6 +56,8 @@ def _origin(xyz=(0, 0, 0), rpy=(0, 0, 0)):
 
 
 def _geometry(kind, attrs):
+    from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
+
     if kind == "cylinder":
         return urdf.Geometry(cylinder=urdf.Cylinder(attrs["radius"], attrs["length"]))
     if kind == "sphere":
@@ -69,6 +70,8 @@ class UrdfBuilder:
     yourdfpy), then the closed-loop declarations appended in the ``pm:`` namespace."""
 
     def __init__(self, name, comment, platform_radius, base_radius, motion, selection, model=None):
+        from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
+
         self.robot = urdf.Robot(name=name)
         self.actuator_limits = None if model is None else model.actuator_limits()
         self.passive_limit = 3.0
@@ -91,6 +94,8 @@ class UrdfBuilder:
         self.points, self.home_joints = [], []
 
     def link(self, name, mass=0.1):
+        from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
+
         link = urdf.Link(
             name=name,
             inertial=urdf.Inertial(origin=np.eye(4), mass=float(mass), inertia=np.eye(3) * 1e-4),
@@ -100,6 +105,8 @@ class UrdfBuilder:
 
     @staticmethod
     def visual(link, geometry, color, xyz=(0, 0, 0), rpy=(0, 0, 0)):
+        from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
+
         link.visuals.append(
             urdf.Visual(
                 origin=_origin(xyz, rpy),
@@ -111,6 +118,8 @@ class UrdfBuilder:
         )
 
     def joint(self, name, kind, parent, child, xyz=(0, 0, 0), axis=None, limit=None):
+        from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
+
         self.robot.joints.append(
             urdf.Joint(
                 name=name,
@@ -148,6 +157,8 @@ class UrdfBuilder:
     def actuated(self, joint, home_value):
         """Declare ``joint`` actuated, with its home value and the closed form's stroke as its
         ``<limit>`` (:meth:`~pm_dhj.kinematics.analytic.base.AnalyticModel.actuator_limits`)."""
+        from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
+
         if self.actuator_limits is not None:
             k = len(self.home_joints)
             urdf_joint = next(j for j in self.robot.joints if j.name == joint)
@@ -182,6 +193,8 @@ class UrdfBuilder:
             etree.SubElement(loop, f"{{{NS}}}frame", **attrs)
 
     def text(self, home_pose):
+        from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
+
         for k, xyz in enumerate(self.points):
             etree.SubElement(
                 self.ext,

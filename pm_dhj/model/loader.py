@@ -20,13 +20,13 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-import xacro
 
 from ..conventions import POSE_COORDS
 from ..errors import InputError, ModelError
 from ..kinematics.limits import urdf_limited_joints
 from ..units import length_scale
 from ..validate import MAX_SI
+from .bundled import is_committed
 from .closed_loop import (
     ClosedLoopModel,
     Origin,
@@ -50,7 +50,6 @@ from .native import captured_native_stderr
 from .sdf import is_sdf, read_sdf
 from .task_file import with_task_sidecar
 from .tree import read_standard_part
-from .xacro_eval import restricted_xacro
 
 
 def _side_placement(spec):
@@ -143,6 +142,10 @@ def expand_xacro(path, args):
     A xacro is code: its expressions are evaluated in the safe subset of
     :mod:`pm_dhj.model.xacro_eval` (no introspection, no builtins such as ``open``), and an
     expression outside it is refused."""
+    import xacro  # only for a .xacro file (it imports yaml, xml.dom and more)
+
+    from .xacro_eval import restricted_xacro  # patches xacro: imported with it
+
     if not path.exists():
         raise ModelError(f"{path}: no such file")
     try:
@@ -168,7 +171,8 @@ def load_urdf(path, length_unit="m", task=None, shown=None, xacro_args=None):
     path = Path(path)
     tree = read_urdf_tree(path)
     spec = with_task_sidecar(path, read_spec(path, tree), task)
-    _, warnings = read_standard_part(path, tree)
+    # a committed bundled file was validated by the tests; any other file is validated here
+    warnings = [] if is_committed(path) else read_standard_part(path, tree)[1]
     model = _build_pinocchio(path)
     visual, visual_warnings = _build_visual(path, model)
     visual_warnings += confine_meshes(path, tree, visual)

@@ -25,9 +25,8 @@ from ..kinematics.analytic import (
 )
 from ..units import parse_quantity
 from . import generator, loader, mjcf, robots
+from .bundled import MJCF_DIR, MODELS_DIR
 
-MODELS_DIR = Path(__file__).resolve().parents[2] / "models" / "urdf"
-MJCF_DIR = MODELS_DIR.parent / "mjcf"
 BUNDLED_MJCF = MJCF_DIR / "pm_2pus_2prs.xml"
 """The 2PUS-2PRS as MJCF (``pm-dhj model 2pus-2prs --format mjcf``)."""
 FORMATS = ("urdf", "mjcf")

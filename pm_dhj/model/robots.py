@@ -8,7 +8,6 @@ the frame; the other joints (fingers, grippers) are locked at the SRDF reference
 (``default`` / ``home`` group state, else the neutral one) with ``pin.buildReducedModel``.
 """
 
-import importlib.metadata
 from dataclasses import dataclass
 from functools import lru_cache, partial
 from pathlib import Path
@@ -74,6 +73,8 @@ class RobotFile:
 @lru_cache(maxsize=1)
 def robots_folder():
     """The installed ``.../share/example-robot-data/robots`` folder (ModelError if absent)."""
+    import importlib.metadata  # 20 ms: only where an erd: robot is looked up
+
     try:
         dist = importlib.metadata.distribution(DISTRIBUTION)
     except importlib.metadata.PackageNotFoundError:

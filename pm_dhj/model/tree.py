@@ -10,7 +10,6 @@ file and the joint or links, instead of urdfdom's message on stderr.
 import warnings
 
 import numpy as np
-import yourdfpy
 
 from ..errors import ModelError
 
@@ -36,6 +35,8 @@ def read_standard_part(path, tree):
     urdfdom reads as 0 and real files such as Gepetto's contain) are warnings; malformed,
     broken-reference and unsupported ones are errors.
     """
+    import yourdfpy  # heavy (trimesh, networkx): only where a file is validated
+
     _required_links(path, tree)
     try:
         # non-finite numbers make trimesh warn while parsing; they are refused by name later

@@ -1,14 +1,11 @@
 """Output stage, design report: ``designs.csv``, ``design_summary.json`` and ``designs.png``."""
 
-import matplotlib
-import matplotlib.pyplot as plt
-
 from ..io.atomic import atomic_folder
 from ..io.jsonable import dumps
 from ..io.tables import write_design_csv
 from ..study.designs import summarize
+from .figures import subplots
 
-matplotlib.use("Agg")  # files only, never a window
 FILES = ["designs.csv", "designs.png", "design_summary.json"]
 
 
@@ -25,13 +22,12 @@ def write_outputs(study, out, min_reach=1.0):
 
 def plot_designs(study, path):
     """GCI of J_dh against GCI of G, one panel per unit, best designs by each circled."""
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         1,
         len(study.units),
         figsize=(5.2 * len(study.units), 4.4),
         dpi=100,
         squeeze=False,
-        layout="constrained",
     )
     for ax, unit in zip(axes[0], study.units):
         m = study.metrics[unit]
@@ -56,4 +52,3 @@ def plot_designs(study, path):
         if ax.get_legend_handles_labels()[0]:  # no design reaches the workspace: no legend
             ax.legend(fontsize=8)
     fig.savefig(path)
-    plt.close(fig)

@@ -5,14 +5,14 @@
 
 import csv
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import LogNorm
 
 from ..dhj.indices import global_conditioning_index
 from ..io.atomic import atomic_folder
 from ..io.jsonable import dumps
-from .sweep_report import fmt  # also selects matplotlib's file-only Agg backend
+from .figures import subplots
+from .sweep_report import fmt
 
 CSV_NAME, SUMMARY_NAME, PLOT_NAME, REPORT_NAME = (
     "sweep.csv",
@@ -102,7 +102,7 @@ def plot(result, path):
     series += [("cond_J", u, f"cond(J), lengths in {u}") for u in result.units]
     (n1, v1), *rest = result.axes
     if not rest:
-        fig, ax = plt.subplots(figsize=(7, 4.5), dpi=100, layout="constrained")
+        fig, ax = subplots(figsize=(7, 4.5), dpi=100)
         for key, unit, label in series:
             d = result.data[unit]
             ax.semilogy(v1, np.where(d["status"] == "ok", d[key], np.nan), label=label)
@@ -112,7 +112,7 @@ def plot(result, path):
         ax.set_title(f"{result.source}, frame {result.frame}")
     else:
         n2, v2 = rest[0]
-        fig, axes = plt.subplots(
+        fig, axes = subplots(
             1, len(series), figsize=(5 * len(series), 4.4), dpi=100, layout="constrained"
         )
         for ax, (key, unit, label) in zip(axes, series):
@@ -133,7 +133,6 @@ def plot(result, path):
             ax.set_title(label, fontsize=10)
         fig.suptitle(f"{result.source}, frame {result.frame} (white: singular or invalid)")
     fig.savefig(path)
-    plt.close(fig)
 
 
 def report_markdown(summary):

@@ -8,16 +8,14 @@ atomically and the partial file goes.
 import csv
 from pathlib import Path
 
-import matplotlib
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..io.atomic import atomic_folder, check_output_folder, exclusive_file, output_folder
 from ..io.jsonable import dumps
 from ..study.families import design_family
 from ..study.optimize import OBJECTIVES, unit_independence, urdf_check
+from .figures import subplots
 
-matplotlib.use("Agg")  # files only, never a window
 PARTIAL = "designs.partial.csv"
 FILES = ("designs.csv", "design_summary.json", "best.urdf", "convergence.png", "report.md")
 
@@ -125,7 +123,7 @@ def _write_designs(result, path):
 
 
 def _plot_convergence(result, path):
-    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=100, layout="constrained")
+    fig, ax = subplots(figsize=(6.4, 4.2), dpi=100)
     for unit, history in result.history.items():
         scores = np.array([entry[1] for entry in history])
         ax.plot(np.maximum.accumulate(scores), label=f"best so far, lengths in {unit}")
@@ -135,7 +133,6 @@ def _plot_convergence(result, path):
     ax.set_title(f"{Path(result.problem.mechanism).name}: {result.problem.objective} by design")
     ax.legend(fontsize=8)
     fig.savefig(path)
-    plt.close(fig)
 
 
 def report_markdown(summary):
@@ -231,7 +228,7 @@ def _write_pareto(result, path):
 def _plot_pareto(result, path):
     """Every design (small) and the front (large) in the plane of the first two objectives."""
     a, b = result.objectives[:2]
-    fig, ax = plt.subplots(figsize=(6.4, 4.6), dpi=100, layout="constrained")
+    fig, ax = subplots(figsize=(6.4, 4.6), dpi=100)
     for unit, history in result.history.items():
         ax.scatter([h[3][a] for h in history], [h[3][b] for h in history], s=5, alpha=0.35)
         front = result.front[unit]
@@ -246,7 +243,6 @@ def _plot_pareto(result, path):
     ax.set_title(f"{result.problem.mechanism}: NSGA-II, {a} vs {b}")
     ax.legend(fontsize=8)
     fig.savefig(path)
-    plt.close(fig)
 
 
 def _pareto_markdown(summary):

@@ -7,8 +7,6 @@ sweep still writes what it computed.
 
 from pathlib import Path
 
-import matplotlib
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import ListedColormap, LogNorm, Normalize
 from matplotlib.patches import Patch
@@ -17,8 +15,8 @@ from ..dhj.indices import global_conditioning_index
 from ..io.atomic import atomic_folder
 from ..io.jsonable import dumps
 from ..io.tables import CSV_NAME, SELECTIONS_NAME, write_csv, write_selection_csv
+from .figures import subplots
 
-matplotlib.use("Agg")  # files only, never a window
 SUMMARY_NAME, REPORT_NAME = "summary.json", "report.md"
 STATUS_COLORS = {
     "singular": ("#ff00ff", "singular"),
@@ -271,7 +269,7 @@ def plot_maps(result, folder):
     shared = _norm(result, [("cond_G", u) for u in result.units])
     others = ", ".join(f"cond_G_{u}.png" for u in result.units)
     for unit in result.units:
-        fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=100, layout="constrained")
+        fig, ax = subplots(figsize=(6.4, 5.2), dpi=100)
         mesh, shown = _heat_map(
             ax, result, unit, "cond_G", shared, f"cond(G), lengths in {unit}  ({where})"
         )
@@ -279,7 +277,6 @@ def plot_maps(result, folder):
         _legend(fig, shown)
         name = f"cond_G_{unit}.png"
         fig.savefig(Path(folder) / name)
-        plt.close(fig)
         files.append(name)
     norm = _norm(result, [("cond_Jdh", u) for u in result.units])
     files.append(
@@ -303,13 +300,12 @@ def plot_maps(result, folder):
 def _side_by_side(result, folder, name, norm, title, label, where):
     """``<name>.png``: the map of ``name`` in every unit side by side on one colour scale,
     the other statuses (singular classes apart) in their colours."""
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         1,
         len(result.units),
         figsize=(5.6 * len(result.units), 5.2),
         dpi=100,
         squeeze=False,
-        layout="constrained",
     )
     shown = set()
     for ax, unit in zip(axes[0], result.units):
@@ -320,7 +316,6 @@ def _side_by_side(result, folder, name, norm, title, label, where):
     fig.colorbar(mesh, ax=list(axes[0]), label=label)
     _legend(fig, shown)
     fig.savefig(Path(folder) / f"{name}.png")
-    plt.close(fig)
     return f"{name}.png"
 
 
@@ -340,7 +335,7 @@ def _plot_lti(result, folder, where):
 def _plot_selections(result, folder):
     unit = result.units[0]
     study = result.selection_study
-    fig, ax = plt.subplots(figsize=(7.5, 4.5), dpi=100, layout="constrained")
+    fig, ax = subplots(figsize=(7.5, 4.5), dpi=100)
     med = [s[unit]["median"] for s in study]
     gci = [s[unit]["gci"] for s in study]
     ax.scatter(med, gci, s=10)
@@ -361,7 +356,6 @@ def _plot_selections(result, folder):
     ax.set_ylabel("GCI (mean LCI)")
     ax.set_title(f"{len(study)} valid extended selections: GCI vs median cond(J_dh)")
     fig.savefig(Path(folder) / "selections.png")
-    plt.close(fig)
     return "selections.png"
 
 

@@ -11,13 +11,13 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
-from tqdm import tqdm
 
 from ..conventions import scale_poses
 from ..dhj.evaluate import evaluate
 from ..dhj.indices import global_conditioning_index
 from ..errors import InputError
 from ..model.registry import mechanism as find_mechanism
+from ..progress import progress_bar
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, MAX_SI, check_count, real_array
 from .grid import as_grid
@@ -124,7 +124,9 @@ def design_study(
     poses = grid.poses().reshape(-1, 6)
     metrics = {u: {m: np.full(len(designs), np.nan) for m in METRICS} for u in units}
     used = selection
-    for k, values in enumerate(tqdm(designs, desc="designs", disable=not progress, leave=False)):
+    for k, values in enumerate(
+        progress_bar(designs, desc="designs", disable=not progress, leave=False)
+    ):
         model = cls(**dict(zip(names, values)))
         used = selection or model.default_selection
         for unit in units:

@@ -19,7 +19,6 @@ projection         ``P V_p J_a``, ``P`` projects out range(V_p,D)  1 / length
 """
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ..dhj.forward_jacobian import is_singular, singular_values
 from ..dhj.indices import condition_number
@@ -106,6 +105,8 @@ def char_length_matrix(ja, motion, length):
 
 def optimal_char_length(ja, motion, guess):
     """Per pose, ``L*`` minimising cond(diag(I, L I) J_a) (1-D search over log L)."""
+    from scipy.optimize import minimize_scalar  # heavy (0.4 s): only for this study
+
     out = np.full(ja.shape[0], np.nan)
     for i, pose_ja in enumerate(ja):
         if not np.all(np.isfinite(pose_ja)):

@@ -9,10 +9,10 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
-from tqdm import tqdm
 
 from ..dhj.arm import evaluate_arm
 from ..errors import InputError
+from ..progress import progress_bar
 from ..units import length_scale
 from ..validate import MAX_POSES
 
@@ -104,7 +104,7 @@ def joint_sweep(arm, axes, base=None, units=("m", "mm"), selection=None, progres
         arm.source, arm.frame, arm.joint_names, axes, base, tuple(units), selection, {}
     )
     q_si = result.configurations().reshape(-1, len(base))
-    bar = tqdm(total=len(q_si) * len(units), desc="joint sweep", disable=not progress)
+    bar = progress_bar(total=len(q_si) * len(units), desc="joint sweep", disable=not progress)
     for unit in units:
         result.data[unit] = _evaluate_unit(arm.in_unit(unit), q_si, selection, result.shape, bar)
     bar.close()

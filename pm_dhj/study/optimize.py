@@ -16,13 +16,12 @@ import tempfile
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.optimize import differential_evolution, minimize
-from tqdm import tqdm
 
 from ..conventions import scale_poses
 from ..dhj.evaluate import evaluate
 from ..errors import InputError, PmDhjError
 from ..processes import worker_pool
+from ..progress import progress_bar
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, MAX_SI, check_count
 from .families import design_family
@@ -292,7 +291,7 @@ def optimize_design(
     with local_pool(jobs, client) as pool:
         for unit in units:
             run = _generation_evaluator(problem, unit, client, jobs if pool else chunks, pool)
-            with tqdm(
+            with progress_bar(
                 total=int(budget),
                 desc=f"optimize [{unit}]",
                 unit="design",
@@ -315,6 +314,8 @@ def local_pool(jobs, client=None):
 
 def _evolve(problem, unit, result, plan, seed, run, bar, on_design):
     """One unit's SciPy differential evolution (vectorized, deferred updating): its best."""
+    from scipy.optimize import differential_evolution  # heavy (0.4 s): only when it runs
+
     popsize, generations = plan
     result.history[unit] = []
 
@@ -363,7 +364,7 @@ def minimize_design(problem, units=("m", "mm"), budget=200, seed=0, progress=Tru
     start = np.array([(low + high) / 2 for low, high in bounds])
     for unit in units:
         result.history[unit] = []
-        with tqdm(
+        with progress_bar(
             total=budget,
             desc=f"minimize [{unit}]",
             unit="design",
@@ -384,6 +385,8 @@ def minimize_design(problem, units=("m", "mm"), budget=200, seed=0, progress=Tru
 
 def _local_search(problem, unit, result, run, bar, on_design, start, budget):
     """Powell within the bounds until it converges or ``budget`` designs are spent."""
+    from scipy.optimize import minimize  # heavy (0.4 s): only when it runs
+
     history = result.history[unit]
 
     def objective(x):

@@ -9,9 +9,9 @@ optimizer, in this process or on a Dask cluster, with the same numbers either wa
 from dataclasses import dataclass, field
 
 import numpy as np
-from tqdm import tqdm
 
 from ..errors import InputError
+from ..progress import progress_bar
 from ..units import parse_units
 from .optimize import (
     OBJECTIVES,
@@ -94,7 +94,7 @@ def _nsga2(problem, objectives, unit, result, plan, run, progress, on_design):
 
     pop, budget, seed = plan
     result.history[unit] = []
-    with tqdm(
+    with progress_bar(
         total=int(budget), desc=f"nsga2 [{unit}]", unit="design", disable=not progress, leave=False
     ) as bar:
         task = _pymoo_problem(problem, objectives, unit, run, result, bar, on_design)

@@ -6,12 +6,12 @@ reference pose) over the whole swept workspace, in every unit, and reports the s
 """
 
 import numpy as np
-from tqdm import tqdm
 
 from ..conventions import MotionType
 from ..dhj.enumerate import selection_candidates, square_selections, term_row
 from ..dhj.forward_jacobian import forward_jacobian, is_singular, singular_values
 from ..dhj.indices import condition_number, global_conditioning_index
+from ..progress import progress_bar
 
 
 def reference_index(result, unit):
@@ -37,7 +37,7 @@ def study(result, progress=False):
     cands, note = selection_candidates(d0["points"][ref], motion)
     selections = square_selections(d0["points"][ref], motion, ja0, cands)
     texts = [s["selection"] for s in selections]
-    with tqdm(
+    with progress_bar(
         total=len(texts) * len(result.units),
         unit="selection",
         desc="selection study",

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from functools import partial
 
 import numpy as np
-from tqdm import tqdm
 
 from ..conventions import scale_poses
 from ..dhj.evaluate import evaluate_state, require_task, selection_of
@@ -23,6 +22,7 @@ from ..io.tables import write_csv
 from ..kinematics.engine import Engine
 from ..model.registry import make_engine
 from ..processes import Terminated, worker_pool
+from ..progress import progress_bar
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, check_count, check_pose_magnitudes
 from .grid import Grid, as_grid, default_grid
@@ -318,7 +318,7 @@ def sweep(
         problems,
     )
     rows = list(grid.rows())
-    bar = tqdm(
+    bar = progress_bar(
         total=len(rows) * len(units), unit="row", desc="sweep", disable=not progress, leave=False
     )
     try:

@@ -283,17 +283,19 @@ def test_to_csv_writes_the_same_table_as_the_outputs(outputs, generic_result, tm
 def test_maps_share_one_cond_g_scale_and_name_their_slice(tmp_path):
     result = pm_dhj.sweep(pm_dhj.Pm2PUS2PRS(), small_grid(), progress=False)
     figs = []
-    real = pm_dhj.reports.sweep_report.plt.Figure.savefig
+    from matplotlib.figure import Figure
+
+    real = Figure.savefig
 
     def keep(fig, *args, **kwargs):
         figs.append(fig)
         return real(fig, *args, **kwargs)
 
-    pm_dhj.reports.sweep_report.plt.Figure.savefig = keep
+    Figure.savefig = keep
     try:
         pm_dhj.reports.sweep_report.plot_maps(result, tmp_path)
     finally:
-        pm_dhj.reports.sweep_report.plt.Figure.savefig = real
+        Figure.savefig = real
     limits = [fig.axes[0].collections[0].norm.vmax for fig in figs[:2]]
     assert limits[0] == limits[1]  # cond_G_m.png and cond_G_mm.png: one colour scale
     titles = [ax.get_title() for fig in figs for ax in fig.axes if ax.get_title()]

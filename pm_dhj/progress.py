@@ -1,0 +1,12 @@
+"""Progress bars of long work (tqdm), imported only when a bar is made."""
+
+
+def progress_bar(iterable=None, **options):
+    """A :class:`tqdm.tqdm` bar over ``iterable`` (or one updated by hand: ``total=``); the
+    keywords are tqdm's (``desc``, ``total``, ``disable``, ``leave``, ...)."""
+    from tqdm import tqdm  # 20 ms (with its CLI, logging): only where work is long
+
+    return tqdm(iterable, **options)
+
+
+__all__ = ["progress_bar"]

@@ -1,0 +1,29 @@
+"""Reports, figures without pyplot: no global figure list, no backend switch for the caller.
+
+A :class:`matplotlib.figure.Figure` made directly renders with Agg on ``savefig`` and is freed
+with its last reference, so writing a report leaves a notebook's backend and figures as they
+were.
+"""
+
+from matplotlib.figure import Figure
+
+
+def subplots(nrows=1, ncols=1, *, figsize, dpi=100, layout="constrained", **grid):
+    """``(figure, axes)`` as :func:`matplotlib.pyplot.subplots` returns them, pyplot-free.
+
+    Parameters
+    ----------
+    nrows, ncols : int
+    figsize : (float, float)
+        Inches.
+    dpi : float
+    layout : str
+        Matplotlib's layout engine.
+    **grid
+        :meth:`matplotlib.figure.Figure.subplots` keywords (``squeeze``, ``sharex``, ...).
+    """
+    figure = Figure(figsize=figsize, dpi=dpi, layout=layout)
+    return figure, figure.subplots(nrows, ncols, **grid)
+
+
+__all__ = ["subplots"]
