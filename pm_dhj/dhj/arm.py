@@ -49,7 +49,7 @@ def query_arm(arm, q, selection=None, allow_singular=False):
         J=result.Ja,
         cond_J=float(ev.cond_G[0]),
         cond_J_by_unit={u: float(v[0]) for u, v in conventional_conds(arm, q_si).items()},
-        singular_values_J=ev.sv_G[0],
+        singular_values_J=ev.singular_values_G[0],
         frame=arm.frame,
         joints=list(arm.joint_names),
         point_names=list(arm.point_names),

@@ -5,12 +5,14 @@ Engines only provide a :class:`~pm_dhj.kinematics.engine.KinematicState`; everyt
 """
 
 from dataclasses import asdict, dataclass, replace
+from typing import Optional
 
 import numpy as np
 
 from ..conventions import POSE_COORDS
 from ..errors import InputError, ModelError, Problem, SelectionError, UnreachablePoseError
 from ..spatial import point_velocity_matrix
+from ..statuses import Singularity, Status
 from ..validate import check_pose_magnitudes, check_poses, real_array
 from .forward_jacobian import (
     forward_jacobian,
@@ -28,13 +30,13 @@ from .indices import (
 from .selection import ZERO_TOL, characteristic_length, compile_selection
 from .transmission import transmission
 
-STATUS_CONSTRAINT_SINGULAR = "constraint-singular"
-STATUS_LIMIT = "limit"
+STATUS_CONSTRAINT_SINGULAR = Status.CONSTRAINT_SINGULAR
+STATUS_LIMIT = Status.LIMIT
 STATUS_OK, STATUS_UNREACHABLE, STATUS_SINGULAR, STATUS_BAD_SELECTION = (
-    "ok",
-    "unreachable",
-    "singular",
-    "invalid-selection",
+    Status.OK,
+    Status.UNREACHABLE,
+    Status.SINGULAR,
+    Status.INVALID_SELECTION,
 )
 STATUSES = (
     STATUS_OK,
@@ -64,13 +66,13 @@ class Evaluation:
     Vp: np.ndarray
     S: np.ndarray
     Jdh: np.ndarray
-    sv_G: np.ndarray
-    sv_Jdh: np.ndarray
+    singular_values_G: np.ndarray
+    singular_values_Jdh: np.ndarray
     cond_G: np.ndarray
     cond_Jdh: np.ndarray
     cond_fro_Jdh: np.ndarray
-    lci: np.ndarray
-    manipulability: np.ndarray
+    lci_Jdh: np.ndarray
+    manipulability_Jdh: np.ndarray
     status: np.ndarray
     problems: list
     transmission: object = None
@@ -87,6 +89,17 @@ class Evaluation:
         """Per pose the local transmission index (NaN where undefined)."""
         n = len(self.status)
         return np.full(n, np.nan) if self.transmission is None else self.transmission.lti
+
+    # the names of the first releases, kept for existing callers (the fields above carry the
+    # same names as :class:`PoseJacobians` and the JSON)
+    sv_G = property(lambda self: self.singular_values_G, doc="Alias of ``singular_values_G``.")
+    sv_Jdh = property(
+        lambda self: self.singular_values_Jdh, doc="Alias of ``singular_values_Jdh``."
+    )
+    lci = property(lambda self: self.lci_Jdh, doc="Alias of ``lci_Jdh``.")
+    manipulability = property(
+        lambda self: self.manipulability_Jdh, doc="Alias of ``manipulability_Jdh``."
+    )
 
     @property
     def singular(self):
@@ -118,12 +131,12 @@ class Evaluation:
             cond_G=float(self.cond_G[i]),
             cond_Jdh=float(self.cond_Jdh[i]),
             cond_fro_Jdh=float(self.cond_fro_Jdh[i]),
-            lci_Jdh=float(self.lci[i]),
-            manipulability_Jdh=float(self.manipulability[i]),
-            singular_values_G=self.sv_G[i],
-            singular_values_Jdh=self.sv_Jdh[i],
+            lci_Jdh=float(self.lci_Jdh[i]),
+            manipulability_Jdh=float(self.manipulability_Jdh[i]),
+            singular_values_G=self.singular_values_G[i],
+            singular_values_Jdh=self.singular_values_Jdh[i],
             singular=bool(self.singular[i]),
-            status=str(self.status[i]),
+            status=Status(str(self.status[i])),
             problem=self.problems[i],
             selection=str(self.selection.spec),
             form=jdh_form(self.Ja[i].shape[-1], self.Jdh[i].shape[-2]),
@@ -151,7 +164,7 @@ def _transmission_at(tr, i):
         "iti": _finite_list(tr.iti[i]),
         "oti": _finite_list(tr.oti[i]),
         "lti": lti if np.isfinite(lti) else None,
-        "singularity": str(tr.singularity[i]),
+        "singularity": Singularity(str(tr.singularity[i])),
         "transmission_problem": tr.problems[i],
     }
 
@@ -197,7 +210,7 @@ class PoseJacobians:
     singular_values_G: np.ndarray
     singular_values_Jdh: np.ndarray
     singular: bool
-    status: str
+    status: Status
     problem: str
     selection: str
     form: str = "direct"
@@ -208,7 +221,7 @@ class PoseJacobians:
     """Output transmission index per actuator."""
     lti: float = None
     """Local transmission index ``min_i min(iti_i, oti_i)``."""
-    singularity: str = None
+    singularity: Optional[Singularity] = None
     """``none``, ``inverse``, ``direct`` or ``constraint``; None where not known."""
     transmission_problem: str = ""
 
@@ -319,8 +332,8 @@ def evaluate_arm(arm, q, selection=None, allow_singular=False):
 
     ``selection`` defaults to the arm's (three points, Kim & Ryu). Returns an
     :class:`~pm_dhj.dhj.evaluate.Evaluation` whose ``GT`` is None and whose ``cond_G`` /
-    ``sv_G`` hold the conventional ``cond(J)`` in the arm's unit. Singular poses are marked,
-    never raised.
+    ``singular_values_G`` hold the conventional ``cond(J)`` in the arm's unit. Singular poses are
+    marked, never raised.
     """
     state = arm.evaluate(q)
     ja = state.forward_jacobian
@@ -487,15 +500,15 @@ def project(state, points, ja, sing_g, motion, selection, allow_singular, conven
         Vp=vp,
         S=compiled.matrix,
         Jdh=jdh,
-        sv_G=conventional.singular_values,
-        sv_Jdh=sv_j,
+        singular_values_G=conventional.singular_values,
+        singular_values_Jdh=sv_j,
         cond_G=conventional.cond,
         cond_Jdh=np.where(reach, cond_j, np.nan),
         cond_fro_Jdh=np.where(
             reach, np.where(sing, np.inf, frobenius_condition_number(sv_j)), np.nan
         ),
-        lci=np.where(reach, local_conditioning_index(cond_j), np.nan),
-        manipulability=np.where(reach, np.where(sing, 0.0, manipulability(sv_j)), np.nan),
+        lci_Jdh=np.where(reach, local_conditioning_index(cond_j), np.nan),
+        manipulability_Jdh=np.where(reach, np.where(sing, 0.0, manipulability(sv_j)), np.nan),
         status=status,
         problems=problems,
         transmission=tr,
@@ -561,7 +574,7 @@ CONSTRAINT_SINGULAR_PROBLEM = (
 
 def _singular_problem(classes, i):
     kind = None if classes is None else classes[i]
-    if kind == "inverse":
+    if kind == Singularity.INVERSE:
         return (
             "singular: inverse (type I) singularity: an actuator's transmission wrench is "
             "reciprocal to its input twist (ITI < 1e-4)"
@@ -578,8 +591,8 @@ def _status(state, compiled, singular, allow_singular, tr=None):
     rank_changed = np.zeros(len(bad_sel), bool) if rank_changed is None else rank_changed
     classes = None if tr is None else tr.singularity
     if classes is not None:
-        rank_changed = rank_changed | (classes == "constraint")
-        singular = singular | (classes == "inverse") | (classes == "direct")
+        rank_changed = rank_changed | (classes == Singularity.CONSTRAINT)
+        singular = singular | (classes == Singularity.INVERSE) | (classes == Singularity.DIRECT)
     limit = getattr(state, "limits", None) or [""] * len(bad_sel)
     outside = np.array([bool(t) for t in limit], dtype=bool)
     status = np.select(

@@ -37,6 +37,7 @@ import numpy as np
 
 from ..kinematics.engine import Actuation
 from ..spatial import line_wrench, moment_about, point_velocity
+from ..statuses import Singularity
 
 RANK_TOL_DIRECT = 1e-8
 """Relative singular-value threshold of the ``direct`` test (as the ``singular`` test's)."""
@@ -52,7 +53,7 @@ pose given to a few digits next to a fold is classified as the fold it is next t
 PURE_FORCE_TOL = 1e-6
 """Relative residual below which a wrench of span(``g_i``, ``G_c``) is a pure force through
 ``B_i``."""
-CLASSES = ("none", "inverse", "direct", "constraint")
+CLASSES = tuple(Singularity)
 
 
 @dataclass(frozen=True)
@@ -249,7 +250,7 @@ def transmission(gt, n_actuated, actuation, length, reachable):
     for array in (lam, oti):
         array[bad] = np.nan
     lti[bad] = np.nan
-    singularity[bad] = "none"
+    singularity[bad] = Singularity.NONE
     return Transmission(lam, oti, lti, singularity, problems, forces)
 
 
@@ -287,7 +288,7 @@ def _classes(gc, wrench, length, lam, oti, f_dof, square=None):
     unit-free rows)`` of the square ``[$_T; G_c]`` when the caller has them."""
     n = wrench.shape[0]
     rows_gc = None
-    out = np.full(n, "none", dtype=object)
+    out = np.full(n, Singularity.NONE, dtype=object)
     with np.errstate(invalid="ignore"):
         inverse = np.nanmin(np.where(np.isnan(lam), np.inf, lam), axis=-1) < INVERSE_ITI
     if square is None:  # redundant actuation: the full matrix is not square
@@ -305,9 +306,9 @@ def _classes(gc, wrench, length, lam, oti, f_dof, square=None):
         eig = np.linalg.eigvalsh(rows @ np.swapaxes(rows, -1, -2))  # squared singular values
         rank = np.sum(eig > RANK_TOL_NULL**2 * np.maximum(eig[:, -1:], 1e-300), axis=-1)
         constraint = rank < 6 - f_dof
-    out[inverse] = "inverse"
-    out[direct] = "direct"
-    out[constraint] = "constraint"
+    out[inverse] = Singularity.INVERSE
+    out[direct] = Singularity.DIRECT
+    out[constraint] = Singularity.CONSTRAINT
     return out
 
 

@@ -87,7 +87,7 @@ def _metrics(ev):
     with np.errstate(divide="ignore"):
         lci_g = np.where(reach, 1.0 / ev.cond_G, np.nan)
     return {
-        "gci_Jdh": global_conditioning_index(ev.lci, reach),
+        "gci_Jdh": global_conditioning_index(ev.lci_Jdh, reach),
         "gci_G": global_conditioning_index(lci_g, reach),
         "median_cond_Jdh": float(np.median(finite)) if finite.size else float("nan"),
         "reach": float(reach.mean()),

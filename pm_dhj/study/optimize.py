@@ -131,7 +131,7 @@ def design_scores(ev, lengths=None, scale=1.0):
     that are ``ok``; GTI and worst LTI likewise of the local transmission index."""
     ok = ev.status == "ok"
     with np.errstate(divide="ignore"):
-        lci = {"Jdh": np.where(ok, ev.lci, 0.0), "G": np.where(ok, 1.0 / ev.cond_G, 0.0)}
+        lci = {"Jdh": np.where(ok, ev.lci_Jdh, 0.0), "G": np.where(ok, 1.0 / ev.cond_G, 0.0)}
     scores = {f"gci_{k}": float(np.mean(v)) for k, v in lci.items()}
     scores.update({f"worst_lci_{k}": float(v.min()) for k, v in lci.items()})
     scores["share"] = float(np.mean(ok))

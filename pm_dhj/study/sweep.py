@@ -23,16 +23,17 @@ from ..kinematics.engine import Engine
 from ..model.registry import make_engine
 from ..processes import Terminated, worker_pool
 from ..progress import progress_bar
+from ..statuses import Status
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, check_count, check_pose_magnitudes
 from .grid import Grid, as_grid, default_grid
 from .selection_study import study
 
-STATUS_SKIPPED = "skipped"
+STATUS_SKIPPED = Status.SKIPPED
 ROW_BLOCK = 32
 """Rows evaluated as one batch in this process (the unit of progress and of what a Ctrl-C
 keeps); the URDF engine solves them side by side."""
-STATUS_ERROR = "error"
+STATUS_ERROR = Status.ERROR
 
 __all__ = ["Grid", "SweepResult", "as_grid", "engine_recipe", "sweep"]
 
@@ -78,9 +79,9 @@ def _row_result(engine, poses_si, unit, task, segments=None):
         "cond_G": ev.cond_G,
         "cond_Jdh": ev.cond_Jdh,
         "cond_fro_Jdh": ev.cond_fro_Jdh,
-        "lci": ev.lci,
-        "manipulability": ev.manipulability,
-        "sv_Jdh": ev.sv_Jdh,
+        "lci": ev.lci_Jdh,  # the sweep table's columns keep their names (CSV contract)
+        "manipulability": ev.manipulability_Jdh,
+        "sv_Jdh": ev.singular_values_Jdh,
         "GT": state.inverse_jacobian_t,
         "points": state.points,
         **_transmission_columns(ev, engine.n_actuated),

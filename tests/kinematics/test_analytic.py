@@ -132,7 +132,7 @@ def test_type_two_singularity_at_y0_rx0_is_flagged_not_raised(model):
     poses = np.array([pose_of(0.0, z, 0.0, ry) for z in (0.1, 0.2) for ry in (-0.5, 0.0, 0.7)])
     ev = evaluate(model, poses, SEL)
     assert np.all(ev.status == "singular")
-    assert np.all(np.isinf(ev.cond_Jdh)) and np.all(ev.lci == 0)
+    assert np.all(np.isinf(ev.cond_Jdh)) and np.all(ev.lci_Jdh == 0)
     near = evaluate(model, np.array([pose_of(0.0, 0.15, 0.01, 0.2)]), SEL)
     assert near.status[0] == "ok" and np.isfinite(near.cond_Jdh[0])
 

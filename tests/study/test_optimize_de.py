@@ -85,7 +85,7 @@ def test_contract_writes_the_best_design_per_unit_and_a_loadable_urdf(contract):
     )
     poses = grid.poses().reshape(-1, 6)
     ev = pm_dhj.evaluate(clm, poses)
-    gci = float(np.mean(np.where(ev.status == "ok", ev.lci, 0.0)))
+    gci = float(np.mean(np.where(ev.status == "ok", ev.lci_Jdh, 0.0)))
     assert gci == pytest.approx(summary["best"]["m"]["objective"], rel=1e-8)
     for name in ("designs.csv", "convergence.png", "report.md"):
         assert (out / name).exists()
@@ -225,7 +225,7 @@ def test_a_users_parametric_xacro_is_optimized_on_the_urdf_path(tmp_path):
         ry=np.radians([-30.0, 0.0, 30.0]),
     )
     ev = pm_dhj.evaluate(clm, grid.poses().reshape(-1, 6), limits=False)
-    gci = float(np.mean(np.where(ev.status == "ok", ev.lci, 0.0)))
+    gci = float(np.mean(np.where(ev.status == "ok", ev.lci_Jdh, 0.0)))
     assert gci == pytest.approx(best["objective"], rel=1e-9)
     for extra, needle in [
         (["--engine", "generic", "--param", "ghost=1:2"], "no design parameter"),
