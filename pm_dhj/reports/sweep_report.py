@@ -181,9 +181,13 @@ def _selection_summary(result):
     }
 
 
+def _middle(values):
+    return values[len(values) // 2]
+
+
 def _slice(result, unit, name):
     """The map of the last two axes (rx, ry) at the middle layer (z) and the first outer value."""
-    iz = len(result.grid.z) // 2
+    iz = len(result.grid.axis(1)) // 2
     return result.data[unit][name][0, iz], result.data[unit]["status"][0, iz]
 
 
@@ -198,7 +202,7 @@ def _value_text(coord, value):
 def _slice_label(result):
     g = result.grid
     return ", ".join(
-        [_value_text(g.coords[0], g.y[0]), _value_text(g.coords[1], g.z[len(g.z) // 2])]
+        [_value_text(g.coords[0], g.axis(0)[0]), _value_text(g.coords[1], _middle(g.axis(1)))]
     )
 
 

@@ -1,7 +1,7 @@
 """Study stage, workspace grids: the task-space poses a sweep or a design study visits."""
 
 import itertools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -15,34 +15,69 @@ PAPER_Z = np.linspace(0.100, 0.200, 3)
 AXES = ("y", "z", "rx", "ry")
 
 
-@dataclass(frozen=True)
+PAPER_AXES = {"y": PAPER_Y, "z": PAPER_Z, "rx": PAPER_RX, "ry": PAPER_RY}
+"""The paper's Table 1 values of each coordinate the default grid drives."""
+
+
+@dataclass(frozen=True, init=False, eq=False)
 class Grid:
     """Task-space grid in SI (m, rad); the paper's Table 1 workspace by default.
 
-    Four axes: an outer one (``y``), the layers (``z``) and the two axes of each map (``rx``,
-    ``ry``; a row runs along ``ry``). ``coords`` names the pose coordinate each axis drives,
-    ``("y", "z", "rx", "ry")`` by default (poses ``(0, y, z, rx, ry, 0)``: ``x`` and ``rz``
-    are left to the loops); a planar 3-RRR's default grid drives ``("z", "rz", "x", "y")``.
-    Coordinates no axis drives are 0 (dependent ones are solved by the loops).
+    Four axes: an outer one, the layers and the two axes of each map (a row runs along the
+    fourth). ``coords`` names the pose coordinate each axis drives, ``("y", "z", "rx", "ry")``
+    by default (poses ``(0, y, z, rx, ry, 0)``: ``x`` and ``rz`` are left to the loops); a
+    planar 3-RRR's default grid drives ``("z", "rz", "x", "y")``. Coordinates no axis drives
+    are 0 (dependent ones are solved by the loops).
+
+    Axes are given in the order of ``coords``, or by the coordinate they drive:
+    ``Grid(z=[0.15], rz=..., x=..., y=..., coords=("z", "rz", "x", "y"))``. A coordinate's
+    values are then ``grid.z``, ``grid.rz``, ...; ``grid.axis(k)`` is the ``k``-th axis.
+    An axis not given takes the paper's values of its coordinate.
     """
 
-    y: np.ndarray = field(default_factory=lambda: PAPER_Y.copy())
-    z: np.ndarray = field(default_factory=lambda: PAPER_Z.copy())
-    rx: np.ndarray = field(default_factory=lambda: PAPER_RX.copy())
-    ry: np.ndarray = field(default_factory=lambda: PAPER_RY.copy())
-    coords: tuple = AXES
+    axes: tuple
+    coords: tuple
+
+    def __init__(self, *axes, coords=AXES, **by_coord):
+        coords = _checked_coords(coords)
+        if len(axes) > 4:
+            raise InputError(f"Grid: {len(axes)} axes given; a grid has 4 ({', '.join(coords)})")
+        values = list(axes) + [None] * (4 - len(axes))
+        for name, given in by_coord.items():
+            if name not in coords:
+                raise InputError(
+                    f"Grid: {name}= is not a coordinate of this grid ({', '.join(coords)})"
+                )
+            if values[coords.index(name)] is not None:
+                raise InputError(f"Grid: the axis of {name} is given twice")
+            values[coords.index(name)] = given
+        for k, coord in enumerate(coords):
+            if values[k] is None:
+                if coord not in PAPER_AXES:
+                    raise InputError(f"Grid: give the values of {coord} (no default)")
+                values[k] = PAPER_AXES[coord].copy()
+        object.__setattr__(self, "axes", tuple(np.atleast_1d(np.asarray(v, float)) for v in values))
+        object.__setattr__(self, "coords", coords)
+
+    def __getattr__(self, name):
+        """``grid.y``, ``grid.rz``, ...: the values of the axis driving that coordinate."""
+        if name in POSE_COORDS:
+            if name in self.__dict__.get("coords", ()):
+                return self.values_of(name)
+            raise AttributeError(f"this grid does not drive {name} (it drives {self.coords})")
+        raise AttributeError(name)
 
     def axis(self, k):
         """Values of axis ``k`` (0..3)."""
-        return (self.y, self.z, self.rx, self.ry)[k]
+        return self.axes[k]
 
     def values_of(self, coord):
         """The values of the axis driving pose coordinate ``coord``."""
-        return self.axis(self.coords.index(coord))
+        return self.axes[self.coords.index(coord)]
 
     @property
     def shape(self):
-        return (len(self.y), len(self.z), len(self.rx), len(self.ry))
+        return tuple(len(a) for a in self.axes)
 
     @property
     def size(self):
@@ -50,7 +85,7 @@ class Grid:
 
     def poses(self):
         """Every pose of the grid, array ``shape + (6,)`` in SI (index order y, z, rx, ry)."""
-        axes = np.meshgrid(self.y, self.z, self.rx, self.ry, indexing="ij")
+        axes = np.meshgrid(*self.axes, indexing="ij")
         out = np.zeros(axes[0].shape + (6,))
         for coord, values in zip(self.coords, axes):
             out[..., POSE_COORDS.index(coord)] = values
@@ -66,6 +101,16 @@ class Grid:
         for k, (iy, iz, irx) in enumerate(itertools.product(*(range(n) for n in self.shape[:3]))):
             row = poses[iy, iz, irx]
             yield (iy, iz, irx, k % 2 == 1), (row[::-1] if k % 2 else row)
+
+
+def _checked_coords(coords):
+    coords = tuple(str(c) for c in coords)
+    if len(coords) != 4 or len(set(coords)) != 4 or not set(coords) <= set(POSE_COORDS):
+        raise InputError(
+            f"Grid: coords={coords!r}: give four distinct pose coordinates of "
+            f"{', '.join(POSE_COORDS)}"
+        )
+    return coords
 
 
 def default_grid(motion, home, size):

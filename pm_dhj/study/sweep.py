@@ -305,7 +305,7 @@ def sweep(
     grid = as_grid(grid, model_grid(probe))
     selection = selection_of(probe, selection)
     _check_inputs(probe, grid, units, selection)
-    jobs = _check_jobs(jobs, grid.size // max(len(grid.ry), 1))
+    jobs = _check_jobs(jobs, grid.size // max(len(grid.axis(3)), 1))
     data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names), probe.motion.dof)
     result = SweepResult(
         grid,

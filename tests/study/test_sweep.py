@@ -324,3 +324,27 @@ def test_results_do_not_depend_on_the_number_of_jobs():
         for name in ("cond_Jdh", "cond_G", "q", "GT"):
             rel = np.abs(a[name][ok] - b[name][ok]) / np.maximum(np.abs(a[name][ok]), 1e-300)
             assert np.nanmax(rel) <= 1e-13, name
+
+
+def test_grid_coordinates_name_what_they_drive():
+    """A keyword names the coordinate its axis drives; ``grid.<coord>`` reads that axis back,
+    and a coordinate the grid does not drive is an error, not another axis's values."""
+    import pickle
+
+    from pm_dhj.errors import InputError
+
+    planar = pm_dhj.Grid(
+        z=[0.2], rz=[0.0, 0.1], x=[-0.1, 0.1], y=[0.0, 0.05, 0.1], coords=("z", "rz", "x", "y")
+    )
+    assert planar.shape == (1, 2, 2, 3)
+    np.testing.assert_array_equal(planar.y, [0.0, 0.05, 0.1])
+    np.testing.assert_array_equal(planar.poses()[0, 1, 0, 2], [-0.1, 0.1, 0.2, 0, 0, 0.1])
+    with pytest.raises(AttributeError, match="does not drive ry"):
+        planar.ry  # noqa: B018
+    with pytest.raises(InputError, match="ry= is not a coordinate"):
+        pm_dhj.Grid(ry=[0.1], coords=("z", "rz", "x", "y"))
+    with pytest.raises(InputError, match="four distinct"):
+        pm_dhj.Grid(coords=("z", "z", "x", "y"))
+    again = pickle.loads(pickle.dumps(planar))
+    np.testing.assert_array_equal(again.poses(), planar.poses())
+    assert pm_dhj.Grid().shape == (1, 3, 101, 101)
