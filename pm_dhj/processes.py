@@ -7,11 +7,15 @@ files are complete, then acted on.
 """
 
 import contextlib
+import logging
 import multiprocessing
 import os
+import shutil
 import signal
 import sys
+import tempfile
 import threading
+from pathlib import Path
 
 POLL_S = 0.25
 """How often a child checks that its parent is alive."""
@@ -31,15 +35,34 @@ def watch_parent(parent_pid, on_gone=None, interval=POLL_S):
     return thread
 
 
-def worker_init(parent_pid):
+def worker_init(parent_pid, log_folder=None):
     """Initializer of a worker process: die with the parent; leave Ctrl-C to the parent, which
-    keeps the finished rows and terminates the workers."""
+    keeps the finished rows and terminates the workers. Its stderr (Python's and the C
+    libraries' file descriptor 2) goes to ``log_folder/worker-<pid>.log``, which the parent
+    logs and shows if the run fails (:func:`worker_pool`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    # A worker reports its failures to the parent through the pool; what it could still print
-    # itself is the broken pipe of a parent that was killed, in the instant before it leaves.
-    sys.stderr = open(os.devnull, "w")  # kept open for the worker's life
+    if log_folder is not None:
+        log = open(Path(log_folder) / f"worker-{os.getpid()}.log", "a", buffering=1)
+        os.dup2(log.fileno(), 2)
+        sys.stderr = log  # kept open for the worker's life
     watch_parent(parent_pid)
+
+
+LOG = logging.getLogger("pm_dhj.workers")
+MAX_WORKER_OUTPUT = 4000
+"""Characters of the workers' stderr shown with a failed run (the end of it)."""
+
+
+def worker_output(log_folder):
+    """The workers' stderr so far, one block per worker that wrote anything ("" if none)."""
+    blocks = []
+    for path in sorted(Path(log_folder).glob("worker-*.log")):
+        text = path.read_text(errors="replace").strip()
+        if text:
+            blocks.append(f"[{path.stem}] {text}")
+    text = "\n".join(blocks)
+    return text if len(text) <= MAX_WORKER_OUTPUT else "..." + text[-MAX_WORKER_OUTPUT:]
 
 
 class Terminated(KeyboardInterrupt):
@@ -101,14 +124,36 @@ def pid_alive(pid):
 @contextlib.contextmanager
 def worker_pool(jobs):
     """A ``multiprocessing.Pool`` of ``jobs`` workers (:func:`worker_init`: they ignore Ctrl-C
-    and die with this process), terminated if the block ends by an exception, else closed."""
-    pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(),))
+    and die with this process), terminated if the block ends by an exception, else closed.
+
+    What the workers write to stderr is kept: logged (logger ``pm_dhj.workers``, INFO) when
+    the block ends, and on a failure (not on Ctrl-C) attached to the exception as
+    ``worker_output`` and as a note, so that the CLI and a traceback show it."""
+    logs = tempfile.mkdtemp(prefix="pm_dhj-workers-")
+    pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(), logs))
     try:
         yield pool
-    except BaseException:
+    except BaseException as exc:
         pool.terminate()
+        pool.join()
+        _attach_output(exc, worker_output(logs))
         raise
     else:
         pool.close()
-    finally:
         pool.join()
+        text = worker_output(logs)
+        if text:
+            LOG.info("the workers wrote to stderr:\n%s", text)
+    finally:
+        shutil.rmtree(logs, ignore_errors=True)
+
+
+def _attach_output(exc, text):
+    if not text:
+        return
+    LOG.info("the workers wrote to stderr:\n%s", text)
+    if isinstance(exc, KeyboardInterrupt):
+        return
+    exc.worker_output = text
+    if hasattr(exc, "add_note"):  # Python 3.11
+        exc.add_note(f"worker stderr:\n{text}")

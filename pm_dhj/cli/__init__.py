@@ -67,6 +67,12 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 _PYTHON_SHOWWARNING = warnings.showwarning
 
 
+def _worker_output(exc):
+    """What worker processes wrote to stderr before the run failed, if anything."""
+    text = getattr(exc, "worker_output", "")
+    return f"pm-dhj: worker output:\n{text}\n" if text else ""
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = _parser_for(argv)
@@ -77,7 +83,7 @@ def main(argv=None):
             warnings.simplefilter("always", PmDhjWarning)
             return args.func(args) or 0
     except PmDhjError as exc:
-        parser.exit(2, f"pm-dhj: error: {flag_message(exc)}\n")
+        parser.exit(2, f"pm-dhj: error: {flag_message(exc)}\n{_worker_output(exc)}")
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
         parser.exit(2, f"pm-dhj: error: {where}{exc.strerror or exc}\n")

@@ -1,6 +1,7 @@
 """Signals during long work: finished rows reach disk, no worker or temporary file is left."""
 
 import csv
+import logging
 import os
 import re
 import signal
@@ -166,3 +167,25 @@ def test_sigterm_during_a_dask_optimization_prints_one_line_and_keeps_the_partia
     assert proc.returncode == 143, err
     assert err.strip() == "pm-dhj: terminated", err
     assert len(partial.read_text().splitlines()) > 20
+
+
+def _noisy_square(x):
+    print(f"python says {x}", file=sys.stderr)
+    os.write(2, f"C level says {x}\n".encode())
+    if x == 3:
+        raise ValueError("three is bad")
+    return x * x
+
+
+def test_worker_stderr_is_kept_and_shown_when_the_run_fails(caplog):
+    from pm_dhj.processes import worker_pool
+
+    with caplog.at_level(logging.INFO, logger="pm_dhj.workers"):
+        with worker_pool(2) as pool:
+            assert sorted(pool.map(_noisy_square, [1, 2])) == [1, 4]
+    assert "python says 1" in caplog.text and "C level says 2" in caplog.text
+    with pytest.raises(ValueError, match="three is bad") as info:
+        with worker_pool(2) as pool:
+            pool.map(_noisy_square, [3])
+    assert "python says 3" in info.value.worker_output
+    assert "C level says 3" in info.value.worker_output
