@@ -1,5 +1,6 @@
 """CLI, ``pm-dhj optimize``: architecture parameters by a grid study or differential evolution."""
 
+import argparse
 import os
 
 from ..errors import InputError
@@ -32,16 +33,82 @@ from .options import (
     grid_from_args,
 )
 
+MODES = {
+    "grid": "rank the --ra/--rb/--l/--h grid of designs (the default mode)",
+    "de": "SciPy's differential evolution over the --param bounds",
+    "minimize": "SciPy's bounded minimize (Powell): a local search from the bounds' centre",
+    "nsga2": "pymoo's NSGA-II: the Pareto front of --objectives over the --param bounds",
+}
+"""Optimization modes: ``pm-dhj optimize MODE`` shows that mode's options only;
+``pm-dhj optimize --method MODE`` (every option in one parser, grouped) keeps working."""
+
+SEARCH_MODES = ("de", "minimize", "nsga2")
+
 
 def add_parser(sub):
     p = sub.add_parser(
-        "optimize", help="rank designs (grids of ra, rb, l, h) by the GCI of J_dh, in m and mm"
+        "optimize",
+        help="rank designs (grids of ra, rb, l, h) by the GCI of J_dh, in m and mm",
+        description="Design optimization of architecture parameters on unit-free indices. "
+        "Give a mode (pm-dhj optimize de --help shows de's options only), or --method.",
     )
+    _add_common(p)
+    p.add_argument("--method", choices=tuple(MODES), default=None, help="the mode (default grid)")
+    _add_grid_mode(p.add_argument_group("grid mode"))
+    _add_search(p.add_argument_group("de, minimize and nsga2 modes"), "de/minimize/nsga2")
+    _add_objective(p.add_argument_group("de and minimize modes"))
+    _add_objectives(p.add_argument_group("nsga2 mode"))
+    _add_workers(p.add_argument_group("de and nsga2 modes"))
+    modes = p.add_subparsers(dest="mode", metavar="MODE", title="modes")
+    for mode, text in MODES.items():
+        m = modes.add_parser(mode, help=text, description=text)
+        _add_common(m)
+        adders = {
+            "grid": (_add_grid_mode,),
+            "de": (_add_search, _add_objective, _add_workers),
+            "minimize": (_add_search, _add_objective),
+            "nsga2": (_add_search, _add_objectives, _add_workers),
+        }[mode]
+        for add in adders:
+            add(m, mode) if add is _add_search else add(m)
+        for action in m._actions:  # the parent's values stand unless given after MODE
+            if action.dest != "help":
+                action.default = argparse.SUPPRESS
+        m.set_defaults(func=run)
+    p.set_defaults(func=run)
+
+
+def _add_common(p):
     p.add_argument(
         "--model",
         default="2pus-2prs",
-        help="bundled mechanism (its closed form; default 2pus-2prs)",
+        help="bundled mechanism, or (de/minimize/nsga2) a parametric closed-loop .xacro "
+        "(default 2pus-2prs)",
     )
+    add_grid_options(p, rx="-30deg:30deg:13", ry="-30deg:30deg:13", y="0", z=None)
+    add_units_option(p)
+    add_selection_option(p)
+    p.add_argument(
+        "--min-reach",
+        type=float,
+        default=None,
+        help="constraint: the share of the required workspace a design must reach within the "
+        "limits (grid: to be ranked, default 1; de/minimize/nsga2: else it is 'infeasible' and "
+        "scores -inf, default 0: no constraint; 1 = the whole workspace must be feasible)",
+    )
+    p.add_argument(
+        "--limits",
+        choices=("off", "on"),
+        default="off",
+        help="joint limits: on = a required pose outside the limits counts 0 like an "
+        "unreachable one (closed forms: the actuator strokes; --engine generic: every <limit> "
+        "and <pm:cone> of the design's URDF); off = ignored (default)",
+    )
+    p.add_argument("--out", default="designs_out", help="output folder (default ./designs_out)")
+    add_progress_option(p)
+
+
+def _add_grid_mode(p):
     for name, what in (
         ("ra", "platform radius"),
         ("rb", "base radius"),
@@ -53,96 +120,90 @@ def add_parser(sub):
             default=None,
             help=f"{what}: start:stop:count or a value (e.g. 150mm:250mm:5)",
         )
-    add_grid_options(p, rx="-30deg:30deg:13", ry="-30deg:30deg:13", y="0", z=None)
-    add_units_option(p)
-    add_selection_option(p)
-    p.add_argument(
-        "--min-reach",
-        type=float,
-        default=None,
-        help="constraint: the share of the required workspace a design must reach within the "
-        "limits (--method grid: to be ranked, default 1; de/nsga2: else it is 'infeasible' and "
-        "scores -inf, default 0: no constraint; 1 = the whole workspace must be feasible)",
-    )
-    p.add_argument("--out", default="designs_out", help="output folder (default ./designs_out)")
-    add_progress_option(p)
-    p.add_argument(
-        "--method",
-        choices=("grid", "de", "minimize", "nsga2"),
-        default="grid",
-        help="grid: rank the --ra/--rb/--l/--h grid (default); de: SciPy's differential "
-        "evolution over the --param bounds; minimize: SciPy's bounded minimize (Powell, a local "
-        "search from the centre of the bounds); nsga2: pymoo's NSGA-II Pareto front of "
-        "--objectives over the --param bounds",
-    )
-    p.add_argument(
-        "--objectives",
-        default="gci_Jdh,share",
-        help="with --method nsga2: two or more objectives to maximize together "
-        f"(of {', '.join(OBJECTIVES)}; default gci_Jdh,share)",
-    )
+
+
+def _add_search(p, mode):
     p.add_argument(
         "--param",
         action="append",
         default=[],
         metavar="NAME=LOW:HIGH",
-        help="with --method de: bounds of a design parameter (repeatable), e.g. l=250mm:500mm",
+        help="bounds of a design parameter (repeatable), e.g. l=250mm:500mm",
     )
     p.add_argument(
         "--budget",
         type=int,
         default=200,
-        help="with --method de: designs to evaluate at most, per unit (default 200)",
+        help="designs to evaluate at most, per unit (default 200)",
     )
-    p.add_argument("--seed", type=int, default=0, help="with --method de: random seed (default 0)")
-    p.add_argument(
-        "--objective",
-        choices=tuple(OBJECTIVES),
-        default="gci_Jdh",
-        help="with --method de: gci_Jdh (mean LCI of J_dh over ALL required poses, a pose "
-        "unreachable or singular counting 0; unit-free), gci_G (the same of the "
-        "conventional G, unit-dependent), worst_lci_Jdh / worst_lci_G (the smallest LCI), "
-        "share (the share of poses reachable and regular); designs.csv has them all",
-    )
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument(
         "--engine",
         choices=ENGINES,
         default="analytic",
-        help="with --method de: analytic (closed form, batched) or generic (each design "
-        "generated as a closed-loop URDF and loaded)",
+        help="analytic (closed form, batched) or generic (each design generated as a "
+        "closed-loop URDF and loaded)",
     )
+
+
+def _add_objective(p):
     p.add_argument(
-        "--limits",
-        choices=("off", "on"),
-        default="off",
-        help="joint limits: on = a required pose outside the limits counts 0 like an "
-        "unreachable one (closed forms: the actuator strokes; --engine generic: every <limit> "
-        "and <pm:cone> of the design's URDF); off = ignored (default)",
+        "--objective",
+        choices=tuple(OBJECTIVES),
+        default="gci_Jdh",
+        help="gci_Jdh (mean LCI of J_dh over ALL required poses, a pose unreachable or "
+        "singular counting 0; unit-free), gci_G (the same of the conventional G, "
+        "unit-dependent), worst_lci_Jdh / worst_lci_G (the smallest LCI), share (the share of "
+        "poses reachable and regular), gti / min_lti (transmission); designs.csv has them all",
     )
+
+
+def _add_objectives(p):
+    p.add_argument(
+        "--objectives",
+        default="gci_Jdh,share",
+        help="two or more objectives to maximize together "
+        f"(of {', '.join(OBJECTIVES)}; default gci_Jdh,share)",
+    )
+
+
+def _add_workers(p):
     p.add_argument(
         "--jobs",
         type=int,
         default=1,
-        help="with --method de/nsga2 and no --dask: local worker processes sharing every "
-        "generation (default 1; they die with this process)",
+        help="local worker processes sharing every generation, without --dask (default 1; "
+        "they die with this process)",
     )
     p.add_argument(
         "--dask",
         default=None,
         metavar="ADDRESS|local:N",
-        help="with --method de: evaluate designs on a Dask cluster (a scheduler address, "
-        "or local:N for a LocalCluster of N workers on this machine)",
+        help="evaluate designs on a Dask cluster (a scheduler address, or local:N for a "
+        "LocalCluster of N workers on this machine)",
     )
-    p.set_defaults(func=run)
+
+
+def _mode(args):
+    """The mode of ``pm-dhj optimize MODE`` or ``--method MODE`` (default grid)."""
+    mode, method = getattr(args, "mode", None), getattr(args, "method", None)
+    if mode and method and mode != method:
+        raise InputError(f"--method {method} contradicts the mode {mode}: give one")
+    return mode or method or "grid"
 
 
 def run(args):
+    args.method = _mode(args)
     check_output_folder(args.out)
     if not 1 <= args.jobs <= 4 * (os.cpu_count() or 1):
         raise InputError(f"--jobs {args.jobs}: give 1 to {4 * (os.cpu_count() or 1)} processes")
+    if args.method in SEARCH_MODES:
+        return run_search(args)
+    return run_grid(args)
 
-    if args.method in ("de", "minimize", "nsga2"):
-        return run_de(args)
+
+def run_grid(args):
+    """``optimize grid``: every design of the --ra/--rb/--l/--h grid, ranked."""
     if args.model not in MECHANISMS:
         raise InputError(
             f"--model {args.model!r}: design studies use the closed forms: {', '.join(MECHANISMS)}"
@@ -204,31 +265,36 @@ def parse_params(items):
     return bounds
 
 
-def run_de(args):
+def _search_problem(args, objectives):
+    """The :class:`DesignProblem` of a search mode's options, checked."""
     if args.model not in MECHANISMS and not str(args.model).endswith(".xacro"):
         raise InputError(
             f"--model {args.model!r}: use a bundled mechanism ({', '.join(MECHANISMS)}) or a "
             "parametric closed-loop .xacro (its <xacro:arg> are the parameters)"
         )
-    grid = grid_from_args(args, design_family(args.model).home_pose())
-    objectives = check_objectives(args.objectives) if args.method == "nsga2" else None
-    objective = objectives[0] if objectives else args.objective
     problem = DesignProblem(
         args.model,
         parse_params(args.param),
-        grid,
-        objective,
+        grid_from_args(args, design_family(args.model).home_pose()),
+        objectives[0] if objectives else args.objective,
         args.selection,
         args.engine,
         args.limits == "on",
         0.0 if args.min_reach is None else args.min_reach,
     )
     check_problem(problem)
-    units = parse_units(args.units)
     check_budget(args.budget, low=MIN_BUDGET if objectives else 1)
     check_seed(args.seed)
     if args.method == "minimize" and (args.dask or args.jobs > 1):
         raise InputError("--method minimize is a sequential local search: no --dask/--jobs")
+    return problem
+
+
+def run_search(args):
+    """``optimize de|minimize|nsga2``: a search over the --param bounds, every design logged."""
+    objectives = check_objectives(args.objectives) if args.method == "nsga2" else None
+    problem = _search_problem(args, objectives)
+    units = parse_units(args.units)
     check_output_folder(args.out)  # every option is checked before the folder is touched
     client, chunks = dask_client(args.dask) if args.dask else (None, 1)
     try:
@@ -239,12 +305,15 @@ def run_de(args):
             close_dask(client)
     if objectives:
         return _report_pareto(args, result, log)
-    summary = write_outputs_de(
-        result,
-        args.out,
-        {"method": args.method, "budget": args.budget, "seed": args.seed, "dask": args.dask},
-        log,
-    )
+    return _report_search(args, result, log)
+
+
+def _run_facts(args):
+    return {"method": args.method, "budget": args.budget, "seed": args.seed, "dask": args.dask}
+
+
+def _report_search(args, result, log):
+    summary = write_outputs_de(result, args.out, _run_facts(args), log)
     for unit, best in summary["best"].items():
         shown = ", ".join(f"{k}={v * 1000:.6g}mm" for k, v in best["params"].items())
         print(
@@ -264,7 +333,7 @@ def run_de(args):
 
 
 def _optimize(args, problem, objectives, units, client, chunks, log):
-    """The run of ``--method de|minimize|nsga2``, every design appended to ``log``."""
+    """The run of the mode ``de|minimize|nsga2``, every design appended to ``log``."""
     how = dict(
         units=units,
         budget=args.budget,
@@ -284,12 +353,7 @@ def _optimize(args, problem, objectives, units, client, chunks, log):
 
 
 def _report_pareto(args, result, log):
-    summary = write_pareto_outputs(
-        result,
-        args.out,
-        {"method": "nsga2", "budget": args.budget, "seed": args.seed, "dask": args.dask},
-        log,
-    )
+    summary = write_pareto_outputs(result, args.out, _run_facts(args), log)
     for unit, front in result.front.items():
         print(f"[{unit}] Pareto front of {', '.join(result.objectives)}: {len(front)} designs")
         for item in front[:5]:
