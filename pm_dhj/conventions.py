@@ -1,6 +1,6 @@
 """Conventions: pose and twist names, motion types, Euler angles and the length scaling of poses.
 
-Binding project-wide (``MODEL_2PUS_2PRS.md``):
+Binding project-wide (docs: the reference mechanism):
 
 * pose ``(x, y, z, rx, ry, rz)``: position of the platform centre (world axes, model length
   unit) and orientation ``R = Rx(rx) @ Ry(ry) @ Rz(rz)`` (intrinsic x-y'-z'', rad);

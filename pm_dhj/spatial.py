@@ -1,6 +1,6 @@
 """Spatial math shared by every stage: cross-product matrices and the point-velocity matrix.
 
-Conventions (``MODEL_2PUS_2PRS.md``): a twist is ``[v; w]`` with ``v`` the velocity of the
+Conventions (docs: the reference mechanism): a twist is ``[v; w]`` with ``v`` the velocity of the
 reference point and ``w`` the angular velocity; a wrench is ``[f; m]`` with ``m`` the moment
 about the same reference point; both in world axes. Their reciprocal product is
 ``f.v + m.w``. All functions broadcast over leading dimensions: vectors have shape ``(..., 3)``,

@@ -9,7 +9,7 @@ rigid loop adds none). Then (seed eq. irk_std):
   forces (or unit couples where no force is reciprocal), sign: largest force component > 0;
 * actuation wrench = reciprocal to every passive twist, scaled to unit reciprocal product with
   the actuated joint's twist, and made orthogonal to the limb's constraint forces (the
-  representative ``MODEL_2PUS_2PRS.md`` fixes: for a P-R-S limb the force along the rod).
+  representative the reference mechanism (docs) fixes: for a P-R-S limb the force along the rod).
 
 Nothing here knows a particular mechanism; the math is batched over poses.
 """

@@ -256,7 +256,7 @@ def _slider(b, n, axis_point, length):
 
 
 def pm_2pus_2prs_urdf(ra=Pm2PUS2PRS.ra, rb=Pm2PUS2PRS.rb, l=Pm2PUS2PRS.l, home_z=Pm2PUS2PRS.home_z):
-    """The reference mechanism (``MODEL_2PUS_2PRS.md``), SI units."""
+    """The reference mechanism (docs: the reference mechanism), SI units."""
     model = Pm2PUS2PRS(ra, rb, l, home_z)
     home = model.home_pose
     ik = _home(model, home)

@@ -6,19 +6,19 @@ The task file is a sidecar ``<stem>.pm.yaml`` beside the model, or a file given 
 The same keys work in the sidecar, in an MJCF ``<custom>`` (``pm:KEY``) and in the URDF
 ``pm:`` extension (README, "Task keys"):
 
-================== =========================================================================
-``platform``       link or frame of the platform
-``motion``         motion type (``TyTzRxRy``), or ``joints`` (queried by joint values)
-``points``         list of ``{name, link, xyz}`` (m, in that link's frame)
-``selection``      default extended selection
-``home``           home pose: some of ``x, y, z, rx, ry, rz`` (m, rad)
-``actuated``       actuated joints: overrides ``<actuator>`` / ``name_mot`` / ``pm:actuated``
-``locked``         joints held at their home values (springs, a gripper, a base joint)
-``fixed_base``     ``true``: remove the root's free joint
-``home_q``         joint name -> value (rad, m; a list for a multi-DoF joint): the assembly's
-                   starting guess, and the value a locked joint is held at
+===================== =========================================================================
+``platform``          link or frame of the platform
+``motion``            motion type (``TyTzRxRy``), or ``joints`` (queried by joint values)
+``points``            list of ``{name, link, xyz}`` (m, in that link's frame)
+``selection``         default extended selection
+``home``              home pose: some of ``x, y, z, rx, ry, rz`` (m, rad)
+``actuated``          actuated joints: overrides ``<actuator>`` / ``name_mot`` / ``pm:actuated``
+``locked``            joints held at their home values (springs, a gripper, a base joint)
+``fixed_base``        ``true``: remove the root's free joint
+``home_q``            joint name -> value (rad, m; a list for a multi-DoF joint): the assembly's
+                      starting guess, and the value a locked joint is held at
 ``closure_tolerance`` loop closure tolerance in model sizes (default 1e-10)
-================== =========================================================================
+===================== =========================================================================
 """
 
 from dataclasses import replace

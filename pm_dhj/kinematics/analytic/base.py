@@ -39,7 +39,7 @@ def platform_points(pose, local):
 
 def solve_planar_legs(pose, local, tangent, iterations=30, tol=1e-14):
     """Parasitic ``x, y, rz`` of a 3-leg TzRxRy mechanism whose legs stay in the radial planes:
-    ``(p + R a'_i) . t_i = 0`` for i = 1..3 (batched Newton from 0; R = Rx Ry Rz).
+    ``(p + R a'_i)·t_i = 0`` for i = 1..3 (batched Newton from 0; R = Rx Ry Rz).
 
     Returns the full poses (N, 6).
     """
@@ -67,7 +67,7 @@ def solve_planar_legs(pose, local, tangent, iterations=30, tol=1e-14):
 
 
 CRANK_ROUNDOFF = 1e-14
-"""The lever of a crank (``k . ((C - A) x u)``) is kept at least this many model sizes from
+"""The lever of a crank (``k·((C - A) x u)``) is kept at least this many model sizes from
 0: at an arm stretched exactly straight (an inverse singularity) the actuation row is then
 huge instead of infinite, as round-off leaves it in another unit, so the pose is
 ``singular`` in every unit rather than unreachable in one."""

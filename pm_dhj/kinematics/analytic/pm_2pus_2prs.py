@@ -1,6 +1,6 @@
 """Closed-form kinematics of the 4-DoF TyTzRxRy reference mechanism and its rotary variant.
 
-Geometry and conventions are those of ``MODEL_2PUS_2PRS.md``: limb ``i`` at
+Geometry and conventions are those of the reference mechanism (docs): limb ``i`` at
 ``phi_i = (i-1) 90 deg``, ``A_i = rb (cos phi_i, sin phi_i, 0)``, spherical joints at
 ``B_i = p + R a'_i`` with ``a'_i = ra (cos phi_i, sin phi_i, 0)``, rods of length ``l`` from
 ``C_i`` to ``B_i``. Limbs 1, 3 carry a universal joint at ``C_i``, limbs 2, 4 a revolute along
@@ -84,7 +84,7 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
         return _E_Z
 
     def inverse_kinematics(self, pose):
-        """Closed-form IK (``MODEL_2PUS_2PRS.md``, working mode: sliders below the platform).
+        """Closed-form IK (the reference mechanism (docs), working mode: sliders below the platform).
 
         Parameters
         ----------
@@ -124,7 +124,7 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
             return b[..., 2] - np.sqrt(rise_sq), rise_sq
 
     def inverse_jacobian_t(self, ik):
-        """Analytic ``G^T`` (N, 6, 6) at the platform centre (``MODEL_2PUS_2PRS.md``, erratum 1).
+        """Analytic ``G^T`` (N, 6, 6) at the platform centre (the reference mechanism (docs), erratum 1).
 
         Actuation row of limb i: ``[l_i, a_i x l_i] / (l_i . e_z)`` (force along the rod through
         ``B_i``); constraint rows of limbs 2, 4: ``[e_x, a_i x e_x]``.
