@@ -52,6 +52,11 @@ class Problem(str):
     ('limb 2: rod too short', 2)
     """
 
+    limb: "int | None"
+    loop: "str | None"
+    row: "int | None"
+    rows: "tuple[int, ...] | None"
+
     def __new__(cls, text, limb=None, loop=None, row=None, rows=None):
         out = super().__new__(cls, text)
         out.limb, out.loop, out.row, out.rows = limb, loop, row, rows

@@ -5,15 +5,16 @@ strings read exactly as before; the enum names the set and documents each word.
 """
 
 import enum
+import sys
 
-try:
-    StrEnum = enum.StrEnum
-except AttributeError:  # Python 3.10
+if sys.version_info >= (3, 11):
+    from enum import StrEnum
+else:  # Python 3.10
 
     class StrEnum(str, enum.Enum):
         """:class:`enum.StrEnum` of Python 3.11: members are their strings."""
 
-        def __str__(self):
+        def __str__(self) -> str:
             return str(self.value)
 
 

@@ -70,7 +70,7 @@ def parse_quantity(text, kind, what="value"):
 def _bare_turns(text):
     """True for a unit-less number beyond 2 pi (a likely degree value given as radians)."""
     match = _QUANTITY.match(str(text))
-    return bool(match) and not match.group(2) and abs(float(match.group(1))) > 2 * math.pi
+    return match is not None and not match.group(2) and abs(float(match.group(1))) > 2 * math.pi
 
 
 def coord_kind(name):

@@ -9,7 +9,8 @@ from tests.helpers import ROOT
 
 GUIDES = sorted((ROOT / "docs" / "guide").glob("*.md"))
 PAGES = GUIDES + [ROOT / "README.md", ROOT / "CHANGELOG.md"]
-REPO_PATH = re.compile(r"((?:tests|pm_dhj|benchmarks|examples|models|docs)/[\w/.\-]*\w)(?:::(\w+))?")
+FOLDERS = "tests|pm_dhj|benchmarks|examples|models|docs"
+REPO_PATH = re.compile(rf"((?:{FOLDERS})/[\w/.\-]*\w)(?:::(\w+))?")
 
 
 def test_the_readme_is_a_short_front_page():

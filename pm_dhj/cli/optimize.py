@@ -55,7 +55,7 @@ def add_parser(sub):
     _add_common(p)
     p.add_argument("--method", choices=tuple(MODES), default=None, help="the mode (default grid)")
     _add_grid_mode(p.add_argument_group("grid mode"))
-    _add_search(p.add_argument_group("de, minimize and nsga2 modes"), "de/minimize/nsga2")
+    _add_search(p.add_argument_group("de, minimize and nsga2 modes"))
     _add_objective(p.add_argument_group("de and minimize modes"))
     _add_objectives(p.add_argument_group("nsga2 mode"))
     _add_workers(p.add_argument_group("de and nsga2 modes"))
@@ -70,7 +70,7 @@ def add_parser(sub):
             "nsga2": (_add_search, _add_objectives, _add_workers),
         }[mode]
         for add in adders:
-            add(m, mode) if add is _add_search else add(m)
+            add(m)
         for action in m._actions:  # the parent's values stand unless given after MODE
             if action.dest != "help":
                 action.default = argparse.SUPPRESS
@@ -122,7 +122,7 @@ def _add_grid_mode(p):
         )
 
 
-def _add_search(p, mode):
+def _add_search(p):
     p.add_argument(
         "--param",
         action="append",

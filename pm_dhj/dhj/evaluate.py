@@ -5,7 +5,7 @@ Engines only provide a :class:`~pm_dhj.kinematics.engine.KinematicState`; everyt
 """
 
 from dataclasses import asdict, dataclass, replace
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
 import numpy as np
 
@@ -27,8 +27,12 @@ from .indices import (
     local_conditioning_index,
     manipulability,
 )
-from .selection import ZERO_TOL, characteristic_length, compile_selection
-from .transmission import transmission
+from .selection import ZERO_TOL, CompiledSelection, characteristic_length, compile_selection
+from .transmission import Transmission, transmission
+
+if TYPE_CHECKING:  # annotations only
+    from ..kinematics.engine import KinematicState
+    from ..kinematics.serial import ArmState
 
 STATUS_CONSTRAINT_SINGULAR = Status.CONSTRAINT_SINGULAR
 STATUS_LIMIT = Status.LIMIT
@@ -59,8 +63,8 @@ class Evaluation:
     ``invalid-selection``; ``problems`` says why in words.
     """
 
-    state: object
-    selection: object
+    state: "KinematicState | ArmState"
+    selection: CompiledSelection
     GT: np.ndarray
     Ja: np.ndarray
     Vp: np.ndarray
@@ -75,7 +79,7 @@ class Evaluation:
     manipulability_Jdh: np.ndarray
     status: np.ndarray
     problems: list
-    transmission: object = None
+    transmission: Optional[Transmission] = None
     """:class:`~pm_dhj.dhj.transmission.Transmission` (``iti``, ``oti``, ``lti``,
     ``singularity``), or None where the engine gives no actuation geometry."""
 
@@ -214,12 +218,12 @@ class PoseJacobians:
     problem: str
     selection: str
     form: str = "direct"
-    Jdh_inverse: np.ndarray = None
-    iti: list = None
+    Jdh_inverse: Optional[np.ndarray] = None
+    iti: Optional[list] = None
     """Input transmission index per actuator (None where undefined)."""
-    oti: list = None
+    oti: Optional[list] = None
     """Output transmission index per actuator."""
-    lti: float = None
+    lti: Optional[float] = None
     """Local transmission index ``min_i min(iti_i, oti_i)``."""
     singularity: Optional[Singularity] = None
     """``none``, ``inverse``, ``direct`` or ``constraint``; None where not known."""

@@ -79,7 +79,8 @@ def _row_text(row):
 def _parse_row(text, row, n_points):
     if not text.strip():
         raise SelectionError(f"row {row}: empty (two ';' in a row?)", row=row)
-    terms, pos = [], 0
+    terms: list = []
+    pos = 0
     while pos < len(text):
         match = _TERM.match(text, pos)
         if not match or (terms and not match.group("sign")):

@@ -275,7 +275,7 @@ def _column_reason(reduced, motion, sv):
 def _ranges(numbers):
     """``[1, 2, 3, 5]`` -> ``"1-3, 5"``."""
     out = []
-    for _, grp in itertools.groupby(enumerate(numbers), lambda t: t[1] - t[0]):
-        grp = [v for _, v in grp]
+    for _, run in itertools.groupby(enumerate(numbers), lambda t: t[1] - t[0]):
+        grp = [v for _, v in run]
         out.append(str(grp[0]) if len(grp) == 1 else f"{grp[0]}-{grp[-1]}")
     return ", ".join(out)

@@ -13,6 +13,7 @@ step and halvings), so a result does not depend on which other poses share the b
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -40,7 +41,7 @@ class Solution:
     joint_jacobian: np.ndarray
     rotations: np.ndarray
     translations: np.ndarray
-    loop_jacobian: np.ndarray = None
+    loop_jacobian: Optional[np.ndarray] = None
 
 
 class PoseClosure:
@@ -53,6 +54,8 @@ class PoseClosure:
     def __init__(self, clm, compiled=True):
         self.clm = clm
         self.tolerance, self.rcond = tolerance_of(clm)
+        self.tree: Any
+        self.loops: Any
         self.tree, self.loops = _compiled(clm) if compiled else (None, None)
         model = clm.model
         self.platform_joint = model.frames[clm.platform_frame].parentJoint

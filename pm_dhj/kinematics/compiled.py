@@ -22,6 +22,7 @@ against Pinocchio to 1e-12.
 """
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 import pinocchio as pin
@@ -48,7 +49,7 @@ class _Group:
     ids: np.ndarray
     iq: np.ndarray
     iv: np.ndarray
-    axes: np.ndarray = None
+    axes: Optional[np.ndarray] = None
 
 
 _ONE_DOF = {
@@ -79,8 +80,8 @@ def _joint_kind(joint, neutral):
         motion = np.array(jdata.S).reshape(6)
         kind = _ONE_DOF[name]
         return kind, motion[:3] if kind == "prismatic" else motion[3:]
-    kind, nv = _MULTI_DOF.get(name, (None, None))
-    return (kind, None) if kind and joint.nv == nv else (None, None)
+    multi = _MULTI_DOF.get(name)
+    return (multi[0], None) if multi and joint.nv == multi[1] else (None, None)
 
 
 class CompiledTree:
@@ -235,7 +236,7 @@ class CompiledTree:
 
 def compile_tree(model):
     """A :class:`CompiledTree` of ``model``, or ``None`` if a joint type is not compiled."""
-    members = {}
+    members: dict = {}
     neutral = pin.neutral(model)
     for j in range(1, model.njoints):
         joint = model.joints[j]

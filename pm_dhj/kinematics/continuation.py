@@ -10,6 +10,8 @@ advance in lockstep: step ``j`` of every segment is one batched Newton solve
 the screw layer.
 """
 
+from typing import Optional
+
 import numpy as np
 
 from ..errors import ClosureError, InputError, ModelError, Problem
@@ -79,7 +81,7 @@ def _segments(clm, poses, lengths):
     else:
         breaks = np.flatnonzero(seed_steps(clm, np.diff(poses, axis=0)) > 2) + 1
         runs = np.split(np.arange(n), breaks)
-    out = []
+    out: list = []
     for run in runs:
         out.extend(run[a : a + SEGMENT] for a in range(0, len(run), SEGMENT))
     return out
@@ -105,7 +107,7 @@ class _Walk:
         self.solved = poses.copy()
         self.reachable = np.zeros(n, dtype=bool)
         self.problems = [Problem("")] * n
-        self.kin = None
+        self.kin: Optional[list] = None
 
     def advance(self, j):
         """Step ``j`` of every segment that long: one batched solve (with retries)."""
@@ -162,6 +164,7 @@ class _Walk:
         rank_changed = np.zeros(n, dtype=bool)
         points = np.full((n, len(clm.point_frames), 3), np.nan)
         if reach.any():
+            assert self.kin is not None  # a reachable pose was solved
             gt_reach, rank_changed[reach], points[reach] = _inverse_jacobian(
                 self.problem, [a[reach] for a in self.kin]
             )
@@ -187,6 +190,7 @@ class _Walk:
         out = [""] * len(self.poses)
         if not reach.any() or not (clm.joint_limits or clm.cones):
             return out
+        assert self.kin is not None  # a reachable pose was solved
         rot = self.kin[1][reach]
         joints = self.problem.joints
         found = limit_problems(clm, self.q[reach], lambda j: rot[:, joints.index(j)])

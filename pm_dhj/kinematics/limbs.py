@@ -13,6 +13,7 @@ screw-free ``J_a`` (:mod:`pm_dhj.kinematics.loop_jacobian`) instead.
 """
 
 from dataclasses import dataclass
+from typing import Any, Optional
 
 import numpy as np
 
@@ -31,11 +32,11 @@ class Limb:
     joint_ids: tuple
     idx_v: tuple
     actuated_column: int
-    loop: str = None
-    loop_index: int = None
-    platform_side: int = None  # 0 or 1: which side of the loop is on the platform
+    loop: Optional[str] = None
+    loop_index: Optional[int] = None
+    platform_side: Optional[int] = None  # 0 or 1: which side of the loop is on the platform
     closure_kind: str = "rigid"
-    path: tuple = None
+    path: Optional[tuple] = None
     internal_loops: tuple = ()
     internal_rows: tuple = ()
 
@@ -88,7 +89,7 @@ def _components(model, platform, clm):
     """Connected components (sets of body ids, base and platform left out) and the edges: tree
     joints and loops, each owned by the component of an endpoint that is neither."""
     special = {0, platform}
-    edges = []
+    edges: list[dict[str, Any]] = []
     for j in range(1, model.njoints):
         a = model.parents[j]
         if j == platform and model.joints[j].shortname() == "JointModelFreeFlyer":
@@ -104,7 +105,7 @@ def _components(model, platform, clm):
         (np.ones(len(rows)), (rows, cols)), shape=(model.njoints, model.njoints)
     )
     _, labels = scipy.sparse.csgraph.connected_components(graph, directed=False)
-    groups = {}
+    groups: dict[int, set[int]] = {}
     for n in range(model.njoints):
         if n not in special:
             groups.setdefault(labels[n], set()).add(n)
@@ -126,7 +127,8 @@ def _limb(clm, actuated, edges, reach, platform):
         side = list(clm.loops[k].joints).index(platform)
         end, loop, kind = clm.loops[k].joints[1 - side], clm.loops[k].name, clm.loops[k].kind
     on_path = set(model.supports[end])
-    idx_v, path = [], []
+    idx_v: list[int] = []
+    path: list[int] = []
     for j in joints:
         joint = model.joints[j]
         idx_v += range(joint.idx_v, joint.idx_v + joint.nv)

@@ -25,6 +25,7 @@ constraint-wrench component), so ``cond(G)`` differs from the screw layer's choi
 """
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 import pinocchio as pin
@@ -52,7 +53,7 @@ class LoopFreedoms:
     idle: int
     actuated: int = 0
     moving: int = 0
-    twists: np.ndarray = None
+    twists: Optional[np.ndarray] = None
     """The permitted platform twists at home (6, m), unit-free (lengths / model size)."""
 
 

@@ -254,7 +254,7 @@ def _complements(scaled, passive, actuated, c):
     ``None``)."""
     k = scaled.shape[-1]
     if k == 6 - c and passive.shape[-1] == k - 1 and k >= 1:
-        diagonal = []
+        diagonal: list = []
         both = householder_complement(
             np.concatenate([passive, actuated[..., None]], axis=-1), k - 1, diagonal
         )

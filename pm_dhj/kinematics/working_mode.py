@@ -21,6 +21,7 @@ limb at (or within round-off of) its singularity has sign 0 and matches either s
 """
 
 from dataclasses import dataclass, replace
+from typing import Optional
 
 import numpy as np
 import pinocchio as pin
@@ -44,7 +45,7 @@ class ModeGeometry:
     rod_joint: tuple
     closure_joint: tuple
     closure_offset: tuple
-    home_signs: np.ndarray = None
+    home_signs: Optional[np.ndarray] = None
 
     @property
     def joints(self):
@@ -61,7 +62,10 @@ def mode_geometry(clm):
 def _mode_geometry(clm):
     model, data = clm.model, clm.model.createData()
     pin.computeJointJacobians(model, data, clm.q_home)
-    actuated, rods, joints, offsets = [], [], [], []
+    actuated: list = []
+    rods: list = []
+    joints: list = []
+    offsets: list = []
     for limb in clm.limbs or ():
         if limb.loop_index is None:
             for column in (actuated, rods, joints, offsets):

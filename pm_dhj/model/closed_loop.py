@@ -26,6 +26,7 @@ from typing import Callable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..conventions import POSE_COORDS, MotionType, euler_xyz_to_matrix
 from ..errors import ClosureError, InputError, ModelError, UnreachablePoseError
@@ -184,6 +185,42 @@ class ClosedLoopModel:
     kind = "generic"
     continuation = True
     """Loop closure is numerical: poses are solved in order, each from its neighbour's solution."""
+
+    # What the constructor builds (set once through ``_put``; the instance is then frozen).
+    model: pin.Model
+    constraint_models: list
+    visual_model: Optional[pin.GeometryModel]
+    name: str
+    path: Path
+    origin: "Origin"
+    task: "Task"
+    inputs: Optional["_Inputs"]
+    length_unit: str
+    warnings: tuple
+    left_out: tuple
+    actuated: tuple
+    actuated_idx_q: NDArray[np.int_]
+    actuated_idx_v: NDArray[np.int_]
+    platform: Optional[str]
+    platform_frame: int
+    motion: Optional[MotionType]
+    point_names: tuple
+    point_frames: tuple
+    point_offsets: NDArray[np.float64]
+    default_selection: Optional[str]
+    home_pose: Optional[NDArray[np.float64]]
+    q_home: NDArray[np.float64]
+    limbs: Optional[list]
+    limb_note: Optional[str]
+    loops: list
+    mobility: int
+    closure_tolerance: float
+    assembly_residual: float
+    rank_rcond: float
+    rounding_band: float
+    joint_limits: list
+    cones: list
+    xacro_args: Optional[dict]
 
     def __init__(
         self, model, constraint_models, task=None, *, length_unit="m", name=None, origin=None
@@ -843,7 +880,7 @@ def _reattached(label, full, reduced, cms, q_full, q_red, warnings):
                 f"loop {name} is rigid with the locked joints held (gap {gap:.3g} m): dropped"
             )
             continue
-        out.append(_loop_like(cm, reduced, *sides, name))
+        out.append(_loop_like(cm, reduced, sides[0], sides[1], name))
     return out
 
 
@@ -858,18 +895,17 @@ def _scaled(model, cms, q, s):
         _loop_like(
             cm,
             model,
-            *(
-                (joint, pin.SE3(placement.rotation, placement.translation * s))
-                for joint, placement in (
-                    (cm.joint1_id, cm.joint1_placement),
-                    (cm.joint2_id, cm.joint2_placement),
-                )
-            ),
+            (cm.joint1_id, _scaled_placement(cm.joint1_placement, s)),
+            (cm.joint2_id, _scaled_placement(cm.joint2_placement, s)),
             _loop_name(cm, k),
         )
         for k, cm in enumerate(cms)
     ]
     return model, out, q
+
+
+def _scaled_placement(placement, s):
+    return pin.SE3(placement.rotation, placement.translation * s)
 
 
 def _loop_name(cm, k):

@@ -24,6 +24,7 @@ Two layouts are read:
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 from lxml import etree
@@ -123,16 +124,16 @@ class ClosedLoopSpec:
     source: str
     loops: tuple
     actuated: tuple
-    platform: str = None
-    motion: str = None
+    platform: Optional[str] = None
+    motion: Optional[str] = None
     points: tuple = ()
-    selection: str = None
-    home_pose: dict = None
+    selection: Optional[str] = None
+    home_pose: Optional[dict] = None
     home_joints: dict = field(default_factory=dict)
     cones: tuple = ()
     locked: tuple = ()
     fixed_base: bool = False
-    closure_tolerance: float = None
+    closure_tolerance: Optional[float] = None
     joint_changes: tuple = ()
     """Gepetto ``joint_name`` / ``joint_type`` pairs (SPHERICAL, FIXED, UJOINT_XY, ...)."""
     other_actuators: tuple = ()

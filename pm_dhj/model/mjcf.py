@@ -21,6 +21,7 @@ mjcf``), every body placed at the home configuration and every joint's ``ref`` i
 
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -114,7 +115,7 @@ def read_mjcf_spec(path):
     tree, included = expanded_tree(path)
     root = tree.getroot()
     _refuse_couplings(path, root)
-    names = {kind: [] for kind in LOOP_EQUALITIES}
+    names: dict[str, list[str]] = {kind: [] for kind in LOOP_EQUALITIES}
     for k, e in enumerate(root.findall("equality/*")):
         if e.tag in LOOP_EQUALITIES:
             names[e.tag].append(e.get("name") or f"{e.tag}_{k + 1}")
@@ -295,7 +296,7 @@ def mjcf_text(clm):
     root = etree.Element("mujoco", model=clm.name)
     etree.SubElement(root, "compiler", angle="radian", autolimits="true")
     world = etree.SubElement(root, "worldbody")
-    children = {}
+    children: dict = {}
     for joint in urdf.robot.joints:
         children.setdefault(joint.parent, []).append(joint)
     base = _root_link(clm, urdf)
@@ -397,6 +398,7 @@ def _inertial(body, link):
 
 def _geom(body, visual):
     g = visual.geometry
+    size: Any
     if g.cylinder is not None:
         kind, size = "cylinder", (g.cylinder.radius, g.cylinder.length / 2)
     elif g.sphere is not None:

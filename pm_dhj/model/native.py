@@ -13,7 +13,7 @@ def captured_native_stderr():
     saved = os.dup(2)
     with tempfile.TemporaryFile(mode="w+b") as sink:
         os.dup2(sink.fileno(), 2)
-        lines = []
+        lines: list[str] = []
         try:
             yield lines
         finally:

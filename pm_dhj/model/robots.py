@@ -11,6 +11,7 @@ the frame; the other joints (fingers, grippers) are locked at the SRDF reference
 from dataclasses import dataclass
 from functools import lru_cache, partial
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 import pinocchio as pin
@@ -67,7 +68,7 @@ class RobotFile:
 
     name: str
     urdf: Path
-    srdf: Path = None
+    srdf: Optional[Path] = None
 
 
 @lru_cache(maxsize=1)
@@ -83,7 +84,7 @@ def robots_folder():
         parts = Path(file).parts
         for k in range(len(parts) - len(ROBOTS_FOLDER)):
             if parts[k : k + len(ROBOTS_FOLDER)] == ROBOTS_FOLDER:
-                return Path(dist.locate_file(Path(*parts[: k + len(ROBOTS_FOLDER)])))
+                return Path(str(dist.locate_file(Path(*parts[: k + len(ROBOTS_FOLDER)]))))
     raise ModelError(f"erd: {DISTRIBUTION} is installed but ships no robots folder")
 
 

@@ -200,7 +200,8 @@ class _Reader:
 
     def _split(self):
         """Tree joints by child link, and the loop-closing joints (file order)."""
-        tree, loops = {}, []
+        tree: dict = {}
+        loops: list = []
         for joint in self.joints:
             name = joint.get("name")
             kind = joint.get("type")
@@ -225,7 +226,7 @@ class _Reader:
 
     def _ordered(self, tree, roots):
         """Tree joints parent-first from the roots; a link no root reaches is an error."""
-        children = {}
+        children: dict = {}
         for child, joint in tree.items():
             children.setdefault(_text(self.path, joint, "parent"), []).append(joint)
         order, frontier, reached = [], [*roots, "world"], set(roots)

@@ -48,8 +48,13 @@ def read_standard_part(path, tree):
     except Exception as exc:  # yourdfpy's parser raises IndexError, ValueError, ... on bad text
         detail = str(exc) or type(exc).__name__
         raise ModelError(f"{path}: yourdfpy cannot read the URDF: {detail}") from None
-    found = []
-    urdf.validate(validation_fn=lambda errors: found.extend(errors) or not errors)
+    found: list = []
+
+    def collect(errors):
+        found.extend(errors)
+        return not errors
+
+    urdf.validate(validation_fn=collect)
     errors = [e for e in found if not isinstance(e, yourdfpy.URDFIncompleteError)]
     if errors:
         raise ModelError(f"{path}: invalid URDF (yourdfpy): {errors[0]}")
@@ -60,7 +65,7 @@ def read_standard_part(path, tree):
 def check_tree(path, robot):
     """Links and joints of a yourdfpy ``Robot`` form one tree; else a ModelError naming them."""
     links = {link.name for link in robot.links}
-    parents = {}
+    parents: dict[str, str] = {}
     for joint in robot.joints:
         for role, link in (("parent", joint.parent), ("child", joint.child)):
             if link not in links:

@@ -4,18 +4,18 @@ Every formulation maps the same ``G^T`` / ``J_a`` of a pose to a matrix whose co
 is the index; :data:`FORMULATIONS` documents each one's formula, units and invariances. With
 ``f`` DoF, ``I`` the independent twist components (motion type) and ``D`` the dependent ones:
 
-================  ==========================================================  ========================
-name              matrix                                                      units (linear / rotary)
-================  ==========================================================  ========================
-conventional      ``G^T`` (6x6)                                               mixed: 1 and length
-char_length_geom  ``diag(I3, L I3) J_a`` rows I, ``L`` = platform radius      1 / length
-char_length_opt   same, ``L`` minimising its condition number                 1 / length
-translation       ``J_a`` rows I that are translations                        1 / length
-rotation          ``J_a`` rows I that are rotations                           1/length / 1
-point_full        ``V_p J_a`` (3m x f, dependent motion kept)                 1 / length
-extended          ``S V_p J_a`` (f x f, seed eq. jdh)                         1 / length
-projection        ``P V_p J_a``, ``P`` projects out range(V_p,D)              1 / length
-================  ==========================================================  ========================
+================  ======================================================  =======================
+name              matrix                                                  units (linear / rotary)
+================  ======================================================  =======================
+conventional      ``G^T`` (6x6)                                           mixed: 1 and length
+char_length_geom  ``diag(I3, L I3) J_a`` rows I, ``L`` = platform radius  1 / length
+char_length_opt   same, ``L`` minimising its condition number             1 / length
+translation       ``J_a`` rows I that are translations                    1 / length
+rotation          ``J_a`` rows I that are rotations                       1/length / 1
+point_full        ``V_p J_a`` (3m x f, dependent motion kept)             1 / length
+extended          ``S V_p J_a`` (f x f, seed eq. jdh)                     1 / length
+projection        ``P V_p J_a``, ``P`` projects out range(V_p,D)          1 / length
+================  ======================================================  =======================
 """
 
 import numpy as np

@@ -41,7 +41,7 @@ class JointSweepResult:
         """Every configuration (SI) of the grid, array ``shape + (n,)``."""
         out = np.broadcast_to(self.base, self.shape + (len(self.base),)).copy()
         for k, (name, values) in enumerate(self.axes):
-            view = [None] * len(self.axes)
+            view: list = [None] * len(self.axes)
             view[k] = slice(None)
             out[..., self.joint_names.index(name)] = values[tuple(view)]
         return out
@@ -55,7 +55,7 @@ def check_axes(arm, axes):
             f"(joints: {', '.join(arm.joint_names)})",
             param="axes",
         )
-    out = []
+    out: list = []
     for key, values in dict(axes).items():
         name = _joint_name(arm, key)
         values = np.atleast_1d(np.asarray(values, dtype=float))

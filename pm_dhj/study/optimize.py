@@ -14,6 +14,7 @@ import contextlib
 import logging
 import tempfile
 from dataclasses import dataclass, field, replace
+from typing import Optional
 
 import numpy as np
 
@@ -57,7 +58,7 @@ class DesignProblem:
     bounds: dict
     grid: object
     objective: str = "gci_Jdh"
-    selection: str = None
+    selection: Optional[str] = None
     engine: str = "analytic"
     limits: bool = False
     min_feasible: float = 0.0

@@ -43,8 +43,8 @@ class ParetoResult:
 
 def check_objectives(objectives):
     """At least two distinct known objectives, as a tuple."""
-    items = objectives.split(",") if isinstance(objectives, str) else list(objectives)
-    items = tuple(str(o).strip() for o in items if str(o).strip())
+    given = objectives.split(",") if isinstance(objectives, str) else list(objectives)
+    items = tuple(str(o).strip() for o in given if str(o).strip())
     unknown = [o for o in items if o not in OBJECTIVES]
     if unknown or len(items) < 2 or len(set(items)) != len(items):
         raise InputError(

@@ -11,6 +11,7 @@ import os
 import pickle
 from dataclasses import dataclass
 from functools import partial
+from typing import Optional
 
 import numpy as np
 
@@ -102,7 +103,7 @@ def _transmission_columns(ev, n_act):
     return {"iti": tr.iti, "oti": tr.oti, "lti": tr.lti, "singularity": tr.singularity}
 
 
-_WORKER = {}
+_WORKER: dict = {}
 
 
 def _engine(recipe, unit):
@@ -136,7 +137,7 @@ def _worker_rows(spec, units, selection, rows):
     that row alone and any split of the rows among processes gives the same numbers. A batch
     that fails unexpectedly is retried row by row.
     """
-    out = []
+    out: list = []
     for unit in units:
         engine = _engine(spec, unit)
         segments = [len(poses) for _, poses in rows] if engine.continuation else None
@@ -197,7 +198,7 @@ class SweepResult:
     data: dict
     problems: dict
     interrupted: str = ""
-    selection_study: list = None
+    selection_study: Optional[list] = None
 
     def to_csv(self, path):
         """Write ``sweep.csv`` (columns in the README) to ``path``."""

@@ -443,10 +443,12 @@ class LocalMeshcatServer:
         return self
 
     def _read_urls(self):
+        assert self.process is not None and self.process.stdout is not None  # started
+        process = self.process
         lines, done = [], threading.Event()
 
         def reader():
-            for line in self.process.stdout:
+            for line in process.stdout:
                 lines.append(line.strip())
                 if line.startswith("web_url="):
                     break
@@ -456,7 +458,7 @@ class LocalMeshcatServer:
         if not done.wait(SERVER_START_TIMEOUT_S) or not any(
             ln.startswith("web_url=") for ln in lines
         ):
-            err = self.process.stderr.read() if self.process.poll() is not None else ""
+            err = process.stderr.read() if process.poll() is not None else ""
             raise ViewerError(
                 f"meshcat server did not start within {SERVER_START_TIMEOUT_S:g} s "
                 f"({(err or 'no output').strip().splitlines()[-1:]})"

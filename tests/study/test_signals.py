@@ -72,9 +72,14 @@ def start_sweep(out):
         counts = re.findall(rb"(\d+)/\d+ \[", b"".join(seen))
         return bool(counts) and int(counts[-1]) >= 8
 
-    assert wait_for(lambda: len(children(proc.pid)) >= 2), "no workers started"
-    workers = children(proc.pid)
-    assert wait_for(rows_done, timeout=120), b"".join(seen)[-500:]
+    try:
+        assert wait_for(lambda: len(children(proc.pid)) >= 2, timeout=120), "no workers started"
+        workers = children(proc.pid)
+        assert wait_for(rows_done, timeout=120), b"".join(seen)[-500:]
+    except BaseException:  # never leave the sweep running behind a failed test
+        proc.kill()
+        proc.wait(timeout=30)
+        raise
     proc.reader, proc.seen = reader, seen
     return proc, workers
 

@@ -6,8 +6,10 @@ Ring geometry, batched Newton for parasitic motion, and the
 
 from dataclasses import fields, replace
 from functools import cached_property, partial
+from typing import Any, ClassVar
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...conventions import euler_xyz_to_matrix
 from ...errors import InputError, Problem
@@ -91,6 +93,8 @@ class RingLayout:
     :attr:`ring_angles` (rad): the layout of every symmetric closed form but the 6-UPS."""
 
     ring_angles = np.radians([0.0, 120.0, 240.0])
+    ra: float  # the subclasses' dataclass fields
+    rb: float
 
     def base_points(self):
         return ring(self.rb, self.ring_angles)
@@ -109,7 +113,14 @@ class AnalyticModel:
     ``_not_lengths``), all in ``length_unit``. Subclasses define ``inverse_kinematics(poses)
     -> ClosedFormIK`` and ``inverse_jacobian_t(ik) -> (N, 6, 6)``."""
 
-    _not_lengths = ()
+    __dataclass_fields__: ClassVar[dict[str, Any]]  # every subclass is a frozen dataclass
+    name: str
+    length_unit: str
+    n_actuated: int
+    home_z: float
+    ra: float
+    rb: float
+    _not_lengths: tuple[str, ...] = ()
     linear_actuators = True
     """Prismatic actuators (``q`` a length); False for rotary ones (``q`` an angle)."""
     stroke_fraction = 0.75
@@ -119,6 +130,14 @@ class AnalyticModel:
     kind = "analytic"
     continuation = False
     registry_name = ""
+
+    def inverse_kinematics(self, pose: NDArray[np.float64]) -> ClosedFormIK:
+        """The closed-form inverse kinematics of poses (N, 6) (each subclass's own)."""
+        raise NotImplementedError
+
+    def inverse_jacobian_t(self, ik: ClosedFormIK) -> NDArray[np.float64]:
+        """``G^T`` (N, 6, 6) at the platform centre from :meth:`inverse_kinematics`."""
+        raise NotImplementedError
 
     def __post_init__(self):
         """Every length a real, finite, positive number (up to 1e6), every angle real and finite:

@@ -84,7 +84,7 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
         return _E_Z
 
     def inverse_kinematics(self, pose):
-        """Closed-form IK (the reference mechanism (docs), working mode: sliders below the platform).
+        """Closed-form IK (reference mechanism, working mode: sliders below the platform).
 
         Parameters
         ----------
@@ -124,7 +124,7 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
             return b[..., 2] - np.sqrt(rise_sq), rise_sq
 
     def inverse_jacobian_t(self, ik):
-        """Analytic ``G^T`` (N, 6, 6) at the platform centre (the reference mechanism (docs), erratum 1).
+        """Analytic ``G^T`` (N, 6, 6) at the platform centre (reference mechanism, erratum 1).
 
         Actuation row of limb i: ``[l_i, a_i x l_i] / (l_i . e_z)`` (force along the rod through
         ``B_i``); constraint rows of limbs 2, 4: ``[e_x, a_i x e_x]``.
