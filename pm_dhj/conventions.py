@@ -10,10 +10,14 @@ Binding project-wide (docs: the reference mechanism):
 * a length unit only scales the length coordinates: ``[L, L, L, 1, 1, 1]``.
 """
 
+from __future__ import annotations
+
 import re
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .errors import InputError
 from .rotations import (  # noqa: F401 (re-exported: the pose convention's angles)
@@ -35,7 +39,7 @@ TWIST_NAMES = ("v_x", "v_y", "v_z", "w_x", "w_y", "w_z")
 _TOKEN = re.compile(r"([TR])([xyz])")
 
 
-def length_weights(scale):
+def length_weights(scale: Any) -> NDArray[Any]:
     """``[s, s, s, 1, 1, 1]``: multiplies a pose (or a twist) to express its lengths ``s``-fold.
 
     >>> length_weights(1000.0).tolist()
@@ -44,7 +48,7 @@ def length_weights(scale):
     return np.array([scale, scale, scale, 1.0, 1.0, 1.0])
 
 
-def scale_poses(poses, scale):
+def scale_poses(poses: ArrayLike, scale: Any) -> NDArray[Any]:
     """Poses ``(..., 6)`` with their length coordinates multiplied by ``scale`` (m -> mm: 1000)."""
     return np.asarray(poses, dtype=float) * length_weights(scale)
 
@@ -62,7 +66,7 @@ class MotionType:
     independent: tuple
 
     @classmethod
-    def parse(cls, text):
+    def parse(cls, text: str) -> MotionType:
         """``"TyTzRxRy"`` -> MotionType; an :class:`InputError` names a malformed text."""
         text = str(text).strip()
         tokens = _TOKEN.findall(text)
@@ -76,15 +80,15 @@ class MotionType:
         return cls(text, tuple(sorted(indices)))
 
     @property
-    def dof(self):
+    def dof(self) -> int:
         return len(self.independent)
 
     @property
-    def dependent(self):
+    def dependent(self) -> tuple[Any, ...]:
         return tuple(i for i in range(6) if i not in self.independent)
 
     @property
-    def dependent_coords(self):
+    def dependent_coords(self) -> tuple[str, ...]:
         """Pose coordinates (of x, y, z, rx, ry, rz) that the loops fix."""
         return tuple(POSE_COORDS[i] for i in self.dependent)
 
@@ -103,10 +107,10 @@ class JointMotion(MotionType):
     count: int = 6
 
     @property
-    def dof(self):
+    def dof(self) -> Any:
         return self.count
 
     @classmethod
-    def of(cls, count):
+    def of(cls, count: int) -> Any:
         """The joint-space motion of ``count`` actuators."""
         return cls("joints", tuple(range(6)), int(count))

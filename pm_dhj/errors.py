@@ -5,6 +5,12 @@ catches one class and prints a one-line message that names the offending thing. 
 (``limb``, ``loop``, ``row``, ...) carry the culprit, so no caller parses a message.
 """
 
+from __future__ import annotations
+
+from typing import Any, Optional
+
+from numpy.typing import NDArray
+
 MAX_MESSAGE = 2000
 """Longest error message shown: a user's value quoted in full could be megabytes."""
 
@@ -66,7 +72,9 @@ class Problem(str):
 class UnreachablePoseError(PmDhjError):
     """The pose cannot be reached; ``limb`` names the limb (1-based) that cannot close."""
 
-    def __init__(self, message, limb=None, pose=None):
+    def __init__(
+        self, message: str, limb: Optional[int] = None, pose: Optional[NDArray[Any]] = None
+    ) -> None:
         super().__init__(message)
         self.limb = limb
         self.pose = pose
@@ -79,7 +87,9 @@ class SelectionError(PmDhjError, ValueError):
     jointly dependent; then ``rows`` lists them).
     """
 
-    def __init__(self, message, row=None, rows=None):
+    def __init__(
+        self, message: str, row: Optional[int] = None, rows: Optional[tuple[int, ...]] = None
+    ) -> None:
         super().__init__(message)
         self.row = row
         self.rows = rows
@@ -92,13 +102,19 @@ class ModelError(PmDhjError):
 class ClosureError(PmDhjError):
     """Loop closure did not converge: the final residual (model units), the loop and its limb."""
 
-    def __init__(self, message, residual=None, loop=None, limb=None):
+    def __init__(
+        self,
+        message: str,
+        residual: Optional[NDArray[Any]] = None,
+        loop: Optional[str] = None,
+        limb: Optional[int] = None,
+    ) -> None:
         super().__init__(message)
         self.residual = residual
         self.loop = loop
         self.limb = limb
 
-    def problem(self):
+    def problem(self) -> Problem:
         """This failure as the :class:`Problem` of one pose of a batch."""
         return Problem(str(self), limb=self.limb, loop=self.loop)
 

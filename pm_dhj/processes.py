@@ -6,6 +6,8 @@ orphan is ever left behind. A signal that arrives while results are written is h
 files are complete, then acted on.
 """
 
+from __future__ import annotations
+
 import contextlib
 import logging
 import multiprocessing
@@ -16,12 +18,17 @@ import sys
 import tempfile
 import threading
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Iterator, Optional
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.annotations import PathLike
+
 
 POLL_S = 0.25
 """How often a child checks that its parent is alive."""
 
 
-def watch_parent(parent_pid, on_gone=None, interval=POLL_S):
+def watch_parent(parent_pid: int, on_gone: Any = None, interval: float = POLL_S) -> Any:
     """Start a daemon thread that calls ``on_gone()`` (default: ``os._exit(1)``) once the
     process ``parent_pid`` is no longer this process's parent."""
 
@@ -35,7 +42,7 @@ def watch_parent(parent_pid, on_gone=None, interval=POLL_S):
     return thread
 
 
-def worker_init(parent_pid, log_folder=None):
+def worker_init(parent_pid: int, log_folder: Optional[PathLike] = None) -> None:
     """Initializer of a worker process: die with the parent; leave Ctrl-C to the parent, which
     keeps the finished rows and terminates the workers. Its stderr (Python's and the C
     libraries' file descriptor 2) goes to ``log_folder/worker-<pid>.log``, which the parent
@@ -54,7 +61,7 @@ MAX_WORKER_OUTPUT = 4000
 """Characters of the workers' stderr shown with a failed run (the end of it)."""
 
 
-def worker_output(log_folder):
+def worker_output(log_folder: str) -> str:
     """The workers' stderr so far, one block per worker that wrote anything ("" if none)."""
     blocks = []
     for path in sorted(Path(log_folder).glob("worker-*.log")):
@@ -76,7 +83,7 @@ def _raise_terminated(signum, frame):
 
 
 @contextlib.contextmanager
-def sigterm_as_interrupt():
+def sigterm_as_interrupt() -> Iterator[Any]:
     """Within the block SIGTERM raises :class:`Terminated` (a KeyboardInterrupt): long work
     stops as on Ctrl-C. Outside the main thread it does nothing."""
     if threading.current_thread() is not threading.main_thread():
@@ -90,7 +97,7 @@ def sigterm_as_interrupt():
 
 
 @contextlib.contextmanager
-def deferred_signals():
+def deferred_signals() -> Iterator[Any]:
     """Hold SIGINT and SIGTERM until the block is done (a file set is written whole), then
     raise KeyboardInterrupt (or :class:`Terminated`) for the first one received."""
     if threading.current_thread() is not threading.main_thread():
@@ -110,7 +117,7 @@ def deferred_signals():
         raise Terminated() if received[0] == signal.SIGTERM else KeyboardInterrupt()
 
 
-def pid_alive(pid):
+def pid_alive(pid: int) -> Any:
     """True if a process ``pid`` exists (it may be another user's)."""
     try:
         os.kill(pid, 0)
@@ -122,7 +129,7 @@ def pid_alive(pid):
 
 
 @contextlib.contextmanager
-def worker_pool(jobs):
+def worker_pool(jobs: int) -> Iterator[Any]:
     """A ``multiprocessing.Pool`` of ``jobs`` workers (:func:`worker_init`: they ignore Ctrl-C
     and die with this process), terminated if the block ends by an exception, else closed.
 

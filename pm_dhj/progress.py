@@ -1,7 +1,16 @@
 """Progress bars of long work (tqdm), imported only when a bar is made."""
 
+from __future__ import annotations
 
-def progress_bar(iterable=None, **options):
+from typing import TYPE_CHECKING, Any, Optional
+
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:  # annotations only
+    from tqdm.std import tqdm
+
+
+def progress_bar(iterable: Optional[NDArray[Any]] = None, **options: Any) -> tqdm:
     """A :class:`tqdm.tqdm` bar over ``iterable`` (or one updated by hand: ``total=``); the
     keywords are tqdm's (``desc``, ``total``, ``disable``, ``leave``, ...)."""
     from tqdm import tqdm  # 20 ms (with its CLI, logging): only where work is long

@@ -7,10 +7,15 @@ about the same reference point; both in world axes. Their reciprocal product is
 screws ``(..., 6)``.
 """
 
+from __future__ import annotations
+
+from typing import Any
+
 import numpy as np
+from numpy.typing import NDArray
 
 
-def skew(a):
+def skew(a: NDArray[Any]) -> NDArray[Any]:
     """Cross-product matrix ``[a]x`` with ``[a]x @ b == a x b``.
 
     Parameters
@@ -32,7 +37,7 @@ def skew(a):
     return out
 
 
-def point_velocity_rows(a):
+def point_velocity_rows(a: NDArray[Any]) -> NDArray[Any]:
     """Rows ``[I, -[a]x]`` mapping the twist at the reference point to the velocity of the
     point at offset ``a`` (seed eq. pts_vel: ``v_i = v + w x a_i``).
 
@@ -53,7 +58,7 @@ def point_velocity_rows(a):
     return np.concatenate([eye, -skew(a)], axis=-1)
 
 
-def point_velocity_matrix(points):
+def point_velocity_matrix(points: NDArray[Any]) -> NDArray[Any]:
     """The point-velocity matrix ``V_p`` (seed eq. vp), stacking ``[I, -[a_i]x]`` for each point.
 
     Parameters
@@ -70,7 +75,7 @@ def point_velocity_matrix(points):
     return rows.reshape(rows.shape[:-3] + (-1, 6))
 
 
-def line_wrench(force, point):
+def line_wrench(force: NDArray[Any], point: NDArray[Any]) -> NDArray[Any]:
     """The wrench ``[f; p x f]`` of a force ``f`` acting along a line through ``point``, about
     the reference point (a leg's or a rod's force, a constraint force).
 
@@ -91,7 +96,7 @@ def line_wrench(force, point):
     return np.concatenate([force, np.cross(point, force)], axis=-1)
 
 
-def point_velocity(v, w, point):
+def point_velocity(v: NDArray[Any], w: NDArray[Any], point: NDArray[Any]) -> NDArray[Any]:
     """The velocity ``v + w x p`` of the point at offset ``point`` from a twist's reference
     point (the twist ``[v; w]`` moved to that point; seed eq. pts_vel).
 
@@ -111,7 +116,7 @@ def point_velocity(v, w, point):
     return np.asarray(v, float) + np.cross(w, point)
 
 
-def moment_about(force, moment, point):
+def moment_about(force: NDArray[Any], moment: NDArray[Any], point: NDArray[Any]) -> NDArray[Any]:
     """The moment ``m - p x f`` of the wrench ``[f; m]`` about the point at offset ``point``
     (zero exactly when the wrench is a pure force through that point).
 

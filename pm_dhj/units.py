@@ -4,10 +4,14 @@ Inside the library everything is SI (metres, radians). A *length unit* (``"m"`` 
 only chooses the scale in which a model, its poses and its results are expressed.
 """
 
+from __future__ import annotations
+
 import math
 import re
+from typing import Any, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .conventions import ANGLE_COORDS, LENGTH_COORDS, POSE_COORDS, length_weights
 from .errors import InputError
@@ -22,7 +26,7 @@ _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*([a-z]*)\s*$")
 
 
-def length_scale(unit):
+def length_scale(unit: str) -> float:
     """Scale factor from metres to ``unit`` (``"m"`` -> 1, ``"mm"`` -> 1000).
 
     >>> length_scale("mm")
@@ -36,7 +40,7 @@ def length_scale(unit):
         ) from None
 
 
-def parse_quantity(text, kind, what="value"):
+def parse_quantity(text: str, kind: str, what: str = "value") -> float:
     """Parse ``"150mm"``, ``"20deg"`` or a bare SI number into SI (m or rad).
 
     ``kind`` is ``"length"`` or ``"angle"``; ``what`` names the option in error messages.
@@ -73,7 +77,7 @@ def _bare_turns(text):
     return match is not None and not match.group(2) and abs(float(match.group(1))) > 2 * math.pi
 
 
-def coord_kind(name):
+def coord_kind(name: Any) -> str:
     """``"length"`` for x, y, z and ``"angle"`` for rx, ry, rz."""
     if name in LENGTH_COORDS:
         return "length"
@@ -82,7 +86,7 @@ def coord_kind(name):
     raise InputError(f"unknown pose coordinate {name!r}; use {', '.join(POSE_COORDS)}")
 
 
-def parse_pose(text):
+def parse_pose(text: str) -> dict[str, float]:
     """Parse ``"y=0,z=150mm,rx=20deg,ry=-30deg"`` into a dict of SI values.
 
     >>> parse_pose("z=150mm,rx=0")
@@ -102,7 +106,7 @@ def parse_pose(text):
     return pose
 
 
-def parse_range(text, kind, what="range"):
+def parse_range(text: str, kind: str, what: str = "range") -> NDArray[Any]:
     """Parse ``"-50deg:50deg:101"`` (start:stop:count, inclusive) or a single value into SI.
 
     >>> parse_range("0:1:3", "length").tolist()
@@ -131,7 +135,7 @@ def parse_range(text, kind, what="range"):
     return np.linspace(start, stop, count)
 
 
-def pose_vector(pose, unit="m"):
+def pose_vector(pose: dict[str, float], unit: str = "m") -> NDArray[Any]:
     """A pose dict in SI (from :func:`parse_pose`) -> array (6,) in ``unit``; missing
     coordinates are 0.
 
@@ -141,7 +145,7 @@ def pose_vector(pose, unit="m"):
     return np.array([pose.get(c, 0.0) for c in POSE_COORDS]) * length_weights(length_scale(unit))
 
 
-def parse_units(units):
+def parse_units(units: Sequence[str]) -> tuple[str, ...]:
     """Length units of a study: ``"m,mm"``, ``"mm"`` or a sequence such as ``("m", "mm")`` ->
     a tuple of distinct known units.
 

@@ -5,7 +5,12 @@ finite, real and of sane magnitude, or a typed :class:`~pm_dhj.errors.InputError
 the input. Behind the boundary the numerics trust their inputs.
 """
 
+from __future__ import annotations
+
+from typing import Any, Union
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .conventions import LENGTH_COORDS, POSE_COORDS
 from .errors import InputError
@@ -32,7 +37,7 @@ def _complex_or_text(values):
         return False
 
 
-def real_array(values, what):
+def real_array(values: Any, what: str) -> NDArray[Any]:
     """``values`` as a float array of real finite numbers, or an InputError naming ``what``.
 
     >>> real_array([1, 2.5], "x").tolist()
@@ -49,7 +54,7 @@ def real_array(values, what):
     return array
 
 
-def positive_length(value, what, limit=MAX_SI):
+def positive_length(value: Any, what: str, limit: float = MAX_SI) -> float:
     """A real, finite, positive length up to ``limit``, as a float.
 
     >>> positive_length(0.2, "ra")
@@ -63,7 +68,7 @@ def positive_length(value, what, limit=MAX_SI):
     return float(length)
 
 
-def check_poses(poses):
+def check_poses(poses: Union[ArrayLike, str]) -> NDArray[Any]:
     """``poses`` as a float array (N >= 1, 6) of finite ``x, y, z, rx, ry, rz``.
 
     >>> check_poses([0, 0, 0.15, 0, 0, 0]).shape
@@ -89,7 +94,7 @@ def check_poses(poses):
     return poses
 
 
-def check_pose_magnitudes(poses, size, unit):
+def check_pose_magnitudes(poses: NDArray[Any], size: float, unit: str) -> NDArray[Any]:
     """Poses (N, 6) whose positions lie within :data:`MAX_MODEL_SIZES` model sizes ``size``
     (in ``unit``) and whose angles within :data:`MAX_ANGLE` rad; else an InputError naming the
     pose and the coordinate. Returns ``poses``."""
@@ -107,7 +112,7 @@ def check_pose_magnitudes(poses, size, unit):
     return poses
 
 
-def check_count(count, limit, what):
+def check_count(count: int, limit: int, what: str) -> int:
     """A number of poses or designs up to ``limit``, else an InputError with both numbers."""
     if count > limit:
         raise InputError(

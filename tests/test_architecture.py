@@ -63,14 +63,28 @@ def resolve(importer, node, known):
     return found or [target]
 
 
+def _type_checking_imports(tree):
+    """Imports under ``if TYPE_CHECKING:``: names for annotations only, never executed, so no
+    dependency between packages (as import-linter's ``exclude_type_checking_imports``)."""
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and ast.unparse(node.test) in (
+            "TYPE_CHECKING",
+            "typing.TYPE_CHECKING",
+        ):
+            found |= {n for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))}
+    return found
+
+
 def import_graph():
     known = modules()
     graph, inner = {}, []
     for name, path in known.items():
         tree = ast.parse(path.read_text(), str(path))
         edges = set()
+        typing_only = _type_checking_imports(tree)
         for node in ast.walk(tree):
-            if isinstance(node, (ast.Import, ast.ImportFrom)):
+            if isinstance(node, (ast.Import, ast.ImportFrom)) and node not in typing_only:
                 edges.update(t for t in resolve(name, node, known) if t in known and t != name)
         for func in (
             n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
@@ -258,3 +272,27 @@ def test_every_module_opens_with_a_one_line_docstring(name):
     assert doc, f"{name} has no docstring"
     first = doc.splitlines()[0]
     assert first.strip() and len(first) <= 100 and first.rstrip()[-1] in ".:)", first
+
+
+def _public_functions(tree):
+    """Module-level functions and methods of classes whose name is public (and ``__init__``)."""
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            yield node
+        elif isinstance(node, ast.ClassDef):
+            for item in node.body:
+                if isinstance(item, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    yield item
+
+
+def test_every_public_function_is_annotated_and_the_package_says_so():
+    assert (PACKAGE / "py.typed").exists()
+    missing = []
+    for name, path in modules().items():
+        for fn in _public_functions(ast.parse(path.read_text())):
+            if fn.name.startswith("_") and fn.name != "__init__":
+                continue
+            params = [a for a in fn.args.args + fn.args.kwonlyargs if a.arg not in ("self", "cls")]
+            if fn.returns is None or any(a.annotation is None for a in params):
+                missing.append(f"{name}.{fn.name}")
+    assert missing == []

@@ -5,9 +5,12 @@ traceback. Each subcommand is one module with ``add_parser(subparsers)``, dispat
 argparse's ``set_defaults(func=...)``.
 """
 
+from __future__ import annotations
+
 import importlib
 import sys
 import warnings
+from typing import Any
 
 from .. import __version__
 from ..errors import PmDhjError, PmDhjWarning
@@ -30,7 +33,7 @@ COMMANDS = {
 when it runs (``pm-dhj --version`` and ``pm-dhj --help`` import no library code)."""
 
 
-def build_parser(only=None, light=False):
+def build_parser(only: Any = None, light: Any = False) -> Any:
     """The ``pm-dhj`` parser: every subcommand's options (default), only those of ``only``
     (the others listed with their help), or none (``light``: names and help only)."""
     parser = Parser(
@@ -73,7 +76,7 @@ def _worker_output(exc):
     return f"pm-dhj: worker output:\n{text}\n" if text else ""
 
 
-def main(argv=None):
+def main(argv: Any = None) -> Any:
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = _parser_for(argv)
     args = parser.parse_args(argv)

@@ -1,5 +1,10 @@
 """CLI, serial-arm options: ``--q``, ``--frame`` and ``--point`` for ``--model erd:NAME``."""
 
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
 import numpy as np
 
 from ..errors import InputError
@@ -7,7 +12,9 @@ from ..model.robots import load_robot
 from ..units import length_scale, parse_quantity
 
 
-def add_arm_options(parser, q_required_text="the SRDF reference configuration"):
+def add_arm_options(
+    parser: argparse.ArgumentParser, q_required_text: Any = "the SRDF reference configuration"
+) -> None:
     """The options of a serial arm (``--model erd:NAME``)."""
     parser.add_argument(
         "--q",
@@ -31,7 +38,7 @@ def add_arm_options(parser, q_required_text="the SRDF reference configuration"):
     )
 
 
-def parse_points(items):
+def parse_points(items: Any) -> Any:
     """``["p1=0.1,0,0", ...]`` -> dict name -> (x, y, z) SI; an InputError names a bad one."""
     points = {}
     for item in items or ():
@@ -46,14 +53,14 @@ def parse_points(items):
     return points or None
 
 
-def arm_of(args, unit="m"):
+def arm_of(args: argparse.Namespace, unit: str = "m") -> Any:
     """The :class:`~pm_dhj.kinematics.serial.SerialArm` of ``--model/--frame/--point``."""
     if getattr(args, "engine", "generic") != "generic":
         raise InputError(f"--model {args.model}: a serial arm has no closed form; drop --engine")
     return load_robot(args.model, args.frame, parse_points(args.point), unit)
 
 
-def parse_q(text, arm):
+def parse_q(text: str, arm: Any) -> Any:
     """``--q`` -> joint values (n,) in the arm's unit (rad for revolute joints); None: the
     arm's reference configuration."""
     if text is None:
@@ -73,7 +80,7 @@ def parse_q(text, arm):
     return np.where(arm.prismatic, np.array(values) * length_scale(arm.length_unit), values)
 
 
-def reject_pm_options(args, *names):
+def reject_pm_options(args: argparse.Namespace, *names: Any) -> None:
     """A PM-only option given with a serial arm is an InputError, not silently ignored."""
     for name in names:
         if getattr(args, name, None) not in (None, [], False):
@@ -83,7 +90,7 @@ def reject_pm_options(args, *names):
             )
 
 
-def reject_arm_options(args, allow_q=False):
+def reject_arm_options(args: argparse.Namespace, allow_q: Any = False) -> None:
     """``--q/--frame/--point`` given with a PM model is an InputError (``allow_q``: a
     command where ``--q`` gives a PM's actuated joint values)."""
     for name in ("frame", "point") if allow_q else ("q", "frame", "point"):

@@ -1,5 +1,10 @@
 """CLI, ``pm-dhj compare``: every Jacobian formulation at a pose or over a grid, in m and mm."""
 
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
 import numpy as np
 
 from ..conventions import POSE_COORDS
@@ -21,7 +26,7 @@ from .options import (
 )
 
 
-def add_parser(sub):
+def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         "compare", help="conventional vs dimensionally homogeneous formulations, m vs mm"
     )
@@ -39,7 +44,7 @@ def add_parser(sub):
     p.set_defaults(func=run)
 
 
-def poses_from_args(args, home_si):
+def poses_from_args(args: argparse.Namespace, home_si: Any) -> Any:
     """SI poses (N, 6): ``--pose`` (missing z from the home) or the ``--rx/--ry/--y/--z`` grid."""
     if args.pose:
         given = parse_pose(args.pose)
@@ -56,7 +61,7 @@ def _arm_table(args):
     return arm_formulations_table(arm, q, args.selection), q
 
 
-def run(args):
+def run(args: argparse.Namespace) -> None:
     if is_serial_robot(args.model):
         (table, selection, status), poses = _arm_table(args)
         args.pose = args.q or "reference"  # one configuration: reported like one pose

@@ -1,5 +1,10 @@
 """CLI, ``pm-dhj info``: links, joints, loops, actuation, motion and mobility of a URDF."""
 
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
 from ..io.jsonable import print_json
 from ..model.describe import describe
 from ..model.registry import load
@@ -7,7 +12,7 @@ from ..model.robots import is_serial_robot, load_robot
 from .options import add_json_option, add_unit_option, add_xacro_option, task_of, xacro_args_of
 
 
-def add_parser(sub):
+def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         "info", help="links, joints, loops, actuation, motion and mobility of a URDF"
     )
@@ -20,7 +25,7 @@ def add_parser(sub):
     p.set_defaults(func=run)
 
 
-def run(args):
+def run(args: argparse.Namespace) -> Any:
     if is_serial_robot(args.path):
         return _run_arm(args)
     info = describe(load(args.path, args.unit, xacro_args_of(args), task_of(args)))

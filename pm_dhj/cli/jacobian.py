@@ -1,5 +1,10 @@
 """CLI, ``pm-dhj jacobian``: G, J_a, S, J_dh and the indices at one pose."""
 
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..conventions import LENGTH_COORDS, POSE_COORDS, TWIST_NAMES
@@ -29,8 +34,11 @@ from .options import (
     xacro_args_of,
 )
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.kinematics.engine import Engine
 
-def add_parser(sub):
+
+def add_parser(sub: Any) -> None:
     p = sub.add_parser("jacobian", help="G, J_a, S, J_dh and indices at one pose")
     add_engine_options(p)
     add_unit_option(p)
@@ -47,7 +55,7 @@ def add_parser(sub):
     p.set_defaults(func=run)
 
 
-def add_pose_option(parser):
+def add_pose_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--pose",
         default=None,
@@ -56,7 +64,7 @@ def add_pose_option(parser):
     )
 
 
-def engine_and_pose(args):
+def engine_and_pose(args: argparse.Namespace) -> Any:
     """The engine of ``--engine/--model/--unit`` and ``--pose`` as a dict in that unit (None
     where ``--q`` gives the actuated joint values instead)."""
     reject_arm_options(args, allow_q=True)
@@ -82,7 +90,7 @@ def engine_and_pose(args):
     return engine, {c: vector[POSE_COORDS.index(c)] for c in given}
 
 
-def parse_actuated(text, engine):
+def parse_actuated(text: str, engine: Engine) -> Any:
     """``--q`` of a PM -> actuated joint values (f,) in the engine's unit (rad for revolute
     actuators, the length unit for prismatic ones; units allowed, e.g. ``10deg,150mm``)."""
     parts = [p for p in str(text).split(",") if p.strip()]
@@ -105,7 +113,7 @@ def parse_actuated(text, engine):
     )
 
 
-def run(args):
+def run(args: argparse.Namespace) -> Any:
     if is_serial_robot(args.model):
         return run_arm(args)
     engine, pose = engine_and_pose(args)
@@ -132,7 +140,7 @@ def run(args):
         print(format_joint_report(record) if joint_space else format_report(record))
 
 
-def format_joint_report(r):
+def format_joint_report(r: Any) -> Any:
     """Human-readable text of a joint-space model's record (``motion: joints``)."""
     u = r["unit"]
     return "\n".join(
@@ -158,7 +166,7 @@ def format_joint_report(r):
     )
 
 
-def run_arm(args):
+def run_arm(args: argparse.Namespace) -> None:
     """``jacobian --model erd:NAME --q ...``: the same record as a PM's, with ``cond(J)``."""
     reject_pm_options(args, "pose", "xacro_arg", "ra", "rb", "l", "h", "allow_singular")
     arm = arm_of(args, args.unit)
@@ -169,7 +177,7 @@ def run_arm(args):
         print(format_arm_report(record))
 
 
-def format_arm_report(r):
+def format_arm_report(r: Any) -> Any:
     """Human-readable text of a :func:`~pm_dhj.dhj.arm.query_arm` record."""
     u, by_unit = r["unit"], r["cond_J_by_unit"]
     return "\n".join(
@@ -218,7 +226,7 @@ def _inverse_form_lines(r):
     return lines
 
 
-def format_report(r):
+def format_report(r: Any) -> Any:
     """Human-readable text of a :meth:`PoseJacobians.as_record` dict."""
     u = r["unit"]
     tiny = 1e-12 * max(

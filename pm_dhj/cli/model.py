@@ -1,11 +1,16 @@
 """CLI, ``pm-dhj model``: write a bundled mechanism's closed-loop URDF (or MJCF)."""
 
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
 from ..io.atomic import atomic_write_text, check_output_file
 from ..model.registry import FORMATS, MECHANISMS, generate, geometry_values
 from .options import add_geometry_options, geometry_of
 
 
-def add_parser(sub):
+def add_parser(sub: Any) -> None:
     p = sub.add_parser("model", help="generate a bundled mechanism's closed-loop URDF")
     p.add_argument("mechanism", choices=tuple(MECHANISMS), help="bundled mechanism")
     add_geometry_options(p)
@@ -19,7 +24,7 @@ def add_parser(sub):
     p.set_defaults(func=run)
 
 
-def run(args):
+def run(args: argparse.Namespace) -> None:
     check_output_file(args.output, "output", new_folders=True)
     values = geometry_values(args.mechanism, **geometry_of(args))
     text = generate(args.mechanism, args.format, **values)

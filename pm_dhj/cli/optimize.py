@@ -1,7 +1,10 @@
 """CLI, ``pm-dhj optimize``: architecture parameters by a grid study or differential evolution."""
 
+from __future__ import annotations
+
 import argparse
 import os
+from typing import Any
 
 from ..errors import InputError
 from ..io.atomic import check_output_folder
@@ -45,7 +48,7 @@ MODES = {
 SEARCH_MODES = ("de", "minimize", "nsga2")
 
 
-def add_parser(sub):
+def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         "optimize",
         help="rank designs (grids of ra, rb, l, h) by the GCI of J_dh, in m and mm",
@@ -192,7 +195,7 @@ def _mode(args):
     return mode or method or "grid"
 
 
-def run(args):
+def run(args: argparse.Namespace) -> Any:
     args.method = _mode(args)
     check_output_folder(args.out)
     if not 1 <= args.jobs <= 4 * (os.cpu_count() or 1):
@@ -202,7 +205,7 @@ def run(args):
     return run_grid(args)
 
 
-def run_grid(args):
+def run_grid(args: argparse.Namespace) -> None:
     """``optimize grid``: every design of the --ra/--rb/--l/--h grid, ranked."""
     if args.model not in MECHANISMS:
         raise InputError(
@@ -250,7 +253,7 @@ def run_grid(args):
     )
 
 
-def parse_params(items):
+def parse_params(items: Any) -> Any:
     """``--param NAME=LOW:HIGH`` options -> {name: (low, high)} in SI."""
     bounds = {}
     for item in items:
@@ -290,7 +293,7 @@ def _search_problem(args, objectives):
     return problem
 
 
-def run_search(args):
+def run_search(args: argparse.Namespace) -> Any:
     """``optimize de|minimize|nsga2``: a search over the --param bounds, every design logged."""
     objectives = check_objectives(args.objectives) if args.method == "nsga2" else None
     problem = _search_problem(args, objectives)

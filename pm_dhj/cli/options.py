@@ -1,5 +1,10 @@
 """CLI, shared options: the parser class and every option more than one subcommand takes."""
 
+from __future__ import annotations
+
+import argparse
+from typing import Any, Optional
+
 import numpy as np
 
 from ..errors import InputError
@@ -14,7 +19,7 @@ MODEL_HELP = (
 )
 
 
-def add_engine_options(parser, geometry=True):
+def add_engine_options(parser: argparse.ArgumentParser, geometry: Any = True) -> None:
     """``--engine``, ``--model`` and (closed forms only) ``--ra/--rb/--l/--h``."""
     parser.add_argument(
         "--engine",
@@ -29,7 +34,7 @@ def add_engine_options(parser, geometry=True):
         add_geometry_options(parser, "analytic engine: ")
 
 
-def add_xacro_option(parser):
+def add_xacro_option(parser: argparse.ArgumentParser) -> None:
     """``--xacro-arg`` and ``--task``: what completes a model file."""
     parser.add_argument(
         "--task",
@@ -48,12 +53,12 @@ def add_xacro_option(parser):
     )
 
 
-def task_of(args):
+def task_of(args: argparse.Namespace) -> Any:
     """``--task FILE`` (None where not given or not an option of the command)."""
     return getattr(args, "task", None)
 
 
-def xacro_args_of(args):
+def xacro_args_of(args: argparse.Namespace) -> Any:
     """``--xacro-arg NAME:=VALUE`` options as a dict (an InputError names a malformed one)."""
     out = {}
     for item in getattr(args, "xacro_arg", None) or []:
@@ -64,7 +69,7 @@ def xacro_args_of(args):
     return out
 
 
-def add_geometry_options(parser, prefix=""):
+def add_geometry_options(parser: argparse.ArgumentParser, prefix: str = "") -> None:
     """The architecture lengths of the bundled mechanisms (values with units, SI if bare)."""
     for name, what in (
         ("ra", "platform radius (e.g. 200mm)"),
@@ -75,7 +80,7 @@ def add_geometry_options(parser, prefix=""):
         parser.add_argument(f"--{name}", default=None, help=prefix + what)
 
 
-def add_unit_option(parser):
+def add_unit_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--unit",
         choices=tuple(LENGTH_SCALE),
@@ -84,7 +89,7 @@ def add_unit_option(parser):
     )
 
 
-def add_units_option(parser):
+def add_units_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--units",
         default="m,mm",
@@ -92,7 +97,7 @@ def add_units_option(parser):
     )
 
 
-def add_selection_option(parser, extra=""):
+def add_selection_option(parser: argparse.ArgumentParser, extra: Any = "") -> None:
     parser.add_argument(
         "--selection",
         default=None,
@@ -101,7 +106,7 @@ def add_selection_option(parser, extra=""):
     )
 
 
-def add_limits_option(parser, default="on"):
+def add_limits_option(parser: argparse.ArgumentParser, default: Any = "on") -> None:
     parser.add_argument(
         "--limits",
         choices=("on", "off"),
@@ -111,20 +116,22 @@ def add_limits_option(parser, default="on"):
     )
 
 
-def limits_of(args):
+def limits_of(args: argparse.Namespace) -> Any:
     """``--limits`` as a bool (True where it is not an option of the command)."""
     return getattr(args, "limits", "on") == "on"
 
 
-def add_json_option(parser):
+def add_json_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
 
 
-def add_progress_option(parser):
+def add_progress_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
-def add_grid_options(parser, rx, ry, y, z):
+def add_grid_options(
+    parser: argparse.ArgumentParser, rx: str, ry: str, y: Optional[str], z: Optional[str]
+) -> None:
     """``--rx/--ry/--y/--z`` with these defaults (``None``: the model's home value)."""
     home = "default: the model's home value"
     parser.add_argument(
@@ -141,7 +148,7 @@ def add_grid_options(parser, rx, ry, y, z):
     )
 
 
-def grid_from_args(args, home=None):
+def grid_from_args(args: argparse.Namespace, home: Any = None) -> Any:
     """The SI :class:`Grid` of ``--y/--z/--rx/--ry``; missing ``--y``/``--z`` from ``home`` (6,)."""
 
     def axis(name, kind, index):
@@ -156,6 +163,6 @@ def grid_from_args(args, home=None):
     )
 
 
-def geometry_of(args):
+def geometry_of(args: argparse.Namespace) -> Any:
     """``--ra/--rb/--l/--h`` as keywords (``None`` where not given)."""
     return {k: getattr(args, k, None) for k in ("ra", "rb", "l", "h")}

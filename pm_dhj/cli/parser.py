@@ -1,7 +1,10 @@
 """CLI, the parser class: light (no library import), so ``--version`` and ``--help`` are fast."""
 
+from __future__ import annotations
+
 import argparse
 import re
+from typing import Any
 
 
 class Parser(argparse.ArgumentParser):
@@ -13,6 +16,6 @@ class Parser(argparse.ArgumentParser):
     parser makes it a value (registered options such as ``-o`` still match first).
     """
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = re.compile(r"^-[^-]")

@@ -1,11 +1,16 @@
 """CLI, ``pm-dhj robots``: the serial arms of the installed example-robot-data, by ``erd:`` name."""
 
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
 from ..io.jsonable import print_json
 from ..model.robots import robot_rows
 from .options import add_json_option
 
 
-def add_parser(sub):
+def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         "robots", help="list the robots of example-robot-data usable as --model erd:NAME"
     )
@@ -13,7 +18,7 @@ def add_parser(sub):
     p.set_defaults(func=run)
 
 
-def run(args):
+def run(args: argparse.Namespace) -> None:
     rows = robot_rows()
     if args.json:
         print_json(

@@ -1,5 +1,10 @@
 """CLI, ``pm-dhj selections``: valid selection rows and square selections at a pose."""
 
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
 from ..conventions import POSE_COORDS
 from ..dhj.enumerate import arm_selections_at, selections_at
 from ..errors import InputError
@@ -10,7 +15,7 @@ from .jacobian import add_pose_option, engine_and_pose, parse_actuated
 from .options import add_engine_options, add_json_option, add_unit_option
 
 
-def add_parser(sub):
+def add_parser(sub: Any) -> None:
     p = sub.add_parser("selections", help="valid selection rows and square selections at a pose")
     add_engine_options(p)
     add_unit_option(p)
@@ -21,7 +26,7 @@ def add_parser(sub):
     p.set_defaults(func=run)
 
 
-def run(args):
+def run(args: argparse.Namespace) -> None:
     if args.top is not None and args.top < 1:
         raise InputError(f"--top must be at least 1, got {args.top}")
     if is_serial_robot(args.model):

@@ -1,5 +1,10 @@
 """CLI, ``pm-dhj show``: a Meshcat view of the PM at a pose, platform coloured by cond(J_dh)."""
 
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING, Any
+
 from ..errors import InputError
 from ..io.atomic import check_output_file
 from ..model.registry import load
@@ -11,8 +16,11 @@ from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, r
 from .jacobian import parse_actuated
 from .options import MODEL_HELP, add_selection_option, add_xacro_option, task_of, xacro_args_of
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.annotations import PathLike
 
-def add_parser(sub):
+
+def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         "show", help="Meshcat view of the PM at a pose, platform coloured by cond(J_dh)"
     )
@@ -35,7 +43,7 @@ def add_parser(sub):
     p.set_defaults(func=run)
 
 
-def add_color_by_option(parser):
+def add_color_by_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--color-by",
         choices=COLOR_BY,
@@ -45,7 +53,7 @@ def add_color_by_option(parser):
     )
 
 
-def deliver(builder, legend, html_path, what):
+def deliver(builder: Any, legend: Any, html_path: Any, what: str) -> None:
     """Write ``html_path`` from a recorded scene, or serve it live until interrupted."""
     if html_path is not None:
         window = RecordingWindow()
@@ -64,7 +72,7 @@ def deliver(builder, legend, html_path, what):
         )
 
 
-def check_html(path):
+def check_html(path: PathLike) -> None:
     """``--html`` names a new file or a regular one when given (an empty name would silently
     serve instead; a FIFO or a device would be replaced)."""
     if path is not None and not str(path).strip():
@@ -73,7 +81,7 @@ def check_html(path):
         check_output_file(path, "html")
 
 
-def run(args):
+def run(args: argparse.Namespace) -> Any:
     check_html(args.html)
     scale = parse_cond_range(args.cond_range)
     if is_serial_robot(args.model):

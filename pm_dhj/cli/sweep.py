@@ -1,6 +1,10 @@
 """CLI, ``pm-dhj sweep``: the paper's workspace study as one command."""
 
+from __future__ import annotations
+
+import argparse
 import sys
+from typing import Any
 
 from ..errors import InputError
 from ..io.atomic import check_output_folder
@@ -26,7 +30,7 @@ from .options import (
 from .show import add_color_by_option, check_html, deliver
 
 
-def add_parser(sub):
+def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         "sweep", help="workspace sweep: condition-number maps, mm vs m, selections, report"
     )
@@ -69,7 +73,7 @@ def add_parser(sub):
 SWEEP_AXES = ("x", "y", "z", "rx", "ry", "rz")
 
 
-def add_sweep_grid_options(parser):
+def add_sweep_grid_options(parser: argparse.ArgumentParser) -> None:
     """``--x .. --rz``: ranges of the pose coordinates the model's grid drives. The default grid
     is the paper's (y 0, z 100mm:200mm:3, rx and ry -50deg:50deg:101) for a mechanism that
     drives z, rx and ry, else maps over its independent coordinates (README)."""
@@ -82,7 +86,7 @@ def add_sweep_grid_options(parser):
         )
 
 
-def grid_overrides(args):
+def grid_overrides(args: argparse.Namespace) -> Any:
     """The SI arrays of the grid flags given (coordinate -> values), None if none is."""
     given = {
         c: parse_range(getattr(args, c), "angle" if c.startswith("r") else "length", f"--{c}")
@@ -139,7 +143,7 @@ def _print_summary(summary, result, out):
     print(f"wrote {', '.join(summary['files'])} to {out}")
 
 
-def run_arm(args):
+def run_arm(args: argparse.Namespace) -> Any:
     """``sweep --model erd:NAME --joint ...``: cond(J_dh) and cond(J) over joint ranges."""
     reject_pm_options(args, "xacro_arg", "meshcat", "html")
     if args.selection == "all":
@@ -173,7 +177,7 @@ def run_arm(args):
     return 0
 
 
-def parse_joint_ranges(items, arm):
+def parse_joint_ranges(items: Any, arm: Any) -> Any:
     """``["shoulder_lift_joint=-2:0:41", "3=0.5:2.5:41"]`` -> name or index -> SI values."""
     axes = {}
     for item in items:
@@ -193,7 +197,7 @@ def parse_joint_ranges(items, arm):
     return axes
 
 
-def run(args):
+def run(args: argparse.Namespace) -> Any:
     _check(args)
     if is_serial_robot(args.model):
         return run_arm(args)

@@ -7,7 +7,12 @@ no ``G``): ``J_dh = S V_p J`` (seed eq. jdh with ``J_a = J``) is ``6 x n``; its 
 :func:`query_arm` reports it in m and in mm beside ``cond(J_dh)``.
 """
 
+from __future__ import annotations
+
+from typing import Any
+
 import numpy as np
+from numpy.typing import NDArray
 
 from ..units import length_scale
 from .evaluate import evaluate_arm, require_valid_selection
@@ -17,7 +22,7 @@ from .indices import condition_number
 CONVENTIONAL_UNITS = ("m", "mm")
 
 
-def conventional_conds(arm, q_si):
+def conventional_conds(arm: Any, q_si: NDArray[Any]) -> dict[str, NDArray[Any]]:
     """``cond(J)`` at ``q_si`` (N, n) (SI joint values) in every unit of
     :data:`CONVENTIONAL_UNITS`: unit -> array (N,)."""
     out = {}
@@ -28,7 +33,9 @@ def conventional_conds(arm, q_si):
     return out
 
 
-def query_arm(arm, q, selection=None, allow_singular=False):
+def query_arm(
+    arm: Any, q: NDArray[Any], selection: Any = None, allow_singular: bool = False
+) -> dict[str, Any]:
     """Everything at one configuration ``q`` (n,) as a JSON-ready dict: the same keys as a PM's
     ``pm-dhj jacobian --json`` (``cond_Jdh``, ``Jdh``, ``unit``, ``q``, ...) with ``J`` for
     ``J_a``, ``cond_J`` (in the arm's unit) and ``cond_J_by_unit`` (m and mm).

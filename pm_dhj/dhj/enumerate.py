@@ -1,9 +1,13 @@
 """DHJ stage, enumeration: every valid selection row and square selection at a pose."""
 
+from __future__ import annotations
+
 import itertools
 import math
+from typing import TYPE_CHECKING, Any, Optional, Union
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import SelectionError
 from ..spatial import point_velocity_rows
@@ -12,8 +16,14 @@ from .evaluate import query
 from .grammar import SelectionSpec, Term
 from .selection import RANK_RCOND, ZERO_TOL, column_scale, term_weights
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.conventions import MotionType
+    from pm_dhj.kinematics.engine import Engine
 
-def candidate_rows(points, motion, largest=None):
+
+def candidate_rows(
+    points: NDArray[Any], motion: MotionType, largest: Optional[int] = None
+) -> list[tuple[str, NDArray[Any]]]:
     """Every valid single-term row at one pose: single components and pair virtual points, and
     triples where those give fewer rows than the motion has freedoms (a translational PM on a
     ring of three points: only the centroid's velocity has no rotation term).
@@ -51,7 +61,7 @@ def candidate_rows(points, motion, largest=None):
     return found
 
 
-def term_row(points, text, motion):
+def term_row(points: NDArray[Any], text: str, motion: MotionType) -> NDArray[Any]:
     """The ``S V_p`` row (N, 6) of a single-term row spec at a batch of poses, NaN where the
     term's virtual point does not exist or a dependent component does not drop out."""
     points = np.asarray(points, dtype=float)
@@ -72,7 +82,9 @@ MAX_COMBINATIONS = 100_000
 """Square selections enumerated at most; beyond it only single-component rows are combined."""
 
 
-def selection_candidates(points, motion, max_combinations=MAX_COMBINATIONS):
+def selection_candidates(
+    points: NDArray[Any], motion: MotionType, max_combinations: int = MAX_COMBINATIONS
+) -> tuple[list[tuple[str, NDArray[Any]]], str]:
     """The rows :func:`square_selections` combines, and a note if pair rows had to be left out.
 
     With ``n`` candidate rows there are ``C(n, f)`` square selections: 66 million for a 6-UPS
@@ -94,7 +106,12 @@ def selection_candidates(points, motion, max_combinations=MAX_COMBINATIONS):
     )
 
 
-def square_selections(points, motion, forward_jac=None, candidates=None):
+def square_selections(
+    points: NDArray[Any],
+    motion: MotionType,
+    forward_jac: Optional[NDArray[Any]] = None,
+    candidates: Optional[list[tuple[str, NDArray[Any]]]] = None,
+) -> list[dict[str, Union[ArrayLike, str]]]:
     """Every valid square selection built from :func:`candidate_rows` at one pose.
 
     Parameters
@@ -133,7 +150,7 @@ def square_selections(points, motion, forward_jac=None, candidates=None):
     return out
 
 
-def selections_at(engine, pose):
+def selections_at(engine: Engine, pose: dict[str, float]) -> dict[str, Union[ArrayLike, str, bool]]:
     """Every valid row and square selection of ``engine`` at one pose (dict or (6,), as for
     :func:`~pm_dhj.dhj.evaluate.query`), best ``cond(J_dh)`` first.
 
@@ -144,7 +161,7 @@ def selections_at(engine, pose):
     return _selections(query(engine, pose=pose, allow_singular=True), engine.motion)
 
 
-def arm_selections_at(arm, q):
+def arm_selections_at(arm: Any, q: NDArray[Any]) -> Any:
     """:func:`selections_at` for a serial arm at joint values ``q`` (n,): the rows and square
     selections of its end-effector points (``pose`` is the frame's)."""
     at = evaluate_arm(arm, np.asarray(q, dtype=float)[None], allow_singular=True).at(0)

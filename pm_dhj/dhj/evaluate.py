@@ -4,10 +4,13 @@ Engines only provide a :class:`~pm_dhj.kinematics.engine.KinematicState`; everyt
 ``G^T`` is common and lives here. :func:`query` is the one-configuration front door.
 """
 
+from __future__ import annotations
+
 from dataclasses import asdict, dataclass, replace
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING, Any, Optional, Union
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..conventions import POSE_COORDS
 from ..errors import InputError, ModelError, Problem, SelectionError, UnreachablePoseError
@@ -29,6 +32,11 @@ from .indices import (
 )
 from .selection import ZERO_TOL, CompiledSelection, characteristic_length, compile_selection
 from .transmission import Transmission, transmission
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.conventions import MotionType
+    from pm_dhj.kinematics.engine import Engine
+
 
 if TYPE_CHECKING:  # annotations only
     from ..kinematics.engine import KinematicState
@@ -84,12 +92,12 @@ class Evaluation:
     ``singularity``), or None where the engine gives no actuation geometry."""
 
     @property
-    def singularity(self):
+    def singularity(self) -> Any:
         """Per pose ``none``, ``inverse``, ``direct`` or ``constraint`` (None: not known)."""
         return None if self.transmission is None else self.transmission.singularity
 
     @property
-    def lti(self):
+    def lti(self) -> NDArray[Any]:
         """Per pose the local transmission index (NaN where undefined)."""
         n = len(self.status)
         return np.full(n, np.nan) if self.transmission is None else self.transmission.lti
@@ -106,14 +114,14 @@ class Evaluation:
     )
 
     @property
-    def singular(self):
+    def singular(self) -> NDArray[Any]:
         return self.status == STATUS_SINGULAR
 
     @property
-    def reachable(self):
+    def reachable(self) -> NDArray[Any]:
         return self.status != STATUS_UNREACHABLE
 
-    def require_reachable(self):
+    def require_reachable(self) -> None:
         """Raise :class:`UnreachablePoseError` for the first unreachable pose (naming its limb)."""
         for i in np.flatnonzero(~self.state.reachable)[:1]:
             problem = self.state.problems[i]
@@ -121,7 +129,7 @@ class Evaluation:
                 str(problem), limb=getattr(problem, "limb", None), pose=self.state.pose[i]
             )
 
-    def at(self, i):
+    def at(self, i: int) -> PoseJacobians:
         """The results of pose ``i`` as a :class:`PoseJacobians` value object."""
         return PoseJacobians(
             pose=self.state.pose[i],
@@ -173,13 +181,13 @@ def _transmission_at(tr, i):
     }
 
 
-def jdh_form(n_actuated, dof):
+def jdh_form(n_actuated: int, dof: int) -> str:
     """``"direct"`` (``J_dh`` is f x f, q_dot_a -> u) or ``"inverse"`` (redundant actuation,
     ``n_a > f``: the index is that of ``J_dh^-1 = G_a^T T (S V_p T)^-1``, n_a x f)."""
     return FORM_INVERSE if n_actuated > dof else FORM_DIRECT
 
 
-def inverse_form(jdh):
+def inverse_form(jdh: NDArray[Any]) -> Optional[NDArray[Any]]:
     """``J_dh^-1`` (n_a x f) of a redundantly actuated pose: ``G_a^T T (S V_p T)^-1``, which
     maps the selected point velocities ``u`` to the actuator rates, equal to the
     pseudo-inverse of ``J_dh = S V_p J_a`` (f x n_a, ``J_a = T (G_a^T T)^+``) since both
@@ -229,7 +237,7 @@ class PoseJacobians:
     """``none``, ``inverse``, ``direct`` or ``constraint``; None where not known."""
     transmission_problem: str = ""
 
-    def as_record(self, engine):
+    def as_record(self, engine: Engine) -> dict[str, Any]:
         """A flat dict of this result (what ``pm-dhj jacobian --json`` prints), with the
         engine's kind, name, unit and motion, and the pose by coordinate name."""
         record = asdict(self)
@@ -245,7 +253,7 @@ class PoseJacobians:
         return record
 
 
-def require_task(engine):
+def require_task(engine: Engine) -> Any:
     """The engine, if it describes a task (platform, motion, points); else a ModelError: a model
     without a platform loads and reports its mobility, but has no ``J_dh``."""
     if getattr(engine, "joint_space", False):
@@ -261,7 +269,7 @@ def require_task(engine):
     return engine
 
 
-def selection_of(engine, selection=None):
+def selection_of(engine: Engine, selection: Any = None) -> str:
     """``selection``, else the engine's default; a SelectionError if neither exists."""
     chosen = selection if selection is not None else require_task(engine).default_selection
     if not chosen:
@@ -272,7 +280,13 @@ def selection_of(engine, selection=None):
     return chosen
 
 
-def evaluate(engine, poses, selection=None, allow_singular=False, limits=True):
+def evaluate(
+    engine: Any,
+    poses: Union[ArrayLike, str],
+    selection: Any = None,
+    allow_singular: bool = False,
+    limits: bool = True,
+) -> Evaluation:
     """Evaluate ``engine`` at ``poses`` with an extended selection spec (default: the model's).
 
     Parameters
@@ -298,7 +312,14 @@ def evaluate(engine, poses, selection=None, allow_singular=False, limits=True):
     )
 
 
-def query(engine, pose=None, actuated=None, selection=None, allow_singular=False, limits=True):
+def query(
+    engine: Engine,
+    pose: Optional[Any] = None,
+    actuated: Optional[ArrayLike] = None,
+    selection: Any = None,
+    allow_singular: bool = False,
+    limits: bool = True,
+) -> PoseJacobians:
     """``J_dh`` (and ``G``, ``J_a``, indices) at one configuration -> :class:`PoseJacobians`.
 
     Parameters
@@ -329,7 +350,9 @@ def query(engine, pose=None, actuated=None, selection=None, allow_singular=False
     return ev.at(0)
 
 
-def evaluate_arm(arm, q, selection=None, allow_singular=False):
+def evaluate_arm(
+    arm: Any, q: NDArray[Any], selection: Any = None, allow_singular: bool = False
+) -> Evaluation:
     """Evaluate a serial arm (:class:`~pm_dhj.kinematics.serial.SerialArm`) or a closed-loop
     model's joint-space view (:class:`~pm_dhj.kinematics.loop_arm.LoopArm`) at joint values
     ``q`` (N, n).
@@ -389,7 +412,7 @@ def _joint_space_query(engine, actuated, selection, allow_singular):
     return ev.at(0)
 
 
-def require_valid_selection(ev, where):
+def require_valid_selection(ev: Evaluation, where: str) -> None:
     """A SelectionError (naming the row) where pose 0 of ``ev`` has an invalid selection."""
     if ev.status[0] == STATUS_BAD_SELECTION:
         problem = ev.problems[0]
@@ -425,7 +448,9 @@ def _coordinate(value, name):
     return float(value)
 
 
-def check_dependent_coordinates(engine, pose, solved, given):
+def check_dependent_coordinates(
+    engine: Engine, pose: NDArray[Any], solved: NDArray[Any], given: tuple[str, ...]
+) -> None:
     """A dependent coordinate the user set must equal the value the loops force (relative to the
     model's size for lengths)."""
     for c in engine.motion.dependent_coords:
@@ -442,7 +467,14 @@ def check_dependent_coordinates(engine, pose, solved, given):
             )
 
 
-def evaluate_state(state, n_actuated, motion, selection, allow_singular=False, limits=True):
+def evaluate_state(
+    state: Any,
+    n_actuated: int,
+    motion: MotionType,
+    selection: Any,
+    allow_singular: bool = False,
+    limits: bool = True,
+) -> Evaluation:
     """The common part of :func:`evaluate` from an engine's :class:`KinematicState`."""
     if not limits:
         state = replace(state, limits=None)
@@ -473,12 +505,22 @@ class Conventional:
     """The unit-dependent matrix an engine starts from and its condition number: ``G^T`` of a
     PM, or ``J`` itself (``matrix`` None) of a serial arm."""
 
-    matrix: object
+    matrix: Any
     singular_values: np.ndarray
     cond: np.ndarray
 
 
-def project(state, points, ja, sing_g, motion, selection, allow_singular, conventional, tr=None):
+def project(
+    state: Any,
+    points: NDArray[Any],
+    ja: NDArray[Any],
+    sing_g: NDArray[Any],
+    motion: MotionType,
+    selection: Any,
+    allow_singular: bool,
+    conventional: Conventional,
+    tr: Optional[Transmission] = None,
+) -> Evaluation:
     """``J_dh = S V_p J_a`` (seed eq. jdh) and its indices from the forward Jacobian ``J_a``
     (N, 6, f), where ``sing_g`` marks the poses where ``J_a`` does not exist."""
     reach = state.reachable
@@ -541,7 +583,7 @@ GIMBAL_LOCK_PROBLEM = (
 )
 
 
-def wrench_arm(gt):
+def wrench_arm(gt: NDArray[Any]) -> NDArray[Any]:
     """Per pose, the largest moment arm ``|m| / |f|`` of the rows of ``G^T`` (N, r, 6) about the
     platform centre: a length of the mechanism where its points give none (one point at the
     platform origin); 0 where no row has a force."""

@@ -6,7 +6,12 @@ first ``f`` columns of ``J``. It is found by a linear solve, never an explicit i
 not depend on which basis of the constraint rows ``G_c^T`` is used.
 """
 
+from __future__ import annotations
+
+from typing import Any, Union
+
 import numpy as np
+from numpy.typing import NDArray
 
 RCOND_SINGULAR = 1e-8
 """Reciprocal condition number below which a unit-free matrix is treated as singular. The loop
@@ -15,12 +20,12 @@ correct digit of its smallest singular direction on the URDF engine: both engine
 singular."""
 
 
-def singular_values(matrices):
+def singular_values(matrices: NDArray[Any]) -> NDArray[Any]:
     """Singular values, descending, of a batch of matrices, shape ``(..., min(r, c))``."""
     return np.linalg.svd(matrices, compute_uv=False)
 
 
-def is_singular(sv, rcond=RCOND_SINGULAR):
+def is_singular(sv: NDArray[Any], rcond: float = RCOND_SINGULAR) -> Union[bool, NDArray[Any]]:
     """True where ``sv_min / sv_max < rcond`` (or the matrix is zero / not finite)."""
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = sv[..., -1] / sv[..., 0]
@@ -39,7 +44,9 @@ def _unit_rows(matrices):
     return matrices / np.where(norms > 0, norms, 1.0)
 
 
-def unit_free_inverse_jacobian(inverse_jacobian_t, length):
+def unit_free_inverse_jacobian(
+    inverse_jacobian_t: NDArray[Any], length: NDArray[Any]
+) -> NDArray[Any]:
     """``G^T`` made dimensionless for deciding singularity: its ``w`` columns divided by the
     characteristic length ``L`` (so every entry of a row has the same unit), then every row
     scaled to unit norm. Its singular values, unlike those of ``G^T``, are the same in every
@@ -54,7 +61,9 @@ def unit_free_inverse_jacobian(inverse_jacobian_t, length):
     return _unit_rows(_w_columns_over_length(inverse_jacobian_t, length))
 
 
-def unit_free_singular(inverse_jacobian_t, length, sv):
+def unit_free_singular(
+    inverse_jacobian_t: NDArray[Any], length: NDArray[Any], sv: NDArray[Any]
+) -> NDArray[Any]:
     """True where :func:`unit_free_inverse_jacobian` is singular (rcond below
     :data:`RCOND_SINGULAR`), given the singular values ``sv`` of ``G^T`` itself.
 
@@ -76,7 +85,9 @@ def unit_free_singular(inverse_jacobian_t, length, sv):
     return singular
 
 
-def forward_jacobian(inverse_jacobian_t, n_actuated, singular=None):
+def forward_jacobian(
+    inverse_jacobian_t: NDArray[Any], n_actuated: int, singular: Any = None
+) -> NDArray[Any]:
     """``J_a`` = first ``n_actuated`` columns of ``(G^T)^-1`` (seed eq. frk_std, frk_simp).
 
     Parameters
@@ -105,7 +116,7 @@ def forward_jacobian(inverse_jacobian_t, n_actuated, singular=None):
     return ja
 
 
-def permitted_twists(inverse_jacobian_t, n_actuated):
+def permitted_twists(inverse_jacobian_t: NDArray[Any], n_actuated: int) -> NDArray[Any]:
     """An orthonormal basis ``T`` (..., 6, f) of the twists with ``G_c^T t = 0`` (the rows
     after the first ``n_actuated``; full rank wherever ``G^T`` is not singular)."""
     g_c = np.asarray(inverse_jacobian_t, dtype=float)[..., n_actuated:, :]
@@ -114,7 +125,9 @@ def permitted_twists(inverse_jacobian_t, n_actuated):
     return np.swapaxes(vh[..., c:, :], -1, -2)
 
 
-def redundant_forward_jacobian(inverse_jacobian_t, n_actuated, singular):
+def redundant_forward_jacobian(
+    inverse_jacobian_t: NDArray[Any], n_actuated: int, singular: Any
+) -> NDArray[Any]:
     """``J_a = T (G_a^T T)^+`` (..., 6, n_a) where more actuators than freedoms (``n_a > f``,
     ``G^T`` has ``n_a + 6 - f`` rows): ``T`` spans the permitted twists and ``G_a^T T`` (n_a x
     f) is the inverse map on them; ``J_a q_dot_a`` is the twist of consistent actuator rates

@@ -7,8 +7,11 @@ of those points (:mod:`pm_dhj.dhj.selection` solves its weights). A term may car
 ``0.5*z@1``. Errors name the row.
 """
 
+from __future__ import annotations
+
 import re
 from dataclasses import dataclass
+from typing import Union
 
 from ..errors import SelectionError
 
@@ -32,7 +35,7 @@ class Term:
     points: tuple
     coefficient: float = 1.0
 
-    def label(self):
+    def label(self) -> str:
         pts = [str(p + 1) for p in self.points]
         where = pts[0] if len(pts) == 1 else "(" + ",".join(pts) + ")"
         return f"{DIRECTIONS[self.direction]}@{where}"
@@ -45,7 +48,7 @@ class SelectionSpec:
     rows: tuple
 
     @classmethod
-    def parse(cls, text, n_points):
+    def parse(cls, text: Union[str, int], n_points: int) -> SelectionSpec:
         """Parse ``text`` for a model with ``n_points`` platform points.
 
         >>> str(SelectionSpec.parse("y@(1,3); z@1; z@2; z@3", 4))

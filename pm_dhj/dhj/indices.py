@@ -4,10 +4,17 @@ All functions are batched over leading dimensions. Indices of a singular matrix 
 as ``inf`` (condition numbers) or ``0`` (LCI, manipulability) rather than raising.
 """
 
+from __future__ import annotations
+
+from typing import Any, Optional
+
 import numpy as np
+from numpy.typing import NDArray
 
 
-def dimensionally_homogeneous_jacobian(selection, point_velocity, forward_jac):
+def dimensionally_homogeneous_jacobian(
+    selection: Any, point_velocity: NDArray[Any], forward_jac: NDArray[Any]
+) -> NDArray[Any]:
     """``J_dh = S V_p J_a`` (seed eq. jdh), shape ``(..., f, f)``.
 
     Parameters
@@ -22,7 +29,7 @@ def dimensionally_homogeneous_jacobian(selection, point_velocity, forward_jac):
     return selection @ point_velocity @ forward_jac
 
 
-def condition_number(sv):
+def condition_number(sv: NDArray[Any]) -> NDArray[Any]:
     """2-norm condition number ``sigma_max / sigma_min`` from singular values (descending).
 
     >>> float(condition_number(np.array([4.0, 2.0])))
@@ -36,7 +43,7 @@ def condition_number(sv):
     return np.where(sv[..., -1] > 0, out, np.inf)
 
 
-def frobenius_condition_number(sv):
+def frobenius_condition_number(sv: NDArray[Any]) -> NDArray[Any]:
     """``||J||_F ||J^-1||_F`` of a square matrix from its singular values.
 
     >>> float(frobenius_condition_number(np.array([1.0, 1.0])))
@@ -48,18 +55,18 @@ def frobenius_condition_number(sv):
     return np.where(sv[..., -1] > 0, out, np.inf)
 
 
-def local_conditioning_index(cond):
+def local_conditioning_index(cond: Any) -> NDArray[Any]:
     """LCI = ``1 / cond`` in ``[0, 1]`` (0 at a singularity, 1 isotropic)."""
     with np.errstate(divide="ignore"):
         return 1.0 / np.asarray(cond, dtype=float)
 
 
-def manipulability(sv):
+def manipulability(sv: NDArray[Any]) -> NDArray[Any]:
     """Yoshikawa's manipulability ``sqrt(det(J J^T)) = prod(sigma_i)``."""
     return np.prod(np.asarray(sv, dtype=float), axis=-1)
 
 
-def global_conditioning_index(lci, mask=None):
+def global_conditioning_index(lci: NDArray[Any], mask: Optional[NDArray[Any]] = None) -> float:
     """GCI: mean LCI over the poses where ``mask`` is true (a discrete workspace average)."""
     lci = np.asarray(lci, dtype=float)
     mask = np.isfinite(lci) if mask is None else mask & np.isfinite(lci)

@@ -13,15 +13,24 @@ A selection is valid at a pose when every dependent column of ``S V_p`` vanishes
 reduced ``f x f`` block on the independent columns is nonsingular.
 """
 
+from __future__ import annotations
+
 import itertools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..conventions import TWIST_NAMES
 from ..errors import Problem, SelectionError
 from ..spatial import point_velocity_matrix, point_velocity_rows
 from .grammar import DIRECTIONS, SelectionSpec
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.conventions import MotionType
+    from pm_dhj.dhj.grammar import Term
+
 
 ZERO_TOL = 1e-9
 RANK_RCOND = 1e-7
@@ -49,11 +58,13 @@ class CompiledSelection:
     problems: list
 
     @property
-    def valid(self):
+    def valid(self) -> NDArray[Any]:
         return np.array([not p for p in self.problems], dtype=bool)
 
 
-def characteristic_length(points, fallback=None):
+def characteristic_length(
+    points: NDArray[Any], fallback: Optional[NDArray[Any]] = None
+) -> NDArray[Any]:
     """Largest distance of a platform point from the platform centre, per pose.
 
     Where the points coincide with the centre (below 1e-9 of ``fallback``, e.g. one point at
@@ -67,7 +78,7 @@ def characteristic_length(points, fallback=None):
     return np.where(length > 0, length, 1.0)
 
 
-def column_scale(points):
+def column_scale(points: NDArray[Any]) -> NDArray[Any]:
     """Per-pose scale that makes the columns of ``S V_p`` dimensionless: 1 for v, 1/L for w."""
     length = characteristic_length(points)
     return np.concatenate(
@@ -75,7 +86,9 @@ def column_scale(points):
     )
 
 
-def virtual_point_weights(points, term, dependent):
+def virtual_point_weights(
+    points: NDArray[Any], term: Term, dependent: tuple[Any, ...]
+) -> tuple[NDArray[Any], ...]:
     """Weights ``lambda`` (N, n) of the virtual point of ``term`` (sum 1, dependent columns 0).
 
     Returns the minimum-norm solution and a bool array (N,) telling where it is exact.
@@ -112,7 +125,7 @@ def _minimum_norm_solution(system, rhs):
     return out
 
 
-def check_selection(spec, n_points, motion):
+def check_selection(spec: Any, n_points: int, motion: MotionType) -> SelectionSpec:
     """``spec`` (text or :class:`SelectionSpec`) parsed for ``n_points`` platform points, with
     exactly ``motion.dof`` rows; else a :class:`SelectionError` naming the row. Cheap: call it
     before a sweep so that a bad spec fails at once, not pose by pose."""
@@ -126,7 +139,13 @@ def check_selection(spec, n_points, motion):
     return spec
 
 
-def compile_selection(spec, points, motion, allow_singular=False, zero_tol=ZERO_TOL):
+def compile_selection(
+    spec: Any,
+    points: NDArray[Any],
+    motion: MotionType,
+    allow_singular: bool = False,
+    zero_tol: float = ZERO_TOL,
+) -> CompiledSelection:
     """Evaluate ``spec`` at a batch of platform-point offsets (seed eq. sel_mat, vps).
 
     Parameters
@@ -175,7 +194,9 @@ def compile_selection(spec, points, motion, allow_singular=False, zero_tol=ZERO_
     return result
 
 
-def term_weights(points, term, dependent):
+def term_weights(
+    points: NDArray[Any], term: Term, dependent: tuple[Any, ...]
+) -> tuple[NDArray[Any], ...]:
     if len(term.points) == 1:
         return np.ones((points.shape[0], 1)), np.ones(points.shape[0], dtype=bool)
     return virtual_point_weights(points, term, dependent)

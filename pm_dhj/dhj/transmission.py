@@ -30,10 +30,13 @@ columns divided by the platform radius ``L``, rows normalised, singular values c
 in mm.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..kinematics.engine import Actuation
 from ..spatial import line_wrench, moment_about, point_velocity
@@ -105,7 +108,9 @@ def _orthogonal_to(f, columns):
     return f - np.einsum("nik,nk->ni", columns, coef)
 
 
-def transmission_forces(ga, gc, anchor, length):
+def transmission_forces(
+    ga: NDArray[Any], gc: NDArray[Any], anchor: NDArray[Any], length: NDArray[Any]
+) -> NDArray[Any]:
     """The unit transmission forces ``f_i`` (N, n_a, 3) (NaN where none or not unique).
 
     For each actuator the particular pure force through ``B_i``, ``g_i + x G_c`` with the
@@ -223,7 +228,13 @@ def _lambda(actuation, forces):
     return np.where(actuation.prismatic[None, :], lam, revolute)
 
 
-def transmission(gt, n_actuated, actuation, length, reachable):
+def transmission(
+    gt: NDArray[Any],
+    n_actuated: int,
+    actuation: Actuation,
+    length: NDArray[Any],
+    reachable: NDArray[Any],
+) -> Transmission:
     """:class:`Transmission` of ``G^T`` (N, n_a + c, 6) with the engine's :class:`Actuation`;
     ``length`` (N,) the platform radius (unit-free ranks)."""
     ga, gc = gt[:, :n_actuated], gt[:, n_actuated:]

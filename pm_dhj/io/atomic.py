@@ -17,6 +17,8 @@ Safety rules (nothing of the user's is lost):
 * a temporary folder left by a process that was killed (SIGKILL) is removed by the next run.
 """
 
+from __future__ import annotations
+
 import contextlib
 import json
 import os
@@ -25,14 +27,21 @@ import stat
 import tempfile
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Iterator
 
 from ..errors import InputError, OutputWarning
 from ..processes import deferred_signals, pid_alive
 
+if TYPE_CHECKING:  # annotations only
+    from io import TextIOWrapper
+
+    from pm_dhj.annotations import PathLike
+
+
 MANIFEST = ".pm_dhj-run.json"
 
 
-def output_folder(out, param="out"):
+def output_folder(out: PathLike, param: str = "out") -> Path:
     """``out`` as a Path that can be a folder, or an InputError naming it."""
     if out is None or not str(out).strip():
         raise InputError(
@@ -47,7 +56,7 @@ def output_folder(out, param="out"):
     return out
 
 
-def check_output_folder(out, keep=False, param="out"):
+def check_output_folder(out: PathLike, keep: bool = False, param: str = "out") -> Path:
     """Check, before computing, that files can be written into ``out``: it is created if need
     be, and a temporary folder is made (and removed) inside it. Folders this check created are
     removed again (unless ``keep``: the caller writes there now), so a refused run leaves
@@ -74,7 +83,7 @@ def check_output_folder(out, keep=False, param="out"):
     return out
 
 
-def check_output_file(path, param, new_folders=False):
+def check_output_file(path: PathLike, param: str, new_folders: bool = False) -> Path:
     """``path`` is a new path or a regular file (never a FIFO, a device, a folder or a link,
     which a write would replace or block on) in an existing folder (or, with
     ``new_folders``, one that can be created); an InputError names the caller's parameter
@@ -103,7 +112,7 @@ def check_output_file(path, param, new_folders=False):
 
 
 @contextlib.contextmanager
-def atomic_folder(out, prefix=".pm_dhj-"):
+def atomic_folder(out: PathLike, prefix: str = ".pm_dhj-") -> Iterator[Any]:
     """Yield a temporary folder inside ``out``; when the block ends, move every file in it
     into ``out`` and remove what the previous run there wrote and this one did not.
 
@@ -191,7 +200,7 @@ def _previous_run(out):
     return [n for n in names if _plain_name(n)]
 
 
-def remove_stale(folder, prefix):
+def remove_stale(folder: Path, prefix: str) -> None:
     """Remove temporary folders ``<prefix><pid>-*`` in ``folder`` whose process is gone."""
     for item in Path(folder).glob(f"{prefix}*"):
         pid = item.name[len(prefix) :].split("-", 1)[0]
@@ -199,7 +208,7 @@ def remove_stale(folder, prefix):
             shutil.rmtree(item, ignore_errors=True)
 
 
-def atomic_write_text(path, text):
+def atomic_write_text(path: PathLike, text: str) -> Path:
     """Write ``text`` to ``path`` through a temporary file beside it, then rename it into place."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -213,7 +222,7 @@ def atomic_write_text(path, text):
     return path
 
 
-def exclusive_file(folder, name):
+def exclusive_file(folder: Any, name: Any) -> TextIOWrapper:
     """Create ``folder/name`` for this run alone (``stem-2.ext``, ``stem-3.ext``, ... when
     taken), so that no run truncates or interleaves with another's file. Returns the open
     text file; its ``name`` is the path."""

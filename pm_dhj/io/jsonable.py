@@ -1,12 +1,15 @@
 """Output stage, JSON: arrays and NumPy scalars to plain JSON values (non-finite -> null)."""
 
+from __future__ import annotations
+
 import json
 import sys
+from typing import Any
 
 import numpy as np
 
 
-def to_jsonable(value):
+def to_jsonable(value: Any) -> Any:
     """Arrays -> nested lists; non-finite floats -> ``None`` (JSON has no inf/NaN).
 
     >>> to_jsonable({"a": np.array([1.0, np.inf]), "b": np.int64(2)})
@@ -29,11 +32,11 @@ def to_jsonable(value):
     return value
 
 
-def dumps(obj):
+def dumps(obj: dict[str, Any]) -> str:
     """``obj`` as indented JSON text with a final newline (full float precision)."""
     return json.dumps(to_jsonable(obj), indent=1) + "\n"
 
 
-def print_json(obj, stream=None):
+def print_json(obj: Any, stream: Any = None) -> None:
     """Print ``obj`` as JSON to ``stream`` (default stdout)."""
     (stream or sys.stdout).write(dumps(obj))

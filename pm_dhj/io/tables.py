@@ -1,10 +1,17 @@
 """Output stage, tables: the CSV files of sweeps, selection studies and design studies."""
 
+from __future__ import annotations
+
 import csv
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 
 from ..conventions import POSE_COORDS
+
+if TYPE_CHECKING:  # annotations only
+    from pathlib import Path
+
 
 CSV_NAME, SELECTIONS_NAME = "sweep.csv", "selections.csv"
 
@@ -14,7 +21,7 @@ def _cell(value):
     return repr(float(value)) if isinstance(value, (float, np.floating)) else value
 
 
-def csv_columns(n_act, dof=None):
+def csv_columns(n_act: int, dof: Optional[int] = None) -> list[str]:
     """Column names of ``sweep.csv`` (documented in the README); ``dof`` singular values of
     ``J_dh`` (default ``n_act``; fewer with redundant actuation)."""
     return (
@@ -73,7 +80,7 @@ def _csv_rows(result):
             )
 
 
-def write_csv(result, path):
+def write_csv(result: Any, path: Path) -> None:
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
         dof = result.data[result.units[0]]["sv_Jdh"].shape[-1]
@@ -82,7 +89,7 @@ def write_csv(result, path):
             writer.writerow([_cell(v) for v in row])
 
 
-def write_selection_csv(result, path):
+def write_selection_csv(result: Any, path: Path) -> None:
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
         cols = (
@@ -107,7 +114,7 @@ def write_selection_csv(result, path):
             )
 
 
-def write_design_csv(study, path):
+def write_design_csv(study: Any, path: Path) -> None:
     """``designs.csv``: one row per design, parameters in m, then every metric per unit."""
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)

@@ -7,11 +7,19 @@ the next joint of the limb: where the distal link or rod starts) and the limb's 
 platform's own joint for the limb that carries it), from the configurations the closure found.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Optional
+
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from .compiled import compile_tree
 from .engine import Actuation, once_per_model
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
 
 
 def _local_axis(joint):
@@ -65,7 +73,9 @@ def _placements(clm, configurations):
     return rot, trans
 
 
-def generic_actuation(clm, configurations, reachable):
+def generic_actuation(
+    clm: ClosedLoopModel, configurations: NDArray[Any], reachable: NDArray[Any]
+) -> Optional[Actuation]:
     """:class:`~pm_dhj.kinematics.engine.Actuation` of a loaded model at its solved
     ``configurations`` (N, nq); None where the limbs do not decompose (the screw-free path
     has no limb geometry)."""

@@ -18,9 +18,13 @@ over-constrained loops whose numbers do not agree, such as CAD-rounded ones); or
 (the solver did not find an assembly).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .closure import POLISH, SANE
 
@@ -72,7 +76,13 @@ def _sane(*arrays):
     return all(np.abs(x).max(initial=0.0) <= SANE for x in arrays)
 
 
-def levenberg_marquardt(problem, q0, offset, tolerance, max_iterations=LM_ITERATIONS):
+def levenberg_marquardt(
+    problem: Any,
+    q0: NDArray[Any],
+    offset: NDArray[Any],
+    tolerance: float,
+    max_iterations: int = LM_ITERATIONS,
+) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any], bool]:
     """Minimise ``|W (r(q) - offset)|`` from ``q0``; returns ``(q, r, jac)`` at the best point.
 
     ``problem`` has ``evaluate(q) -> (r, jac)``, ``integrate(q, dq)``, ``weights`` and
@@ -147,7 +157,7 @@ def _starts(problem, q0):
         yield problem.integrate(q0, dq / problem.step_weights)
 
 
-def assemble(problem, q0, tolerance):
+def assemble(problem: Any, q0: NDArray[Any], tolerance: float) -> Assembly:
     """Close the loops from ``q0`` (see the module docstring) -> :class:`Assembly`.
 
     ``tolerance`` is unit-free (max of ``|W r|``). The first start that closes is returned;
@@ -182,7 +192,14 @@ SAME_MINIMUM = 0.02
 """Stalled runs whose residuals agree within 2 % reached the same least-squares minimum."""
 
 
-def classify(problem, q, r, jac, tolerance, stalled=False):
+def classify(
+    problem: Any,
+    q: NDArray[Any],
+    r: NDArray[Any],
+    jac: NDArray[Any],
+    tolerance: float,
+    stalled: bool = False,
+) -> Assembly:
     """The :class:`Assembly` at ``q``: closed within ``tolerance``, else inconsistent (a
     stationary least-squares point with a rank-deficient loop Jacobian) or not found.
     ``stalled``: several starts stalled at this residual (a stationary point)."""

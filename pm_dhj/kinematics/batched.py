@@ -11,12 +11,15 @@ Every pose follows exactly the iterations it would follow alone (its own converg
 step and halvings), so a result does not depend on which other poses share the batch.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional, Union
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..conventions import euler_rate_inverse, matrix_to_euler_xyz
 from ..spatial import skew
@@ -24,6 +27,9 @@ from .closure import MAX_ITERATIONS, POLISH, RANK_RCOND, SANE, tolerance_of, unc
 from .compiled import CompiledLoops, compile_tree
 from .engine import once_per_model
 from .working_mode import branch_signs, mode_geometry
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
 
 
 @dataclass(frozen=True)
@@ -51,7 +57,7 @@ class PoseClosure:
     ``compiled``: use the compiled tree where the model's joints and loops allow it (default);
     ``False`` forces Pinocchio's per-pose pass (the reference; tests and benchmarks)."""
 
-    def __init__(self, clm, compiled=True):
+    def __init__(self, clm: ClosedLoopModel, compiled: bool = True) -> None:
         self.clm = clm
         self.tolerance, self.rcond = tolerance_of(clm)
         self.tree: Any
@@ -89,10 +95,12 @@ class PoseClosure:
         )
 
     @cached_property
-    def work(self):
+    def work(self) -> Any:
         return self.clm.new_data()
 
-    def branch_signs(self, solution, which=slice(None)):
+    def branch_signs(
+        self, solution: Solution, which: Union[slice, NDArray[Any]] = slice(None)
+    ) -> NDArray[Any]:
         """The working-mode signs (k, n_limbs) of ``solution``'s poses ``which``
         (:func:`~pm_dhj.kinematics.working_mode.branch_signs`)."""
         rot, trans = solution.rotations[which], solution.translations[which]
@@ -102,7 +110,9 @@ class PoseClosure:
             lambda j: (rot[:, self.joints.index(j)], trans[:, self.joints.index(j)]),
         )
 
-    def evaluate(self, q, target):
+    def evaluate(
+        self, q: NDArray[Any], target: NDArray[Any]
+    ) -> tuple[NDArray[Any], NDArray[Any], tuple[NDArray[Any], ...]]:
         """Residuals (k, m), Jacobians (k, m, nv) and the kinematics at configurations ``q``
         (k, nq) for target poses ``target`` (k, 6)."""
         if self.tree is not None:
@@ -176,13 +186,13 @@ class PoseClosure:
         rows[:, 3:, 3:] = euler_rate_inverse(angles[:, 0], angles[:, 1])
         return np.concatenate([centre, angles], axis=-1), rows[:, self.indices]
 
-    def integrate(self, q, dq):
+    def integrate(self, q: NDArray[Any], dq: NDArray[Any]) -> NDArray[Any]:
         if self.tree is not None:
             with np.errstate(all="ignore"):
                 return self.tree.integrate(q, dq)
         return np.array([pin.integrate(self.clm.model, a, b) for a, b in zip(q, dq)])
 
-    def extrapolate(self, q0, q1):
+    def extrapolate(self, q0: NDArray[Any], q1: NDArray[Any]) -> NDArray[Any]:
         """First-order predictor over a batch: ``q1 + (q1 - q0)`` on the configuration manifold."""
         if self.tree is not None:
             with np.errstate(all="ignore"):
@@ -192,7 +202,13 @@ class PoseClosure:
             [pin.integrate(model, b, pin.difference(model, a, b)) for a, b in zip(q0, q1)]
         )
 
-    def solve(self, targets, q0, max_iterations=MAX_ITERATIONS, rough=None):
+    def solve(
+        self,
+        targets: NDArray[Any],
+        q0: NDArray[Any],
+        max_iterations: int = MAX_ITERATIONS,
+        rough: Optional[float] = None,
+    ) -> Solution:
         """Close the loops at ``targets`` (k, 6) from ``q0`` (k, nq) -> :class:`Solution`.
 
         ``rough``: a looser unit-free tolerance, met without the polish step (the stepping
@@ -212,7 +228,9 @@ class PoseClosure:
 class _State:
     """The iterate of a batched solve: configurations, residuals, Jacobians, flags."""
 
-    def __init__(self, problem, q, targets, rough=None):
+    def __init__(
+        self, problem: Any, q: NDArray[Any], targets: NDArray[Any], rough: Optional[float] = None
+    ) -> None:
         self.p, self.q, self.targets, self.rough = problem, q, targets, rough
         self.r, self.jac, self.kin = problem.evaluate(q, targets)
         n = len(q)
@@ -220,7 +238,7 @@ class _State:
         self.converged = np.zeros(n, dtype=bool)
         self.polished = np.zeros(n, dtype=bool)
 
-    def check(self):
+    def check(self) -> NDArray[Any]:
         """Mark converged and insane poses done (as :func:`closure.gauss_newton` does);
         return the indices that take another step."""
         active = np.flatnonzero(~self.done)
@@ -239,7 +257,7 @@ class _State:
         self.weighted = wr[going], wj[going]  # the next step's system
         return active[going]
 
-    def step(self, active):
+    def step(self, active: NDArray[Any]) -> None:
         """One damped Newton step for the poses ``active`` (those :meth:`check` returned),
         with backtracking."""
         w = self.p.weights
@@ -264,7 +282,7 @@ class _State:
             alpha[pending[~accept]] *= 0.5
             pending = pending[~accept]
 
-    def finish(self):
+    def finish(self) -> None:
         """Poses still iterating after the last step converged if within tolerance."""
         left = np.flatnonzero(~self.done)
         size = np.abs(self.p.weights * self.r[left]).max(axis=-1)
@@ -291,7 +309,9 @@ def _compile(clm):
     return (tree, CompiledLoops(tree, clm.constraint_models))
 
 
-def newton_steps(jac, rhs, step_weights, rcond=RANK_RCOND):
+def newton_steps(
+    jac: NDArray[Any], rhs: NDArray[Any], step_weights: NDArray[Any], rcond: float = RANK_RCOND
+) -> NDArray[Any]:
     """Plain Newton steps of square systems (k, m, m), one batched LAPACK solve; a truncated
     minimum-norm least-squares step (relative cutoff 1e-9, one batched SVD for all such
     poses) where the system is not square (redundant loops), singular, or the plain step
@@ -337,7 +357,9 @@ def _lstsq_one(jac, rhs, rcond=RANK_RCOND):
     return step if np.all(np.isfinite(step)) else np.zeros(jac.shape[1])
 
 
-def close_at_pose(clm, pose, q0):
+def close_at_pose(
+    clm: ClosedLoopModel, pose: NDArray[Any], q0: NDArray[Any]
+) -> tuple[NDArray[Any], ...]:
     """Inverse closure of one pose: joints ``q`` with the platform at ``pose``'s independent
     coordinates (model units, rad; the dependent ones are solved), from the guess ``q0``
     (which sets the working mode). Returns ``(q, pose)`` with the full solved pose; raises

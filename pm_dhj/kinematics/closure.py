@@ -11,11 +11,26 @@ Two problems share one solver (:func:`gauss_newton`):
 The working mode is the one of the initial guess (warm start from a neighbouring solution).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Callable, Optional, Union
+
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..conventions import matrix_to_euler_xyz
 from ..errors import ClosureError
+
+if TYPE_CHECKING:  # annotations only
+    from pinocchio.pinocchio_pywrap_default import (
+        Data,
+        FrameAnchorConstraintData,
+        PointAnchorConstraintData,
+    )
+
+    from pm_dhj.model.closed_loop import ClosedLoopModel
+
 
 MAX_ITERATIONS = 50
 TOLERANCE = 1e-10
@@ -31,7 +46,13 @@ SANE = 1e150
 non-finite, the solve stops: LAPACK does not return on non-finite input)."""
 
 
-def constraint_residual(clm, data, cdatas, q, extra_rows=0):
+def constraint_residual(
+    clm: ClosedLoopModel,
+    data: Data,
+    cdatas: list[Union[PointAnchorConstraintData, FrameAnchorConstraintData]],
+    q: NDArray[Any],
+    extra_rows: int = 0,
+) -> tuple[NDArray[Any], ...]:
     """Stacked loop residuals and their Jacobian (rows: loops in order; columns: nv).
 
     Runs the kinematics that the constraint calls need (joint placements, joint Jacobians,
@@ -49,7 +70,7 @@ def constraint_residual(clm, data, cdatas, q, extra_rows=0):
     return res, jac
 
 
-def unit_free_jacobian(clm, q):
+def unit_free_jacobian(clm: ClosedLoopModel, q: NDArray[Any]) -> NDArray[Any]:
     """The loop-constraint Jacobian at ``q`` made unit-free, ``W_r J_c W_q^-1`` (length rows and
     length columns divided by / multiplied by the model size): its rank and singular values
     are the same in every length unit. An InputError-free ClosureError if it is not finite."""
@@ -61,29 +82,29 @@ def unit_free_jacobian(clm, q):
     return free
 
 
-def rank(matrix, rcond=RANK_RCOND):
+def rank(matrix: NDArray[Any], rcond: float = RANK_RCOND) -> int:
     """Numerical rank: singular values above ``rcond`` times the largest."""
     sv = np.linalg.svd(matrix, compute_uv=False)
     return int(np.sum(sv > rcond * max(sv[0], 1e-300))) if sv.size else 0
 
 
-def loop_residuals(clm, residual):
+def loop_residuals(clm: ClosedLoopModel, residual: NDArray[Any]) -> list[float]:
     """Split a stacked residual into one norm per loop."""
     with np.errstate(over="ignore", invalid="ignore"):  # an insane residual: inf, no warning
         return [float(np.linalg.norm(residual[a:b])) for a, b in clm.loop_rows]
 
 
 def gauss_newton(
-    evaluate,
-    q0,
-    integrate,
-    weights,
-    step_weights,
-    square=False,
-    max_iterations=MAX_ITERATIONS,
-    tolerance=TOLERANCE,
-    rcond=RANK_RCOND,
-):
+    evaluate: Callable,
+    q0: NDArray[Any],
+    integrate: Callable,
+    weights: NDArray[Any],
+    step_weights: NDArray[Any],
+    square: bool = False,
+    max_iterations: int = MAX_ITERATIONS,
+    tolerance: float = TOLERANCE,
+    rcond: float = RANK_RCOND,
+) -> tuple[NDArray[Any], NDArray[Any], bool]:
     """Minimise ``|W r(q)|`` from ``q0`` by least-squares steps with backtracking.
 
     ``evaluate(q) -> (r, J)``; ``integrate(q, dq) -> q'``; ``weights`` makes the residual
@@ -151,7 +172,7 @@ def _newton_step(jac, rhs, square, step_weights, rcond=RANK_RCOND):
     return step if np.all(np.isfinite(step)) else np.zeros(jac.shape[1])
 
 
-def tolerance_of(clm):
+def tolerance_of(clm: ClosedLoopModel) -> tuple[float, ...]:
     """``(closure tolerance, rank cutoff)`` of a model: 1e-10 model sizes and 1e-9 unless
     the model's loops are over-constrained with rounded numbers (then looser, see
     :mod:`pm_dhj.model.closed_loop`)."""
@@ -166,7 +187,7 @@ def _fail(clm, r, what):
     raise unclosed_error(clm, r, what)
 
 
-def unclosed_error(clm, r, what):
+def unclosed_error(clm: ClosedLoopModel, r: NDArray[Any], what: str) -> ClosureError:
     """The :class:`ClosureError` of a solve that ended with residual ``r``, naming the worst
     loop and its limb."""
     if not _sane(r):
@@ -189,7 +210,7 @@ def unclosed_error(clm, r, what):
     )
 
 
-def close_loops(clm, q0):
+def close_loops(clm: ClosedLoopModel, q0: NDArray[Any]) -> NDArray[Any]:
     """Close every loop from ``q0`` with nothing else imposed (minimum-norm steps)."""
     data, cdatas = clm.new_data()
     tolerance, rcond = tolerance_of(clm)
@@ -207,13 +228,18 @@ def close_loops(clm, q0):
     return q
 
 
-def pose_coordinates(clm, data):
+def pose_coordinates(clm: ClosedLoopModel, data: Data) -> NDArray[Any]:
     """``(x, y, z, rx, ry, rz)`` of the platform frame (after frame placements are updated)."""
     placement = data.oMf[clm.platform_frame]
     return np.concatenate([placement.translation, matrix_to_euler_xyz(placement.rotation)])
 
 
-def close_at_actuators(clm, q_actuated, q0, work=None):
+def close_at_actuators(
+    clm: ClosedLoopModel,
+    q_actuated: NDArray[Any],
+    q0: NDArray[Any],
+    work: Optional[tuple[Any, ...]] = None,
+) -> tuple[NDArray[Any], ...]:
     """Forward closure: platform pose and passive joints for given actuated joint values."""
     data, cdatas = work or clm.new_data()
     q0 = np.array(q0, dtype=float)
@@ -251,7 +277,9 @@ ACTUATOR_STEP = 0.1
 MAX_CONTINUATION_STEPS = 200
 
 
-def close_by_continuation(clm, q_actuated, q_start):
+def close_by_continuation(
+    clm: ClosedLoopModel, q_actuated: NDArray[Any], q_start: NDArray[Any]
+) -> NDArray[Any]:
     """Forward closure from the closed configuration ``q_start`` to the actuator values
     ``q_actuated`` (f,): the actuators move along a straight line in steps of at most
     :data:`ACTUATOR_STEP` (at most :data:`MAX_CONTINUATION_STEPS`), each closed from the last,

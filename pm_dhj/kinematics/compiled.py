@@ -21,11 +21,14 @@ Pinocchio's per-pose pass. ``tests/kinematics/test_compiled.py`` checks every bu
 against Pinocchio to 1e-12.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..rotations import (
     SMALL_ANGLE,
@@ -49,7 +52,7 @@ class _Group:
     ids: np.ndarray
     iq: np.ndarray
     iv: np.ndarray
-    axes: Optional[np.ndarray] = None
+    axes: Any = None  # (joints, 3) for the 1-DoF kinds
 
 
 _ONE_DOF = {
@@ -91,7 +94,7 @@ class CompiledTree:
     product per joint and tree level composes a whole batch (the cost of NumPy's stacked 3x3
     products, not of a Python call per pose)."""
 
-    def __init__(self, model, groups, levels):
+    def __init__(self, model: Any, groups: dict[str, _Group], levels: list[Any]) -> None:
         self.nq, self.nv, self.njoints = model.nq, model.nv, model.njoints
         self.parents = np.array(model.parents)
         self.levels = levels
@@ -116,7 +119,7 @@ class CompiledTree:
             if kind in ("revolute", "unbounded")
         }
 
-    def placements(self, q):
+    def placements(self, q: NDArray[Any]) -> NDArray[Any]:
         """Joint placements ``oMi`` at ``q`` (N, nq) as joint-major frames (njoints, N, 3, 4),
         ``[..., :3]`` the rotation and ``[..., 3]`` the translation; joint 0 (the universe)
         is the identity."""
@@ -161,7 +164,7 @@ class CompiledTree:
         turned = coefficients @ self.turns[kind]  # one product: (joints, N, 3) x (joints, 3, 9)
         frames[ids, :, :, :3] = turned.reshape(cos.shape + (3, 3))
 
-    def jacobians(self, frames):
+    def jacobians(self, frames: NDArray[Any]) -> NDArray[Any]:
         """World joint Jacobian ``data.J`` (N, 6, nv) from the placements: the column of a
         joint's DoF is its motion subspace moved to world axes and the world origin."""
         n = frames.shape[1]
@@ -189,7 +192,7 @@ class CompiledTree:
                 jac[:, 3:, angular] = r
         return jac
 
-    def integrate(self, q, dq):
+    def integrate(self, q: NDArray[Any], dq: NDArray[Any]) -> NDArray[Any]:
         """``pin.integrate`` over a batch: ``q`` (N, nq) moved by the tangent ``dq`` (N, nv)."""
         q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
         out = q.copy()
@@ -210,7 +213,7 @@ class CompiledTree:
             out[:, iq : iq + 4] = quaternion_step(q[:, iq : iq + 4], dq[:, iv : iv + 3])
         return out
 
-    def difference(self, q0, q1):
+    def difference(self, q0: NDArray[Any], q1: NDArray[Any]) -> NDArray[Any]:
         """``pin.difference`` over a batch: the tangent (N, nv) from ``q0`` to ``q1``."""
         q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
         out = np.zeros((len(q0), self.nv))
@@ -234,7 +237,7 @@ class CompiledTree:
         return out
 
 
-def compile_tree(model):
+def compile_tree(model: Any) -> Optional[CompiledTree]:
     """A :class:`CompiledTree` of ``model``, or ``None`` if a joint type is not compiled."""
     members: dict = {}
     neutral = pin.neutral(model)
@@ -269,7 +272,7 @@ class CompiledLoops:
     """The loop-closure constraints of a loaded model (Pinocchio 4.1 anchor constraints),
     batched over configurations: residuals (N, rows) and Jacobians (N, rows, nv)."""
 
-    def __init__(self, tree, constraint_models):
+    def __init__(self, tree: Any, constraint_models: Any) -> None:
         self.tree = tree
         self.kinds = []
         start = 0
@@ -292,12 +295,12 @@ class CompiledLoops:
         self.row_sign = np.repeat(self.sign, [rows for rows, _ in self.kinds], axis=0)
 
     @classmethod
-    def supported(cls, constraint_models):
+    def supported(cls, constraint_models: Any) -> bool:
         """Whether every loop is an anchor constraint this class evaluates."""
         names = {"PointAnchorConstraintModel", "FrameAnchorConstraintModel"}
         return all(type(cm).__name__ in names for cm in constraint_models)
 
-    def evaluate(self, frames):
+    def evaluate(self, frames: NDArray[Any]) -> tuple[NDArray[Any], ...]:
         """Residuals (N, rows) and the rows ``X`` (N, rows, 6) at the placements ``frames``
         (:meth:`CompiledTree.placements`): the loops' Jacobian is ``(X @ data.J) *
         row_sign``, ``row_sign`` (rows, nv) the +1 / -1 of each column on the second / first
@@ -327,7 +330,7 @@ class CompiledLoops:
             rows[:, self.frame_rows] = block.swapaxes(0, 1).reshape(n, -1, 6)
         return res, rows
 
-    def jacobian(self, frames, jac):
+    def jacobian(self, frames: NDArray[Any], jac: NDArray[Any]) -> tuple[NDArray[Any], ...]:
         """Residuals (N, rows) and Jacobians (N, rows, nv), as Pinocchio's ``calc`` and
         ``jacobian`` of each loop, from the placements and ``data.J`` (N, 6, nv)."""
         res, rows = self.evaluate(frames)
@@ -369,7 +372,7 @@ def _exp_translation(w, v):
     return v + b[..., None] * wv + c[..., None] * np.cross(w, wv)
 
 
-def log6(rot, trans):
+def log6(rot: NDArray[Any], trans: NDArray[Any]) -> tuple[NDArray[Any], ...]:
     """``pin.log6`` of placements (rotations (..., 3, 3), translations (..., 3)): the twist
     ``(v, w)`` with ``exp6([v; w])`` the placement, ``v = V(w)^-1 t``."""
     w = log3(rot)

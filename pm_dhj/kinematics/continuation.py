@@ -10,9 +10,12 @@ advance in lockstep: step ``j`` of every segment is one batched Newton solve
 the screw layer.
 """
 
-from typing import Optional
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import ClosureError, InputError, ModelError, Problem
 from . import loop_jacobian
@@ -30,6 +33,10 @@ from .screws import (
 )
 from .working_mode import same_mode
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
+
+
 SEGMENT = 12
 """Longest run of poses solved in sequence: longer runs are cut, so that a batch without
 explicit segments still has segments to solve side by side (each costs one seed)."""
@@ -44,7 +51,14 @@ SEED_TOLERANCE = 1e-4
 mode from the home to a segment's first pose, which is then solved to the full tolerance."""
 
 
-def evaluate_poses(clm, poses, progress=None, warm_start=None, segments=None, compiled=True):
+def evaluate_poses(
+    clm: ClosedLoopModel,
+    poses: NDArray[Any],
+    progress: Any = None,
+    warm_start: Optional[NDArray[Any]] = None,
+    segments: Optional[list[int]] = None,
+    compiled: bool = True,
+) -> KinematicState:
     """Close the loops at ``poses`` (N, 6), then ``G^T`` batched -> KinematicState.
 
     ``segments``: lengths of consecutive runs of poses that continue one another (a sweep's
@@ -90,7 +104,13 @@ def _segments(clm, poses, lengths):
 class _Walk:
     """The segments' lockstep continuation and what it collects per pose."""
 
-    def __init__(self, problem, poses, segments, warm_start):
+    def __init__(
+        self,
+        problem: Any,
+        poses: NDArray[Any],
+        segments: list[NDArray[Any]],
+        warm_start: Optional[NDArray[Any]],
+    ) -> None:
         self.problem, self.poses, self.segments = problem, poses, segments
         clm = problem.clm
         n = len(poses)
@@ -109,7 +129,7 @@ class _Walk:
         self.problems = [Problem("")] * n
         self.kin: Optional[list] = None
 
-    def advance(self, j):
+    def advance(self, j: int) -> None:
         """Step ``j`` of every segment that long: one batched solve (with retries)."""
         live = np.array([s for s, seg in enumerate(self.segments) if len(seg) > j], dtype=int)
         idx = np.array([self.segments[s][j] for s in live], dtype=int)
@@ -156,7 +176,7 @@ class _Walk:
         for mine, new in zip(self.kin, kept):
             mine[at] = new[ok]
 
-    def state(self):
+    def state(self) -> KinematicState:
         """The KinematicState: actuated joints, platform points and ``G^T`` of the poses."""
         clm, reach = self.problem.clm, self.reachable
         n = len(self.poses)
@@ -345,7 +365,7 @@ def _problem(clm, residual):
         return exc.problem()
 
 
-def seed_steps(clm, delta):
+def seed_steps(clm: ClosedLoopModel, delta: NDArray[Any]) -> NDArray[Any]:
     """How many continuation steps pose changes ``delta`` (..., 6) span (independent
     coordinates; 0.15 rad or 0.05 model sizes a step), shape (...)."""
     step = np.array([SEED_STEP_SIZES * clm.size] * 3 + [SEED_STEP_RAD] * 3)
@@ -353,7 +373,9 @@ def seed_steps(clm, delta):
     return spans[..., list(clm.motion.independent)].max(axis=-1, initial=0.0)
 
 
-def seed_configurations(problem, targets, via=None):
+def seed_configurations(
+    problem: Any, targets: NDArray[Any], via: Optional[NDArray[Any]] = None
+) -> NDArray[Any]:
     """Closed configurations (k, nq) near ``targets`` (k, 6), each reached from the home by
     continuation along the straight line of poses (or the two lines home -> ``via`` ->
     target, ``via`` (k, 6)), stepping stones at most 0.3 rad and 0.1 model sizes apart,

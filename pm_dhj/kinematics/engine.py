@@ -12,15 +12,18 @@ joints, the platform points and the screw-based inverse Jacobian ``G^T``. Two im
 Code outside an engine talks only to :class:`Engine`; it never asks which engine it has.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
-from typing import Callable, Optional, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Callable, Optional, Protocol, runtime_checkable
 
 import numpy as np
 
-from ..conventions import MotionType
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
 
 
-def once_per_model(clm, name, build):
+def once_per_model(clm: ClosedLoopModel, name: str, build: Callable) -> Any:
     """``build(clm)``, computed once per loaded model and kept on it as ``_<name>`` (a model is
     a constant description: what is derived from it never changes)."""
     key = f"_{name}"
@@ -174,19 +177,37 @@ class Engine(Protocol):
         to one another (a grid row).
     """
 
-    name: str
-    kind: str
-    source: str
-    length_unit: str
-    motion: MotionType
-    n_actuated: int
-    point_names: tuple
-    default_selection: str
-    home_pose: np.ndarray
-    size: float
-    continuation: bool
+    # read-only members: an engine may hold them as fields, properties or cached properties
+    @property
+    def name(self) -> str: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def source(self) -> Any: ...
+    @property
+    def length_unit(self) -> str: ...
+    @property
+    def motion(self) -> Any: ...  # MotionType (JointMotion for a joint-space task)
+    @property
+    def n_actuated(self) -> int: ...
+    @property
+    def point_names(self) -> tuple: ...
+    @property
+    def default_selection(self) -> Any: ...  # str
+    @property
+    def home_pose(self) -> Any: ...  # array (6,)
+    @property
+    def size(self) -> float: ...
+    @property
+    def continuation(self) -> bool: ...
 
-    def evaluate(self, poses, warm_start=None, progress=None, segments=None) -> KinematicState:
+    def evaluate(
+        self,
+        poses: Any,
+        warm_start: Any = None,
+        progress: Any = None,
+        segments: Any = None,
+    ) -> KinematicState:
         """Kinematic state at ``poses`` (N, 6); never raises for an unreachable pose.
 
         ``segments`` (lengths summing to N): runs of poses that continue one another, such as
@@ -197,7 +218,7 @@ class Engine(Protocol):
     def actuated_lengths(self) -> tuple:
         """Per actuator: True where ``q`` is a length (prismatic), False for an angle."""
 
-    def pose_from_actuators(self, q_actuated) -> np.ndarray:
+    def pose_from_actuators(self, q_actuated: Any) -> np.ndarray:
         """Forward kinematics: the pose (6,) at actuated joint values ``q_actuated`` (f,)."""
 
     def recipe(self) -> Callable[[str], "Engine"]:

@@ -12,10 +12,16 @@ component — does not decompose: :func:`decompose` then says why, and the engin
 screw-free ``J_a`` (:mod:`pm_dhj.kinematics.loop_jacobian`) instead.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
 
 
 @dataclass(frozen=True)
@@ -41,15 +47,15 @@ class Limb:
     internal_rows: tuple = ()
 
     @property
-    def n_closure_twists(self):
+    def n_closure_twists(self) -> int:
         return 3 if self.closure_kind == "spherical" else 0
 
     @property
-    def path_mask(self):
+    def path_mask(self) -> NDArray[Any]:
         return np.ones(len(self.idx_v)) if self.path is None else np.array(self.path, float)
 
 
-def decompose(clm):
+def decompose(clm: ClosedLoopModel) -> tuple[Any, ...]:
     """``(limbs, None)`` where the mechanism decomposes into limbs, else ``(None, reason)``."""
     model = clm.model
     platform = model.frames[clm.platform_frame].parentJoint

@@ -13,11 +13,19 @@ A pose outside gets the status ``limit`` with the joint (or cone) and the value.
 are relative (1e-9 of the model size on lengths, 1e-9 rad on angles): the same in every unit.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Callable, Union
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import ModelError
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
+
 
 TOLERANCE = 1e-9
 
@@ -44,7 +52,7 @@ class Cone:
     half_angle: float
 
 
-def urdf_limited_joints(tree):
+def urdf_limited_joints(tree: Any) -> tuple[str, ...]:
     """Names of the revolute and prismatic joints of the URDF ``tree`` (lxml) whose
     ``<limit>`` has both bounds: their Pinocchio bounds are limits (a ``<limit>`` without
     ``lower``, which urdfdom reads as 0, is none)."""
@@ -59,7 +67,9 @@ def urdf_limited_joints(tree):
     return tuple(out)
 
 
-def resolve_cones(path, model, specs, frame_id):
+def resolve_cones(
+    path: str, model: Any, specs: tuple[Any, ...], frame_id: Callable
+) -> list[Union[Any, Cone]]:
     """:class:`Cone` objects of ``specs`` (:class:`~pm_dhj.model.format.ConeSpec`); the links
     are looked up with ``frame_id(path, model, name, what)``."""
     cones = []
@@ -76,14 +86,14 @@ def resolve_cones(path, model, specs, frame_id):
     return cones
 
 
-def cone_angles(cone, rotation1, rotation2):
+def cone_angles(cone: Cone, rotation1: NDArray[Any], rotation2: NDArray[Any]) -> NDArray[Any]:
     """The cone's angle (N,) from the joints' world rotations (N, 3, 3)."""
     a = rotation1 @ cone.along
     b = rotation2 @ cone.axis
     return np.arccos(np.clip(np.sum(a * b, axis=-1), -1.0, 1.0))
 
 
-def limit_problems(clm, q, rotation_of):
+def limit_problems(clm: ClosedLoopModel, q: NDArray[Any], rotation_of: Callable) -> list[str]:
     """Per pose (N,), the first limit a configuration of ``q`` (N, nq) violates, in words
     ("" where none): joint limits, then cones. ``rotation_of(joint_id)`` gives that joint's
     world rotations (N, 3, 3)."""

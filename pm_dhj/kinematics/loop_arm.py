@@ -9,8 +9,13 @@ rate, ``J = J_p N (E N)^+`` of the screw-free layer (6 x n, :mod:`.loop_jacobian
 ``J_dh = S V_p J`` with an n-row selection.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..conventions import JointMotion
 from ..errors import InputError, ModelError, UnreachablePoseError
@@ -18,6 +23,9 @@ from ..units import length_scale
 from .closure import pose_coordinates
 from .loop_jacobian import screw_free_at
 from .serial import ArmState
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
 
 
 class LoopArm:
@@ -28,7 +36,7 @@ class LoopArm:
     kind = "generic"
     jacobian_source = "loop-constraints"
 
-    def __init__(self, clm):
+    def __init__(self, clm: ClosedLoopModel) -> None:
         if clm.platform_frame is None:
             raise ModelError(f"{clm.source}: no platform declared; nothing to query")
         self.clm = clm
@@ -48,7 +56,7 @@ class LoopArm:
     actuated_lengths = property(lambda self: self.clm.actuated_lengths)
 
     @property
-    def default_selection(self):
+    def default_selection(self) -> Any:
         if not self.clm.default_selection:
             raise InputError(
                 f"{self.source}: motion joints: give a selection of {self.n_joints} rows (the "
@@ -58,18 +66,18 @@ class LoopArm:
         return self.clm.default_selection
 
     @property
-    def prismatic(self):
+    def prismatic(self) -> Any:
         return np.array(self.clm.actuated_lengths, dtype=bool)
 
     @property
-    def q_reference(self):
+    def q_reference(self) -> Any:
         """The home's actuator values, SI."""
         s = length_scale(self.length_unit)
         q = self.clm.q_home[self.clm.actuated_idx_q]
         return np.where(self.prismatic, q / s, q)
 
     @property
-    def points_in_frame(self):
+    def points_in_frame(self) -> Any:
         """The points in the platform frame at home, SI (m, 3)."""
         data = self.clm.model.createData()
         pin.framesForwardKinematics(self.clm.model, data, self.clm.q_home)
@@ -81,14 +89,14 @@ class LoopArm:
         pin.framesForwardKinematics(self.clm.model, data, self.clm.q_home)
         return _offsets(self.clm, data)
 
-    def in_unit(self, unit):
+    def in_unit(self, unit: str) -> Any:
         length_scale(unit)
         if unit == self.length_unit:
             return self
         rebuild = self.clm.recipe()
         return LoopArm(rebuild(unit))
 
-    def check_configurations(self, q):
+    def check_configurations(self, q: NDArray[Any]) -> Any:
         """``q`` as a finite array (N, n); an InputError names the shape or the joint."""
         try:
             q = np.atleast_2d(np.array(q, dtype=float))
@@ -103,7 +111,7 @@ class LoopArm:
             self.clm.check_actuators(row)
         return q
 
-    def evaluate(self, q):
+    def evaluate(self, q: NDArray[Any]) -> Any:
         """The platform at actuator values ``q`` (N, n) (rad; prismatic in the unit): an
         :class:`~pm_dhj.kinematics.serial.ArmState`; a pose that does not close is marked
         unreachable, never raised."""

@@ -24,17 +24,24 @@ constraint-wrench component), so ``cond(G)`` differs from the screw layer's choi
 ``J_dh`` and their indices do not.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
-from typing import Optional
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..errors import ClosureError
 from ..spatial import skew
 from .closure import close_loops, constraint_residual, rank
 from .engine import once_per_model
 from .screws import canonical_basis, characteristic_length, constraint_basis, scale_matrix
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
+
 
 RCOND = 1e-9
 """Relative singular-value threshold of every numerical rank here (unit-free matrices)."""
@@ -57,7 +64,9 @@ class LoopFreedoms:
     """The permitted platform twists at home (6, m), unit-free (lengths / model size)."""
 
 
-def platform_jacobian(clm, joint_jacobian, centre):
+def platform_jacobian(
+    clm: ClosedLoopModel, joint_jacobian: NDArray[Any], centre: NDArray[Any]
+) -> NDArray[Any]:
     """``J_p`` (N, 6, nv): twist of the platform centre (world axes) per joint velocity, from
     Pinocchio's WORLD joint Jacobians ``data.J`` (N, 6, nv) and the centre (N, 3)."""
     model = clm.model
@@ -104,7 +113,13 @@ class ScrewFree:
     changed: np.ndarray
 
 
-def screw_free(clm, loop_jacobian, joint_jacobian, centre, freedoms):
+def screw_free(
+    clm: ClosedLoopModel,
+    loop_jacobian: NDArray[Any],
+    joint_jacobian: NDArray[Any],
+    centre: NDArray[Any],
+    freedoms: int,
+) -> ScrewFree:
     """:class:`ScrewFree` at N configurations from their stacked loop Jacobians (N, rows, nv),
     world joint Jacobians (N, 6, nv) and platform centres (N, 3)."""
     basis, changed = _null_basis(clm, loop_jacobian, freedoms)
@@ -114,7 +129,7 @@ def screw_free(clm, loop_jacobian, joint_jacobian, centre, freedoms):
     return ScrewFree(twists @ _pinv(actuators), twists, actuators, changed)
 
 
-def inverse_jacobian(result, length, reference):
+def inverse_jacobian(result: Any, length: NDArray[Any], reference: NDArray[Any]) -> NDArray[Any]:
     """``G^T = [G_a^T; G_c^T]`` (N, n_a + 6 - f, 6) of the screw-free result (module doc);
     ``reference`` (6, 6 - f): the home's basis of ``G_c`` (scaled), kept by Procrustes."""
     d = scale_matrix(length)
@@ -127,7 +142,7 @@ def inverse_jacobian(result, length, reference):
     return np.concatenate([g_a, np.swapaxes(g_c, -1, -2)], axis=-2)
 
 
-def home_reference(clm):
+def home_reference(clm: ClosedLoopModel) -> NDArray[Any]:
     """The home configuration's basis (6, 6 - f), in ``[L f; m]`` (``L`` the characteristic
     length of the points), of the wrenches reciprocal to the permitted twists: the reference
     that keeps the screw-free ``G_c`` smooth along a sweep (cached on the model)."""
@@ -141,7 +156,7 @@ def _home_reference(clm):
     return canonical_basis(u[:, clm.motion.dof :])
 
 
-def home_freedoms(clm):
+def home_freedoms(clm: ClosedLoopModel) -> LoopFreedoms:
     """:class:`LoopFreedoms` at the home configuration (unit-free ranks)."""
     data, cdatas = clm.new_data()
     jac = constraint_residual(clm, data, cdatas, clm.q_home)[1]
@@ -158,7 +173,7 @@ def home_freedoms(clm):
     )
 
 
-def control_ranks(clm, q):
+def control_ranks(clm: ClosedLoopModel, q: NDArray[Any]) -> tuple[int, ...]:
     """``(moving, actuated)`` at a closed configuration ``q``: the freedoms that move the platform
     or an actuator, and the rank of the actuator rates (equal where the actuators control it)."""
     twists, actuators = _unit_free_rates(clm, q, clm.loop_freedoms.freedoms)
@@ -179,7 +194,9 @@ def _unit_free_rates(clm, q, freedoms):
     return result.twists[0] * d[:, None], actuators
 
 
-def perturbed_configurations(clm, count=3, size=0.05, seed=0):
+def perturbed_configurations(
+    clm: ClosedLoopModel, count: int = 3, size: float = 0.05, seed: int = 0
+) -> list[NDArray[Any]]:
     """Closed configurations near home, each a step of ``size`` (rad, model sizes) along a random
     direction of the loops' null space, closed again (bounded Gauss-Newton); for checks that
     must not be fooled by a singular home configuration."""
@@ -198,7 +215,7 @@ def perturbed_configurations(clm, count=3, size=0.05, seed=0):
     return out
 
 
-def screw_free_at(clm, configurations):
+def screw_free_at(clm: ClosedLoopModel, configurations: NDArray[Any]) -> ScrewFree:
     """:class:`ScrewFree` at closed ``configurations`` (N, nq): one Pinocchio pass each (for
     cross-checks and for ``pm-dhj jacobian --screw-free``)."""
     data, cdatas = clm.new_data()

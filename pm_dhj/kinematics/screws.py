@@ -14,15 +14,24 @@ rigid loop adds none). Then (seed eq. irk_std):
 Nothing here knows a particular mechanism; the math is batched over poses.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Optional, Union
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..errors import ModelError
 from ..spatial import skew
 from .closure import constraint_residual, rank
 from .engine import once_per_model
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.kinematics.limbs import Limb
+    from pm_dhj.model.closed_loop import ClosedLoopModel
+
 
 NULL_RCOND = 1e-9
 FORCE_TOL = 1e-6
@@ -43,7 +52,7 @@ class TwistSystem:
     """The twists are the passive ones and the actuated one (a limb without internal loops)."""
 
 
-def scale_matrix(length):
+def scale_matrix(length: NDArray[Any]) -> NDArray[Any]:
     """``D = diag(1/L, 1/L, 1/L, 1, 1, 1)`` per pose: makes twists (and wrenches via D^-1)
     unit-free."""
     d = np.ones(length.shape + (6,))
@@ -51,7 +60,13 @@ def scale_matrix(length):
     return d
 
 
-def limb_twists(joint_jacobian, centre, closure_points, limbs, internal=None):
+def limb_twists(
+    joint_jacobian: NDArray[Any],
+    centre: NDArray[Any],
+    closure_points: NDArray[Any],
+    limbs: list[Limb],
+    internal: Optional[InternalLoops] = None,
+) -> list[TwistSystem]:
     """Every limb's :class:`TwistSystem`: its joints' unit twists (world axes, at the platform
     centre) plus its closure's (a spherical loop adds the three rotations about its centre).
 
@@ -77,6 +92,7 @@ def limb_twists(joint_jacobian, centre, closure_points, limbs, internal=None):
             eye = np.broadcast_to(np.eye(3), offset.shape[:-1] + (3, 3))
             closure = np.concatenate([skew(offset), eye], axis=-2)
         if limb.internal_rows:
+            assert internal is not None  # a limb with internal loops comes with them
             out.append(internal.system(k, limb, columns, closure))
             continue
         a = limb.actuated_column
@@ -112,11 +128,13 @@ class InternalLoops:
     """Per limb, its first row in :attr:`jacobian`."""
 
     @staticmethod
-    def rows(limbs):
+    def rows(limbs: list[Limb]) -> list[Union[Any, int]]:
         """The rows of the stacked loop residual that :attr:`jacobian` keeps (limb order)."""
         return [r for limb in limbs for r in limb.internal_rows]
 
-    def system(self, k, limb, columns, closure):
+    def system(
+        self, k: int, limb: Limb, columns: NDArray[Any], closure: NDArray[Any]
+    ) -> TwistSystem:
         rows = slice(self.starts[k], self.starts[k] + len(limb.internal_rows))
         cols = list(limb.idx_v)
         w = self.column_weights[cols]
@@ -139,7 +157,7 @@ class InternalLoops:
         )
 
 
-def null_space(matrix_t, count):
+def null_space(matrix_t: NDArray[Any], count: int) -> NDArray[Any]:
     """An orthonormal basis (..., 6, count) of the vectors orthogonal to the rows of
     ``matrix_t`` (..., n, 6).
 
@@ -155,7 +173,9 @@ def null_space(matrix_t, count):
     return householder_complement(np.swapaxes(matrix_t, -1, -2))
 
 
-def householder_complement(a, first=None, diagonal=None):
+def householder_complement(
+    a: NDArray[Any], first: Optional[int] = None, diagonal: Any = None
+) -> NDArray[Any]:
     """Columns ``first..5`` of ``Q`` in ``a = Q R`` (Householder), for ``a`` of shape
     (..., 6, n); ``first`` defaults to ``n`` (the complement of the span of ``a``). A list
     given as ``diagonal`` receives ``|R_kk|`` (..., ) for each column ``k``."""
@@ -188,7 +208,7 @@ def householder_complement(a, first=None, diagonal=None):
     return q
 
 
-def canonical_constraints(basis_scaled, d):
+def canonical_constraints(basis_scaled: NDArray[Any], d: NDArray[Any]) -> tuple[NDArray[Any], ...]:
     """Constraint wrench basis -> unit forces (or unit couples), largest force component > 0.
 
     ``basis_scaled``: (N, 6, c) orthonormal in scaled wrench coordinates ``[L f; m]``.
@@ -217,7 +237,13 @@ def canonical_constraints(basis_scaled, d):
     return mixed * np.sign(biggest), is_force
 
 
-def actuation_wrench(passive_null_scaled, act_twist_scaled, constraints, is_force, d):
+def actuation_wrench(
+    passive_null_scaled: NDArray[Any],
+    act_twist_scaled: NDArray[Any],
+    constraints: NDArray[Any],
+    is_force: NDArray[Any],
+    d: NDArray[Any],
+) -> NDArray[Any]:
     """Unit-reciprocal actuation wrench, orthogonal to the limb's constraint forces/couples."""
     recip = np.einsum("nij,ni->nj", passive_null_scaled, act_twist_scaled)
     with np.errstate(invalid="ignore", divide="ignore"):  # a limb at a serial singularity
@@ -273,7 +299,12 @@ def _pinv(gram):
         return np.where(np.abs(gram) > cutoff, 1.0 / gram, 0.0)
 
 
-def inverse_jacobian_from_twists(systems, n_constraints, length, reference=None):
+def inverse_jacobian_from_twists(
+    systems: list[TwistSystem],
+    n_constraints: list[int],
+    length: NDArray[Any],
+    reference: Any = None,
+) -> tuple[NDArray[Any], ...]:
     """``G^T`` (N, n_a + c, 6) from each limb's :class:`TwistSystem`: the generic seed eq.
     irk; and where the constraint wrench system changed rank (N,): a limb's twists losing or
     gaining a dimension against its count at home, or (over-constrained) the span of all
@@ -336,7 +367,7 @@ def _rank_changed(scaled, null, expected, volume=None):
     return changed
 
 
-def limb_constraints(null, d):
+def limb_constraints(null: NDArray[Any], d: NDArray[Any]) -> tuple[NDArray[Any], ...]:
     """A limb's constraint wrenches (N, 6, c) from the orthonormal basis ``null`` of the scaled
     wrenches reciprocal to its twists: unit forces or couples, and which are forces (N, c)."""
     if not null.shape[-1]:
@@ -345,7 +376,9 @@ def limb_constraints(null, d):
     return canonical_constraints(null, d)
 
 
-def constraint_basis(constraints, d, reference):
+def constraint_basis(
+    constraints: NDArray[Any], d: NDArray[Any], reference: NDArray[Any]
+) -> NDArray[Any]:
     """An orthonormal basis (N, 6, r), in scaled coordinates ``[L f; m]``, of the span of an
     over-constrained mechanism's constraint wrenches (N, 6, K), ``K > r``.
 
@@ -361,7 +394,7 @@ def constraint_basis(constraints, d, reference):
     return u @ (w @ vt)
 
 
-def nominal_constraint_counts(clm):
+def nominal_constraint_counts(clm: ClosedLoopModel) -> Any:
     """Constraint wrenches per limb at the home configuration, and the reference basis of their
     span where they outnumber ``6 - f`` (over-constraint; else ``None``).
 
@@ -382,7 +415,7 @@ class ScrewReference:
     freedoms: tuple
 
 
-def screw_reference(clm):
+def screw_reference(clm: ClosedLoopModel) -> ScrewReference:
     """The :class:`ScrewReference` of ``clm`` (computed once per model)."""
     return once_per_model(clm, "screw_reference", _screw_reference)
 
@@ -415,7 +448,7 @@ def _screw_reference(clm):
     return ScrewReference(counts, canonical_basis(u[:, :need]), freedoms)
 
 
-def canonical_basis(u):
+def canonical_basis(u: NDArray[Any]) -> NDArray[Any]:
     """The orthonormal basis of span ``u`` (6, r) nearest the coordinate axes it is most aligned
     with (orthogonal Procrustes onto those axes): ``f_z, m_x, m_y`` exactly for a planar
     mechanism, whatever order the SVD returned; deterministic in every length unit."""
@@ -425,7 +458,9 @@ def canonical_basis(u):
     return u @ (w @ vt)
 
 
-def internal_loops(clm, jacobian, freedoms):
+def internal_loops(
+    clm: ClosedLoopModel, jacobian: NDArray[Any], freedoms: tuple[int, ...]
+) -> Optional[InternalLoops]:
     """The :class:`InternalLoops` of ``clm`` from the stacked loop Jacobian (N, rows, nv), or
     None where no limb has an internal loop."""
     rows = InternalLoops.rows(clm.limbs)
@@ -452,7 +487,7 @@ def _internal_freedoms(clm, limb, jac):
     return len(cols) - rank(kz, NULL_RCOND)
 
 
-def characteristic_length(clm):
+def characteristic_length(clm: ClosedLoopModel) -> float:
     """The largest offset of a platform point, or the model size where the points coincide
     with the platform origin (a single point there)."""
     length = float(np.max(np.linalg.norm(clm.point_offsets, axis=-1), initial=0.0))

@@ -8,16 +8,23 @@ and its index comes from its six singular values). Pinocchio computes it on the 
 :meth:`SerialArm.evaluate` rescales it to the arm's length unit.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, replace
-from typing import Callable, Optional
+from typing import TYPE_CHECKING, Any, Callable, Optional
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..conventions import MotionType, matrix_to_euler_xyz
 from ..errors import InputError
 from ..units import length_scale
 from ..validate import MAX_SI
+
+if TYPE_CHECKING:  # annotations only
+    pass
+
 
 FULL_MOTION = MotionType.parse("TxTyTzRxRyRz")
 
@@ -80,7 +87,15 @@ class SerialArm:
     motion = FULL_MOTION
 
     @classmethod
-    def build(cls, model, frame, frame_id, points, point_share, **fields):
+    def build(
+        cls,
+        model: Any,
+        frame: str,
+        frame_id: int,
+        points: Optional[dict[str, tuple[Any, ...]]],
+        point_share: float,
+        **fields: Any,
+    ) -> SerialArm:
         """Check the points, then the arm (``points`` None: the scaled triangle)."""
         reach = _reach(model, frame_id, fields["q_reference"])
         named = points if points else _triangle(point_share * reach)
@@ -96,49 +111,49 @@ class SerialArm:
         )
 
     @property
-    def n_joints(self):
+    def n_joints(self) -> int:
         return self.model.nv
 
     @property
-    def n_actuated(self):
+    def n_actuated(self) -> Any:
         return self.model.nv
 
     @property
-    def joint_names(self):
+    def joint_names(self) -> tuple[str, ...]:
         return tuple(self.model.names[1:])
 
     @property
-    def size(self):
+    def size(self) -> Any:
         """Characteristic length (the reach) in the arm's unit: makes tolerances unit-free."""
         return self.reach * length_scale(self.length_unit)
 
     @property
-    def usability(self):
+    def usability(self) -> Any:
         n = self.n_joints
         return "ok" if n >= 6 else f"{n} joints: fewer than the 6 of a full end-effector twist"
 
     @property
-    def prismatic(self):
+    def prismatic(self) -> NDArray[Any]:
         """Bool mask over the joints: True where the joint value is a length."""
         return np.array(
             ["P" in j.shortname().replace("JointModel", "") for j in self.model.joints[1:]]
         )
 
     @property
-    def actuated_lengths(self):
+    def actuated_lengths(self) -> tuple[bool, ...]:
         """Per joint (every joint of an arm is actuated): True where its value is a length."""
         return tuple(bool(v) for v in self.prismatic)
 
-    def in_unit(self, unit):
+    def in_unit(self, unit: str) -> SerialArm:
         """The same arm with every length in and out in ``unit``."""
         length_scale(unit)
         return replace(self, length_unit=unit)
 
-    def recipe(self):
+    def recipe(self) -> Any:
         """A picklable ``unit -> SerialArm`` (the loader's, with this arm's frame and points)."""
         return self.rebuild
 
-    def evaluate(self, q):
+    def evaluate(self, q: NDArray[Any]) -> ArmState:
         """The arm at joint values ``q`` (N, n) (rad; prismatic in the unit): an ArmState."""
         q = self.check_configurations(q)
         s = length_scale(self.length_unit)
@@ -173,7 +188,7 @@ class SerialArm:
         cols = np.where(self.prismatic, 1.0 / s, 1.0)
         return rows[:, None] * jacobian * cols
 
-    def check_configurations(self, q):
+    def check_configurations(self, q: NDArray[Any]) -> NDArray[Any]:
         """``q`` as a finite array (N, n); an InputError names the shape or the joint."""
         try:
             q = np.array(q, dtype=float)

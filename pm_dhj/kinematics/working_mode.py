@@ -20,14 +20,21 @@ the home's working mode when every limb's sign equals its sign at the home confi
 limb at (or within round-off of) its singularity has sign 0 and matches either side.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, replace
-from typing import Optional
+from typing import TYPE_CHECKING, Any, Callable, Optional
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..spatial import point_velocity
 from .engine import once_per_model
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
+
 
 SINGULAR_COS = 1e-9
 """Below this ``|cos|`` of the angle between ``f_i`` and ``v_a,i(B_i)`` a limb is taken as
@@ -48,12 +55,12 @@ class ModeGeometry:
     home_signs: Optional[np.ndarray] = None
 
     @property
-    def joints(self):
+    def joints(self) -> tuple[Any, ...]:
         """The joints whose placements the signs need."""
         return tuple(j for pair in zip(self.rod_joint, self.closure_joint) for j in pair if j)
 
 
-def mode_geometry(clm):
+def mode_geometry(clm: ClosedLoopModel) -> ModeGeometry:
     """The :class:`ModeGeometry` of a loaded model (read at its closed home configuration),
     built once per model."""
     return once_per_model(clm, "mode_geometry", _mode_geometry)
@@ -108,7 +115,9 @@ def _on_path(model, limb, joint):
     return any(mask[k] > 0 for k, v in enumerate(limb.idx_v) if _owns_velocity(model, joint, v))
 
 
-def branch_signs(geometry, joint_jacobian, placement_of):
+def branch_signs(
+    geometry: ModeGeometry, joint_jacobian: NDArray[Any], placement_of: Callable
+) -> NDArray[Any]:
     """Per pose and limb, the working-mode sign ``s_i`` in {-1, 0, 1} (module docstring).
 
     Parameters
@@ -141,7 +150,7 @@ def branch_signs(geometry, joint_jacobian, placement_of):
     return out
 
 
-def same_mode(signs, home_signs):
+def same_mode(signs: NDArray[Any], home_signs: NDArray[Any]) -> tuple[NDArray[Any], ...]:
     """Per pose, whether ``signs`` (N, n_limbs) keep the home's working mode (a 0 on either
     side matches), and the 1-based limb of the first that does not (0 where all do)."""
     clash = signs * np.asarray(home_signs)[None, :] < 0

@@ -19,14 +19,16 @@ order, and no attribute can be set afterwards:
 6. the mobility is checked against the declared motion.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field, replace
 from functools import cached_property, partial
 from pathlib import Path
-from typing import Callable, Mapping, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ..conventions import POSE_COORDS, MotionType, euler_xyz_to_matrix
 from ..errors import ClosureError, InputError, ModelError, UnreachablePoseError
@@ -46,6 +48,17 @@ from ..kinematics.screws import screw_reference
 from ..units import length_scale
 from ..validate import MAX_SI
 from .format import PointSpec
+
+if TYPE_CHECKING:  # annotations only
+    from pinocchio.pinocchio_pywrap_default import (
+        FrameAnchorConstraintModel,
+        Model,
+        PointAnchorConstraintModel,
+    )
+
+    from pm_dhj.kinematics.assembly import Assembly
+    from pm_dhj.kinematics.engine import KinematicState
+
 
 DEFAULT_CLOSURE_TOLERANCE = closure.TOLERANCE
 """Default ``closure_tolerance``: 1e-10 model sizes (unit-free)."""
@@ -78,7 +91,7 @@ def _length_mask(model, velocity=False):
     return mask
 
 
-def length_q_mask(model):
+def length_q_mask(model: Model) -> NDArray[Any]:
     """Bool mask over q: True where the component is a length (prismatic, free-flyer position)."""
     return _length_mask(model)
 
@@ -135,7 +148,7 @@ class Origin:
     configuration (MJCF ``qpos0``) and how to load it again."""
 
     path: Optional[Path] = None
-    visual_model: object = None
+    visual_model: Any = None
     warnings: tuple = ()
     limited: tuple = ()
     q_start: Optional[np.ndarray] = None
@@ -153,7 +166,7 @@ class Loop:
     joints: tuple
 
 
-def frame_id_of(path, model, name, what):
+def frame_id_of(path: Union[Path, str], model: Model, name: str, what: str) -> int:
     """Frame of a link (preferred) or joint named ``name``; URDF keeps the two namespaces apart."""
     for kind in (
         pin.FrameType.BODY,
@@ -189,29 +202,29 @@ class ClosedLoopModel:
     # What the constructor builds (set once through ``_put``; the instance is then frozen).
     model: pin.Model
     constraint_models: list
-    visual_model: Optional[pin.GeometryModel]
+    visual_model: Any
     name: str
     path: Path
     origin: "Origin"
     task: "Task"
-    inputs: Optional["_Inputs"]
+    inputs: Any
     length_unit: str
     warnings: tuple
     left_out: tuple
     actuated: tuple
     actuated_idx_q: NDArray[np.int_]
     actuated_idx_v: NDArray[np.int_]
-    platform: Optional[str]
+    platform: Any
     platform_frame: int
-    motion: Optional[MotionType]
+    motion: Any
     point_names: tuple
     point_frames: tuple
     point_offsets: NDArray[np.float64]
-    default_selection: Optional[str]
-    home_pose: Optional[NDArray[np.float64]]
+    default_selection: Any  # None where the file declares no task (loading and mobility only)
+    home_pose: Any
     q_home: NDArray[np.float64]
-    limbs: Optional[list]
-    limb_note: Optional[str]
+    limbs: Any  # None where the file declares no task (loading and mobility only)
+    limb_note: Any
     loops: list
     mobility: int
     closure_tolerance: float
@@ -220,11 +233,18 @@ class ClosedLoopModel:
     rounding_band: float
     joint_limits: list
     cones: list
-    xacro_args: Optional[dict]
+    xacro_args: Any
 
     def __init__(
-        self, model, constraint_models, task=None, *, length_unit="m", name=None, origin=None
-    ):
+        self,
+        model: Model,
+        constraint_models: list[Union[PointAnchorConstraintModel, FrameAnchorConstraintModel]],
+        task: Optional[Task] = None,
+        *,
+        length_unit: str = "m",
+        name: Optional[str] = None,
+        origin: Any = None,
+    ) -> None:
         task, origin = task or Task(), origin or Origin()
         warnings, left = list(origin.warnings), ()
         for _ in range(2):
@@ -270,11 +290,11 @@ class ClosedLoopModel:
         return f"ClosedLoopModel({self.name!r}, {self.source}, {self.length_unit})"
 
     @property
-    def source(self):
+    def source(self) -> str:
         return str(self.path) if self.path is not None else self.name
 
     @property
-    def leak_tolerance(self):
+    def leak_tolerance(self) -> Optional[float]:
         """The level (unit-free) below which a dependent motion's leak into ``S V_p`` is the
         rounding of loops accepted as inconsistent by construction (1000 times the accepted
         residual or rounding band); None for a model whose loops agree."""
@@ -282,16 +302,16 @@ class ClosedLoopModel:
         return None if level <= 0 else max(1e-9, 1e3 * level)
 
     @property
-    def n_actuated(self):
+    def n_actuated(self) -> int:
         return len(self.actuated)
 
     @property
-    def joint_space(self):
+    def joint_space(self) -> bool:
         """True for a platform queried by joint values only (``motion: joints``)."""
         return self.platform is not None and self.motion is None
 
     @cached_property
-    def loop_rows(self):
+    def loop_rows(self) -> Any:
         rows, start = [], 0
         for cm in self.constraint_models:
             rows.append((start, start + cm.residualSize()))
@@ -299,26 +319,26 @@ class ClosedLoopModel:
         return rows
 
     @cached_property
-    def n_constraint_rows(self):
+    def n_constraint_rows(self) -> Any:
         return sum(cm.residualSize() for cm in self.constraint_models)
 
     @cached_property
-    def size(self):
+    def size(self) -> Any:
         """Characteristic length of the model (largest joint offset), for unit-free weighting."""
         offsets = [np.linalg.norm(m.translation) for m in self.model.jointPlacements]
         return max(max(offsets), 1e-300)
 
     @cached_property
-    def length_q(self):
+    def length_q(self) -> Any:
         return length_q_mask(self.model)
 
     @cached_property
-    def step_weights(self):
+    def step_weights(self) -> Any:
         """1/size on the tangent (velocity) components that are lengths, 1 on angles."""
         return np.where(_length_mask(self.model, velocity=True), 1 / self.size, 1.0)
 
     @cached_property
-    def constraint_weights(self):
+    def constraint_weights(self) -> Any:
         """1/size on the length rows of the loop residual, 1 on its angle rows."""
         rows = [
             np.full(3, 1 / self.size)
@@ -329,36 +349,42 @@ class ClosedLoopModel:
         return np.concatenate(rows) if rows else np.zeros(0)
 
     @property
-    def actuated_lengths(self):
+    def actuated_lengths(self) -> tuple[Any, ...]:
         """Per actuator: True where ``q`` is a length (prismatic)."""
         return tuple(bool(v) for v in self.length_q[self.actuated_idx_q])
 
     @cached_property
-    def loop_freedoms(self):
+    def loop_freedoms(self) -> Any:
         """:class:`~pm_dhj.kinematics.loop_jacobian.LoopFreedoms` at the home configuration."""
         return home_freedoms(self)
 
     @cached_property
-    def keeps_loop_jacobian(self):
+    def keeps_loop_jacobian(self) -> Any:
         """Whether ``G^T`` needs each pose's loop-constraint Jacobian: internal loops, or the
         screw-free path where the limbs do not decompose."""
         return self.limbs is None or any(lb.internal_rows for lb in self.limbs)
 
     @property
-    def jacobian_source(self):
+    def jacobian_source(self) -> str:
         """How ``G^T`` is built: ``"screws"`` (limbs) or ``"loop-constraints"`` (screw-free)."""
         return "screws" if self.limbs is not None else "loop-constraints"
 
-    def new_data(self):
+    def new_data(self) -> tuple[Any, ...]:
         return self.model.createData(), [cm.createData() for cm in self.constraint_models]
 
-    def limb_of_loop(self, loop_name):
+    def limb_of_loop(self, loop_name: str) -> Optional[int]:
         for k, limb in enumerate(self.limbs or ()):
             if limb.loop == loop_name:
                 return k + 1
         return None
 
-    def evaluate(self, poses, warm_start=None, progress=None, segments=None):
+    def evaluate(
+        self,
+        poses: NDArray[Any],
+        warm_start: Optional[NDArray[Any]] = None,
+        progress: Optional[bool] = None,
+        segments: Optional[list[int]] = None,
+    ) -> KinematicState:
         """Close the loops at each pose (N, 6), segments side by side, then the generic
         ``G^T`` -> KinematicState (:func:`pm_dhj.kinematics.continuation.evaluate_poses`)."""
         if self.motion is None:
@@ -368,7 +394,7 @@ class ClosedLoopModel:
             )
         return evaluate_poses(self, poses, progress, warm_start, segments)
 
-    def check_actuators(self, q_actuated):
+    def check_actuators(self, q_actuated: ArrayLike) -> NDArray[Any]:
         """``q_actuated`` as a finite array (f,) of sane magnitude; an InputError names it."""
         try:
             values = np.asarray(q_actuated, dtype=float)
@@ -386,7 +412,7 @@ class ClosedLoopModel:
             )
         return values
 
-    def configuration_at_actuators(self, q_actuated):
+    def configuration_at_actuators(self, q_actuated: ArrayLike) -> NDArray[Any]:
         """Forward closure by continuation in actuator space from the home's assembly: the
         closed configuration (nq,) at ``q_actuated`` (f,) (length unit for prismatic
         joints, rad for revolute ones); an UnreachablePoseError where it does not close."""
@@ -398,22 +424,22 @@ class ClosedLoopModel:
                 f"actuated joints {values.tolist()}: {exc}", limb=exc.limb
             ) from None
 
-    def pose_from_actuators(self, q_actuated):
+    def pose_from_actuators(self, q_actuated: ArrayLike) -> Any:
         """The platform pose (6,) at ``q_actuated`` (:meth:`configuration_at_actuators`)."""
         return self.pose_at_configuration(self.configuration_at_actuators(q_actuated))
 
-    def pose_at_configuration(self, q):
+    def pose_at_configuration(self, q: NDArray[Any]) -> NDArray[Any]:
         """The platform pose (6,) ``x..rz`` at the configuration ``q`` (nq,)."""
         data, _ = self.new_data()
         pin.framesForwardKinematics(self.model, data, q)
         return closure.pose_coordinates(self, data)
 
-    def joint_arm(self):
+    def joint_arm(self) -> Any:
         """The joint-space view of this model (:class:`~pm_dhj.kinematics.loop_arm.LoopArm`):
         ``J`` is the platform twist per actuator rate, queried by actuator values."""
         return LoopArm(self)
 
-    def recipe(self):
+    def recipe(self) -> Any:
         """A picklable ``unit -> engine``: the reader's (it loads the file again), else a
         rebuild from this engine's own SI inputs."""
         return self.origin.reload or partial(_rebuild, self.inputs)
@@ -431,7 +457,14 @@ class _Inputs:
     name: Optional[str]
 
     @classmethod
-    def of(cls, model, cms, task, origin, name):
+    def of(
+        cls,
+        model: Model,
+        cms: list[PointAnchorConstraintModel],
+        task: Task,
+        origin: Origin,
+        name: Any,
+    ) -> _Inputs:
         loops = tuple(
             (
                 type(cm).__name__,
@@ -445,7 +478,7 @@ class _Inputs:
         )
         return cls(pin.Model(model), loops, task, replace(origin, visual_model=None), name)
 
-    def constraint_models(self):
+    def constraint_models(self) -> list[PointAnchorConstraintModel]:
         out = []
         for kind, j1, p1, j2, p2, loop_name in self.loops:
             cm = getattr(pin, kind)(self.model, j1, pin.SE3(p1), j2, pin.SE3(p2))
@@ -468,15 +501,25 @@ def _rebuild(inputs, unit):
 class _Build:
     """The constructor's steps (module docstring), writing onto the engine being built."""
 
-    def __init__(self, clm, model, cms, task, length_unit, name, origin):
-        self.clm, self.task, self.origin, self.warnings = clm, task, origin, []
+    def __init__(
+        self,
+        clm: ClosedLoopModel,
+        model: Model,
+        cms: list[Union[PointAnchorConstraintModel, FrameAnchorConstraintModel]],
+        task: Task,
+        length_unit: str,
+        name: Optional[str],
+        origin: Origin,
+    ) -> None:
+        self.clm, self.task, self.origin = clm, task, origin
+        self.warnings: list[str] = []
         self.model_in, self.cms_in, self.unit = model, cms, length_unit
         self.label = (
             str(origin.path) if origin.path is not None else (name or model.name or "model")
         )
         self.name = name or model.name or (Path(origin.path).stem if origin.path else "model")
 
-    def run(self, warnings):
+    def run(self, warnings: list[Union[Any, str]]) -> None:
         """Build; the warnings go to ``warnings``; returns the actuators with a zero column."""
         self.warnings = warnings
         clm, task = self.clm, self.task
@@ -675,20 +718,20 @@ class _Build:
 class _Problem:
     """The assembly problem of a model being built: its loop residuals, unit-free."""
 
-    def __init__(self, clm):
+    def __init__(self, clm: ClosedLoopModel) -> None:
         self.clm = clm
         self.data, self.cdatas = clm.new_data()
         self.weights = clm.constraint_weights
         self.step_weights = clm.step_weights
 
-    def evaluate(self, q):
+    def evaluate(self, q: NDArray[Any]) -> Any:
         return closure.constraint_residual(self.clm, self.data, self.cdatas, q)
 
-    def integrate(self, q, dq):
+    def integrate(self, q: NDArray[Any], dq: NDArray[Any]) -> NDArray[Any]:
         return pin.integrate(self.clm.model, q, dq)
 
 
-def accepts_inconsistent(result, tolerance):
+def accepts_inconsistent(result: Assembly, tolerance: float) -> bool:
     """The rule for loops that are inconsistent by construction: accepted where the
     least-squares residual is within ``tolerance``, or within :data:`INCONSISTENT_LIMIT`
     model sizes at a stationary point where the loop Jacobian is rank-deficient (the residual
@@ -1015,13 +1058,13 @@ def _place_platform(clm, q, pose):
     q[joint.idx_q : joint.idx_q + 7] = pin.SE3ToXYZQUAT(motion)
 
 
-def mobility(clm, q):
+def mobility(clm: ClosedLoopModel, q: NDArray[Any]) -> int:
     """``nv - rank(J_c)`` of the unit-free loop-constraint Jacobian at ``q`` (the same in every
     length unit)."""
     return clm.model.nv - closure.rank(closure.unit_free_jacobian(clm, q), clm.rank_rcond)
 
 
-def check_task_mobility(path, clm):
+def check_task_mobility(path: str, clm: ClosedLoopModel) -> None:
     """The declared motion against the loops at home, by the ranks the evaluation uses: the
     platform's freedoms (rank of the permitted twists ``J_p N``), the motion's independent
     components able to parametrize them, the actuators controlling them, and (screw layer)
@@ -1046,7 +1089,7 @@ def check_task_mobility(path, clm):
         screw_reference(clm)  # the limbs' constraint wrench span: ModelError if its rank differs
 
 
-def check_joint_control(clm):
+def check_joint_control(clm: ClosedLoopModel) -> None:
     """The actuators control every freedom that moves the platform or an actuator (at home or
     close to it); else a ModelError with the counts."""
     fr = clm.loop_freedoms
@@ -1206,7 +1249,14 @@ def from_pinocchio(
     return build_engine(model, constraint_models, task, Origin(q_start=q_start), length_unit, name)
 
 
-def build_engine(model, constraint_models, task, origin, length_unit="m", name=None):
+def build_engine(
+    model: Model,
+    constraint_models: Any,
+    task: Task,
+    origin: Origin,
+    length_unit: str = "m",
+    name: Optional[str] = None,
+) -> ClosedLoopModel:
     """The readers' way in: :class:`ClosedLoopModel` of a model, loops, :class:`Task` and
     :class:`Origin` (what :func:`from_pinocchio` builds from its arguments)."""
     return ClosedLoopModel(

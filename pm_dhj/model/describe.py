@@ -1,12 +1,20 @@
 """Model stage, inspection: what ``pm-dhj info`` reports about a loaded model; mobility."""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Optional, Union
+
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from ..kinematics.closure import rank, unit_free_jacobian
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
 
-def locked_mobility(clm, q):
+
+def locked_mobility(clm: ClosedLoopModel, q: NDArray[Any]) -> int:
     """DoF left at ``q`` when the actuated joints are locked: 0 for a well-actuated mechanism
     away from singularities; > 0 at a parallel (type II) singularity or with idle joints.
     Computed on the unit-free constraint Jacobian, so the same in every length unit."""
@@ -15,7 +23,7 @@ def locked_mobility(clm, q):
     return clm.model.nv - rank(np.vstack([unit_free_jacobian(clm, q), selector]))
 
 
-def mobility_verdict(clm, locked):
+def mobility_verdict(clm: ClosedLoopModel, locked: int) -> str:
     """One sentence: the mobility against the declared motion, and what stays with the
     actuators locked."""
     if clm.motion is not None:
@@ -40,7 +48,7 @@ def mobility_verdict(clm, locked):
     return verdict
 
 
-def describe(clm):
+def describe(clm: Any) -> dict[str, Any]:
     """A dict describing a loaded model: links, joints, loops, actuation, task and mobility."""
     model = clm.model
     locked = locked_mobility(clm, clm.q_home)
@@ -76,7 +84,9 @@ def describe(clm):
     }
 
 
-def topology(clm):
+def topology(
+    clm: ClosedLoopModel,
+) -> dict[str, Optional[Union[str, list[dict[str, Union[str, list[str]]]], int]]]:
     """How the generic path builds ``G^T`` for this model (README "Topologies"): the limbs of
     the screw layer (joints, closure, internal loops) or why they do not decompose."""
     model = clm.model

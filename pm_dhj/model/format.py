@@ -22,9 +22,11 @@ Two layouts are read:
   frame names), ``type`` (``6d`` rigid / ``3d`` spherical) and ``name_mot`` (actuated joints).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 from lxml import etree
@@ -32,6 +34,10 @@ from lxml import etree
 from ..conventions import POSE_COORDS
 from ..errors import ModelError
 from ..validate import MAX_SI
+
+if TYPE_CHECKING:  # annotations only
+    from lxml.etree import _Element, _ElementTree
+
 
 NS = "https://github.com/pm-dhj/closed-loop-urdf"
 NSMAP = {"pm": NS}
@@ -45,7 +51,7 @@ machine in its 16th digit."""
 _NON_NUMERIC_ATTRIBUTES = frozenset({"name", "version", "link", "joint", "type", "parent", "child"})
 
 
-def format_number(value):
+def format_number(value: Any) -> str:
     """``value`` at :data:`SIGNIFICANT_DIGITS` significant digits; below 1e-13 in magnitude
     (round-off of a zero) and ``-0`` are written ``0``.
 
@@ -58,13 +64,13 @@ def format_number(value):
     return f"{value:.{SIGNIFICANT_DIGITS}g}"
 
 
-def format_numbers(values):
+def format_numbers(values: Any) -> str:
     """Numbers (a scalar or a sequence) as written in files: :func:`format_number` of each,
     separated by spaces."""
     return " ".join(format_number(v) for v in np.atleast_1d(values))
 
 
-def numbers_at_stated_precision(root):
+def numbers_at_stated_precision(root: _Element) -> None:
     """Rewrite every numeric attribute of ``root``'s tree (yourdfpy writes ``repr``) with
     :func:`format_number`."""
     for element in root.iter(etree.Element):
@@ -140,7 +146,7 @@ class ClosedLoopSpec:
     """Actuators that drive no joint (MJCF tendon, site, body actuators), in words."""
 
 
-def read_urdf_tree(path):
+def read_urdf_tree(path: Path) -> _ElementTree:
     """Parse the URDF at ``path`` with lxml; malformed XML -> :class:`ModelError` naming
     the file."""
     path = Path(path)
@@ -152,7 +158,7 @@ def read_urdf_tree(path):
         raise ModelError(f"{path}: malformed XML: {exc}") from None
 
 
-def read_spec(path, tree):
+def read_spec(path: Path, tree: Any) -> ClosedLoopSpec:
     """The closed-loop declaration of the URDF at ``path``: in-file, else a Gepetto YAML
     beside it (a task file completes it: :func:`with_task_sidecar`)."""
     path = Path(path)
@@ -362,7 +368,7 @@ def _yaml_mapping(path, keys="closed_loop, type, name_mot"):
     return data
 
 
-def read_gepetto_yaml(path):
+def read_gepetto_yaml(path: Path) -> ClosedLoopSpec:
     """A Gepetto ``robot.yaml`` (``closed_loop``, ``type``, ``name_mot``) as a
     :class:`ClosedLoopSpec`."""
     data = _yaml_mapping(path)

@@ -10,9 +10,14 @@ written into the file closes every loop exactly. Geometry comes from the analyti
 fixed-axis roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), converted by Pinocchio.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Optional
+
 import numpy as np
 import pinocchio as pin
 from lxml import etree
+from numpy.typing import ArrayLike, NDArray
 
 from ..conventions import POSE_COORDS
 from ..errors import InputError
@@ -28,6 +33,10 @@ from ..kinematics.analytic import (
     Pm4RRR,
 )
 from .format import NS, NSMAP, format_numbers, numbers_at_stated_precision
+
+if TYPE_CHECKING:  # annotations only
+    from yourdfpy.urdf import Link
+
 
 _COLORS = {
     "base": "0.35 0.35 0.4 0.35",
@@ -69,7 +78,16 @@ class UrdfBuilder:
     """Builds one robot: links, joints and visuals as yourdfpy model objects (written by
     yourdfpy), then the closed-loop declarations appended in the ``pm:`` namespace."""
 
-    def __init__(self, name, comment, platform_radius, base_radius, motion, selection, model=None):
+    def __init__(
+        self,
+        name: Any,
+        comment: str,
+        platform_radius: float,
+        base_radius: float,
+        motion: str,
+        selection: Any,
+        model: Any = None,
+    ) -> None:
         from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
 
         self.robot = urdf.Robot(name=name)
@@ -91,9 +109,10 @@ class UrdfBuilder:
         self.ext = etree.Element(
             f"{{{NS}}}parallel_manipulator", platform="platform", motion=motion, selection=selection
         )
-        self.points, self.home_joints = [], []
+        self.points: list = []
+        self.home_joints: list = []
 
-    def link(self, name, mass=0.1):
+    def link(self, name: Any, mass: float = 0.1) -> Link:
         from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
 
         link = urdf.Link(
@@ -104,7 +123,13 @@ class UrdfBuilder:
         return link
 
     @staticmethod
-    def visual(link, geometry, color, xyz=(0, 0, 0), rpy=(0, 0, 0)):
+    def visual(
+        link: Link,
+        geometry: tuple[Any, ...],
+        color: str,
+        xyz: ArrayLike = (0, 0, 0),
+        rpy: tuple[Any, ...] = (0, 0, 0),
+    ) -> None:
         from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
 
         link.visuals.append(
@@ -117,7 +142,16 @@ class UrdfBuilder:
             )
         )
 
-    def joint(self, name, kind, parent, child, xyz=(0, 0, 0), axis=None, limit=None):
+    def joint(
+        self,
+        name: Any,
+        kind: str,
+        parent: str,
+        child: str,
+        xyz: ArrayLike = (0, 0, 0),
+        axis: Optional[ArrayLike] = None,
+        limit: Optional[tuple[float, ...]] = None,
+    ) -> None:
         from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
 
         self.robot.joints.append(
@@ -136,13 +170,15 @@ class UrdfBuilder:
             )
         )
 
-    def revolute(self, name, parent, child, axis, xyz=(0, 0, 0)):
+    def revolute(
+        self, name: Any, parent: str, child: str, axis: ArrayLike, xyz: ArrayLike = (0, 0, 0)
+    ) -> None:
         """A revolute joint with the passive range +- :attr:`passive_limit` (an actuated one
         gets the actuator's range in :meth:`actuated`)."""
         limit = (-self.passive_limit, self.passive_limit)
         self.joint(name, "revolute", parent, child, xyz, axis, limit=limit)
 
-    def rod(self, name, vector, radius=0.006):
+    def rod(self, name: Any, vector: ArrayLike, radius: float = 0.006) -> Link:
         """A link drawn as a cylinder from its origin along ``vector``."""
         link = self.link(name)
         self.visual(
@@ -154,7 +190,7 @@ class UrdfBuilder:
         )
         return link
 
-    def actuated(self, joint, home_value):
+    def actuated(self, joint: str, home_value: float) -> None:
         """Declare ``joint`` actuated, with its home value and the closed form's stroke as its
         ``<limit>`` (:meth:`~pm_dhj.kinematics.analytic.base.AnalyticModel.actuator_limits`)."""
         from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
@@ -171,19 +207,27 @@ class UrdfBuilder:
         etree.SubElement(self.ext, f"{{{NS}}}actuated", joint=joint)
         self.home_joints.append((joint, home_value))
 
-    def spherical_loop(self, name, link, xyz_on_link, xyz_on_platform):
+    def spherical_loop(
+        self, name: Any, link: str, xyz_on_link: ArrayLike, xyz_on_platform: NDArray[Any]
+    ) -> None:
         self.loop(name, "spherical", (link, xyz_on_link), ("platform", xyz_on_platform))
         self.points.append(xyz_on_platform)
         self.visual(self.platform, ("sphere", {"radius": 0.015}), "joint", xyz_on_platform)
 
-    def rigid_loop(self, name, link, xyz_on_platform, rpy_on_platform=(0, 0, 0)):
+    def rigid_loop(
+        self,
+        name: Any,
+        link: str,
+        xyz_on_platform: NDArray[Any],
+        rpy_on_platform: tuple[Any, ...] = (0, 0, 0),
+    ) -> None:
         """``link``'s frame welded to the platform at ``xyz_on_platform`` (platform point), the
         two frames coinciding at home (``rpy_on_platform``: the link frame's home rotation)."""
         self.loop(name, "rigid", (link, (0, 0, 0)), ("platform", xyz_on_platform, rpy_on_platform))
         self.points.append(xyz_on_platform)
         self.visual(self.platform, ("sphere", {"radius": 0.012}), "joint", xyz_on_platform)
 
-    def loop(self, name, kind, *sides):
+    def loop(self, name: Any, kind: str, *sides: Any) -> None:
         """A loop between two (link, xyz[, rpy]) sides, e.g. one inside a limb."""
         loop = etree.SubElement(self.ext, f"{{{NS}}}loop", name=name, type=kind)
         for link, xyz, *rpy in sides:
@@ -192,7 +236,7 @@ class UrdfBuilder:
                 attrs["rpy"] = format_numbers(rpy[0])
             etree.SubElement(loop, f"{{{NS}}}frame", **attrs)
 
-    def text(self, home_pose):
+    def text(self, home_pose: NDArray[Any]) -> str:
         from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
 
         for k, xyz in enumerate(self.points):
@@ -233,7 +277,7 @@ def _home(model, home_pose):
 class _First:
     """Pose 0 of a batched :class:`~pm_dhj.kinematics.engine.ClosedFormIK`."""
 
-    def __init__(self, ik):
+    def __init__(self, ik: Any) -> None:
         self.q, self.A, self.B, self.a = ik.q[0], ik.base[0], ik.platform[0], ik.offsets[0]
         self.C = None if ik.rod_start is None else ik.rod_start[0]
 
@@ -255,7 +299,12 @@ def _slider(b, n, axis_point, length):
     return f"carriage_{n}"
 
 
-def pm_2pus_2prs_urdf(ra=Pm2PUS2PRS.ra, rb=Pm2PUS2PRS.rb, l=Pm2PUS2PRS.l, home_z=Pm2PUS2PRS.home_z):
+def pm_2pus_2prs_urdf(
+    ra: float = Pm2PUS2PRS.ra,
+    rb: float = Pm2PUS2PRS.rb,
+    l: float = Pm2PUS2PRS.l,
+    home_z: float = Pm2PUS2PRS.home_z,
+) -> str:
     """The reference mechanism (docs: the reference mechanism), SI units."""
     model = Pm2PUS2PRS(ra, rb, l, home_z)
     home = model.home_pose
@@ -287,8 +336,12 @@ def pm_2pus_2prs_urdf(ra=Pm2PUS2PRS.ra, rb=Pm2PUS2PRS.rb, l=Pm2PUS2PRS.l, home_z
 
 
 def pm_2rus_2rrs_urdf(
-    ra=Pm2RUS2RRS.ra, rb=Pm2RUS2RRS.rb, h=Pm2RUS2RRS.h, l=Pm2RUS2RRS.l, home_z=Pm2RUS2RRS.home_z
-):
+    ra: float = Pm2RUS2RRS.ra,
+    rb: float = Pm2RUS2RRS.rb,
+    h: float = Pm2RUS2RRS.h,
+    l: float = Pm2RUS2RRS.l,
+    home_z: float = Pm2RUS2RRS.home_z,
+) -> str:
     """The reference mechanism with rotary actuators (paper's case 2): cranks at the base."""
     model = Pm2RUS2RRS(ra, rb, h, l, home_z)
     home = model.home_pose
@@ -324,7 +377,9 @@ def pm_2rus_2rrs_urdf(
     return b.text(home)
 
 
-def pm_3prs_urdf(ra=Pm3PRS.ra, rb=Pm3PRS.rb, l=Pm3PRS.l, home_z=Pm3PRS.home_z):
+def pm_3prs_urdf(
+    ra: float = Pm3PRS.ra, rb: float = Pm3PRS.rb, l: float = Pm3PRS.l, home_z: float = Pm3PRS.home_z
+) -> str:
     """3-PRS: sliders along z, revolutes with tangential axes, spherical joints on the platform."""
     model = Pm3PRS(ra=ra, rb=rb, l=l, home_z=home_z)
     home = model.home_pose
@@ -351,7 +406,9 @@ def pm_3prs_urdf(ra=Pm3PRS.ra, rb=Pm3PRS.rb, l=Pm3PRS.l, home_z=Pm3PRS.home_z):
     return b.text(home)
 
 
-def pm_3rps_urdf(ra=Pm3RPS.ra, rb=Pm3RPS.rb, home_z=Pm3RPS.home_z):
+def pm_3rps_urdf(
+    ra: float = Pm3RPS.ra, rb: float = Pm3RPS.rb, home_z: float = Pm3RPS.home_z
+) -> str:
     """3-RPS (Lee & Shah): tangential revolutes at the base, actuated legs, spherical joints."""
     model = Pm3RPS(ra=ra, rb=rb, home_z=home_z)
     home = model.home_pose
@@ -393,8 +450,10 @@ def _leg(b, n, base_point, platform_point, offset, length, base_axes, tag):
 
 
 def gough_stewart_urdf(
-    ra=GoughStewart6UPS.ra, rb=GoughStewart6UPS.rb, home_z=GoughStewart6UPS.home_z
-):
+    ra: float = GoughStewart6UPS.ra,
+    rb: float = GoughStewart6UPS.rb,
+    home_z: float = GoughStewart6UPS.home_z,
+) -> str:
     """6-UPS Gough-Stewart: universal joints at the base, actuated legs, spherical joints."""
     model = GoughStewart6UPS(ra, rb, home_z=home_z)
     home = model.home_pose
@@ -445,17 +504,28 @@ def _planar_rrr_urdf(model, name, tag):
     return b.text(model.home_pose)
 
 
-def pm_3rrr_urdf(ra=Pm3RRR.ra, rb=Pm3RRR.rb, l1=Pm3RRR.l1, l2=Pm3RRR.l2):
+def pm_3rrr_urdf(
+    ra: float = Pm3RRR.ra, rb: float = Pm3RRR.rb, l1: float = Pm3RRR.l1, l2: float = Pm3RRR.l2
+) -> str:
     """Planar 3-RRR (TxTyRz, over-constrained in 3D): rigid loops onto the platform."""
     return _planar_rrr_urdf(Pm3RRR(ra=ra, rb=rb, l1=l1, l2=l2), "pm_3rrr", "3-rrr")
 
 
-def pm_4rrr_urdf(ra=Pm4RRR.ra, rb=Pm4RRR.rb, l1=Pm4RRR.l1, l2=Pm4RRR.l2):
+def pm_4rrr_urdf(
+    ra: float = Pm4RRR.ra, rb: float = Pm4RRR.rb, l1: float = Pm4RRR.l1, l2: float = Pm4RRR.l2
+) -> str:
     """Redundantly actuated planar 4-RRR (four actuators, three freedoms)."""
     return _planar_rrr_urdf(Pm4RRR(ra=ra, rb=rb, l1=l1, l2=l2), "pm_4rrr", "4-rrr")
 
 
-def delta_urdf(ra=Delta.ra, rb=Delta.rb, l1=Delta.l1, l2=Delta.l2, w=Delta.w, home_z=Delta.home_z):
+def delta_urdf(
+    ra: float = Delta.ra,
+    rb: float = Delta.rb,
+    l1: float = Delta.l1,
+    l2: float = Delta.l2,
+    w: float = Delta.w,
+    home_z: float = Delta.home_z,
+) -> str:
     """Clavel's Delta: rotary arms, each forearm a parallelogram of four revolutes (three tree
     revolutes and a spherical loop inside the limb), revolutes about the arm axis at both ends
     of it, and a rigid loop onto the platform."""
@@ -505,7 +575,9 @@ def _delta_limb(b, n, ik, i, model):
     b.rigid_loop(f"weld_{n}", f"end_{n}", ik.a[i], tuple(pin.rpy.matrixToRpy(home)))
 
 
-def pm_3upu_urdf(ra=Pm3UPU.ra, rb=Pm3UPU.rb, home_z=Pm3UPU.home_z):
+def pm_3upu_urdf(
+    ra: float = Pm3UPU.ra, rb: float = Pm3UPU.rb, home_z: float = Pm3UPU.home_z
+) -> str:
     """Tsai's 3-UPU: base U (tangent first), actuated leg, platform U with the axes parallel to
     the base U's in reverse order, rigid loops onto the platform."""
     model = Pm3UPU(ra=ra, rb=rb, home_z=home_z)

@@ -10,12 +10,24 @@ placements, bodies and frames) and returns the joints to lock; the loops are dec
 frames, so they are built on the new model as on the old.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 import pinocchio as pin
+
+if TYPE_CHECKING:  # annotations only
+    from pathlib import Path
+
+    from pinocchio.pinocchio_pywrap_default import Model
+
 
 _AXES = {"X": pin.JointModelRX, "Y": pin.JointModelRY, "Z": pin.JointModelRZ}
 
 
-def apply_joint_changes(path, model, changes):
+def apply_joint_changes(
+    path: Path, model: Any, changes: Any
+) -> tuple[Model, tuple[str, ...], list[str]]:
     """``(model, locked joint names, warnings)`` after Gepetto's ``changes`` ((name, type)
     pairs); a name that is no joint of the URDF is skipped with a warning, as Gepetto's own
     loader skips it."""

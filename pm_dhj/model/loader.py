@@ -11,12 +11,15 @@ completes what the file lacks (:mod:`pm_dhj.model.task_file`). With ``length_uni
 every length of the model is rescaled, so that every result is in mm.
 """
 
+from __future__ import annotations
+
 import contextlib
 import io
 import tempfile
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Union
 
 import numpy as np
 import pinocchio as pin
@@ -51,13 +54,21 @@ from .sdf import is_sdf, read_sdf
 from .task_file import with_task_sidecar
 from .tree import read_standard_part
 
+if TYPE_CHECKING:  # annotations only
+    from pinocchio.pinocchio_pywrap_default import GeometryModel
+
 
 def _side_placement(spec):
     """A loop side's placement in its frame; ``rpy`` as URDF reads it (R = Rz Ry Rx)."""
     return pin.SE3(pin.rpy.rpyToMatrix(*spec.rpy), np.array(spec.xyz))
 
 
-def load(path, length_unit="m", xacro_args=None, task=None):
+def load(
+    path: Path,
+    length_unit: str = "m",
+    xacro_args: Optional[dict[Any, Any]] = None,
+    task: Any = None,
+) -> ClosedLoopModel:
     """Load a closed-loop URDF, xacro (expanded with ``xacro_args``, name -> value), MJCF or
     SDF; ``task`` is a task file for it (default: ``<stem>.pm.yaml`` beside the file).
 
@@ -94,7 +105,7 @@ def _file_origin(path, task, xacro_args=None, **fields):
     )
 
 
-def task_of(spec):
+def task_of(spec: Any) -> Task:
     """The :class:`Task` of a file's closed-loop declaration (SI)."""
     pose = None
     if spec.home_pose is not None:
@@ -135,7 +146,7 @@ def _xacro_sidecar(path):
     return sidecar if sidecar.is_file() else None
 
 
-def expand_xacro(path, args):
+def expand_xacro(path: Path, args: Mapping[str, Any]) -> str:
     """The URDF text of the xacro at ``path`` with ``args`` set; a ModelError with xacro's own
     message and the file where it cannot be expanded.
 
@@ -161,7 +172,13 @@ def expand_xacro(path, args):
     return doc.toprettyxml(indent="  ")
 
 
-def load_urdf(path, length_unit="m", task=None, shown=None, xacro_args=None):
+def load_urdf(
+    path: Path,
+    length_unit: str = "m",
+    task: Any = None,
+    shown: Optional[Path] = None,
+    xacro_args: Optional[dict[str, Union[float, str]]] = None,
+) -> ClosedLoopModel:
     """Load a closed-loop URDF (pm_dhj format or Gepetto URDF + YAML); ``task`` a task file.
 
     Raises :class:`ModelError` naming the file and element for anything unusable, including a
@@ -194,7 +211,7 @@ def load_urdf(path, length_unit="m", task=None, shown=None, xacro_args=None):
     return build_engine(model, cms, task_spec, origin, length_unit)
 
 
-def load_mjcf(path, length_unit="m", task=None):
+def load_mjcf(path: Path, length_unit: str = "m", task: Any = None) -> ClosedLoopModel:
     """Load an MJCF with closed loops (see :mod:`pm_dhj.model.mjcf`): Pinocchio builds the
     tree and the loops, the task comes from ``<actuator>`` and the ``pm:`` custom data (and a
     task file); the home configuration starts from ``qpos0``. Errors as :func:`load_urdf`."""
@@ -216,7 +233,7 @@ def load_mjcf(path, length_unit="m", task=None):
     return build_engine(model, constraints, task_of(spec), origin, length_unit)
 
 
-def load_sdf(path, length_unit="m", task=None):
+def load_sdf(path: Path, length_unit: str = "m", task: Any = None) -> ClosedLoopModel:
     """Load an SDF with closed loops (:mod:`pm_dhj.model.sdf`); the task comes from a task
     file (SDF has no place for one). Errors as :func:`load_urdf`."""
     path = Path(path)
@@ -282,7 +299,7 @@ def _build_visual(path, model):
             return None, [f"visual geometry not loaded ({str(exc).splitlines()[0][:120]})"]
 
 
-def confine_meshes(path, tree, visual):
+def confine_meshes(path: Path, tree: Any, visual: Optional[GeometryModel]) -> list[Any]:
     """Remove from ``visual`` every mesh outside the model's folder that the URDF does not
     name by ``package://`` (a ``file://`` or absolute path, or a relative one that climbs
     out): a page of the model embeds its meshes' bytes, so a model file must not pull in

@@ -19,13 +19,16 @@ assembled there. The rest of the task comes from this module's reading of the fi
 mjcf``), every body placed at the home configuration and every joint's ``ref`` its home value.
 """
 
+from __future__ import annotations
+
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 import pinocchio as pin
 from lxml import etree
+from numpy.typing import NDArray
 
 from ..conventions import POSE_COORDS
 from ..errors import ModelError
@@ -41,10 +44,17 @@ from .native import captured_native_stderr
 from .task_file import apply_task_keys, task_keys, with_task_sidecar
 from .tree import read_standard_part
 
+if TYPE_CHECKING:  # annotations only
+    from lxml.etree import _ElementTree
+    from pinocchio.pinocchio_pywrap_default import GeometryModel, Model, PointAnchorConstraintModel
+
+    from pm_dhj.model.closed_loop import ClosedLoopModel
+
+
 PM = "pm:"
 
 
-def is_mjcf(path):
+def is_mjcf(path: Path) -> bool:
     """True for an ``.xml`` file whose root element is ``<mujoco>``."""
     path = Path(path)
     if path.suffix != ".xml" or not path.exists():
@@ -60,7 +70,7 @@ def is_mjcf(path):
 MAX_INCLUDE_DEPTH = 16
 
 
-def expanded_tree(path):
+def expanded_tree(path: Path) -> tuple[_ElementTree, bool]:
     """The MJCF at ``path`` as an lxml tree with every ``<include file=...>`` replaced by the
     included file's elements (MuJoCo resolves them against the main file's folder), and
     whether there was any. A missing or circular include is a ModelError naming it."""
@@ -108,7 +118,7 @@ def _absolute_dirs(folder, root):
 LOOP_EQUALITIES = ("connect", "weld")
 
 
-def read_mjcf_spec(path):
+def read_mjcf_spec(path: Path) -> tuple[ClosedLoopSpec, dict[str, list[Union[str, Any]]], None]:
     """The task of an MJCF (actuators and ``pm:`` custom data) as a ClosedLoopSpec (its loops
     come from Pinocchio), the names of its ``<connect>`` and of its ``<weld>`` loops (each in
     file order) and the expanded tree (``<include>`` followed) or None where it has none."""
@@ -175,7 +185,7 @@ def _actuated(root, custom):
     return tuple(joints), tuple(others)
 
 
-def require_joint_actuators(path, spec):
+def require_joint_actuators(path: Path, spec: Any) -> None:
     """A ModelError naming the tendon (site, body) actuators where no joint is actuated."""
     if not spec.actuated and spec.other_actuators:
         raise ModelError(
@@ -236,7 +246,9 @@ def _xyz(path, name, text):
     return tuple(_numbers(path, name, text, 3))
 
 
-def build_mjcf(path, expanded=None):
+def build_mjcf(
+    path: Path, expanded: Any = None
+) -> tuple[Model, list[PointAnchorConstraintModel], list[Any], GeometryModel]:
     """Pinocchio's model, constraint models (its connects, then its welds: Pinocchio returns
     them in two lists) and visual model (None where it cannot be built) of the MJCF at
     ``path`` (SI), or a ModelError with Pinocchio's reason (e.g. a loop naming a missing
@@ -267,7 +279,7 @@ def _visual(model, source):
         return None
 
 
-def home_configuration(model):
+def home_configuration(model: Any) -> NDArray[Any]:
     """``qpos0`` of an MJCF model (joints at their ``ref``, free bodies where written)."""
     states = {entry.key(): entry.data() for entry in model.referenceConfigurations}
     return np.array(states.get("qpos0", pin.neutral(model)), dtype=float)
@@ -281,7 +293,7 @@ def _quat(rotation):
     return format_numbers((w, x, y, z))
 
 
-def mjcf_text(clm):
+def mjcf_text(clm: ClosedLoopModel) -> str:
     """The MJCF of a loaded (SI) closed-loop URDF model with spherical loops.
 
     Bodies are nested like the URDF's links and placed at the home configuration; hinge and

@@ -1,13 +1,16 @@
 """Model stage, native output: what Pinocchio's C++ parsers print, captured instead of shown."""
 
+from __future__ import annotations
+
 import contextlib
 import os
 import sys
 import tempfile
+from typing import Any, Iterator
 
 
 @contextlib.contextmanager
-def captured_native_stderr():
+def captured_native_stderr() -> Iterator[Any]:
     """Collect what C++ code (urdfdom) writes to file descriptor 2, instead of the terminal."""
     sys.stderr.flush()
     saved = os.dup(2)

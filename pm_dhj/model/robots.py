@@ -8,10 +8,12 @@ the frame; the other joints (fingers, grippers) are locked at the SRDF reference
 (``default`` / ``home`` group state, else the neutral one) with ``pin.buildReducedModel``.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 from functools import lru_cache, partial
 from pathlib import Path
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -38,7 +40,7 @@ CLOSED_LOOP_ROBOTS = {"cassie": ("cassie_description", "robots", "cassie_v2.sdf"
 """``erd:NAME`` of example-robot-data's closed-loop robots -> their file (SDF) in the data."""
 
 
-def closed_loop_path(model):
+def closed_loop_path(model: Any) -> Optional[Path]:
     """The file of a closed-loop ``erd:NAME`` (``erd:cassie``: its ``cassie_v2.sdf``; any
     ``erd:STEM`` of an SDF under ``*/robots/``), or None for a serial arm."""
     if not is_robot_name(model):
@@ -52,12 +54,12 @@ def closed_loop_path(model):
     return matches[0] if matches else None
 
 
-def is_serial_robot(model):
+def is_serial_robot(model: Any) -> bool:
     """True for ``erd:NAME`` naming a serial arm (not a closed-loop robot)."""
     return is_robot_name(model) and closed_loop_path(model) is None
 
 
-def is_robot_name(model):
+def is_robot_name(model: Any) -> bool:
     """True for ``erd:NAME`` (a serial arm of example-robot-data), the CLI's and API's switch."""
     return str(model or "").startswith(PREFIX)
 
@@ -72,7 +74,7 @@ class RobotFile:
 
 
 @lru_cache(maxsize=1)
-def robots_folder():
+def robots_folder() -> Path:
     """The installed ``.../share/example-robot-data/robots`` folder (ModelError if absent)."""
     import importlib.metadata  # 20 ms: only where an erd: robot is looked up
 
@@ -102,7 +104,7 @@ def _srdf_of(urdf, name):
 
 
 @lru_cache(maxsize=1)
-def available_robots():
+def available_robots() -> dict[str, RobotFile]:
     """name -> :class:`RobotFile` of every URDF the installed package ships."""
     out = {}
     for urdf in sorted(robots_folder().glob("*/urdf/*.urdf")):
@@ -112,7 +114,7 @@ def available_robots():
     return out
 
 
-def robot_file(model):
+def robot_file(model: Any) -> RobotFile:
     """The :class:`RobotFile` of ``erd:NAME``; an InputError listing the known names."""
     name = str(model)[len(PREFIX) :] if is_robot_name(model) else str(model)
     robots = available_robots()
@@ -173,7 +175,12 @@ def _arm_joints(model, frame, listed):
     return [j for j in chosen if model.joints[j].nv == 1]
 
 
-def load_robot(model, frame=None, points=None, length_unit="m"):
+def load_robot(
+    model: Any,
+    frame: Optional[str] = None,
+    points: Optional[dict[str, tuple[Any, ...]]] = None,
+    length_unit: str = "m",
+) -> SerialArm:
     """The :class:`~pm_dhj.kinematics.serial.SerialArm` of ``erd:NAME``.
 
     Parameters
@@ -233,7 +240,7 @@ def _build(robot):
     raise ModelError(f"erd:{robot.name}: Pinocchio cannot read {robot.urdf.name}: {detail}")
 
 
-def robot_rows():
+def robot_rows() -> Any:
     """One row per example-robot-data URDF: name, file, default frame, arm DoF, a note."""
     rows = []
     for robot in available_robots().values():

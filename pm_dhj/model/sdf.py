@@ -23,8 +23,11 @@ free-flyer joint ``root_joint`` (the task key ``fixed_base: true`` removes it). 
 a one-line error naming the joint.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -34,13 +37,20 @@ from ..errors import ModelError
 from ..validate import MAX_SI
 from .format import read_urdf_tree
 
+if TYPE_CHECKING:  # annotations only
+    from lxml.etree import _Element
+    from pinocchio.pinocchio_pywrap_default import SE3
+
+    from pm_dhj.annotations import PathLike
+
+
 MODEL_FRAME = "__model__"
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "ball", "universal", "fixed")
 ROOT_JOINT = "root_joint"
 SECOND_AXIS = ".axis2"
 
 
-def is_sdf(path):
+def is_sdf(path: Path) -> bool:
     """True for a file whose root element is ``<sdf>``."""
     path = Path(path)
     if not path.is_file():
@@ -67,7 +77,7 @@ class SdfModel:
     notes: list = field(default_factory=list)
 
 
-def read_sdf(path):
+def read_sdf(path: Path) -> SdfModel:
     """The :class:`SdfModel` of the SDF file at ``path`` (its first ``<model>``); a
     ModelError names the file and the element for anything it cannot take."""
     path = Path(path)
@@ -99,7 +109,7 @@ def _numbers(path, element, text, count):
     return values
 
 
-def parse_pose(path, element):
+def parse_pose(path: PathLike, element: Optional[_Element]) -> tuple[Any, ...]:
     """An SE3 of a ``<pose>`` element (None: identity) and the frame it is relative to."""
     if element is None:
         return pin.SE3.Identity(), None
@@ -125,25 +135,25 @@ class _Reader:
     """One pass over a ``<model>``: frames resolved to world placements, then the tree,
     then the loops."""
 
-    def __init__(self, path, element):
+    def __init__(self, path: Path, element: _Element) -> None:
         self.path = path
         self.element = element
         self.links = {e.get("name"): e for e in element.findall("link")}
         self.joints = [e for e in element.findall("joint")]
         self.frames = {e.get("name"): e for e in element.findall("frame")}
         self.joint_by_name = {e.get("name"): e for e in self.joints}
-        self.world = {}
+        self.world: dict = {}
         self.model = pin.Model()
         self.model.name = element.get("name") or path.stem
-        self.carrier = {}  # link -> Pinocchio joint id carrying it
+        self.carrier: dict = {}  # link -> Pinocchio joint id carrying it
         self.joint_world = {0: pin.SE3.Identity()}  # Pinocchio joint id -> its world placement
-        self.limited = []
+        self.limited: list = []
         if not self.links:
             raise ModelError(f"{path}: <model {self.model.name!r}> has no <link>")
 
     # --- frames ------------------------------------------------------------------------------
 
-    def placement(self, name, stack=()):
+    def placement(self, name: Any, stack: tuple[Any, ...] = ()) -> SE3:
         """World placement of the frame ``name`` (link, joint, frame, ``__model__``, world)."""
         if name in (None, "", MODEL_FRAME):
             return self.placement_of_model()
@@ -179,13 +189,13 @@ class _Reader:
             return element.get("attached_to") or MODEL_FRAME
         return MODEL_FRAME
 
-    def placement_of_model(self):
+    def placement_of_model(self) -> SE3:
         local, _ = parse_pose(self.path, self.element.find("pose"))
         return local
 
     # --- tree ----------------------------------------------------------------------------------
 
-    def build(self):
+    def build(self) -> SdfModel:
         tree, loops = self._split()
         roots = [name for name in self.links if name not in tree]
         floating = False

@@ -21,8 +21,11 @@ The same keys work in the sidecar, in an MJCF ``<custom>`` (``pm:KEY``) and in t
 ===================== =========================================================================
 """
 
+from __future__ import annotations
+
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 
@@ -30,6 +33,11 @@ from ..conventions import POSE_COORDS
 from ..errors import ModelError
 from ..validate import MAX_SI
 from .format import PointSpec, _yaml_mapping
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.annotations import PathLike
+    from pm_dhj.model.format import ClosedLoopSpec
+
 
 TASK_KEYS = (
     "platform",
@@ -45,7 +53,7 @@ TASK_KEYS = (
 )
 
 
-def read_task_file(path):
+def read_task_file(path: Path) -> dict[str, Any]:
     """The task keys of the YAML file at ``path`` (validated); a ModelError names the file
     and the key."""
     path = Path(path)
@@ -60,7 +68,7 @@ def read_task_file(path):
     return task_keys(path, data)
 
 
-def task_keys(where, data):
+def task_keys(where: PathLike, data: dict[str, Any]) -> dict[str, Any]:
     """``data`` (key -> raw value) checked and converted: names to tuples of str, ``points``
     to PointSpecs, ``home`` to a pose dict, ``home_q`` to name -> tuple of floats."""
     out = {}
@@ -158,7 +166,9 @@ _CONVERT = {
 }
 
 
-def apply_task_keys(spec, keys, where, model_path):
+def apply_task_keys(
+    spec: Any, keys: dict[str, Any], where: PathLike, model_path: Path
+) -> ClosedLoopSpec:
     """``spec`` (:class:`~pm_dhj.model.format.ClosedLoopSpec`) completed by task ``keys``
     from ``where``: a platform is declared once (the file or the task), ``actuated``
     overrides, ``locked`` adds, ``home_q`` updates the file's home joint values."""
@@ -169,7 +179,7 @@ def apply_task_keys(spec, keys, where, model_path):
     if "platform" not in keys and any(k in keys for k in ("points", "motion", "selection", "home")):
         if spec.platform is None:
             raise ModelError(f"{where}: the task needs 'platform'")
-    changes = {}
+    changes: dict[str, Any] = {}
     for key in ("platform", "motion", "selection", "points"):
         if key in keys:
             changes[key] = keys[key]
@@ -190,12 +200,14 @@ def apply_task_keys(spec, keys, where, model_path):
     return replace(spec, **changes)
 
 
-def task_sidecar_path(path):
+def task_sidecar_path(path: Path) -> Path:
     """``<stem>.pm.yaml`` beside the model: a task for a file that declares none."""
     return Path(path).with_suffix(".pm.yaml")
 
 
-def with_task_sidecar(path, spec, task_file=None):
+def with_task_sidecar(
+    path: Path, spec: Any, task_file: Optional[PathLike] = None
+) -> ClosedLoopSpec:
     """``spec`` with the task of ``task_file`` (``--task FILE``), else of the sidecar
     :func:`task_sidecar_path` if there is one (:mod:`pm_dhj.model.task_file` reads the keys).
     It completes a model that declares no platform (a real file nobody here wrote, such as a

@@ -7,11 +7,19 @@ joints, and there is exactly one root. Each problem is a one-line :class:`ModelE
 file and the joint or links, instead of urdfdom's message on stderr.
 """
 
+from __future__ import annotations
+
 import warnings
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ModelError
+
+if TYPE_CHECKING:  # annotations only
+    from pathlib import Path
+
+    from yourdfpy.urdf import Robot
 
 
 def _required_links(path, tree):
@@ -27,7 +35,7 @@ def _required_links(path, tree):
                 )
 
 
-def read_standard_part(path, tree):
+def read_standard_part(path: Path, tree: Any) -> tuple[Any, ...]:
     """The yourdfpy :class:`~yourdfpy.URDF` of the file, validated, and the warnings of its
     validation; a ModelError for a broken file.
 
@@ -62,7 +70,7 @@ def read_standard_part(path, tree):
     return urdf, [f"yourdfpy: {e}" for e in found if e not in errors]
 
 
-def check_tree(path, robot):
+def check_tree(path: Path, robot: Robot) -> None:
     """Links and joints of a yourdfpy ``Robot`` form one tree; else a ModelError naming them."""
     links = {link.name for link in robot.links}
     parents: dict[str, str] = {}

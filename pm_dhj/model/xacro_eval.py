@@ -21,12 +21,19 @@ The safe subset:
 * calls of what those names and attributes reach; no ``lambda``, no assignment expressions.
 """
 
+from __future__ import annotations
+
 import ast
 import contextlib
 import threading
+from typing import TYPE_CHECKING, Any, Iterator, Union
 
 import xacro
 from xacro import substitution_args
+
+if TYPE_CHECKING:  # annotations only
+    from xacro import Table
+
 
 DENIED_NAMES = frozenset(
     {
@@ -97,7 +104,7 @@ class UnsafeExpression(ValueError):
     """A xacro expression outside the safe subset (xacro reports it with the expression)."""
 
 
-def check_expression(text, namespace):
+def check_expression(text: str, namespace: Union[dict[str, Any], Table]) -> Any:
     """Parse ``text`` and refuse it unless it is in the safe subset (module docstring);
     ``namespace`` resolves the roots of attribute chains. Returns the compiled code."""
     try:
@@ -140,7 +147,7 @@ def _check_attribute(node, namespace):
         )
 
 
-def safe_eval(expr, globals, locals=None):
+def safe_eval(expr: str, globals: Table, locals: Any = None) -> Any:
     """Drop-in for ``xacro.safe_eval``: the safe subset, no builtins."""
     code = check_expression(expr, globals if locals is None else _Chain(locals, globals))
     globals.update(__builtins__={})
@@ -150,7 +157,7 @@ def safe_eval(expr, globals, locals=None):
 class _Chain:
     """Look names up in ``first``, then ``second`` (eval's locals, then globals)."""
 
-    def __init__(self, first, second):
+    def __init__(self, first: Any, second: Any) -> None:
         self.first, self.second = first, second
 
     def __getitem__(self, key):
@@ -175,7 +182,7 @@ _LOCK = threading.Lock()
 
 
 @contextlib.contextmanager
-def restricted_xacro():
+def restricted_xacro() -> Iterator[None]:
     """While the block runs, xacro evaluates ``${...}`` and ``$(eval ...)`` in the safe subset.
 
     xacro is a module of globals, so its evaluators are swapped for the block's duration

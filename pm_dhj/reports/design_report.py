@@ -1,15 +1,23 @@
 """Output stage, design report: ``designs.csv``, ``design_summary.json`` and ``designs.png``."""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 from ..io.atomic import atomic_folder
 from ..io.jsonable import dumps
 from ..io.tables import write_design_csv
 from ..study.designs import summarize
 from .figures import subplots
 
+if TYPE_CHECKING:  # annotations only
+    from pathlib import Path
+
+
 FILES = ["designs.csv", "designs.png", "design_summary.json"]
 
 
-def write_outputs(study, out, min_reach=1.0):
+def write_outputs(study: Any, out: str, min_reach: float = 1.0) -> dict[str, Any]:
     """Write the design study's files into ``out`` atomically. Returns the summary."""
     with atomic_folder(out, prefix=".designs-") as tmp:
         write_design_csv(study, tmp / "designs.csv")
@@ -20,7 +28,7 @@ def write_outputs(study, out, min_reach=1.0):
     return summary
 
 
-def plot_designs(study, path):
+def plot_designs(study: Any, path: Path) -> None:
     """GCI of J_dh against GCI of G, one panel per unit, best designs by each circled."""
     fig, axes = subplots(
         1,

@@ -5,10 +5,22 @@ with its last reference, so writing a report leaves a notebook's backend and fig
 were.
 """
 
+from __future__ import annotations
+
+from typing import Any
+
 from matplotlib.figure import Figure
 
 
-def subplots(nrows=1, ncols=1, *, figsize, dpi=100, layout="constrained", **grid):
+def subplots(
+    nrows: int = 1,
+    ncols: int = 1,
+    *,
+    figsize: Any,
+    dpi: Any = 100,
+    layout: Any = "constrained",
+    **grid: Any,
+) -> tuple[Any, ...]:
     """``(figure, axes)`` as :func:`matplotlib.pyplot.subplots` returns them, pyplot-free.
 
     Parameters

@@ -3,7 +3,10 @@
 ``sweep.csv``, ``summary.json``, ``cond_maps.png`` and ``report.md``, written atomically.
 """
 
+from __future__ import annotations
+
 import csv
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.colors import LogNorm
@@ -13,6 +16,10 @@ from ..io.atomic import atomic_folder
 from ..io.jsonable import dumps
 from .figures import subplots
 from .sweep_report import fmt
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.annotations import PathLike
+
 
 CSV_NAME, SUMMARY_NAME, PLOT_NAME, REPORT_NAME = (
     "sweep.csv",
@@ -31,7 +38,7 @@ def _stats(values):
     }
 
 
-def summarize(result):
+def summarize(result: Any) -> Any:
     """Per unit counts, ``cond(J_dh)`` / ``cond(J)`` statistics and GCI; the unit invariance."""
     per_unit = {}
     for unit, d in result.data.items():
@@ -72,7 +79,7 @@ def _invariance(m, mm):
     }
 
 
-def write_csv(result, path):
+def write_csv(result: Any, path: PathLike) -> Any:
     names = [n for n, _ in result.axes]
     q = result.configurations()
     with open(path, "w", newline="") as handle:
@@ -95,7 +102,7 @@ def _first_slice(values, n_axes):
     return values[(slice(None),) * min(n_axes, 2) + (0,) * max(n_axes - 2, 0)]
 
 
-def plot(result, path):
+def plot(result: Any, path: PathLike) -> None:
     """cond(J_dh) (first unit) and cond(J) per unit: heat maps over the first two swept joints,
     or curves over the one swept joint (log scale)."""
     series = [("cond_Jdh", result.units[0], "cond(J_dh) (unit-free)")]
@@ -135,7 +142,7 @@ def plot(result, path):
     fig.savefig(path)
 
 
-def report_markdown(summary):
+def report_markdown(summary: Any) -> Any:
     lines = [f"# Joint sweep of {summary['model']} (frame {summary['frame']})", ""]
     lines.append(f"Selection `{summary['selection']}`; swept: {', '.join(summary['axes'])}.")
     lines.append("")
@@ -158,7 +165,7 @@ def report_markdown(summary):
     return "\n".join(lines)
 
 
-def write_joint_outputs(result, out):
+def write_joint_outputs(result: Any, out: PathLike) -> Any:
     """Write the files into ``out`` atomically; returns the summary (with ``files``)."""
     with atomic_folder(out, prefix=".sweep-") as tmp:
         write_csv(result, tmp / CSV_NAME)

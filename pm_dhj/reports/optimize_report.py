@@ -5,8 +5,11 @@ evaluated, flushed), so an interrupted run keeps them; at the end the files belo
 atomically and the partial file goes.
 """
 
+from __future__ import annotations
+
 import csv
 from pathlib import Path
+from typing import Any, Optional, Union
 
 import numpy as np
 
@@ -25,7 +28,7 @@ class DesignLog:
     completes: ``designs.partial.csv``, or ``designs.partial-2.csv`` ... when an earlier
     (interrupted or concurrent) run's file is there, which is never truncated."""
 
-    def __init__(self, out, names):
+    def __init__(self, out: Any, names: Any) -> None:
         out = check_output_folder(out, keep=True)
         self.names = tuple(names)
         with exclusive_file(out, PARTIAL) as fh:
@@ -38,23 +41,33 @@ class DesignLog:
                 design_row(self.names, unit, k, params, objective, status, scores)
             )
 
-    def remove(self):
+    def remove(self) -> None:
         """Remove this run's partial file (its designs are in ``designs.csv`` now)."""
         self.path.unlink(missing_ok=True)
 
 
-def design_header(names):
+def design_header(names: Any) -> list[str]:
     """Columns of ``designs.csv``: parameters (SI), the optimized objective, every objective."""
     return ["unit", "evaluation", *(f"{n}_m" for n in names), "objective", "status", *OBJECTIVES]
 
 
-def design_row(names, unit, k, params, objective, status, scores):
+def design_row(
+    names: Any,
+    unit: str,
+    k: int,
+    params: dict[str, float],
+    objective: float,
+    status: Any,
+    scores: dict[str, float],
+) -> list[Union[str, int]]:
     return [unit, k, *(repr(params[n]) for n in names), repr(float(objective)), status] + [
         repr(float(scores[name])) for name in OBJECTIVES
     ]
 
 
-def summarize(result, extra=None):
+def summarize(
+    result: Any, extra: Optional[dict[str, Optional[Union[str, int]]]] = None
+) -> dict[str, Any]:
     """The numbers of ``design_summary.json``: the best design per unit (SI) and whether the
     unit changed it."""
     problem = result.problem
@@ -73,7 +86,7 @@ def summarize(result, extra=None):
     }
 
 
-def workspace_verdict(result):
+def workspace_verdict(result: Any) -> dict[str, dict[str, Union[float, str]]]:
     """Per unit: the best ``share`` and ``feasible`` share any design reached, the constraint,
     and a sentence where no design reaches the required workspace or meets the constraint."""
     out = {}
@@ -94,7 +107,12 @@ def workspace_verdict(result):
     return out
 
 
-def write_outputs(result, out, extra=None, log=None):
+def write_outputs(
+    result: Any,
+    out: Any,
+    extra: Optional[dict[str, Any]] = None,
+    log: Optional[DesignLog] = None,
+) -> dict[str, Any]:
     """Write the optimization's files into ``out`` atomically, then remove the partial file of
     ``log`` (the run's :class:`DesignLog`, if any). Returns the summary."""
     out = output_folder(out)
@@ -135,7 +153,7 @@ def _plot_convergence(result, path):
     fig.savefig(path)
 
 
-def report_markdown(summary):
+def report_markdown(summary: Any) -> str:
     lines = [
         f"# Design optimization of {summary['mechanism']} ({summary['engine']} engine)",
         "",
@@ -181,7 +199,12 @@ PARETO_FILES = (
 )
 
 
-def write_pareto_outputs(result, out, extra=None, log=None):
+def write_pareto_outputs(
+    result: Any,
+    out: Any,
+    extra: Optional[dict[str, Any]] = None,
+    log: Optional[DesignLog] = None,
+) -> dict[str, Any]:
     """The files of an NSGA-II run, atomically: every design, the front per unit
     (``pareto.csv``), the summary (``pareto.<unit>``), the front design best in the first
     objective as ``best.urdf``, the front plot and the report. Returns the summary."""

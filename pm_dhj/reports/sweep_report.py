@@ -5,7 +5,10 @@ Everything is first written into a temporary folder inside ``out`` and then move
 sweep still writes what it computed.
 """
 
+from __future__ import annotations
+
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 from matplotlib.colors import ListedColormap, LogNorm, Normalize
@@ -16,6 +19,10 @@ from ..io.atomic import atomic_folder
 from ..io.jsonable import dumps
 from ..io.tables import CSV_NAME, SELECTIONS_NAME, write_csv, write_selection_csv
 from .figures import subplots
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.annotations import PathLike
+
 
 SUMMARY_NAME, REPORT_NAME = "summary.json", "report.md"
 STATUS_COLORS = {
@@ -51,7 +58,7 @@ def _stats(values):
     }
 
 
-def summarize(result):
+def summarize(result: Any) -> dict[str, Any]:
     """The numbers ``summary.json`` and ``report.md`` state. ``n_poses`` counts the grid,
     ``n_finished`` the poses computed (the rest ``n_skipped``, after an interruption); the
     shares are of the finished poses."""
@@ -266,7 +273,7 @@ def _norm(result, names_units):
     return LogNorm(values.min(), max(values.max(), values.min() * 1.0001))
 
 
-def plot_maps(result, folder):
+def plot_maps(result: Any, folder: Path) -> list[str]:
     """PNG heat maps: cond(G) per unit on one shared colour scale (so the unit's effect shows),
     cond(J_dh) of all units side by side. Returns the file names."""
     files, where = [], _slice_label(result)
@@ -363,14 +370,14 @@ def _plot_selections(result, folder):
     return "selections.png"
 
 
-def fmt(v, digits=4):
+def fmt(v: Optional[float], digits: int = 4) -> str:
     """A number for people: ``n/a`` for missing or non-finite values."""
     return (
         "n/a" if v is None or (isinstance(v, float) and not np.isfinite(v)) else f"{v:.{digits}g}"
     )
 
 
-def report_markdown(summary, files):
+def report_markdown(summary: Any, files: list[str]) -> str:
     """``report.md``: the figures and the numbers of the study in words."""
     lines = [
         f"# Workspace sweep of {Path(summary['model']).name}",
@@ -472,7 +479,7 @@ def report_markdown(summary, files):
     return "\n".join(lines)
 
 
-def write_outputs(result, out):
+def write_outputs(result: Any, out: PathLike) -> dict[str, Any]:
     """Write CSV, summary.json, PNGs and report.md into ``out`` atomically. Returns the summary."""
     with atomic_folder(out, prefix=".sweep-") as tmp:
         write_csv(result, tmp / CSV_NAME)

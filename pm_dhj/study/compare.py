@@ -1,6 +1,11 @@
 """Study stage, comparison: every Jacobian formulation at the same poses in m and in mm."""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
+
 import numpy as np
+from numpy.typing import NDArray
 
 from ..conventions import scale_poses
 from ..dhj.arm import evaluate_arm
@@ -9,12 +14,21 @@ from ..dhj.indices import global_conditioning_index
 from ..units import length_scale
 from .formulations import FORMULATIONS, compare
 
+if TYPE_CHECKING:  # annotations only
+    pass
+
+
 INVARIANCE_RTOL = 1e-6
 """Relative m-vs-mm difference below which a formulation counts as unit-invariant (the optimal
 characteristic length is found by a 1-D search, accurate to about 1e-8)."""
 
 
-def formulations_table(recipe, poses_si, selection=None, units=("m", "mm")):
+def formulations_table(
+    recipe: Any,
+    poses_si: NDArray[Any],
+    selection: Any = None,
+    units: Sequence[str] = ("m", "mm"),
+) -> Any:
     """Condition numbers of every formulation at ``poses_si`` (N, 6) in each unit.
 
     ``recipe`` is a ``unit -> Engine`` callable (:func:`pm_dhj.study.sweep.engine_recipe`).
@@ -33,7 +47,9 @@ def formulations_table(recipe, poses_si, selection=None, units=("m", "mm")):
     return out, used, status
 
 
-def arm_formulations_table(arm, q_si, selection=None, units=("m", "mm")):
+def arm_formulations_table(
+    arm: Any, q_si: NDArray[Any], selection: Any = None, units: Sequence[str] = ("m", "mm")
+) -> Any:
     """:func:`formulations_table` of a serial arm at SI joint values ``q_si`` (N, n): ``J_a`` is
     the arm's ``J`` and "conventional" is ``cond(J)``."""
     out, status = {}, None
@@ -58,7 +74,9 @@ def _platform_radius(ev, fallback):
 ARM_CONVENTIONAL = "J (the arm's 6 x n geometric Jacobian; a serial arm has no G)"
 
 
-def summarize_formulations(table, status, arm=False):
+def summarize_formulations(
+    table: dict[str, dict[str, NDArray[Any]]], status: Any, arm: Any = False
+) -> list[dict[str, Any]]:
     """One row per formulation; medians over the regular poses (over all reachable ones where
     none is regular, so that a singular pose shows its ``inf``). ``arm``: the conventional
     matrix is a serial arm's ``J``."""

@@ -7,10 +7,14 @@ count 0). The GCI of ``G`` is computed alongside to show what a unit-dependent i
 the ranking: its best design may change with the unit, the one of ``J_dh`` cannot.
 """
 
+from __future__ import annotations
+
 import itertools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..conventions import scale_poses
 from ..dhj.evaluate import evaluate
@@ -21,6 +25,10 @@ from ..progress import progress_bar
 from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, MAX_SI, check_count, real_array
 from .grid import as_grid
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.kinematics.analytic.pm_2pus_2prs import Pm2PUS2PRS
+
 
 MAX_DESIGNS = 100_000
 """Most designs one grid study evaluates."""
@@ -40,7 +48,7 @@ class DesignStudy:
     n_poses: int
     selection: str
 
-    def best(self, unit, index="gci_Jdh", min_reach=1.0):
+    def best(self, unit: str, index: str = "gci_Jdh", min_reach: float = 1.0) -> Any:
         """Index of the design with the largest ``index`` among those reaching at least
         ``min_reach`` of the workspace (``None`` if none does)."""
         values = np.where(
@@ -48,16 +56,18 @@ class DesignStudy:
         )
         return int(np.argmax(values)) if np.isfinite(values).any() else None
 
-    def design(self, k):
+    def design(self, k: int) -> dict[str, float]:
         """Design ``k`` as a dict parameter -> value (SI)."""
         return dict(zip(self.parameters, self.designs[k].tolist()))
 
     @property
-    def metric_names(self):
+    def metric_names(self) -> tuple[str, ...]:
         return METRICS
 
 
-def design_grid(name, parameters):
+def design_grid(
+    name: Any, parameters: Any
+) -> tuple[type[Pm2PUS2PRS], tuple[str, ...], NDArray[Any]]:
     """Cartesian product of ``parameters`` (name -> values in SI) for the mechanism ``name``."""
     cls = find_mechanism(name).closed_form
     allowed = cls.geometry_fields()
@@ -96,14 +106,14 @@ def _metrics(ev):
 
 
 def design_study(
-    mechanism="2pus-2prs",
-    parameters=None,
-    grid=None,
-    units=("m", "mm"),
-    selection=None,
-    progress=True,
-    limits=False,
-):
+    mechanism: Any = "2pus-2prs",
+    parameters: Any = None,
+    grid: Any = None,
+    units: Sequence[str] = ("m", "mm"),
+    selection: Any = None,
+    progress: bool = True,
+    limits: bool = False,
+) -> DesignStudy:
     """Evaluate every design of ``parameters`` over ``grid`` in every unit (``limits``: a
     pose outside the closed form's actuator strokes counts as not reached).
 
@@ -138,7 +148,7 @@ def design_study(
     return DesignStudy(mechanism, names, designs, tuple(units), metrics, len(poses), used)
 
 
-def summarize(study, min_reach=1.0):
+def summarize(study: Any, min_reach: float = 1.0) -> dict[str, Any]:
     """Best designs by each index in each unit, and whether the unit changes them."""
     out = {
         "mechanism": study.mechanism,

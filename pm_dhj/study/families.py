@@ -7,15 +7,25 @@
   engine only: it has no closed form).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from lxml import etree
+from numpy.typing import NDArray
 
 from ..errors import InputError, ModelError
 from ..model.loader import expand_xacro, load
 from ..model.registry import mechanism as find_mechanism
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.annotations import PathLike
+    from pm_dhj.kinematics.engine import Engine
+    from pm_dhj.model.registry import Mechanism
+
 
 XACRO_NS = "http://www.ros.org/wiki/xacro"
 
@@ -28,19 +38,19 @@ class BundledFamily:
     has_closed_form = True
 
     @property
-    def mechanism(self):
+    def mechanism(self) -> Mechanism:
         return find_mechanism(self.name)
 
-    def parameters(self):
+    def parameters(self) -> tuple[str, ...]:
         return self.mechanism.closed_form.geometry_fields()
 
-    def home_pose(self):
+    def home_pose(self) -> NDArray[Any]:
         return self.mechanism.closed_form().home_pose
 
-    def urdf_text(self, params):
+    def urdf_text(self, params: dict[str, float]) -> str:
         return self.mechanism.generate(**params)
 
-    def engine(self, params, unit, kind, folder):
+    def engine(self, params: dict[str, float], unit: str, kind: str, folder: str) -> Engine:
         """The design's closed form (``kind="analytic"``) or its generated URDF, loaded."""
         if kind == "analytic":
             return self.mechanism.closed_form(**params).in_unit(unit)
@@ -57,10 +67,10 @@ class XacroFamily:
     has_closed_form = False
 
     @property
-    def name(self):
+    def name(self) -> Any:
         return str(self.path)
 
-    def parameters(self):
+    def parameters(self) -> Any:
         """The names of the file's ``<xacro:arg>`` elements, in order."""
         try:
             root = etree.parse(str(self.path)).getroot()
@@ -68,13 +78,13 @@ class XacroFamily:
             raise ModelError(f"{self.path}: cannot read the xacro ({exc})") from None
         return tuple(e.get("name") for e in root.iter(f"{{{XACRO_NS}}}arg") if e.get("name"))
 
-    def home_pose(self):
+    def home_pose(self) -> Any:
         return load(self.path).home_pose
 
-    def urdf_text(self, params):
+    def urdf_text(self, params: Any) -> Any:
         return expand_xacro(self.path, _numbers(params))
 
-    def engine(self, params, unit, kind, folder):
+    def engine(self, params: Any, unit: str, kind: str, folder: PathLike) -> Any:
         if kind != "generic":
             raise InputError(
                 f"{self.path}: a xacro has no closed form; use engine='generic'", param="engine"
@@ -94,7 +104,7 @@ def _numbers(params):
     return out
 
 
-def design_family(model):
+def design_family(model: Any) -> Any:
     """The family of ``model``: a ``.xacro`` path, else a bundled mechanism's name."""
     if str(model).endswith(".xacro"):
         path = Path(model)

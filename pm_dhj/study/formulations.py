@@ -18,11 +18,21 @@ projection        ``P V_p J_a``, ``P`` projects out range(V_p,D)          1 / le
 ================  ======================================================  =======================
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..dhj.forward_jacobian import is_singular, singular_values
 from ..dhj.indices import condition_number
 from ..spatial import point_velocity_matrix
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.conventions import MotionType
+    from pm_dhj.dhj.evaluate import Evaluation
+
 
 FORMULATIONS = {
     "conventional": {
@@ -96,14 +106,14 @@ def _cond(matrices, dof=6):
     return np.where(is_singular(sv) | ~finite, np.inf, condition_number(sv))
 
 
-def char_length_matrix(ja, motion, length):
+def char_length_matrix(ja: NDArray[Any], motion: MotionType, length: ArrayLike) -> NDArray[Any]:
     """``diag(I, L I) J_a`` on the independent rows; ``length`` broadcast over poses."""
     scale = np.ones(ja.shape[:-2] + (6,))
     scale[..., 3:] = np.asarray(length)[..., None]
     return (scale[..., :, None] * ja)[..., list(motion.independent), :]
 
 
-def optimal_char_length(ja, motion, guess):
+def optimal_char_length(ja: NDArray[Any], motion: MotionType, guess: float) -> NDArray[Any]:
     """Per pose, ``L*`` minimising cond(diag(I, L I) J_a) (1-D search over log L)."""
     from scipy.optimize import minimize_scalar  # heavy (0.4 s): only for this study
 
@@ -126,7 +136,7 @@ def optimal_char_length(ja, motion, guess):
     return out
 
 
-def projection_matrix(points, motion):
+def projection_matrix(points: NDArray[Any], motion: MotionType) -> NDArray[Any]:
     """``P = I - V_D V_D^+`` (N, 3m, 3m): removes what the dependent motion contributes."""
     vd = point_velocity_matrix(points)[..., list(motion.dependent)]
     if vd.shape[-1] == 0:
@@ -140,7 +150,7 @@ def _inverse_lti(ev):
         return 1.0 / np.asarray(ev.lti, dtype=float)
 
 
-def compare(ev, motion, length):
+def compare(ev: Evaluation, motion: MotionType, length: float) -> dict[str, NDArray[Any]]:
     """Condition numbers of every formulation for an :class:`~pm_dhj.dhj.evaluate.Evaluation`.
 
     ``length`` is the platform radius in the evaluation's unit. Returns name -> array (N,).

@@ -1,12 +1,20 @@
 """Study stage, workspace grids: the task-space poses a sweep or a design study visits."""
 
+from __future__ import annotations
+
 import itertools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Iterator, Optional
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..conventions import POSE_COORDS
 from ..errors import InputError
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.conventions import MotionType
+
 
 PAPER_RX = np.radians(np.linspace(-50, 50, 101))
 PAPER_RY = np.radians(np.linspace(-50, 50, 101))
@@ -38,7 +46,7 @@ class Grid:
     axes: tuple
     coords: tuple
 
-    def __init__(self, *axes, coords=AXES, **by_coord):
+    def __init__(self, *axes: Any, coords: Any = AXES, **by_coord: Any) -> None:
         coords = _checked_coords(coords)
         if len(axes) > 4:
             raise InputError(f"Grid: {len(axes)} axes given; a grid has 4 ({', '.join(coords)})")
@@ -67,23 +75,23 @@ class Grid:
             raise AttributeError(f"this grid does not drive {name} (it drives {self.coords})")
         raise AttributeError(name)
 
-    def axis(self, k):
+    def axis(self, k: int) -> NDArray[Any]:
         """Values of axis ``k`` (0..3)."""
         return self.axes[k]
 
-    def values_of(self, coord):
+    def values_of(self, coord: str) -> NDArray[Any]:
         """The values of the axis driving pose coordinate ``coord``."""
         return self.axes[self.coords.index(coord)]
 
     @property
-    def shape(self):
+    def shape(self) -> tuple[int, ...]:
         return tuple(len(a) for a in self.axes)
 
     @property
-    def size(self):
+    def size(self) -> int:
         return int(np.prod(self.shape))
 
-    def poses(self):
+    def poses(self) -> NDArray[Any]:
         """Every pose of the grid, array ``shape + (6,)`` in SI (index order y, z, rx, ry)."""
         axes = np.meshgrid(*self.axes, indexing="ij")
         out = np.zeros(axes[0].shape + (6,))
@@ -91,7 +99,7 @@ class Grid:
             out[..., POSE_COORDS.index(coord)] = values
         return out
 
-    def rows(self):
+    def rows(self) -> Iterator[Any]:
         """``(index, poses)`` per row; ``index`` = (iy, iz, irx, reversed), poses (n_ry, 6) SI.
 
         Rows run in serpentine order (every other row reversed), so that each pose is next to
@@ -113,7 +121,7 @@ def _checked_coords(coords):
     return coords
 
 
-def default_grid(motion, home, size):
+def default_grid(motion: MotionType, home: NDArray[Any], size: float) -> Grid:
     """The default grid of a mechanism: the paper's where its motion drives ``z, rx, ry``
     (TyTzRxRy, TzRxRy, 6 DoF); else maps over two independent coordinates (41 x 41 values,
     +-0.2 model sizes or +-20 deg about ``home``) in three layers of a third (+-0.1 sizes or
@@ -140,7 +148,7 @@ def default_grid(motion, home, size):
     return Grid(*axes, coords=tuple(coords))
 
 
-def as_grid(grid, default=None):
+def as_grid(grid: Any, default: Optional[Grid] = None) -> Grid:
     """A :class:`Grid` from a Grid, None (``default``, else the paper's workspace) or a mapping
     of SI arrays by pose coordinate, which replace those of ``default``'s axes."""
     default = default or Grid()

@@ -5,8 +5,11 @@ The grid is the product of the swept joints' values, every other joint at its ba
 ``cond(J_dh)`` must not depend on it, the conventional ``cond(J)`` does.
 """
 
+from __future__ import annotations
+
 import itertools
 from dataclasses import dataclass
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -34,10 +37,10 @@ class JointSweepResult:
     data: dict
 
     @property
-    def shape(self):
+    def shape(self) -> Any:
         return tuple(len(v) for _, v in self.axes)
 
-    def configurations(self):
+    def configurations(self) -> Any:
         """Every configuration (SI) of the grid, array ``shape + (n,)``."""
         out = np.broadcast_to(self.base, self.shape + (len(self.base),)).copy()
         for k, (name, values) in enumerate(self.axes):
@@ -47,7 +50,7 @@ class JointSweepResult:
         return out
 
 
-def check_axes(arm, axes):
+def check_axes(arm: Any, axes: Any) -> Any:
     """``axes`` (joint name or 1-based index -> SI values) as ``((name, array), ...)``."""
     if not axes:
         raise InputError(
@@ -86,7 +89,14 @@ def _joint_name(arm, key):
     )
 
 
-def joint_sweep(arm, axes, base=None, units=("m", "mm"), selection=None, progress=True):
+def joint_sweep(
+    arm: Any,
+    axes: Any,
+    base: Any = None,
+    units: Sequence[str] = ("m", "mm"),
+    selection: Any = None,
+    progress: bool = True,
+) -> Any:
     """Evaluate ``arm`` (any unit; SI joint values) over the grid of ``axes``.
 
     Parameters

@@ -10,13 +10,16 @@ Designs are evaluated a generation at a time (``vectorized`` DE with deferred up
 this process or on a Dask cluster; the numbers are the same either way, for the same seed.
 """
 
+from __future__ import annotations
+
 import contextlib
 import logging
 import tempfile
 from dataclasses import dataclass, field, replace
-from typing import Optional
+from typing import TYPE_CHECKING, Any, Callable, Iterator, Optional, Sequence, Union
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..conventions import scale_poses
 from ..dhj.evaluate import evaluate
@@ -27,6 +30,14 @@ from ..units import length_scale, parse_units
 from ..validate import MAX_POSES, MAX_SI, check_count
 from .families import design_family
 from .grid import as_grid
+
+if TYPE_CHECKING:  # annotations only
+    from tqdm.std import tqdm
+
+    from pm_dhj.dhj.evaluate import Evaluation
+    from pm_dhj.kinematics.engine import Engine
+    from pm_dhj.reports.optimize_report import DesignLog
+
 
 OBJECTIVES = {
     "gci_Jdh": "GCI of J_dh over the whole required workspace (unit-free)",
@@ -68,7 +79,7 @@ class DesignProblem:
     ``<limit>`` and ``<pm:cone>`` of the design's URDF on the generic engine."""
 
     @property
-    def names(self):
+    def names(self) -> tuple[str, ...]:
         return tuple(self.bounds)
 
 
@@ -82,7 +93,7 @@ class OptimizationResult:
     history: dict = field(default_factory=dict)
 
 
-def check_problem(problem):
+def check_problem(problem: Any) -> DesignProblem:
     """Bounds, objective and engine of ``problem``, checked; returns it."""
     family = design_family(problem.mechanism)
     allowed = family.parameters()
@@ -125,7 +136,9 @@ def check_problem(problem):
     return problem
 
 
-def design_scores(ev, lengths=None, scale=1.0):
+def design_scores(
+    ev: Evaluation, lengths: Optional[tuple[bool, ...]] = None, scale: Any = 1.0
+) -> dict[str, float]:
     """Every objective of :data:`OBJECTIVES` over the batch of required poses ``ev``: GCI =
     mean LCI over all poses (seed's GCI), worst LCI = the smallest (a pose that is not ``ok``
     counts 0 in both, so a design cannot score by reaching less), share = the fraction of poses
@@ -146,7 +159,7 @@ def design_scores(ev, lengths=None, scale=1.0):
     return scores
 
 
-def stroke_used(q, lengths, scale):
+def stroke_used(q: NDArray[Any], lengths: Any, scale: Any) -> float:
     """The largest actuator stroke (max - min of ``q`` (k, n_a), model unit) in SI: lengths
     (``lengths`` per actuator) divided by ``scale``; inf where ``q`` is empty."""
     if not len(q):
@@ -157,13 +170,15 @@ def stroke_used(q, lengths, scale):
     return float(span.max())
 
 
-def design_engine(problem, params, unit, folder):
+def design_engine(problem: Any, params: dict[str, float], unit: str, folder: str) -> Engine:
     """The engine of one design (SI parameters) in ``unit``: the closed form, or the URDF the
     generator (or the user's xacro) gives for it, loaded (:mod:`pm_dhj.study.families`)."""
     return design_family(problem.mechanism).engine(params, unit, problem.engine, folder)
 
 
-def evaluate_design(problem, values, unit, folder):
+def evaluate_design(
+    problem: Any, values: Any, unit: str, folder: str
+) -> tuple[float, str, dict[str, float]]:
     """``(objective, status, scores)`` of one design (``scores``: every objective); a design
     that cannot be built scores 0 in all."""
     params = dict(zip(problem.names, (float(v) for v in values)))
@@ -183,7 +198,9 @@ def evaluate_design(problem, values, unit, folder):
     return scores[problem.objective], "ok", scores
 
 
-def evaluate_chunk(problem, designs, unit):
+def evaluate_chunk(
+    problem: Any, designs: NDArray[Any], unit: str
+) -> list[tuple[float, str, dict[str, float]]]:
     """Objectives and statuses of designs (S, P): the unit of work of a Dask task."""
     with tempfile.TemporaryDirectory(prefix="pm_dhj-design-") as folder:
         return [evaluate_design(problem, d, unit, folder) for d in designs]
@@ -213,7 +230,15 @@ def _generation_evaluator(problem, unit, client, chunks, pool=None):
     return on_cluster
 
 
-def evaluate_generation(problem, designs, run, history, bar, on_design=None, unit=None):
+def evaluate_generation(
+    problem: Any,
+    designs: NDArray[Any],
+    run: Callable,
+    history: list[Union[tuple[dict[str, float], float, str, dict[str, float]], Any]],
+    bar: tqdm,
+    on_design: Optional[DesignLog] = None,
+    unit: Optional[str] = None,
+) -> list[tuple[float, str, dict[str, float]]]:
     """Score a generation of designs (S, P) with ``run`` and append each to ``history`` as
     ``(params, objective, status, scores)``, telling ``on_design(unit, k, *entry)`` as it is
     recorded (so an interrupted run keeps it); returns the ``run`` results."""
@@ -226,7 +251,7 @@ def evaluate_generation(problem, designs, run, history, bar, on_design=None, uni
     return scored
 
 
-def check_budget(budget, low=1):
+def check_budget(budget: int, low: int = 1) -> int:
     """``budget`` is a whole number of evaluations from ``low`` to :data:`MAX_BUDGET`; else an
     InputError naming it."""
     if (
@@ -241,7 +266,7 @@ def check_budget(budget, low=1):
     return int(budget)
 
 
-def check_seed(seed):
+def check_seed(seed: int) -> int:
     """``seed`` is a whole number from 0 to 2**32 - 1 (NumPy's and pymoo's seeds); else an
     :class:`~pm_dhj.errors.InputError`. Returns it as an int."""
     if (
@@ -255,7 +280,7 @@ def check_seed(seed):
     return int(seed)
 
 
-def population_plan(budget, n_params):
+def population_plan(budget: int, n_params: int) -> tuple[int, ...]:
     """DE population size multiplier and generations that fit ``budget`` evaluations."""
     size = int(np.clip(budget // 4, 5, 15 * n_params))
     popsize = max(1, size // n_params)
@@ -264,16 +289,16 @@ def population_plan(budget, n_params):
 
 
 def optimize_design(
-    problem,
-    units=("m", "mm"),
-    budget=200,
-    seed=0,
-    client=None,
-    chunks=2,
-    progress=True,
-    on_design=None,
-    jobs=1,
-):
+    problem: Any,
+    units: Sequence[str] = ("m", "mm"),
+    budget: int = 200,
+    seed: int = 0,
+    client: Any = None,
+    chunks: int = 2,
+    progress: bool = True,
+    on_design: Optional[DesignLog] = None,
+    jobs: int = 1,
+) -> OptimizationResult:
     """Differential evolution of ``problem`` in every unit (the same seed in each).
 
     ``jobs`` > 1 shares every generation among that many local worker processes (they die
@@ -304,7 +329,7 @@ def optimize_design(
 
 
 @contextlib.contextmanager
-def local_pool(jobs, client=None):
+def local_pool(jobs: int, client: Any = None) -> Iterator[Any]:
     """A pool of ``jobs`` worker processes that die with this one (None for 1 job or Dask)."""
     if client is not None or jobs <= 1:
         yield None
@@ -353,7 +378,14 @@ class _Spent(Exception):
     """The budget of a local search is used up."""
 
 
-def minimize_design(problem, units=("m", "mm"), budget=200, seed=0, progress=True, on_design=None):
+def minimize_design(
+    problem: Any,
+    units: Sequence[str] = ("m", "mm"),
+    budget: int = 200,
+    seed: int = 0,
+    progress: bool = True,
+    on_design: Any = None,
+) -> Any:
     """SciPy's bounded ``minimize`` (Powell, derivative-free: the indices are not smooth where a
     pose turns singular or unreachable) of ``problem`` in every unit, from the centre of the
     bounds (``seed`` is not used: the search is deterministic), at most ``budget`` designs a
@@ -414,7 +446,7 @@ class _DropAllExit(logging.Filter):
     """Drops asyncio's "Task exception was never retrieved ... AllExit" records: the gathers a
     Dask client cancels when it closes on Ctrl-C or SIGTERM, which are no error of the run."""
 
-    def filter(self, record):
+    def filter(self, record: Any) -> Any:
         exc = record.exc_info[1] if record.exc_info else None
         return type(exc).__name__ != "AllExit"
 
@@ -422,7 +454,7 @@ class _DropAllExit(logging.Filter):
 _ALL_EXIT_FILTER = _DropAllExit()
 
 
-def dask_client(address, workers=2):
+def dask_client(address: str, workers: Any = 2) -> Any:
     """A Dask client: ``local:N`` starts a LocalCluster of N single-threaded worker processes
     on this machine (bound to 127.0.0.1); anything else is a scheduler address."""
     from dask.distributed import Client, LocalCluster  # optional heavy dependency: on demand
@@ -457,7 +489,7 @@ def dask_client(address, workers=2):
     return client, max(1, len(client.scheduler_info().get("workers", {})))
 
 
-def close_dask(client):
+def close_dask(client: Any) -> None:
     """Close a client from :func:`dask_client`, and the LocalCluster it started (its worker
     processes end with it)."""
     cluster = client.cluster  # None for a client of a remote scheduler
@@ -466,7 +498,7 @@ def close_dask(client):
         cluster.close()
 
 
-def urdf_check(result):
+def urdf_check(result: Any) -> Optional[dict[str, dict[str, Union[str, float, bool]]]]:
     """The best design of every unit re-evaluated on the other engine (the closed form's optimum
     through generator -> URDF -> generic engine, or the reverse): its objective on both and
     their relative difference, which must stay within 1e-8 (seed's pipeline, two engines)."""
@@ -492,7 +524,7 @@ def urdf_check(result):
     return out
 
 
-def unit_independence(result):
+def unit_independence(result: Any) -> Any:
     """Whether the best design is the same in the first two units, in numbers."""
     if len(result.units) < 2:
         return None

@@ -6,7 +6,10 @@ reachable and regular). Designs are evaluated a generation at a time like the si
 optimizer, in this process or on a Dask cluster, with the same numbers either way.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
 
 import numpy as np
 
@@ -22,6 +25,10 @@ from .optimize import (
     evaluate_generation,
     local_pool,
 )
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.reports.optimize_report import DesignLog
+
 
 BIG = 1e300
 """Stands for an infinite objective in pymoo's sorting (JSON and CSV keep the -inf)."""
@@ -41,7 +48,7 @@ class ParetoResult:
     front: dict = field(default_factory=dict)
 
 
-def check_objectives(objectives):
+def check_objectives(objectives: Union[str, tuple[str, ...]]) -> tuple[str, ...]:
     """At least two distinct known objectives, as a tuple."""
     given = objectives.split(",") if isinstance(objectives, str) else list(objectives)
     items = tuple(str(o).strip() for o in given if str(o).strip())
@@ -56,17 +63,17 @@ def check_objectives(objectives):
 
 
 def pareto_design(
-    problem,
-    objectives=("gci_Jdh", "share"),
-    units=("m", "mm"),
-    budget=200,
-    seed=0,
-    client=None,
-    chunks=2,
-    progress=True,
-    on_design=None,
-    jobs=1,
-):
+    problem: Any,
+    objectives: tuple[str, ...] = ("gci_Jdh", "share"),
+    units: Sequence[str] = ("m", "mm"),
+    budget: int = 200,
+    seed: int = 0,
+    client: Any = None,
+    chunks: int = 2,
+    progress: bool = True,
+    on_design: Optional[DesignLog] = None,
+    jobs: int = 1,
+) -> ParetoResult:
     """NSGA-II (pymoo) on ``objectives`` of ``problem`` in every unit, the same seed in each.
 
     At most ``budget`` designs a unit (the population is a fifth of it, 4 to 40). Returns a

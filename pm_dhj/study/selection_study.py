@@ -5,6 +5,10 @@ it does not. This study evaluates every valid square selection (enumerated at a 
 reference pose) over the whole swept workspace, in every unit, and reports the spread.
 """
 
+from __future__ import annotations
+
+from typing import Any
+
 import numpy as np
 
 from ..conventions import MotionType
@@ -14,7 +18,7 @@ from ..dhj.indices import condition_number, global_conditioning_index
 from ..progress import progress_bar
 
 
-def reference_index(result, unit):
+def reference_index(result: Any, unit: str) -> Any:
     """A regular pose near the grid centre: the ok pose with the smallest cond(J_dh) of the
     central z/y slice (a singular pose would enumerate no selection)."""
     ok = result.valid(unit)
@@ -24,7 +28,7 @@ def reference_index(result, unit):
     return np.unravel_index(np.argmin(cond), cond.shape)
 
 
-def study(result, progress=False):
+def study(result: Any, progress: bool = False) -> Any:
     """Per selection and unit: min / median / max cond(J_dh) and GCI over the ok poses (a
     progress bar over selections x units with ``progress``)."""
     motion = MotionType.parse(result.motion)
@@ -52,7 +56,7 @@ def study(result, progress=False):
         }
     out = []
     for k, text in enumerate(texts):
-        item = {"selection": text}
+        item: dict[str, Any] = {"selection": text}
         for unit in result.units:
             conds = per_unit[unit][k]
             finite = conds[np.isfinite(conds)]

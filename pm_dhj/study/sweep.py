@@ -6,14 +6,17 @@ unit of work for parallel jobs, progress and partial results: a Ctrl-C keeps eve
 row. One bad pose never stops a sweep; it is marked ``unreachable`` or ``singular``.
 """
 
+from __future__ import annotations
+
 import hashlib
 import os
 import pickle
 from dataclasses import dataclass
 from functools import partial
-from typing import Optional
+from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..conventions import scale_poses
 from ..dhj.evaluate import evaluate_state, require_task, selection_of
@@ -30,6 +33,10 @@ from ..validate import MAX_POSES, check_count, check_pose_magnitudes
 from .grid import Grid, as_grid, default_grid
 from .selection_study import study
 
+if TYPE_CHECKING:  # annotations only
+    from pathlib import Path
+
+
 STATUS_SKIPPED = Status.SKIPPED
 ROW_BLOCK = 32
 """Rows evaluated as one batch in this process (the unit of progress and of what a Ctrl-C
@@ -44,14 +51,20 @@ class OwnEngine:
     (with any change the caller made to it), in its own unit; other units (and worker
     processes, which get :attr:`rebuild`) rebuild it from its recipe."""
 
-    def __init__(self, engine):
+    def __init__(self, engine: Engine) -> None:
         self.engine, self.rebuild = engine, engine.recipe()
 
     def __call__(self, unit):
         return self.engine if unit == self.engine.length_unit else _engine(self.rebuild, unit)
 
 
-def engine_recipe(model=None, engine="generic", xacro_args=None, task=None, **geometry):
+def engine_recipe(
+    model: Any = None,
+    engine: Any = "generic",
+    xacro_args: Any = None,
+    task: Any = None,
+    **geometry: Any,
+) -> Union[partial, OwnEngine]:
     """``unit -> Engine`` for a model given as an engine (loaded URDF, closed form in any
     unit: :class:`OwnEngine`), a URDF path or a bundled name (picklable: worker processes
     rebuild engines from it)."""
@@ -200,15 +213,15 @@ class SweepResult:
     interrupted: str = ""
     selection_study: Optional[list] = None
 
-    def to_csv(self, path):
+    def to_csv(self, path: Path) -> None:
         """Write ``sweep.csv`` (columns in the README) to ``path``."""
         write_csv(self, path)
 
-    def valid(self, unit):
+    def valid(self, unit: str) -> NDArray[Any]:
         return self.data[unit]["status"] == "ok"
 
 
-def model_grid(engine):
+def model_grid(engine: Engine) -> Grid:
     """The default :func:`~pm_dhj.study.grid.default_grid` of ``engine`` (SI)."""
     scale = length_scale(engine.length_unit)
     home = scale_poses(engine.home_pose, 1.0 / scale)
@@ -254,22 +267,22 @@ def _store(data, problems, index, unit, row):
 
 
 def sweep(
-    model=None,
-    grid=None,
-    units=("m", "mm"),
-    selection=None,
-    engine="generic",
-    jobs=1,
-    progress=True,
-    study_selections=False,
-    ra=None,
-    rb=None,
-    l=None,
-    h=None,
-    xacro_args=None,
-    limits=True,
-    task=None,
-):
+    model: Any = None,
+    grid: Any = None,
+    units: Sequence[str] = ("m", "mm"),
+    selection: Any = None,
+    engine: Any = "generic",
+    jobs: int = 1,
+    progress: bool = True,
+    study_selections: bool = False,
+    ra: Any = None,
+    rb: Any = None,
+    l: Any = None,
+    h: Any = None,
+    xacro_args: Any = None,
+    limits: bool = True,
+    task: Any = None,
+) -> SweepResult:
     """Sweep ``grid`` (default: the paper's Table 1) with the model in each of ``units``.
 
     Parameters
@@ -336,7 +349,7 @@ def sweep(
     return result
 
 
-def add_selection_study(result, progress=True):
+def add_selection_study(result: Any, progress: bool = True) -> SweepResult:
     """Fill ``result.selection_study`` (``--selection all``): ``cond(J_dh)`` of every valid
     square selection over the swept poses. A Ctrl-C (or SIGTERM) during it leaves the sweep's
     numbers as they are, sets ``result.interrupted`` and returns ``result``."""

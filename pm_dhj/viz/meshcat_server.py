@@ -8,10 +8,13 @@ same bridge (``meshcat.servers.zmqserver.ZMQWebSocketBridge``) with an applicati
 Run by :class:`pm_dhj.viz.viewer.LocalMeshcatServer`; not meant to be started by hand.
 """
 
+from __future__ import annotations
+
 import argparse
 import socket
 import sys
 from pathlib import Path
+from typing import Any
 
 import tornado.web
 from meshcat.servers import zmqserver
@@ -22,15 +25,17 @@ from ..processes import watch_parent
 class LoopbackApplication(tornado.web.Application):
     """A tornado application that can only listen on 127.0.0.1."""
 
-    def listen(self, port, address="127.0.0.1", **kwargs):
+    def listen(  # type: ignore[override]  # binds to loopback by default
+        self, port: Any, address: str = "127.0.0.1", **kwargs: Any
+    ) -> Any:
         return super().listen(port, address="127.0.0.1", **kwargs)
 
 
 class PageHandler(tornado.web.RequestHandler):
-    def initialize(self, page_file):
+    def initialize(self, page_file: Any) -> None:
         self.page_file = page_file
 
-    def get(self):
+    def get(self) -> None:
         self.set_header("Cache-Control", "no-store")
         self.set_header("Content-Type", "text/html; charset=utf-8")
         with open(self.page_file, encoding="utf-8") as fh:
@@ -40,7 +45,7 @@ class PageHandler(tornado.web.RequestHandler):
 class LoopbackBridge(zmqserver.ZMQWebSocketBridge):
     page_file = None
 
-    def make_app(self):
+    def make_app(self) -> Any:
         return LoopbackApplication(
             [
                 (
@@ -61,7 +66,7 @@ def _free_port():
         return probe.getsockname()[1]
 
 
-def main(argv=None):
+def main(argv: Any = None) -> Any:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--page", required=True, help="HTML file served at /pm_dhj.html")
     parser.add_argument("--parent-pid", type=int, required=True)

@@ -5,7 +5,12 @@ Each function returns ``(builder, legend)``: ``builder(window)`` draws into a me
 is the HTML overlay. Lengths are SI: the views draw the SI model.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+from numpy.typing import NDArray
 
 from ..conventions import euler_xyz_to_matrix
 from ..dhj.arm import evaluate_arm
@@ -13,8 +18,11 @@ from ..dhj.evaluate import evaluate, query
 from ..errors import InputError
 from .viewer import ColorScale, draw_arm, draw_pose, draw_sweep, legend_html
 
+if TYPE_CHECKING:  # annotations only
+    pass
 
-def parse_cond_range(cond_range):
+
+def parse_cond_range(cond_range: Any) -> Any:
     """``"LOW:HIGH"`` -> :class:`ColorScale` (log scale, 0 < LOW < HIGH)."""
     try:
         low, high = (float(v) for v in str(cond_range).split(":"))
@@ -33,7 +41,7 @@ index, drawn as 1/LTI on the same log scale (1: perfect transmission, large: nea
 singularity)."""
 
 
-def coloured_value(cond, lti, color_by):
+def coloured_value(cond: Any, lti: Any, color_by: str) -> Any:
     """The value drawn on the colour scale and its title."""
     if color_by == "lti":
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -41,7 +49,21 @@ def coloured_value(cond, lti, color_by):
     return np.asarray(cond, dtype=float), "cond(J_dh)"
 
 
-def pose_scene(clm, pose, selection=None, scale=None, label="", color_by="cond"):
+def _configuration(ev: Any) -> Any:
+    """The joint configuration of the first pose (the URDF engine's, which draws it)."""
+    configurations = ev.state.configurations
+    assert configurations is not None  # a drawable engine gives its configurations
+    return configurations[0]
+
+
+def pose_scene(
+    clm: Any,
+    pose: NDArray[Any],
+    selection: Any = None,
+    scale: Any = None,
+    label: str = "",
+    color_by: str = "cond",
+) -> Any:
     """The mechanism at one pose (6,) (SI), platform coloured by its ``cond(J_dh)`` (or by
     ``1/LTI``: ``color_by="lti"``).
 
@@ -53,11 +75,18 @@ def pose_scene(clm, pose, selection=None, scale=None, label="", color_by="cond")
     value, title = coloured_value(ev.cond_Jdh[0], ev.lti[0], color_by)
     cond, status = float(value), str(ev.status[0])
     legend = legend_html(scale, title, cond, status, f"pose {label}; selection {ev.selection.spec}")
-    q = ev.state.configurations[0]
+    q = _configuration(ev)
     return (lambda window: draw_pose(clm, window, q, cond, status, scale)), legend, cond, status
 
 
-def actuated_scene(clm, q_actuated, selection=None, scale=None, label="", color_by="cond"):
+def actuated_scene(
+    clm: Any,
+    q_actuated: NDArray[Any],
+    selection: Any = None,
+    scale: Any = None,
+    label: str = "",
+    color_by: str = "cond",
+) -> Any:
     """The mechanism at actuated joint values ``q_actuated`` (f,) (the forward closure's
     configuration), platform coloured by its ``cond(J_dh)``: also for ``motion: joints``.
 
@@ -73,7 +102,9 @@ def actuated_scene(clm, q_actuated, selection=None, scale=None, label="", color_
     return (lambda window: draw_pose(clm, window, q, cond, status, scale)), legend, cond, status
 
 
-def arm_scene(arm, q, selection=None, scale=None, label=""):
+def arm_scene(
+    arm: Any, q: NDArray[Any], selection: Any = None, scale: Any = None, label: str = ""
+) -> Any:
     """A serial arm at joint values ``q`` (n,), its points coloured by ``cond(J_dh)``.
 
     Returns ``(builder, legend, cond, status)``.
@@ -89,11 +120,11 @@ def arm_scene(arm, q, selection=None, scale=None, label=""):
         f"{arm.source} at q = {label}; frame {arm.frame}; selection {ev.selection.spec}; "
         f"cond(J) {ev.cond_G[0]:.4g} in {arm.length_unit}",
     )
-    q_si = ev.state.configurations[0]
+    q_si = _configuration(ev)
     return (lambda window: draw_arm(arm, window, q_si, cond, status, scale)), legend, cond, status
 
 
-def sweep_frames(result, max_frames):
+def sweep_frames(result: Any, max_frames: int) -> Any:
     """Grid indices and SI poses (k, 6) of the animation: the middle z slice of the first y, in
     grid (serpentine) order, at most ``max_frames`` of them."""
     g = result.grid
@@ -109,7 +140,7 @@ def sweep_frames(result, max_frames):
     return [(0, iz, a, b) for a, b in picked], poses
 
 
-def visited_points(result, unit, arm=0.3, color_by="cond"):
+def visited_points(result: Any, unit: str, arm: Any = 0.3, color_by: str = "cond") -> Any:
     """One point per visited pose: the platform normal's tip ``arm`` m above the centre (SI),
     with that pose's coloured value (:func:`coloured_value`) and status, over the grid."""
     poses = result.grid.poses()
@@ -120,7 +151,7 @@ def visited_points(result, unit, arm=0.3, color_by="cond"):
     return points.reshape(-1, 3), value.reshape(-1), d["status"].reshape(-1)
 
 
-def sweep_scene(result, clm, max_frames=300, color_by="cond"):
+def sweep_scene(result: Any, clm: Any, max_frames: int = 300, color_by: str = "cond") -> Any:
     """An animation through the sweep's middle slice plus the cloud of every visited pose.
 
     ``clm`` is the loaded SI model the sweep ran on. Returns ``(builder, legend)``; an

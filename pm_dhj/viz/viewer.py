@@ -15,6 +15,8 @@ explained by a legend overlaid on the page. Nothing here calls meshcat's ``get_i
 blocks forever without a browser).
 """
 
+from __future__ import annotations
+
 import base64
 import contextlib
 import html
@@ -28,6 +30,7 @@ import threading
 from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Optional
 
 import coal
 import matplotlib
@@ -39,11 +42,17 @@ import umsgpack
 import zmq
 from meshcat.animation import Animation
 from meshcat.servers.zmqserver import VIEWER_ROOT
+from numpy.typing import NDArray
 from pinocchio.visualize import MeshcatVisualizer
 
 from ..errors import PmDhjError
 from ..io.atomic import atomic_write_text, check_output_file
 from ..processes import pid_alive
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.annotations import PathLike
+    from pm_dhj.model.closed_loop import ClosedLoopModel
+
 
 COLORMAP = "viridis"
 SINGULAR_RGB = (1.0, 0.0, 1.0)
@@ -69,12 +78,12 @@ class ColorScale:
     low: float = 1.0
     high: float = 1000.0
 
-    def position(self, cond):
+    def position(self, cond: Any) -> Any:
         """Place of ``cond`` on the bar, in [0, 1] (log scale, clipped)."""
         t = (np.log10(cond) - np.log10(self.low)) / (np.log10(self.high) - np.log10(self.low))
         return float(np.clip(t, 0.0, 1.0))
 
-    def rgb(self, cond, status="ok"):
+    def rgb(self, cond: Any, status: Any = "ok") -> Any:
         """RGB in [0, 1] for a condition number (magenta if singular, cyan outside the joint
         limits, grey if unreachable)."""
         if status == "singular" or (status == "ok" and not np.isfinite(cond)):
@@ -85,13 +94,13 @@ class ColorScale:
             return UNREACHABLE_RGB
         return tuple(float(c) for c in matplotlib.colormaps[COLORMAP](self.position(cond))[:3])
 
-    def css_gradient(self, stops=11):
+    def css_gradient(self, stops: int = 11) -> Any:
         cmap = matplotlib.colormaps[COLORMAP]
         colors = [matplotlib.colors.to_hex(cmap(t)) for t in np.linspace(0, 1, stops)]
         return f"linear-gradient(to right, {', '.join(colors)})"
 
 
-def rgb_int(rgb):
+def rgb_int(rgb: Any) -> Any:
     """``(r, g, b)`` in [0, 1] -> 0xRRGGBB as meshcat materials take it."""
     r, g, b = (int(round(255 * c)) for c in rgb)
     return (r << 16) + (g << 8) + b
@@ -103,10 +112,10 @@ class RecordingWindow:
 
     web_url = None
 
-    def __init__(self):
-        self.commands = OrderedDict()
+    def __init__(self) -> None:
+        self.commands: OrderedDict = OrderedDict()
 
-    def send(self, command):
+    def send(self, command: Any) -> None:
         data = command.lower()
         path = data.get("path", "")
         if data["type"] == "delete":
@@ -117,7 +126,7 @@ class RecordingWindow:
         self.commands.pop(key, None)
         self.commands[key] = umsgpack.packb(data)
 
-    def scene_script(self):
+    def scene_script(self) -> Any:
         """JavaScript that replays the recorded scene into ``viewer``."""
         blobs = ",\n".join(f'"{base64.b64encode(b).decode()}"' for b in self.commands.values())
         return (
@@ -128,7 +137,7 @@ class RecordingWindow:
         )
 
 
-def frame_value_script(values, fps):
+def frame_value_script(values: Any, fps: int) -> Any:
     """JavaScript that shows, in the legend, ``cond(J_dh)`` of the animation frame on screen."""
     data = ",".join("null" if not np.isfinite(v) else f"{v:.6g}" for v in values)
     return (
@@ -145,7 +154,15 @@ def frame_value_script(values, fps):
     )
 
 
-def legend_html(scale, title, value=None, status="ok", note="", frame_values=None, fps=10):
+def legend_html(
+    scale: Any,
+    title: Any,
+    value: Any = None,
+    status: Any = "ok",
+    note: Any = "",
+    frame_values: Any = None,
+    fps: int = 10,
+) -> Any:
     """An overlay: title, value (if any, or that of the animation frame on screen), the colour
     bar with its end labels, and the key for singular / unreachable poses."""
     shown = ""
@@ -178,7 +195,7 @@ def legend_html(scale, title, value=None, status="ok", note="", frame_values=Non
 </div>""" + (frame_value_script(frame_values, fps) if frame_values is not None else "")
 
 
-def page_html(script, legend, live=False):
+def page_html(script: Any, legend: Any, live: Any = False) -> Any:
     """A full page: meshcat's viewer (embedded, or from the live server), the scene, the legend."""
     if live:
         viewer_js = '<script src="/static/main.min.js"></script>'
@@ -240,7 +257,7 @@ def _set_camera(vis, target=(0.0, 0.0, -0.15)):
     vis["/Background"].set_property("bottom_color", [0.88, 0.88, 0.88])
 
 
-def platform_plate_nodes(viz, clm):
+def platform_plate_nodes(viz: Any, clm: ClosedLoopModel) -> Any:
     """Viewer nodes of the platform's own plate visuals (cylinders on the platform body)."""
     joint = clm.model.frames[clm.platform_frame].parentJoint
     return [
@@ -250,7 +267,9 @@ def platform_plate_nodes(viz, clm):
     ]
 
 
-def draw_pose(clm, window, q, cond, status, scale):
+def draw_pose(
+    clm: ClosedLoopModel, window: Any, q: NDArray[Any], cond: Any, status: Any, scale: Any
+) -> Any:
     """Draw the closed configuration ``q``; the platform plate (shaded) and the indicator disc
     (unlit: exactly the colour-map colour) in the colour of ``cond``."""
     viz = _visualizer(clm, window)
@@ -267,7 +286,7 @@ def draw_pose(clm, window, q, cond, status, scale):
     return viz
 
 
-def arm_visual_model(arm):
+def arm_visual_model(arm: Any) -> Any:
     """The visual geometry of a serial arm, reduced like its kinematic model (locked joints)."""
     full = pin.buildModelFromUrdf(str(arm.urdf))
     try:
@@ -282,7 +301,15 @@ def arm_visual_model(arm):
     return pin.buildReducedModel(full, geom, locked, arm.full_reference)
 
 
-def draw_arm(arm, window, q_si, cond, status, scale, radius=None):
+def draw_arm(
+    arm: Any,
+    window: Any,
+    q_si: NDArray[Any],
+    cond: Any,
+    status: Any,
+    scale: Any,
+    radius: Optional[float] = None,
+) -> Any:
     """The arm at ``q_si`` (its SI joint values); its points as spheres (and their triangle) in
     the colour of ``cond(J_dh)``."""
     model, geom = arm_visual_model(arm)
@@ -309,17 +336,17 @@ def draw_arm(arm, window, q_si, cond, status, scale, radius=None):
 
 
 def draw_sweep(
-    clm,
-    window,
-    configurations,
-    conds,
-    statuses,
-    cloud_points,
-    cloud_conds,
-    cloud_status,
-    scale,
-    fps=10,
-):
+    clm: ClosedLoopModel,
+    window: Any,
+    configurations: Any,
+    conds: Any,
+    statuses: Any,
+    cloud_points: Any,
+    cloud_conds: Any,
+    cloud_status: Any,
+    scale: Any,
+    fps: int = 10,
+) -> Any:
     """An animation through ``configurations`` (platform colour = cond at that pose) and a point
     cloud of all visited poses coloured by log cond(J_dh)."""
     first = int(np.flatnonzero(np.all(np.isfinite(configurations), axis=1))[0])
@@ -348,7 +375,7 @@ def draw_sweep(
     return viz
 
 
-def write_html(path, window, legend):
+def write_html(path: PathLike, window: Any, legend: Any) -> Any:
     """Write the recorded scene as a self-contained page (opens offline from ``file://``);
     ``path`` must be a new file or a regular one."""
     check_output_file(path, "path")
@@ -358,14 +385,14 @@ def write_html(path, window, legend):
 class _TimeoutWindow(meshcat.visualizer.ViewerWindow):
     """meshcat's window with bounded zmq waits: a dead server raises instead of hanging."""
 
-    def connect_zmq(self):
+    def connect_zmq(self) -> None:
         self.zmq_socket = self.context.socket(zmq.REQ)
         self.zmq_socket.setsockopt(zmq.RCVTIMEO, ZMQ_TIMEOUT_MS)
         self.zmq_socket.setsockopt(zmq.SNDTIMEO, ZMQ_TIMEOUT_MS)
         self.zmq_socket.setsockopt(zmq.LINGER, 0)
         self.zmq_socket.connect(self.zmq_url)
 
-    def send(self, command):
+    def send(self, command: str) -> None:
         try:
             super().send(command)
         except zmq.error.Again:
@@ -374,7 +401,7 @@ class _TimeoutWindow(meshcat.visualizer.ViewerWindow):
                 f"{ZMQ_TIMEOUT_MS / 1000:g} s"
             ) from None
 
-    def get_image(self):
+    def get_image(self) -> None:
         raise ViewerError(
             "get_image needs a browser attached and can block forever; pm_dhj never uses it"
         )
@@ -384,7 +411,7 @@ PAGE_PREFIX = "pm_dhj-page-"
 """Temporary pages of the live server: ``pm_dhj-page-<pid>-*.html`` in the temp folder."""
 
 
-def remove_stale_pages():
+def remove_stale_pages() -> None:
     """Remove live-server pages left by processes that are gone (their server removes its page
     when it exits; this catches a server that was killed with its parent)."""
     for page in Path(tempfile.gettempdir()).glob(f"{PAGE_PREFIX}*.html"):
@@ -400,7 +427,7 @@ class LocalMeshcatServer:
     Use as a context manager; SIGTERM and SIGINT in the parent end the context cleanly.
     """
 
-    def __init__(self, legend="", zmq_port=None, http_port=None):
+    def __init__(self, legend: Any = "", zmq_port: Any = None, http_port: Any = None) -> None:
         remove_stale_pages()
         self._page = tempfile.NamedTemporaryFile(
             "w",
@@ -412,9 +439,9 @@ class LocalMeshcatServer:
         self._page.write(page_html("", legend, live=True))
         self._page.close()
         self._ports = (zmq_port, http_port)
-        self.process = None
+        self.process: Any = None
         self.zmq_url = self.web_url = None
-        self.window = None
+        self.window: Any = None
 
     def __enter__(self):
         args = [
@@ -466,7 +493,7 @@ class LocalMeshcatServer:
         urls = dict(ln.split("=", 1) for ln in lines if "=" in ln)
         return urls["zmq_url"], urls["web_url"]
 
-    def close(self):
+    def close(self) -> None:
         if self.process is not None and self.process.poll() is None:
             self.process.terminate()
             try:
@@ -481,7 +508,7 @@ class LocalMeshcatServer:
         return False
 
 
-def serve_until_interrupted(server, message):
+def serve_until_interrupted(server: Any, message: Any) -> None:
     """Print ``message`` and block until SIGINT or SIGTERM; the server is closed either way."""
     stop = threading.Event()
     previous = {

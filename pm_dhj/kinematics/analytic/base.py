@@ -4,9 +4,11 @@ Ring geometry, batched Newton for parasitic motion, and the
 :class:`~pm_dhj.kinematics.engine.Engine` interface of every closed-form model.
 """
 
+from __future__ import annotations
+
 from dataclasses import fields, replace
 from functools import cached_property, partial
-from typing import Any, ClassVar
+from typing import Any, Callable, ClassVar, Optional, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,19 +21,19 @@ from ...validate import positive_length, real_array
 from ..engine import Actuation, ClosedFormIK, KinematicState
 
 
-def ring(radius, angles):
+def ring(radius: float, angles: NDArray[Any]) -> NDArray[Any]:
     """Points ``radius (cos a, sin a, 0)``, shape (len(angles), 3)."""
     angles = np.asarray(angles, dtype=float)
     return radius * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=-1)
 
 
-def tangents(angles):
+def tangents(angles: NDArray[Any]) -> NDArray[Any]:
     """Unit tangents ``(-sin a, cos a, 0)`` of a ring, shape (len(angles), 3)."""
     angles = np.asarray(angles, dtype=float)
     return np.stack([-np.sin(angles), np.cos(angles), np.zeros_like(angles)], axis=-1)
 
 
-def platform_points(pose, local):
+def platform_points(pose: NDArray[Any], local: NDArray[Any]) -> tuple[NDArray[Any], ...]:
     """``a_i = R a'_i`` (N, m, 3) and ``B_i = p + a_i`` for poses (N, 6) and platform-frame
     points ``local`` (m, 3); world axes, the model's length unit."""
     rot = euler_xyz_to_matrix(pose[:, 3], pose[:, 4], pose[:, 5])
@@ -39,7 +41,13 @@ def platform_points(pose, local):
     return a, pose[:, None, :3] + a
 
 
-def solve_planar_legs(pose, local, tangent, iterations=30, tol=1e-14):
+def solve_planar_legs(
+    pose: NDArray[Any],
+    local: NDArray[Any],
+    tangent: NDArray[Any],
+    iterations: int = 30,
+    tol: float = 1e-14,
+) -> NDArray[Any]:
     """Parasitic ``x, y, rz`` of a 3-leg TzRxRy mechanism whose legs stay in the radial planes:
     ``(p + R a'_i)·t_i = 0`` for i = 1..3 (batched Newton from 0; R = Rx Ry Rz).
 
@@ -75,13 +83,13 @@ huge instead of infinite, as round-off leaves it in another unit, so the pose is
 ``singular`` in every unit rather than unreachable in one."""
 
 
-def nonzero_lever(lever, size):
+def nonzero_lever(lever: NDArray[Any], size: float) -> NDArray[Any]:
     """``lever`` (N, m) with its magnitude at least :data:`CRANK_ROUNDOFF` ``size``."""
     floor = CRANK_ROUNDOFF * size
     return np.where(np.abs(lever) < floor, np.where(lever < 0, -floor, floor), lever)
 
 
-def actuation_force_rows(force, a, scale):
+def actuation_force_rows(force: NDArray[Any], a: NDArray[Any], scale: Any) -> NDArray[Any]:
     """``[f, a x f] / scale`` per limb (seed eq. irk): wrench rows (N, k, 6) at the platform
     centre of forces ``f`` (N, k, 3) through the points at offsets ``a`` (N, k, 3)."""
     with np.errstate(divide="ignore", invalid="ignore"):  # singular poses: marked later
@@ -96,14 +104,14 @@ class RingLayout:
     ra: float  # the subclasses' dataclass fields
     rb: float
 
-    def base_points(self):
+    def base_points(self) -> NDArray[Any]:
         return ring(self.rb, self.ring_angles)
 
-    def platform_points_local(self):
+    def platform_points_local(self) -> NDArray[Any]:
         return ring(self.ra, self.ring_angles)
 
 
-def batched(points, n):
+def batched(points: NDArray[Any], n: int) -> NDArray[Any]:
     """Fixed points (m, 3) repeated for a batch of n poses: (n, m, 3)."""
     return np.broadcast_to(points, (n,) + np.shape(points))
 
@@ -150,7 +158,7 @@ class AnalyticModel:
         length_scale(self.length_unit)
 
     @classmethod
-    def length_fields(cls):
+    def length_fields(cls) -> tuple[str, ...]:
         """Names of the fields that are lengths (geometry and ``home_z``)."""
         return tuple(
             f.name
@@ -159,39 +167,45 @@ class AnalyticModel:
         )
 
     @classmethod
-    def geometry_fields(cls):
+    def geometry_fields(cls) -> tuple[str, ...]:
         """The architecture lengths (``ra``, ``rb``, ``l``, ``h`` where present): what options
         and design studies may set."""
         return tuple(name for name in cls.length_fields() if name != "home_z")
 
-    def scaled(self, factor):
+    def scaled(self, factor: Union[float, int]) -> AnalyticModel:
         """The same mechanism with every length multiplied by ``factor`` (m -> mm: 1000)."""
         return replace(
             self, **{name: getattr(self, name) * factor for name in self.length_fields()}
         )
 
-    def in_unit(self, unit):
+    def in_unit(self, unit: str) -> AnalyticModel:
         """The same mechanism with its lengths expressed in ``unit``."""
         factor = length_scale(unit) / length_scale(self.length_unit)
         return replace(self.scaled(factor), length_unit=unit)
 
-    def recipe(self):
+    def recipe(self) -> partial:
         return partial(AnalyticModel.in_unit, self)
 
     @property
-    def source(self):
+    def source(self) -> str:
         return self.registry_name or self.name
 
     @property
-    def home_pose(self):
+    def home_pose(self) -> NDArray[Any]:
         """The symmetric reference pose ``(0, 0, home_z, 0, 0, 0)`` (also the URDF's home)."""
         return np.array([0.0, 0.0, self.home_z, 0.0, 0.0, 0.0])
 
     @property
-    def size(self):
+    def size(self) -> float:
         return max(getattr(self, name) for name in self.geometry_fields())
 
-    def evaluate(self, poses, warm_start=None, progress=None, segments=None):
+    def evaluate(
+        self,
+        poses: NDArray[Any],
+        warm_start: Optional[NDArray[Any]] = None,
+        progress: Any = None,
+        segments: Any = None,
+    ) -> KinematicState:
         """Closed-form IK + ``G^T`` -> :class:`KinematicState` (``warm_start`` is not needed)."""
         ik = self.inverse_kinematics(np.atleast_2d(np.asarray(poses, dtype=float)))
         gt = self.inverse_jacobian_t(ik)
@@ -215,11 +229,11 @@ class AnalyticModel:
     along :meth:`input_axes`) or ``"crank"`` (revolute about :meth:`input_axes` through
     ``A_i``, crank tip ``C_i`` = ``rod_start``)."""
 
-    def input_axes(self, ik):
+    def input_axes(self, ik: Any) -> Any:
         """Unit axes (N, m, 3) of the actuated joints (sliders and cranks)."""
         raise NotImplementedError
 
-    def actuation(self, ik):
+    def actuation(self, ik: Any) -> Actuation:
         """:class:`~pm_dhj.kinematics.engine.Actuation` of a closed-form IK."""
         n, m = ik.q.shape
         if self.input_joint == "leg":
@@ -238,7 +252,7 @@ class AnalyticModel:
         origin = np.broadcast_to(ik.base, (n, m, 3))
         return Actuation(prismatic, axis, origin, tip, ik.offsets, force)
 
-    def actuator_limits(self):
+    def actuator_limits(self) -> tuple[NDArray[Any], ...]:
         """``(lower, upper)`` (n_a,) of the actuated joints in the model's unit: the home value
         +- :attr:`stroke_fraction` model sizes (linear) or +- :attr:`rotary_range` (rotary).
         The generated URDF writes the same ``<limit>``, so both engines enforce them alike;
@@ -253,7 +267,7 @@ class AnalyticModel:
         half = self.stroke_fraction * self.size if self.linear_actuators else self.rotary_range
         return q - half, q + half
 
-    def stroke_problems(self, q, reachable):
+    def stroke_problems(self, q: NDArray[Any], reachable: NDArray[Any]) -> list[str]:
         """Per pose, the first actuator outside :meth:`actuator_limits` ("" where none)."""
         lower, upper = self.actuator_limits()
         slack = 1e-9 * (self.size if self.linear_actuators else 1.0)
@@ -269,17 +283,27 @@ class AnalyticModel:
         return out
 
     @property
-    def actuated_lengths(self):
+    def actuated_lengths(self) -> tuple[bool, ...]:
         """Per actuator: True where ``q`` is a length."""
         return (self.linear_actuators,) * self.n_actuated
 
-    def pose_from_actuators(self, q_actuated):
+    def pose_from_actuators(self, q_actuated: NDArray[Any]) -> None:
         raise InputError(
             f"{self.name}: the closed form has no forward kinematics; load the URDF "
             "(generic engine) to query by actuated joints"
         )
 
-    def limb_geometry(self, pose, q, base, platform, offsets, masks, messages, rod_start=None):
+    def limb_geometry(
+        self,
+        pose: NDArray[Any],
+        q: NDArray[Any],
+        base: NDArray[Any],
+        platform: NDArray[Any],
+        offsets: NDArray[Any],
+        masks: list[NDArray[Any]],
+        messages: list[Callable],
+        rod_start: Optional[NDArray[Any]] = None,
+    ) -> ClosedFormIK:
         """A :class:`ClosedFormIK` whose per-pose problems come from ``masks`` (N,) or (N, m)
         (per limb: the first failing limb is named) and ``messages(i, limb)``."""
         n = len(pose)

@@ -8,15 +8,22 @@ prismatic legs give ``q_i = |B_i - A_i|`` and the actuation rows ``[u_i, a_i x u
 Kim & Ryu's 3-point DHJ selects 6 of the 9 components of three platform points.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...conventions import MotionType
 from .base import AnalyticModel, actuation_force_rows, platform_points, ring
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.kinematics.engine import ClosedFormIK
 
-def leg_angles(beta_b, beta_p):
+
+def leg_angles(beta_b: float, beta_p: float) -> tuple[NDArray[Any], ...]:
     """Base and platform joint angles (rad) of the six legs, in leg order."""
     base, plat = [], []
     for k in range(3):
@@ -44,13 +51,13 @@ class GoughStewart6UPS(AnalyticModel):
     _not_lengths = ("beta_b", "beta_p")
     registry_name = "6-ups"
 
-    def base_points(self):
+    def base_points(self) -> NDArray[Any]:
         return ring(self.rb, leg_angles(self.beta_b, self.beta_p)[0])
 
-    def platform_points_local(self):
+    def platform_points_local(self) -> NDArray[Any]:
         return ring(self.ra, leg_angles(self.beta_b, self.beta_p)[1])
 
-    def inverse_kinematics(self, pose):
+    def inverse_kinematics(self, pose: NDArray[Any]) -> ClosedFormIK:
         """Closed-form IK of poses (N, 6) -> ClosedFormIK (``q`` = leg lengths)."""
         a, b = platform_points(pose, self.platform_points_local())
         low = (b - self.base_points())[..., 2] <= 0
@@ -64,10 +71,10 @@ class GoughStewart6UPS(AnalyticModel):
             [lambda i, limb: f"limb {limb}: a leg would pass below its base joint (B_z <= 0)"],
         )
 
-    def actuator_positions(self, b):
+    def actuator_positions(self, b: NDArray[Any]) -> NDArray[Any]:
         """Leg lengths ``|B_i - A_i|`` for points ``b`` (N, 6, 3)."""
         return np.linalg.norm(b - self.base_points(), axis=-1)
 
-    def inverse_jacobian_t(self, ik):
+    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
         leg = ik.platform - ik.base
         return actuation_force_rows(leg, ik.offsets, np.linalg.norm(leg, axis=-1))

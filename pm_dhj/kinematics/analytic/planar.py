@@ -16,9 +16,13 @@ span of its constraint wrenches is those three, at every pose. ``G^T`` (seed eq.
 With four limbs ``G^T`` is 7 x 6 (redundant actuation, ``J_dh`` in its inverse form).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...conventions import MotionType
 from .base import (
@@ -29,6 +33,9 @@ from .base import (
     nonzero_lever,
     platform_points,
 )
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.kinematics.engine import ClosedFormIK
 
 
 @dataclass(frozen=True)
@@ -48,11 +55,11 @@ class _PlanarRRR(RingLayout, AnalyticModel):
 
     input_joint = "crank"
 
-    def input_axes(self, ik):
+    def input_axes(self, ik: Any) -> NDArray[Any]:
         return np.array([0.0, 0.0, 1.0])
 
     @property
-    def home_pose(self):
+    def home_pose(self) -> NDArray[Any]:
         return np.zeros(6)
 
     def _elbows(self, b):
@@ -68,11 +75,11 @@ class _PlanarRRR(RingLayout, AnalyticModel):
         )
         return q, elbow, out
 
-    def actuator_positions(self, b):
+    def actuator_positions(self, b: NDArray[Any]) -> NDArray[Any]:
         """Actuated angles for platform joint centres ``b`` (N, m, 3)."""
         return self._elbows(b)[0]
 
-    def inverse_kinematics(self, pose):
+    def inverse_kinematics(self, pose: NDArray[Any]) -> ClosedFormIK:
         """Closed-form IK (``z, rx, ry`` are dependent: the loops hold them at 0)."""
         pose = pose.copy()
         pose[:, [2, 3, 4]] = 0.0
@@ -89,7 +96,7 @@ class _PlanarRRR(RingLayout, AnalyticModel):
             rod_start=elbow,
         )
 
-    def inverse_jacobian_t(self, ik):
+    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
         u = (ik.platform - ik.rod_start) / self.l2
         arm = ik.rod_start - batched(self.base_points(), len(u))
         scale = nonzero_lever(arm[..., 0] * u[..., 1] - arm[..., 1] * u[..., 0], self.l1)

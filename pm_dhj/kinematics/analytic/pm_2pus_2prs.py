@@ -15,13 +15,21 @@ Lengths are in whatever unit the fields are given in (``length_unit`` names it);
 output is in that unit.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...conventions import MotionType
 from ...spatial import line_wrench
 from .base import AnalyticModel, actuation_force_rows, nonzero_lever, platform_points, ring
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.kinematics.engine import ClosedFormIK
+
 
 PAPER_RA, PAPER_RB, PAPER_L = 0.200, 0.450, 0.687
 """Table 1 of the seed paper, in metres."""
@@ -35,11 +43,11 @@ _E_Z = np.array([0.0, 0.0, 1.0])
 class _TyTzRxRyFamily(AnalyticModel):
     """What the two variants share: points, the x = rz = 0 check, the constraint rows."""
 
-    def base_points(self):
+    def base_points(self) -> NDArray[Any]:
         """``A_i``, shape (4, 3)."""
         return ring(self.rb, _PHI)
 
-    def platform_points_local(self):
+    def platform_points_local(self) -> NDArray[Any]:
         """``a'_i`` in the platform frame, shape (4, 3)."""
         return ring(self.ra, _PHI)
 
@@ -56,7 +64,7 @@ class _TyTzRxRyFamily(AnalyticModel):
         )
 
     @staticmethod
-    def constraint_rows(a):
+    def constraint_rows(a: NDArray[Any]) -> NDArray[Any]:
         """Unit forces along x through ``B_2``, ``B_4``: ``[e_x, a_i x e_x]`` (N, 2, 6)."""
         e_x = np.broadcast_to([1.0, 0.0, 0.0], a[:, _CONSTRAINT_LIMBS].shape)
         return line_wrench(e_x, a[:, _CONSTRAINT_LIMBS])
@@ -80,10 +88,10 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
 
     input_joint = "slider"
 
-    def input_axes(self, ik):
+    def input_axes(self, ik: Any) -> NDArray[Any]:
         return _E_Z
 
-    def inverse_kinematics(self, pose):
+    def inverse_kinematics(self, pose: NDArray[Any]) -> ClosedFormIK:
         """Closed-form IK (reference mechanism, working mode: sliders below the platform).
 
         Parameters
@@ -116,14 +124,14 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
             rod_start=base + q[..., None] * _E_Z,
         )
 
-    def actuator_positions(self, b):
+    def actuator_positions(self, b: NDArray[Any]) -> tuple[NDArray[Any], ...]:
         """Slider positions that put the rods' ends at the points ``b`` (N, 4, 3), and the
         squared rise ``l^2 - horizontal^2`` (negative where a rod cannot reach)."""
         rise_sq = self.l**2 - np.sum((b[..., :2] - self.base_points()[:, :2]) ** 2, axis=-1)
         with np.errstate(invalid="ignore"):
             return b[..., 2] - np.sqrt(rise_sq), rise_sq
 
-    def inverse_jacobian_t(self, ik):
+    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
         """Analytic ``G^T`` (N, 6, 6) at the platform centre (reference mechanism, erratum 1).
 
         Actuation row of limb i: ``[l_i, a_i x l_i] / (l_i . e_z)`` (force along the rod through
@@ -157,14 +165,14 @@ class Pm2RUS2RRS(_TyTzRxRyFamily):
 
     input_joint = "crank"
 
-    def input_axes(self, ik):
+    def input_axes(self, ik: Any) -> NDArray[Any]:
         return self.crank_axes()
 
-    def crank_axes(self):
+    def crank_axes(self) -> NDArray[Any]:
         """Unit axes ``-t_i`` of the actuated revolutes (a positive angle lifts the crank)."""
         return -np.stack([-np.sin(_PHI), np.cos(_PHI), np.zeros(4)], axis=-1)
 
-    def inverse_kinematics(self, pose):
+    def inverse_kinematics(self, pose: NDArray[Any]) -> ClosedFormIK:
         """Closed-form IK, crank "elbow out": ``q = atan2(d_z, d_r) - acos(K / rho)``."""
         a, b = platform_points(pose, self.platform_points_local())
         base, radial = self.base_points(), ring(1.0, _PHI)
@@ -187,7 +195,7 @@ class Pm2RUS2RRS(_TyTzRxRyFamily):
             rod_start=c,
         )
 
-    def actuator_positions(self, b):
+    def actuator_positions(self, b: NDArray[Any]) -> tuple[NDArray[Any], ...]:
         """Crank angles putting the rods' ends at ``b`` (N, 4, 3), and ``rho - |K|`` (negative
         where crank and rod cannot reach)."""
         radial = ring(1.0, _PHI)
@@ -199,7 +207,7 @@ class Pm2RUS2RRS(_TyTzRxRyFamily):
             angle = np.arctan2(d_z, d_r) - np.arccos(k / rho)
         return (angle + np.pi) % (2 * np.pi) - np.pi, rho - np.abs(k)  # in [-pi, pi)
 
-    def inverse_jacobian_t(self, ik):
+    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
         """Actuation row: the rod force ``[l_i, a_i x l_i]`` over its moment about the crank
         axis, ``k_i . ((C_i - A_i) x l_i)``; constraint rows as for the 2PUS-2PRS."""
         rod = ik.platform - ik.rod_start

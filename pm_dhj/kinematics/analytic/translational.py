@@ -17,9 +17,13 @@
   ``[0; m_i]``, largest component positive as the generic layer signs them.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...conventions import MotionType
 from .base import (
@@ -32,6 +36,9 @@ from .base import (
     tangents,
 )
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.kinematics.engine import ClosedFormIK
+
 
 @dataclass(frozen=True)
 class _Translational(RingLayout, AnalyticModel):
@@ -41,7 +48,7 @@ class _Translational(RingLayout, AnalyticModel):
     default_selection: str = "x@(1,2,3); y@(1,2,3); z@(1,2,3)"
     length_unit: str = "m"
 
-    def radial(self):
+    def radial(self) -> NDArray[Any]:
         """The limbs' radial unit vectors ``e_r`` (3, 3)."""
         return ring(1.0, self.ring_angles)
 
@@ -73,7 +80,7 @@ class Delta(_Translational):
 
     input_joint = "crank"
 
-    def input_axes(self, ik):
+    def input_axes(self, ik: Any) -> NDArray[Any]:
         """``s_i = e_r x e_z``: the arms' revolute axes."""
         return np.cross(self.radial(), [0.0, 0.0, 1.0])
 
@@ -90,10 +97,10 @@ class Delta(_Translational):
         )
         return q, elbow, out
 
-    def actuator_positions(self, b):
+    def actuator_positions(self, b: NDArray[Any]) -> NDArray[Any]:
         return self._arms(b)[0]
 
-    def inverse_kinematics(self, pose):
+    def inverse_kinematics(self, pose: NDArray[Any]) -> ClosedFormIK:
         pose, a, b = self._platform(pose)
         q, elbow, out = self._arms(b)
         return self.limb_geometry(
@@ -107,7 +114,7 @@ class Delta(_Translational):
             rod_start=elbow,
         )
 
-    def inverse_jacobian_t(self, ik):
+    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
         n = len(ik.pose)
         u = (ik.platform - ik.rod_start) / self.l2
         s = batched(np.cross(self.radial(), [0.0, 0.0, 1.0]), n)  # s_i = e_r x e_z
@@ -131,10 +138,10 @@ class Pm3UPU(_Translational):
     name: str = "Tsai 3-UPU translational (analytic)"
     registry_name = "3-upu"
 
-    def actuator_positions(self, b):
+    def actuator_positions(self, b: NDArray[Any]) -> NDArray[Any]:
         return np.linalg.norm(b - self.base_points(), axis=-1)
 
-    def inverse_kinematics(self, pose):
+    def inverse_kinematics(self, pose: NDArray[Any]) -> ClosedFormIK:
         pose, a, b = self._platform(pose)
         low = (b - self.base_points())[..., 2] <= 0
         return self.limb_geometry(
@@ -147,7 +154,7 @@ class Pm3UPU(_Translational):
             [lambda i, limb: f"limb {limb}: a leg would pass below its base joint (B_z <= 0)"],
         )
 
-    def inverse_jacobian_t(self, ik):
+    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
         leg = ik.platform - ik.base
         u = leg / np.linalg.norm(leg, axis=-1, keepdims=True)
         t = batched(tangents(self.ring_angles), len(u))

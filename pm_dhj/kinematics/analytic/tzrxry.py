@@ -12,9 +12,13 @@ motion (solved by batched Newton). ``G^T``: actuation rows are forces along the 
 ``B_i`` scaled to unit rate; constraint rows unit forces along ``t_i`` through ``B_i``.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ...conventions import MotionType
 from ...spatial import line_wrench
@@ -26,6 +30,10 @@ from .base import (
     solve_planar_legs,
     tangents,
 )
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.kinematics.engine import ClosedFormIK
+
 
 _PHI = np.radians([0.0, 120.0, 240.0])
 
@@ -70,10 +78,10 @@ class Pm3PRS(_ThreeLegs):
 
     input_joint = "slider"
 
-    def input_axes(self, ik):
+    def input_axes(self, ik: Any) -> NDArray[Any]:
         return np.array([0.0, 0.0, 1.0])
 
-    def inverse_kinematics(self, pose):
+    def inverse_kinematics(self, pose: NDArray[Any]) -> ClosedFormIK:
         """Closed-form IK of poses (N, 6) -> ClosedFormIK (``rod_start`` = revolute centres)."""
         pose, a, b = self._platform(pose)
         q, rise_sq = self.actuator_positions(b)
@@ -93,13 +101,13 @@ class Pm3PRS(_ThreeLegs):
             rod_start=c,
         )
 
-    def actuator_positions(self, b):
+    def actuator_positions(self, b: NDArray[Any]) -> tuple[NDArray[Any], ...]:
         """Slider positions putting the rods' ends at ``b`` (N, 3, 3), and the squared rise."""
         rise_sq = self.l**2 - np.sum((b[..., :2] - self.base_points()[:, :2]) ** 2, axis=-1)
         with np.errstate(invalid="ignore"):
             return b[..., 2] - np.sqrt(rise_sq), rise_sq
 
-    def inverse_jacobian_t(self, ik):
+    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
         rod = ik.platform - ik.rod_start
         actuation = actuation_force_rows(rod, ik.offsets, rod[..., 2])
         return np.concatenate([actuation, _constraint_rows(tangents(_PHI), ik.offsets)], axis=1)
@@ -114,7 +122,7 @@ class Pm3RPS(_ThreeLegs):
     name: str = "3-RPS (analytic)"
     registry_name = "3-rps"
 
-    def inverse_kinematics(self, pose):
+    def inverse_kinematics(self, pose: NDArray[Any]) -> ClosedFormIK:
         """Closed-form IK of poses (N, 6) -> ClosedFormIK (``q`` = leg lengths)."""
         pose, a, b = self._platform(pose)
         q = self.actuator_positions(b)
@@ -129,11 +137,11 @@ class Pm3RPS(_ThreeLegs):
             [lambda i, limb: f"limb {limb}: a leg would pass below its base revolute (B_z <= 0)"],
         )
 
-    def actuator_positions(self, b):
+    def actuator_positions(self, b: NDArray[Any]) -> NDArray[Any]:
         """Leg lengths ``|B_i - A_i|`` for points ``b`` (N, 3, 3)."""
         return np.linalg.norm(b - self.base_points(), axis=-1)
 
-    def inverse_jacobian_t(self, ik):
+    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
         leg = ik.platform - ik.base
         actuation = actuation_force_rows(leg, ik.offsets, np.linalg.norm(leg, axis=-1))
         return np.concatenate([actuation, _constraint_rows(tangents(_PHI), ik.offsets)], axis=1)
