@@ -7,9 +7,10 @@ catches one class and prints a one-line message that names the offending thing. 
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional
 
-from numpy.typing import NDArray
+if TYPE_CHECKING:  # annotations only: importing the errors loads no NumPy
+    from numpy.typing import NDArray
 
 MAX_MESSAGE = 2000
 """Longest error message shown: a user's value quoted in full could be megabytes."""

@@ -19,7 +19,7 @@ HEAVY = {
     "pymoo": "NSGA-II",
     "yourdfpy": "validating a user's URDF, writing a generated one (it imports trimesh)",
     "trimesh": "through yourdfpy",
-    "scipy.sparse": "the limbs' connected components",
+    "scipy.sparse": "the tests' reference for the limbs' connected components only",
     "scipy.linalg": "one error message's pivoted QR",
     "scipy.optimize": "design optimization, the optimal characteristic length",
     "scipy.spatial": "the tests' reference for rotations only",

@@ -91,6 +91,25 @@ def decompose(clm: ClosedLoopModel) -> tuple[Any, ...]:
     return sorted(limbs, key=lambda lb: order[lb.actuated]), None
 
 
+def component_labels(n: int, pairs: list) -> NDArray[np.int_]:
+    """The connected component of each of ``n`` nodes joined by the undirected ``pairs``: the
+    smallest node it reaches.
+
+    Reachability is the transitive closure of the adjacency matrix, by repeated squaring (a
+    path of length ``2^k`` after ``k`` products; ``ceil(log2 n)`` of them reach every node):
+    a few BLAS products for the tens of joints of a mechanism. SciPy's
+    ``csgraph.connected_components`` gives the same labels up to numbering (the tests' reference),
+    but importing ``scipy.sparse`` costs 0.25 s, a third of a one-pose ``pm-dhj jacobian``.
+    """
+    reach = np.eye(n)
+    if pairs:
+        rows, cols = np.array(pairs).T
+        reach[rows, cols] = reach[cols, rows] = 1.0
+    for _ in range(max(1, int(np.ceil(np.log2(max(n, 2)))))):
+        reach = np.minimum(reach @ reach, 1.0)
+    return np.argmax(reach > 0, axis=1)
+
+
 def _components(model, platform, clm):
     """Connected components (sets of body ids, base and platform left out) and the edges: tree
     joints and loops, each owned by the component of an endpoint that is neither."""
@@ -104,13 +123,7 @@ def _components(model, platform, clm):
     for k, loop in enumerate(clm.loops):
         edges.append({"ends": tuple(loop.joints), "joint": None, "loop": k})
     pairs = [e["ends"] for e in edges if not special & set(e["ends"])]
-    rows, cols = (list(side) for side in zip(*pairs)) if pairs else ([], [])
-    import scipy.sparse.csgraph  # heavy (0.2 s): only where limbs are decomposed
-
-    graph = scipy.sparse.coo_matrix(
-        (np.ones(len(rows)), (rows, cols)), shape=(model.njoints, model.njoints)
-    )
-    _, labels = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    labels = component_labels(model.njoints, pairs)
     groups: dict[int, set[int]] = {}
     for n in range(model.njoints):
         if n not in special:
