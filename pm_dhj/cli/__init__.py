@@ -26,7 +26,7 @@ COMMANDS = {
     "model": "generate a bundled mechanism's closed-loop URDF",
     "info": "links, joints, loops, actuation, motion and mobility of a URDF",
     "compare": "conventional vs dimensionally homogeneous formulations, m vs mm",
-    "optimize": "rank designs (grids of ra, rb, l, h) by the GCI of J_dh, in m and mm",
+    "optimize": "design optimization on unit-free indices (modes grid, de, minimize, nsga2)",
     "robots": "list the robots of example-robot-data usable as --model erd:NAME",
 }
 """Subcommand -> its one-line help; each is the module ``pm_dhj.cli.<name>``, imported only

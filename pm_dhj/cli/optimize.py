@@ -51,7 +51,7 @@ SEARCH_MODES = ("de", "minimize", "nsga2")
 def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         "optimize",
-        help="rank designs (grids of ra, rb, l, h) by the GCI of J_dh, in m and mm",
+        help="design optimization on unit-free indices (modes grid, de, minimize, nsga2)",
         description="Design optimization of architecture parameters on unit-free indices. "
         "Give a mode (pm-dhj optimize de --help shows de's options only), or --method.",
     )
