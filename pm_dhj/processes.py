@@ -143,23 +143,26 @@ def worker_pool(jobs: int) -> Iterator[Any]:
     except BaseException as exc:
         pool.terminate()
         pool.join()
-        _attach_output(exc, worker_output(logs))
+        _attach_output(exc, _logged_output(logs))
         raise
     else:
         pool.close()
         pool.join()
-        text = worker_output(logs)
-        if text:
-            LOG.info("the workers wrote to stderr:\n%s", text)
+        _logged_output(logs)
     finally:
         shutil.rmtree(logs, ignore_errors=True)
 
 
+def _logged_output(logs):
+    """The workers' stderr (:func:`worker_output`), logged once if there is any."""
+    text = worker_output(logs)
+    if text:
+        LOG.info("the workers wrote to stderr:\n%s", text)
+    return text
+
+
 def _attach_output(exc, text):
-    if not text:
-        return
-    LOG.info("the workers wrote to stderr:\n%s", text)
-    if isinstance(exc, KeyboardInterrupt):
+    if not text or isinstance(exc, KeyboardInterrupt):
         return
     exc.worker_output = text
     if hasattr(exc, "add_note"):  # Python 3.11

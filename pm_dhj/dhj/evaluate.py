@@ -314,7 +314,7 @@ def evaluate(
 
 def query(
     engine: Engine,
-    pose: Optional[Any] = None,
+    pose: Any = None,
     actuated: Optional[ArrayLike] = None,
     selection: Any = None,
     allow_singular: bool = False,

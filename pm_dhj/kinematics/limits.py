@@ -16,7 +16,7 @@ are relative (1e-9 of the model size on lengths, 1e-9 rad on angles): the same i
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable, Union
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -67,9 +67,7 @@ def urdf_limited_joints(tree: Any) -> tuple[str, ...]:
     return tuple(out)
 
 
-def resolve_cones(
-    path: str, model: Any, specs: tuple[Any, ...], frame_id: Callable
-) -> list[Union[Any, Cone]]:
+def resolve_cones(path: str, model: Any, specs: tuple[Any, ...], frame_id: Callable) -> list[Cone]:
     """:class:`Cone` objects of ``specs`` (:class:`~pm_dhj.model.format.ConeSpec`); the links
     are looked up with ``frame_id(path, model, name, what)``."""
     cones = []

@@ -17,7 +17,7 @@ Nothing here knows a particular mechanism; the math is batched over poses.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Optional, Union
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -128,7 +128,7 @@ class InternalLoops:
     """Per limb, its first row in :attr:`jacobian`."""
 
     @staticmethod
-    def rows(limbs: list[Limb]) -> list[Union[Any, int]]:
+    def rows(limbs: list[Limb]) -> list[int]:
         """The rows of the stacked loop residual that :attr:`jacobian` keeps (limb order)."""
         return [r for limb in limbs for r in limb.internal_rows]
 

@@ -519,7 +519,7 @@ class _Build:
         )
         self.name = name or model.name or (Path(origin.path).stem if origin.path else "model")
 
-    def run(self, warnings: list[Union[Any, str]]) -> None:
+    def run(self, warnings: list[str]) -> None:
         """Build; the warnings go to ``warnings``; returns the actuators with a zero column."""
         self.warnings = warnings
         clm, task = self.clm, self.task
@@ -966,13 +966,12 @@ def _loop_like(cm, model, side1, side2, name=None):
 
 def _scale_model(model, s):
     for i in range(model.njoints):
-        m = model.jointPlacements[i]
-        model.jointPlacements[i] = pin.SE3(m.rotation, m.translation * s)
+        model.jointPlacements[i] = _scaled_placement(model.jointPlacements[i], s)
         inertia = model.inertias[i]
         model.inertias[i] = pin.Inertia(inertia.mass, inertia.lever * s, inertia.inertia * s**2)
     for i in range(model.nframes):
         frame = model.frames[i]
-        frame.placement = pin.SE3(frame.placement.rotation, frame.placement.translation * s)
+        frame.placement = _scaled_placement(frame.placement, s)
         model.frames[i] = frame
     mask = length_q_mask(model)
     lower, upper = model.lowerPositionLimit.copy(), model.upperPositionLimit.copy()

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Union
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -118,7 +118,7 @@ def _absolute_dirs(folder, root):
 LOOP_EQUALITIES = ("connect", "weld")
 
 
-def read_mjcf_spec(path: Path) -> tuple[ClosedLoopSpec, dict[str, list[Union[str, Any]]], None]:
+def read_mjcf_spec(path: Path) -> tuple[ClosedLoopSpec, dict[str, list[str]], Any]:
     """The task of an MJCF (actuators and ``pm:`` custom data) as a ClosedLoopSpec (its loops
     come from Pinocchio), the names of its ``<connect>`` and of its ``<weld>`` loops (each in
     file order) and the expanded tree (``<include>`` followed) or None where it has none."""
