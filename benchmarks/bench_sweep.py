@@ -31,8 +31,8 @@ from pathlib import Path
 import numpy as np
 
 import pm_dhj
+from pm_dhj.engines.analytic.base import AnalyticModel
 from pm_dhj.kinematics import continuation
-from pm_dhj.kinematics.analytic.base import AnalyticModel
 
 
 def timed(**kwargs):

@@ -1,10 +1,11 @@
 """pm_dhj: dimensionally homogeneous Jacobians of parallel manipulators.
 
-The pipeline a pose travels through, one sub-package per stage: ``model`` (URDF + loops,
-registry) -> ``kinematics`` (engines: loop closure, screws ``G_a``/``G_c``, closed forms) ->
-``dhj`` (``J_a``, selection ``S``, ``J_dh``, indices) -> ``study`` (sweeps, designs) -> ``io``
-(tables, reports) and ``viz`` (Meshcat); ``cli`` is the command line. See README.md for the
-conventions.
+Floors from the bottom up (docs/guide/overview.md draws them): ``core`` (errors, units,
+conventions, validation) -> ``kinematics`` (loop closure, screws ``G_a``/``G_c``) ->
+``engines`` (one interface: closed forms, serial arms) -> ``build`` (a Pinocchio model + loops +
+task -> a loaded mechanism) -> ``formats`` (every file reader and writer) -> ``model`` (the
+bundled mechanisms) -> ``io`` -> ``dhj`` (``J_a``, selection ``S``, ``J_dh``, indices) ->
+``differentiation`` -> ``study`` (sweeps, designs) -> ``reports`` and ``viz`` -> ``cli``.
 """
 
 import importlib
@@ -14,19 +15,19 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "ClosedLoopModel": ".model",
     "ClosureError": ".errors",
-    "Engine": ".kinematics",
+    "Engine": ".engines",
     "Evaluation": ".dhj",
     "Grid": ".study",
     "InputError": ".errors",
     "KinematicState": ".kinematics",
     "ModelError": ".errors",
     "MotionType": ".conventions",
-    "Pm2PUS2PRS": ".kinematics",
+    "Pm2PUS2PRS": ".engines",
     "PmDhjError": ".errors",
     "PoseJacobians": ".dhj",
     "SelectionError": ".errors",
     "SelectionSpec": ".dhj",
-    "SerialArm": ".kinematics",
+    "SerialArm": ".engines",
     "SweepResult": ".study",
     "UnreachablePoseError": ".errors",
     "compile_selection": ".dhj",
@@ -54,8 +55,15 @@ def __getattr__(name):
         globals()[name] = value
         return value
     if name in (
+        "build",
         "cli",
         "conventions",
+        "core",
+        "differentiation",
+        "engines",
+        "formats",
+        "reports",
+        "statuses",
         "dhj",
         "errors",
         "io",
@@ -67,7 +75,6 @@ def __getattr__(name):
         "validate",
         "spatial",
         "rotations",
-        "processes",
     ):
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'pm_dhj' has no attribute {name!r}")

@@ -10,7 +10,22 @@ import pytest
 from tests.helpers import ROOT
 
 PACKAGE = ROOT / "pm_dhj"
-STAGES = ("model", "kinematics", "dhj", "differentiation", "study", "io", "reports", "viz", "cli")
+STAGES = (
+    "core",
+    "mechanism",
+    "kinematics",
+    "engines",
+    "build",
+    "formats",
+    "model",
+    "dhj",
+    "differentiation",
+    "study",
+    "io",
+    "reports",
+    "viz",
+    "cli",
+)
 HEAVY = {
     "matplotlib": "plots: the reports package and the viewer's colour scale",
     "meshcat": "the viewer",
@@ -144,7 +159,22 @@ def test_only_the_cli_imports_the_cli():
     assert offenders == []
 
 
-LAYERS = ("kinematics", "model", "dhj", "differentiation", "io", "study", "reports", "viz", "cli")
+LAYERS = (
+    "core",
+    "mechanism",
+    "kinematics",
+    "engines",
+    "build",
+    "formats",
+    "model",
+    "io",
+    "dhj",
+    "differentiation",
+    "study",
+    "reports",
+    "viz",
+    "cli",
+)
 """Sub-packages from the bottom up: a package imports only packages below it (and the
 top-level helper modules: errors, units, validate, spatial, processes)."""
 
@@ -182,14 +212,14 @@ def test_packages_form_acyclic_layers():
 
 def test_no_import_inside_a_function_but_heavy_optional_ones():
     _, inner = import_graph()
-    allowed = LAZY_OK + ("importlib.metadata", "pm_dhj.model.xacro_eval", ".xacro_eval")
+    allowed = LAZY_OK + ("importlib.metadata", "pm_dhj.formats.xacro_eval", ".xacro_eval")
     assert [i for i in inner if not any(lazy in i[2] for lazy in allowed)] == []
 
 
 TOP_LEVEL_OK = {
     "pm_dhj/reports": ("matplotlib",),
     "pm_dhj/viz": ("matplotlib", "meshcat"),
-    "pm_dhj/model/xacro_eval.py": ("xacro",),  # itself imported only with a .xacro model
+    "pm_dhj/formats/xacro_eval.py": ("xacro",),  # itself imported only with a .xacro model
 }
 """Packages whose modules are the users of a heavy module and may import it at the top."""
 
@@ -215,7 +245,7 @@ def test_heavy_modules_are_imported_only_where_declared():
 def test_the_stages_import_nothing_heavy():
     code = (
         "import sys, pm_dhj.model, pm_dhj.kinematics, pm_dhj.dhj, pm_dhj.study, pm_dhj.io, "
-        "pm_dhj.conventions, pm_dhj.rotations, pm_dhj.spatial; "
+        "pm_dhj.core.conventions, pm_dhj.core.rotations, pm_dhj.core.spatial; "
         f"print(sorted(h for h in {sorted(HEAVY)!r} if h in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)

@@ -5,14 +5,14 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from pm_dhj import InputError, MotionType
-from pm_dhj.conventions import (
+from pm_dhj.core.conventions import (
     euler_rate_inverse,
     euler_rate_matrix,
     euler_xyz_to_matrix,
     matrix_to_euler_xyz,
     scale_poses,
 )
-from pm_dhj.units import parse_units
+from pm_dhj.core.units import parse_units
 
 angle = st.floats(-3.0, 3.0)
 half = st.floats(-1.5, 1.5)

@@ -95,7 +95,7 @@ def _jacobian_from(python, folder):
     and the folder of the bundled URDFs that installation uses."""
     script = Path(python).parent / "pm-dhj"
     out = _run([script, "jacobian", "--pose", POSE, "--json"], cwd=folder).stdout
-    code = "from pm_dhj.model.bundled import MODELS_DIR; print(MODELS_DIR)"
+    code = "from pm_dhj.formats.bundled import MODELS_DIR; print(MODELS_DIR)"
     models = _run([python, "-c", code], cwd=folder).stdout.strip()
     return json.loads(out), Path(models)
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from pm_dhj import rotations
+from pm_dhj.core import rotations
 
 RNG = np.random.default_rng(2026)
 ROT = Rotation.random(200, random_state=7)

@@ -3,7 +3,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from pm_dhj.spatial import (
+from pm_dhj.core.spatial import (
     line_wrench,
     moment_about,
     point_velocity,

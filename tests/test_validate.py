@@ -8,12 +8,12 @@ import pytest
 
 import pm_dhj
 from pm_dhj import InputError, ModelError, SelectionError
-from pm_dhj.kinematics import GoughStewart6UPS, Pm2PUS2PRS
+from pm_dhj.core.units import parse_range
+from pm_dhj.core.validate import check_pose_magnitudes, check_poses, positive_length, real_array
+from pm_dhj.engines import GoughStewart6UPS, Pm2PUS2PRS
 from pm_dhj.kinematics.closure import gauss_newton
 from pm_dhj.model import BUNDLED_MODEL
 from pm_dhj.study import design_study
-from pm_dhj.units import parse_range
-from pm_dhj.validate import check_pose_magnitudes, check_poses, positive_length, real_array
 from tests.helpers import run_cli, swap
 
 TEXT = BUNDLED_MODEL.read_text()

@@ -12,11 +12,11 @@ import sys
 import warnings
 from typing import Any
 
-from .. import __version__
-from ..errors import PmDhjError, PmDhjWarning
-from ..processes import Terminated, sigterm_as_interrupt
-from .flags import flag_message
-from .parser import Parser
+from pm_dhj import __version__
+from pm_dhj.cli.flags import flag_message
+from pm_dhj.cli.parser import Parser
+from pm_dhj.core.errors import PmDhjError, PmDhjWarning
+from pm_dhj.core.processes import Terminated, sigterm_as_interrupt
 
 COMMANDS = {
     "jacobian": "G, J_a, S, J_dh and indices at one pose",

@@ -2,6 +2,6 @@
 
 import sys
 
-from . import main
+from pm_dhj.cli import main
 
 sys.exit(main())

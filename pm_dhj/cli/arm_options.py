@@ -7,9 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
-from ..model.robots import load_robot
-from ..units import length_scale, parse_quantity
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.units import length_scale, parse_quantity
+from pm_dhj.formats.robots import load_robot
 
 
 def add_arm_options(
@@ -54,7 +54,7 @@ def parse_points(items: Any) -> Any:
 
 
 def arm_of(args: argparse.Namespace, unit: str = "m") -> Any:
-    """The :class:`~pm_dhj.kinematics.serial.SerialArm` of ``--model/--frame/--point``."""
+    """The :class:`~pm_dhj.engines.serial.SerialArm` of ``--model/--frame/--point``."""
     if getattr(args, "engine", "generic") != "generic":
         raise InputError(f"--model {args.model}: a serial arm has no closed form; drop --engine")
     reject_task(args, args.model)

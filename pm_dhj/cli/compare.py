@@ -7,19 +7,14 @@ from typing import Any
 
 import numpy as np
 
-from ..conventions import POSE_COORDS
-from ..dhj.evaluate import require_task
-from ..io.jsonable import print_json
-from ..model.robots import is_serial_robot
-from ..study.formulation_tables import (
-    arm_formulations_table,
-    formulations_table,
-    summarize_formulations,
+from pm_dhj.cli.arm_options import (
+    add_arm_options,
+    arm_of,
+    parse_q,
+    reject_arm_options,
+    reject_pm_options,
 )
-from ..study.sweep import engine_recipe
-from ..units import check_bare_pose, check_bare_range, parse_pose
-from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
-from .options import (
+from pm_dhj.cli.options import (
     add_engine_options,
     add_grid_options,
     add_json_option,
@@ -28,6 +23,17 @@ from .options import (
     task_of,
     xacro_args_of,
 )
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.units import check_bare_pose, check_bare_range, parse_pose
+from pm_dhj.dhj.evaluate import require_task
+from pm_dhj.formats.robots import is_serial_robot
+from pm_dhj.io.jsonable import print_json
+from pm_dhj.study.formulation_tables import (
+    arm_formulations_table,
+    formulations_table,
+    summarize_formulations,
+)
+from pm_dhj.study.sweep import engine_recipe
 
 
 def add_parser(sub: Any) -> None:

@@ -1,7 +1,7 @@
 """CLI, the one place where API parameters become flags (library errors name parameters).
 
 A library error spells the parameter as in a call, ``out='x': ...``, and says which in
-:attr:`pm_dhj.errors.InputError.param`; the CLI shows ``--out 'x': ...`` instead.
+:attr:`pm_dhj.core.errors.InputError.param`; the CLI shows ``--out 'x': ...`` instead.
 """
 
 import re

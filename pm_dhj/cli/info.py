@@ -5,12 +5,18 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..io.jsonable import print_json
-from ..model.describe import describe
-from ..model.registry import load
-from ..model.robots import is_serial_robot, load_robot
-from .arm_options import reject_task
-from .options import add_json_option, add_unit_option, add_xacro_option, task_of, xacro_args_of
+from pm_dhj.cli.arm_options import reject_task
+from pm_dhj.cli.options import (
+    add_json_option,
+    add_unit_option,
+    add_xacro_option,
+    task_of,
+    xacro_args_of,
+)
+from pm_dhj.formats.robots import is_serial_robot, load_robot
+from pm_dhj.io.jsonable import print_json
+from pm_dhj.model.describe import describe
+from pm_dhj.model.registry import load
 
 
 def add_parser(sub: Any) -> None:

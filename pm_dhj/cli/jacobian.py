@@ -8,30 +8,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..conventions import LENGTH_COORDS, POSE_COORDS, TWIST_NAMES
-from ..dhj.arm import query_arm
-from ..dhj.evaluate import query
-from ..differentiation import sensitivity
-from ..errors import InputError
-from ..io.jsonable import print_json
-from ..model.registry import make_engine
-from ..model.robots import is_serial_robot
-from ..units import (
-    check_bare_length,
-    check_bare_pose,
-    length_scale,
-    parse_pose,
-    parse_quantity,
-    pose_vector,
-)
-from .arm_options import (
+from pm_dhj.cli.arm_options import (
     add_arm_options,
     arm_of,
     parse_q,
     reject_arm_options,
     reject_pm_options,
 )
-from .options import (
+from pm_dhj.cli.options import (
     add_engine_options,
     add_json_option,
     add_limits_option,
@@ -42,9 +26,25 @@ from .options import (
     task_of,
     xacro_args_of,
 )
+from pm_dhj.core.conventions import LENGTH_COORDS, POSE_COORDS, TWIST_NAMES
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.units import (
+    check_bare_length,
+    check_bare_pose,
+    length_scale,
+    parse_pose,
+    parse_quantity,
+    pose_vector,
+)
+from pm_dhj.dhj.arm import query_arm
+from pm_dhj.dhj.evaluate import query
+from pm_dhj.differentiation import sensitivity
+from pm_dhj.formats.robots import is_serial_robot
+from pm_dhj.io.jsonable import print_json
+from pm_dhj.model.registry import make_engine
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.kinematics.engine import Engine
+    from pm_dhj.engines.protocol import Engine
 
 
 def add_parser(sub: Any) -> None:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..io.atomic import atomic_write_text, check_output_file
-from ..model.registry import FORMATS, MECHANISMS, generate, geometry_values
-from .options import add_geometry_options, geometry_of
+from pm_dhj.cli.options import add_geometry_options, geometry_of
+from pm_dhj.io.atomic import atomic_write_text, check_output_file
+from pm_dhj.model.registry import FORMATS, MECHANISMS, generate, geometry_values
 
 
 def add_parser(sub: Any) -> None:

@@ -6,15 +6,23 @@ import argparse
 import os
 from typing import Any
 
-from ..errors import InputError
-from ..io.atomic import check_output_folder
-from ..model.registry import MECHANISMS, mechanism
-from ..reports.design_report import write_outputs
-from ..reports.optimize_report import DesignLog, write_pareto_outputs
-from ..reports.optimize_report import write_outputs as write_outputs_de
-from ..study.designs import design_study
-from ..study.families import design_family
-from ..study.optimize import (
+from pm_dhj.cli.options import (
+    add_grid_options,
+    add_progress_option,
+    add_selection_option,
+    add_units_option,
+    grid_from_args,
+)
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.units import parse_quantity, parse_range, parse_units
+from pm_dhj.io.atomic import check_output_folder
+from pm_dhj.model.registry import MECHANISMS, mechanism
+from pm_dhj.reports.design_report import write_outputs
+from pm_dhj.reports.optimize_report import DesignLog, write_pareto_outputs
+from pm_dhj.reports.optimize_report import write_outputs as write_outputs_de
+from pm_dhj.study.designs import design_study
+from pm_dhj.study.families import design_family
+from pm_dhj.study.optimize import (
     ENGINES,
     OBJECTIVES,
     DesignProblem,
@@ -26,15 +34,7 @@ from ..study.optimize import (
     minimize_design,
     optimize_design,
 )
-from ..study.pareto import MIN_BUDGET, check_objectives, pareto_design
-from ..units import parse_quantity, parse_range, parse_units
-from .options import (
-    add_grid_options,
-    add_progress_option,
-    add_selection_option,
-    add_units_option,
-    grid_from_args,
-)
+from pm_dhj.study.pareto import MIN_BUDGET, check_objectives, pareto_design
 
 MODES = {
     "grid": "rank the --ra/--rb/--l/--h grid of designs (the default mode)",

@@ -7,11 +7,11 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from ..errors import InputError
-from ..model.registry import DEFAULT_MECHANISM, ENGINE_KINDS, MECHANISMS
-from ..study.grid import Grid
-from ..units import LENGTH_SCALE, parse_range
-from .parser import Parser  # noqa: F401  (the parser class, re-exported)
+from pm_dhj.cli.parser import Parser  # noqa: F401  (the parser class, re-exported)
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.units import LENGTH_SCALE, parse_range
+from pm_dhj.model.registry import DEFAULT_MECHANISM, ENGINE_KINDS, MECHANISMS
+from pm_dhj.study.grid import Grid
 
 MODEL_HELP = (
     f"closed-loop URDF or xacro, or a bundled mechanism ({', '.join(MECHANISMS)}); "

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..io.jsonable import print_json
-from ..model.robots import robot_rows
-from .options import add_json_option
+from pm_dhj.cli.options import add_json_option
+from pm_dhj.formats.robots import robot_rows
+from pm_dhj.io.jsonable import print_json
 
 
 def add_parser(sub: Any) -> None:

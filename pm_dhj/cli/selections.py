@@ -5,14 +5,14 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..conventions import POSE_COORDS
-from ..dhj.enumerate import arm_selections_at, selections_at
-from ..errors import InputError
-from ..io.jsonable import print_json
-from ..model.robots import is_serial_robot
-from .arm_options import add_arm_options, arm_of, parse_q, reject_pm_options
-from .jacobian import add_pose_option, engine_and_pose, parse_actuated
-from .options import add_engine_options, add_json_option, add_unit_option
+from pm_dhj.cli.arm_options import add_arm_options, arm_of, parse_q, reject_pm_options
+from pm_dhj.cli.jacobian import add_pose_option, engine_and_pose, parse_actuated
+from pm_dhj.cli.options import add_engine_options, add_json_option, add_unit_option
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import InputError
+from pm_dhj.dhj.enumerate import arm_selections_at, selections_at
+from pm_dhj.formats.robots import is_serial_robot
+from pm_dhj.io.jsonable import print_json
 
 
 def add_parser(sub: Any) -> None:

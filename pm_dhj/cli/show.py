@@ -5,19 +5,36 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING, Any
 
-from ..errors import InputError
-from ..io.atomic import check_output_file
-from ..model.registry import load
-from ..model.robots import is_serial_robot
-from ..units import check_bare_pose, parse_pose, pose_vector
-from ..viz.scenes import COLOR_BY, actuated_scene, arm_scene, parse_cond_range, pose_scene
-from ..viz.viewer import LocalMeshcatServer, RecordingWindow, serve_until_interrupted, write_html
-from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
-from .jacobian import parse_actuated
-from .options import MODEL_HELP, add_selection_option, add_xacro_option, task_of, xacro_args_of
+from pm_dhj.cli.arm_options import (
+    add_arm_options,
+    arm_of,
+    parse_q,
+    reject_arm_options,
+    reject_pm_options,
+)
+from pm_dhj.cli.jacobian import parse_actuated
+from pm_dhj.cli.options import (
+    MODEL_HELP,
+    add_selection_option,
+    add_xacro_option,
+    task_of,
+    xacro_args_of,
+)
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.units import check_bare_pose, parse_pose, pose_vector
+from pm_dhj.formats.robots import is_serial_robot
+from pm_dhj.io.atomic import check_output_file
+from pm_dhj.model.registry import load
+from pm_dhj.viz.scenes import COLOR_BY, actuated_scene, arm_scene, parse_cond_range, pose_scene
+from pm_dhj.viz.viewer import (
+    LocalMeshcatServer,
+    RecordingWindow,
+    serve_until_interrupted,
+    write_html,
+)
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.annotations import PathLike
+    from pm_dhj.core.annotations import PathLike
 
 
 def add_parser(sub: Any) -> None:

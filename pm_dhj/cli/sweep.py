@@ -7,19 +7,14 @@ import re
 import sys
 from typing import Any
 
-from ..conventions import LENGTH_COORDS
-from ..errors import InputError
-from ..io.atomic import check_output_folder
-from ..model.registry import load
-from ..model.robots import is_serial_robot
-from ..reports.joint_sweep_report import write_joint_outputs
-from ..reports.sweep_report import fmt, write_outputs
-from ..study.joint_sweep import joint_sweep
-from ..study.sweep import add_selection_study, sweep
-from ..units import check_bare_range, parse_range, parse_units
-from ..viz.scenes import sweep_scene
-from .arm_options import add_arm_options, arm_of, parse_q, reject_arm_options, reject_pm_options
-from .options import (
+from pm_dhj.cli.arm_options import (
+    add_arm_options,
+    arm_of,
+    parse_q,
+    reject_arm_options,
+    reject_pm_options,
+)
+from pm_dhj.cli.options import (
     add_engine_options,
     add_limits_option,
     add_progress_option,
@@ -29,7 +24,18 @@ from .options import (
     task_of,
     xacro_args_of,
 )
-from .show import add_color_by_option, check_html, deliver
+from pm_dhj.cli.show import add_color_by_option, check_html, deliver
+from pm_dhj.core.conventions import LENGTH_COORDS
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.units import check_bare_range, parse_range, parse_units
+from pm_dhj.formats.robots import is_serial_robot
+from pm_dhj.io.atomic import check_output_folder
+from pm_dhj.model.registry import load
+from pm_dhj.reports.joint_sweep_report import write_joint_outputs
+from pm_dhj.reports.sweep_report import fmt, write_outputs
+from pm_dhj.study.joint_sweep import joint_sweep
+from pm_dhj.study.sweep import add_selection_study, sweep
+from pm_dhj.viz.scenes import sweep_scene
 
 
 def add_parser(sub: Any) -> None:

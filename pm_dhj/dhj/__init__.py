@@ -5,15 +5,15 @@ spec, ``S`` at a batch of poses, every valid choice), ``indices`` and ``evaluate
 through all of them, :func:`query` for one configuration).
 """
 
-from .arm import conventional_conds, evaluate_arm, query_arm
-from .enumerate import (
+from pm_dhj.dhj.arm import conventional_conds, evaluate_arm, query_arm
+from pm_dhj.dhj.enumerate import (
     candidate_rows,
     selection_candidates,
     selections_at,
     square_selections,
     term_row,
 )
-from .evaluate import (
+from pm_dhj.dhj.evaluate import (
     Evaluation,
     PoseJacobians,
     check_dependent_coordinates,
@@ -23,9 +23,9 @@ from .evaluate import (
     query,
     selection_of,
 )
-from .forward_jacobian import forward_jacobian, is_singular, singular_values
-from .grammar import SelectionSpec, Term
-from .indices import (
+from pm_dhj.dhj.forward_jacobian import forward_jacobian, is_singular, singular_values
+from pm_dhj.dhj.grammar import SelectionSpec, Term
+from pm_dhj.dhj.indices import (
     condition_number,
     dimensionally_homogeneous_jacobian,
     frobenius_condition_number,
@@ -33,7 +33,7 @@ from .indices import (
     local_conditioning_index,
     manipulability,
 )
-from .selection import CompiledSelection, compile_selection
+from pm_dhj.dhj.selection import CompiledSelection, compile_selection
 
 __all__ = [
     "conventional_conds",

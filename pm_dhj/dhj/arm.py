@@ -14,10 +14,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..units import length_scale
-from .evaluate import evaluate_arm, require_valid_selection
-from .forward_jacobian import singular_values
-from .indices import condition_number
+from pm_dhj.core.units import length_scale
+from pm_dhj.dhj.evaluate import evaluate_arm, require_valid_selection
+from pm_dhj.dhj.forward_jacobian import singular_values
+from pm_dhj.dhj.indices import condition_number
 
 CONVENTIONAL_UNITS = ("m", "mm")
 
@@ -40,7 +40,7 @@ def query_arm(
     ``pm-dhj jacobian --json`` (``cond_Jdh``, ``Jdh``, ``unit``, ``q``, ...) with ``J`` for
     ``J_a``, ``cond_J`` (in the arm's unit) and ``cond_J_by_unit`` (m and mm).
 
-    Raises :class:`~pm_dhj.errors.SelectionError` where the selection is invalid at this
+    Raises :class:`~pm_dhj.core.errors.SelectionError` where the selection is invalid at this
     configuration.
     """
     ev = evaluate_arm(arm, np.asarray(q, dtype=float)[None], selection, allow_singular)

@@ -9,16 +9,16 @@ from typing import TYPE_CHECKING, Any, Optional, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import SelectionError
-from ..spatial import point_velocity_rows
-from .arm import evaluate_arm
-from .evaluate import query
-from .grammar import SelectionSpec, Term
-from .selection import RANK_RCOND, ZERO_TOL, column_scale, term_weights
+from pm_dhj.core.errors import SelectionError
+from pm_dhj.core.spatial import point_velocity_rows
+from pm_dhj.dhj.arm import evaluate_arm
+from pm_dhj.dhj.evaluate import query
+from pm_dhj.dhj.grammar import SelectionSpec, Term
+from pm_dhj.dhj.selection import RANK_RCOND, ZERO_TOL, column_scale, term_weights
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.conventions import MotionType
-    from pm_dhj.kinematics.engine import Engine
+    from pm_dhj.core.conventions import MotionType
+    from pm_dhj.engines.protocol import Engine
 
 
 def candidate_rows(

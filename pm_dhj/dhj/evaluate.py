@@ -1,6 +1,6 @@
 """DHJ stage, evaluation: a pose batch from an engine's ``G^T`` to ``J_a``, ``S``, ``J_dh``.
 
-Engines only provide a :class:`~pm_dhj.kinematics.engine.KinematicState`; everything after
+Engines only provide a :class:`~pm_dhj.kinematics.state.KinematicState`; everything after
 ``G^T`` is common and lives here. :func:`query` is the one-configuration front door.
 """
 
@@ -12,36 +12,41 @@ from typing import TYPE_CHECKING, Any, Optional, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..conventions import POSE_COORDS
-from ..errors import InputError, ModelError, Problem, SelectionError, UnreachablePoseError
-from ..readonly import freeze_fields, readonly
-from ..spatial import point_velocity_matrix
-from ..statuses import Singularity, Status
-from ..validate import check_pose_magnitudes, check_poses, real_array
-from .forward_jacobian import (
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import InputError, ModelError, Problem, SelectionError, UnreachablePoseError
+from pm_dhj.core.readonly import freeze_fields, readonly
+from pm_dhj.core.spatial import point_velocity_matrix
+from pm_dhj.core.statuses import Singularity, Status
+from pm_dhj.core.validate import check_pose_magnitudes, check_poses, real_array
+from pm_dhj.dhj.forward_jacobian import (
     forward_jacobian,
     is_singular,
     singular_values,
     unit_free_singular,
 )
-from .indices import (
+from pm_dhj.dhj.indices import (
     condition_number,
     dimensionally_homogeneous_jacobian,
     frobenius_condition_number,
     local_conditioning_index,
     manipulability,
 )
-from .selection import ZERO_TOL, CompiledSelection, characteristic_length, compile_selection
-from .transmission import RANK_TOL_DIRECT, Transmission, transmission
+from pm_dhj.dhj.selection import (
+    ZERO_TOL,
+    CompiledSelection,
+    characteristic_length,
+    compile_selection,
+)
+from pm_dhj.dhj.transmission import RANK_TOL_DIRECT, Transmission, transmission
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.conventions import MotionType
-    from pm_dhj.kinematics.engine import Engine
+    from pm_dhj.core.conventions import MotionType
+    from pm_dhj.engines.protocol import Engine
 
 
 if TYPE_CHECKING:  # annotations only
-    from ..kinematics.engine import KinematicState
-    from ..kinematics.serial import ArmState
+    from pm_dhj.engines.serial import ArmState
+    from pm_dhj.kinematics.state import KinematicState
 
 STATUS_CONSTRAINT_SINGULAR = Status.CONSTRAINT_SINGULAR
 STATUS_LIMIT = Status.LIMIT
@@ -73,7 +78,7 @@ class Evaluation:
     """
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     state: "KinematicState | ArmState"
     selection: CompiledSelection
@@ -211,7 +216,7 @@ class PoseJacobians:
     ``"inverse"``: the index is the condition number of ``Jdh_inverse`` (n_a x f)."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     pose: np.ndarray
     q: np.ndarray
@@ -311,8 +316,8 @@ def evaluate(
     ``limits``: a pose outside the model's joint limits or cones gets the status ``limit``
     (False: they are ignored).
 
-    Raises :class:`~pm_dhj.errors.SelectionError` only for a malformed spec or one with the
-    wrong number of rows, :class:`~pm_dhj.errors.InputError` for poses that are not (N, 6)
+    Raises :class:`~pm_dhj.core.errors.SelectionError` only for a malformed spec or one with the
+    wrong number of rows, :class:`~pm_dhj.core.errors.InputError` for poses that are not (N, 6)
     finite numbers.
     """
     selection = selection_of(engine, selection)
@@ -351,7 +356,7 @@ def query(
         guess instead of the one the home's continues to. The result's ``assembly_mode``
         says which mode it is, and whether it is the home's.
 
-    Raises :class:`~pm_dhj.errors.UnreachablePoseError` if the pose cannot be reached or a
+    Raises :class:`~pm_dhj.core.errors.UnreachablePoseError` if the pose cannot be reached or a
     given dependent coordinate disagrees with the loops.
     """
     if (pose is None) == (actuated is None):
@@ -395,8 +400,8 @@ def evaluate_arm(
     allow_singular: bool = False,
     limits: bool = True,
 ) -> Evaluation:
-    """Evaluate a serial arm (:class:`~pm_dhj.kinematics.serial.SerialArm`) or a closed-loop
-    model's joint-space view (:class:`~pm_dhj.kinematics.loop_arm.LoopArm`) at joint values
+    """Evaluate a serial arm (:class:`~pm_dhj.engines.serial.SerialArm`) or a closed-loop
+    model's joint-space view (:class:`~pm_dhj.engines.loop_arm.LoopArm`) at joint values
     ``q`` (N, n).
 
     ``selection`` defaults to the arm's (three points, Kim & Ryu). Returns an
@@ -586,7 +591,7 @@ class Conventional:
     PM, or ``J`` itself (``matrix`` None) of a serial arm."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     matrix: Any
     singular_values: np.ndarray
@@ -690,7 +695,7 @@ Newton's basin on the angles shrinks like ``cos ry``: closed from the home, the 
 poses close everywhere at ``|cos ry| >= 1e-4`` and stall (residual 1e-7 model sizes after 50
 iterations) from ``1.7e-5`` on, while a sweep's continuation from a neighbour closes them:
 one pose got ``ok`` from the sweep and an error from ``jacobian``. The band is wider than
-:data:`~pm_dhj.conventions.GIMBAL_LOCK_COS`, where the angles themselves are lost."""
+:data:`~pm_dhj.core.conventions.GIMBAL_LOCK_COS`, where the angles themselves are lost."""
 
 
 def _mark_gimbal_lock(state, motion=None):

@@ -22,14 +22,14 @@ from typing import TYPE_CHECKING, Any, Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from ..conventions import TWIST_NAMES
-from ..errors import Problem, SelectionError
-from ..readonly import freeze_fields, readonly
-from ..spatial import point_velocity_matrix, point_velocity_rows
-from .grammar import DIRECTIONS, SelectionSpec
+from pm_dhj.core.conventions import TWIST_NAMES
+from pm_dhj.core.errors import Problem, SelectionError
+from pm_dhj.core.readonly import freeze_fields, readonly
+from pm_dhj.core.spatial import point_velocity_matrix, point_velocity_rows
+from pm_dhj.dhj.grammar import DIRECTIONS, SelectionSpec
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.conventions import MotionType
+    from pm_dhj.core.conventions import MotionType
     from pm_dhj.dhj.grammar import Term
 
 
@@ -54,7 +54,7 @@ class CompiledSelection:
     """
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     spec: SelectionSpec
     matrix: np.ndarray

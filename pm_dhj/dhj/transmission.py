@@ -43,10 +43,10 @@ from typing import Any, Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from ..kinematics.engine import Actuation
-from ..readonly import freeze_fields
-from ..spatial import line_wrench, moment_about, point_velocity
-from ..statuses import Singularity
+from pm_dhj.core.readonly import freeze_fields
+from pm_dhj.core.spatial import line_wrench, moment_about, point_velocity
+from pm_dhj.core.statuses import Singularity
+from pm_dhj.kinematics.state import Actuation
 
 RANK_TOL_DIRECT = 1e-8
 """Relative singular-value threshold of the ``direct`` test (as the ``singular`` test's)."""
@@ -70,7 +70,7 @@ class Transmission:
     """Indices at N poses; NaN where an index is not defined (``problems`` says why)."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     iti: np.ndarray
     oti: np.ndarray

@@ -8,8 +8,8 @@ The package is named for what it does, so that ``pm_dhj.sensitivity`` stays the 
 (re-exported by ``pm_dhj``).
 """
 
-from .api import Sensitivity, sensitivities, sensitivity
-from .workspace import WorkspaceGradient, workspace_gradient
+from pm_dhj.differentiation.api import Sensitivity, sensitivities, sensitivity
+from pm_dhj.differentiation.workspace import WorkspaceGradient, workspace_gradient
 
 __all__ = ["Sensitivity", "WorkspaceGradient", "sensitivities", "sensitivity",
            "workspace_gradient"]

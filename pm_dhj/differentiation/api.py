@@ -10,15 +10,15 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..conventions import POSE_COORDS
-from ..dhj.evaluate import _pose_and_given, evaluate, selection_of
-from ..errors import InputError, ModelError
-from ..readonly import readonly
-from ..validate import check_poses
-from .loops import Direction, LoopDifferential
-from .parameters import LENGTH_PARAMETERS, mechanism_direction
-from .projection import INDICES, index_derivatives, jdh_and_derivative
-from .transmission import lti_derivative
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import InputError, ModelError
+from pm_dhj.core.readonly import readonly
+from pm_dhj.core.validate import check_poses
+from pm_dhj.dhj.evaluate import _pose_and_given, evaluate, selection_of
+from pm_dhj.differentiation.loops import Direction, LoopDifferential
+from pm_dhj.differentiation.parameters import LENGTH_PARAMETERS, mechanism_direction
+from pm_dhj.differentiation.projection import INDICES, index_derivatives, jdh_and_derivative
+from pm_dhj.differentiation.transmission import lti_derivative
 
 JA_TOL = 1e-8
 """Relative agreement required between the differentiated ``J_a`` and the engine's."""

@@ -25,10 +25,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..conventions import POSE_COORDS
-from ..errors import InputError, ModelError
-from ..kinematics.coupling import is_coupling
-from ..rotations import euler_rate_inverse, matrix_to_euler_xyz
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import InputError, ModelError
+from pm_dhj.core.rotations import euler_rate_inverse, matrix_to_euler_xyz
+from pm_dhj.kinematics.coupling import is_coupling
 
 RIGHT_TRIVIALISED = ("JointModelSpherical", "JointModelFreeFlyer", "JointModelPlanar")
 """Multi-DoF joints whose velocity is a body twist: each of their columns moves with all the

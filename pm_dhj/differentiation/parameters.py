@@ -19,7 +19,7 @@ from typing import Any, Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError
+from pm_dhj.core.errors import InputError
 
 MECHANISM_PARAMETERS = {"2pus-2prs": ("ra", "rb", "l")}
 """The bundled mechanisms whose own parameters are differentiated, and those parameters."""

@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..dhj.selection import ZERO_TOL, check_selection, column_scale
-from ..spatial import point_velocity_matrix, skew
+from pm_dhj.core.spatial import point_velocity_matrix, skew
+from pm_dhj.dhj.selection import ZERO_TOL, check_selection, column_scale
 
 GAP_TOL = 1e-8
 """Relative gap ``|σ_i - σ_j| / σ_1`` below which singular values count as repeated."""

@@ -37,9 +37,9 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..kinematics.actuation import actuation_layout
-from ..spatial import skew
-from .loops import Direction, LoopDifferential
+from pm_dhj.core.spatial import skew
+from pm_dhj.differentiation.loops import Direction, LoopDifferential
+from pm_dhj.kinematics.actuation import actuation_layout
 
 TIE_TOL = 1e-9
 """Gap (indices are in [0, 1]) below which two terms of the minimum count as tied."""

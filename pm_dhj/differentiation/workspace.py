@@ -18,8 +18,8 @@ from typing import Any, Optional
 
 import numpy as np
 
-from ..readonly import freeze_fields
-from .api import check_wrt, sensitivities
+from pm_dhj.core.readonly import freeze_fields
+from pm_dhj.differentiation.api import check_wrt, sensitivities
 
 MARGIN = 1e-6
 """LCI below which a regular pose counts as near a singular boundary."""

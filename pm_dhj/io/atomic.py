@@ -13,11 +13,11 @@ Safety rules (nothing of the user's is lost):
   previous run listed are removed, never a folder, a link or a device;
 * a user's file (or folder) that has an output's name and was not written by an earlier run
   is kept: it is renamed ``<name>.user`` (``.user-2``, ... if taken) and an
-  :class:`~pm_dhj.errors.OutputWarning` says so;
+  :class:`~pm_dhj.core.errors.OutputWarning` says so;
 * a temporary folder left by a process that was killed (SIGKILL) is removed by the next run,
   but only one that proves it was made by pm_dhj: named ``<prefix><pid>-<random token>`` and
-  holding a marker file (:data:`~pm_dhj.processes.OWNER_MARKER`) with that pid and token
-  (:func:`~pm_dhj.processes.remove_stale`). A user's folder named like one (``.sweep-backup``)
+  holding a marker file (:data:`~pm_dhj.core.processes.OWNER_MARKER`) with that pid and token
+  (:func:`~pm_dhj.core.processes.remove_stale`). A user's folder named like one (``.sweep-backup``)
   is never touched;
 * every file is written under a new random name (``tempfile.mkstemp``: ``O_EXCL``, so never
   through a link planted under a predictable name) in the target's folder, then renamed into
@@ -36,13 +36,13 @@ import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterator, Optional, TextIO
 
-from ..errors import InputError, OutputWarning
-from ..processes import OWNER_MARKER, deferred_signals, owned_folder, remove_stale
+from pm_dhj.core.errors import InputError, OutputWarning
+from pm_dhj.core.processes import OWNER_MARKER, deferred_signals, owned_folder, remove_stale
 
 if TYPE_CHECKING:  # annotations only
     from io import TextIOWrapper
 
-    from pm_dhj.annotations import PathLike
+    from pm_dhj.core.annotations import PathLike
 
 
 MANIFEST = ".pm_dhj-run.json"

@@ -10,8 +10,8 @@ from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 
-from ..conventions import POSE_COORDS
-from .atomic import replacing_file
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.io.atomic import replacing_file
 
 if TYPE_CHECKING:  # annotations only
     from pathlib import Path

@@ -1,27 +1,19 @@
-"""Kinematics stage: the engine interface, loop closure, the screw layer and the closed forms.
+"""Kinematics stage: algorithms on a loaded mechanism, and the records they return.
 
-Every engine turns poses into a :class:`KinematicState` holding ``G^T``; a serial arm
-(:class:`SerialArm`) turns joint values into its frame Jacobian ``J``.
+Loop closure, continuation, the screw
+layer ``G_a``/``G_c``, loop Jacobians, limits, working modes) and the records they return.
+
+The engines that expose them to the DHJ stage live one floor up (:mod:`pm_dhj.engines`).
 """
 
-from .analytic import AnalyticModel, GoughStewart6UPS, Pm2PUS2PRS, Pm2RUS2RRS, Pm3PRS, Pm3RPS
-from .batched import close_at_pose
-from .closure import close_at_actuators, close_loops
-from .engine import ClosedFormIK, Engine, KinematicState
-from .serial import ArmState, SerialArm
+from pm_dhj.kinematics.batched import close_at_pose
+from pm_dhj.kinematics.closure import close_at_actuators, close_loops
+from pm_dhj.kinematics.state import Actuation, ClosedFormIK, KinematicState
 
 __all__ = [
-    "AnalyticModel",
-    "ArmState",
+    "Actuation",
     "ClosedFormIK",
-    "Engine",
-    "GoughStewart6UPS",
     "KinematicState",
-    "Pm2PUS2PRS",
-    "Pm2RUS2RRS",
-    "Pm3PRS",
-    "Pm3RPS",
-    "SerialArm",
     "close_at_actuators",
     "close_at_pose",
     "close_loops",

@@ -15,11 +15,12 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .compiled import compile_tree
-from .engine import Actuation, once_per_model
+from pm_dhj.kinematics.cache import once_per_model
+from pm_dhj.kinematics.compiled import compile_tree
+from pm_dhj.kinematics.state import Actuation
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 def _local_axis(joint):
@@ -83,7 +84,7 @@ def _placements(clm, configurations):
 def generic_actuation(
     clm: ClosedLoopModel, configurations: NDArray[Any], reachable: NDArray[Any]
 ) -> Optional[Actuation]:
-    """:class:`~pm_dhj.kinematics.engine.Actuation` of a loaded model at its solved
+    """:class:`~pm_dhj.kinematics.state.Actuation` of a loaded model at its solved
     ``configurations`` (N, nq); None where the limbs do not decompose (the screw-free path
     has no limb geometry)."""
     if not clm.limbs or clm.platform_frame is None:

@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..readonly import freeze_fields
-from .closure import POLISH, SANE
+from pm_dhj.core.readonly import freeze_fields
+from pm_dhj.kinematics.closure import POLISH, SANE
 
 LM_ITERATIONS = 150
 """Levenberg-Marquardt iterations of one run (each with at most :data:`LM_TRIES` trial steps)."""
@@ -58,7 +58,7 @@ class Assembly:
     ``not found``) with the numerical ``rank`` of the unit-free Jacobian and its ``rows``."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     q: np.ndarray
     r: np.ndarray
@@ -198,7 +198,7 @@ def assemble(problem: Any, q0: NDArray[Any], tolerance: float) -> Assembly:
 POLISH_RCOND = 1e-4
 """Singular values of the unit-free loop Jacobian below this (relative) are left out of the
 polishing steps of :func:`polished`: the rounded-away zeros of CAD-rounded over-constrained
-loops (the same band as :data:`pm_dhj.model.closed_loop.ROUNDING_BAND`)."""
+loops (the same band as :data:`pm_dhj.build.closed_loop.ROUNDING_BAND`)."""
 POLISH_STEPS = 3
 
 

@@ -27,13 +27,13 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..errors import PmDhjError
-from .engine import once_per_model
-from .loop_jacobian import screw_free_at
-from .working_mode import branch_signs, mode_geometry
+from pm_dhj.core.errors import PmDhjError
+from pm_dhj.kinematics.cache import once_per_model
+from pm_dhj.kinematics.loop_jacobian import screw_free_at
+from pm_dhj.kinematics.working_mode import branch_signs, mode_geometry
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 SINGULAR_COND = 1e9

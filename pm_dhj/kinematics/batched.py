@@ -21,15 +21,22 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..conventions import euler_rate_inverse, matrix_to_euler_xyz
-from ..spatial import skew
-from .closure import MAX_ITERATIONS, POLISH, RANK_RCOND, SANE, tolerance_of, unclosed_error
-from .compiled import CompiledLoops, compile_tree
-from .engine import once_per_model
-from .working_mode import branch_signs, mode_geometry
+from pm_dhj.core.conventions import euler_rate_inverse, matrix_to_euler_xyz
+from pm_dhj.core.spatial import skew
+from pm_dhj.kinematics.cache import once_per_model
+from pm_dhj.kinematics.closure import (
+    MAX_ITERATIONS,
+    POLISH,
+    RANK_RCOND,
+    SANE,
+    tolerance_of,
+    unclosed_error,
+)
+from pm_dhj.kinematics.compiled import CompiledLoops, compile_tree
+from pm_dhj.kinematics.working_mode import branch_signs, mode_geometry
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 @dataclass(frozen=True)
@@ -363,7 +370,7 @@ def close_at_pose(
     """Inverse closure of one pose: joints ``q`` with the platform at ``pose``'s independent
     coordinates (model units, rad; the dependent ones are solved), from the guess ``q0``
     (which sets the working mode). Returns ``(q, pose)`` with the full solved pose; raises
-    :class:`~pm_dhj.errors.ClosureError`. The same solver as a batch of many poses."""
+    :class:`~pm_dhj.core.errors.ClosureError`. The same solver as a batch of many poses."""
     solution = PoseClosure(clm).solve(np.asarray(pose, float)[None], np.asarray(q0, float)[None])
     if not solution.converged[0]:
         raise unclosed_error(clm, solution.residual[0], "the pose")

@@ -19,9 +19,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..conventions import matrix_to_euler_xyz
-from ..errors import ClosureError
-from .joint_values import is_unbounded, joint_value, wrap_angle
+from pm_dhj.core.conventions import matrix_to_euler_xyz
+from pm_dhj.core.errors import ClosureError
+from pm_dhj.kinematics.joint_values import is_unbounded, joint_value, wrap_angle
+from pm_dhj.mechanism.task import CLOSURE_TOLERANCE
 
 if TYPE_CHECKING:  # annotations only
     from pinocchio.pinocchio_pywrap_default import (
@@ -30,14 +31,12 @@ if TYPE_CHECKING:  # annotations only
         PointAnchorConstraintData,
     )
 
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 MAX_ITERATIONS = 50
-TOLERANCE = 1e-10
-"""Closure tolerance, unit-free: on length residuals divided by the model size (1e-10 model
-sizes; 6.9e-11 m for the bundled 2PUS-2PRS), on angle residuals in rad. The same in every
-length unit, so a pose closes (or not) in m and in mm alike."""
+TOLERANCE = CLOSURE_TOLERANCE
+"""Closure tolerance, unit-free (:data:`pm_dhj.mechanism.task.CLOSURE_TOLERANCE`)."""
 POLISH = 1e-12
 """A solve that meets :data:`TOLERANCE` but not this takes one more Newton step."""
 RANK_RCOND = 1e-9
@@ -176,7 +175,7 @@ def _newton_step(jac, rhs, square, step_weights, rcond=RANK_RCOND):
 def tolerance_of(clm: ClosedLoopModel) -> tuple[float, ...]:
     """``(closure tolerance, rank cutoff)`` of a model: 1e-10 model sizes and 1e-9 unless
     the model's loops are over-constrained with rounded numbers (then looser, see
-    :mod:`pm_dhj.model.closed_loop`)."""
+    :mod:`pm_dhj.build.closed_loop`)."""
     return getattr(clm, "closure_tolerance", TOLERANCE), getattr(clm, "rank_rcond", RANK_RCOND)
 
 

@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..rotations import (
+from pm_dhj.core.rotations import (
     SMALL_ANGLE,
     log3,
     quaternion_conjugate,
@@ -39,7 +39,7 @@ from ..rotations import (
     quaternion_product,
     quaternion_step,
 )
-from ..spatial import skew
+from pm_dhj.core.spatial import skew
 
 """Below this rotation angle (rad) the exp/log coefficients use their Taylor series (their
 closed forms lose digits to cancellation there; the series' error is below 1e-17)."""

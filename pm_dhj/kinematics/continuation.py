@@ -17,25 +17,25 @@ from typing import TYPE_CHECKING, Any, Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ClosureError, InputError, ModelError, Problem
-from . import loop_jacobian
-from .actuation import generic_actuation
-from .batched import PoseClosure
-from .closure import unclosed_error
-from .engine import KinematicState
-from .joint_values import joint_values, wrapped_configuration
-from .limits import limit_problems
-from .screws import (
+from pm_dhj.core.errors import ClosureError, InputError, ModelError, Problem
+from pm_dhj.kinematics import loop_jacobian
+from pm_dhj.kinematics.actuation import generic_actuation
+from pm_dhj.kinematics.batched import PoseClosure
+from pm_dhj.kinematics.closure import unclosed_error
+from pm_dhj.kinematics.joint_values import joint_values, wrapped_configuration
+from pm_dhj.kinematics.limits import limit_problems
+from pm_dhj.kinematics.screws import (
     characteristic_length,
     internal_loops,
     inverse_jacobian_from_twists,
     limb_twists,
     screw_reference,
 )
-from .working_mode import same_mode
+from pm_dhj.kinematics.state import KinematicState
+from pm_dhj.kinematics.working_mode import same_mode
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 SEGMENT = 12

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 def is_unbounded(joint: Any) -> bool:

@@ -20,10 +20,10 @@ from typing import TYPE_CHECKING, Any, Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from ..readonly import freeze_fields, readonly
+from pm_dhj.core.readonly import freeze_fields, readonly
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,7 @@ class Limb:
     """
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     actuated: str
     joint_ids: tuple

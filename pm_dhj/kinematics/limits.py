@@ -21,11 +21,11 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import ModelError
-from ..readonly import freeze_fields
+from pm_dhj.core.errors import ModelError
+from pm_dhj.core.readonly import freeze_fields
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 TOLERANCE = 1e-9
@@ -34,7 +34,7 @@ TOLERANCE = 1e-9
 @dataclass(frozen=True)
 class JointLimit:
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     name: str
     idx_q: int
@@ -49,7 +49,7 @@ class Cone:
     ``joint2`` (Pinocchio joint ids), half-angle in rad."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     name: str
     joint1: int
@@ -75,7 +75,7 @@ def urdf_limited_joints(tree: Any) -> tuple[str, ...]:
 
 
 def resolve_cones(path: str, model: Any, specs: tuple[Any, ...], frame_id: Callable) -> list[Cone]:
-    """:class:`Cone` objects of ``specs`` (:class:`~pm_dhj.model.format.ConeSpec`); the links
+    """:class:`Cone` objects of ``specs`` (:class:`~pm_dhj.formats.urdf_loops.ConeSpec`); the links
     are looked up with ``frame_id(path, model, name, what)``."""
     cones = []
     for spec in specs:

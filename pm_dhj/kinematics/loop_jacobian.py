@@ -33,15 +33,20 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..errors import ClosureError
-from ..readonly import freeze_fields
-from ..spatial import skew
-from .closure import close_loops, constraint_residual, rank
-from .engine import once_per_model
-from .screws import canonical_basis, characteristic_length, constraint_basis, scale_matrix
+from pm_dhj.core.errors import ClosureError
+from pm_dhj.core.readonly import freeze_fields
+from pm_dhj.core.spatial import skew
+from pm_dhj.kinematics.cache import once_per_model
+from pm_dhj.kinematics.closure import close_loops, constraint_residual, rank
+from pm_dhj.kinematics.screws import (
+    canonical_basis,
+    characteristic_length,
+    constraint_basis,
+    scale_matrix,
+)
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 RCOND = 1e-9
@@ -57,7 +62,7 @@ class LoopFreedoms:
     the platform where ``actuated == moving``."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     freedoms: int
     platform: int
@@ -112,7 +117,7 @@ class ScrewFree:
     where the loops' rank differs from the home's (a constraint singularity)."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     Ja: np.ndarray
     twists: np.ndarray

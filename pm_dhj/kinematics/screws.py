@@ -23,15 +23,15 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..errors import ModelError
-from ..readonly import freeze_fields
-from ..spatial import skew
-from .closure import constraint_residual, rank
-from .engine import once_per_model
+from pm_dhj.core.errors import ModelError
+from pm_dhj.core.readonly import freeze_fields
+from pm_dhj.core.spatial import skew
+from pm_dhj.kinematics.cache import once_per_model
+from pm_dhj.kinematics.closure import constraint_residual, rank
 
 if TYPE_CHECKING:  # annotations only
+    from pm_dhj.build.closed_loop import ClosedLoopModel
     from pm_dhj.kinematics.limbs import Limb
-    from pm_dhj.model.closed_loop import ClosedLoopModel
 
 
 NULL_RCOND = 1e-9
@@ -46,7 +46,7 @@ class TwistSystem:
     where its internal loops lost or gained a freedom against the home count."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     twists: np.ndarray
     passive: np.ndarray
@@ -125,7 +125,7 @@ class InternalLoops:
     """
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     jacobian: np.ndarray
     row_weights: np.ndarray
@@ -443,7 +443,7 @@ class ScrewReference:
     each limb's joint freedoms under its internal loops (``freedoms``)."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     counts: list
     basis: object

@@ -29,12 +29,12 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..readonly import freeze_fields
-from ..spatial import point_velocity
-from .engine import once_per_model
+from pm_dhj.core.readonly import freeze_fields
+from pm_dhj.core.spatial import point_velocity
+from pm_dhj.kinematics.cache import once_per_model
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 SINGULAR_COS = 1e-9
@@ -50,7 +50,7 @@ class ModeGeometry:
     keeps."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     actuated_v: tuple
     rod_joint: tuple

@@ -4,10 +4,10 @@
 writes the bundled mechanisms, ``registry`` maps names and options to engines.
 """
 
-from .closed_loop import ClosedLoopModel, Task, from_pinocchio, mobility
-from .describe import describe, locked_mobility
-from .generator import UrdfBuilder
-from .registry import (
+from pm_dhj.build.closed_loop import ClosedLoopModel, Task, from_pinocchio, mobility
+from pm_dhj.model.describe import describe, locked_mobility
+from pm_dhj.model.generator import UrdfBuilder
+from pm_dhj.model.registry import (
     BUNDLED_MODEL,
     MECHANISMS,
     MODELS_DIR,

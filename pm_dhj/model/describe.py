@@ -8,10 +8,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..kinematics.closure import rank, unit_free_jacobian
+from pm_dhj.kinematics.closure import rank, unit_free_jacobian
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 def locked_mobility(clm: ClosedLoopModel, q: NDArray[Any]) -> int:

@@ -2,11 +2,11 @@
 
 Every model is a tree — ``base`` -> floating ``platform``, and ``base`` -> one chain per limb —
 built as yourdfpy model objects and written by yourdfpy, plus the pm_dhj closed-loop
-declarations (:mod:`pm_dhj.model.format`) appended after it: one spherical loop per limb onto
+declarations (:mod:`pm_dhj.formats.urdf_loops`) appended after it: one spherical loop per limb onto
 the platform, the actuated joints, the platform points and a home configuration. At zero
 passive angles every limb points at its joint of the home pose, so the home configuration
 written into the file closes every loop exactly. Geometry comes from the analytic models
-(``pm_dhj.kinematics.analytic``), so both describe the same machine. Every ``rpy`` is URDF's
+(``pm_dhj.engines.analytic``), so both describe the same machine. Every ``rpy`` is URDF's
 fixed-axis roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), converted by Pinocchio.
 """
 
@@ -19,9 +19,9 @@ import pinocchio as pin
 from lxml import etree
 from numpy.typing import ArrayLike, NDArray
 
-from ..conventions import POSE_COORDS
-from ..errors import InputError
-from ..kinematics.analytic import (
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import InputError
+from pm_dhj.engines.analytic import (
     Delta,
     GoughStewart6UPS,
     Pm2PUS2PRS,
@@ -32,7 +32,7 @@ from ..kinematics.analytic import (
     Pm3UPU,
     Pm4RRR,
 )
-from .format import NS, NSMAP, format_numbers, numbers_at_stated_precision
+from pm_dhj.formats.urdf_loops import NS, NSMAP, format_numbers, numbers_at_stated_precision
 
 if TYPE_CHECKING:  # annotations only
     from yourdfpy.urdf import Link
@@ -192,7 +192,7 @@ class UrdfBuilder:
 
     def actuated(self, joint: str, home_value: float) -> None:
         """Declare ``joint`` actuated, with its home value and the closed form's stroke as its
-        ``<limit>`` (:meth:`~pm_dhj.kinematics.analytic.base.AnalyticModel.actuator_limits`)."""
+        ``<limit>`` (:meth:`~pm_dhj.engines.analytic.base.AnalyticModel.actuator_limits`)."""
         from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
 
         if self.actuator_limits is not None:
@@ -275,7 +275,7 @@ def _home(model, home_pose):
 
 
 class _First:
-    """Pose 0 of a batched :class:`~pm_dhj.kinematics.engine.ClosedFormIK`."""
+    """Pose 0 of a batched :class:`~pm_dhj.kinematics.state.ClosedFormIK`."""
 
     def __init__(self, ik: Any) -> None:
         self.q, self.A, self.B, self.a = ik.q[0], ik.base[0], ik.platform[0], ik.offsets[0]

@@ -3,7 +3,7 @@
 Each bundled mechanism has a name (``2pus-2prs``, ...), a closed-form engine, a URDF generator
 and a generated file in ``models/urdf/``. :func:`make_engine` turns the CLI's and the API's
 model options (a name or a path, an engine kind, a length unit, geometry) into an
-:class:`~pm_dhj.kinematics.engine.Engine`.
+:class:`~pm_dhj.engines.protocol.Engine`.
 """
 
 from __future__ import annotations
@@ -13,8 +13,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Optional
 
-from ..errors import InputError, ModelError
-from ..kinematics.analytic import (
+from pm_dhj.core.errors import InputError, ModelError
+from pm_dhj.core.units import parse_quantity
+from pm_dhj.engines.analytic import (
     Delta,
     GoughStewart6UPS,
     Pm2PUS2PRS,
@@ -25,9 +26,9 @@ from ..kinematics.analytic import (
     Pm3UPU,
     Pm4RRR,
 )
-from ..units import parse_quantity
-from . import generator, loader, mjcf, robots
-from .bundled import MJCF_DIR, MODELS_DIR
+from pm_dhj.formats import loader, mjcf, robots
+from pm_dhj.formats.bundled import MJCF_DIR, MODELS_DIR
+from pm_dhj.model import generator
 
 if TYPE_CHECKING:  # annotations only
     pass
@@ -77,7 +78,7 @@ BUNDLED_MODEL = MECHANISMS[DEFAULT_MECHANISM].urdf
 
 def generate(name: Any, format: str = "urdf", **geometry: Any) -> str:
     """The text of bundled mechanism ``name`` with SI ``geometry``: its closed-loop URDF, or
-    (``format="mjcf"``) the same machine as MJCF (:func:`pm_dhj.model.mjcf.mjcf_text`)."""
+    (``format="mjcf"``) the same machine as MJCF (:func:`pm_dhj.formats.mjcf.mjcf_text`)."""
     text = mechanism(name).generate(**geometry)
     if format == "urdf":
         return text
@@ -152,11 +153,11 @@ def load(
     name (``"3-prs"``; default the 2PUS-2PRS), as the URDF engine in ``length_unit``; or a
     robot of example-robot-data: a closed-loop one (``"erd:cassie"``) as the URDF engine, a
     serial arm (``"erd:ur5"``, keywords ``frame`` and ``points``) as a
-    :class:`~pm_dhj.kinematics.serial.SerialArm`.
+    :class:`~pm_dhj.engines.serial.SerialArm`.
 
     ``xacro_args`` (name -> value) set a xacro's ``<xacro:arg>`` s; ``task`` is a task file
     (its keys complete the model: README "Task keys"), for files in read-only places. See
-    :func:`pm_dhj.model.loader.load` and :func:`pm_dhj.model.robots.load_robot`.
+    :func:`pm_dhj.formats.loader.load` and :func:`pm_dhj.formats.robots.load_robot`.
     """
     if robots.is_robot_name(model):
         if xacro_args:

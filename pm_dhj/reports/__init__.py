@@ -4,6 +4,6 @@ Above ``study`` (it reads study results) and below ``cli``; the plain outputs it
 (CSV tables, JSON, atomic folders) are ``pm_dhj.io``, below ``study``.
 """
 
-from .sweep_report import summarize, write_outputs
+from pm_dhj.reports.sweep_report import summarize, write_outputs
 
 __all__ = ["summarize", "write_outputs"]

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from ..io.atomic import atomic_folder
-from ..io.jsonable import dumps
-from ..io.tables import write_design_csv
-from ..study.designs import summarize
-from .figures import subplots
+from pm_dhj.io.atomic import atomic_folder
+from pm_dhj.io.jsonable import dumps
+from pm_dhj.io.tables import write_design_csv
+from pm_dhj.reports.figures import subplots
+from pm_dhj.study.designs import summarize
 
 if TYPE_CHECKING:  # annotations only
     from pathlib import Path

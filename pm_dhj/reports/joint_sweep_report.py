@@ -11,14 +11,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from matplotlib.colors import LogNorm
 
-from ..dhj.indices import global_conditioning_index
-from ..io.atomic import atomic_folder
-from ..io.jsonable import dumps
-from .figures import subplots
-from .sweep_report import fmt
+from pm_dhj.dhj.indices import global_conditioning_index
+from pm_dhj.io.atomic import atomic_folder
+from pm_dhj.io.jsonable import dumps
+from pm_dhj.reports.figures import subplots
+from pm_dhj.reports.sweep_report import fmt
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.annotations import PathLike
+    from pm_dhj.core.annotations import PathLike
 
 
 CSV_NAME, SUMMARY_NAME, PLOT_NAME, REPORT_NAME = (

@@ -13,17 +13,17 @@ from typing import Any, Optional, Union
 
 import numpy as np
 
-from ..io.atomic import (
+from pm_dhj.io.atomic import (
     append_line_file,
     atomic_folder,
     check_output_folder,
     exclusive_file,
     output_folder,
 )
-from ..io.jsonable import dumps
-from ..study.families import design_family
-from ..study.optimize import OBJECTIVES, unit_independence, urdf_check
-from .figures import subplots
+from pm_dhj.io.jsonable import dumps
+from pm_dhj.reports.figures import subplots
+from pm_dhj.study.families import design_family
+from pm_dhj.study.optimize import OBJECTIVES, unit_independence, urdf_check
 
 PARTIAL = "designs.partial.csv"
 FILES = ("designs.csv", "design_summary.json", "best.urdf", "convergence.png", "report.md")

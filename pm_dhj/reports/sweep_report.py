@@ -15,14 +15,14 @@ import numpy as np
 from matplotlib.colors import LogNorm, Normalize, to_rgba
 from matplotlib.patches import Patch
 
-from ..dhj.indices import global_conditioning_index
-from ..io.atomic import atomic_folder
-from ..io.jsonable import dumps
-from ..io.tables import CSV_NAME, SELECTIONS_NAME, write_csv, write_selection_csv
-from .figures import subplots
+from pm_dhj.dhj.indices import global_conditioning_index
+from pm_dhj.io.atomic import atomic_folder
+from pm_dhj.io.jsonable import dumps
+from pm_dhj.io.tables import CSV_NAME, SELECTIONS_NAME, write_csv, write_selection_csv
+from pm_dhj.reports.figures import subplots
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.annotations import PathLike
+    from pm_dhj.core.annotations import PathLike
 
 
 SUMMARY_NAME, REPORT_NAME = "summary.json", "report.md"

@@ -16,18 +16,18 @@ from typing import TYPE_CHECKING, Any, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..conventions import scale_poses
-from ..dhj.evaluate import evaluate
-from ..dhj.indices import global_conditioning_index
-from ..errors import InputError
-from ..model.registry import mechanism as find_mechanism
-from ..progress import progress_bar
-from ..units import length_scale, parse_units
-from ..validate import MAX_POSES, MAX_SI, check_count, real_array
-from .grid import as_grid
+from pm_dhj.core.conventions import scale_poses
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.progress import progress_bar
+from pm_dhj.core.units import length_scale, parse_units
+from pm_dhj.core.validate import MAX_POSES, MAX_SI, check_count, real_array
+from pm_dhj.dhj.evaluate import evaluate
+from pm_dhj.dhj.indices import global_conditioning_index
+from pm_dhj.model.registry import mechanism as find_mechanism
+from pm_dhj.study.grid import as_grid
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.kinematics.analytic.pm_2pus_2prs import Pm2PUS2PRS
+    from pm_dhj.engines.analytic.pm_2pus_2prs import Pm2PUS2PRS
 
 
 MAX_DESIGNS = 100_000

@@ -18,13 +18,13 @@ import numpy as np
 from lxml import etree
 from numpy.typing import NDArray
 
-from ..errors import InputError, ModelError
-from ..model.loader import expand_xacro, load
-from ..model.registry import mechanism as find_mechanism
+from pm_dhj.core.errors import InputError, ModelError
+from pm_dhj.formats.loader import expand_xacro, load
+from pm_dhj.model.registry import mechanism as find_mechanism
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.annotations import PathLike
-    from pm_dhj.kinematics.engine import Engine
+    from pm_dhj.core.annotations import PathLike
+    from pm_dhj.engines.protocol import Engine
     from pm_dhj.model.registry import Mechanism
 
 

@@ -11,12 +11,12 @@ from typing import TYPE_CHECKING, Any, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..conventions import scale_poses
-from ..dhj.arm import evaluate_arm
-from ..dhj.evaluate import evaluate, selection_of
-from ..dhj.indices import global_conditioning_index
-from ..units import length_scale
-from .formulations import FORMULATIONS, compare
+from pm_dhj.core.conventions import scale_poses
+from pm_dhj.core.units import length_scale
+from pm_dhj.dhj.arm import evaluate_arm
+from pm_dhj.dhj.evaluate import evaluate, selection_of
+from pm_dhj.dhj.indices import global_conditioning_index
+from pm_dhj.study.formulations import FORMULATIONS, compare
 
 if TYPE_CHECKING:  # annotations only
     pass

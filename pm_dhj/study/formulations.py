@@ -25,12 +25,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..dhj.forward_jacobian import is_singular, singular_values
-from ..dhj.indices import condition_number
-from ..spatial import point_velocity_matrix
+from pm_dhj.core.spatial import point_velocity_matrix
+from pm_dhj.dhj.forward_jacobian import is_singular, singular_values
+from pm_dhj.dhj.indices import condition_number
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.conventions import MotionType
+    from pm_dhj.core.conventions import MotionType
     from pm_dhj.dhj.evaluate import Evaluation
 
 

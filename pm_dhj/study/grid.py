@@ -9,11 +9,11 @@ from typing import TYPE_CHECKING, Any, Iterator, Optional
 import numpy as np
 from numpy.typing import NDArray
 
-from ..conventions import POSE_COORDS
-from ..errors import InputError
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import InputError
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.conventions import MotionType
+    from pm_dhj.core.conventions import MotionType
 
 
 PAPER_RX = np.radians(np.linspace(-50, 50, 101))

@@ -15,14 +15,14 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..dhj.arm import evaluate_arm
-from ..errors import InputError
-from ..processes import Terminated, deferred_signals
-from ..progress import progress_bar
-from ..readonly import freeze_fields
-from ..statuses import Status
-from ..units import length_scale
-from ..validate import MAX_POSES
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.processes import Terminated, deferred_signals
+from pm_dhj.core.progress import progress_bar
+from pm_dhj.core.readonly import freeze_fields
+from pm_dhj.core.statuses import Status
+from pm_dhj.core.units import length_scale
+from pm_dhj.core.validate import MAX_POSES
+from pm_dhj.dhj.arm import evaluate_arm
 
 CHUNK = 2000
 """Configurations evaluated as one batch: the unit of progress and of what a Ctrl-C keeps."""
@@ -36,7 +36,7 @@ class JointSweepResult:
     ``"SIGTERM"``): configurations not computed then have the status ``skipped``."""
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     source: str
     frame: str

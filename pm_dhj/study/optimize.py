@@ -21,21 +21,21 @@ from typing import TYPE_CHECKING, Any, Callable, Iterator, Optional, Sequence, U
 import numpy as np
 from numpy.typing import NDArray
 
-from ..conventions import scale_poses
-from ..dhj.evaluate import evaluate
-from ..errors import InputError, PmDhjError
-from ..processes import worker_pool
-from ..progress import progress_bar
-from ..units import length_scale, parse_units
-from ..validate import MAX_POSES, MAX_SI, check_count
-from .families import design_family
-from .grid import as_grid
+from pm_dhj.core.conventions import scale_poses
+from pm_dhj.core.errors import InputError, PmDhjError
+from pm_dhj.core.processes import worker_pool
+from pm_dhj.core.progress import progress_bar
+from pm_dhj.core.units import length_scale, parse_units
+from pm_dhj.core.validate import MAX_POSES, MAX_SI, check_count
+from pm_dhj.dhj.evaluate import evaluate
+from pm_dhj.study.families import design_family
+from pm_dhj.study.grid import as_grid
 
 if TYPE_CHECKING:  # annotations only
     from tqdm.std import tqdm
 
     from pm_dhj.dhj.evaluate import Evaluation
-    from pm_dhj.kinematics.engine import Engine
+    from pm_dhj.engines.protocol import Engine
     from pm_dhj.reports.optimize_report import DesignLog
 
 
@@ -268,7 +268,7 @@ def check_budget(budget: int, low: int = 1) -> int:
 
 def check_seed(seed: int) -> int:
     """``seed`` is a whole number from 0 to 2**32 - 1 (NumPy's and pymoo's seeds); else an
-    :class:`~pm_dhj.errors.InputError`. Returns it as an int."""
+    :class:`~pm_dhj.core.errors.InputError`. Returns it as an int."""
     if (
         isinstance(seed, bool)
         or not isinstance(seed, (int, np.integer))

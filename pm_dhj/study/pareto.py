@@ -13,10 +13,10 @@ from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
 
 import numpy as np
 
-from ..errors import InputError
-from ..progress import progress_bar
-from ..units import parse_units
-from .optimize import (
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.progress import progress_bar
+from pm_dhj.core.units import parse_units
+from pm_dhj.study.optimize import (
     OBJECTIVES,
     _generation_evaluator,
     check_budget,

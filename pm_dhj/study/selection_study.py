@@ -11,11 +11,11 @@ from typing import Any
 
 import numpy as np
 
-from ..conventions import MotionType
-from ..dhj.enumerate import selection_candidates, square_selections, term_row
-from ..dhj.forward_jacobian import forward_jacobian, is_singular, singular_values
-from ..dhj.indices import condition_number, global_conditioning_index
-from ..progress import progress_bar
+from pm_dhj.core.conventions import MotionType
+from pm_dhj.core.progress import progress_bar
+from pm_dhj.dhj.enumerate import selection_candidates, square_selections, term_row
+from pm_dhj.dhj.forward_jacobian import forward_jacobian, is_singular, singular_values
+from pm_dhj.dhj.indices import condition_number, global_conditioning_index
 
 
 def reference_index(result: Any, unit: str) -> Any:

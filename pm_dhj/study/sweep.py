@@ -18,21 +18,21 @@ from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from ..conventions import scale_poses
-from ..dhj.enumerate import selection_candidates
-from ..dhj.evaluate import evaluate_state, require_task, selection_of
-from ..dhj.selection import check_selection
-from ..errors import InputError
-from ..io.tables import write_csv
-from ..kinematics.engine import Engine
-from ..model.registry import make_engine
-from ..processes import Terminated, deferred_signals, worker_pool
-from ..progress import progress_bar
-from ..statuses import Status
-from ..units import length_scale, parse_units
-from ..validate import MAX_POSES, check_count, check_pose_magnitudes
-from .grid import Grid, as_grid, default_grid
-from .selection_study import study, study_bytes_per_pose
+from pm_dhj.core.conventions import scale_poses
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.processes import Terminated, deferred_signals, worker_pool
+from pm_dhj.core.progress import progress_bar
+from pm_dhj.core.statuses import Status
+from pm_dhj.core.units import length_scale, parse_units
+from pm_dhj.core.validate import MAX_POSES, check_count, check_pose_magnitudes
+from pm_dhj.dhj.enumerate import selection_candidates
+from pm_dhj.dhj.evaluate import evaluate_state, require_task, selection_of
+from pm_dhj.dhj.selection import check_selection
+from pm_dhj.engines.protocol import Engine
+from pm_dhj.io.tables import write_csv
+from pm_dhj.model.registry import make_engine
+from pm_dhj.study.grid import Grid, as_grid, default_grid
+from pm_dhj.study.selection_study import study, study_bytes_per_pose
 
 if TYPE_CHECKING:  # annotations only
     from pathlib import Path
@@ -491,7 +491,7 @@ def _run_rows(spec, units, selection, rows, jobs):
 def _parallel_rows(spec, units, selection, rows, jobs):
     """Rows shared among ``jobs`` worker processes, in chunks (the unit of work kept on Ctrl-C).
 
-    Workers ignore SIGINT and die with this process (:func:`pm_dhj.processes.worker_init`);
+    Workers ignore SIGINT and die with this process (:func:`pm_dhj.core.processes.worker_init`);
     on Ctrl-C or SIGTERM here they are terminated and the finished chunks are kept.
     """
     n_chunks = min(len(rows), max(4 * jobs, len(rows) // ROW_BLOCK))

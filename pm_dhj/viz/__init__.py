@@ -1,7 +1,13 @@
 """Views stage: Meshcat scenes coloured by ``cond(J_dh)``, self-contained pages, loopback server."""
 
-from .scenes import parse_cond_range, pose_scene, sweep_frames, sweep_scene, visited_points
-from .viewer import (
+from pm_dhj.viz.scenes import (
+    parse_cond_range,
+    pose_scene,
+    sweep_frames,
+    sweep_scene,
+    visited_points,
+)
+from pm_dhj.viz.viewer import (
     ColorScale,
     LocalMeshcatServer,
     RecordingWindow,

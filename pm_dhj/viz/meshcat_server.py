@@ -27,7 +27,7 @@ import tornado.web
 import zmq
 from meshcat.servers import zmqserver
 
-from ..processes import watch_parent
+from pm_dhj.core.processes import watch_parent
 
 
 class LoopbackApplication(tornado.web.Application):

@@ -12,11 +12,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..conventions import POSE_COORDS, euler_xyz_to_matrix
-from ..dhj.arm import evaluate_arm
-from ..dhj.evaluate import evaluate, query
-from ..errors import InputError
-from .viewer import ColorScale, draw_arm, draw_pose, draw_sweep, legend_html
+from pm_dhj.core.conventions import POSE_COORDS, euler_xyz_to_matrix
+from pm_dhj.core.errors import InputError
+from pm_dhj.dhj.arm import evaluate_arm
+from pm_dhj.dhj.evaluate import evaluate, query
+from pm_dhj.viz.viewer import ColorScale, draw_arm, draw_pose, draw_sweep, legend_html
 
 if TYPE_CHECKING:  # annotations only
     pass

@@ -45,14 +45,14 @@ from meshcat.servers.zmqserver import VIEWER_ROOT
 from numpy.typing import NDArray
 from pinocchio.visualize import MeshcatVisualizer
 
-from ..errors import PmDhjError
-from ..io.atomic import atomic_write_text, check_output_file
-from ..processes import pid_alive
-from .meshcat_server import ZMQ_DIR_PREFIX, remove_zmq_socket
+from pm_dhj.core.errors import PmDhjError
+from pm_dhj.core.processes import pid_alive
+from pm_dhj.io.atomic import atomic_write_text, check_output_file
+from pm_dhj.viz.meshcat_server import ZMQ_DIR_PREFIX, remove_zmq_socket
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.annotations import PathLike
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
+    from pm_dhj.core.annotations import PathLike
 
 
 COLORMAP = "viridis"

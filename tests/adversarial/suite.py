@@ -6,7 +6,7 @@ and signals sent to running commands.
 Every trial must end cleanly:
 
 * CLI: exit code 0 or 2, at most one ``pm-dhj: error:`` line, never a traceback or a hang;
-* API: a result, or a :class:`~pm_dhj.errors.PmDhjError` (never another exception);
+* API: a result, or a :class:`~pm_dhj.core.errors.PmDhjError` (never another exception);
 * fuzzed models: ``load`` succeeds or raises a ``PmDhjError``; a loaded model evaluates at its
   home pose to a known status with finite numbers where ``ok``;
 * signals (SIGINT, SIGTERM, SIGKILL at a random moment of ``sweep --jobs 2``): the expected exit
@@ -35,8 +35,8 @@ from lxml import etree
 
 import pm_dhj
 from pm_dhj.cli import build_parser, main
+from pm_dhj.core.errors import PmDhjError
 from pm_dhj.dhj.evaluate import STATUSES as EVALUATION_STATUSES
-from pm_dhj.errors import PmDhjError
 from pm_dhj.model import MECHANISMS
 from pm_dhj.model.registry import BUNDLED_MJCF
 from tests.helpers import GEPETTO

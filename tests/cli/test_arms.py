@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pm_dhj.cli import main
-from pm_dhj.model.robots import load_robot
+from pm_dhj.formats.robots import load_robot
 from pm_dhj.viz.scenes import arm_scene
 from pm_dhj.viz.viewer import RecordingWindow
 

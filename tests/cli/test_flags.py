@@ -7,7 +7,7 @@ import pytest
 
 import pm_dhj
 from pm_dhj.cli.flags import FLAGS, flag_message
-from pm_dhj.errors import InputError
+from pm_dhj.core.errors import InputError
 from pm_dhj.study.optimize import check_seed
 from tests.helpers import ROOT, run_cli
 

@@ -14,7 +14,7 @@ import json
 import numpy as np
 import pytest
 
-from pm_dhj.conventions import POSE_COORDS
+from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.model.registry import MECHANISMS, load, mechanism
 from pm_dhj.study.sweep import model_grid
 from tests.helpers import run_cli

@@ -8,7 +8,7 @@ import pinocchio as pin
 import pytest
 
 import pm_dhj
-from pm_dhj.errors import ModelError
+from pm_dhj.core.errors import ModelError
 from pm_dhj.model.registry import MECHANISMS
 from tests.helpers import DATA, run_cli
 

@@ -7,8 +7,8 @@ import json
 import numpy as np
 
 import pm_dhj
+from pm_dhj.core.statuses import Singularity, Status
 from pm_dhj.dhj.evaluate import Evaluation, PoseJacobians
-from pm_dhj.statuses import Singularity, Status
 
 PER_POSE_ONLY = {
     "pose", "q", "points", "singular", "problem", "form", "Jdh_inverse", "selection",

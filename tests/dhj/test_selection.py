@@ -121,7 +121,7 @@ def test_motion_type_parsing():
 def test_enumeration_stays_bounded_for_six_dof():
     """63 candidate rows of a 6-UPS would give 68 million selections: only singles are combined."""
     from pm_dhj.dhj.enumerate import MAX_COMBINATIONS, selection_candidates
-    from pm_dhj.kinematics.analytic import GoughStewart6UPS
+    from pm_dhj.engines.analytic import GoughStewart6UPS
 
     gs = GoughStewart6UPS()
     pts = gs.evaluate(gs.home_pose[None] + [0.01, 0, 0, 0.1, 0, 0]).points[0]

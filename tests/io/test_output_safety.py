@@ -9,7 +9,7 @@ import sys
 import pytest
 
 import pm_dhj.study.sweep  # noqa: F401 - the module, shadowed by the function of that name
-from pm_dhj.errors import InputError, OutputWarning
+from pm_dhj.core.errors import InputError, OutputWarning
 from pm_dhj.io.atomic import (
     MANIFEST,
     atomic_folder,

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
+from pm_dhj.core.processes import OWNER_MARKER, owned_folder, pid_alive, remove_stale, worker_pool
 from pm_dhj.io.atomic import atomic_folder, atomic_write_text, replacing_file
-from pm_dhj.processes import OWNER_MARKER, owned_folder, pid_alive, remove_stale, worker_pool
 from tests.helpers import ROOT, run_cli
 
 SMALL_SWEEP = (
@@ -125,7 +125,7 @@ def test_an_empty_folder_of_a_process_killed_before_its_marker_is_removed(tmp_pa
 KILLED_POOL = textwrap.dedent(
     """
     import time
-    from pm_dhj.processes import worker_pool
+    from pm_dhj.core.processes import worker_pool
     with worker_pool(1) as pool:
         pool.apply(abs, (1,))
         print("running", flush=True)

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy.optimize import fsolve
 
 from pm_dhj import Pm2PUS2PRS, evaluate
-from pm_dhj.conventions import euler_rate_matrix, euler_xyz_to_matrix
+from pm_dhj.core.conventions import euler_rate_matrix, euler_xyz_to_matrix
 from pm_dhj.dhj.forward_jacobian import forward_jacobian
 from tests.helpers import pose_of, random_poses, rodrigues
 

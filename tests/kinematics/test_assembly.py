@@ -9,9 +9,9 @@ import pinocchio as pin
 import pytest
 
 import pm_dhj
+from pm_dhj.build.closed_loop import INCONSISTENT_LIMIT
 from pm_dhj.kinematics import closure
 from pm_dhj.kinematics.assembly import assemble
-from pm_dhj.model.closed_loop import INCONSISTENT_LIMIT
 from tests.helpers import GEPETTO, needs_gepetto
 
 FIVE_BAR = GEPETTO / "5bar_linkage"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import pm_dhj
-from pm_dhj.errors import InputError
+from pm_dhj.core.errors import InputError
 from pm_dhj.kinematics.joint_values import wrap_angle
 from pm_dhj.model.registry import make_engine
 from tests.helpers import run_cli

@@ -7,11 +7,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from pm_dhj.core.rotations import log3
 from pm_dhj.kinematics.batched import PoseClosure
 from pm_dhj.kinematics.compiled import CompiledLoops, compile_tree, log6
 from pm_dhj.model import BUNDLED_MODEL, load
 from pm_dhj.model.registry import BUNDLED_MJCF
-from pm_dhj.rotations import log3
 from tests.helpers import DATA, GEPETTO, ROOT
 
 MODELS = sorted((ROOT / "models" / "urdf").glob("*.urdf")) + [

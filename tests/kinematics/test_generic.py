@@ -5,9 +5,9 @@ import pytest
 
 from pm_dhj import Pm2PUS2PRS, evaluate
 from pm_dhj.cli import main
-from pm_dhj.conventions import euler_rate_matrix
+from pm_dhj.core.conventions import euler_rate_matrix
+from pm_dhj.core.errors import InputError
 from pm_dhj.dhj.forward_jacobian import forward_jacobian
-from pm_dhj.errors import InputError
 from pm_dhj.kinematics.batched import close_at_pose
 from pm_dhj.kinematics.closure import close_at_actuators, constraint_residual
 from pm_dhj.model import BUNDLED_MODEL, load

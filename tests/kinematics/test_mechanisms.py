@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 from pm_dhj import compile_selection, evaluate
-from pm_dhj.conventions import euler_rate_matrix, euler_xyz_to_matrix
+from pm_dhj.core.conventions import euler_rate_matrix, euler_xyz_to_matrix
+from pm_dhj.core.spatial import point_velocity_matrix
 from pm_dhj.kinematics.batched import close_at_pose
 from pm_dhj.kinematics.closure import close_at_actuators
 from pm_dhj.model import MECHANISMS, load
-from pm_dhj.spatial import point_velocity_matrix
 from pm_dhj.study.formulations import FORMULATIONS, char_length_matrix, compare, projection_matrix
 from tests.helpers import assert_text_close, rodrigues
 

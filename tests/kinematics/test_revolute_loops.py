@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 import pm_dhj
-from pm_dhj.errors import InputError, ModelError
+from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.kinematics.revolute_loop import RevoluteAnchorConstraintModel
 
 LINK = (

@@ -4,11 +4,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from pm_dhj.core.errors import InputError, ModelError, SelectionError
+from pm_dhj.core.spatial import skew
 from pm_dhj.dhj.arm import evaluate_arm, query_arm
-from pm_dhj.errors import InputError, ModelError, SelectionError
+from pm_dhj.formats.robots import available_robots, load_robot
 from pm_dhj.model import load
-from pm_dhj.model.robots import available_robots, load_robot
-from pm_dhj.spatial import skew
 
 Q_UR5 = np.array([0.1, -1.2, 1.0, -0.5, 0.3, 0.2])
 POINTS = {"p1": (0.1, 0, 0), "p2": (0, 0.1, 0), "p3": (0, 0, 0.1)}

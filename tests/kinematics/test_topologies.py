@@ -67,7 +67,7 @@ def test_redundant_actuation_has_the_inverse_form(capsys):
     # J_dh^-1 = G_a^T T (S V_p T)^-1 built independently from G^T
     _, _, vh = np.linalg.svd(at.GT[4:])
     t = vh[3:].T
-    svp = at.S @ pm_dhj.spatial.point_velocity_matrix(at.points[None])[0]
+    svp = at.S @ pm_dhj.core.spatial.point_velocity_matrix(at.points[None])[0]
     assert np.allclose(at.GT[:4] @ t @ np.linalg.inv(svp @ t), at.Jdh_inverse, atol=1e-10)
     sv = np.linalg.svd(at.Jdh_inverse, compute_uv=False)
     assert np.isclose(sv[0] / sv[-1], at.cond_Jdh, rtol=1e-10)

@@ -5,9 +5,9 @@ import shutil
 
 import pytest
 
-from pm_dhj.model import bundled, loader
-from pm_dhj.model.format import read_urdf_tree
-from pm_dhj.model.tree import read_standard_part
+from pm_dhj.formats import bundled, loader
+from pm_dhj.formats.urdf_loops import read_urdf_tree
+from pm_dhj.formats.urdf_tree import read_standard_part
 
 FILES = sorted(bundled.MODELS_DIR.glob("*.urdf"))
 

@@ -18,7 +18,7 @@ import pinocchio as pin
 import pytest
 
 import pm_dhj
-from pm_dhj.model.robots import closed_loop_path
+from pm_dhj.formats.robots import closed_loop_path
 from tests.helpers import GEPETTO, needs_gepetto
 
 DATA = Path(__file__).parents[1] / "data"

@@ -10,8 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lxml import etree
 
+from pm_dhj.formats.robots import closed_loop_path
 from pm_dhj.model import MECHANISMS, MODELS_DIR
-from pm_dhj.model.robots import closed_loop_path
 from tests.adversarial.suite import mutate, run_fuzz
 
 TREES = {name: etree.parse(str(m.urdf)) for name, m in MECHANISMS.items()}

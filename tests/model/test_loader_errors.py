@@ -2,7 +2,7 @@
 
 import pytest
 
-from pm_dhj.errors import ModelError
+from pm_dhj.core.errors import ModelError
 from pm_dhj.model import BUNDLED_MODEL, load
 from tests.helpers import GEPETTO, needs_gepetto, run_cli
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from pm_dhj.cli import main
+from pm_dhj.core.errors import ModelError
 from pm_dhj.dhj.evaluate import evaluate, query
-from pm_dhj.errors import ModelError
 from pm_dhj.model import load
 from pm_dhj.model.registry import BUNDLED_MJCF, BUNDLED_MODEL, generate
 from tests.helpers import assert_text_close, random_poses

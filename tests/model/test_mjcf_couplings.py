@@ -16,7 +16,7 @@ import pinocchio as pin
 import pytest
 
 import pm_dhj
-from pm_dhj.errors import ModelError
+from pm_dhj.core.errors import ModelError
 from tests.helpers import jdh_by_differences
 
 mujoco = pytest.importorskip("mujoco")

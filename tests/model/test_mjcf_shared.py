@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import pm_dhj
-from pm_dhj.model.closed_loop import INCONSISTENT_LIMIT
+from pm_dhj.build.closed_loop import INCONSISTENT_LIMIT
 from tests.helpers import jdh_by_differences
 
 FOREIGN = Path(__file__).resolve().parents[2] / ".." / "shared" / "foreign_models"

@@ -81,7 +81,7 @@ def test_every_side_file_and_the_model_refuse_a_fifo(tmp_path):
         f"""
         import json
         import pm_dhj
-        from pm_dhj.errors import PmDhjError
+        from pm_dhj.core.errors import PmDhjError
 
         cases = {{
             "sidecar": dict(model={str(five / "robot.urdf")!r}),

@@ -3,7 +3,7 @@
 import pytest
 import yourdfpy
 
-from pm_dhj.errors import ModelError
+from pm_dhj.core.errors import ModelError
 from pm_dhj.model import BUNDLED_MODEL, load
 from pm_dhj.model.generator import pm_3prs_urdf
 
@@ -55,7 +55,7 @@ import re  # noqa: E402
 
 from lxml import etree  # noqa: E402
 
-from pm_dhj.model.tree import check_standard_part, read_standard_part  # noqa: E402
+from pm_dhj.formats.urdf_tree import check_standard_part, read_standard_part  # noqa: E402
 from tests.helpers import ROOT  # noqa: E402
 
 FILES = sorted(glob.glob(str(ROOT / "models" / "**" / "*.urdf"), recursive=True)) + sorted(

@@ -117,7 +117,7 @@ def test_eval_extension_has_no_builtins(tmp_path):
 
 
 def test_the_safe_subset_keeps_what_real_xacros_use(tmp_path):
-    from pm_dhj.model.loader import expand_xacro
+    from pm_dhj.formats.loader import expand_xacro
 
     yaml_file = tmp_path / "dims.yaml"
     yaml_file.write_text("arm: {length: 0.5}\n")

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import pm_dhj
+from pm_dhj.core.errors import InputError
 from pm_dhj.differentiation import sensitivity, workspace_gradient
-from pm_dhj.errors import InputError
-from pm_dhj.kinematics.analytic.pm_2pus_2prs import Pm2PUS2PRS
+from pm_dhj.engines.analytic.pm_2pus_2prs import Pm2PUS2PRS
 from pm_dhj.model.registry import MECHANISMS
 from tests.sensitivity.fd import five_point, indices_at_pose, with_origin
 

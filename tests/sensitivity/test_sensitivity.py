@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import pm_dhj
-from pm_dhj.conventions import POSE_COORDS
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.differentiation import sensitivity
-from pm_dhj.errors import InputError, ModelError
 from pm_dhj.model.registry import MECHANISMS
 from tests.sensitivity.fd import (
     SCALARS,
@@ -43,7 +43,7 @@ def _regular_poses(model, count, seed=0):
             pose[i] += (0.06 * model.size if i < 3 else 0.15) * rng.uniform(-1, 1)
         try:
             record = pm_dhj.query(model, pose=_independent(model, pose))
-        except pm_dhj.errors.PmDhjError:
+        except pm_dhj.core.errors.PmDhjError:
             continue
         if record.status == "ok" and record.cond_Jdh < 200:
             out.append(pose)
@@ -194,7 +194,7 @@ def test_foreign_models_pose_and_actuator_derivatives(folder, file, task):
         pytest.skip(f"{path} not present")
     try:
         model = pm_dhj.load(path, task=(SHARED / folder / task) if task else None)
-    except pm_dhj.errors.PmDhjError as exc:
+    except pm_dhj.core.errors.PmDhjError as exc:
         pytest.skip(f"{path}: does not load here ({exc})")
     if model.motion is None or model.n_actuated != model.motion.dof:
         pytest.skip("no platform motion, or redundant actuation")

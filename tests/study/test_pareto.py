@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pm_dhj.cli import main
-from pm_dhj.errors import InputError
+from pm_dhj.core.errors import InputError
 from pm_dhj.study.grid import Grid
 from pm_dhj.study.optimize import DesignProblem
 from pm_dhj.study.pareto import check_objectives, pareto_design

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
+from pm_dhj.core.processes import Terminated, deferred_signals, pid_alive
 from pm_dhj.io.atomic import MANIFEST, atomic_folder
-from pm_dhj.processes import Terminated, deferred_signals, pid_alive
 
 SWEEP = [
     sys.executable,
@@ -182,7 +182,7 @@ def _noisy_square(x):
 
 
 def test_worker_stderr_is_kept_and_shown_when_the_run_fails(caplog):
-    from pm_dhj.processes import worker_pool
+    from pm_dhj.core.processes import worker_pool
 
     with caplog.at_level(logging.INFO, logger="pm_dhj.workers"):
         with worker_pool(2) as pool:

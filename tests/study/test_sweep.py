@@ -331,7 +331,7 @@ def test_grid_coordinates_name_what_they_drive():
     and a coordinate the grid does not drive is an error, not another axis's values."""
     import pickle
 
-    from pm_dhj.errors import InputError
+    from pm_dhj.core.errors import InputError
 
     planar = pm_dhj.Grid(
         z=[0.2], rz=[0.0, 0.1], x=[-0.1, 0.1], y=[0.0, 0.05, 0.1], coords=("z", "rz", "x", "y")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import pm_dhj.study.sweep  # noqa: F401 - the module, shadowed by the function of that name
-from pm_dhj.errors import InputError
+from pm_dhj.core.errors import InputError
 from pm_dhj.model.registry import make_engine
 from pm_dhj.study.sweep import add_selection_study, sweep
 from tests.helpers import run_cli

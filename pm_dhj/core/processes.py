@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterator, Optional
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.annotations import PathLike
+    from pm_dhj.core.annotations import PathLike
 
 
 POLL_S = 0.25

@@ -16,7 +16,7 @@ import re
 from dataclasses import dataclass
 from typing import Union
 
-from .errors import SelectionError
+from pm_dhj.core.errors import SelectionError
 
 MIN_FACTOR, MAX_FACTOR = 1e-6, 1e6
 """Magnitudes a term's factor may take: a row is a combination of velocities, not a scaling

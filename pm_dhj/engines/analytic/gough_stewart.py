@@ -16,11 +16,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...conventions import MotionType
-from .base import AnalyticModel, actuation_force_rows, platform_points, ring
+from pm_dhj.core.conventions import MotionType
+from pm_dhj.engines.analytic.base import (
+    AnalyticModel,
+    actuation_force_rows,
+    platform_points,
+    ring,
+)
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.kinematics.engine import ClosedFormIK
+    from pm_dhj.kinematics.state import ClosedFormIK
 
 
 def leg_angles(beta_b: float, beta_p: float) -> tuple[NDArray[Any], ...]:

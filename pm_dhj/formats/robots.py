@@ -19,10 +19,10 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from ..errors import InputError, ModelError
-from ..kinematics.serial import SerialArm
-from .loader import frame_id_of
-from .native import captured_native_stderr
+from pm_dhj.core.errors import InputError, ModelError
+from pm_dhj.engines.serial import SerialArm
+from pm_dhj.formats.loader import frame_id_of
+from pm_dhj.formats.native import captured_native_stderr
 
 PREFIX = "erd:"
 DISTRIBUTION = "example-robot-data"
@@ -181,7 +181,7 @@ def load_robot(
     points: Optional[dict[str, tuple[Any, ...]]] = None,
     length_unit: str = "m",
 ) -> SerialArm:
-    """The :class:`~pm_dhj.kinematics.serial.SerialArm` of ``erd:NAME``.
+    """The :class:`~pm_dhj.engines.serial.SerialArm` of ``erd:NAME``.
 
     Parameters
     ----------

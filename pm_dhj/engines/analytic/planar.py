@@ -24,9 +24,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...conventions import MotionType
-from ...readonly import readonly
-from .base import (
+from pm_dhj.core.conventions import MotionType
+from pm_dhj.core.readonly import readonly
+from pm_dhj.engines.analytic.base import (
     AnalyticModel,
     RingLayout,
     actuation_force_rows,
@@ -36,7 +36,7 @@ from .base import (
 )
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.kinematics.engine import ClosedFormIK
+    from pm_dhj.kinematics.state import ClosedFormIK
 
 
 @dataclass(frozen=True)

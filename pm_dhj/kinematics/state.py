@@ -1,39 +1,15 @@
-"""Kinematics stage: the one interface every engine implements, and the results it returns.
+"""Kinematics stage, results: the records an engine returns for a batch of poses.
 
-An *engine* turns platform poses into what the DHJ stage needs: the solved pose, the actuated
-joints, the platform points and the screw-based inverse Jacobian ``G^T``. Two implement it:
-
-* the closed forms (:mod:`pm_dhj.kinematics.analytic`), batched NumPy, for testing and speed;
-* the generic URDF engine (:class:`pm_dhj.model.loader.ClosedLoopModel`): the loops are
-  closed on Pinocchio's constraint models by continuation, many poses at once
-  (:mod:`pm_dhj.kinematics.continuation`), and the screw layer
-  (:mod:`pm_dhj.kinematics.screws`) builds ``G^T``.
-
-Code outside an engine talks only to :class:`Engine`; it never asks which engine it has.
-"""
+(:class:`KinematicState`, :class:`Actuation`, :class:`ClosedFormIK`); data only."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable, Optional, Protocol, runtime_checkable
+from typing import Optional
 
 import numpy as np
 
-from ..readonly import freeze_fields
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
-
-
-def once_per_model(clm: ClosedLoopModel, name: str, build: Callable) -> Any:
-    """``build(clm)``, computed once per loaded model and kept on it as ``_<name>`` (a model is
-    a constant description: what is derived from it never changes)."""
-    key = f"_{name}"
-    cached = getattr(clm, key, None)
-    if cached is None:
-        cached = build(clm)
-        object.__setattr__(clm, key, cached)
-    return cached
+from pm_dhj.core.readonly import freeze_fields
 
 
 @dataclass(frozen=True)
@@ -58,7 +34,7 @@ class Actuation:
     """
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     prismatic: np.ndarray
     axis: np.ndarray
@@ -89,7 +65,7 @@ class KinematicState:
     inverse_jacobian_t : array (N, 6, 6)
         ``G^T`` (seed eq. irk_std): actuation rows first, twist ``[v; w]`` at the platform
         centre, world axes; NaN where unreachable.
-    problems : list of :class:`~pm_dhj.errors.Problem`
+    problems : list of :class:`~pm_dhj.core.errors.Problem`
         One per pose ("" where reachable); ``limb`` / ``loop`` name the culprit.
     configurations : array (N, nq), optional
         Full joint configuration per pose where the engine has one (URDF engine), to draw the
@@ -104,7 +80,7 @@ class KinematicState:
     """
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     pose: np.ndarray
     reachable: np.ndarray
@@ -150,7 +126,7 @@ class ClosedFormIK:
     """
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     pose: np.ndarray
     q: np.ndarray
@@ -160,86 +136,3 @@ class ClosedFormIK:
     reachable: np.ndarray
     problems: list
     rod_start: Optional[np.ndarray] = None
-
-
-@runtime_checkable
-class Engine(Protocol):
-    """The interface of a kinematic engine (in the spirit of Pinocchio's ``BaseVisualizer``).
-
-    An engine is an immutable description of one mechanism in one length unit; every
-    evaluation returns new arrays and changes nothing in it.
-
-    Attributes
-    ----------
-    name : str
-        Human-readable name of the mechanism.
-    kind : str
-        ``"analytic"`` or ``"generic"``: reported in outputs, never branched on.
-    source : str
-        Where it came from (a URDF path or a bundled mechanism name), for reports.
-    length_unit : str
-        ``"m"`` or ``"mm"``: every length in and out is in it.
-    motion : MotionType
-        Independent and dependent twist components.
-    n_actuated : int
-    point_names : tuple of str
-        The platform points of ``V_p``, numbered 1.. in selection specs.
-    default_selection : str
-        Extended selection spec used when none is given.
-    home_pose : array (6,)
-        Reference pose (length unit, rad).
-    size : float
-        Characteristic length of the mechanism (length unit): makes tolerances unit-free.
-    continuation : bool
-        True where the poses of a batch are solved numerically in order, each from its
-        neighbour's solution (the first from a fixed path out of the home configuration): the
-        result of a batch depends on that batch alone, and callers hand it poses that lie next
-        to one another (a grid row).
-    """
-
-    # read-only members: an engine may hold them as fields, properties or cached properties
-    @property
-    def name(self) -> str: ...
-    @property
-    def kind(self) -> str: ...
-    @property
-    def source(self) -> Any: ...
-    @property
-    def length_unit(self) -> str: ...
-    @property
-    def motion(self) -> Any: ...  # MotionType (JointMotion for a joint-space task)
-    @property
-    def n_actuated(self) -> int: ...
-    @property
-    def point_names(self) -> tuple: ...
-    @property
-    def default_selection(self) -> Any: ...  # str
-    @property
-    def home_pose(self) -> Any: ...  # array (6,)
-    @property
-    def size(self) -> float: ...
-    @property
-    def continuation(self) -> bool: ...
-
-    def evaluate(
-        self,
-        poses: Any,
-        warm_start: Any = None,
-        progress: Any = None,
-        segments: Any = None,
-    ) -> KinematicState:
-        """Kinematic state at ``poses`` (N, 6); never raises for an unreachable pose.
-
-        ``segments`` (lengths summing to N): runs of poses that continue one another, such as
-        a sweep's rows; an engine that solves poses by continuation solves each run from its
-        own seed (the others ignore it)."""
-
-    @property
-    def actuated_lengths(self) -> tuple:
-        """Per actuator: True where ``q`` is a length (prismatic), False for an angle."""
-
-    def pose_from_actuators(self, q_actuated: Any) -> np.ndarray:
-        """Forward kinematics: the pose (6,) at actuated joint values ``q_actuated`` (f,)."""
-
-    def recipe(self) -> Callable[[str], "Engine"]:
-        """A picklable callable ``unit -> Engine`` that rebuilds this engine (worker processes)."""

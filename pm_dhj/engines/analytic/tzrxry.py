@@ -20,9 +20,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...conventions import MotionType
-from ...spatial import line_wrench
-from .base import (
+from pm_dhj.core.conventions import MotionType
+from pm_dhj.core.spatial import line_wrench
+from pm_dhj.engines.analytic.base import (
     AnalyticModel,
     RingLayout,
     actuation_force_rows,
@@ -32,7 +32,7 @@ from .base import (
 )
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.kinematics.engine import ClosedFormIK
+    from pm_dhj.kinematics.state import ClosedFormIK
 
 
 _PHI = np.radians([0.0, 120.0, 240.0])

@@ -17,11 +17,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..conventions import MotionType, matrix_to_euler_xyz
-from ..errors import InputError
-from ..readonly import freeze_fields, readonly
-from ..units import length_scale
-from ..validate import MAX_SI
+from pm_dhj.core.conventions import MotionType, matrix_to_euler_xyz
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.readonly import freeze_fields, readonly
+from pm_dhj.core.units import length_scale
+from pm_dhj.core.validate import MAX_SI
 
 if TYPE_CHECKING:  # annotations only
     pass
@@ -52,7 +52,7 @@ class ArmState:
     """
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     pose: np.ndarray
     q: np.ndarray
@@ -76,7 +76,7 @@ class SerialArm:
     """
 
     def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.readonly)
+        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     name: str
     source: str

@@ -17,23 +17,23 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..conventions import JointMotion
-from ..errors import InputError, ModelError, UnreachablePoseError
-from ..readonly import readonly
-from ..units import length_scale
-from .closure import pose_coordinates
-from .joint_values import joint_values
-from .limits import limit_problems
-from .loop_jacobian import screw_free_at
-from .serial import ArmState
+from pm_dhj.core.conventions import JointMotion
+from pm_dhj.core.errors import InputError, ModelError, UnreachablePoseError
+from pm_dhj.core.readonly import readonly
+from pm_dhj.core.units import length_scale
+from pm_dhj.engines.serial import ArmState
+from pm_dhj.kinematics.closure import pose_coordinates
+from pm_dhj.kinematics.joint_values import joint_values
+from pm_dhj.kinematics.limits import limit_problems
+from pm_dhj.kinematics.loop_jacobian import screw_free_at
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 class LoopArm:
-    """The joint-space view of a :class:`~pm_dhj.model.closed_loop.ClosedLoopModel` with a
-    platform: the interface of :class:`~pm_dhj.kinematics.serial.SerialArm` that
+    """The joint-space view of a :class:`~pm_dhj.build.closed_loop.ClosedLoopModel` with a
+    platform: the interface of :class:`~pm_dhj.engines.serial.SerialArm` that
     :func:`~pm_dhj.dhj.arm.query_arm` and :func:`~pm_dhj.dhj.arm.evaluate_arm` use."""
 
     kind = "generic"
@@ -116,7 +116,7 @@ class LoopArm:
 
     def evaluate(self, q: NDArray[Any]) -> Any:
         """The platform at actuator values ``q`` (N, n) (rad; prismatic in the unit): an
-        :class:`~pm_dhj.kinematics.serial.ArmState`; a pose that does not close is marked
+        :class:`~pm_dhj.engines.serial.ArmState`; a pose that does not close is marked
         unreachable, never raised."""
         q = self.check_configurations(q)
         clm, n = self.clm, len(q)

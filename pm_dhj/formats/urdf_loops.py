@@ -35,9 +35,10 @@ from typing import TYPE_CHECKING, Any, Optional
 import numpy as np
 from lxml import etree
 
-from ..conventions import POSE_COORDS
-from ..errors import ModelError
-from ..validate import MAX_SI
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import ModelError
+from pm_dhj.core.validate import MAX_SI
+from pm_dhj.mechanism.task import ConeSpec, PointSpec
 
 if TYPE_CHECKING:  # annotations only
     from lxml.etree import _Element, _ElementTree
@@ -109,27 +110,6 @@ class LoopSpec:
     axis: tuple = (0.0, 0.0, 1.0)
     """A revolute loop's pin axis, in each side's closure frame (they coincide at assembly up
     to the turn about it)."""
-
-
-@dataclass(frozen=True)
-class PointSpec:
-    name: str
-    frame: str
-    xyz: tuple
-
-
-@dataclass(frozen=True)
-class ConeSpec:
-    """A cone limit of a spherical or universal joint: the angle between ``along`` (in
-    ``link1``'s frame, e.g. the rod) and ``axis`` (in ``link2``'s, e.g. the platform normal)
-    stays within ``half_angle`` (rad)."""
-
-    name: str
-    link1: str
-    along: tuple
-    link2: str
-    axis: tuple
-    half_angle: float
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import ModelError
+from pm_dhj.core.errors import ModelError
 
 if TYPE_CHECKING:  # annotations only
     from pathlib import Path

@@ -1,7 +1,7 @@
-"""Model stage, :func:`~pm_dhj.model.closed_loop.from_pinocchio`'s arguments checked at the door.
+"""Model stage, :func:`~pm_dhj.build.closed_loop.from_pinocchio`'s arguments checked at the door.
 
 A caller's Pinocchio objects and task arguments are checked before anything is built, so a
-wrong type or a meaningless number is one :class:`~pm_dhj.errors.InputError` whose ``param``
+wrong type or a meaningless number is one :class:`~pm_dhj.core.errors.InputError` whose ``param``
 names the argument (and whose message names the joint, loop or coordinate), never a raw
 ``TypeError`` from deep inside, nor "the solver did not find an assembly" for a NaN.
 """
@@ -14,9 +14,9 @@ from typing import Any, Optional
 import numpy as np
 import pinocchio as pin
 
-from ..conventions import POSE_COORDS
-from ..errors import InputError
-from ..validate import MAX_SI
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import InputError
+from pm_dhj.core.validate import MAX_SI
 
 LOOP_TYPES = (pin.PointAnchorConstraintModel, pin.FrameAnchorConstraintModel)
 """The Pinocchio 4.1 loop constraints the engine closes (3D: a point, 6D: a frame)."""
@@ -113,7 +113,7 @@ def constraint_list(model: pin.Model, constraint_models: Any) -> list:
 
 def check_placements(model: pin.Model) -> float:
     """Every joint placement and frame placement of ``model`` finite, of magnitude up to
-    :data:`~pm_dhj.validate.MAX_SI` (m); returns the model size (its largest joint offset).
+    :data:`~pm_dhj.core.validate.MAX_SI` (m); returns the model size (its largest joint offset).
 
     Raises
     ------

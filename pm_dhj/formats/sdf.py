@@ -44,15 +44,15 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from ..errors import ModelError
-from ..validate import MAX_SI
-from .format import read_urdf_tree
+from pm_dhj.core.errors import ModelError
+from pm_dhj.core.validate import MAX_SI
+from pm_dhj.formats.urdf_loops import read_urdf_tree
 
 if TYPE_CHECKING:  # annotations only
     from lxml.etree import _Element
     from pinocchio.pinocchio_pywrap_default import SE3
 
-    from pm_dhj.annotations import PathLike
+    from pm_dhj.core.annotations import PathLike
 
 
 MODEL_FRAME = "__model__"

@@ -1,7 +1,7 @@
 """Kinematics stage, closed forms: what every closed-form engine shares.
 
 Ring geometry, batched Newton for parasitic motion, and the
-:class:`~pm_dhj.kinematics.engine.Engine` interface of every closed-form model.
+:class:`~pm_dhj.engines.protocol.Engine` interface of every closed-form model.
 """
 
 from __future__ import annotations
@@ -13,13 +13,13 @@ from typing import Any, Callable, ClassVar, Optional, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from ...conventions import euler_xyz_to_matrix
-from ...errors import InputError, Problem
-from ...readonly import readonly, readonly_cached_property
-from ...spatial import line_wrench
-from ...units import length_scale
-from ...validate import positive_length, real_array
-from ..engine import Actuation, ClosedFormIK, KinematicState
+from pm_dhj.core.conventions import euler_xyz_to_matrix
+from pm_dhj.core.errors import InputError, Problem
+from pm_dhj.core.readonly import readonly, readonly_cached_property
+from pm_dhj.core.spatial import line_wrench
+from pm_dhj.core.units import length_scale
+from pm_dhj.core.validate import positive_length, real_array
+from pm_dhj.kinematics.state import Actuation, ClosedFormIK, KinematicState
 
 
 def ring(radius: float, angles: NDArray[Any]) -> NDArray[Any]:
@@ -235,7 +235,7 @@ class AnalyticModel:
         raise NotImplementedError
 
     def actuation(self, ik: Any) -> Actuation:
-        """:class:`~pm_dhj.kinematics.engine.Actuation` of a closed-form IK."""
+        """:class:`~pm_dhj.kinematics.state.Actuation` of a closed-form IK."""
         n, m = ik.q.shape
         if self.input_joint == "leg":
             leg = ik.platform - ik.base

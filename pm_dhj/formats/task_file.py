@@ -32,15 +32,16 @@ from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 
-from ..conventions import POSE_COORDS, MotionType
-from ..errors import InputError, ModelError, SelectionError
-from ..grammar import SelectionSpec
-from ..validate import MAX_SI
-from .format import PointSpec, _yaml_mapping
+from pm_dhj.core.conventions import POSE_COORDS, MotionType
+from pm_dhj.core.errors import InputError, ModelError, SelectionError
+from pm_dhj.core.grammar import SelectionSpec
+from pm_dhj.core.validate import MAX_SI
+from pm_dhj.formats.urdf_loops import _yaml_mapping
+from pm_dhj.mechanism.task import PointSpec
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.annotations import PathLike
-    from pm_dhj.model.format import ClosedLoopSpec
+    from pm_dhj.core.annotations import PathLike
+    from pm_dhj.formats.urdf_loops import ClosedLoopSpec
 
 
 TASK_KEYS = (
@@ -242,7 +243,7 @@ _CONVERT = {
 def apply_task_keys(
     spec: Any, keys: dict[str, Any], where: PathLike, model_path: Path
 ) -> ClosedLoopSpec:
-    """``spec`` (:class:`~pm_dhj.model.format.ClosedLoopSpec`) completed by task ``keys``
+    """``spec`` (:class:`~pm_dhj.formats.urdf_loops.ClosedLoopSpec`) completed by task ``keys``
     from ``where``: a platform is declared once (the file or the task), ``actuated``
     overrides, ``locked`` adds, ``home_q`` updates the file's home joint values."""
     if "platform" in keys and spec.platform is not None:
@@ -337,7 +338,7 @@ def with_task_sidecar(
     path: Path, spec: Any, task_file: Optional[PathLike] = None
 ) -> ClosedLoopSpec:
     """``spec`` with the task of ``task_file`` (``--task FILE``), else of the sidecar
-    :func:`task_sidecar_path` if there is one (:mod:`pm_dhj.model.task_file` reads the keys).
+    :func:`task_sidecar_path` if there is one (:mod:`pm_dhj.formats.task_file` reads the keys).
     It completes a model that declares no platform (a real file nobody here wrote, such as a
     Gepetto robot) and overrides its actuation; it never redeclares a platform."""
     sidecar = Path(task_file) if task_file is not None else task_sidecar_path(path)

@@ -23,12 +23,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...conventions import MotionType
-from ...spatial import line_wrench
-from .base import AnalyticModel, actuation_force_rows, nonzero_lever, platform_points, ring
+from pm_dhj.core.conventions import MotionType
+from pm_dhj.core.spatial import line_wrench
+from pm_dhj.engines.analytic.base import (
+    AnalyticModel,
+    actuation_force_rows,
+    nonzero_lever,
+    platform_points,
+    ring,
+)
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.kinematics.engine import ClosedFormIK
+    from pm_dhj.kinematics.state import ClosedFormIK
 
 
 PAPER_RA, PAPER_RB, PAPER_L = 0.200, 0.450, 0.687

@@ -34,26 +34,26 @@ import pinocchio as pin
 from lxml import etree
 from numpy.typing import NDArray
 
-from ..conventions import POSE_COORDS
-from ..errors import ModelError
-from ..kinematics.coupling import JointCoupling
-from ..validate import MAX_SI
-from .format import (
+from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import ModelError
+from pm_dhj.core.validate import MAX_SI
+from pm_dhj.formats.native import captured_native_stderr
+from pm_dhj.formats.task_file import apply_task_keys, task_keys, with_task_sidecar
+from pm_dhj.formats.urdf_loops import (
     ClosedLoopSpec,
     PointSpec,
     format_numbers,
     read_spec,
     read_urdf_tree,
 )
-from .native import captured_native_stderr
-from .task_file import apply_task_keys, task_keys, with_task_sidecar
-from .tree import read_standard_part
+from pm_dhj.formats.urdf_tree import read_standard_part
+from pm_dhj.kinematics.coupling import JointCoupling
 
 if TYPE_CHECKING:  # annotations only
     from lxml.etree import _ElementTree
     from pinocchio.pinocchio_pywrap_default import GeometryModel, Model, PointAnchorConstraintModel
 
-    from pm_dhj.model.closed_loop import ClosedLoopModel
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
 PM = "pm:"

@@ -25,8 +25,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...conventions import MotionType
-from .base import (
+from pm_dhj.core.conventions import MotionType
+from pm_dhj.engines.analytic.base import (
     AnalyticModel,
     RingLayout,
     batched,
@@ -37,7 +37,7 @@ from .base import (
 )
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.kinematics.engine import ClosedFormIK
+    from pm_dhj.kinematics.state import ClosedFormIK
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,40 @@
+"""Engines: one interface (:class:`Engine`) and its implementations.
+
+* the closed forms of the bundled mechanisms (:mod:`pm_dhj.engines.analytic`);
+* serial arms (:class:`SerialArm`) and the joint-space view of a closed-loop model
+  (:class:`LoopArm`);
+* the generic URDF engine, built by :mod:`pm_dhj.build` on the kinematics stage.
+"""
+
+from pm_dhj.engines.analytic import (
+    AnalyticModel,
+    Delta,
+    GoughStewart6UPS,
+    Pm2PUS2PRS,
+    Pm2RUS2RRS,
+    Pm3PRS,
+    Pm3RPS,
+    Pm3RRR,
+    Pm3UPU,
+    Pm4RRR,
+)
+from pm_dhj.engines.loop_arm import LoopArm
+from pm_dhj.engines.protocol import Engine
+from pm_dhj.engines.serial import ArmState, SerialArm
+
+__all__ = [
+    "AnalyticModel",
+    "ArmState",
+    "Delta",
+    "Engine",
+    "GoughStewart6UPS",
+    "LoopArm",
+    "Pm2PUS2PRS",
+    "Pm2RUS2RRS",
+    "Pm3PRS",
+    "Pm3RPS",
+    "Pm3RRR",
+    "Pm3UPU",
+    "Pm4RRR",
+    "SerialArm",
+]
