@@ -16,12 +16,13 @@ from pm_dhj.cli.options import (
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import parse_quantity, parse_range, parse_units
 from pm_dhj.io.atomic import check_output_folder
-from pm_dhj.model.registry import MECHANISMS, mechanism
+from pm_dhj.model.registry import MECHANISMS
 from pm_dhj.reports.design_report import write_outputs
 from pm_dhj.reports.optimize_report import DesignLog, write_pareto_outputs
 from pm_dhj.reports.optimize_report import write_outputs as write_outputs_de
 from pm_dhj.study.designs import design_study
 from pm_dhj.study.families import design_family
+from pm_dhj.study.grid import Grid, as_grid
 from pm_dhj.study.optimize import (
     ENGINES,
     OBJECTIVES,
@@ -29,8 +30,8 @@ from pm_dhj.study.optimize import (
     check_budget,
     check_problem,
     check_seed,
-    close_dask,
-    dask_client,
+    default_workspace,
+    design_executor,
     minimize_design,
     optimize_design,
 )
@@ -46,6 +47,11 @@ MODES = {
 ``pm-dhj optimize --method MODE`` (every option in one parser, grouped) keeps working."""
 
 SEARCH_MODES = ("de", "minimize", "nsga2")
+GRID_FLAGS = ("x", "y", "z", "rx", "ry", "rz")
+DEFAULT_WORKSPACE = (
+    "a mechanism whose motion drives rx and ry defaults to rx, ry -30deg:30deg:13 at y 0 and "
+    "its home z; any other to the grid of its own motion (as pm-dhj sweep)"
+)
 
 
 def add_parser(sub: Any) -> None:
@@ -88,7 +94,10 @@ def _add_common(p):
         help="bundled mechanism, or (de/minimize/nsga2) a parametric closed-loop .xacro "
         "(default 2pus-2prs)",
     )
-    add_grid_options(p, rx="-30deg:30deg:13", ry="-30deg:30deg:13", y="0", z=None)
+    add_grid_options(p, rx="-30deg:30deg:13", ry="-30deg:30deg:13", y=None, z=None)
+    for action in p._actions:  # the workspace's defaults depend on the mechanism's motion
+        if action.dest in GRID_FLAGS:
+            action.help = f"{action.help}; {DEFAULT_WORKSPACE}"
     add_units_option(p)
     add_selection_option(p)
     p.add_argument(
@@ -187,6 +196,33 @@ def _add_workers(p):
     )
 
 
+def workspace_from_args(args: argparse.Namespace) -> Grid:
+    """The required workspace of ``--x .. --rz`` for ``--model``: where the mechanism's motion
+    drives rx and ry, rx and ry over -30deg:30deg:13 at y 0 and the home z (each flag given
+    replacing its default); else the grid of the mechanism's own motion
+    (:func:`~pm_dhj.study.optimize.default_workspace`), whose axes the flags given replace."""
+    family = design_family(args.model)
+    independent = family.independent()
+    if {3, 4} <= set(independent):
+        given = argparse.Namespace(**vars(args))
+        given.y = "0" if args.y is None else args.y
+        return grid_from_args(given, family.home_pose(), independent)
+    grid = default_workspace(args.model)
+    axes = {}
+    for coord in GRID_FLAGS:
+        text = getattr(args, coord, None)
+        if text is None:
+            continue
+        if coord not in grid.coords:
+            raise InputError(
+                f"--{coord}: the workspace of {args.model} varies {', '.join(grid.coords)} "
+                f"(its motion), not {coord}"
+            )
+        kind = "angle" if coord.startswith("r") else "length"
+        axes[coord] = parse_range(text, kind, f"--{coord}")
+    return as_grid(axes or None, grid)
+
+
 def _mode(args):
     """The mode of ``pm-dhj optimize MODE`` or ``--method MODE`` (default grid)."""
     mode, method = getattr(args, "mode", None), getattr(args, "method", None)
@@ -211,7 +247,6 @@ def run_grid(args: argparse.Namespace) -> None:
         raise InputError(
             f"--model {args.model!r}: design studies use the closed forms: {', '.join(MECHANISMS)}"
         )
-    closed_form = mechanism(args.model).closed_form
     min_reach = 1.0 if args.min_reach is None else args.min_reach
     if not 0 < min_reach <= 1:
         raise InputError(f"--min-reach must be in (0, 1], got {min_reach}")
@@ -220,7 +255,7 @@ def run_grid(args: argparse.Namespace) -> None:
         for k in ("ra", "rb", "l", "h")
         if getattr(args, k) is not None
     }
-    grid = grid_from_args(args, closed_form().home_pose)
+    grid = workspace_from_args(args)
     study = design_study(
         args.model,
         parameters,
@@ -275,11 +310,10 @@ def _search_problem(args, objectives):
             f"--model {args.model!r}: use a bundled mechanism ({', '.join(MECHANISMS)}) or a "
             "parametric closed-loop .xacro (its <xacro:arg> are the parameters)"
         )
-    family = design_family(args.model)
     problem = DesignProblem(
         args.model,
         parse_params(args.param),
-        grid_from_args(args, family.home_pose(), family.independent()),
+        workspace_from_args(args),
         objectives[0] if objectives else args.objective,
         args.selection,
         args.engine,
@@ -300,13 +334,9 @@ def run_search(args: argparse.Namespace) -> Any:
     problem = _search_problem(args, objectives)
     units = parse_units(args.units)
     check_output_folder(args.out)  # every option is checked before the folder is touched
-    client, chunks = dask_client(args.dask) if args.dask else (None, 1)
-    try:
+    with design_executor(args.jobs, args.dask) as (executor, chunks):
         log = DesignLog(args.out, problem.names)
-        result = _optimize(args, problem, objectives, units, client, chunks, log)
-    finally:
-        if client is not None:
-            close_dask(client)
+        result = _optimize(args, problem, objectives, units, executor, chunks, log)
     if objectives:
         return _report_pareto(args, result, log)
     return _report_search(args, result, log)
@@ -336,24 +366,22 @@ def _report_search(args, result, log):
     print(f"wrote {', '.join(summary['files'])} to {args.out}")
 
 
-def _optimize(args, problem, objectives, units, client, chunks, log):
-    """The run of the mode ``de|minimize|nsga2``, every design appended to ``log``."""
+def _optimize(args, problem, objectives, units, executor, chunks, log):
+    """The run of the mode ``de|minimize|nsga2`` on ``executor`` (of :func:`design_executor`:
+    --jobs or --dask), every design appended to ``log``."""
     how = dict(
         units=units,
         budget=args.budget,
         seed=args.seed,
-        client=client,
-        chunks=chunks,
         progress=not args.no_progress,
         on_design=log,
-        jobs=args.jobs,
+        executor=executor,
     )
     if objectives:
-        return pareto_design(problem, objectives, **how)
+        return pareto_design(problem, objectives, chunks=chunks, **how)
     if args.method == "minimize":
-        keep = ("units", "budget", "seed", "progress", "on_design")
-        return minimize_design(problem, **{k: how[k] for k in keep})
-    return optimize_design(problem, **how)
+        return minimize_design(problem, **how)
+    return optimize_design(problem, chunks=chunks, **how)
 
 
 def _report_pareto(args, result, log):

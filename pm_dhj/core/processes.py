@@ -1,9 +1,9 @@
 """Process lifecycle: children that die with their parent, signals deferred while files are written.
 
-Shared by the sweep's worker processes and the Meshcat server: a child polls its parent and
-leaves as soon as the parent is gone (SIGTERM, SIGKILL, a crash: whatever ended it), so no
-orphan is ever left behind. A signal that arrives while results are written is held until the
-files are complete, then acted on.
+Shared by the sweep's and the optimizer's worker processes and the Meshcat server: a child
+polls its parent and leaves as soon as the parent is gone (SIGTERM, SIGKILL, a crash: whatever
+ended it), so no orphan is ever left behind. A signal that arrives while results are written
+is held until the files are complete, then acted on.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ import stat
 import sys
 import tempfile
 import threading
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterator, Optional
 
@@ -218,6 +219,24 @@ WORKER_LOGS = "pm_dhj-workers-"
 
 
 @contextlib.contextmanager
+def _worker_logs() -> Iterator[Path]:
+    """The workers' log folder (:func:`owned_folder` in the temporary folder), removed when the
+    block ends; one left by a killed run is removed first. An exception of the block (not
+    Ctrl-C) gets the workers' stderr attached (``worker_output`` and a note)."""
+    remove_stale(tempfile.gettempdir(), WORKER_LOGS)
+    logs = owned_folder(tempfile.gettempdir(), WORKER_LOGS)
+    try:
+        yield logs
+    except BaseException as exc:
+        _attach_output(exc, _logged_output(logs))
+        raise
+    else:
+        _logged_output(logs)
+    finally:
+        shutil.rmtree(logs, ignore_errors=True)
+
+
+@contextlib.contextmanager
 def worker_pool(jobs: int) -> Iterator[Any]:
     """A ``multiprocessing.Pool`` of ``jobs`` workers (:func:`worker_init`: they ignore Ctrl-C
     and die with this process), terminated if the block ends by an exception, else closed.
@@ -228,22 +247,50 @@ def worker_pool(jobs: int) -> Iterator[Any]:
 
     The workers' logs are kept in a folder of :func:`owned_folder` in the temporary folder,
     removed when the block ends; one left by a killed run is removed by the next pool."""
-    remove_stale(tempfile.gettempdir(), WORKER_LOGS)
-    logs = owned_folder(tempfile.gettempdir(), WORKER_LOGS)
-    pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(), logs))
-    try:
-        yield pool
-    except BaseException as exc:
-        pool.terminate()
-        pool.join()
-        _attach_output(exc, _logged_output(logs))
-        raise
-    else:
-        pool.close()
-        pool.join()
-        _logged_output(logs)
-    finally:
-        shutil.rmtree(logs, ignore_errors=True)
+    with _worker_logs() as logs:
+        pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(), logs))
+        try:
+            yield pool
+        except BaseException:
+            pool.terminate()
+            pool.join()
+            raise
+        else:
+            pool.close()
+            pool.join()
+
+
+@contextlib.contextmanager
+def worker_executor(jobs: int) -> Iterator[ProcessPoolExecutor]:
+    """A :class:`concurrent.futures.ProcessPoolExecutor` of ``jobs`` workers, like
+    :func:`worker_pool`'s: they ignore Ctrl-C and die with this process (:func:`worker_init`),
+    their stderr is kept the same way; on an exception of the block (Ctrl-C included) they are
+    terminated at once, else shut down when their tasks are done."""
+    with _worker_logs() as logs:
+        executor = ProcessPoolExecutor(
+            jobs, initializer=worker_init, initargs=(os.getpid(), logs)
+        )
+        try:
+            yield executor
+        except BaseException:
+            _terminate(executor)
+            raise
+        else:
+            executor.shutdown(wait=True)
+
+
+def _terminate(executor: ProcessPoolExecutor) -> None:
+    """End the workers of ``executor`` now: their running tasks are dropped, queued ones
+    cancelled (``terminate_workers`` of Python 3.14, by hand before)."""
+    if hasattr(executor, "terminate_workers"):  # Python 3.14
+        executor.terminate_workers()
+        return
+    processes = list((executor._processes or {}).values())  # no public handle before 3.14
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join()
 
 
 def _logged_output(logs):

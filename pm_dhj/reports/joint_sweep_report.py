@@ -15,6 +15,7 @@ from pm_dhj.dhj.indices import global_conditioning_index
 from pm_dhj.io.atomic import atomic_folder
 from pm_dhj.io.jsonable import dumps
 from pm_dhj.reports.figures import subplots
+from pm_dhj.reports.stats import finite_stats
 from pm_dhj.reports.sweep_report import fmt
 
 if TYPE_CHECKING:  # annotations only
@@ -27,15 +28,6 @@ CSV_NAME, SUMMARY_NAME, PLOT_NAME, REPORT_NAME = (
     "cond_maps.png",
     "report.md",
 )
-
-
-def _stats(values):
-    finite = values[np.isfinite(values)]
-    if not finite.size:
-        return {"min": None, "median": None, "max": None}
-    return {
-        k: float(f(finite)) for k, f in (("min", np.min), ("median", np.median), ("max", np.max))
-    }
 
 
 def summarize(result: Any) -> Any:
@@ -53,8 +45,8 @@ def summarize(result: Any) -> Any:
             "n_finished": int(computed.sum()),
             "n_skipped": int(d["status"].size - computed.sum()),
             "n_ok": int(ok.sum()),
-            "cond_Jdh": _stats(d["cond_Jdh"][ok]),
-            "cond_J": _stats(d["cond_J"][ok]),
+            "cond_Jdh": finite_stats(d["cond_Jdh"][ok]),
+            "cond_J": finite_stats(d["cond_J"][ok]),
             "gci": float(global_conditioning_index(lci.ravel(), computed.ravel())),
         }
     summary = {

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
 
 import numpy as np
 
@@ -23,7 +23,17 @@ from pm_dhj.io.atomic import (
 from pm_dhj.io.jsonable import dumps
 from pm_dhj.reports.figures import subplots
 from pm_dhj.study.families import design_family
-from pm_dhj.study.optimize import OBJECTIVES, unit_independence, urdf_check
+from pm_dhj.study.grid import as_grid
+from pm_dhj.study.optimize import (
+    OBJECTIVES,
+    OptimizationResult,
+    unit_independence,
+    urdf_check,
+)
+from pm_dhj.study.pareto import ParetoResult
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.core.annotations import PathLike
 
 PARTIAL = "designs.partial.csv"
 FILES = ("designs.csv", "design_summary.json", "best.urdf", "convergence.png", "report.md")
@@ -32,16 +42,27 @@ FILES = ("designs.csv", "design_summary.json", "best.urdf", "convergence.png", "
 class DesignLog:
     """Appends every evaluated design to this run's own partial file in ``out`` as it
     completes: ``designs.partial.csv``, or ``designs.partial-2.csv`` ... when an earlier
-    (interrupted or concurrent) run's file is there, which is never truncated."""
+    (interrupted or concurrent) run's file is there, which is never truncated. It is the
+    ``on_design`` of :func:`pm_dhj.study.optimize.optimize_design` (an
+    :class:`~pm_dhj.study.optimize.OnDesign`)."""
 
-    def __init__(self, out: Any, names: Any) -> None:
+    def __init__(self, out: PathLike, names: Sequence[str]) -> None:
         out = check_output_folder(out, keep=True)
         self.names = tuple(names)
         with exclusive_file(out, PARTIAL) as fh:
             csv.writer(fh).writerow(design_header(self.names))
             self.path = Path(fh.name)
 
-    def __call__(self, unit, k, params, objective, status, scores):
+    def __call__(
+        self,
+        unit: str,
+        k: int,
+        params: dict[str, float],
+        objective: float,
+        status: str,
+        scores: dict[str, float],
+    ) -> None:
+        """Append the design ``k`` of ``unit`` as one row of ``designs.csv``'s columns."""
         with append_line_file(self.path) as fh:
             csv.writer(fh).writerow(
                 design_row(self.names, unit, k, params, objective, status, scores)
@@ -52,27 +73,29 @@ class DesignLog:
         self.path.unlink(missing_ok=True)
 
 
-def design_header(names: Any) -> list[str]:
+def design_header(names: Sequence[str]) -> list[str]:
     """Columns of ``designs.csv``: parameters (SI), the optimized objective, every objective."""
     return ["unit", "evaluation", *(f"{n}_m" for n in names), "objective", "status", *OBJECTIVES]
 
 
 def design_row(
-    names: Any,
+    names: Sequence[str],
     unit: str,
     k: int,
     params: dict[str, float],
     objective: float,
-    status: Any,
+    status: str,
     scores: dict[str, float],
 ) -> list[Union[str, int]]:
-    return [unit, k, *(repr(params[n]) for n in names), repr(float(objective)), status] + [
+    """One row of ``designs.csv`` (:func:`design_header`): numbers as ``repr`` (round trip)."""
+    head: list[Union[str, int]] = [unit, k, *(repr(params[n]) for n in names)]
+    return head + [repr(float(objective)), status] + [
         repr(float(scores[name])) for name in OBJECTIVES
     ]
 
 
 def summarize(
-    result: Any, extra: Optional[dict[str, Optional[Union[str, int]]]] = None
+    result: OptimizationResult, extra: Optional[dict[str, object]] = None
 ) -> dict[str, Any]:
     """The numbers of ``design_summary.json``: the best design per unit (SI) and whether the
     unit changed it."""
@@ -83,7 +106,7 @@ def summarize(
         "objective": problem.objective,
         "objective_means": OBJECTIVES[problem.objective],
         "parameters": {n: list(b) for n, b in problem.bounds.items()},
-        "n_poses": int(np.prod(problem.grid.shape)),
+        "n_poses": as_grid(problem.grid).size,
         "best": result.best,
         "unit_independence": unit_independence(result),
         "engine_check": urdf_check(result),
@@ -92,10 +115,12 @@ def summarize(
     }
 
 
-def workspace_verdict(result: Any) -> dict[str, dict[str, Union[float, str]]]:
+def workspace_verdict(
+    result: Union[OptimizationResult, ParetoResult],
+) -> dict[str, dict[str, Union[float, str]]]:
     """Per unit: the best ``share`` and ``feasible`` share any design reached, the constraint,
     and a sentence where no design reaches the required workspace or meets the constraint."""
-    out = {}
+    out: dict[str, dict[str, Union[float, str]]] = {}
     need = result.problem.min_feasible
     for unit, history in result.history.items():
         share = max((h[3].get("share", 0.0) for h in history), default=0.0)
@@ -114,9 +139,9 @@ def workspace_verdict(result: Any) -> dict[str, dict[str, Union[float, str]]]:
 
 
 def write_outputs(
-    result: Any,
-    out: Any,
-    extra: Optional[dict[str, Any]] = None,
+    result: OptimizationResult,
+    out: PathLike,
+    extra: Optional[dict[str, object]] = None,
     log: Optional[DesignLog] = None,
 ) -> dict[str, Any]:
     """Write the optimization's files into ``out`` atomically, then remove the partial file of
@@ -159,7 +184,8 @@ def _plot_convergence(result, path):
     fig.savefig(path)
 
 
-def report_markdown(summary: Any) -> str:
+def report_markdown(summary: dict[str, Any]) -> str:
+    """``report.md`` of a summary of :func:`summarize`."""
     lines = [
         f"# Design optimization of {summary['mechanism']} ({summary['engine']} engine)",
         "",
@@ -206,9 +232,9 @@ PARETO_FILES = (
 
 
 def write_pareto_outputs(
-    result: Any,
-    out: Any,
-    extra: Optional[dict[str, Any]] = None,
+    result: ParetoResult,
+    out: PathLike,
+    extra: Optional[dict[str, object]] = None,
     log: Optional[DesignLog] = None,
 ) -> dict[str, Any]:
     """The files of an NSGA-II run, atomically: every design, the front per unit
@@ -222,7 +248,7 @@ def write_pareto_outputs(
         "objectives": list(result.objectives),
         "objectives_mean": {o: OBJECTIVES[o] for o in result.objectives},
         "parameters": {n: list(b) for n, b in problem.bounds.items()},
-        "n_poses": int(np.prod(problem.grid.shape)),
+        "n_poses": as_grid(problem.grid).size,
         "pareto": result.front,
         "evaluations": {u: len(h) for u, h in result.history.items()},
         **(extra or {}),

@@ -20,6 +20,7 @@ from pm_dhj.io.atomic import atomic_folder
 from pm_dhj.io.jsonable import dumps
 from pm_dhj.io.tables import CSV_NAME, SELECTIONS_NAME, write_csv, write_selection_csv
 from pm_dhj.reports.figures import subplots
+from pm_dhj.reports.stats import finite_stats
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
@@ -48,17 +49,6 @@ def _classed(status, singularity):
     return out
 
 
-def _stats(values):
-    finite = values[np.isfinite(values)]
-    if not finite.size:
-        return {"min": None, "median": None, "max": None}
-    return {
-        "min": float(finite.min()),
-        "median": float(np.median(finite)),
-        "max": float(finite.max()),
-    }
-
-
 def summarize(result: Any) -> dict[str, Any]:
     """The numbers ``summary.json`` and ``report.md`` state. ``n_poses`` counts the grid,
     ``n_finished`` the poses computed (the rest ``n_skipped``, after an interruption); the
@@ -78,10 +68,10 @@ def summarize(result: Any) -> dict[str, Any]:
             "share_unreachable": float((status == "unreachable").sum() / n),
             "share_limit": float((status == "limit").sum() / n),
             "share_invalid_selection": float((status == "invalid-selection").sum() / n),
-            "cond_G": _stats(d["cond_G"][ok]),
-            "cond_Jdh": _stats(d["cond_Jdh"][ok]),
-            "cond_fro_Jdh": _stats(d["cond_fro_Jdh"][ok]),
-            "lci": _stats(d["lci"][ok]),
+            "cond_G": finite_stats(d["cond_G"][ok]),
+            "cond_Jdh": finite_stats(d["cond_Jdh"][ok]),
+            "cond_fro_Jdh": finite_stats(d["cond_fro_Jdh"][ok]),
+            "lci": finite_stats(d["lci"][ok]),
             # over the feasible workspace: poses that close within the joint limits
             "gci": global_conditioning_index(
                 d["lci"], computed & (status != "unreachable") & (status != "limit")
@@ -123,7 +113,7 @@ def _transmission_summary(d, computed, status, n):
     lti = lti[np.isfinite(lti)]
     return {
         "gti": float(lti.mean()) if lti.size else None,
-        "lti": _stats(d["lti"][status == "ok"]),
+        "lti": finite_stats(d["lti"][status == "ok"]),
         "share_singularity": {
             kind: float((classes[computed] == kind).sum() / n)
             # "unknown": no actuation geometry, or a row that failed; the shares sum to 1
@@ -161,7 +151,7 @@ def _unit_invariance(result):
     ratio = mm["cond_G"][both] / m["cond_G"][both]
     return {
         "cond_Jdh_max_rel_diff_mm_vs_m": float(rel.max()) if rel.size else None,
-        "cond_G_ratio_mm_over_m": _stats(ratio),
+        "cond_G_ratio_mm_over_m": finite_stats(ratio),
         "status_identical": bool(np.array_equal(m["status"], mm["status"])),
     }
 
@@ -193,8 +183,8 @@ def _selection_summary(result):
     return {
         "n_valid_selections": len(study),
         "unit": unit,
-        "gci": _stats(gcis),
-        "median_cond_Jdh": _stats(medians),
+        "gci": finite_stats(gcis),
+        "median_cond_Jdh": finite_stats(medians),
         "best": study[0]["selection"] if study else None,
         "worst": study[-1]["selection"] if study else None,
         "same_result_claim_holds": bool(

@@ -8,26 +8,32 @@ optimizer, in this process or on a Dask cluster, with the same numbers either wa
 
 from __future__ import annotations
 
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Optional, Sequence, Union
 
 import numpy as np
 
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.progress import progress_bar
 from pm_dhj.core.units import parse_units
-from pm_dhj.study.optimize import (
+from pm_dhj.study.optimize.evaluation import (
+    OnDesign,
+    evaluate_generation,
+    generation_runner,
+)
+from pm_dhj.study.optimize.executors import design_executor
+from pm_dhj.study.optimize.problem import (
     OBJECTIVES,
-    _generation_evaluator,
+    DesignProblem,
+    Entry,
     check_budget,
     check_problem,
     check_seed,
-    evaluate_generation,
-    local_pool,
 )
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.reports.optimize_report import DesignLog
+    from distributed import Client
 
 
 BIG = 1e300
@@ -36,16 +42,20 @@ MIN_BUDGET = 8
 """Fewest evaluations NSGA-II is run with (two generations of the smallest population)."""
 
 
+FrontDesign = dict[str, dict[str, float]]
+"""A design of a Pareto front: ``{"params": {name: SI value}, "scores": {objective: value}}``."""
+
+
 @dataclass
 class ParetoResult:
     """Per unit: every evaluated design ``(params, objective, status, scores)`` in order, and
     the non-dominated front (list of ``{"params", "scores"}``, best first objective first)."""
 
-    problem: object
-    objectives: tuple
-    units: tuple
-    history: dict = field(default_factory=dict)
-    front: dict = field(default_factory=dict)
+    problem: DesignProblem
+    objectives: tuple[str, ...]
+    units: tuple[str, ...]
+    history: dict[str, list[Entry]] = field(default_factory=dict)
+    front: dict[str, list[FrontDesign]] = field(default_factory=dict)
 
 
 def check_objectives(objectives: Union[str, tuple[str, ...]]) -> tuple[str, ...]:
@@ -63,21 +73,23 @@ def check_objectives(objectives: Union[str, tuple[str, ...]]) -> tuple[str, ...]
 
 
 def pareto_design(
-    problem: Any,
-    objectives: tuple[str, ...] = ("gci_Jdh", "share"),
+    problem: DesignProblem,
+    objectives: Union[str, tuple[str, ...]] = ("gci_Jdh", "share"),
     units: Sequence[str] = ("m", "mm"),
     budget: int = 200,
     seed: int = 0,
-    client: Any = None,
+    client: Optional[Client] = None,
     chunks: int = 2,
     progress: bool = True,
-    on_design: Optional[DesignLog] = None,
+    on_design: Optional[OnDesign] = None,
     jobs: int = 1,
+    executor: Optional[Executor] = None,
 ) -> ParetoResult:
     """NSGA-II (pymoo) on ``objectives`` of ``problem`` in every unit, the same seed in each.
 
     At most ``budget`` designs a unit (the population is a fifth of it, 4 to 40). Returns a
-    :class:`ParetoResult`; ``on_design`` as for :func:`~pm_dhj.study.optimize.optimize_design`.
+    :class:`ParetoResult`; ``on_design``, ``executor``, ``jobs``, ``client`` and ``chunks`` as
+    for :func:`~pm_dhj.study.optimize.optimize_design`.
     """
     objectives = check_objectives(objectives)
     problem = check_problem(problem)
@@ -86,9 +98,9 @@ def pareto_design(
     check_seed(seed)
     result = ParetoResult(problem, objectives, units)
     pop = int(np.clip(budget // 5, 4, 40))
-    with local_pool(jobs, client) as pool:
+    with design_executor(jobs, client=client, executor=executor, chunks=chunks) as (pool, parts):
         for unit in units:
-            run = _generation_evaluator(problem, unit, client, jobs if pool else chunks, pool)
+            run = generation_runner(problem, unit, pool, parts)
             _nsga2(problem, objectives, unit, result, (pop, budget, seed), run, progress, on_design)
     return result
 

@@ -1,0 +1,22 @@
+"""Output stage, summary statistics shared by the reports (``summary.json``'s min/median/max)."""
+
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+
+def finite_stats(values: ArrayLike) -> dict[str, Optional[float]]:
+    """``{"min", "median", "max"}`` of the finite entries of ``values``; each ``None`` where
+    there is none (a map with no regular pose)."""
+    array = np.asarray(values, dtype=float)
+    finite = array[np.isfinite(array)]
+    if not finite.size:
+        return {"min": None, "median": None, "max": None}
+    return {
+        "min": float(finite.min()),
+        "median": float(np.median(finite)),
+        "max": float(finite.max()),
+    }
