@@ -54,7 +54,7 @@ DEFAULT_WORKSPACE = (
 )
 
 
-def add_parser(sub: Any) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "optimize",
         help="design optimization on unit-free indices (modes grid, de, minimize, nsga2)",
@@ -231,7 +231,7 @@ def _mode(args):
     return mode or method or "grid"
 
 
-def run(args: argparse.Namespace) -> Any:
+def run(args: argparse.Namespace) -> None:
     args.method = _mode(args)
     check_output_folder(args.out)
     if not 1 <= args.jobs <= 4 * (os.cpu_count() or 1):
@@ -328,7 +328,7 @@ def _search_problem(args, objectives):
     return problem
 
 
-def run_search(args: argparse.Namespace) -> Any:
+def run_search(args: argparse.Namespace) -> None:
     """``optimize de|minimize|nsga2``: a search over the --param bounds, every design logged."""
     objectives = check_objectives(args.objectives) if args.method == "nsga2" else None
     problem = _search_problem(args, objectives)

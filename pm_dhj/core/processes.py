@@ -12,6 +12,7 @@ import contextlib
 import json
 import logging
 import multiprocessing
+import multiprocessing.pool
 import os
 import re
 import secrets
@@ -24,7 +25,7 @@ import tempfile
 import threading
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Iterator, Optional
+from typing import TYPE_CHECKING, Callable, Iterator, Optional
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
@@ -34,7 +35,9 @@ POLL_S = 0.25
 """How often a child checks that its parent is alive."""
 
 
-def watch_parent(parent_pid: int, on_gone: Any = None, interval: float = POLL_S) -> Any:
+def watch_parent(
+    parent_pid: int, on_gone: Optional[Callable[[], object]] = None, interval: float = POLL_S
+) -> threading.Thread:
     """Start a daemon thread that calls ``on_gone()`` (default: ``os._exit(1)``) once the
     process ``parent_pid`` is no longer this process's parent."""
 
@@ -89,7 +92,7 @@ def _raise_terminated(signum, frame):
 
 
 @contextlib.contextmanager
-def sigterm_as_interrupt() -> Iterator[Any]:
+def sigterm_as_interrupt() -> Iterator[None]:
     """Within the block SIGTERM raises :class:`Terminated` (a KeyboardInterrupt): long work
     stops as on Ctrl-C. Outside the main thread it does nothing."""
     if threading.current_thread() is not threading.main_thread():
@@ -103,7 +106,7 @@ def sigterm_as_interrupt() -> Iterator[Any]:
 
 
 @contextlib.contextmanager
-def deferred_signals() -> Iterator[Any]:
+def deferred_signals() -> Iterator[None]:
     """Hold SIGINT and SIGTERM until the block is done (a file set is written whole), then
     raise KeyboardInterrupt (or :class:`Terminated`) for the first one received."""
     if threading.current_thread() is not threading.main_thread():
@@ -123,7 +126,7 @@ def deferred_signals() -> Iterator[Any]:
         raise Terminated() if received[0] == signal.SIGTERM else KeyboardInterrupt()
 
 
-def pid_alive(pid: int) -> Any:
+def pid_alive(pid: int) -> bool:
     """True if a process ``pid`` exists (it may be another user's)."""
     try:
         os.kill(pid, 0)
@@ -237,7 +240,7 @@ def _worker_logs() -> Iterator[Path]:
 
 
 @contextlib.contextmanager
-def worker_pool(jobs: int) -> Iterator[Any]:
+def worker_pool(jobs: int) -> Iterator[multiprocessing.pool.Pool]:
     """A ``multiprocessing.Pool`` of ``jobs`` workers (:func:`worker_init`: they ignore Ctrl-C
     and die with this process), terminated if the block ends by an exception, else closed.
 

@@ -13,11 +13,14 @@ from pm_dhj.study.designs import summarize
 if TYPE_CHECKING:  # annotations only
     from pathlib import Path
 
+    from pm_dhj.core.annotations import PathLike
+    from pm_dhj.study.designs import DesignStudy
+
 
 FILES = ["designs.csv", "designs.png", "design_summary.json"]
 
 
-def write_outputs(study: Any, out: str, min_reach: float = 1.0) -> dict[str, Any]:
+def write_outputs(study: DesignStudy, out: PathLike, min_reach: float = 1.0) -> dict[str, Any]:
     """Write the design study's files into ``out`` atomically. Returns the summary."""
     with atomic_folder(out, prefix=".designs-") as tmp:
         write_design_csv(study, tmp / "designs.csv")
@@ -28,7 +31,7 @@ def write_outputs(study: Any, out: str, min_reach: float = 1.0) -> dict[str, Any
     return summary
 
 
-def plot_designs(study: Any, path: Path) -> None:
+def plot_designs(study: DesignStudy, path: Path) -> None:
     """GCI of J_dh against GCI of G, one panel per unit, best designs by each circled."""
     fig, axes = subplots(
         1,

@@ -20,6 +20,7 @@ from pm_dhj.reports.sweep_report import fmt
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
+    from pm_dhj.study.joint_sweep import JointSweepResult
 
 
 CSV_NAME, SUMMARY_NAME, PLOT_NAME, REPORT_NAME = (
@@ -30,7 +31,7 @@ CSV_NAME, SUMMARY_NAME, PLOT_NAME, REPORT_NAME = (
 )
 
 
-def summarize(result: Any) -> Any:
+def summarize(result: JointSweepResult) -> dict[str, Any]:
     """Per unit counts, ``cond(J_dh)`` / ``cond(J)`` statistics and GCI; the unit invariance.
     ``n_finished`` counts the configurations computed (the rest ``n_skipped``, after an
     interruption: ``interrupted`` names the signal); the GCI is over the finished ones."""
@@ -79,7 +80,8 @@ def _invariance(m, mm):
     }
 
 
-def write_csv(result: Any, path: PathLike) -> Any:
+def write_csv(result: JointSweepResult, path: PathLike) -> list[str]:
+    """Write the joint sweep's CSV to ``path``; returns the names of its axes."""
     names = [n for n, _ in result.axes]
     q = result.configurations()
     with open(path, "w", newline="") as handle:
@@ -102,7 +104,7 @@ def _first_slice(values, n_axes):
     return values[(slice(None),) * min(n_axes, 2) + (0,) * max(n_axes - 2, 0)]
 
 
-def plot(result: Any, path: PathLike) -> None:
+def plot(result: JointSweepResult, path: PathLike) -> None:
     """cond(J_dh) (first unit) and cond(J) per unit: heat maps over the first two swept joints,
     or curves over the one swept joint (log scale)."""
     series = [("cond_Jdh", result.units[0], "cond(J_dh) (unit-free)")]
@@ -142,7 +144,7 @@ def plot(result: Any, path: PathLike) -> None:
     fig.savefig(path)
 
 
-def report_markdown(summary: Any) -> Any:
+def report_markdown(summary: dict[str, Any]) -> str:
     lines = [f"# Joint sweep of {summary['model']} (frame {summary['frame']})", ""]
     lines.append(f"Selection `{summary['selection']}`; swept: {', '.join(summary['axes'])}.")
     lines.append("")
@@ -171,7 +173,7 @@ def report_markdown(summary: Any) -> Any:
     return "\n".join(lines)
 
 
-def write_joint_outputs(result: Any, out: PathLike) -> Any:
+def write_joint_outputs(result: JointSweepResult, out: PathLike) -> dict[str, Any]:
     """Write the files into ``out`` atomically; returns the summary (with ``files``)."""
     with atomic_folder(out, prefix=".sweep-") as tmp:
         write_csv(result, tmp / CSV_NAME)

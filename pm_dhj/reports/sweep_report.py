@@ -24,6 +24,7 @@ from pm_dhj.reports.stats import finite_stats
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
+    from pm_dhj.study.sweep import SweepResult
 
 
 SUMMARY_NAME, REPORT_NAME = "summary.json", "report.md"
@@ -49,7 +50,7 @@ def _classed(status, singularity):
     return out
 
 
-def summarize(result: Any) -> dict[str, Any]:
+def summarize(result: SweepResult) -> dict[str, Any]:
     """The numbers ``summary.json`` and ``report.md`` state. ``n_poses`` counts the grid,
     ``n_finished`` the poses computed (the rest ``n_skipped``, after an interruption); the
     shares are of the finished poses."""
@@ -301,7 +302,7 @@ def _norm(result, names_units):
     return LogNorm(values.min(), max(values.max(), values.min() * 1.0001))
 
 
-def plot_maps(result: Any, folder: Path) -> list[str]:
+def plot_maps(result: SweepResult, folder: Path) -> list[str]:
     """PNG heat maps: cond(G) per unit on one shared colour scale (so the unit's effect shows),
     cond(J_dh) of all units side by side. Returns the file names."""
     files, where = [], _slice_label(result)
@@ -427,7 +428,7 @@ def _maps_caption(summary):
     )
 
 
-def report_markdown(summary: Any, files: list[str]) -> str:
+def report_markdown(summary: dict[str, Any], files: list[str]) -> str:
     """``report.md``: the figures and the numbers of the study in words."""
     lines = [
         f"# Workspace sweep of {Path(summary['model']).name}",
@@ -534,7 +535,7 @@ def report_markdown(summary: Any, files: list[str]) -> str:
     return "\n".join(lines)
 
 
-def write_outputs(result: Any, out: PathLike) -> dict[str, Any]:
+def write_outputs(result: SweepResult, out: PathLike) -> dict[str, Any]:
     """Write CSV, summary.json, PNGs and report.md into ``out`` atomically. Returns the summary."""
     with atomic_folder(out, prefix=".sweep-") as tmp:
         # the CSV is formatted by Arrow's kernels, which release the GIL: it is written in a

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pm_dhj.core.conventions import scale_poses
 from pm_dhj.core.errors import InputError
@@ -24,7 +24,7 @@ from pm_dhj.core.validate import MAX_POSES, MAX_SI, check_count, real_array
 from pm_dhj.dhj.evaluate import evaluate
 from pm_dhj.dhj.indices import global_conditioning_index
 from pm_dhj.model.registry import mechanism as find_mechanism
-from pm_dhj.study.grid import as_grid
+from pm_dhj.study.grid import Grid, as_grid
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.engines.analytic.pm_2pus_2prs import Pm2PUS2PRS
@@ -48,7 +48,7 @@ class DesignStudy:
     n_poses: int
     selection: str
 
-    def best(self, unit: str, index: str = "gci_Jdh", min_reach: float = 1.0) -> Any:
+    def best(self, unit: str, index: str = "gci_Jdh", min_reach: float = 1.0) -> Optional[int]:
         """Index of the design with the largest ``index`` among those reaching at least
         ``min_reach`` of the workspace (``None`` if none does)."""
         values = np.where(
@@ -66,8 +66,8 @@ class DesignStudy:
 
 
 def design_grid(
-    name: Any, parameters: Any
-) -> tuple[type[Pm2PUS2PRS], tuple[str, ...], NDArray[Any]]:
+    name: str, parameters: Optional[Mapping[str, ArrayLike]]
+) -> tuple[type[Pm2PUS2PRS], tuple[str, ...], NDArray[np.float64]]:
     """Cartesian product of ``parameters`` (name -> values in SI) for the mechanism ``name``."""
     cls = find_mechanism(name).closed_form
     allowed = cls.geometry_fields()
@@ -106,11 +106,11 @@ def _metrics(ev):
 
 
 def design_study(
-    mechanism: Any = "2pus-2prs",
-    parameters: Any = None,
-    grid: Any = None,
+    mechanism: str = "2pus-2prs",
+    parameters: Optional[Mapping[str, ArrayLike]] = None,
+    grid: Union[Grid, Mapping[str, ArrayLike], None] = None,
     units: Sequence[str] = ("m", "mm"),
-    selection: Any = None,
+    selection: Optional[str] = None,
     progress: bool = True,
     limits: bool = False,
 ) -> DesignStudy:
@@ -145,12 +145,12 @@ def design_study(
             )
             for name, value in _metrics(ev).items():
                 metrics[unit][name][k] = value
-    return DesignStudy(mechanism, names, designs, tuple(units), metrics, len(poses), used)
+    return DesignStudy(mechanism, names, designs, tuple(units), metrics, len(poses), str(used))
 
 
-def summarize(study: Any, min_reach: float = 1.0) -> dict[str, Any]:
+def summarize(study: DesignStudy, min_reach: float = 1.0) -> dict[str, Any]:  # JSON
     """Best designs by each index in each unit, and whether the unit changes them."""
-    out = {
+    out: dict[str, Any] = {
         "mechanism": study.mechanism,
         "parameters": list(study.parameters),
         "n_designs": len(study.designs),

@@ -29,7 +29,7 @@ characteristic length is found by a 1-D search, accurate to about 1e-8)."""
 
 def formulations_table(
     recipe: Any,
-    poses_si: NDArray[Any],
+    poses_si: NDArray[np.float64],
     selection: Any = None,
     units: Sequence[str] = ("m", "mm"),
 ) -> Any:
@@ -52,7 +52,7 @@ def formulations_table(
 
 
 def arm_formulations_table(
-    arm: Any, q_si: NDArray[Any], selection: Any = None, units: Sequence[str] = ("m", "mm")
+    arm: Any, q_si: NDArray[np.float64], selection: Any = None, units: Sequence[str] = ("m", "mm")
 ) -> Any:
     """:func:`formulations_table` of a serial arm at SI joint values ``q_si`` (N, n): ``J_a`` is
     the arm's ``J`` and "conventional" is ``cond(J)``."""
@@ -79,7 +79,7 @@ ARM_CONVENTIONAL = "J (the arm's 6 x n geometric Jacobian; a serial arm has no G
 
 
 def summarize_formulations(
-    table: dict[str, dict[str, NDArray[Any]]], status: Any, arm: Any = False
+    table: dict[str, dict[str, NDArray[np.float64]]], status: Any, arm: Any = False
 ) -> list[dict[str, Any]]:
     """One row per formulation; medians over the regular poses (over all reachable ones where
     none is regular, so that a singular pose shows its ``inf``). ``arm``: the conventional

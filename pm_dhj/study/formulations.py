@@ -20,7 +20,7 @@ projection        ``P V_p J_a``, ``P`` projects out range(V_p,D)          1 / le
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -106,14 +106,18 @@ def _cond(matrices, dof=6):
     return np.where(is_singular(sv) | ~finite, np.inf, condition_number(sv))
 
 
-def char_length_matrix(ja: NDArray[Any], motion: MotionType, length: ArrayLike) -> NDArray[Any]:
+def char_length_matrix(
+    ja: NDArray[np.float64], motion: MotionType, length: ArrayLike
+) -> NDArray[np.float64]:
     """``diag(I, L I) J_a`` on the independent rows; ``length`` broadcast over poses."""
     scale = np.ones(ja.shape[:-2] + (6,))
     scale[..., 3:] = np.asarray(length)[..., None]
     return (scale[..., :, None] * ja)[..., list(motion.independent), :]
 
 
-def optimal_char_length(ja: NDArray[Any], motion: MotionType, guess: float) -> NDArray[Any]:
+def optimal_char_length(
+    ja: NDArray[np.float64], motion: MotionType, guess: float
+) -> NDArray[np.float64]:
     """Per pose, ``L*`` minimising cond(diag(I, L I) J_a) (1-D search over log L)."""
     from scipy.optimize import minimize_scalar  # heavy (0.4 s): only for this study
 
@@ -136,7 +140,7 @@ def optimal_char_length(ja: NDArray[Any], motion: MotionType, guess: float) -> N
     return out
 
 
-def projection_matrix(points: NDArray[Any], motion: MotionType) -> NDArray[Any]:
+def projection_matrix(points: NDArray[np.float64], motion: MotionType) -> NDArray[np.float64]:
     """``P = I - V_D V_D^+`` (N, 3m, 3m): removes what the dependent motion contributes."""
     vd = point_velocity_matrix(points)[..., list(motion.dependent)]
     if vd.shape[-1] == 0:
@@ -150,7 +154,7 @@ def _inverse_lti(ev):
         return 1.0 / np.asarray(ev.lti, dtype=float)
 
 
-def compare(ev: Evaluation, motion: MotionType, length: float) -> dict[str, NDArray[Any]]:
+def compare(ev: Evaluation, motion: MotionType, length: float) -> dict[str, NDArray[np.float64]]:
     """Condition numbers of every formulation for an :class:`~pm_dhj.dhj.evaluate.Evaluation`.
 
     ``length`` is the platform radius in the evaluation's unit. Returns name -> array (N,).

@@ -7,9 +7,10 @@ reference pose) over the whole swept workspace, in every unit, and reports the s
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Optional, Protocol
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pm_dhj.core.conventions import MotionType
 from pm_dhj.core.progress import progress_bar
@@ -18,17 +19,28 @@ from pm_dhj.dhj.forward_jacobian import forward_jacobian, is_singular, singular_
 from pm_dhj.dhj.indices import condition_number, global_conditioning_index
 
 
-def reference_index(result: Any, unit: str) -> Any:
+class SweepData(Protocol):
+    """What the selection study reads of a sweep (:class:`pm_dhj.study.sweep.SweepResult`)."""
+
+    units: tuple[str, ...]
+    motion: str
+    n_actuated: int
+    data: dict[str, dict[str, NDArray[Any]]]
+
+    def valid(self, unit: str) -> NDArray[np.bool_]: ...
+
+
+def reference_index(result: SweepData, unit: str) -> Optional[tuple[int, ...]]:
     """A regular pose near the grid centre: the ok pose with the smallest cond(J_dh) of the
     central z/y slice (a singular pose would enumerate no selection)."""
     ok = result.valid(unit)
     if not ok.any():
         return None
     cond = np.where(ok, result.data[unit]["cond_Jdh"], np.inf)
-    return np.unravel_index(np.argmin(cond), cond.shape)
+    return tuple(int(i) for i in np.unravel_index(np.argmin(cond), cond.shape))
 
 
-def study(result: Any, progress: bool = False) -> Any:
+def study(result: SweepData, progress: bool = False) -> list[dict[str, Any]]:
     """Per selection and unit: min / median / max cond(J_dh) and GCI over the ok poses (a
     progress bar over selections x units with ``progress``)."""
     motion = MotionType.parse(result.motion)
