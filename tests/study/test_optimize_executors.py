@@ -17,7 +17,12 @@ from pm_dhj.core.processes import worker_executor
 from pm_dhj.model.registry import MECHANISMS
 from pm_dhj.reports.stats import finite_stats
 from pm_dhj.study.grid import Grid
-from pm_dhj.study.optimize import DesignProblem, minimize_design, optimize_design
+from pm_dhj.study.optimize import (
+    DesignProblem,
+    minimize_design,
+    optimize_design,
+    population_plan,
+)
 from pm_dhj.study.pareto import pareto_design
 from pm_dhj.study.sweep import model_grid
 from tests.helpers import ROOT
@@ -76,8 +81,10 @@ def test_a_generation_is_split_in_chunks_tasks():
         result = optimize_design(
             PROBLEM, units="m", budget=24, seed=3, progress=False, executor=executor, chunks=3
         )
-    generations = len(result.history["m"]) // 10  # DE population: 5 x 2 parameters
-    assert len(result.history["m"]) == 10 * generations and executor.submits == 3 * generations
+    popsize, _ = population_plan(24, 2)  # DE's population: popsize x 2 parameters
+    generations = len(result.history["m"]) // (2 * popsize)
+    assert generations > 1 and len(result.history["m"]) == 2 * popsize * generations
+    assert executor.submits == 3 * generations
 
 
 def _imports(path):

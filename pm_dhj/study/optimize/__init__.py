@@ -1,5 +1,7 @@
-"""Study stage, design optimization: architecture parameters by differential evolution, Powell
-or (:mod:`pm_dhj.study.pareto`) NSGA-II, over an index of a required workspace.
+"""Study stage, design optimization: architecture parameters over a required workspace.
+
+Differential evolution, Powell or (:mod:`pm_dhj.study.pareto`) NSGA-II maximize an index of a
+required workspace.
 
 One concept a module:
 
