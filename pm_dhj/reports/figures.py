@@ -7,7 +7,7 @@ were.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal, Optional
 
 from matplotlib.figure import Figure
 
@@ -16,11 +16,11 @@ def subplots(
     nrows: int = 1,
     ncols: int = 1,
     *,
-    figsize: Any,
-    dpi: Any = 100,
-    layout: Any = "constrained",
-    **grid: Any,
-) -> tuple[Any, ...]:
+    figsize: tuple[float, float],
+    dpi: float = 100,
+    layout: Optional[Literal["constrained", "compressed", "tight"]] = "constrained",
+    **grid: Any,  # matplotlib's subplots keywords, of several kinds
+) -> tuple[Any, ...]:  # (Figure, Axes or an array of them: matplotlib's kinds)
     """``(figure, axes)`` as :func:`matplotlib.pyplot.subplots` returns them, pyplot-free.
 
     Parameters

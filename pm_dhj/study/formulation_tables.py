@@ -6,7 +6,7 @@ name, which the API reference then lost.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,7 +19,8 @@ from pm_dhj.dhj.indices import global_conditioning_index
 from pm_dhj.study.formulations import FORMULATIONS, compare
 
 if TYPE_CHECKING:  # annotations only
-    pass
+    from pm_dhj.engines.protocol import Engine
+    from pm_dhj.engines.serial import SerialArm
 
 
 INVARIANCE_RTOL = 1e-6
@@ -28,11 +29,11 @@ characteristic length is found by a 1-D search, accurate to about 1e-8)."""
 
 
 def formulations_table(
-    recipe: Any,
+    recipe: Callable[[str], Engine],
     poses_si: NDArray[np.float64],
-    selection: Any = None,
+    selection: Optional[str] = None,
     units: Sequence[str] = ("m", "mm"),
-) -> Any:
+) -> tuple[dict[str, dict[str, NDArray[np.float64]]], Optional[str], Optional[np.ndarray]]:
     """Condition numbers of every formulation at ``poses_si`` (N, 6) in each unit.
 
     ``recipe`` is a ``unit -> Engine`` callable (:func:`pm_dhj.study.sweep.engine_recipe`).
@@ -52,8 +53,11 @@ def formulations_table(
 
 
 def arm_formulations_table(
-    arm: Any, q_si: NDArray[np.float64], selection: Any = None, units: Sequence[str] = ("m", "mm")
-) -> Any:
+    arm: SerialArm,
+    q_si: NDArray[np.float64],
+    selection: Optional[str] = None,
+    units: Sequence[str] = ("m", "mm"),
+) -> tuple[dict[str, dict[str, NDArray[np.float64]]], str, Optional[np.ndarray]]:
     """:func:`formulations_table` of a serial arm at SI joint values ``q_si`` (N, n): ``J_a`` is
     the arm's ``J`` and "conventional" is ``cond(J)``."""
     out, status = {}, None
@@ -79,8 +83,10 @@ ARM_CONVENTIONAL = "J (the arm's 6 x n geometric Jacobian; a serial arm has no G
 
 
 def summarize_formulations(
-    table: dict[str, dict[str, NDArray[np.float64]]], status: Any, arm: Any = False
-) -> list[dict[str, Any]]:
+    table: dict[str, dict[str, NDArray[np.float64]]],
+    status: np.ndarray,
+    arm: Union[bool, SerialArm] = False,
+) -> list[dict[str, Any]]:  # JSON rows
     """One row per formulation; medians over the regular poses (over all reachable ones where
     none is regular, so that a singular pose shows its ``inf``). ``arm``: the conventional
     matrix is a serial arm's ``J``."""
