@@ -1,9 +1,9 @@
 """Process lifecycle: children that die with their parent, signals deferred while files are written.
 
-Shared by the sweep's worker processes and the Meshcat server: a child polls its parent and
-leaves as soon as the parent is gone (SIGTERM, SIGKILL, a crash: whatever ended it), so no
-orphan is ever left behind. A signal that arrives while results are written is held until the
-files are complete, then acted on.
+Shared by the sweep's and the optimizer's worker processes and the Meshcat server: a child
+polls its parent and leaves as soon as the parent is gone (SIGTERM, SIGKILL, a crash: whatever
+ended it), so no orphan is ever left behind. A signal that arrives while results are written
+is held until the files are complete, then acted on.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import contextlib
 import json
 import logging
 import multiprocessing
+import multiprocessing.pool
 import os
 import re
 import secrets
@@ -22,8 +23,9 @@ import stat
 import sys
 import tempfile
 import threading
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Iterator, Optional
+from typing import TYPE_CHECKING, Callable, Iterator, Optional
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
@@ -33,7 +35,9 @@ POLL_S = 0.25
 """How often a child checks that its parent is alive."""
 
 
-def watch_parent(parent_pid: int, on_gone: Any = None, interval: float = POLL_S) -> Any:
+def watch_parent(
+    parent_pid: int, on_gone: Optional[Callable[[], object]] = None, interval: float = POLL_S
+) -> threading.Thread:
     """Start a daemon thread that calls ``on_gone()`` (default: ``os._exit(1)``) once the
     process ``parent_pid`` is no longer this process's parent."""
 
@@ -88,7 +92,7 @@ def _raise_terminated(signum, frame):
 
 
 @contextlib.contextmanager
-def sigterm_as_interrupt() -> Iterator[Any]:
+def sigterm_as_interrupt() -> Iterator[None]:
     """Within the block SIGTERM raises :class:`Terminated` (a KeyboardInterrupt): long work
     stops as on Ctrl-C. Outside the main thread it does nothing."""
     if threading.current_thread() is not threading.main_thread():
@@ -102,7 +106,7 @@ def sigterm_as_interrupt() -> Iterator[Any]:
 
 
 @contextlib.contextmanager
-def deferred_signals() -> Iterator[Any]:
+def deferred_signals() -> Iterator[None]:
     """Hold SIGINT and SIGTERM until the block is done (a file set is written whole), then
     raise KeyboardInterrupt (or :class:`Terminated`) for the first one received."""
     if threading.current_thread() is not threading.main_thread():
@@ -122,7 +126,7 @@ def deferred_signals() -> Iterator[Any]:
         raise Terminated() if received[0] == signal.SIGTERM else KeyboardInterrupt()
 
 
-def pid_alive(pid: int) -> Any:
+def pid_alive(pid: int) -> bool:
     """True if a process ``pid`` exists (it may be another user's)."""
     try:
         os.kill(pid, 0)
@@ -218,7 +222,25 @@ WORKER_LOGS = "pm_dhj-workers-"
 
 
 @contextlib.contextmanager
-def worker_pool(jobs: int) -> Iterator[Any]:
+def _worker_logs() -> Iterator[Path]:
+    """The workers' log folder (:func:`owned_folder` in the temporary folder), removed when the
+    block ends; one left by a killed run is removed first. An exception of the block (not
+    Ctrl-C) gets the workers' stderr attached (``worker_output`` and a note)."""
+    remove_stale(tempfile.gettempdir(), WORKER_LOGS)
+    logs = owned_folder(tempfile.gettempdir(), WORKER_LOGS)
+    try:
+        yield logs
+    except BaseException as exc:
+        _attach_output(exc, _logged_output(logs))
+        raise
+    else:
+        _logged_output(logs)
+    finally:
+        shutil.rmtree(logs, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def worker_pool(jobs: int) -> Iterator[multiprocessing.pool.Pool]:
     """A ``multiprocessing.Pool`` of ``jobs`` workers (:func:`worker_init`: they ignore Ctrl-C
     and die with this process), terminated if the block ends by an exception, else closed.
 
@@ -228,22 +250,50 @@ def worker_pool(jobs: int) -> Iterator[Any]:
 
     The workers' logs are kept in a folder of :func:`owned_folder` in the temporary folder,
     removed when the block ends; one left by a killed run is removed by the next pool."""
-    remove_stale(tempfile.gettempdir(), WORKER_LOGS)
-    logs = owned_folder(tempfile.gettempdir(), WORKER_LOGS)
-    pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(), logs))
-    try:
-        yield pool
-    except BaseException as exc:
-        pool.terminate()
-        pool.join()
-        _attach_output(exc, _logged_output(logs))
-        raise
-    else:
-        pool.close()
-        pool.join()
-        _logged_output(logs)
-    finally:
-        shutil.rmtree(logs, ignore_errors=True)
+    with _worker_logs() as logs:
+        pool = multiprocessing.Pool(jobs, initializer=worker_init, initargs=(os.getpid(), logs))
+        try:
+            yield pool
+        except BaseException:
+            pool.terminate()
+            pool.join()
+            raise
+        else:
+            pool.close()
+            pool.join()
+
+
+@contextlib.contextmanager
+def worker_executor(jobs: int) -> Iterator[ProcessPoolExecutor]:
+    """A :class:`concurrent.futures.ProcessPoolExecutor` of ``jobs`` workers, like
+    :func:`worker_pool`'s: they ignore Ctrl-C and die with this process (:func:`worker_init`),
+    their stderr is kept the same way; on an exception of the block (Ctrl-C included) they are
+    terminated at once, else shut down when their tasks are done."""
+    with _worker_logs() as logs:
+        executor = ProcessPoolExecutor(
+            jobs, initializer=worker_init, initargs=(os.getpid(), logs)
+        )
+        try:
+            yield executor
+        except BaseException:
+            _terminate(executor)
+            raise
+        else:
+            executor.shutdown(wait=True)
+
+
+def _terminate(executor: ProcessPoolExecutor) -> None:
+    """End the workers of ``executor`` now: their running tasks are dropped, queued ones
+    cancelled (``terminate_workers`` of Python 3.14, by hand before)."""
+    if hasattr(executor, "terminate_workers"):  # Python 3.14
+        executor.terminate_workers()
+        return
+    processes = list((executor._processes or {}).values())  # no public handle before 3.14
+    executor.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join()
 
 
 def _logged_output(logs):
