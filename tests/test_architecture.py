@@ -1,4 +1,4 @@
-"""The shape of the code: stages as sub-packages, no import cycle, the CLI only a client."""
+"""The shape of the code: layers of sub-packages, every arrow down, no cycle (import-linter)."""
 
 import ast
 import subprocess
@@ -10,7 +10,7 @@ import pytest
 from tests.helpers import ROOT
 
 PACKAGE = ROOT / "pm_dhj"
-STAGES = (
+LAYERS = (
     "core",
     "mechanism",
     "kinematics",
@@ -18,14 +18,17 @@ STAGES = (
     "build",
     "formats",
     "model",
+    "io",
     "dhj",
     "differentiation",
     "study",
-    "io",
     "reports",
     "viz",
     "cli",
 )
+"""Sub-packages from the bottom up (docs/guide/overview.md): a package imports only packages
+below it. pyproject.toml's import-linter ``layers`` contract lists them top first."""
+STAGES = LAYERS
 HEAVY = {
     "matplotlib": "plots: the reports package and the viewer's colour scale",
     "meshcat": "the viewer",
@@ -57,161 +60,100 @@ def modules():
     return {module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
 
 
-def resolve(importer, node, known):
-    """Modules of pm_dhj that an ``import`` / ``from ... import`` node names."""
-    if isinstance(node, ast.Import):
-        return [a.name for a in node.names if a.name.split(".")[0] == "pm_dhj"]
-    package = (
-        importer
-        if (PACKAGE / "/".join(importer.split(".")[1:]) / "__init__.py").exists()
-        else importer.rsplit(".", 1)[0]
-    )
-    base = package.split(".")
-    if node.level:
-        base = base[: len(base) - node.level + 1]
-        target = ".".join(base + ([node.module] if node.module else []))
-    else:
-        target = node.module or ""
-    if target.split(".")[0] != "pm_dhj":
-        return []
-    # ``from .pkg import sub`` names the sub-module where one exists
-    found = [f"{target}.{a.name}" for a in node.names if f"{target}.{a.name}" in known]
-    return found or [target]
-
-
-def _type_checking_imports(tree):
-    """Imports under ``if TYPE_CHECKING:``: names for annotations only, never executed, so no
-    dependency between packages (as import-linter's ``exclude_type_checking_imports``)."""
-    found = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.If) and ast.unparse(node.test) in (
-            "TYPE_CHECKING",
-            "typing.TYPE_CHECKING",
-        ):
-            found |= {n for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))}
-    return found
-
-
-def import_graph():
-    known = modules()
-    graph, inner = {}, []
-    for name, path in known.items():
+def inner_imports():
+    """``(module, line, statement)`` of every import inside a function of pm_dhj."""
+    inner = []
+    for name, path in modules().items():
         tree = ast.parse(path.read_text(), str(path))
-        edges = set()
-        typing_only = _type_checking_imports(tree)
-        for node in ast.walk(tree):
-            if isinstance(node, (ast.Import, ast.ImportFrom)) and node not in typing_only:
-                edges.update(t for t in resolve(name, node, known) if t in known and t != name)
         for func in (
             n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))
         ):
             for node in ast.walk(func):
                 if isinstance(node, (ast.Import, ast.ImportFrom)):
                     inner.append((name, node.lineno, ast.unparse(node)))
-        graph[name] = edges
-    return graph, inner
+    return inner
 
 
-def find_cycle(graph):
-    state, stack = {}, []
-
-    def visit(node):
-        state[node] = "open"
-        stack.append(node)
-        for nxt in sorted(graph[node]):
-            if state.get(nxt) == "open":
-                return stack[stack.index(nxt) :] + [nxt]
-            if nxt not in state:
-                cycle = visit(nxt)
-                if cycle:
-                    return cycle
-        state[node] = "done"
-        stack.pop()
-        return None
-
-    for node in sorted(graph):
-        if node not in state:
-            cycle = visit(node)
-            if cycle:
-                return cycle
-    return None
+def lint_imports(cwd, *args):
+    """Run import-linter's ``lint-imports`` (without its cache: a stale cache once hid a new
+    package) on the configuration found in ``cwd``."""
+    code = (
+        "import sys; from importlinter.cli import lint_imports_command; "
+        "sys.argv = ['lint-imports', *sys.argv[1:]]; lint_imports_command()"
+    )
+    return subprocess.run(
+        [sys.executable, "-c", code, "--no-cache", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
-def test_graph_builder_sees_a_cycle_when_there_is_one():
-    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
-    assert find_cycle({"a": {"b"}, "b": set()}) is None
+def _importlinter_config():
+    import tomllib  # Python >= 3.11; the tests that call this skip on 3.10
+
+    return tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]
 
 
-def test_no_import_cycle_in_pm_dhj():
-    graph, _ = import_graph()
-    assert len(graph) > 30 and "pm_dhj.dhj.evaluate" in graph["pm_dhj.study.sweep"]
-    assert find_cycle(graph) is None
+def test_import_contracts_hold():
+    """Every arrow points down and no import cycle, ``TYPE_CHECKING`` imports and imports
+    inside functions counted (issue 31): the contracts of pyproject.toml's
+    ``[tool.importlinter]``, checked by import-linter on the source tree."""
+    proc = lint_imports(ROOT)
+    report = proc.stdout[proc.stdout.find("Contracts") :]
+    assert "Analyzed" in report, proc.stdout + proc.stderr
+    assert proc.returncode == 0, report + proc.stderr
 
 
-def test_only_the_cli_imports_the_cli():
-    graph, _ = import_graph()
-    offenders = [
-        (m, t)
-        for m, targets in graph.items()
-        for t in targets
-        if t.startswith("pm_dhj.cli") and not m.startswith("pm_dhj.cli")
-    ]
-    assert offenders == []
+def test_the_layers_contract_is_the_layout():
+    """pyproject.toml's layers are LAYERS, top first; TYPE_CHECKING imports are not excluded;
+    every sub-package of pm_dhj is a layer."""
+    pytest.importorskip("tomllib")
+    config = _importlinter_config()
+    assert config["root_package"] == "pm_dhj"
+    assert config["exclude_type_checking_imports"] is False
+    layers = next(c for c in config["contracts"] if c["type"] == "layers")
+    assert tuple(reversed(layers["layers"])) == LAYERS
+    assert layers["containers"] == ["pm_dhj"] and layers["exhaustive"] is True
+    packages = {p.parent.name for p in PACKAGE.glob("*/__init__.py")}
+    assert packages == set(LAYERS)
+    assert any(c["type"] == "acyclic_siblings" for c in config["contracts"])
 
 
-LAYERS = (
-    "core",
-    "mechanism",
-    "kinematics",
-    "engines",
-    "build",
-    "formats",
-    "model",
-    "io",
-    "dhj",
-    "differentiation",
-    "study",
-    "reports",
-    "viz",
-    "cli",
-)
-"""Sub-packages from the bottom up: a package imports only packages below it (and the
-top-level helper modules: errors, units, validate, spatial, processes)."""
-
-
-def _package(module):
-    parts = module.split(".")
-    return parts[1] if len(parts) > 2 else None
-
-
-def test_packages_form_acyclic_layers():
-    """model -> kinematics is allowed only one way, io below study, reports above study: the
-    graph of sub-packages (modules merged into their package) has no cycle."""
-    graph, _ = import_graph()
-    packages = {}
-    for module, targets in graph.items():
-        source = _package(module)
-        if source is None:
-            continue
-        for target in targets:
-            other = _package(target)
-            if other is not None and other != source:
-                packages.setdefault(source, set()).add(other)
-    for name in list(packages):
-        for target in packages[name]:
-            packages.setdefault(target, set())
-    assert find_cycle(packages) is None, find_cycle(packages)
-    upward = [
-        (a, b)
-        for a, targets in packages.items()
-        for b in targets
-        if LAYERS.index(b) > LAYERS.index(a)
-    ]
-    assert upward == [], upward
+def test_the_contracts_see_an_upward_type_checking_import(tmp_path):
+    """The same contracts on a small package of our own: a lower layer that names a higher
+    one under ``if TYPE_CHECKING:`` breaks the layers and the no-cycle contracts."""
+    pytest.importorskip("tomllib")
+    text = (ROOT / "pyproject.toml").read_text()
+    section = text[text.index("\n[tool.importlinter]\n") :]
+    section = section[: section.index("[tool.pytest")].replace('"pm_dhj', '"fakepkg')
+    (tmp_path / "pyproject.toml").write_text(section)
+    package = tmp_path / "fakepkg"
+    for name in LAYERS:
+        (package / name).mkdir(parents=True)
+        (package / name / "__init__.py").write_text("")
+    (package / "__init__.py").write_text("")
+    for shim in _importlinter_config()["contracts"][0]["exhaustive_ignores"]:
+        (package / f"{shim}.py").write_text("")
+    (package / "build" / "closed_loop.py").write_text("import fakepkg.kinematics.state\n")
+    state = package / "kinematics" / "state.py"
+    state.write_text("")
+    kept = lint_imports(tmp_path)
+    assert "Analyzed" in kept.stdout and kept.returncode == 0, kept.stdout + kept.stderr
+    state.write_text(
+        "from typing import TYPE_CHECKING\n\nif TYPE_CHECKING:\n"
+        "    from fakepkg.build.closed_loop import Model\n"
+    )
+    broken = lint_imports(tmp_path)
+    assert broken.returncode != 0, broken.stdout
+    assert "fakepkg.kinematics is not allowed to import fakepkg.build" in broken.stdout
+    assert "fakepkg.kinematics.state -> fakepkg.build.closed_loop (l.4)" in broken.stdout
+    assert "No cycles are allowed in fakepkg" in broken.stdout
 
 
 def test_no_import_inside_a_function_but_heavy_optional_ones():
-    _, inner = import_graph()
+    inner = inner_imports()
     allowed = LAZY_OK + ("importlib.metadata", "pm_dhj.formats.xacro_eval", ".xacro_eval")
     assert [i for i in inner if not any(lazy in i[2] for lazy in allowed)] == []
 
