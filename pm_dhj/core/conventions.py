@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -39,7 +38,7 @@ TWIST_NAMES = ("v_x", "v_y", "v_z", "w_x", "w_y", "w_z")
 _TOKEN = re.compile(r"([TR])([xyz])")
 
 
-def length_weights(scale: Any) -> NDArray[Any]:
+def length_weights(scale: float) -> NDArray[np.float64]:
     """``[s, s, s, 1, 1, 1]``: multiplies a pose (or a twist) to express its lengths ``s``-fold.
 
     >>> length_weights(1000.0).tolist()
@@ -48,7 +47,7 @@ def length_weights(scale: Any) -> NDArray[Any]:
     return np.array([scale, scale, scale, 1.0, 1.0, 1.0])
 
 
-def scale_poses(poses: ArrayLike, scale: Any) -> NDArray[Any]:
+def scale_poses(poses: ArrayLike, scale: float) -> NDArray[np.float64]:
     """Poses ``(..., 6)`` with their length coordinates multiplied by ``scale`` (m -> mm: 1000)."""
     return np.asarray(poses, dtype=float) * length_weights(scale)
 
@@ -84,7 +83,7 @@ class MotionType:
         return len(self.independent)
 
     @property
-    def dependent(self) -> tuple[Any, ...]:
+    def dependent(self) -> tuple[int, ...]:
         return tuple(i for i in range(6) if i not in self.independent)
 
     @property
@@ -107,10 +106,10 @@ class JointMotion(MotionType):
     count: int = 6
 
     @property
-    def dof(self) -> Any:
+    def dof(self) -> int:
         return self.count
 
     @classmethod
-    def of(cls, count: int) -> Any:
+    def of(cls, count: int) -> JointMotion:
         """The joint-space motion of ``count`` actuators."""
         return cls("joints", tuple(range(6)), int(count))

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional
-
-from numpy.typing import NDArray
+from typing import TYPE_CHECKING, Iterable, Optional
 
 if TYPE_CHECKING:  # annotations only
     from tqdm.std import tqdm
 
 
-def progress_bar(iterable: Optional[NDArray[Any]] = None, **options: Any) -> tqdm:
+def progress_bar(iterable: Optional[Iterable[object]] = None, **options: object) -> tqdm:
     """A :class:`tqdm.tqdm` bar over ``iterable`` (or one updated by hand: ``total=``); the
     keywords are tqdm's (``desc``, ``total``, ``disable``, ``leave``, ...)."""
     from tqdm import tqdm  # 20 ms (with its CLI, logging): only where work is long

@@ -11,12 +11,17 @@ from __future__ import annotations
 
 import dataclasses
 from functools import cached_property
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 import numpy as np
 
+if TYPE_CHECKING:  # annotations only
+    from _typeshed import DataclassInstance
 
-def readonly(value: Any) -> Any:
+Value = TypeVar("Value")
+
+
+def readonly(value: Value) -> Value:
     """``value`` with every NumPy array in it a read-only view.
 
     Parameters
@@ -32,16 +37,16 @@ def readonly(value: Any) -> Any:
     """
     if isinstance(value, np.ndarray):
         if _sealed(value):
-            return value
+            return cast(Value, value)
         # a view of a read-only copy: the caller's array stays theirs (writing it changes
         # nothing here), and the view cannot be made writeable again (its base is not)
         frozen = np.array(value, copy=True)
         frozen.flags.writeable = False
         view = frozen.view()
         view.flags.writeable = False
-        return view
+        return cast(Value, view)
     if type(value) is tuple:
-        return tuple(readonly(v) for v in value)
+        return cast(Value, tuple(readonly(v) for v in cast(tuple[object, ...], value)))
     return value
 
 
@@ -57,7 +62,7 @@ def _sealed(array: np.ndarray) -> bool:
     )
 
 
-def freeze_fields(record: Any) -> None:
+def freeze_fields(record: DataclassInstance) -> None:
     """Make every array field of the dataclass instance ``record`` a read-only view (call it
     from ``__post_init__``; works on frozen dataclasses).
 

@@ -77,7 +77,7 @@ def _bare_turns(text):
     return match is not None and not match.group(2) and abs(float(match.group(1))) > 2 * math.pi
 
 
-def coord_kind(name: Any) -> str:
+def coord_kind(name: str) -> str:
     """``"length"`` for x, y, z and ``"angle"`` for rx, ry, rz."""
     if name in LENGTH_COORDS:
         return "length"

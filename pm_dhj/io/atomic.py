@@ -34,7 +34,7 @@ import stat
 import tempfile
 import warnings
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Iterator, Optional, TextIO
+from typing import TYPE_CHECKING, Iterator, Optional, TextIO
 
 from pm_dhj.core.errors import InputError, OutputWarning
 from pm_dhj.core.processes import OWNER_MARKER, deferred_signals, owned_folder, remove_stale
@@ -119,7 +119,7 @@ def check_output_file(path: PathLike, param: str, new_folders: bool = False) -> 
 
 
 @contextlib.contextmanager
-def atomic_folder(out: PathLike, prefix: str = ".pm_dhj-") -> Iterator[Any]:
+def atomic_folder(out: PathLike, prefix: str = ".pm_dhj-") -> Iterator[Path]:
     """Yield a temporary folder inside ``out``; when the block ends, move every file in it
     into ``out`` and remove what the previous run there wrote and this one did not.
 
@@ -263,7 +263,7 @@ def append_line_file(path: PathLike, newline: Optional[str] = "") -> TextIO:
     return os.fdopen(fd, "a", encoding="utf-8", newline=newline)
 
 
-def exclusive_file(folder: Any, name: Any) -> TextIOWrapper:
+def exclusive_file(folder: PathLike, name: str) -> TextIOWrapper:
     """Create ``folder/name`` for this run alone (``stem-2.ext``, ``stem-3.ext``, ... when
     taken), so that no run truncates or interleaves with another's file. Returns the open
     text file; its ``name`` is the path."""

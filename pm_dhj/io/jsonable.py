@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import json
 import sys
-from typing import Any
+from typing import Optional, TextIO
 
 import numpy as np
 
 
-def to_jsonable(value: Any) -> Any:
-    """Arrays -> nested lists; non-finite floats -> ``None`` (JSON has no inf/NaN).
+def to_jsonable(value: object) -> object:
+    """Arrays -> nested lists; non-finite floats -> ``None`` (JSON has no inf/NaN); dicts,
+    lists and tuples element by element; anything else as it is.
 
     >>> to_jsonable({"a": np.array([1.0, np.inf]), "b": np.int64(2)})
     {'a': [1.0, None], 'b': 2}
@@ -32,11 +33,11 @@ def to_jsonable(value: Any) -> Any:
     return value
 
 
-def dumps(obj: dict[str, Any]) -> str:
+def dumps(obj: object) -> str:
     """``obj`` as indented JSON text with a final newline (full float precision)."""
     return json.dumps(to_jsonable(obj), indent=1) + "\n"
 
 
-def print_json(obj: Any, stream: Any = None) -> None:
+def print_json(obj: object, stream: Optional[TextIO] = None) -> None:
     """Print ``obj`` as JSON to ``stream`` (default stdout)."""
     (stream or sys.stdout).write(dumps(obj))

@@ -6,7 +6,7 @@ import csv
 import io
 import os
 from concurrent.futures import ThreadPoolExecutor
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Protocol, Sequence, cast
 
 import numpy as np
 
@@ -15,9 +15,90 @@ from pm_dhj.io.atomic import replacing_file
 
 if TYPE_CHECKING:  # annotations only
     from pathlib import Path
+    from types import ModuleType
+
+    import pyarrow
+    from numpy.typing import ArrayLike, NDArray
 
 
 CSV_NAME, SELECTIONS_NAME = "sweep.csv", "selections.csv"
+
+
+class TableGrid(Protocol):
+    """The grid of a sweep as the tables read it (:class:`pm_dhj.study.grid.Grid`)."""
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Points per axis."""
+
+    @property
+    def coords(self) -> tuple[str, ...]:
+        """The pose coordinates the grid drives."""
+
+    def poses(self) -> NDArray[np.float64]:
+        """The poses (SI), shape ``shape + (6,)``."""
+
+
+class SweepTable(Protocol):
+    """A sweep result as ``sweep.csv`` reads it (:class:`pm_dhj.study.sweep.SweepResult`;
+    the tables sit below the study, so they name what they read, not the class)."""
+
+    @property
+    def grid(self) -> TableGrid:
+        """The poses asked."""
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """The length units, one block of rows each."""
+
+    @property
+    def n_actuated(self) -> int:
+        """Actuators: the ``q``, ``iti`` and ``oti`` columns."""
+
+    @property
+    def data(self) -> Mapping[str, Mapping[str, NDArray[Any]]]:
+        """``data[unit][name]``: an array of shape ``grid.shape + (...)``."""
+
+    @property
+    def problems(self) -> Mapping[str, Mapping[tuple[int, ...], str]]:
+        """``problems[unit][index]``: the problem of a pose (none where absent)."""
+
+
+class SelectionTable(Protocol):
+    """A sweep's selection study as ``selections.csv`` reads it."""
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """The length units."""
+
+    @property
+    def selection_study(self) -> Optional[Sequence[Mapping[str, object]]]:
+        """One record per selection: ``selection``, ``unit -> statistics``,
+        ``max_rel_diff_units``."""
+
+
+class DesignTable(Protocol):
+    """A design study as ``designs.csv`` reads it (:class:`pm_dhj.study.designs.DesignStudy`)."""
+
+    @property
+    def parameters(self) -> tuple[str, ...]:
+        """The design parameters' names (m)."""
+
+    @property
+    def designs(self) -> NDArray[np.float64]:
+        """One row of parameter values per design."""
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """The length units."""
+
+    @property
+    def metric_names(self) -> tuple[str, ...]:
+        """The metrics, per unit."""
+
+    @property
+    def metrics(self) -> Mapping[str, Mapping[str, NDArray[np.float64]]]:
+        """``metrics[unit][name]``: one value per design."""
 
 
 def _cell(value):
@@ -88,7 +169,7 @@ def _csv_rows(result):
             )
 
 
-def write_csv_rows(result: Any, path: Path) -> None:
+def write_csv_rows(result: SweepTable, path: Path) -> None:
     """``sweep.csv`` written row by row with :mod:`csv` (about 60 us a row): the reference of
     :func:`write_csv`, which writes the same bytes column by column."""
     with replacing_file(path, newline="") as fh:
@@ -113,7 +194,7 @@ def _pyarrow():
     return pa, pc
 
 
-def float_text(values: Any, pa: Any, pc: Any) -> Any:
+def float_text(values: ArrayLike, pa: ModuleType, pc: ModuleType) -> pyarrow.StringArray:
     """``repr(float(v))`` of every value, vectorised: a pyarrow string array.
 
     Arrow's float-to-text cast gives the shortest round-trip digits, as ``repr`` does, and the
@@ -142,14 +223,14 @@ def float_text(values: Any, pa: Any, pc: Any) -> Any:
     return pc.replace_with_mask(text, pa.array(special), cells.take(pa.array(codes.ravel())))
 
 
-def _quoted(value: Any) -> str:
+def _quoted(value: object) -> str:
     """``value`` as :func:`csv.writer` writes it inside a row (quoted where it must be)."""
     buffer = io.StringIO()
     csv.writer(buffer).writerow([value, "x"])
     return buffer.getvalue()[: -len(",x\r\n")]
 
 
-def _text_column(values: Any, pa: Any) -> Any:
+def _text_column(values: ArrayLike, pa: ModuleType) -> pyarrow.StringArray:
     """Text cells (``csv`` quoting) of an object array: each distinct value quoted once."""
     flat = np.asarray(values, dtype=object).ravel()
     distinct, codes = np.unique(flat.astype(str), return_inverse=True)
@@ -157,7 +238,13 @@ def _text_column(values: Any, pa: Any) -> Any:
     return pa.array(cells, pa.string()).take(pa.array(codes.ravel().astype(np.int64)))
 
 
-def csv_block(unit: str, asked: Any, data: Any, problems: Any, driven: Any) -> bytes:
+def csv_block(
+    unit: str,
+    asked: NDArray[np.float64],
+    data: Mapping[str, NDArray[Any]],
+    problems: Sequence[str] | NDArray[np.object_],
+    driven: Sequence[int],
+) -> bytes:
     """Rows of ``sweep.csv`` (``\\r\\n`` ended), formatted column by column with pyarrow.
 
     Parameters
@@ -228,7 +315,7 @@ def csv_block(unit: str, asked: Any, data: Any, problems: Any, driven: Any) -> b
     return _joined_bytes(lines)
 
 
-def _joined_bytes(lines: Any) -> bytes:
+def _joined_bytes(lines: pyarrow.StringArray) -> bytes:
     """The values of a pyarrow string array, end to end (its data buffer, no Python strings)."""
     if not len(lines):
         return b""
@@ -237,7 +324,7 @@ def _joined_bytes(lines: Any) -> bytes:
     return lines.buffers()[2].to_pybytes()[start:stop]
 
 
-def _unit_rows(result: Any, unit: str) -> tuple:
+def _unit_rows(result: SweepTable, unit: str) -> tuple:
     """``(asked, data, problems)`` of ``unit``'s rows in the CSV's order (the grid's C order)."""
     shape = result.grid.shape
     n = int(np.prod(shape))
@@ -251,7 +338,7 @@ def _unit_rows(result: Any, unit: str) -> tuple:
     return result.grid.poses().reshape(n, 6), data, problems.ravel()
 
 
-def write_csv(result: Any, path: Path) -> None:
+def write_csv(result: SweepTable, path: Path) -> None:
     """Write ``sweep.csv`` (columns: :func:`csv_columns`) of a sweep result to ``path``.
 
     With pyarrow, rows are formatted a block of :data:`CSV_BLOCK_ROWS` at a time, column by
@@ -286,7 +373,8 @@ def write_csv(result: Any, path: Path) -> None:
         fh.buffer.flush()
 
 
-def write_selection_csv(result: Any, path: Path) -> None:
+def write_selection_csv(result: SelectionTable, path: Path) -> None:
+    """``selections.csv``: one row per selection, its statistics per unit."""
     with replacing_file(path, newline="") as fh:
         writer = csv.writer(fh)
         cols = (
@@ -299,11 +387,12 @@ def write_selection_csv(result: Any, path: Path) -> None:
             + ["max_rel_diff_units"]
         )
         writer.writerow(cols)
-        for item in result.selection_study:
+        for item in result.selection_study or ():
+            stats = cast("Mapping[str, Mapping[str, object]]", item)
             writer.writerow(
                 [item["selection"]]
                 + [
-                    item[u][s]
+                    stats[u][s]
                     for u in result.units
                     for s in ("min", "median", "max", "gci", "invalid_poses")
                 ]
@@ -311,7 +400,7 @@ def write_selection_csv(result: Any, path: Path) -> None:
             )
 
 
-def write_design_csv(study: Any, path: Path) -> None:
+def write_design_csv(study: DesignTable, path: Path) -> None:
     """``designs.csv``: one row per design, parameters in m, then every metric per unit."""
     with replacing_file(path, newline="") as fh:
         writer = csv.writer(fh)
