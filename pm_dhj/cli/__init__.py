@@ -7,10 +7,11 @@ argparse's ``set_defaults(func=...)``.
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import sys
 import warnings
-from typing import Any
+from typing import Optional, Sequence
 
 from pm_dhj import __version__
 from pm_dhj.cli.flags import flag_message
@@ -33,7 +34,7 @@ COMMANDS = {
 when it runs (``pm-dhj --version`` and ``pm-dhj --help`` import no library code)."""
 
 
-def build_parser(only: Any = None, light: Any = False) -> Any:
+def build_parser(only: Optional[str] = None, light: bool = False) -> argparse.ArgumentParser:
     """The ``pm-dhj`` parser: every subcommand's options (default), only those of ``only``
     (the others listed with their help), or none (``light``: names and help only)."""
     parser = Parser(
@@ -51,7 +52,7 @@ def build_parser(only: Any = None, light: Any = False) -> Any:
     return parser
 
 
-def _parser_for(argv):
+def _parser_for(argv: Sequence[str]) -> argparse.ArgumentParser:
     """The parser ``argv`` needs: only its subcommand's options are built."""
     command = next((a for a in argv if not a.startswith("-")), None)
     if command in COMMANDS:
@@ -76,7 +77,9 @@ def _worker_output(exc):
     return f"pm-dhj: worker output:\n{text}\n" if text else ""
 
 
-def main(argv: Any = None) -> Any:
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run ``pm-dhj ARGV`` (default: the process arguments); returns the exit status, and a
+    library error, an OS error or an interrupt exits with a one-line message."""
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = _parser_for(argv)
     args = parser.parse_args(argv)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING, Optional, Sequence
 
 import numpy as np
 
@@ -11,9 +11,14 @@ from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import length_scale, parse_quantity
 from pm_dhj.formats.robots import load_robot
 
+if TYPE_CHECKING:  # annotations only
+    from numpy.typing import NDArray
+
+    from pm_dhj.engines.serial import SerialArm
+
 
 def add_arm_options(
-    parser: argparse.ArgumentParser, q_required_text: Any = "the SRDF reference configuration"
+    parser: argparse.ArgumentParser, q_required_text: str = "the SRDF reference configuration"
 ) -> None:
     """The options of a serial arm (``--model erd:NAME``)."""
     parser.add_argument(
@@ -38,7 +43,9 @@ def add_arm_options(
     )
 
 
-def parse_points(items: Any) -> Any:
+def parse_points(
+    items: Optional[Sequence[str]],
+) -> Optional[dict[str, tuple[float, ...]]]:
     """``["p1=0.1,0,0", ...]`` -> dict name -> (x, y, z) SI; an InputError names a bad one."""
     points = {}
     for item in items or ():
@@ -53,7 +60,7 @@ def parse_points(items: Any) -> Any:
     return points or None
 
 
-def arm_of(args: argparse.Namespace, unit: str = "m") -> Any:
+def arm_of(args: argparse.Namespace, unit: str = "m") -> SerialArm:
     """The :class:`~pm_dhj.engines.serial.SerialArm` of ``--model/--frame/--point``."""
     if getattr(args, "engine", "generic") != "generic":
         raise InputError(f"--model {args.model}: a serial arm has no closed form; drop --engine")
@@ -61,7 +68,7 @@ def arm_of(args: argparse.Namespace, unit: str = "m") -> Any:
     return load_robot(args.model, args.frame, parse_points(args.point), unit)
 
 
-def reject_task(args: argparse.Namespace, model: Any) -> None:
+def reject_task(args: argparse.Namespace, model: str) -> None:
     """``--task`` (or ``--xacro-arg``) given with a serial arm is an InputError in one line,
     as the closed-form engine refuses it, never silently ignored."""
     task = getattr(args, "task", None)
@@ -73,7 +80,7 @@ def reject_task(args: argparse.Namespace, model: Any) -> None:
         raise InputError(f"--xacro-arg applies to a .xacro model; {model} is a serial arm")
 
 
-def parse_q(text: str, arm: Any) -> Any:
+def parse_q(text: Optional[str], arm: SerialArm) -> NDArray[np.float64]:
     """``--q`` -> joint values (n,) in the arm's unit (rad for revolute joints); None: the
     arm's reference configuration."""
     if text is None:
@@ -93,7 +100,7 @@ def parse_q(text: str, arm: Any) -> Any:
     return np.where(arm.prismatic, np.array(values) * length_scale(arm.length_unit), values)
 
 
-def reject_pm_options(args: argparse.Namespace, *names: Any) -> None:
+def reject_pm_options(args: argparse.Namespace, *names: str) -> None:
     """A PM-only option given with a serial arm is an InputError, not silently ignored."""
     for name in names:
         if getattr(args, name, None) not in (None, [], False):
@@ -103,7 +110,7 @@ def reject_pm_options(args: argparse.Namespace, *names: Any) -> None:
             )
 
 
-def reject_arm_options(args: argparse.Namespace, allow_q: Any = False) -> None:
+def reject_arm_options(args: argparse.Namespace, allow_q: bool = False) -> None:
     """``--q/--frame/--point`` given with a PM model is an InputError (``allow_q``: a
     command where ``--q`` gives a PM's actuated joint values)."""
     for name in ("frame", "point") if allow_q else ("q", "frame", "point"):

@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import argparse
 import re
-from typing import Any
+from typing import Any, TypeAlias
+
+Subcommands: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
+"""What ``ArgumentParser.add_subparsers`` returns: each subcommand's ``add_parser(sub)`` adds
+its parser to it (argparse names the class privately; this is its public face here)."""
 
 
 class Parser(argparse.ArgumentParser):

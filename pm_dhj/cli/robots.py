@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING
 
 from pm_dhj.cli.options import add_json_option
 from pm_dhj.formats.robots import robot_rows
 from pm_dhj.io.jsonable import print_json
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.cli.parser import Subcommands
 
-def add_parser(sub: Any) -> None:
+
+def add_parser(sub: Subcommands) -> None:
     p = sub.add_parser(
         "robots", help="list the robots of example-robot-data usable as --model erd:NAME"
     )

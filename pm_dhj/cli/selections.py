@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING
 
 from pm_dhj.cli.arm_options import add_arm_options, arm_of, parse_q, reject_pm_options
 from pm_dhj.cli.jacobian import add_pose_option, engine_and_pose, parse_actuated
@@ -14,8 +14,11 @@ from pm_dhj.dhj.enumerate import arm_selections_at, selections_at
 from pm_dhj.formats.robots import is_serial_robot
 from pm_dhj.io.jsonable import print_json
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.cli.parser import Subcommands
 
-def add_parser(sub: Any) -> None:
+
+def add_parser(sub: Subcommands) -> None:
     p = sub.add_parser("selections", help="valid selection rows and square selections at a pose")
     add_engine_options(p)
     add_unit_option(p)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import argparse
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Callable, Optional
 
 from pm_dhj.cli.arm_options import (
     add_arm_options,
@@ -34,10 +34,11 @@ from pm_dhj.viz.viewer import (
 )
 
 if TYPE_CHECKING:  # annotations only
+    from pm_dhj.cli.parser import Subcommands
     from pm_dhj.core.annotations import PathLike
 
 
-def add_parser(sub: Any) -> None:
+def add_parser(sub: Subcommands) -> None:
     p = sub.add_parser(
         "show", help="Meshcat view of the PM at a pose, platform coloured by cond(J_dh)"
     )
@@ -70,7 +71,9 @@ def add_color_by_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def deliver(builder: Any, legend: Any, html_path: Any, what: str) -> None:
+def deliver(
+    builder: Callable[..., None], legend: str, html_path: Optional[PathLike], what: str
+) -> None:
     """Write ``html_path`` from a recorded scene, or serve it live until interrupted."""
     if html_path is not None:
         window = RecordingWindow()
@@ -98,7 +101,7 @@ def check_html(path: PathLike) -> None:
         check_output_file(path, "html")
 
 
-def run(args: argparse.Namespace) -> Any:
+def run(args: argparse.Namespace) -> None:
     check_html(args.html)
     scale = parse_cond_range(args.cond_range)
     if is_serial_robot(args.model):

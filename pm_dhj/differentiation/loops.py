@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Optional
+from typing import Any, Mapping, Optional, Protocol, cast
 
 import numpy as np
 import pinocchio as pin
@@ -64,6 +64,20 @@ class Direction:
     xi: NDArray[Any]
     moved: NDArray[Any]
     shifts: Mapping[tuple, NDArray[Any]] = field(default_factory=dict)
+
+
+class PointMotion(Protocol):
+    """``motion(j, p)``: the velocity of a point ``p`` fixed to joint ``j``'s body along one
+    direction (:meth:`LoopDifferential.motion_of`)."""
+
+    def __call__(self, j: int, p: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The velocity (3,) of the point ``p`` (world, SI) of joint ``j``'s body."""
+
+    def body(self, j: int) -> NDArray[np.float64]:
+        """The twist (6,) of joint ``j``'s body."""
+
+    def shift(self, key: tuple) -> NDArray[np.float64]:
+        """The displacement (3,) of a point that is a parameter itself (``Direction.shifts``)."""
 
 
 class LoopDifferential:
@@ -181,7 +195,9 @@ class LoopDifferential:
         lin = _at(dS, self.centre) + np.cross(self.J[3:], dc[:, None], axis=0)
         return np.where(s, np.concatenate([lin, dS[3:]]), 0.0)
 
-    def motion_of(self, d: Direction) -> Any:
+    def motion_of(
+        self, d: Direction
+    ) -> tuple[NDArray[np.float64], PointMotion]:
         """``(dS (6, nv), motion)``: the columns' derivative and ``motion(j, p)``, the velocity
         of a point ``p`` fixed to joint ``j``'s body, along direction ``d``."""
         xi, moved = np.atleast_2d(d.xi), np.atleast_2d(d.moved)  # (s, 6), (s, njoints)
@@ -201,7 +217,7 @@ class LoopDifferential:
 
         motion.body = body  # type: ignore[attr-defined]
         motion.shift = shift  # type: ignore[attr-defined]
-        return dS, motion
+        return dS, cast(PointMotion, motion)
 
     # --- design screws -------------------------------------------------------------------
 
@@ -327,7 +343,7 @@ class LoopDifferential:
         return {"Ja": dJa, "a": dB.reshape(-1, 3) - dc, "pose": dpose}
 
 
-def _no_shift(motion: Any, c: int, cm: Any) -> None:
+def _no_shift(motion: PointMotion, c: int, cm: Any) -> None:
     for side in (1, 2):
         if np.any(motion.shift(("loop", c, side))):
             raise ModelError(

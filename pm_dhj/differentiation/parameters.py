@@ -14,12 +14,15 @@ order effect: the finite differences of the regenerated model check it.)
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 from numpy.typing import NDArray
 
 from pm_dhj.core.errors import InputError
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.differentiation.loops import LoopDifferential
 
 MECHANISM_PARAMETERS = {"2pus-2prs": ("ra", "rb", "l")}
 """The bundled mechanisms whose own parameters are differentiated, and those parameters."""
@@ -68,7 +71,7 @@ def _limbs(diff: Any, name: str) -> list:
     return out
 
 
-def mechanism_direction(diff: Any, name: str) -> Optional[tuple]:
+def mechanism_direction(diff: LoopDifferential, name: str) -> Optional[tuple]:
     """``(xi (s, 6), moved (s, njoints), shifts)`` of the mechanism parameter ``name`` (module
     docstring), or None where ``name`` is none."""
     if name not in LENGTH_PARAMETERS:

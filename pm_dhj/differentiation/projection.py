@@ -10,13 +10,16 @@ NaN with a reason, never a number.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 from numpy.typing import NDArray
 
 from pm_dhj.core.spatial import point_velocity_matrix, skew
-from pm_dhj.dhj.selection import ZERO_TOL, check_selection, column_scale
+from pm_dhj.dhj.selection import ZERO_TOL, SelectionSpec, check_selection, column_scale
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.core.conventions import MotionType
 
 GAP_TOL = 1e-8
 """Relative gap ``|σ_i - σ_j| / σ_1`` below which singular values count as repeated."""
@@ -35,7 +38,7 @@ def _pinv_derivative(m: NDArray[Any], dm: NDArray[Any]) -> NDArray[Any]:
 
 
 def selection_and_derivative(
-    spec: Any, a: NDArray[Any], da: NDArray[Any], motion: Any
+    spec: Union[str, SelectionSpec], a: NDArray[Any], da: NDArray[Any], motion: MotionType
 ) -> tuple[NDArray[Any], NDArray[Any]]:
     """``S`` (f, 3m) at offsets ``a`` (m, 3) and its derivatives (k, f, 3m) along ``da``
     (k, m, 3): a virtual point's weights are the minimum-norm solution of ``M λ = e_1``
@@ -77,7 +80,8 @@ def _weights(a, da, direction, dependent, scale):
 
 
 def jdh_and_derivative(
-    spec: Any, motion: Any, a: NDArray[Any], da: NDArray[Any], ja: NDArray[Any],
+    spec: Union[str, SelectionSpec], motion: MotionType, a: NDArray[Any], da: NDArray[Any],
+    ja: NDArray[Any],
     dja: NDArray[Any],
 ) -> tuple[NDArray[Any], NDArray[Any]]:
     """``J_dh = S V_p J_a`` (seed eq. jdh) and its derivatives (k, f, f)."""
@@ -93,7 +97,7 @@ def jdh_and_derivative(
 
 def index_derivatives(
     jdh: NDArray[Any], djdh: NDArray[Any]
-) -> tuple[dict[str, Any], dict[str, NDArray[Any]], dict[str, str]]:
+) -> tuple[dict[str, Union[float, NDArray[np.float64]]], dict[str, NDArray[Any]], dict[str, str]]:
     """Values, derivatives (per direction) and reasons (where NaN) of the indices of
     ``J_dh`` from its derivatives ``djdh`` (k, f, f)."""
     k = djdh.shape[0]
@@ -113,8 +117,8 @@ def index_derivatives(
         )
     s1, sn = sv[0], sv[-1]
     cond = s1 / sn
-    values: dict[str, Any] = {"Jdh": jdh, "singular_values_Jdh": sv, "cond_Jdh": cond,
-                              "lci_Jdh": 1.0 / cond}
+    values: dict[str, Union[float, NDArray[np.float64]]] = {
+        "Jdh": jdh, "singular_values_Jdh": sv, "cond_Jdh": cond, "lci_Jdh": 1.0 / cond}
     grads: dict[str, NDArray[Any]] = {"Jdh": djdh, "singular_values_Jdh": dsv}
     grads["cond_Jdh"] = (dsv[:, 0] * sn - s1 * dsv[:, -1]) / sn**2
     grads["lci_Jdh"] = (dsv[:, -1] * s1 - sn * dsv[:, 0]) / s1**2

@@ -32,7 +32,7 @@ or an index at 0 (a kink of ``|.|``), it is NaN with a reason.
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Optional, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,6 +40,10 @@ from numpy.typing import NDArray
 from pm_dhj.core.spatial import skew
 from pm_dhj.differentiation.loops import Direction, LoopDifferential
 from pm_dhj.kinematics.actuation import actuation_layout
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.dhj.transmission import Transmission
+    from pm_dhj.model.closed_loop import ClosedLoopModel
 
 TIE_TOL = 1e-9
 """Gap (indices are in [0, 1]) below which two terms of the minimum count as tied."""
@@ -78,12 +82,12 @@ def _projector(a: NDArray[Any], da: NDArray[Any], rank: int) -> tuple[NDArray[An
 
 
 def lti_derivative(
-    clm: Any,
+    clm: ClosedLoopModel,
     diff: LoopDifferential,
     ja: NDArray[Any],
     dja: NDArray[Any],
     directions: Sequence[Direction],
-    transmission: Any,
+    transmission: Optional[Transmission],
     i: int,
 ) -> tuple[float, NDArray[Any], str]:
     """``(lti, d lti (k,), reason)`` at pose ``i`` of the engine's ``transmission``: the

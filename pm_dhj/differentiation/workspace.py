@@ -14,12 +14,17 @@ with a reason where a pose's LTI has no derivative (a tie of its minimum).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Optional, Sequence, Union
 
 import numpy as np
 
 from pm_dhj.core.readonly import freeze_fields
 from pm_dhj.differentiation.api import check_wrt, sensitivities
+
+if TYPE_CHECKING:  # annotations only
+    from numpy.typing import ArrayLike
+
+    from pm_dhj.model.closed_loop import ClosedLoopModel
 
 MARGIN = 1e-6
 """LCI below which a regular pose counts as near a singular boundary."""
@@ -49,9 +54,9 @@ class WorkspaceGradient:
 
 
 def workspace_gradient(
-    model: Any,
-    poses: Any,
-    wrt: Any,
+    model: ClosedLoopModel,
+    poses: ArrayLike,
+    wrt: Union[str, Sequence[str]],
     selection: Optional[str] = None,
     step: float = 1e-3,
 ) -> WorkspaceGradient:
