@@ -7,9 +7,10 @@ catches one class and prints a one-line message that names the offending thing. 
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Optional
 
 if TYPE_CHECKING:  # annotations only: importing the errors loads no NumPy
+    import numpy as np
     from numpy.typing import NDArray
 
 MAX_MESSAGE = 2000
@@ -74,7 +75,7 @@ class UnreachablePoseError(PmDhjError):
     """The pose cannot be reached; ``limb`` names the limb (1-based) that cannot close."""
 
     def __init__(
-        self, message: str, limb: Optional[int] = None, pose: Optional[NDArray[Any]] = None
+        self, message: str, limb: Optional[int] = None, pose: Optional[NDArray[np.float64]] = None
     ) -> None:
         super().__init__(message)
         self.limb = limb
@@ -106,7 +107,7 @@ class ClosureError(PmDhjError):
     def __init__(
         self,
         message: str,
-        residual: Optional[NDArray[Any]] = None,
+        residual: Optional[NDArray[np.float64]] = None,
         loop: Optional[str] = None,
         limb: Optional[int] = None,
     ) -> None:

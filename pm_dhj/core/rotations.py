@@ -9,8 +9,6 @@ sweep is one vectorised expression (no Python loop, no SciPy object per call). S
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -18,7 +16,7 @@ SMALL_ANGLE = 1e-4
 """Below this angle (rad) the rotation formulas switch to their Taylor series."""
 
 
-def euler_xyz_to_matrix(rx: ArrayLike, ry: ArrayLike, rz: ArrayLike) -> NDArray[Any]:
+def euler_xyz_to_matrix(rx: ArrayLike, ry: ArrayLike, rz: ArrayLike) -> NDArray[np.float64]:
     """Rotation matrix ``Rx(rx) @ Ry(ry) @ Rz(rz)`` (intrinsic x-y'-z'', SciPy's ``"XYZ"``).
 
     Parameters
@@ -48,7 +46,7 @@ GIMBAL_LOCK_COS = 1e-12
 """Below this ``cos(ry)`` a rotation is at gimbal lock for :func:`matrix_to_euler_xyz`."""
 
 
-def matrix_to_euler_xyz(rot: NDArray[Any]) -> NDArray[Any]:
+def matrix_to_euler_xyz(rot: NDArray[np.float64]) -> NDArray[np.float64]:
     """Inverse of :func:`euler_xyz_to_matrix` on the branch ``|ry| <= pi/2``.
 
     Parameters
@@ -86,7 +84,7 @@ def matrix_to_euler_xyz(rot: NDArray[Any]) -> NDArray[Any]:
     return np.stack([rx, ry, rz], axis=-1)
 
 
-def euler_rate_matrix(rx: ArrayLike, ry: ArrayLike) -> NDArray[Any]:
+def euler_rate_matrix(rx: ArrayLike, ry: ArrayLike) -> NDArray[np.float64]:
     """Matrix ``E`` with ``w = E @ (rx_dot, ry_dot, rz_dot)``, ``w`` in world axes.
 
     For ``R = Rx Ry Rz`` the columns are ``e_x``, ``Rx e_y`` and ``Rx Ry e_z``.
@@ -105,7 +103,7 @@ def euler_rate_matrix(rx: ArrayLike, ry: ArrayLike) -> NDArray[Any]:
     return out
 
 
-def euler_rate_inverse(rx: ArrayLike, ry: ArrayLike) -> NDArray[Any]:
+def euler_rate_inverse(rx: ArrayLike, ry: ArrayLike) -> NDArray[np.float64]:
     """``E^-1`` of :func:`euler_rate_matrix`: ``w -> angle rates``, shape ``(..., 3, 3)`` for
     ``rx``, ``ry`` of shape ``(...)``.
 
@@ -125,7 +123,7 @@ def euler_rate_inverse(rx: ArrayLike, ry: ArrayLike) -> NDArray[Any]:
     return out
 
 
-def quaternion_matrix(quat: ArrayLike) -> NDArray[Any]:
+def quaternion_matrix(quat: ArrayLike) -> NDArray[np.float64]:
     """Rotation matrices (..., 3, 3) of unit quaternions ``(x, y, z, w)`` (..., 4) (Pinocchio's
     order, SciPy's scalar-last), normalised first (a no-op to round-off on configurations). A
     quaternion that is not finite or of zero norm gives NaN (the closure's sanity test then
@@ -149,7 +147,7 @@ def quaternion_matrix(quat: ArrayLike) -> NDArray[Any]:
     return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
 
 
-def quaternion_step(quat: NDArray[Any], w: NDArray[Any]) -> NDArray[Any]:
+def quaternion_step(quat: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:
     """``quat * exp(w)`` (body-frame rotation vector ``w``), renormalised, sign kept."""
     theta = np.linalg.norm(w, axis=-1)
     half = 0.5 * theta
@@ -160,7 +158,7 @@ def quaternion_step(quat: NDArray[Any], w: NDArray[Any]) -> NDArray[Any]:
     return out / np.linalg.norm(out, axis=-1, keepdims=True)
 
 
-def quaternion_product(a: NDArray[Any], b: NDArray[Any]) -> NDArray[Any]:
+def quaternion_product(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
     ax, ay, az, aw = np.moveaxis(a, -1, 0)
     bx, by, bz, bw = np.moveaxis(b, -1, 0)
     return np.stack(
@@ -174,11 +172,11 @@ def quaternion_product(a: NDArray[Any], b: NDArray[Any]) -> NDArray[Any]:
     )
 
 
-def quaternion_conjugate(quat: NDArray[Any]) -> NDArray[Any]:
+def quaternion_conjugate(quat: NDArray[np.float64]) -> NDArray[np.float64]:
     return quat * np.array([-1.0, -1.0, -1.0, 1.0])
 
 
-def quaternion_log(quat: NDArray[Any]) -> NDArray[Any]:
+def quaternion_log(quat: NDArray[np.float64]) -> NDArray[np.float64]:
     """Rotation vector of unit quaternions ``(x, y, z, w)``, angle in [0, pi]: ``theta n``
     with ``(x, y, z) = sin(theta / 2) n`` (sign of ``w`` taken out)."""
     vec, w = quat[..., :3], quat[..., 3]
@@ -189,7 +187,7 @@ def quaternion_log(quat: NDArray[Any]) -> NDArray[Any]:
     return vec * (np.where(w < 0, -1.0, 1.0) * factor)[..., None]
 
 
-def log3(rot: NDArray[Any]) -> NDArray[Any]:
+def log3(rot: NDArray[np.float64]) -> NDArray[np.float64]:
     """Rotation vectors (..., 3) of rotation matrices (..., 3, 3), angle in [0, pi] (as
     ``pin.log3``): the angle from ``atan2(|axis|, cos)`` keeps full precision near 0."""
     axis = 0.5 * np.stack(

@@ -9,13 +9,11 @@ screws ``(..., 6)``.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numpy.typing import NDArray
 
 
-def skew(a: NDArray[Any]) -> NDArray[Any]:
+def skew(a: NDArray[np.float64]) -> NDArray[np.float64]:
     """Cross-product matrix ``[a]x`` with ``[a]x @ b == a x b``.
 
     Parameters
@@ -37,7 +35,7 @@ def skew(a: NDArray[Any]) -> NDArray[Any]:
     return out
 
 
-def point_velocity_rows(a: NDArray[Any]) -> NDArray[Any]:
+def point_velocity_rows(a: NDArray[np.float64]) -> NDArray[np.float64]:
     """Rows ``[I, -[a]x]`` mapping the twist at the reference point to the velocity of the
     point at offset ``a`` (seed eq. pts_vel: ``v_i = v + w x a_i``).
 
@@ -58,7 +56,7 @@ def point_velocity_rows(a: NDArray[Any]) -> NDArray[Any]:
     return np.concatenate([eye, -skew(a)], axis=-1)
 
 
-def point_velocity_matrix(points: NDArray[Any]) -> NDArray[Any]:
+def point_velocity_matrix(points: NDArray[np.float64]) -> NDArray[np.float64]:
     """The point-velocity matrix ``V_p`` (seed eq. vp), stacking ``[I, -[a_i]x]`` for each point.
 
     Parameters
@@ -75,7 +73,7 @@ def point_velocity_matrix(points: NDArray[Any]) -> NDArray[Any]:
     return rows.reshape(rows.shape[:-3] + (-1, 6))
 
 
-def line_wrench(force: NDArray[Any], point: NDArray[Any]) -> NDArray[Any]:
+def line_wrench(force: NDArray[np.float64], point: NDArray[np.float64]) -> NDArray[np.float64]:
     """The wrench ``[f; p x f]`` of a force ``f`` acting along a line through ``point``, about
     the reference point (a leg's or a rod's force, a constraint force).
 
@@ -96,7 +94,9 @@ def line_wrench(force: NDArray[Any], point: NDArray[Any]) -> NDArray[Any]:
     return np.concatenate([force, np.cross(point, force)], axis=-1)
 
 
-def point_velocity(v: NDArray[Any], w: NDArray[Any], point: NDArray[Any]) -> NDArray[Any]:
+def point_velocity(
+    v: NDArray[np.float64], w: NDArray[np.float64], point: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """The velocity ``v + w x p`` of the point at offset ``point`` from a twist's reference
     point (the twist ``[v; w]`` moved to that point; seed eq. pts_vel).
 
@@ -116,7 +116,9 @@ def point_velocity(v: NDArray[Any], w: NDArray[Any], point: NDArray[Any]) -> NDA
     return np.asarray(v, float) + np.cross(w, point)
 
 
-def moment_about(force: NDArray[Any], moment: NDArray[Any], point: NDArray[Any]) -> NDArray[Any]:
+def moment_about(
+    force: NDArray[np.float64], moment: NDArray[np.float64], point: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """The moment ``m - p x f`` of the wrench ``[f; m]`` about the point at offset ``point``
     (zero exactly when the wrench is a pure force through that point).
 

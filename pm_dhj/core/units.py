@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Any, Sequence
+from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -106,7 +106,7 @@ def parse_pose(text: str) -> dict[str, float]:
     return pose
 
 
-def parse_range(text: str, kind: str, what: str = "range") -> NDArray[Any]:
+def parse_range(text: str, kind: str, what: str = "range") -> NDArray[np.float64]:
     """Parse ``"-50deg:50deg:101"`` (start:stop:count, inclusive) or a single value into SI.
 
     >>> parse_range("0:1:3", "length").tolist()
@@ -135,7 +135,7 @@ def parse_range(text: str, kind: str, what: str = "range") -> NDArray[Any]:
     return np.linspace(start, stop, count)
 
 
-def pose_vector(pose: dict[str, float], unit: str = "m") -> NDArray[Any]:
+def pose_vector(pose: dict[str, float], unit: str = "m") -> NDArray[np.float64]:
     """A pose dict in SI (from :func:`parse_pose`) -> array (6,) in ``unit``; missing
     coordinates are 0.
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Optional, Protocol, cast
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Protocol, cast
 
 import numpy as np
 import pinocchio as pin
@@ -30,6 +30,9 @@ from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.core.rotations import euler_rate_inverse, matrix_to_euler_xyz
 from pm_dhj.kinematics.coupling import is_coupling
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.model.closed_loop import ClosedLoopModel
+
 RIGHT_TRIVIALISED = ("JointModelSpherical", "JointModelFreeFlyer", "JointModelPlanar")
 """Multi-DoF joints whose velocity is a body twist: each of their columns moves with all the
 others of the same joint (``ad(S_b) S_a`` for every ``b != a``); the other multi-DoF joints
@@ -38,7 +41,7 @@ compose their axes in order (a column moves with the columns before it)."""
 ORIGIN_PARAMETER = re.compile(r"^(?P<joint>.+)\.(?P<part>xyz|rpy)\[(?P<k>[012])\]$")
 
 
-def ad(x: NDArray[Any], y: NDArray[Any]) -> NDArray[Any]:
+def ad(x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.float64]:
     """Lie bracket ``ad(x) y`` of twists ``[v; w]`` (world axes at the world origin), batched
     over the last axis: ``[w_x × v_y + v_x × w_y; w_x × w_y]``."""
     vx, wx, vy, wy = x[:3], x[3:], y[:3], y[3:]
@@ -47,7 +50,7 @@ def ad(x: NDArray[Any], y: NDArray[Any]) -> NDArray[Any]:
     )
 
 
-def _at(twists: NDArray[Any], point: NDArray[Any]) -> NDArray[Any]:
+def _at(twists: NDArray[np.float64], point: NDArray[np.float64]) -> NDArray[np.float64]:
     """Velocities (3, n) of a point of the bodies moved by twists (6, n)."""
     return twists[:3] + np.cross(twists[3:], point[:, None], axis=0)
 
@@ -60,10 +63,10 @@ class Direction:
     are parameters themselves, keyed ``("loop", c, side)`` (side 1 or 2 of constraint ``c``)
     or ``("point", k)`` (the ``k``-th selected point)."""
 
-    dq: NDArray[Any]
-    xi: NDArray[Any]
-    moved: NDArray[Any]
-    shifts: Mapping[tuple, NDArray[Any]] = field(default_factory=dict)
+    dq: NDArray[np.float64]
+    xi: NDArray[np.float64]
+    moved: NDArray[np.float64]
+    shifts: Mapping[tuple, NDArray[np.float64]] = field(default_factory=dict)
 
 
 class PointMotion(Protocol):
@@ -83,7 +86,7 @@ class PointMotion(Protocol):
 class LoopDifferential:
     """Everything at one closed configuration needed by the first derivatives."""
 
-    def __init__(self, clm: Any, q: NDArray[Any]) -> None:
+    def __init__(self, clm: ClosedLoopModel, q: NDArray[np.float64]) -> None:
         model = clm.model
         for j in range(1, model.njoints):
             name = model.joints[j].shortname()
@@ -142,13 +145,13 @@ class LoopDifferential:
 
     # --- kinematic quantities and their directional derivatives ---------------------------
 
-    def _anchors(self, cm: Any) -> tuple[NDArray[Any], NDArray[Any]]:
+    def _anchors(self, cm: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         d = self.data
         p1 = d.oMi[cm.joint1_id].act(cm.joint1_placement.translation)
         p2 = d.oMi[cm.joint2_id].act(cm.joint2_placement.translation)
         return p1, p2
 
-    def _loop_rows(self, J: NDArray[Any], dirn: Optional[tuple]) -> NDArray[Any]:
+    def _loop_rows(self, J: NDArray[np.float64], dirn: Optional[tuple]) -> NDArray[np.float64]:
         """``K`` (rows, nv) in world form (a point loop: the anchors' velocity difference; a
         frame loop: the world twist difference), or its derivative along ``dirn`` =
         ``(dS, motion)`` where ``motion(j, p)`` is the velocity of point ``p`` on joint ``j``."""
@@ -186,7 +189,9 @@ class LoopDifferential:
                 )
         return np.concatenate(rows, axis=0)
 
-    def _platform_jacobian(self, J: NDArray[Any], dirn: Optional[tuple]) -> NDArray[Any]:
+    def _platform_jacobian(
+        self, J: NDArray[np.float64], dirn: Optional[tuple]
+    ) -> NDArray[np.float64]:
         s = self.support[self.platform_joint]
         if dirn is None:
             return np.where(s, np.concatenate([_at(J, self.centre), J[3:]]), 0.0)
@@ -205,14 +210,14 @@ class LoopDifferential:
         X = X + xi.T @ moved[:, self.owner]
         dS = ad(X, self.J)
 
-        def body(j: int) -> NDArray[Any]:
+        def body(j: int) -> NDArray[np.float64]:
             return self.J @ np.where(self.support[j], d.dq, 0.0) + xi.T @ moved[:, j]
 
-        def motion(j: int, p: NDArray[Any]) -> NDArray[Any]:
+        def motion(j: int, p: NDArray[np.float64]) -> NDArray[np.float64]:
             t = body(j)
             return t[:3] + np.cross(t[3:], p)
 
-        def shift(key: tuple) -> NDArray[Any]:
+        def shift(key: tuple) -> NDArray[np.float64]:
             return np.asarray(d.shifts.get(key, np.zeros(3)), dtype=float)
 
         motion.body = body  # type: ignore[attr-defined]
@@ -221,7 +226,7 @@ class LoopDifferential:
 
     # --- design screws -------------------------------------------------------------------
 
-    def design_direction(self, name: str) -> tuple[NDArray[Any], NDArray[Any]]:
+    def design_direction(self, name: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(xi, moved)`` of the joint-origin parameter ``JOINT.xyz[k]`` / ``JOINT.rpy[k]``."""
         m = ORIGIN_PARAMETER.match(name)
         if m is None:
@@ -257,14 +262,16 @@ class LoopDifferential:
 
     # --- the implicit function theorem ---------------------------------------------------
 
-    def task_rows(self) -> NDArray[Any]:
+    def task_rows(self) -> NDArray[np.float64]:
         """Rows of the independent pose coordinates' rates per joint velocity."""
         return (self._pose_rates(self.Jp))[self.independent]
 
-    def _pose_rates(self, twists: NDArray[Any]) -> NDArray[Any]:
+    def _pose_rates(self, twists: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.concatenate([twists[:3], self.euler_inverse @ twists[3:]])
 
-    def solve(self, matrix: NDArray[Any], rhs: NDArray[Any]) -> tuple[NDArray[Any], float]:
+    def solve(
+        self, matrix: NDArray[np.float64], rhs: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], float]:
         """Least-norm (unit-free) solution of ``matrix @ x = rhs`` and its relative residual."""
         scaled = matrix / self.weights[None, :]
         z, *_ = np.linalg.lstsq(scaled, rhs, rcond=1e-10)
@@ -276,9 +283,9 @@ class LoopDifferential:
         self,
         kind: str,
         index: int,
-        xi: NDArray[Any],
-        moved: NDArray[Any],
-        shifts: Optional[Mapping[tuple, NDArray[Any]]] = None,
+        xi: NDArray[np.float64],
+        moved: NDArray[np.float64],
+        shifts: Optional[Mapping[tuple, NDArray[np.float64]]] = None,
     ) -> tuple:
         """``(dq, residual)`` of one direction: ``kind`` "pose" (independent coordinate
         ``index``), "actuator" (actuator ``index``) or "design" (``xi``, ``moved``, ``shifts``
@@ -302,7 +309,7 @@ class LoopDifferential:
                 rhs[nk:] = -self._pose_rates(twist[:, None])[self.independent, 0]
         return self.solve(matrix, rhs)
 
-    def _loop_residual_change(self, motion: Any) -> NDArray[Any]:
+    def _loop_residual_change(self, motion: PointMotion) -> NDArray[np.float64]:
         out = []
         for c, cm in enumerate(self.clm.constraint_models):
             if is_coupling(cm):
@@ -317,7 +324,7 @@ class LoopDifferential:
                 out.append(b(cm.joint1_id) - b(cm.joint2_id))
         return np.concatenate(out)
 
-    def forward_jacobian(self) -> tuple[NDArray[Any], NDArray[Any], float]:
+    def forward_jacobian(self) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
         """``J_a = J_p Q`` with ``[K; E] Q = [0; I]`` (the screw-free ``J_a``), ``Q``, residual."""
         matrix = np.concatenate([self.K, self.selector])
         rhs = np.zeros((len(matrix), self.clm.n_actuated))
@@ -325,7 +332,7 @@ class LoopDifferential:
         Q, res = self.solve(matrix, rhs)
         return self.Jp @ Q, Q, res
 
-    def derivatives(self, d: Direction, Q: NDArray[Any]) -> dict[str, NDArray[Any]]:
+    def derivatives(self, d: Direction, Q: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
         """Along ``d``: ``dJa`` (6, f), the points' ``da`` (m, 3), ``dpose`` (6,)."""
         dS, motion = self.motion_of(d)
         dirn = (dS, motion)
@@ -351,7 +358,7 @@ def _no_shift(motion: PointMotion, c: int, cm: Any) -> None:
             )
 
 
-def _rot(axis: int, angle: float) -> NDArray[Any]:
+def _rot(axis: int, angle: float) -> NDArray[np.float64]:
     c, s = np.cos(angle), np.sin(angle)
     i, j = [(1, 2), (2, 0), (0, 1)][axis]
     out = np.eye(3)
@@ -359,7 +366,7 @@ def _rot(axis: int, angle: float) -> NDArray[Any]:
     return out
 
 
-def _rpy(rotation: NDArray[Any]) -> NDArray[Any]:
+def _rpy(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
     """URDF roll, pitch, yaw (``R = Rz(y) Ry(p) Rx(r)``) of a rotation matrix."""
     return np.asarray(pin.rpy.matrixToRpy(np.asarray(rotation, dtype=float)))
 

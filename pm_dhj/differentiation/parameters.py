@@ -14,7 +14,7 @@ order effect: the finite differences of the regenerated model check it.)
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Optional
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,12 +33,12 @@ CONSISTENT = 1e-9
 model is not one that the parameter describes."""
 
 
-def _unit(vector: NDArray[Any]) -> tuple[NDArray[Any], float]:
+def _unit(vector: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
     n = float(np.linalg.norm(vector))
     return vector / n, n
 
 
-def _fail(diff: Any, name: str, why: str) -> InputError:
+def _fail(diff: LoopDifferential, name: str, why: str) -> InputError:
     return InputError(
         f"wrt={name!r}: {', '.join(MECHANISM_PARAMETERS['2pus-2prs'])} are the generated "
         f"2PUS-2PRS's own parameters (pm_dhj.load('2pus-2prs')); {diff.clm.source}: {why}",
@@ -46,14 +46,14 @@ def _fail(diff: Any, name: str, why: str) -> InputError:
     )
 
 
-def _check_same(diff: Any, name: str, sizes: list, what: str) -> None:
+def _check_same(diff: LoopDifferential, name: str, sizes: list, what: str) -> None:
     values = np.asarray(sizes, float)
     if np.ptp(values) > CONSISTENT * max(float(np.max(values)), 1e-300):
         raise _fail(diff, name, f"the {what} differ ({np.round(values, 9).tolist()}): no "
                     f"single {name} places them")
 
 
-def _limbs(diff: Any, name: str) -> list:
+def _limbs(diff: LoopDifferential, name: str) -> list:
     """Per limb ``i`` = 1..4: ``(slider joint id, loop index, platform side, rod side)``."""
     model, clm = diff.model, diff.clm
     loops = {cm.name: c for c, cm in enumerate(clm.constraint_models)}
@@ -79,7 +79,7 @@ def mechanism_direction(diff: LoopDifferential, name: str) -> Optional[tuple]:
     model, data, clm = diff.model, diff.data, diff.clm
     limbs = _limbs(diff, name)
     xi, moved = np.zeros((0, 6)), np.zeros((0, model.njoints))
-    shifts: dict[tuple, NDArray[Any]] = {}
+    shifts: dict[tuple, NDArray[np.float64]] = {}
     if name == "rb":
         rows, sizes = [], []
         for joint, *_ in limbs:

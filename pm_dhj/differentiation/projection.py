@@ -10,7 +10,7 @@ NaN with a reason, never a number.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Union
+from typing import TYPE_CHECKING, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,7 +29,7 @@ INDICES = ("Jdh", "singular_values_Jdh", "cond_Jdh", "lci_Jdh", "cond_fro_Jdh",
 """Everything :func:`pm_dhj.sensitivity` differentiates (``Jdh``: its entries)."""
 
 
-def _pinv_derivative(m: NDArray[Any], dm: NDArray[Any]) -> NDArray[Any]:
+def _pinv_derivative(m: NDArray[np.float64], dm: NDArray[np.float64]) -> NDArray[np.float64]:
     """``d(M^+)`` for ``dM`` at constant rank (Golub & Pereyra 1973)."""
     p = np.linalg.pinv(m, rcond=1e-12)
     left = np.eye(m.shape[1]) - p @ m
@@ -38,8 +38,11 @@ def _pinv_derivative(m: NDArray[Any], dm: NDArray[Any]) -> NDArray[Any]:
 
 
 def selection_and_derivative(
-    spec: Union[str, SelectionSpec], a: NDArray[Any], da: NDArray[Any], motion: MotionType
-) -> tuple[NDArray[Any], NDArray[Any]]:
+    spec: Union[str, SelectionSpec],
+    a: NDArray[np.float64],
+    da: NDArray[np.float64],
+    motion: MotionType,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``S`` (f, 3m) at offsets ``a`` (m, 3) and its derivatives (k, f, 3m) along ``da``
     (k, m, 3): a virtual point's weights are the minimum-norm solution of ``M λ = e_1``
     (sum 1, dependent columns 0), differentiated as a pseudo-inverse."""
@@ -80,10 +83,13 @@ def _weights(a, da, direction, dependent, scale):
 
 
 def jdh_and_derivative(
-    spec: Union[str, SelectionSpec], motion: MotionType, a: NDArray[Any], da: NDArray[Any],
-    ja: NDArray[Any],
-    dja: NDArray[Any],
-) -> tuple[NDArray[Any], NDArray[Any]]:
+    spec: Union[str, SelectionSpec],
+    motion: MotionType,
+    a: NDArray[np.float64],
+    da: NDArray[np.float64],
+    ja: NDArray[np.float64],
+    dja: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``J_dh = S V_p J_a`` (seed eq. jdh) and its derivatives (k, f, f)."""
     S, dS = selection_and_derivative(spec, a, da, motion)
     vp = point_velocity_matrix(a)
@@ -96,8 +102,10 @@ def jdh_and_derivative(
 
 
 def index_derivatives(
-    jdh: NDArray[Any], djdh: NDArray[Any]
-) -> tuple[dict[str, Union[float, NDArray[np.float64]]], dict[str, NDArray[Any]], dict[str, str]]:
+    jdh: NDArray[np.float64], djdh: NDArray[np.float64]
+) -> tuple[
+    dict[str, Union[float, NDArray[np.float64]]], dict[str, NDArray[np.float64]], dict[str, str]
+]:
     """Values, derivatives (per direction) and reasons (where NaN) of the indices of
     ``J_dh`` from its derivatives ``djdh`` (k, f, f)."""
     k = djdh.shape[0]
@@ -119,7 +127,7 @@ def index_derivatives(
     cond = s1 / sn
     values: dict[str, Union[float, NDArray[np.float64]]] = {
         "Jdh": jdh, "singular_values_Jdh": sv, "cond_Jdh": cond, "lci_Jdh": 1.0 / cond}
-    grads: dict[str, NDArray[Any]] = {"Jdh": djdh, "singular_values_Jdh": dsv}
+    grads: dict[str, NDArray[np.float64]] = {"Jdh": djdh, "singular_values_Jdh": dsv}
     grads["cond_Jdh"] = (dsv[:, 0] * sn - s1 * dsv[:, -1]) / sn**2
     grads["lci_Jdh"] = (dsv[:, -1] * s1 - sn * dsv[:, 0]) / s1**2
     if repeated[0] or repeated[-1]:

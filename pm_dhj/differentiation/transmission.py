@@ -32,7 +32,7 @@ or an index at 0 (a kink of ``|.|``), it is NaN with a reason.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional, Sequence
+from typing import TYPE_CHECKING, Optional, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -54,13 +54,15 @@ RANK_LOW, RANK_HIGH = 1e-9, 1e-5
 between makes the rank of ``V_i`` ambiguous (a derivative there would be meaningless)."""
 
 
-def _unit(x: NDArray[Any], dx: NDArray[Any]) -> tuple[NDArray[Any], NDArray[Any], float]:
+def _unit(
+    x: NDArray[np.float64], dx: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
     n = float(np.linalg.norm(x))
     xh = x / n
     return xh, (dx - np.outer(dx @ xh, xh)) / n, n
 
 
-def _rank(matrix: NDArray[Any], scale: float) -> tuple[int, bool]:
+def _rank(matrix: NDArray[np.float64], scale: float) -> tuple[int, bool]:
     """``(rank, clear)`` of a (3, m) matrix, relative to ``scale``."""
     if matrix.shape[1] == 0:
         return 0, True
@@ -68,7 +70,9 @@ def _rank(matrix: NDArray[Any], scale: float) -> tuple[int, bool]:
     return int(np.sum(sv > RANK_HIGH)), bool(np.all((sv > RANK_HIGH) | (sv < RANK_LOW)))
 
 
-def _projector(a: NDArray[Any], da: NDArray[Any], rank: int) -> tuple[NDArray[Any], NDArray[Any]]:
+def _projector(
+    a: NDArray[np.float64], da: NDArray[np.float64], rank: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The orthogonal projector onto range(``a``) (3, m) of rank ``rank`` and its derivatives
     (k, 3, 3) along ``da`` (k, 3, m), at constant rank."""
     if rank == 0:
@@ -84,12 +88,12 @@ def _projector(a: NDArray[Any], da: NDArray[Any], rank: int) -> tuple[NDArray[An
 def lti_derivative(
     clm: ClosedLoopModel,
     diff: LoopDifferential,
-    ja: NDArray[Any],
-    dja: NDArray[Any],
+    ja: NDArray[np.float64],
+    dja: NDArray[np.float64],
     directions: Sequence[Direction],
     transmission: Optional[Transmission],
     i: int,
-) -> tuple[float, NDArray[Any], str]:
+) -> tuple[float, NDArray[np.float64], str]:
     """``(lti, d lti (k,), reason)`` at pose ``i`` of the engine's ``transmission``: the
     derivative along each of ``directions`` (``dja`` (k, 6, f) the derivatives of ``ja``);
     NaN with a reason where it is not defined (module docstring)."""
