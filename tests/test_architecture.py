@@ -106,6 +106,15 @@ def test_import_contracts_hold():
     assert proc.returncode == 0, report + proc.stderr
 
 
+def test_the_test_command_checks_the_import_contracts():
+    """The README's test command (which CI runs, tests/test_readme.py) runs lint-imports after
+    the type check, without its cache."""
+    readme = (ROOT / "README.md").read_text()
+    command = next(line for line in readme.splitlines() if line.startswith("python3 -m venv")
+                   and "pytest" in line)
+    assert "&& .venv/bin/mypy && .venv/bin/lint-imports --no-cache && " in command
+
+
 def test_the_layers_contract_is_the_layout():
     """pyproject.toml's layers are LAYERS, top first; TYPE_CHECKING imports are not excluded;
     every sub-package of pm_dhj is a layer."""
