@@ -1,5 +1,6 @@
 """Issue 31's size and type checks: files of at most 600 lines, at most 8 top-level modules,
-and ``Any`` in public signatures only where a caller truly passes several kinds (<= 40)."""
+absolute imports, and ``Any`` in public signatures only where a caller truly passes several
+kinds (<= 40)."""
 
 import ast
 from pathlib import Path
@@ -35,6 +36,27 @@ def test_at_most_8_top_level_modules():
     modules = sorted(p.name for p in PACKAGE.glob("*.py"))
     assert "__init__.py" in modules
     assert len(modules) <= MAX_TOP_LEVEL_MODULES, modules
+
+
+def relative_imports(source):
+    """Line numbers of the relative imports (``from . import x``, ``from .m import x``)."""
+    return [
+        node.lineno
+        for node in ast.walk(ast.parse(source))
+        if isinstance(node, ast.ImportFrom) and node.level
+    ]
+
+
+def test_every_import_in_pm_dhj_is_absolute():
+    """``from pm_dhj.core.errors import InputError``, never ``from ..errors import ...``: the
+    import-linter contracts and a reader see where a name comes from."""
+    assert relative_imports("from . import a\nimport b\nfrom ..c import d\n") == [1, 3]
+    found = [
+        f"{p.relative_to(ROOT).as_posix()}:{line}"
+        for p in _sources()
+        for line in relative_imports(p.read_text())
+    ]
+    assert found == [], found
 
 
 def count_any(annotation):
