@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 from functools import cached_property
-from typing import TYPE_CHECKING, Any, TypeVar, cast
+from typing import TYPE_CHECKING, Optional, TypeVar, cast, overload
 
 import numpy as np
 
@@ -77,13 +77,25 @@ def freeze_fields(record: DataclassInstance) -> None:
             object.__setattr__(record, f.name, frozen)
 
 
-class readonly_cached_property(cached_property):
+class readonly_cached_property(cached_property[Value]):
     """:func:`functools.cached_property` whose cached value is :func:`readonly`."""
 
-    def __get__(self, instance: Any, owner: Any = None) -> Any:
+    @overload
+    def __get__(
+        self, instance: None, owner: Optional[type] = None
+    ) -> readonly_cached_property[Value]: ...
+
+    @overload
+    def __get__(self, instance: object, owner: Optional[type] = None) -> Value: ...
+
+    def __get__(self, instance: object, owner: Optional[type] = None) -> object:
         if instance is None:
             return self
         name = self.attrname
+        if name is None:  # as functools.cached_property says it
+            raise TypeError(
+                "Cannot use cached_property instance without calling __set_name__ on it."
+            )
         cache = instance.__dict__
         if name in cache:
             return cache[name]
