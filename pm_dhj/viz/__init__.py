@@ -1,23 +1,15 @@
-"""Views stage: Meshcat scenes coloured by ``cond(J_dh)``, self-contained pages, loopback server."""
+"""Views stage: Meshcat scenes coloured by ``cond(J_dh)``, self-contained pages, loopback server.
 
-from pm_dhj.viz.scenes import (
-    parse_cond_range,
-    pose_scene,
-    sweep_frames,
-    sweep_scene,
-    visited_points,
-)
-from pm_dhj.viz.viewer import (
-    ColorScale,
-    LocalMeshcatServer,
-    RecordingWindow,
-    ViewerError,
-    draw_pose,
-    draw_sweep,
-    legend_html,
-    serve_until_interrupted,
-    write_html,
-)
+Four modules, one concept each: :mod:`~pm_dhj.viz.colours` (the colour scale by condition
+number), :mod:`~pm_dhj.viz.page` (the HTML page written), :mod:`~pm_dhj.viz.drawing` (what is
+drawn: poses, links, points) and :mod:`~pm_dhj.viz.server` (the Meshcat server and its child
+process). The names below are imported on first use (``__init__.pyi`` lists them), so that the
+server's child process loads only :mod:`~pm_dhj.viz.server`.
+"""
+
+import lazy_loader
+
+__getattr__, __dir__, _ = lazy_loader.attach_stub(__name__, __file__)
 
 __all__ = [
     "ColorScale",
