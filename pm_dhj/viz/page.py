@@ -21,10 +21,10 @@ import umsgpack
 from meshcat.servers.zmqserver import VIEWER_ROOT
 
 from pm_dhj.io.atomic import atomic_write_text, check_output_file
-from pm_dhj.viz.colours import ColorScale
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
+    from pm_dhj.viz.colours import ColorScale
 
 
 class MeshcatCommand(Protocol):

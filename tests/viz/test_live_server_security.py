@@ -11,14 +11,15 @@ import sys
 import tempfile
 from pathlib import Path
 
+import meshcat
 import pytest
 
-from pm_dhj.viz import viewer
+from pm_dhj.viz import server as viz_server
 
 
 @pytest.fixture(scope="module")
 def server():
-    with viewer.LocalMeshcatServer(legend="") as live:
+    with viz_server.LocalMeshcatServer(legend="") as live:
         yield live
 
 
@@ -85,7 +86,7 @@ def test_a_foreign_host_is_refused_on_every_route_and_the_websocket(server, host
 
 
 def test_loopback_host_parser():
-    from pm_dhj.viz.meshcat_server import loopback_host
+    from pm_dhj.viz.server import loopback_host
 
     assert loopback_host("[::1]:80", 80) and loopback_host("LOCALHOST:7", 7)
     assert not loopback_host("[::1]", 80) and not loopback_host("127.0.0.1:80:80", 80)
@@ -126,11 +127,11 @@ def test_the_command_socket_is_private_and_no_tcp_port(server):
     # the server listens on its HTTP port only: no ZeroMQ TCP port for other processes
     assert _tcp_listen_ports(server.process.pid) == {_port(server)}
     # and our own client commands it through the socket
-    server.window.send(viewer.meshcat.commands.Delete(viewer.meshcat.path.Path(("meshcat",))))
+    server.window.send(meshcat.commands.Delete(meshcat.path.Path(("meshcat",))))
 
 
 def test_the_socket_folder_goes_with_the_server():
-    with viewer.LocalMeshcatServer(legend="") as live:
+    with viz_server.LocalMeshcatServer(legend="") as live:
         folder = Path(live.zmq_url[len("ipc://") :]).parent
         assert folder.is_dir()
     assert not folder.exists()
@@ -145,7 +146,7 @@ def test_stale_socket_folders_of_dead_processes_are_removed_and_nothing_else():
     kept = Path(tempfile.mkdtemp(prefix="pm_dhj-zmq-999999998-", dir=base))
     (kept / "notes.txt").write_text("a user's")
     try:
-        viewer.remove_stale_pages()
+        viz_server.remove_stale_pages()
         assert not stale.exists()
         assert (kept / "notes.txt").read_text() == "a user's"
     finally:

@@ -11,13 +11,19 @@ import time
 import urllib.request
 from pathlib import Path
 
+import meshcat
 import numpy as np
 import pytest
 
 from pm_dhj.cli import main
-from pm_dhj.viz import viewer
-from pm_dhj.viz.meshcat_server import LoopbackApplication  # noqa: F401  (imported by the child too)
-from pm_dhj.viz.viewer import ColorScale, RecordingWindow, ViewerError
+from pm_dhj.viz import colours
+from pm_dhj.viz import server as viz_server
+from pm_dhj.viz.colours import ColorScale
+from pm_dhj.viz.page import RecordingWindow
+from pm_dhj.viz.server import (
+    LoopbackApplication,  # noqa: F401  (imported by the child too)
+    ViewerError,
+)
 from tests.viz.browser import count_color, dump_dom, needs_chromium, screenshot
 
 GOOD = "y=0,z=150mm,rx=50deg,ry=0deg"  # cond(J_dh) ~ 7
@@ -41,8 +47,8 @@ def test_color_scale_and_recording_window():
     scale = ColorScale(1, 1000)
     assert scale.position(1) == 0 and scale.position(1000) == 1 and scale.position(1e9) == 1
     assert (
-        scale.rgb(np.inf) == viewer.SINGULAR_RGB
-        and scale.rgb(5, "unreachable") == viewer.UNREACHABLE_RGB
+        scale.rgb(np.inf) == colours.SINGULAR_RGB
+        and scale.rgb(5, "unreachable") == colours.UNREACHABLE_RGB
     )
     assert scale.rgb(10) != scale.rgb(500)
     import meshcat
@@ -229,7 +235,7 @@ def test_live_viewer_is_loopback_only_and_leaves_no_orphan(sig):
 
 def test_server_exits_when_its_parent_is_killed_and_takes_its_page():
     proc, _, pid = _start_show()
-    pages = list(Path(tempfile.gettempdir()).glob(f"{viewer.PAGE_PREFIX}{proc.pid}-*.html"))
+    pages = list(Path(tempfile.gettempdir()).glob(f"{viz_server.PAGE_PREFIX}{proc.pid}-*.html"))
     assert len(pages) == 1
     proc.kill()
     proc.wait()
@@ -238,9 +244,9 @@ def test_server_exits_when_its_parent_is_killed_and_takes_its_page():
 
 
 def test_stale_pages_of_dead_processes_are_removed():
-    stale = Path(tempfile.gettempdir()) / f"{viewer.PAGE_PREFIX}999999999-x.html"
+    stale = Path(tempfile.gettempdir()) / f"{viz_server.PAGE_PREFIX}999999999-x.html"
     stale.write_text("old")
-    viewer.remove_stale_pages()
+    viz_server.remove_stale_pages()
     assert not stale.exists()
 
 
@@ -253,7 +259,7 @@ def test_busy_port_is_skipped():
     except OSError:
         pass  # 7000 is taken already: the server must skip it all the same
     try:
-        with viewer.LocalMeshcatServer(legend="") as server:
+        with viz_server.LocalMeshcatServer(legend="") as server:
             assert ":7000/" not in server.web_url
             assert urllib.request.urlopen(server.web_url, timeout=10).status == 200
             pid = server.process.pid
@@ -263,22 +269,22 @@ def test_busy_port_is_skipped():
 
 
 def test_missing_server_times_out_with_a_typed_error(monkeypatch):
-    monkeypatch.setattr(viewer, "ZMQ_TIMEOUT_MS", 300)
+    monkeypatch.setattr(viz_server, "ZMQ_TIMEOUT_MS", 300)
     with pytest.raises(ViewerError):
-        window = viewer._TimeoutWindow.__new__(viewer._TimeoutWindow)
+        window = viz_server._TimeoutWindow.__new__(viz_server._TimeoutWindow)
         window.zmq_url = "tcp://127.0.0.1:1"  # nothing listens there
         window.connect_zmq()
-        window.send(viewer.meshcat.commands.Delete(viewer.meshcat.path.Path(("meshcat",))))
+        window.send(meshcat.commands.Delete(meshcat.path.Path(("meshcat",))))
 
 
 def test_get_image_is_refused():
-    window = viewer._TimeoutWindow.__new__(viewer._TimeoutWindow)
+    window = viz_server._TimeoutWindow.__new__(viz_server._TimeoutWindow)
     with pytest.raises(ViewerError, match="block forever"):
         window.get_image()
 
 
 def test_each_live_viewer_gets_its_own_random_port_and_command_socket():
-    with viewer.LocalMeshcatServer(legend="") as a, viewer.LocalMeshcatServer(legend="") as b:
+    with viz_server.LocalMeshcatServer(legend="") as a, viz_server.LocalMeshcatServer(legend="") as b:
         ports = {url.rsplit(":", 1)[1].split("/")[0] for url in (a.web_url, b.web_url)}
         assert len(ports) == 2 and not ports & {"6000", "7000"}
         assert all(url.startswith("http://127.0.0.1:") for url in (a.web_url, b.web_url))
