@@ -9,7 +9,11 @@ server's child process loads only :mod:`~pm_dhj.viz.server`.
 
 import lazy_loader
 
-__getattr__, __dir__, _ = lazy_loader.attach_stub(__name__, __file__)
+__getattr__, _lazy_dir, _ = lazy_loader.attach_stub(__name__, __file__)
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_lazy_dir()))
 
 __all__ = [
     "ColorScale",
