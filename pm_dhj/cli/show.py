@@ -25,13 +25,10 @@ from pm_dhj.core.units import check_bare_pose, parse_pose, pose_vector
 from pm_dhj.formats.robots import is_serial_robot
 from pm_dhj.io.atomic import check_output_file
 from pm_dhj.model.registry import load
-from pm_dhj.viz.scenes import COLOR_BY, actuated_scene, arm_scene, parse_cond_range, pose_scene
-from pm_dhj.viz.viewer import (
-    LocalMeshcatServer,
-    RecordingWindow,
-    serve_until_interrupted,
-    write_html,
-)
+from pm_dhj.viz.colours import COLOR_BY, parse_cond_range
+from pm_dhj.viz.drawing import actuated_scene, arm_scene, pose_scene
+from pm_dhj.viz.page import RecordingWindow, write_html
+from pm_dhj.viz.server import LocalMeshcatServer, serve_until_interrupted
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
