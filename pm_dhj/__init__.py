@@ -17,7 +17,7 @@ import lazy_loader
 
 __version__ = "0.1.0"
 
-__getattr__, _lazy_dir, _ = lazy_loader.attach_stub(__name__, __file__)
+__getattr__, _lazy_dir, _lazy_names = lazy_loader.attach_stub(__name__, __file__)
 
 
 def __dir__() -> list[str]:

@@ -14,7 +14,7 @@ One module per study: :mod:`~pm_dhj.reports.sweep_report` (a pose sweep: ``summa
 
 import lazy_loader
 
-__getattr__, _lazy_dir, _ = lazy_loader.attach_stub(__name__, __file__)
+__getattr__, _lazy_dir, _lazy_names = lazy_loader.attach_stub(__name__, __file__)
 
 
 def __dir__() -> list[str]:

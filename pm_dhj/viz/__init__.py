@@ -9,7 +9,7 @@ server's child process loads only :mod:`~pm_dhj.viz.server`.
 
 import lazy_loader
 
-__getattr__, _lazy_dir, _ = lazy_loader.attach_stub(__name__, __file__)
+__getattr__, _lazy_dir, _lazy_names = lazy_loader.attach_stub(__name__, __file__)
 
 
 def __dir__() -> list[str]:
