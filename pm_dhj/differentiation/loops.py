@@ -349,7 +349,7 @@ def _rpy(rotation: NDArray[Any]) -> NDArray[Any]:
 
 
 def pose_index(name: str) -> Optional[int]:
-    """The index of a pose coordinate name (``x .. rz``), else None."""
+    """The index of a pose coordinate name (``x`` to ``rz``), else None."""
     return POSE_COORDS.index(name) if name in POSE_COORDS else None
 
 

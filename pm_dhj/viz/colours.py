@@ -9,6 +9,7 @@ unreachable one grey.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Tuple
 
 import matplotlib
 import numpy as np
@@ -16,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from pm_dhj.core.errors import InputError
 
-RGB = tuple[float, float, float]
+RGB = Tuple[float, float, float]  # typing.Tuple: Sphinx documents it as an alias
 """A colour as ``(r, g, b)``, each in [0, 1]."""
 
 COLORMAP = "viridis"

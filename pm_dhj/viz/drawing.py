@@ -14,7 +14,7 @@ the SI model.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING, Optional, Tuple
 
 import coal
 import meshcat
@@ -43,7 +43,7 @@ INDICATOR = "pm_dhj/platform_indicator"
 
 Builder = Callable[[MeshcatWindow], MeshcatVisualizer]
 """Draws a scene into a meshcat window and returns the visualizer that drew it."""
-Scene = tuple[Builder, str, float, str]
+Scene = Tuple[Builder, str, float, str]  # typing.Tuple: Sphinx documents it as an alias
 """``(builder, legend, value, status)``: a one-pose scene, its legend and the coloured value."""
 
 
