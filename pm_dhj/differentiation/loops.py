@@ -372,7 +372,7 @@ def _rpy(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def pose_index(name: str) -> Optional[int]:
-    """The index of a pose coordinate name (``x .. rz``), else None."""
+    """The index of a pose coordinate name (``x`` to ``rz``), else None."""
     return POSE_COORDS.index(name) if name in POSE_COORDS else None
 
 
