@@ -144,7 +144,7 @@ def test_graph_builder_sees_a_cycle_when_there_is_one():
 
 def test_no_import_cycle_in_pm_dhj():
     graph, _ = import_graph()
-    assert len(graph) > 30 and "pm_dhj.dhj.evaluate" in graph["pm_dhj.study.sweep"]
+    assert len(graph) > 30 and "pm_dhj.dhj.api" in graph["pm_dhj.study.sweep"]
     assert find_cycle(graph) is None
 
 

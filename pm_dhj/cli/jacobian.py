@@ -36,9 +36,9 @@ from pm_dhj.core.units import (
     parse_quantity,
     pose_vector,
 )
-from pm_dhj.dhj.arm import query_arm
-from pm_dhj.dhj.evaluate import query
+from pm_dhj.dhj.api import query, query_arm
 from pm_dhj.differentiation import sensitivity
+from pm_dhj.engines.protocol import capabilities_of
 from pm_dhj.formats.robots import is_serial_robot
 from pm_dhj.io.jsonable import print_json
 from pm_dhj.model.registry import make_engine
@@ -151,7 +151,8 @@ def run(args: argparse.Namespace) -> Any:
     if is_serial_robot(args.model):
         return run_arm(args)
     engine, pose = engine_and_pose(args)
-    if pose is not None and getattr(engine, "joint_space", False):
+    joint_space = capabilities_of(engine).joint_space
+    if pose is not None and joint_space:
         raise InputError(
             f"--pose: {engine.source} declares motion joints (no pose coordinates): give --q "
             f"with one value per actuated joint ({', '.join(engine.actuated)})"
@@ -174,7 +175,6 @@ def run(args: argparse.Namespace) -> Any:
     warning = mode_warning(result.assembly_mode) if pose is None and near is None else None
     if warning:
         print(f"pm-dhj: warning: {warning}", file=sys.stderr)
-    joint_space = getattr(engine, "joint_space", False)
     record = result.as_record(engine.joint_arm() if joint_space else engine)
     if joint_space:
         record.update(joints=list(engine.actuated), frame=engine.platform)

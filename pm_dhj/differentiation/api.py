@@ -13,12 +13,13 @@ from numpy.typing import NDArray
 from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.core.readonly import readonly
-from pm_dhj.core.validate import check_poses
-from pm_dhj.dhj.evaluate import _pose_and_given, evaluate, selection_of
+from pm_dhj.dhj.api import evaluate_checked
+from pm_dhj.dhj.pipeline import check_poses_at, pose_and_given, require_task, selection_of
 from pm_dhj.differentiation.loops import Direction, LoopDifferential
 from pm_dhj.differentiation.parameters import LENGTH_PARAMETERS, mechanism_direction
 from pm_dhj.differentiation.projection import INDICES, index_derivatives, jdh_and_derivative
 from pm_dhj.differentiation.transmission import lti_derivative
+from pm_dhj.engines.protocol import Engine, Poses, capabilities_of
 
 JA_TOL = 1e-8
 """Relative agreement required between the differentiated ``J_a`` and the engine's."""
@@ -112,13 +113,15 @@ def _check_indices(indices: Optional[Sequence[str]]) -> tuple[str, ...]:
 
 
 def _require_generic(model: Any) -> Any:
-    if getattr(model, "kind", None) != "generic" or not hasattr(model, "constraint_models"):
+    capabilities = capabilities_of(model)
+    if not capabilities.differentiable:
         raise ModelError(
-            f"{getattr(model, 'source', model)!r}: sensitivities are computed on a loaded "
+            f"{model.source if isinstance(model, Engine) else model!r}: sensitivities are "
+            "computed on a loaded "
             "closed-loop model (pm_dhj.load: URDF, xacro, MJCF, SDF); the closed forms' own "
             "derivatives are not implemented"
         )
-    if model.motion is None or getattr(model, "joint_space", False):
+    if model.motion is None or capabilities.joint_space:
         raise ModelError(f"{model.source}: no platform motion declared: no J_dh to differentiate")
     if model.n_actuated != model.motion.dof:
         raise ModelError(
@@ -168,9 +171,9 @@ def sensitivity(
     """
     clm = _require_generic(model)
     names, chosen = check_wrt(wrt), _check_indices(indices)
-    array, _ = _pose_and_given(pose)
-    spec = selection_of(clm, selection)
-    ev = evaluate(clm, array[None], spec)
+    array, _ = pose_and_given(pose)
+    spec = selection_of(require_task(clm), selection)
+    ev = evaluate_checked(clm, Poses(check_poses_at(clm, array[None])), spec)
     ev.require_reachable()
     return _at_state(clm, ev, 0, names, chosen, spec)
 
@@ -186,8 +189,8 @@ def sensitivities(
     an unreachable or singular pose gets NaN derivatives and its status, never an error."""
     clm = _require_generic(model)
     names, chosen = check_wrt(wrt), _check_indices(indices)
-    spec = selection_of(clm, selection)
-    ev = evaluate(clm, check_poses(poses), spec)
+    spec = selection_of(require_task(clm), selection)
+    ev = evaluate_checked(clm, Poses(check_poses_at(clm, poses)), spec)
     return [_at_state(clm, ev, i, names, chosen, spec) for i in range(len(ev.status))]
 
 

@@ -1,4 +1,5 @@
-"""Engines: one interface (:class:`Engine`) and its implementations.
+"""Engines: one interface (:class:`Engine`, one door ``evaluate(Poses | Actuators)``, declared
+:class:`Capabilities`) and its implementations.
 
 * the closed forms of the bundled mechanisms (:mod:`pm_dhj.engines.analytic`);
 * serial arms (:class:`SerialArm`) and the joint-space view of a closed-loop model
@@ -19,12 +20,27 @@ from pm_dhj.engines.analytic import (
     Pm4RRR,
 )
 from pm_dhj.engines.loop_arm import LoopArm
-from pm_dhj.engines.protocol import Engine
-from pm_dhj.engines.serial import ArmState, SerialArm
+from pm_dhj.engines.protocol import (
+    Actuators,
+    Capabilities,
+    Engine,
+    Inputs,
+    Poses,
+    as_inputs,
+    capabilities_of,
+)
+from pm_dhj.engines.serial import SerialArm
+from pm_dhj.engines.states import ArmState
 
 __all__ = [
+    "Actuators",
     "AnalyticModel",
     "ArmState",
+    "Capabilities",
+    "Inputs",
+    "Poses",
+    "as_inputs",
+    "capabilities_of",
     "Delta",
     "Engine",
     "GoughStewart6UPS",

@@ -11,58 +11,21 @@ and its index comes from its six singular values). Pinocchio computes it on the 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, Callable, Optional
+from typing import Any, Callable, Optional, Union
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pm_dhj.core.conventions import MotionType, matrix_to_euler_xyz
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.readonly import freeze_fields, readonly
 from pm_dhj.core.units import length_scale
 from pm_dhj.core.validate import MAX_SI
-
-if TYPE_CHECKING:  # annotations only
-    pass
-
+from pm_dhj.engines.protocol import Actuators, Capabilities, Inputs, Poses
+from pm_dhj.engines.states import ArmState
 
 FULL_MOTION = MotionType.parse("TxTyTzRxRyRz")
-
-
-@dataclass(frozen=True)
-class ArmState:
-    """A serial arm at N configurations (lengths in the arm's unit, world axes).
-
-    Attributes
-    ----------
-    pose : array (N, 6)
-        End-effector frame ``x, y, z, rx, ry, rz`` (SciPy ``"XYZ"`` Euler angles, rad).
-    q : array (N, n)
-        Joint values (rad; prismatic joints in the length unit).
-    points : array (N, m, 3)
-        Offsets of the points from the frame origin, world axes.
-    forward_jacobian : array (N, 6, n)
-        ``J``: twist ``[v; w]`` of the frame origin, world axes, per joint rate.
-    configurations : array (N, nq)
-        Pinocchio configurations of the (SI) model, to draw the arm.
-    limits : list of str, optional
-        Per configuration, the joint limit or cone it violates ("" where none; None: not
-        checked). A closed-loop model's joint-space view fills it.
-    """
-
-    def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
-
-    pose: np.ndarray
-    q: np.ndarray
-    points: np.ndarray
-    forward_jacobian: np.ndarray
-    configurations: np.ndarray
-    reachable: np.ndarray
-    problems: list
-    constraint_singular: Optional[np.ndarray] = None
-    limits: Optional[list] = None
 
 
 @dataclass(frozen=True)
@@ -96,6 +59,7 @@ class SerialArm:
 
     kind = "serial"
     motion = FULL_MOTION
+    continuation = False
 
     @classmethod
     def build(
@@ -126,7 +90,7 @@ class SerialArm:
         return self.model.nv
 
     @property
-    def n_actuated(self) -> Any:
+    def n_actuated(self) -> int:
         return self.model.nv
 
     @property
@@ -134,7 +98,7 @@ class SerialArm:
         return tuple(self.model.names[1:])
 
     @property
-    def size(self) -> Any:
+    def size(self) -> float:
         """Characteristic length (the reach) in the arm's unit: makes tolerances unit-free."""
         return self.reach * length_scale(self.length_unit)
 
@@ -159,13 +123,43 @@ class SerialArm:
         length_scale(unit)
         return replace(self, length_unit=unit)
 
+    @property
+    def home_pose(self) -> NDArray[np.float64]:
+        """The end-effector pose (6,) at the reference configuration (the arm's unit)."""
+        s = length_scale(self.length_unit)
+        return self.pose_from_actuators(
+            np.where(self.prismatic, self.q_reference * s, self.q_reference)
+        )
+
+    def pose_from_actuators(self, q_actuated: ArrayLike) -> NDArray[np.float64]:
+        """Forward kinematics: the end-effector pose (6,) at joint values ``q_actuated`` (n,)."""
+        return self.evaluate(Actuators(q_actuated)).pose[0]
+
     def recipe(self) -> Any:
         """A picklable ``unit -> SerialArm`` (the loader's, with this arm's frame and points)."""
         return self.rebuild
 
-    def evaluate(self, q: NDArray[Any]) -> ArmState:
-        """The arm at joint values ``q`` (N, n) (rad; prismatic in the unit): an ArmState."""
-        q = self.check_configurations(q)
+    capabilities = Capabilities(
+        inputs=frozenset({"actuators"}), joint_space=True, jacobian_source="closed form"
+    )
+    """Queried by joint values only; ``J`` is Pinocchio's frame Jacobian."""
+
+    def evaluate(
+        self,
+        inputs: Union[Inputs, ArrayLike],
+        warm_start: Optional[NDArray[np.float64]] = None,
+        progress: Optional[Callable[[int], object]] = None,
+        segments: Optional[list[int]] = None,
+    ) -> ArmState:
+        """The arm at joint values (:class:`Actuators` or a bare array (N, n); rad, prismatic
+        in the unit): an ArmState. :class:`Poses` are an InputError (an arm is queried by its
+        joints); ``warm_start`` and ``segments`` are not needed."""
+        if isinstance(inputs, Poses):
+            raise InputError(
+                f"{self.source}: a serial arm is queried by joint values (q=), not by poses",
+                param="q",
+            )
+        q = self.check_configurations(inputs.values if isinstance(inputs, Actuators) else inputs)
         s = length_scale(self.length_unit)
         q_si = np.where(self.prismatic, q / s, q)
         data = self.model.createData()
@@ -182,7 +176,7 @@ class SerialArm:
             poses.append(np.r_[placement.translation, matrix_to_euler_xyz(placement.rotation)])
             offsets.append(self.points_in_frame @ placement.rotation.T)
         n = len(q)
-        return ArmState(
+        state = ArmState(
             pose=np.array(poses).reshape(n, 6) * np.r_[np.full(3, s), np.ones(3)],
             q=q,
             points=np.array(offsets).reshape(n, -1, 3) * s,
@@ -191,6 +185,9 @@ class SerialArm:
             reachable=np.ones(n, dtype=bool),
             problems=[""] * n,
         )
+        if progress is not None:
+            progress(n)
+        return state
 
     def _in_unit(self, jacobian, s):
         """``diag(s I, I) J diag(c)``, ``c = 1/s`` on prismatic joints: ``J`` in the unit."""
@@ -198,7 +195,7 @@ class SerialArm:
         cols = np.where(self.prismatic, 1.0 / s, 1.0)
         return rows[:, None] * jacobian * cols
 
-    def check_configurations(self, q: NDArray[Any]) -> NDArray[Any]:
+    def check_configurations(self, q: ArrayLike) -> NDArray[np.float64]:
         """``q`` as a finite array (N, n); an InputError names the shape or the joint."""
         try:
             q = np.array(q, dtype=float)

@@ -11,7 +11,7 @@ keeps: the finished chunks stay, the others are ``skipped``, as in the pose swee
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -22,7 +22,13 @@ from pm_dhj.core.readonly import freeze_fields
 from pm_dhj.core.statuses import Status
 from pm_dhj.core.units import length_scale
 from pm_dhj.core.validate import MAX_POSES
-from pm_dhj.dhj.arm import evaluate_arm
+from pm_dhj.dhj.api import evaluate_checked
+from pm_dhj.dhj.pipeline import selection_of
+from pm_dhj.engines.protocol import Actuators
+from pm_dhj.engines.serial import SerialArm
+
+Axes = tuple[tuple[str, np.ndarray], ...]
+"""The swept joints: ``((name, SI values), ...)``."""
 
 CHUNK = 2000
 """Configurations evaluated as one batch: the unit of progress and of what a Ctrl-C keeps."""
@@ -49,10 +55,10 @@ class JointSweepResult:
     interrupted: str = ""
 
     @property
-    def shape(self) -> Any:
+    def shape(self) -> tuple[int, ...]:
         return tuple(len(v) for _, v in self.axes)
 
-    def configurations(self) -> Any:
+    def configurations(self) -> np.ndarray:
         """Every configuration (SI) of the grid, array ``shape + (n,)``."""
         out = np.broadcast_to(self.base, self.shape + (len(self.base),)).copy()
         for k, (name, values) in enumerate(self.axes):
@@ -62,7 +68,7 @@ class JointSweepResult:
         return out
 
 
-def check_axes(arm: Any, axes: Any) -> Any:
+def check_axes(arm: SerialArm, axes: Mapping[Union[str, int], object]) -> Axes:
     """``axes`` (joint name or 1-based index -> SI values) as ``((name, array), ...)``."""
     if not axes:
         raise InputError(
@@ -102,13 +108,13 @@ def _joint_name(arm, key):
 
 
 def joint_sweep(
-    arm: Any,
-    axes: Any,
-    base: Any = None,
+    arm: SerialArm,
+    axes: Mapping[Union[str, int], object],
+    base: Optional[np.ndarray] = None,
     units: Sequence[str] = ("m", "mm"),
-    selection: Any = None,
+    selection: Optional[str] = None,
     progress: bool = True,
-) -> Any:
+) -> JointSweepResult:
     """Evaluate ``arm`` (any unit; SI joint values) over the grid of ``axes``.
 
     Parameters
@@ -119,11 +125,13 @@ def joint_sweep(
     base : array (n,), optional
         SI values of the joints not swept (default: the reference configuration).
     """
-    axes = check_axes(arm, axes)
+    checked = check_axes(arm, axes)
     base = arm.q_reference if base is None else np.asarray(base, dtype=float)
-    selection = selection or arm.default_selection
-    shape = tuple(len(v) for _, v in axes)
-    grid = JointSweepResult(arm.source, arm.frame, arm.joint_names, axes, base, (), selection, {})
+    selection = str(selection_of(arm, selection))
+    shape = tuple(len(v) for _, v in checked)
+    grid = JointSweepResult(
+        arm.source, arm.frame, arm.joint_names, checked, base, (), selection, {}
+    )
     q_si = grid.configurations().reshape(-1, len(base))
     data = {unit: _empty(len(q_si)) for unit in units}
     interrupted = ""
@@ -139,7 +147,7 @@ def joint_sweep(
         arm.source,
         arm.frame,
         arm.joint_names,
-        axes,
+        checked,
         base,
         tuple(units),
         selection,
@@ -148,8 +156,8 @@ def joint_sweep(
     )
 
 
-KEYS = {"cond_Jdh": "cond_Jdh", "cond_J": "cond_G", "lci": "lci", "status": "status"}
-"""Result arrays <- :class:`~pm_dhj.dhj.evaluate.Evaluation` attributes."""
+KEYS = ("cond_Jdh", "cond_J", "lci", "status")
+"""The result arrays (``cond_J``: the :class:`~pm_dhj.dhj.results.Evaluation`'s ``cond_G``)."""
 
 
 def _empty(n):
@@ -165,8 +173,13 @@ def _evaluate_unit(arm, q_si, selection, data, bar):
     SIGTERM held while it is (raised once it is in)."""
     q = np.where(arm.prismatic, q_si * length_scale(arm.length_unit), q_si)
     for start in range(0, len(q), CHUNK):
-        ev = evaluate_arm(arm, q[start : start + CHUNK], selection)
-        part = {k: np.asarray(getattr(ev, a)) for k, a in KEYS.items()}
+        ev = evaluate_checked(arm, Actuators(q[start : start + CHUNK]), selection)
+        part = {
+            "cond_Jdh": np.asarray(ev.cond_Jdh),
+            "cond_J": np.asarray(ev.cond_G),
+            "lci": np.asarray(ev.lci),
+            "status": np.asarray(ev.status),
+        }
         part["problem"] = np.array(list(ev.problems), dtype=object)
         with deferred_signals():
             for k, values in part.items():

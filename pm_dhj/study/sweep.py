@@ -25,10 +25,11 @@ from pm_dhj.core.progress import progress_bar
 from pm_dhj.core.statuses import Status
 from pm_dhj.core.units import length_scale, parse_units
 from pm_dhj.core.validate import MAX_POSES, check_count, check_pose_magnitudes
+from pm_dhj.dhj.api import evaluate_checked
 from pm_dhj.dhj.enumerate import selection_candidates
-from pm_dhj.dhj.evaluate import evaluate_state, require_task, selection_of
+from pm_dhj.dhj.pipeline import require_task, selection_of
 from pm_dhj.dhj.selection import check_selection
-from pm_dhj.engines.protocol import Engine
+from pm_dhj.engines.protocol import Engine, Poses
 from pm_dhj.io.tables import write_csv
 from pm_dhj.model.registry import make_engine
 from pm_dhj.study.grid import Grid, as_grid, default_grid
@@ -84,8 +85,8 @@ def engine_recipe(
 def _row_result(engine, poses_si, unit, task, segments=None):
     """One batch of poses; ``task`` = (selection spec, enforce joint limits)."""
     selection, limits = task
-    state = engine.evaluate(scale_poses(poses_si, length_scale(unit)), segments=segments)
-    ev = evaluate_state(state, engine.n_actuated, engine.motion, selection, limits=limits)
+    poses = Poses(scale_poses(poses_si, length_scale(unit)))
+    ev = evaluate_checked(engine, poses, selection, limits=limits, segments=segments)
     return {
         "status": ev.status,
         "problems": ev.problems,
@@ -97,8 +98,8 @@ def _row_result(engine, poses_si, unit, task, segments=None):
         "lci": ev.lci_Jdh,  # the sweep table's columns keep their names (CSV contract)
         "manipulability": ev.manipulability_Jdh,
         "sv_Jdh": ev.singular_values_Jdh,
-        "GT": state.inverse_jacobian_t,
-        "points": state.points,
+        "GT": ev.GT,
+        "points": ev.state.points,
         **_transmission_columns(ev, engine.n_actuated),
     }
 

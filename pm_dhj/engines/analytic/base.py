@@ -11,14 +11,15 @@ from functools import partial
 from typing import Any, Callable, ClassVar, Optional, Union
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from pm_dhj.core.conventions import euler_xyz_to_matrix
+from pm_dhj.core.conventions import MotionType, euler_xyz_to_matrix
 from pm_dhj.core.errors import InputError, Problem
 from pm_dhj.core.readonly import readonly, readonly_cached_property
 from pm_dhj.core.spatial import line_wrench
 from pm_dhj.core.units import length_scale
 from pm_dhj.core.validate import positive_length, real_array
+from pm_dhj.engines.protocol import Actuators, Capabilities, Inputs, as_inputs
 from pm_dhj.kinematics.state import Actuation, ClosedFormIK, KinematicState
 
 
@@ -126,6 +127,9 @@ class AnalyticModel:
     name: str
     length_unit: str
     n_actuated: int
+    point_names: tuple[str, ...]
+    default_selection: str
+    motion: MotionType
     home_z: float
     ra: float
     rb: float
@@ -200,15 +204,31 @@ class AnalyticModel:
     def size(self) -> float:
         return max(getattr(self, name) for name in self.geometry_fields())
 
+    @property
+    def capabilities(self) -> Capabilities:
+        """Poses; actuator values too where the subclass has forward kinematics
+        (:meth:`pose_from_actuators`); ``G^T`` in closed form."""
+        forward = type(self).pose_from_actuators is not AnalyticModel.pose_from_actuators
+        inputs = {"poses", "actuators"} if forward else {"poses"}
+        return Capabilities(inputs=frozenset(inputs), jacobian_source="closed form")
+
     def evaluate(
         self,
-        poses: NDArray[Any],
-        warm_start: Optional[NDArray[Any]] = None,
-        progress: Any = None,
-        segments: Any = None,
+        inputs: Union[Inputs, ArrayLike],
+        warm_start: Optional[NDArray[np.float64]] = None,
+        progress: Optional[Callable[[int], object]] = None,
+        segments: Optional[list[int]] = None,
     ) -> KinematicState:
-        """Closed-form IK + ``G^T`` -> :class:`KinematicState` (``warm_start`` is not needed)."""
-        ik = self.inverse_kinematics(np.atleast_2d(np.asarray(poses, dtype=float)))
+        """Closed-form IK + ``G^T`` -> :class:`KinematicState` at :class:`Poses` (a bare
+        array: poses) or :class:`Actuators` (through :meth:`pose_from_actuators`; an
+        InputError where the closed form has none). ``warm_start`` and ``segments`` are not
+        needed."""
+        given = as_inputs(inputs, self.capabilities)
+        if isinstance(given, Actuators):
+            poses = np.array([self.pose_from_actuators(q) for q in given.values]).reshape(-1, 6)
+        else:
+            poses = np.array(given.values, dtype=float)
+        ik = self.inverse_kinematics(poses)
         gt = self.inverse_jacobian_t(ik)
         gt[~ik.reachable] = np.nan
         if progress is not None:
@@ -289,7 +309,9 @@ class AnalyticModel:
         """Per actuator: True where ``q`` is a length."""
         return (self.linear_actuators,) * self.n_actuated
 
-    def pose_from_actuators(self, q_actuated: NDArray[Any]) -> None:
+    def pose_from_actuators(self, q_actuated: ArrayLike) -> NDArray[np.float64]:
+        """Forward kinematics (f,) -> pose (6,): a subclass that has it overrides this; here an
+        InputError (the closed form has none)."""
         raise InputError(
             f"{self.name}: the closed form has no forward kinematics; load the URDF "
             "(generic engine) to query by actuated joints"
