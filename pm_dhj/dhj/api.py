@@ -1,5 +1,6 @@
-"""DHJ stage, the one front door: :func:`evaluate` (a batch) and :func:`query` (one
-configuration) of every engine, by poses or by actuator values.
+"""DHJ stage, the one front door: :func:`evaluate` and :func:`query` of every engine.
+
+:func:`evaluate` takes a batch, :func:`query` one configuration, by poses or by actuator values.
 
 Both validate their inputs once and hand them to :func:`evaluate_checked`, the one way into
 the pipeline (:mod:`pm_dhj.dhj.pipeline`) that the sweep, the joint sweep, compare and

@@ -1,5 +1,7 @@
-"""Engines: one interface (:class:`Engine`, one door ``evaluate(Poses | Actuators)``, declared
-:class:`Capabilities`) and its implementations.
+"""Engines: one interface (:class:`Engine`) and its implementations.
+
+Each engine has one door, ``evaluate(Poses | Actuators)``, and declares its
+:class:`Capabilities`.
 
 * the closed forms of the bundled mechanisms (:mod:`pm_dhj.engines.analytic`);
 * serial arms (:class:`SerialArm`) and the joint-space view of a closed-loop model
