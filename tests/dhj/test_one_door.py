@@ -8,11 +8,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from pm_dhj.engines.analytic import Pm2PUS2PRS, Pm3RPS
 from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.core.spatial import skew
 from pm_dhj.dhj.api import evaluate, evaluate_arm, query, query_arm
 from pm_dhj.dhj.selection import compile_selection
+from pm_dhj.engines.analytic import Pm2PUS2PRS, Pm3RPS
 from pm_dhj.engines.protocol import Actuators, Capabilities, Poses, as_inputs, capabilities_of
 from pm_dhj.formats.robots import load_robot
 
