@@ -19,65 +19,47 @@ import tempfile
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Mapping, Optional, Union
+from typing import TYPE_CHECKING, Mapping, Optional
 
 import numpy as np
 import pinocchio as pin
 
-from pm_dhj.build.closed_loop import (
-    ClosedLoopModel,
-    Origin,
-    Task,
-    build_engine,
-    check_task_mobility,
-    frame_id_of,
-    length_q_mask,
-    mobility,
-)
-from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.build.closed_loop import ClosedLoopModel, build_engine
 from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.core.units import length_scale
 from pm_dhj.core.validate import MAX_SI
 from pm_dhj.formats.bundled import is_committed
 from pm_dhj.formats.gepetto import apply_joint_changes
-from pm_dhj.formats.mjcf import (
+from pm_dhj.formats.loops import declared_constraints
+from pm_dhj.formats.mjcf_read import (
     build_mjcf,
     home_configuration,
-    is_mjcf,
     joint_couplings,
-    names_actuated,
     placed_loops,
     read_mjcf_spec,
     require_joint_actuators,
 )
+from pm_dhj.formats.mjcf_tree import is_mjcf
 from pm_dhj.formats.native import captured_native_stderr
 from pm_dhj.formats.sdf import is_sdf, read_sdf
 from pm_dhj.formats.task_file import check_task_path, with_task_sidecar
-from pm_dhj.formats.urdf_loops import (
-    LOOP_TYPES,
-    ClosedLoopSpec,
-    check_regular_file,
-    read_spec,
-    read_urdf_tree,
-)
+from pm_dhj.formats.urdf_loops import check_regular_file, read_spec, read_urdf_tree
 from pm_dhj.formats.urdf_tree import check_standard_part
 from pm_dhj.kinematics.limits import urdf_limited_joints
-from pm_dhj.kinematics.revolute_loop import REVOLUTE_ROWS, RevoluteAnchorConstraintModel, axis_frame
+from pm_dhj.mechanism.task import Origin, Task
 
 if TYPE_CHECKING:  # annotations only
+    from lxml.etree import _ElementTree
     from pinocchio.pinocchio_pywrap_default import GeometryModel
 
-
-def _side_placement(spec):
-    """A loop side's placement in its frame; ``rpy`` as URDF reads it (R = Rz Ry Rx)."""
-    return pin.SE3(pin.rpy.rpyToMatrix(*spec.rpy), np.array(spec.xyz))
+    from pm_dhj.core.annotations import PathLike
 
 
 def load(
     path: Path,
     length_unit: str = "m",
-    xacro_args: Optional[dict[Any, Any]] = None,
-    task: Any = None,
+    xacro_args: Optional[Mapping[str, object]] = None,
+    task: Optional[PathLike] = None,
 ) -> ClosedLoopModel:
     """Load a closed-loop URDF, xacro (expanded with ``xacro_args``, name -> value), MJCF or
     SDF; ``task`` is a task file for it (default: ``<stem>.pm.yaml`` beside the file).
@@ -116,26 +98,6 @@ def _file_origin(path, task, xacro_args=None, **fields):
     )
 
 
-def task_of(spec: Any) -> Task:
-    """The :class:`Task` of a file's closed-loop declaration (SI)."""
-    pose = None
-    if spec.home_pose is not None:
-        pose = tuple(float(spec.home_pose.get(c, 0.0)) for c in POSE_COORDS)
-    return Task(
-        actuated=tuple(spec.actuated),
-        platform=spec.platform,
-        points=tuple(spec.points),
-        motion=spec.motion,
-        selection=spec.selection,
-        home_pose=pose,
-        home_q=dict(spec.home_joints),
-        locked=tuple(spec.locked),
-        fixed_base=spec.fixed_base,
-        closure_tolerance=spec.closure_tolerance or Task.closure_tolerance,
-        cones=tuple(spec.cones),
-    )
-
-
 def _load_xacro(path, length_unit, args, task=None):
     text = expand_xacro(path, args)
     with tempfile.TemporaryDirectory(prefix="pm_dhj-xacro-") as folder:
@@ -158,7 +120,7 @@ def _xacro_sidecar(path):
     return sidecar if sidecar.exists() else None
 
 
-def expand_xacro(path: Path, args: Mapping[str, Any]) -> str:
+def expand_xacro(path: Path, args: Mapping[str, object]) -> str:
     """The URDF text of the xacro at ``path`` with ``args`` set; a ModelError with xacro's own
     message and the file where it cannot be expanded.
 
@@ -187,9 +149,9 @@ def expand_xacro(path: Path, args: Mapping[str, Any]) -> str:
 def load_urdf(
     path: Path,
     length_unit: str = "m",
-    task: Any = None,
+    task: Optional[PathLike] = None,
     shown: Optional[Path] = None,
-    xacro_args: Optional[dict[str, Union[float, str]]] = None,
+    xacro_args: Optional[Mapping[str, object]] = None,
 ) -> ClosedLoopModel:
     """Load a closed-loop URDF (pm_dhj format or Gepetto URDF + YAML); ``task`` a task file.
 
@@ -199,7 +161,8 @@ def load_urdf(
     """
     path = Path(path)
     tree = read_urdf_tree(path)
-    spec = with_task_sidecar(path, read_spec(path, tree), task)
+    declared, spec = read_spec(path, tree)
+    task_spec, loops = with_task_sidecar(path, declared, spec.loops, task)
     # a committed bundled file was validated by the tests; any other file is validated here
     warnings = [] if is_committed(path) else check_standard_part(path, tree)
     model = _build_pinocchio(path)
@@ -208,8 +171,7 @@ def load_urdf(
     model, locked, change_warnings = apply_joint_changes(path, model, spec.joint_changes)
     if spec.joint_changes and any(kind != "FIXED" for _, kind in spec.joint_changes):
         visual = None  # the rebuilt tree's joint ids no longer match the geometry's
-    cms = _constraints(path, model, spec)
-    task_spec = task_of(spec)
+    cms = declared_constraints(path, model, loops)
     if locked:
         task_spec = replace(task_spec, locked=(*task_spec.locked, *locked))
     origin = _file_origin(
@@ -223,21 +185,22 @@ def load_urdf(
     return build_engine(model, cms, task_spec, origin, length_unit)
 
 
-def load_mjcf(path: Path, length_unit: str = "m", task: Any = None) -> ClosedLoopModel:
+def load_mjcf(
+    path: Path, length_unit: str = "m", task: Optional[PathLike] = None
+) -> ClosedLoopModel:
     """Load an MJCF with closed loops (see :mod:`pm_dhj.formats.mjcf`): Pinocchio builds the
     tree and the loops, the task comes from ``<actuator>`` and the ``pm:`` custom data (and a
     task file); the home configuration starts from ``qpos0``. Errors as :func:`load_urdf`."""
     path = Path(path)
-    spec, names, expanded = read_mjcf_spec(path)
-    from_actuators = spec.actuated
-    spec = with_task_sidecar(path, spec, task)
-    named = spec.actuated != from_actuators or names_actuated(expanded)
-    require_joint_actuators(path, spec, named)
-    model, points, frames, visual = build_mjcf(path, expanded)
+    read = read_mjcf_spec(path)
+    task_spec, _ = with_task_sidecar(path, read.task, (), task)
+    named = task_spec.actuated != read.task.actuated or read.names_actuated
+    require_joint_actuators(path, task_spec.actuated, read.other_actuators, named)
+    model, points, frames, visual = build_mjcf(path, read.tree)
     _check_placements(path, model)
-    constraints = placed_loops(path, model, expanded, {"connect": points, "weld": frames})
-    constraints += joint_couplings(path, model, names["joint"])  # type: ignore[arg-type]
-    warnings = confine_meshes(path, expanded, visual)
+    constraints = placed_loops(path, model, read.tree, {"connect": points, "weld": frames})
+    constraints += joint_couplings(path, model, read.couplings)
+    warnings = confine_meshes(path, read.tree, visual)
     origin = _file_origin(
         path,
         task,
@@ -245,17 +208,19 @@ def load_mjcf(path: Path, length_unit: str = "m", task: Any = None) -> ClosedLoo
         q_start=home_configuration(model),
         warnings=tuple(warnings),
     )
-    task_spec = replace(task_of(spec), inferred=not named)
+    task_spec = replace(task_spec, inferred=not named)
     return build_engine(model, constraints, task_spec, origin, length_unit)
 
 
-def load_sdf(path: Path, length_unit: str = "m", task: Any = None) -> ClosedLoopModel:
+def load_sdf(
+    path: Path, length_unit: str = "m", task: Optional[PathLike] = None
+) -> ClosedLoopModel:
     """Load an SDF with closed loops (:mod:`pm_dhj.formats.sdf`); the task comes from a task
     file (SDF has no place for one). Errors as :func:`load_urdf`."""
     path = Path(path)
     sdf = read_sdf(path)
     _check_placements(path, sdf.model)
-    task_spec = task_of(with_task_sidecar(path, _empty_spec(path), task))
+    task_spec, _ = with_task_sidecar(path, Task(), (), task)
     notes = list(sdf.notes)
     if not task_spec.actuated:
         task_spec = replace(task_spec, actuated=_all_one_dof(sdf.model), inferred=True)
@@ -265,10 +230,6 @@ def load_sdf(path: Path, length_unit: str = "m", task: Any = None) -> ClosedLoop
         )
     origin = _file_origin(path, task, limited=sdf.limited, warnings=tuple(notes))
     return build_engine(sdf.model, sdf.constraint_models, task_spec, origin, length_unit)
-
-
-def _empty_spec(path):
-    return ClosedLoopSpec(source=str(path), loops=(), actuated=())
 
 
 def _all_one_dof(model):
@@ -315,7 +276,7 @@ def _build_visual(path, model):
             return None, [f"visual geometry not loaded ({str(exc).splitlines()[0][:120]})"]
 
 
-def confine_meshes(path: Path, tree: Any, visual: Optional[GeometryModel]) -> list[Any]:
+def confine_meshes(path: Path, tree: _ElementTree, visual: Optional[GeometryModel]) -> list[str]:
     """Remove from ``visual`` every mesh outside the model's folder that the URDF does not
     name by ``package://`` (a ``file://`` or absolute path, or a relative one that climbs
     out, or a link that leads out): a page of the model embeds its meshes' bytes, so a model
@@ -349,41 +310,4 @@ def _inside(path, folder):
         return False
 
 
-def _constraints(path, model, spec):
-    """Pinocchio constraint models (SI) of the loops a URDF declares on its frames."""
-    cms = []
-    for lp in spec.loops:
-        joints, placements = [], []
-        for side in lp.sides:
-            fid = frame_id_of(path, model, side.frame, f"loop {lp.name!r}")
-            frame = model.frames[fid]
-            joints.append(frame.parentJoint)
-            placements.append(frame.placement * _side_placement(side))
-        if joints[0] == joints[1]:
-            raise ModelError(
-                f"{path}: loop {lp.name!r} joins two frames on the same body; it closes nothing"
-            )
-        if LOOP_TYPES[lp.kind] == REVOLUTE_ROWS:  # a pin about ``axis`` of the closure frames
-            turn = pin.SE3(axis_frame(lp.axis), np.zeros(3))
-            placements = [p * turn for p in placements]
-            ctor: Any = RevoluteAnchorConstraintModel
-        elif LOOP_TYPES[lp.kind] == 3:
-            ctor = pin.PointAnchorConstraintModel
-        else:
-            ctor = pin.FrameAnchorConstraintModel
-        cm = ctor(model, joints[0], placements[0], joints[1], placements[1])
-        cm.name = lp.name
-        cms.append(cm)
-    if not cms:
-        raise ModelError(f"{path}: declares no loop closure")
-    return cms
-
-
-__all__ = [
-    "ClosedLoopModel",
-    "check_task_mobility",
-    "frame_id_of",
-    "length_q_mask",
-    "load",
-    "mobility",
-]
+__all__ = ["expand_xacro", "load", "load_mjcf", "load_sdf", "load_urdf"]

@@ -19,9 +19,9 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
+from pm_dhj.build.closed_loop import frame_id_of
 from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.engines.serial import SerialArm
-from pm_dhj.formats.loader import frame_id_of
 from pm_dhj.formats.native import captured_native_stderr
 
 PREFIX = "erd:"

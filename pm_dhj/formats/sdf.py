@@ -35,27 +35,34 @@ external one is never fetched, an internal one never expanded).
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 from lxml import etree
 
 from pm_dhj.core.errors import ModelError
-from pm_dhj.core.validate import MAX_SI
+from pm_dhj.formats.loops import loop_constraint, same_body, unknown_frame
+from pm_dhj.formats.sdf_file import (
+    MODEL_FRAME,
+    axis_frame,
+    numbers,
+    parse_pose,
+    refuse_duplicates,
+    refuse_entities,
+    scalar,
+    sdf_version,
+    text_of,
+)
 from pm_dhj.formats.urdf_loops import read_urdf_tree
 
 if TYPE_CHECKING:  # annotations only
     from lxml.etree import _Element
     from pinocchio.pinocchio_pywrap_default import SE3
 
-    from pm_dhj.core.annotations import PathLike
 
-
-MODEL_FRAME = "__model__"
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "ball", "universal", "revolute2", "fixed")
 TWO_AXES = ("universal", "revolute2")
 RESERVED = ("world", MODEL_FRAME)
@@ -105,7 +112,7 @@ def read_sdf(path: Path) -> SdfModel:
     models = root.findall("model")
     if not models:
         raise ModelError(f"{path}: no <model> in the SDF (a <world> file is not a robot)")
-    _refuse_duplicates(path, "<sdf>", [("model", m) for m in models])
+    refuse_duplicates(path, "<sdf>", [("model", m) for m in models])
     element = models[0]
     if element.find("model") is not None or element.find("include") is not None:
         raise ModelError(
@@ -113,122 +120,6 @@ def read_sdf(path: Path) -> SdfModel:
             "give the SDF of one model"
         )
     return _Reader(path, element, version).build()
-
-
-def refuse_entities(path: PathLike, tree: Any) -> None:
-    """Raise a one-line :class:`ModelError` naming the entities ``tree`` declares or uses.
-
-    The parser neither fetches an external entity nor expands an internal one (no network, no
-    entity bomb); a value written as an entity would then read as missing, so such a file is
-    refused rather than read without it.
-
-    Parameters
-    ----------
-    path : path-like
-        The file, for the message.
-    tree : lxml.etree._ElementTree
-        The file parsed without entity resolution (:func:`read_urdf_tree`).
-
-    Raises
-    ------
-    ModelError
-        Naming an external entity and its URL, else the entities declared or used.
-    """
-    declared = []
-    dtd = tree.docinfo.internalDTD
-    if dtd is not None:
-        declared = list(dtd.iterentities())
-    external = [e for e in declared if e.system_url is not None]
-    if external:
-        listed = ", ".join(f"{e.name!r} ({e.system_url})" for e in external[:3])
-        raise ModelError(
-            f"{path}: the file declares the external entity {listed}: refused (external "
-            "entities are never fetched)"
-        )
-    used = sorted({n.name for n in tree.getroot().iter(etree.Entity)})
-    names = sorted({e.name for e in declared} | set(used))
-    if names:
-        raise ModelError(
-            f"{path}: the file uses the XML entities {', '.join(map(repr, names[:5]))}: refused "
-            "(entities are not expanded; write their values)"
-        )
-
-
-def sdf_version(path: PathLike, root: _Element) -> tuple[int, int]:
-    """``(major, minor)`` of ``<sdf version="1.N">``: it decides the frame of joint axes.
-
-    Parameters
-    ----------
-    path : path-like
-        The file, for the message.
-    root : lxml.etree._Element
-        Its ``<sdf>`` element.
-
-    Raises
-    ------
-    ModelError
-        When the version is missing or not ``1.N``.
-    """
-    text = (root.get("version") or "").strip()
-    match = re.fullmatch(r"(\d+)\.(\d+)(\.\d+)?", text)
-    if match is None or int(match.group(1)) != 1:
-        raise ModelError(
-            f"{path}: <sdf version={text!r}>: give the SDFormat version 1.N the file is written "
-            "in (it decides the frame of joint axes)"
-        )
-    return int(match.group(1)), int(match.group(2))
-
-
-def _refuse_duplicates(path, where, named):
-    """A one-line ModelError for two elements of one name among ``named`` ((kind, element))."""
-    seen: dict = {}
-    for kind, element in named:
-        name = element.get("name")
-        if name is None:
-            continue
-        if name in seen:
-            first_kind, first = seen[name]
-            raise ModelError(
-                f"{path}: {where} has two elements named {name!r}: <{first_kind}> "
-                f"(line {first.sourceline}) and <{kind}> (line {element.sourceline}); names "
-                "must be unique"
-            )
-        seen[name] = (kind, element)
-
-
-def _numbers(path, element, text, count):
-    try:
-        values = [float(v) for v in (text or "").split()]
-    except ValueError:
-        values = None
-    if values is None or len(values) not in count or not np.all(np.isfinite(values)):
-        raise ModelError(
-            f"{path}:{element.sourceline}: <{element.tag}> {text!r} is not "
-            f"{' or '.join(map(str, count))} finite numbers"
-        )
-    return values
-
-
-def parse_pose(path: PathLike, element: Optional[_Element]) -> tuple[Any, ...]:
-    """An SE3 of a ``<pose>`` element (None: identity) and the frame it is relative to."""
-    if element is None:
-        return pin.SE3.Identity(), None
-    quat = element.get("rotation_format") == "quat_xyzw"
-    values = _numbers(path, element, element.text, (7,) if quat else (0, 6))
-    if not values:
-        return pin.SE3.Identity(), element.get("relative_to") or element.get("frame") or None
-    xyz = np.array(values[:3])
-    if np.max(np.abs(xyz)) > MAX_SI:
-        raise ModelError(f"{path}:{element.sourceline}: <pose> beyond {MAX_SI:g} m: {values}")
-    if quat:
-        rotation = pin.Quaternion(values[6], *values[3:6]).normalized().matrix()
-    else:
-        angles = np.array(values[3:])
-        if element.get("degrees") == "true":
-            angles = np.deg2rad(angles)
-        rotation = pin.rpy.rpyToMatrix(*angles)
-    frame = element.get("relative_to") or element.get("frame") or None
-    return pin.SE3(rotation, xyz), frame
 
 
 class _Reader:
@@ -241,7 +132,7 @@ class _Reader:
         self.version = version
         named = [(e.tag, e) for e in element if e.tag in ("link", "joint", "frame")]
         where = f"<model {element.get('name')!r}>"
-        _refuse_duplicates(path, where, named)
+        refuse_duplicates(path, where, named)
         for kind, item in named:
             if item.get("name") in RESERVED:
                 raise ModelError(
@@ -310,7 +201,7 @@ class _Reader:
 
     def _default_relative(self, element):
         if element.tag == "joint":
-            return _text(self.path, element, "child")
+            return text_of(self.path, element, "child")
         if element.tag == "frame":
             return element.get("attached_to") or MODEL_FRAME
         return MODEL_FRAME
@@ -348,10 +239,12 @@ class _Reader:
                     f"{self.path}: joint {name!r} of type {kind!r}: this reader takes "
                     f"{', '.join(JOINT_TYPES)}"
                 )
-            child = _text(self.path, joint, "child")
-            parent = _text(self.path, joint, "parent")
+            child = text_of(self.path, joint, "child")
+            parent = text_of(self.path, joint, "parent")
             for link in (child, parent):
                 if link != "world" and link not in self.links:
+                    if child in tree:  # a loop-closing joint: the one wording of every reader
+                        raise unknown_frame(self.path, name, link, self.links, "link")
                     raise ModelError(
                         f"{self.path}: joint {name!r} names link {link!r}, which does not exist"
                     )
@@ -364,13 +257,13 @@ class _Reader:
         """Tree joints parent-first from the roots; a link no root reaches is an error."""
         children: dict = {}
         for child, joint in tree.items():
-            children.setdefault(_text(self.path, joint, "parent"), []).append(joint)
+            children.setdefault(text_of(self.path, joint, "parent"), []).append(joint)
         order, frontier, reached = [], [*roots, "world"], set(roots)
         while frontier:
             for joint in children.get(frontier.pop(0), []):
                 order.append(joint)
-                reached.add(_text(self.path, joint, "child"))
-                frontier.append(_text(self.path, joint, "child"))
+                reached.add(text_of(self.path, joint, "child"))
+                frontier.append(text_of(self.path, joint, "child"))
         lost = [name for name in self.links if name not in reached]
         if lost:
             raise ModelError(
@@ -387,6 +280,7 @@ class _Reader:
         if static:
             self._append_body(name, 0)
             return False
+
         def taken(joint):  # no set of every name per root: a file of many roots stays linear
             return joint in self.joint_by_name or self.model.existJointName(joint)
 
@@ -413,11 +307,11 @@ class _Reader:
         if inertial is None:
             return pin.Inertia.Zero()
         local, relative = parse_pose(self.path, inertial.find("pose"))
-        mass = _scalar(self.path, inertial, "mass")
+        mass = scalar(self.path, inertial, "mass")
         tensor = inertial.find("inertia")
         values = {}
         for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
-            values[key] = _scalar(self.path, tensor, key) if tensor is not None else 0.0
+            values[key] = scalar(self.path, tensor, key) if tensor is not None else 0.0
         inertia = np.array(
             [
                 [values["ixx"], values["ixy"], values["ixz"]],
@@ -444,51 +338,14 @@ class _Reader:
         xyz_element = axis.find("xyz") if axis is not None else None
         if xyz_element is None:
             raise ModelError(f"{self.path}: joint {name!r} has no <{tag}><xyz>")
-        vector = np.array(_numbers(self.path, xyz_element, xyz_element.text, (3,)))
+        vector = np.array(numbers(self.path, xyz_element, xyz_element.text, (3,)))
         if np.linalg.norm(vector) < 1e-12:
             raise ModelError(f"{self.path}: joint {name!r}: <{tag}><xyz> is the zero vector")
-        expressed = self._axis_frame(joint, tag, axis, xyz_element)
+        expressed = axis_frame(self.path, self.version, joint, tag, axis, xyz_element)
         if expressed not in (None, name):
             rotation = self.placement(name).rotation.T @ self.placement(expressed).rotation
             vector = rotation @ vector
         return vector / np.linalg.norm(vector), axis
-
-    def _axis_frame(self, joint, tag, axis, xyz_element):
-        """The frame ``joint``'s ``<tag><xyz>`` is expressed in (None: the joint frame)."""
-        name = joint.get("name")
-        version = ".".join(map(str, self.version))
-        parent_model = axis.find("use_parent_model_frame")
-        flag = None
-        if parent_model is not None:
-            text = (parent_model.text or "").strip().lower()
-            if text not in ("1", "true", "0", "false"):
-                raise ModelError(
-                    f"{self.path}:{parent_model.sourceline}: joint {name!r}: "
-                    f"<use_parent_model_frame> {parent_model.text!r} is not true or false"
-                )
-            flag = text in ("1", "true")
-        expressed = xyz_element.get("expressed_in")
-        if self.version <= (1, 4):
-            if flag is False or expressed:
-                raise ModelError(
-                    f"{self.path}: joint {name!r}: in SDF {version} <{tag}><xyz> is in the "
-                    "model frame; <use_parent_model_frame> and expressed_in are SDF 1.5+ (give "
-                    "the file's true version)"
-                )
-            return MODEL_FRAME
-        if self.version < (1, 7):
-            if expressed:
-                raise ModelError(
-                    f"{self.path}: joint {name!r}: expressed_in is SDF 1.7+, the file is SDF "
-                    f"{version} (use <use_parent_model_frame>, or give the file's true version)"
-                )
-            return MODEL_FRAME if flag else None
-        if flag:
-            raise ModelError(
-                f"{self.path}: joint {name!r}: <use_parent_model_frame> is SDF 1.5-1.6, the "
-                f'file is SDF {version} (write <xyz expressed_in="__model__">)'
-            )
-        return expressed or None
 
     def _limits(self, joint, axis_element, kind):
         """``(lower, upper)`` of the joint's ``<limit>`` (None where it has none)."""
@@ -559,7 +416,7 @@ class _Reader:
 
     def _attach(self, joint):
         name, kind = joint.get("name"), joint.get("type")
-        parent, child = _text(self.path, joint, "parent"), _text(self.path, joint, "child")
+        parent, child = text_of(self.path, joint, "parent"), text_of(self.path, joint, "child")
         parent_jid = 0 if parent == "world" else self.carrier[parent]
         world = self.placement(name)
         if kind == "fixed":
@@ -573,33 +430,27 @@ class _Reader:
     def _close(self, joint):
         """The constraint model of a loop-closing joint (named after it)."""
         name, kind = joint.get("name"), joint.get("type")
-        parent, child = _text(self.path, joint, "parent"), _text(self.path, joint, "child")
+        parent, child = text_of(self.path, joint, "parent"), text_of(self.path, joint, "child")
         world = self.placement(name)
         first = 0 if parent == "world" else self.carrier[parent]
         second = self.carrier[child]
         if first == second:
-            raise ModelError(f"{self.path}: loop joint {name!r} joins two links of one body")
+            raise same_body(self.path, name)
         placement1 = self.joint_world[first].inverse() * world
         placement2 = self.joint_world[second].inverse() * world
-        if kind == "ball":
-            cm = pin.PointAnchorConstraintModel(self.model, first, placement1, second, placement2)
-        elif kind == "fixed":
-            cm = pin.FrameAnchorConstraintModel(self.model, first, placement1, second, placement2)
-        else:
-            jid = self._moving_joint(first, joint, world, name)
-            if f"{name}.closure" in self.links or f"{name}.closure" in self.frames:
-                raise ModelError(
-                    f"{self.path}: loop joint {name!r}: the body this reader makes for it, "
-                    f"{name + '.closure'!r}, has the name of another element of the model"
-                )
-            self.model.addBodyFrame(
-                f"{name}.closure", jid, pin.SE3.Identity(), self._joint_frame(jid)
+        if kind in ("ball", "fixed"):
+            loop = "spherical" if kind == "ball" else "rigid"
+            sides = ((first, placement1), (second, placement2))
+            return loop_constraint(self.path, self.model, name, loop, sides)
+        jid = self._moving_joint(first, joint, world, name)
+        if f"{name}.closure" in self.links or f"{name}.closure" in self.frames:
+            raise ModelError(
+                f"{self.path}: loop joint {name!r}: the body this reader makes for it, "
+                f"{name + '.closure'!r}, has the name of another element of the model"
             )
-            cm = pin.FrameAnchorConstraintModel(
-                self.model, jid, pin.SE3.Identity(), second, placement2
-            )
-        cm.name = name
-        return cm
+        self.model.addBodyFrame(f"{name}.closure", jid, pin.SE3.Identity(), self._joint_frame(jid))
+        sides = ((jid, pin.SE3.Identity()), (second, placement2))
+        return loop_constraint(self.path, self.model, name, "rigid", sides)
 
     def _add_frame(self, name, element):
         link = element.get("attached_to") or MODEL_FRAME
@@ -611,7 +462,7 @@ class _Reader:
             chain.append(link)
             link = self.frames[link].get("attached_to") or MODEL_FRAME
         if link in self.joint_by_name:
-            link = _text(self.path, self.joint_by_name[link], "child")
+            link = text_of(self.path, self.joint_by_name[link], "child")
         if link == MODEL_FRAME:  # the model frame is attached to the canonical link
             link = self._canonical_link()
         if link != "world" and link not in self.links:
@@ -632,24 +483,6 @@ class _Reader:
                 "is no link of the model"
             )
         return name
-
-
-def _scalar(path, parent, tag):
-    """The number in ``parent``'s child ``tag`` (0 where absent); a ModelError names it."""
-    element = parent.find(tag)
-    if element is None:
-        return 0.0
-    values = _numbers(path, element, element.text, (1,))
-    if abs(values[0]) > MAX_SI**2:
-        raise ModelError(f"{path}:{element.sourceline}: <{tag}> {values[0]:g} is not sane")
-    return values[0]
-
-
-def _text(path, element, tag):
-    value = (element.findtext(tag) or "").strip()
-    if not value:
-        raise ModelError(f"{path}: joint {element.get('name')!r} has no <{tag}>")
-    return value
 
 
 __all__ = ["SdfModel", "is_sdf", "parse_pose", "read_sdf", "refuse_entities", "sdf_version"]

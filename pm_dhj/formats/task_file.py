@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Any, Mapping, Optional, cast
 
 import numpy as np
 
@@ -36,12 +36,12 @@ from pm_dhj.core.conventions import POSE_COORDS, MotionType
 from pm_dhj.core.errors import InputError, ModelError, SelectionError
 from pm_dhj.core.grammar import SelectionSpec
 from pm_dhj.core.validate import MAX_SI
-from pm_dhj.formats.urdf_loops import _yaml_mapping
-from pm_dhj.mechanism.task import PointSpec
+from pm_dhj.formats.urdf_loops import yaml_mapping
+from pm_dhj.mechanism.task import PointSpec, Task
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
-    from pm_dhj.formats.urdf_loops import ClosedLoopSpec
+    from pm_dhj.formats.loops import LoopSpec
 
 
 TASK_KEYS = (
@@ -73,14 +73,14 @@ def check_task_path(task: PathLike) -> None:
         )
 
 
-def read_task_file(path: Path) -> dict[str, Any]:
+def read_task_file(path: Path) -> dict[str, object]:
     """The task keys of the YAML file at ``path`` (validated); a ModelError names the file
     and the key. The file is read only if it is a regular one: a FIFO (or a device) there is
     refused, never waited on."""
     path = Path(path)
     if not path.exists():
         raise ModelError(f"{path}: no such task file")
-    data = _yaml_mapping(path, ", ".join(TASK_KEYS), "a task YAML")
+    data = yaml_mapping(path, ", ".join(TASK_KEYS), "a task YAML")
     odd = [key for key in data if not isinstance(key, str)]
     if odd:
         raise ModelError(
@@ -89,15 +89,15 @@ def read_task_file(path: Path) -> dict[str, Any]:
             "on/off/yes/no as true/false and digits as a number; quote the key, or use one "
             f"of {', '.join(TASK_KEYS)}"
         )
-    unknown = sorted(set(data) - set(TASK_KEYS))
+    unknown = sorted(set(map(str, data)) - set(TASK_KEYS))
     if unknown:
         raise ModelError(
             f"{path}: unknown task keys {unknown}; the keys are {', '.join(TASK_KEYS)}"
         )
-    return task_keys(path, data)
+    return task_keys(path, cast(dict[str, object], data))
 
 
-def task_keys(where: PathLike, data: dict[str, Any]) -> dict[str, Any]:
+def task_keys(where: PathLike, data: Mapping[str, object]) -> dict[str, object]:
     """``data`` (key -> raw value) checked and converted: names to tuples of str, ``points``
     to PointSpecs, ``home`` to a pose dict, ``home_q`` to name -> tuple of floats."""
     out = {}
@@ -241,45 +241,55 @@ _CONVERT = {
 
 
 def apply_task_keys(
-    spec: Any, keys: dict[str, Any], where: PathLike, model_path: Path
-) -> ClosedLoopSpec:
-    """``spec`` (:class:`~pm_dhj.formats.urdf_loops.ClosedLoopSpec`) completed by task ``keys``
-    from ``where``: a platform is declared once (the file or the task), ``actuated``
-    overrides, ``locked`` adds, ``home_q`` updates the file's home joint values."""
-    if "platform" in keys and spec.platform is not None:
+    task: Task, keys: Mapping[str, object], where: PathLike, model_path: Path
+) -> Task:
+    """``task`` completed by the task ``keys`` from ``where`` (:func:`task_keys`), with
+    :func:`dataclasses.replace`: a platform is declared once (the file or the task),
+    ``actuated`` overrides, ``locked`` adds, ``home_q`` updates the file's home joint values.
+    (The ``loops`` key retypes the file's loops: :func:`retyped_loops`.)
+
+    Parameters
+    ----------
+    task : Task
+        What the model file declares.
+    keys : mapping
+        Checked task keys (:func:`task_keys`).
+    where : path or str
+        The task file (or element) the keys come from, for messages.
+    model_path : Path
+        The model file, for messages.
+    """
+    if "platform" in keys and task.platform is not None:
         raise ModelError(f"{where}: {model_path} already declares its platform; remove one of them")
     if "platform" in keys and "points" not in keys:
         raise ModelError(f"{where}: the task needs 'points'")
     if "platform" not in keys and any(k in keys for k in ("points", "motion", "selection", "home")):
-        if spec.platform is None:
+        if task.platform is None:
             raise ModelError(f"{where}: the task needs 'platform'")
     changes: dict[str, Any] = {}
-    for key in ("platform", "motion", "selection", "points"):
+    for key in ("platform", "motion", "selection", "points", "actuated", "fixed_base"):
         if key in keys:
             changes[key] = keys[key]
-    if "home" in keys:
-        changes["home_pose"] = keys["home"]
-    if "actuated" in keys:
-        changes["actuated"] = keys["actuated"]
-    if "locked" in keys:
-        changes["locked"] = tuple(dict.fromkeys((*spec.locked, *keys["locked"])))
-    if "fixed_base" in keys:
-        changes["fixed_base"] = keys["fixed_base"]
     if "closure_tolerance" in keys:
         changes["closure_tolerance"] = keys["closure_tolerance"]
-    if "loops" in keys:
-        changes["loops"] = _typed_loops(spec, keys["loops"], where, model_path)
+    if "home" in keys:
+        home = cast(Mapping[str, float], keys["home"])
+        changes["home_pose"] = tuple(home.get(c, 0.0) for c in POSE_COORDS)
+    if "locked" in keys:
+        locked = cast(tuple[str, ...], keys["locked"])
+        changes["locked"] = tuple(dict.fromkeys((*task.locked, *locked)))
     if "home_q" in keys:
-        merged = dict(spec.home_joints)
-        merged.update({k: (v[0] if len(v) == 1 else v) for k, v in keys["home_q"].items()})
-        changes["home_joints"] = merged
-    spec = replace(spec, **changes)
+        merged = dict(task.home_q)
+        given = cast(Mapping[str, tuple[float, ...]], keys["home_q"])
+        merged.update({k: (v[0] if len(v) == 1 else v) for k, v in given.items()})
+        changes["home_q"] = merged
+    task = replace(task, **changes)
     if "selection" in keys:
-        check_declared_selection(where, spec)
-    return spec
+        check_declared_selection(where, task)
+    return task
 
 
-def check_declared_selection(where: PathLike, spec: Any) -> None:
+def check_declared_selection(where: PathLike, task: Task) -> None:
     """The declared ``selection`` of ``spec`` read against its points (and, for a motion
     type, its number of rows): a bad one fails when the model loads, as a ModelError naming
     ``where`` (the task file), the key and the row, not at the first query.
@@ -288,32 +298,38 @@ def check_declared_selection(where: PathLike, spec: Any) -> None:
     ----------
     where : path or str
         The task file (or element) the selection was declared in.
-    spec : ClosedLoopSpec
-        The model's declaration with the task applied.
+    task : Task
+        The model's task with the task file applied.
     """
-    if not spec.selection or not spec.points:
+    if not task.selection or not task.points:
         return
     try:
-        parsed = SelectionSpec.parse(spec.selection, len(spec.points))
+        parsed = SelectionSpec.parse(task.selection, len(task.points))
     except SelectionError as exc:
-        raise ModelError(f"{where}: selection {spec.selection!r}: {exc}") from None
-    if spec.motion in (None, "", "joints"):
+        raise ModelError(f"{where}: selection {task.selection!r}: {exc}") from None
+    if task.motion in (None, "", "joints"):
         return
     try:
-        motion = MotionType.parse(spec.motion)
+        motion = MotionType.parse(task.motion)
     except InputError:
         return  # the motion itself is reported when the engine is built
     if len(parsed.rows) != motion.dof:
         raise ModelError(
-            f"{where}: selection {spec.selection!r} has {len(parsed.rows)} rows but the "
+            f"{where}: selection {task.selection!r} has {len(parsed.rows)} rows but the "
             f"motion {motion.name} has {motion.dof} independent components; give exactly "
             f"{motion.dof} rows"
         )
 
 
-def _typed_loops(spec, types, where, model_path):
-    """``spec.loops`` with the types (and revolute axes) of the task's ``loops``."""
-    names = [lp.name for lp in spec.loops]
+def retyped_loops(
+    loops: tuple[LoopSpec, ...], keys: Mapping[str, object], where: PathLike, model_path: Path
+) -> tuple[LoopSpec, ...]:
+    """``loops`` (the file's declarations) with the types (and revolute axes) of the task's
+    ``loops`` key, where it has one; a name that is no loop of the file is a ModelError."""
+    if "loops" not in keys:
+        return loops
+    types = cast(Mapping[str, tuple[str, Optional[tuple[float, ...]]]], keys["loops"])
+    names = [lp.name for lp in loops]
     unknown = [n for n in types if n not in names]
     if unknown:
         raise ModelError(
@@ -321,7 +337,7 @@ def _typed_loops(spec, types, where, model_path):
             f"(loops: {', '.join(names) or 'none declared in a form the task can retype'})"
         )
     out = []
-    for lp in spec.loops:
+    for lp in loops:
         if lp.name in types:
             kind, axis = types[lp.name]
             lp = replace(lp, kind=kind, axis=tuple(axis) if axis is not None else lp.axis)
@@ -335,16 +351,21 @@ def task_sidecar_path(path: Path) -> Path:
 
 
 def with_task_sidecar(
-    path: Path, spec: Any, task_file: Optional[PathLike] = None
-) -> ClosedLoopSpec:
-    """``spec`` with the task of ``task_file`` (``--task FILE``), else of the sidecar
-    :func:`task_sidecar_path` if there is one (:mod:`pm_dhj.formats.task_file` reads the keys).
-    It completes a model that declares no platform (a real file nobody here wrote, such as a
-    Gepetto robot) and overrides its actuation; it never redeclares a platform."""
+    path: Path,
+    task: Task,
+    loops: tuple[LoopSpec, ...] = (),
+    task_file: Optional[PathLike] = None,
+) -> tuple[Task, tuple[LoopSpec, ...]]:
+    """``task`` and ``loops`` (what the model file at ``path`` declares) with the task of
+    ``task_file`` (``--task FILE``), else of the sidecar :func:`task_sidecar_path` if there is
+    one. It completes a model that declares no platform (a real file nobody here wrote, such
+    as a Gepetto robot) and overrides its actuation; it never redeclares a platform."""
     sidecar = Path(task_file) if task_file is not None else task_sidecar_path(path)
     if task_file is None and not sidecar.exists():
-        return spec
-    return apply_task_keys(spec, read_task_file(sidecar), sidecar, path)
+        return task, loops
+    keys = read_task_file(sidecar)
+    task = apply_task_keys(task, keys, sidecar, path)
+    return task, retyped_loops(loops, keys, sidecar, path)
 
 
 __all__ = [
@@ -352,6 +373,7 @@ __all__ = [
     "apply_task_keys",
     "check_declared_selection",
     "read_task_file",
+    "retyped_loops",
     "task_keys",
     "task_sidecar_path",
     "with_task_sidecar",

@@ -28,28 +28,27 @@ from __future__ import annotations
 import os
 import re
 import stat
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, SupportsFloat
 
 import numpy as np
 from lxml import etree
+from numpy.typing import ArrayLike
 
 from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.core.errors import ModelError
 from pm_dhj.core.validate import MAX_SI
-from pm_dhj.mechanism.task import ConeSpec, PointSpec
+from pm_dhj.formats.loops import ClosedLoopSpec, LoopSide, LoopSpec
+from pm_dhj.mechanism.task import CLOSURE_TOLERANCE, ConeSpec, PointSpec, Task
 
 if TYPE_CHECKING:  # annotations only
     from lxml.etree import _Element, _ElementTree
 
+    from pm_dhj.core.annotations import PathLike
+
 
 NS = "https://github.com/pm-dhj/closed-loop-urdf"
 NSMAP = {"pm": NS}
-LOOP_TYPES = {"spherical": 3, "rigid": 6, "revolute": 5, "3d": 3, "6d": 6}
-"""Loop type -> residual rows: a point (spherical joint), a point and an axis (a revolute
-pin, :mod:`pm_dhj.kinematics.revolute_loop`), a frame (a weld)."""
-
 SIGNIFICANT_DIGITS = 12
 """Numbers in generated files carry 12 significant digits: the last ulps of NumPy's SIMD
 trigonometry differ between CPUs, so a file written with ``repr`` would differ from machine to
@@ -58,7 +57,7 @@ machine in its 16th digit."""
 _NON_NUMERIC_ATTRIBUTES = frozenset({"name", "version", "link", "joint", "type", "parent", "child"})
 
 
-def format_number(value: Any) -> str:
+def format_number(value: SupportsFloat) -> str:
     """``value`` at :data:`SIGNIFICANT_DIGITS` significant digits; below 1e-13 in magnitude
     (round-off of a zero) and ``-0`` are written ``0``.
 
@@ -71,7 +70,7 @@ def format_number(value: Any) -> str:
     return f"{value:.{SIGNIFICANT_DIGITS}g}"
 
 
-def format_numbers(values: Any) -> str:
+def format_numbers(values: ArrayLike) -> str:
     """Numbers (a scalar or a sequence) as written in files: :func:`format_number` of each,
     separated by spaces."""
     return " ".join(format_number(v) for v in np.atleast_1d(values))
@@ -92,50 +91,9 @@ def numbers_at_stated_precision(root: _Element) -> None:
                 element.set(key, format_numbers(values))
 
 
-@dataclass(frozen=True)
-class LoopSide:
-    """One side of a loop: a frame and the closure point's placement in it (SI; ``rpy`` is
-    URDF's fixed-axis roll-pitch-yaw, R = Rz(yaw) Ry(pitch) Rx(roll))."""
-
-    frame: str
-    xyz: tuple = (0.0, 0.0, 0.0)
-    rpy: tuple = (0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class LoopSpec:
-    name: str
-    kind: str  # "spherical", "revolute" or "rigid"
-    sides: tuple  # two LoopSide
-    axis: tuple = (0.0, 0.0, 1.0)
-    """A revolute loop's pin axis, in each side's closure frame (they coincide at assembly up
-    to the turn about it)."""
-
-
-@dataclass(frozen=True)
-class ClosedLoopSpec:
-    """Everything a URDF tree lacks to be a parallel manipulator."""
-
-    source: str
-    loops: tuple
-    actuated: tuple
-    platform: Optional[str] = None
-    motion: Optional[str] = None
-    points: tuple = ()
-    selection: Optional[str] = None
-    home_pose: Optional[dict] = None
-    home_joints: dict = field(default_factory=dict)
-    cones: tuple = ()
-    locked: tuple = ()
-    fixed_base: bool = False
-    closure_tolerance: Optional[float] = None
-    joint_changes: tuple = ()
-    """Gepetto ``joint_name`` / ``joint_type`` pairs (SPHERICAL, FIXED, UJOINT_XY, ...)."""
-    other_actuators: tuple = ()
-    """Actuators that drive no joint (MJCF tendon, site, body actuators), in words."""
-
-
 _EXTERNAL_ENTITY = re.compile(r"external entity '([^']*)'")
+
+
 def check_regular_file(path: Path, what: str = "a model") -> None:
     """``path`` (or the file a link at it names) is a regular file; else a :class:`ModelError`
     naming it: a FIFO, a device or a folder would block the read, or never end. A missing
@@ -226,9 +184,10 @@ def _refuse_external_entities(path, tree):
             )
 
 
-def read_spec(path: Path, tree: Any) -> ClosedLoopSpec:
-    """The closed-loop declaration of the URDF at ``path``: in-file, else a Gepetto YAML
-    beside it (a task file completes it: :func:`with_task_sidecar`)."""
+def read_spec(path: Path, tree: _ElementTree) -> tuple[Task, ClosedLoopSpec]:
+    """The task and the loops the URDF at ``path`` declares: in-file, else a Gepetto YAML
+    beside it (a task file completes them:
+    :func:`~pm_dhj.formats.task_file.with_task_sidecar`)."""
     path = Path(path)
     root = tree.getroot()
     if root.tag != "robot":
@@ -343,7 +302,7 @@ def _read_home(path, ext):
     home = ext.find(f"{{{NS}}}home")
     if home is None:
         return None, {}
-    pose = {k: _floats(path, home, k, 1, (0.0,))[0] for k in POSE_COORDS}
+    pose = tuple(_floats(path, home, k, 1, (0.0,))[0] for k in POSE_COORDS)
     joints = {}
     for j in home.findall(f"{{{NS}}}joint"):
         joints[_required(path, j, "name")] = _floats(path, j, "value", 1)[0]
@@ -368,23 +327,23 @@ def _read_pm(path, ext):
     cones = tuple(_read_cone(path, e) for e in ext.findall(f"{{{NS}}}cone"))
     locked = tuple(_required(path, e, "joint") for e in ext.findall(f"{{{NS}}}locked"))
     tolerance = ext.get("closure_tolerance")
-    return ClosedLoopSpec(
-        locked=locked,
-        fixed_base=_flag(path, ext, "fixed_base"),
-        closure_tolerance=None
-        if tolerance is None
-        else _floats(path, ext, "closure_tolerance", 1)[0],
-        cones=cones,
-        source=str(path),
-        loops=loops,
+    task = Task(
         actuated=actuated,
         platform=ext.get("platform"),
-        motion=ext.get("motion"),
         points=points,
+        motion=ext.get("motion"),
         selection=ext.get("selection"),
         home_pose=home_pose,
-        home_joints=home_joints,
+        home_q=home_joints,
+        locked=locked,
+        fixed_base=_flag(path, ext, "fixed_base"),
+        closure_tolerance=(
+            _floats(path, ext, "closure_tolerance", 1)[0] if tolerance is not None else 0.0
+        )
+        or CLOSURE_TOLERANCE,
+        cones=cones,
     )
+    return task, ClosedLoopSpec(source=str(path), loops=loops)
 
 
 def _flag(path, element, name):
@@ -435,7 +394,9 @@ def _expanded_size(data, budget=MAX_YAML_VALUES):
     return count
 
 
-def _yaml_mapping(path, keys="closed_loop, type, name_mot", what="a Gepetto YAML"):
+def yaml_mapping(
+    path: PathLike, keys: str = "closed_loop, type, name_mot", what: str = "a Gepetto YAML"
+) -> dict[object, object]:
     """A YAML file as a mapping, read by PyYAML (a regular file only — a FIFO there is
     refused, not waited on — of at most :data:`MAX_YAML_BYTES`, nested at most
     :data:`MAX_YAML_DEPTH` deep, and :data:`MAX_YAML_VALUES` values with its aliases
@@ -463,10 +424,10 @@ def _yaml_mapping(path, keys="closed_loop, type, name_mot", what="a Gepetto YAML
     return data
 
 
-def read_gepetto_yaml(path: Path) -> ClosedLoopSpec:
-    """A Gepetto ``robot.yaml`` (``closed_loop``, ``type``, ``name_mot``) as a
-    :class:`ClosedLoopSpec`."""
-    data = _yaml_mapping(path)
+def read_gepetto_yaml(path: Path) -> tuple[Task, ClosedLoopSpec]:
+    """A Gepetto ``robot.yaml`` (``closed_loop``, ``type``, ``name_mot``, ``joint_name`` /
+    ``joint_type``): its task (the actuated joints) and its loops and joint changes."""
+    data = yaml_mapping(path)
     pairs, kinds = data.get("closed_loop") or [], data.get("type") or []
     if not isinstance(pairs, list) or not isinstance(kinds, list):
         raise ModelError(f"{path}: 'closed_loop' and 'type' must be lists")
@@ -496,12 +457,10 @@ def read_gepetto_yaml(path: Path) -> ClosedLoopSpec:
     actuated = data.get("name_mot") or []
     if not isinstance(actuated, list):
         raise ModelError(f"{path}: 'name_mot' must be a list of joint names")
-    return ClosedLoopSpec(
-        source=str(path),
-        loops=tuple(loops),
-        actuated=tuple(str(a) for a in actuated),
-        joint_changes=_joint_changes(path, data),
+    spec = ClosedLoopSpec(
+        source=str(path), loops=tuple(loops), joint_changes=_joint_changes(path, data)
     )
+    return Task(actuated=tuple(str(a) for a in actuated)), spec
 
 
 GEPETTO_JOINT_TYPES = (

@@ -26,7 +26,7 @@ from pm_dhj.engines.analytic import (
     Pm3UPU,
     Pm4RRR,
 )
-from pm_dhj.formats import loader, mjcf, robots
+from pm_dhj.formats import loader, mjcf_write, robots
 from pm_dhj.formats.bundled import MJCF_DIR, MODELS_DIR
 from pm_dhj.model import generator
 
@@ -78,7 +78,7 @@ BUNDLED_MODEL = MECHANISMS[DEFAULT_MECHANISM].urdf
 
 def generate(name: Any, format: str = "urdf", **geometry: Any) -> str:
     """The text of bundled mechanism ``name`` with SI ``geometry``: its closed-loop URDF, or
-    (``format="mjcf"``) the same machine as MJCF (:func:`pm_dhj.formats.mjcf.mjcf_text`)."""
+    (``format="mjcf"``) the same machine as MJCF (:func:`pm_dhj.formats.mjcf_write.mjcf_text`)."""
     text = mechanism(name).generate(**geometry)
     if format == "urdf":
         return text
@@ -88,7 +88,7 @@ def generate(name: Any, format: str = "urdf", **geometry: Any) -> str:
         urdf = Path(folder) / mechanism(name).urdf_name
         urdf.write_text(text)
         try:
-            return mjcf.mjcf_text(loader.load_urdf(urdf))
+            return mjcf_write.mjcf_text(loader.load_urdf(urdf))
         except ModelError as exc:
             raise ModelError(str(exc).replace(str(urdf), f"mechanism {name!r}")) from None
 

@@ -54,7 +54,7 @@ def _variant(tmp_path, old, new):
 @pytest.mark.parametrize(
     "old, new, message",
     [
-        ('body2="platform"', 'body2="plateau"', "no.*body named plateau"),
+        ('body2="platform"', 'body2="plateau"', "loop 'sph_1' names 'plateau', which is no body"),
         ("<equality>", "<equality_off>", "no loop closure"),
         ('joint="slider_1"', 'joint="slider_9"', "slider_9"),
         ('name="pm:platform"', 'name="pm:plat"', "pm:platform"),

@@ -17,7 +17,8 @@ import pinocchio as pin
 import pytest
 from lxml import etree
 
-from pm_dhj.formats.mjcf import build_mjcf, is_mjcf, prepared_tree
+from pm_dhj.formats.mjcf_read import build_mjcf
+from pm_dhj.formats.mjcf_tree import is_mjcf, prepared_tree
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -184,7 +185,7 @@ def anchor_deviation(path: Path) -> float:
     """Largest distance (model sizes), at ``qpos0``, of either side of every loop pm_dhj
     loads from MuJoCo's anchor of the equality (``body1``'s pose applied to ``anchor``)."""
     import pm_dhj  # noqa: PLC0415
-    from pm_dhj.formats.mjcf import (
+    from pm_dhj.formats.mjcf_read import (
         home_configuration,  # noqa: PLC0415
         placed_loops,  # noqa: PLC0415
     )

@@ -10,7 +10,8 @@ import pinocchio as pin
 import pytest
 
 import pm_dhj
-from pm_dhj.formats.sdf import parse_pose, read_sdf
+from pm_dhj.formats.sdf import read_sdf
+from pm_dhj.formats.sdf_file import parse_pose
 from tests.helpers import rodrigues, run_cli
 
 FOUR_BAR = """\

@@ -17,7 +17,8 @@ import pytest
 from lxml import etree
 
 import pm_dhj
-from pm_dhj.formats.sdf import parse_pose, read_sdf
+from pm_dhj.formats.sdf import read_sdf
+from pm_dhj.formats.sdf_file import parse_pose
 from tests.model.test_conformance import check_engine, platform_twist_fd
 
 FOREIGN = Path(__file__).resolve().parents[2] / ".." / "shared" / "foreign_models"
