@@ -12,11 +12,12 @@ frames, so they are built on the new model as on the old.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import pinocchio as pin
 
 if TYPE_CHECKING:  # annotations only
+    from collections.abc import Sequence
     from pathlib import Path
 
     from pinocchio.pinocchio_pywrap_default import Model
@@ -26,7 +27,7 @@ _AXES = {"X": pin.JointModelRX, "Y": pin.JointModelRY, "Z": pin.JointModelRZ}
 
 
 def apply_joint_changes(
-    path: Path, model: Any, changes: Any
+    path: Path, model: Model, changes: Sequence[tuple[str, str]]
 ) -> tuple[Model, tuple[str, ...], list[str]]:
     """``(model, locked joint names, warnings)`` after Gepetto's ``changes`` ((name, type)
     pairs); a name that is no joint of the URDF is skipped with a warning, as Gepetto's own

@@ -1,11 +1,11 @@
-"""Model stage, loading: a closed-loop file -> :class:`ClosedLoopModel`, the URDF engine.
+"""Formats, loading: a closed-loop file -> :class:`ClosedLoopModel`, the URDF engine.
 
-Each reader builds a ``pin.Model``, Pinocchio constraint models (SI) and a
-:class:`~pm_dhj.build.closed_loop.Task`, and hands them to
+Each reader builds a ``pin.Model``, Pinocchio constraint models (SI, by
+:mod:`pm_dhj.formats.loops`) and a :class:`~pm_dhj.mechanism.task.Task`, and hands them to
 :func:`~pm_dhj.build.closed_loop.build_engine` (the engine of
 :func:`pm_dhj.from_pinocchio`): closed-loop URDF (the ``pm:`` extension) and Gepetto URDF +
-YAML (Pinocchio builds the tree, :mod:`pm_dhj.formats.urdf_loops` reads the loops), xacro (expanded
-first), MJCF (Pinocchio's MJCF reader, :mod:`pm_dhj.formats.mjcf`) and SDF
+YAML (Pinocchio builds the tree, :mod:`pm_dhj.formats.urdf_loops` reads the loops), xacro
+(expanded first), MJCF (Pinocchio's MJCF reader, :mod:`pm_dhj.formats.mjcf_read`) and SDF
 (:mod:`pm_dhj.formats.sdf`). A task file (``task=``, else ``<stem>.pm.yaml`` beside the model)
 completes what the file lacks (:mod:`pm_dhj.formats.task_file`). With ``length_unit="mm"``
 every length of the model is rescaled, so that every result is in mm.
@@ -188,7 +188,7 @@ def load_urdf(
 def load_mjcf(
     path: Path, length_unit: str = "m", task: Optional[PathLike] = None
 ) -> ClosedLoopModel:
-    """Load an MJCF with closed loops (see :mod:`pm_dhj.formats.mjcf`): Pinocchio builds the
+    """Load an MJCF with closed loops (see :mod:`pm_dhj.formats.mjcf_read`): Pinocchio builds the
     tree and the loops, the task comes from ``<actuator>`` and the ``pm:`` custom data (and a
     task file); the home configuration starts from ``qpos0``. Errors as :func:`load_urdf`."""
     path = Path(path)

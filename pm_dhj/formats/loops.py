@@ -1,5 +1,7 @@
-"""Formats, loops: what a file declares besides its task, and the one way a loop becomes a
-Pinocchio constraint (with the messages every reader gives).
+"""Formats, loops: the one way every reader turns a declared loop into a constraint.
+
+Besides its task (:class:`~pm_dhj.mechanism.task.Task`) a file declares loops
+(:class:`ClosedLoopSpec`); this module also holds the messages every reader gives about them.
 
 Every reader (``pm:`` URDF, Gepetto YAML, MJCF, SDF) ends a loop the same way:
 :func:`loop_constraint` takes the two joints carrying its sides, the closure frames' placements

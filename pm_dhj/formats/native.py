@@ -6,11 +6,11 @@ import contextlib
 import os
 import sys
 import tempfile
-from typing import Any, Iterator
+from typing import Iterator
 
 
 @contextlib.contextmanager
-def captured_native_stderr() -> Iterator[Any]:
+def captured_native_stderr() -> Iterator[list[str]]:
     """Collect what C++ code (urdfdom) writes to file descriptor 2, instead of the terminal."""
     sys.stderr.flush()
     saved = os.dup(2)

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache, partial
 from pathlib import Path
-from typing import Any, Optional
+from typing import Optional
 
 import numpy as np
 import pinocchio as pin
@@ -40,7 +40,7 @@ CLOSED_LOOP_ROBOTS = {"cassie": ("cassie_description", "robots", "cassie_v2.sdf"
 """``erd:NAME`` of example-robot-data's closed-loop robots -> their file (SDF) in the data."""
 
 
-def closed_loop_path(model: Any) -> Optional[Path]:
+def closed_loop_path(model: object) -> Optional[Path]:
     """The file of a closed-loop ``erd:NAME`` (``erd:cassie``: its ``cassie_v2.sdf``; any
     ``erd:STEM`` of an SDF under ``*/robots/``), or None for a serial arm."""
     if not is_robot_name(model):
@@ -54,12 +54,12 @@ def closed_loop_path(model: Any) -> Optional[Path]:
     return matches[0] if matches else None
 
 
-def is_serial_robot(model: Any) -> bool:
+def is_serial_robot(model: object) -> bool:
     """True for ``erd:NAME`` naming a serial arm (not a closed-loop robot)."""
     return is_robot_name(model) and closed_loop_path(model) is None
 
 
-def is_robot_name(model: Any) -> bool:
+def is_robot_name(model: object) -> bool:
     """True for ``erd:NAME`` (a serial arm of example-robot-data), the CLI's and API's switch."""
     return str(model or "").startswith(PREFIX)
 
@@ -114,7 +114,7 @@ def available_robots() -> dict[str, RobotFile]:
     return out
 
 
-def robot_file(model: Any) -> RobotFile:
+def robot_file(model: object) -> RobotFile:
     """The :class:`RobotFile` of ``erd:NAME``; an InputError listing the known names."""
     name = str(model)[len(PREFIX) :] if is_robot_name(model) else str(model)
     robots = available_robots()
@@ -176,9 +176,9 @@ def _arm_joints(model, frame, listed):
 
 
 def load_robot(
-    model: Any,
+    model: object,
     frame: Optional[str] = None,
-    points: Optional[dict[str, tuple[Any, ...]]] = None,
+    points: Optional[dict[str, tuple[float, ...]]] = None,
     length_unit: str = "m",
 ) -> SerialArm:
     """The :class:`~pm_dhj.engines.serial.SerialArm` of ``erd:NAME``.
@@ -240,7 +240,7 @@ def _build(robot):
     raise ModelError(f"erd:{robot.name}: Pinocchio cannot read {robot.urdf.name}: {detail}")
 
 
-def robot_rows() -> Any:
+def robot_rows() -> list[tuple[str, str, int, str, Path]]:
     """One row per example-robot-data URDF: name, file, default frame, arm DoF, a note."""
     rows = []
     for robot in available_robots().values():

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -154,7 +154,7 @@ class _Reader:
 
     # --- frames ------------------------------------------------------------------------------
 
-    def placement(self, name: Any) -> SE3:
+    def placement(self, name: Optional[str]) -> SE3:
         """World placement of the frame ``name`` (link, joint, frame, ``__model__``, world).
 
         Resolved iteratively (a chain of ``relative_to`` may be as long as the model); a

@@ -1,5 +1,6 @@
-"""Formats, SDFormat file: the syntax under an SDF model (version, entities, names, numbers,
-poses and the frame of joint axes), read by :mod:`pm_dhj.formats.sdf`.
+"""Formats, SDFormat syntax: version, entities, names, numbers, poses and axis frames.
+
+What :mod:`pm_dhj.formats.sdf` reads an SDF ``<model>`` with.
 """
 
 from __future__ import annotations

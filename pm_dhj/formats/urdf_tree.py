@@ -23,6 +23,8 @@ from pm_dhj.core.errors import ModelError
 if TYPE_CHECKING:  # annotations only
     from pathlib import Path
 
+    from lxml.etree import _ElementTree
+    from yourdfpy import URDF
     from yourdfpy.urdf import Robot
 
 
@@ -39,7 +41,7 @@ def _required_links(path, tree):
                 )
 
 
-def read_standard_part(path: Path, tree: Any) -> tuple[Any, ...]:
+def read_standard_part(path: Path, tree: _ElementTree) -> tuple[URDF, list[str]]:
     """The yourdfpy :class:`~yourdfpy.URDF` of the file, validated, and the warnings of its
     validation; a ModelError for a broken file.
 
@@ -93,7 +95,7 @@ class _Named:
         self.name, self.parent, self.child = name, parent, child
 
 
-def check_standard_part(path: Path, tree: Any) -> list[str]:
+def check_standard_part(path: Path, tree: _ElementTree) -> list[str]:
     """Validate the standard URDF part of ``tree`` (the file's lxml tree) as
     :func:`read_standard_part` does, without importing yourdfpy (which imports trimesh and
     SciPy: about 1 s of every query on a user's file). Returns the warnings.

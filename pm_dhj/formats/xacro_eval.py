@@ -29,12 +29,14 @@ import errno
 import os
 import stat
 import threading
-from typing import TYPE_CHECKING, Any, Iterator, Union
+from typing import TYPE_CHECKING, Any, Iterator, Mapping, Optional, Union
 
 import xacro
 from xacro import substitution_args
 
 if TYPE_CHECKING:  # annotations only
+    from types import CodeType
+
     from xacro import Table
 
 
@@ -107,7 +109,7 @@ class UnsafeExpression(ValueError):
     """A xacro expression outside the safe subset (xacro reports it with the expression)."""
 
 
-def check_expression(text: str, namespace: Union[dict[str, Any], Table]) -> Any:
+def check_expression(text: str, namespace: Union[dict[str, object], Table]) -> CodeType:
     """Parse ``text`` and refuse it unless it is in the safe subset (module docstring);
     ``namespace`` resolves the roots of attribute chains. Returns the compiled code."""
     try:
@@ -150,7 +152,7 @@ def _check_attribute(node, namespace):
         )
 
 
-def safe_eval(expr: str, globals: Table, locals: Any = None) -> Any:
+def safe_eval(expr: str, globals: Table, locals: Optional[Mapping[str, object]] = None) -> object:
     """Drop-in for ``xacro.safe_eval``: the safe subset, no builtins."""
     code = check_expression(expr, globals if locals is None else _Chain(locals, globals))
     globals.update(__builtins__={})
