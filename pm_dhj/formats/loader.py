@@ -29,6 +29,7 @@ from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.core.units import length_scale
 from pm_dhj.core.validate import MAX_SI
 from pm_dhj.formats.bundled import is_committed
+from pm_dhj.formats.files import check_regular_file, read_urdf_tree
 from pm_dhj.formats.gepetto import apply_joint_changes
 from pm_dhj.formats.loops import declared_constraints
 from pm_dhj.formats.mjcf_read import (
@@ -43,7 +44,7 @@ from pm_dhj.formats.mjcf_tree import is_mjcf
 from pm_dhj.formats.native import captured_native_stderr
 from pm_dhj.formats.sdf import is_sdf, read_sdf
 from pm_dhj.formats.task_file import check_task_path, with_task_sidecar
-from pm_dhj.formats.urdf_loops import check_regular_file, read_spec, read_urdf_tree
+from pm_dhj.formats.urdf_loops import read_spec
 from pm_dhj.formats.urdf_tree import check_standard_part
 from pm_dhj.kinematics.limits import urdf_limited_joints
 from pm_dhj.mechanism.task import Origin, Task

@@ -80,15 +80,14 @@ class LoopSpec:
 
 @dataclass(frozen=True)
 class ClosedLoopSpec:
-    """What a file declares besides its task (:class:`~pm_dhj.mechanism.task.Task`): its
-    loops, a Gepetto YAML's joint changes and an MJCF's actuators that drive no joint."""
+    """What a URDF (or the Gepetto YAML beside it) declares besides its task
+    (:class:`~pm_dhj.mechanism.task.Task`): its loops and a Gepetto YAML's joint changes."""
 
     source: str
+    """The file that declares them (the URDF, or the YAML)."""
     loops: tuple[LoopSpec, ...] = ()
     joint_changes: tuple[tuple[str, str], ...] = ()
     """Gepetto ``joint_name`` / ``joint_type`` pairs (SPHERICAL, FIXED, UJOINT_XY, ...)."""
-    other_actuators: tuple[str, ...] = ()
-    """Actuators that drive no joint (MJCF tendon, site, body actuators), in words."""
 
 
 def name_list(names: Iterable[str], shown: int = NAMES_SHOWN) -> str:

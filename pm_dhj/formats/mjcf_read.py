@@ -36,11 +36,11 @@ from numpy.typing import NDArray
 
 from pm_dhj.core.errors import ModelError
 from pm_dhj.core.validate import MAX_SI
+from pm_dhj.formats.files import format_numbers
 from pm_dhj.formats.loops import loop_constraint, unknown_frame
 from pm_dhj.formats.mjcf_tree import PLACEMENT_KEYS, prepared_tree
 from pm_dhj.formats.native import captured_native_stderr
 from pm_dhj.formats.task_file import apply_task_keys, task_keys
-from pm_dhj.formats.urdf_loops import format_numbers
 from pm_dhj.kinematics.coupling import JointCoupling
 from pm_dhj.mechanism.task import PointSpec, Task
 

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from lxml import etree
 
 from pm_dhj.core.errors import ModelError
-from pm_dhj.formats.urdf_loops import read_urdf_tree
+from pm_dhj.formats.files import read_urdf_tree
 
 if TYPE_CHECKING:  # annotations only
     from lxml.etree import _Element, _ElementTree

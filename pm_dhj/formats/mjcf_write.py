@@ -15,9 +15,10 @@ import pinocchio as pin
 from lxml import etree
 
 from pm_dhj.core.errors import ModelError
+from pm_dhj.formats.files import format_numbers, read_urdf_tree
 from pm_dhj.formats.mjcf_read import PM
 from pm_dhj.formats.task_file import with_task_sidecar
-from pm_dhj.formats.urdf_loops import format_numbers, read_spec, read_urdf_tree
+from pm_dhj.formats.urdf_loops import read_spec
 from pm_dhj.formats.urdf_tree import read_standard_part
 
 if TYPE_CHECKING:  # annotations only

@@ -44,6 +44,7 @@ import pinocchio as pin
 from lxml import etree
 
 from pm_dhj.core.errors import ModelError
+from pm_dhj.formats.files import read_urdf_tree
 from pm_dhj.formats.loops import loop_constraint, same_body, unknown_frame
 from pm_dhj.formats.sdf_file import (
     MODEL_FRAME,
@@ -56,7 +57,6 @@ from pm_dhj.formats.sdf_file import (
     sdf_version,
     text_of,
 )
-from pm_dhj.formats.urdf_loops import read_urdf_tree
 
 if TYPE_CHECKING:  # annotations only
     from lxml.etree import _Element

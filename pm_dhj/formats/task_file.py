@@ -36,7 +36,7 @@ from pm_dhj.core.conventions import POSE_COORDS, MotionType
 from pm_dhj.core.errors import InputError, ModelError, SelectionError
 from pm_dhj.core.grammar import SelectionSpec
 from pm_dhj.core.validate import MAX_SI
-from pm_dhj.formats.urdf_loops import yaml_mapping
+from pm_dhj.formats.files import yaml_mapping
 from pm_dhj.mechanism.task import PointSpec, Task
 
 if TYPE_CHECKING:  # annotations only

@@ -6,7 +6,7 @@ import shutil
 import pytest
 
 from pm_dhj.formats import bundled, loader
-from pm_dhj.formats.urdf_loops import read_urdf_tree
+from pm_dhj.formats.files import read_urdf_tree
 from pm_dhj.formats.urdf_tree import read_standard_part
 
 FILES = sorted(bundled.MODELS_DIR.glob("*.urdf"))
