@@ -1,6 +1,9 @@
-"""Model stage, Gepetto's joint changes: spherical, universal and fixed joints of a YAML.
+"""Formats, Gepetto URDF + YAML: the loops, actuators and joint changes of a ``robot.yaml``.
 
-The ``joint_name`` / ``joint_type`` keys of a Gepetto ``robot.yaml`` turn URDF joints into
+Gepetto's layout puts a ``robot.yaml`` (or ``<stem>.yaml``) beside ``robot.urdf``:
+``closed_loop`` (pairs of frame names), ``type`` (``6d`` rigid / ``3d`` spherical) and
+``name_mot`` (actuated joints) are read by :func:`read_gepetto_yaml`. The ``joint_name`` /
+``joint_type`` keys of a Gepetto ``robot.yaml`` turn URDF joints into
 spherical joints (``SPHERICAL``), universal joints (``UJOINT_XY``: a revolute joint about x,
 then one about y, named ``NAME_X`` and ``NAME_Y``, as Gepetto's loader names them) or fixed
 ones (``FIXED``: locked at the start configuration).
@@ -12,15 +15,88 @@ frames, so they are built on the new model as on the old.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pinocchio as pin
 
+from pm_dhj.core.errors import ModelError
+from pm_dhj.formats.files import yaml_mapping
+from pm_dhj.formats.loops import ClosedLoopSpec, LoopSide, LoopSpec
+from pm_dhj.mechanism.task import Task
+
 if TYPE_CHECKING:  # annotations only
     from collections.abc import Sequence
-    from pathlib import Path
 
     from pinocchio.pinocchio_pywrap_default import Model
+
+
+def read_gepetto_yaml(path: Path) -> tuple[Task, ClosedLoopSpec]:
+    """A Gepetto ``robot.yaml`` (``closed_loop``, ``type``, ``name_mot``, ``joint_name`` /
+    ``joint_type``): its task (the actuated joints) and its loops and joint changes."""
+    data = yaml_mapping(path)
+    pairs, kinds = data.get("closed_loop") or [], data.get("type") or []
+    if not isinstance(pairs, list) or not isinstance(kinds, list):
+        raise ModelError(f"{path}: 'closed_loop' and 'type' must be lists")
+    if not pairs:
+        raise ModelError(f"{path}: no 'closed_loop' entries")
+    if len(kinds) != len(pairs):
+        raise ModelError(
+            f"{path}: {len(pairs)} closed_loop entries but {len(kinds)} 'type' entries"
+        )
+    loops = []
+    for k, (pair, kind) in enumerate(zip(pairs, kinds)):
+        if not (isinstance(pair, (list, tuple)) and len(pair) == 2) or str(kind).lower() not in (
+            "3d",
+            "6d",
+        ):
+            raise ModelError(
+                f"{path}: closed_loop[{k}] = {pair!r} / type {kind!r}: need two frame names "
+                "and type 3d or 6d"
+            )
+        loops.append(
+            LoopSpec(
+                f"loop_{k + 1}",
+                "rigid" if str(kind).lower() == "6d" else "spherical",
+                (LoopSide(str(pair[0])), LoopSide(str(pair[1]))),
+            )
+        )
+    actuated = data.get("name_mot") or []
+    if not isinstance(actuated, list):
+        raise ModelError(f"{path}: 'name_mot' must be a list of joint names")
+    spec = ClosedLoopSpec(
+        source=str(path), loops=tuple(loops), joint_changes=_joint_changes(path, data)
+    )
+    return Task(actuated=tuple(str(a) for a in actuated)), spec
+
+
+GEPETTO_JOINT_TYPES = (
+    "SPHERICAL",
+    "FIXED",
+    "UJOINT_XY",
+    "UJOINT_YZ",
+    "UJOINT_ZX",
+    "UJOINT_ZY",
+    "UJOINT_XZ",
+    "UJOINT_YX",
+)
+
+
+def _joint_changes(path, data):
+    """Gepetto's ``joint_name`` / ``joint_type``: joints of the URDF to make spherical, fixed or
+    universal (two revolute joints about the named axes)."""
+    names, kinds = data.get("joint_name") or [], data.get("joint_type") or []
+    if not isinstance(names, list) or not isinstance(kinds, list) or len(names) != len(kinds):
+        raise ModelError(f"{path}: 'joint_name' and 'joint_type' must be lists of one length")
+    out = []
+    for name, kind in zip(names, kinds):
+        if str(kind).upper() not in GEPETTO_JOINT_TYPES:
+            raise ModelError(
+                f"{path}: joint_type {kind!r} of {name!r} is not one of "
+                f"{', '.join(GEPETTO_JOINT_TYPES)}"
+            )
+        out.append((str(name), str(kind).upper()))
+    return tuple(out)
 
 
 _AXES = {"X": pin.JointModelRX, "Y": pin.JointModelRY, "Z": pin.JointModelRZ}
@@ -86,4 +162,4 @@ def _rebuilt(model, kinds):
     return new
 
 
-__all__ = ["apply_joint_changes"]
+__all__ = ["GEPETTO_JOINT_TYPES", "apply_joint_changes", "read_gepetto_yaml"]

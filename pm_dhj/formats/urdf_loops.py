@@ -1,6 +1,6 @@
-"""Model stage, file format: the closed-loop declarations that ride along in a URDF (or a YAML).
+"""Formats, ``pm:`` URDF: the closed-loop declarations that ride along in a URDF.
 
-Two layouts are read:
+Two layouts are read (the second by :mod:`pm_dhj.formats.gepetto`):
 
 * **pm_dhj format** — inside the URDF, in the namespace :data:`NS` that ordinary URDF tools
   ignore::
@@ -39,8 +39,8 @@ from pm_dhj.formats.files import (
     format_numbers,
     numbers_at_stated_precision,
     read_urdf_tree,
-    yaml_mapping,
 )
+from pm_dhj.formats.gepetto import read_gepetto_yaml
 from pm_dhj.formats.loops import ClosedLoopSpec, LoopSide, LoopSpec
 from pm_dhj.mechanism.task import CLOSURE_TOLERANCE, ConeSpec, PointSpec, Task
 
@@ -221,82 +221,12 @@ def _flag(path, element, name):
     return text in ("true", "1")
 
 
-def read_gepetto_yaml(path: Path) -> tuple[Task, ClosedLoopSpec]:
-    """A Gepetto ``robot.yaml`` (``closed_loop``, ``type``, ``name_mot``, ``joint_name`` /
-    ``joint_type``): its task (the actuated joints) and its loops and joint changes."""
-    data = yaml_mapping(path)
-    pairs, kinds = data.get("closed_loop") or [], data.get("type") or []
-    if not isinstance(pairs, list) or not isinstance(kinds, list):
-        raise ModelError(f"{path}: 'closed_loop' and 'type' must be lists")
-    if not pairs:
-        raise ModelError(f"{path}: no 'closed_loop' entries")
-    if len(kinds) != len(pairs):
-        raise ModelError(
-            f"{path}: {len(pairs)} closed_loop entries but {len(kinds)} 'type' entries"
-        )
-    loops = []
-    for k, (pair, kind) in enumerate(zip(pairs, kinds)):
-        if not (isinstance(pair, (list, tuple)) and len(pair) == 2) or str(kind).lower() not in (
-            "3d",
-            "6d",
-        ):
-            raise ModelError(
-                f"{path}: closed_loop[{k}] = {pair!r} / type {kind!r}: need two frame names "
-                "and type 3d or 6d"
-            )
-        loops.append(
-            LoopSpec(
-                f"loop_{k + 1}",
-                "rigid" if str(kind).lower() == "6d" else "spherical",
-                (LoopSide(str(pair[0])), LoopSide(str(pair[1]))),
-            )
-        )
-    actuated = data.get("name_mot") or []
-    if not isinstance(actuated, list):
-        raise ModelError(f"{path}: 'name_mot' must be a list of joint names")
-    spec = ClosedLoopSpec(
-        source=str(path), loops=tuple(loops), joint_changes=_joint_changes(path, data)
-    )
-    return Task(actuated=tuple(str(a) for a in actuated)), spec
-
-
-GEPETTO_JOINT_TYPES = (
-    "SPHERICAL",
-    "FIXED",
-    "UJOINT_XY",
-    "UJOINT_YZ",
-    "UJOINT_ZX",
-    "UJOINT_ZY",
-    "UJOINT_XZ",
-    "UJOINT_YX",
-)
-
-
-def _joint_changes(path, data):
-    """Gepetto's ``joint_name`` / ``joint_type``: joints of the URDF to make spherical, fixed or
-    universal (two revolute joints about the named axes)."""
-    names, kinds = data.get("joint_name") or [], data.get("joint_type") or []
-    if not isinstance(names, list) or not isinstance(kinds, list) or len(names) != len(kinds):
-        raise ModelError(f"{path}: 'joint_name' and 'joint_type' must be lists of one length")
-    out = []
-    for name, kind in zip(names, kinds):
-        if str(kind).upper() not in GEPETTO_JOINT_TYPES:
-            raise ModelError(
-                f"{path}: joint_type {kind!r} of {name!r} is not one of "
-                f"{', '.join(GEPETTO_JOINT_TYPES)}"
-            )
-        out.append((str(name), str(kind).upper()))
-    return tuple(out)
-
-
 __all__ = [
-    "GEPETTO_JOINT_TYPES",
     "NS",
     "NSMAP",
     "format_number",
     "format_numbers",
     "numbers_at_stated_precision",
-    "read_gepetto_yaml",
     "read_spec",
     "read_urdf_tree",
 ]
