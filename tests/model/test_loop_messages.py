@@ -1,4 +1,4 @@
-"""Every reader says one thing for a loop that names a frame its file lacks.
+"""Every reader says one thing for a loop that names a frame its file lacks (or closes nothing).
 
 One small file of our own per format (``pm:`` URDF, Gepetto URDF + YAML, MJCF, SDF), each a
 two-link chain closed by a loop onto ``ghost``: each load is a ModelError in the wording of
@@ -122,3 +122,33 @@ def test_a_loop_naming_an_unknown_frame_reads_alike_in_every_format(tmp_path, wr
     assert found is not None, message
     known = found.group("known").split(", ")
     assert {"arm", "tip"} <= set(known) and "ghost" not in known
+
+
+def _urdf_one_body(folder):
+    path = folder / "chain.urdf"
+    path.write_text(CHAIN.format(extension=PM_LOOP.replace('link="ghost"', 'link="tip"')))
+    return path, "close"
+
+
+def _gepetto_one_body(folder):
+    path, _ = _gepetto(folder)
+    (folder / "chain.yaml").write_text("closed_loop:\n  - [tip, tip]\ntype: [3d]\nname_mot: [j1]\n")
+    return path, "loop_1"
+
+
+def _sdf_one_body(folder):
+    path = folder / "chain.sdf"
+    path.write_text(SDF.replace("<parent>ghost</parent>", "<parent>tip</parent>"))
+    return path, "close"
+
+
+@pytest.mark.parametrize(
+    "write", [_urdf_one_body, _gepetto_one_body, _sdf_one_body], ids=lambda f: f.__name__[1:]
+)
+def test_a_loop_on_one_body_reads_alike_in_every_format(tmp_path, write):
+    path, loop = write(tmp_path)
+    with pytest.raises(ModelError) as caught:
+        load(path)
+    assert str(caught.value) == (
+        f"{path}: loop '{loop}' joins two frames on the same body; it closes nothing"
+    )
