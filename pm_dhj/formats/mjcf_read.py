@@ -536,3 +536,19 @@ def home_configuration(model: Model) -> NDArray[np.float64]:
     """``qpos0`` of an MJCF model (joints at their ``ref``, free bodies where written)."""
     states = {entry.key(): entry.data() for entry in model.referenceConfigurations}
     return np.array(states.get("qpos0", pin.neutral(model)), dtype=float)
+
+
+__all__ = [
+    "LOOP_EQUALITIES",
+    "PM",
+    "Coupling",
+    "MjcfTask",
+    "build_mjcf",
+    "home_configuration",
+    "joint_couplings",
+    "placed_loops",
+    "read_couplings",
+    "read_mjcf_spec",
+    "require_joint_actuators",
+    "tendon_joint",
+]
