@@ -1,6 +1,6 @@
-"""Model stage, file format: the closed-loop declarations that ride along in a URDF (or a YAML).
+"""Formats, ``pm:`` URDF: the closed-loop declarations that ride along in a URDF.
 
-Two layouts are read:
+Two layouts are read (the second by :mod:`pm_dhj.formats.gepetto`):
 
 * **pm_dhj format** — inside the URDF, in the namespace :data:`NS` that ordinary URDF tools
   ignore::
@@ -25,12 +25,8 @@ Two layouts are read:
 
 from __future__ import annotations
 
-import os
-import re
-import stat
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING
 
 import numpy as np
 from lxml import etree
@@ -38,197 +34,28 @@ from lxml import etree
 from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.core.errors import ModelError
 from pm_dhj.core.validate import MAX_SI
-from pm_dhj.mechanism.task import ConeSpec, PointSpec
+from pm_dhj.formats.files import (
+    format_number,
+    format_numbers,
+    numbers_at_stated_precision,
+    read_urdf_tree,
+)
+from pm_dhj.formats.gepetto import read_gepetto_yaml
+from pm_dhj.formats.loops import ClosedLoopSpec, LoopSide, LoopSpec
+from pm_dhj.mechanism.task import CLOSURE_TOLERANCE, ConeSpec, PointSpec, Task
 
 if TYPE_CHECKING:  # annotations only
-    from lxml.etree import _Element, _ElementTree
+    from lxml.etree import _ElementTree
 
 
 NS = "https://github.com/pm-dhj/closed-loop-urdf"
 NSMAP = {"pm": NS}
-LOOP_TYPES = {"spherical": 3, "rigid": 6, "revolute": 5, "3d": 3, "6d": 6}
-"""Loop type -> residual rows: a point (spherical joint), a point and an axis (a revolute
-pin, :mod:`pm_dhj.kinematics.revolute_loop`), a frame (a weld)."""
-
-SIGNIFICANT_DIGITS = 12
-"""Numbers in generated files carry 12 significant digits: the last ulps of NumPy's SIMD
-trigonometry differ between CPUs, so a file written with ``repr`` would differ from machine to
-machine in its 16th digit."""
-
-_NON_NUMERIC_ATTRIBUTES = frozenset({"name", "version", "link", "joint", "type", "parent", "child"})
 
 
-def format_number(value: Any) -> str:
-    """``value`` at :data:`SIGNIFICANT_DIGITS` significant digits; below 1e-13 in magnitude
-    (round-off of a zero) and ``-0`` are written ``0``.
-
-    >>> format_number(0.44999999999999996), format_number(-1e-17), format_number(2.5e-7)
-    ('0.45', '0', '2.5e-07')
-    """
-    value = float(value)
-    if abs(value) < 1e-13:
-        return "0"
-    return f"{value:.{SIGNIFICANT_DIGITS}g}"
-
-
-def format_numbers(values: Any) -> str:
-    """Numbers (a scalar or a sequence) as written in files: :func:`format_number` of each,
-    separated by spaces."""
-    return " ".join(format_number(v) for v in np.atleast_1d(values))
-
-
-def numbers_at_stated_precision(root: _Element) -> None:
-    """Rewrite every numeric attribute of ``root``'s tree (yourdfpy writes ``repr``) with
-    :func:`format_number`."""
-    for element in root.iter(etree.Element):
-        for key, text in element.attrib.items():
-            if etree.QName(key).localname in _NON_NUMERIC_ATTRIBUTES:
-                continue
-            try:
-                values = [float(token) for token in text.split()]
-            except ValueError:
-                continue
-            if values:
-                element.set(key, format_numbers(values))
-
-
-@dataclass(frozen=True)
-class LoopSide:
-    """One side of a loop: a frame and the closure point's placement in it (SI; ``rpy`` is
-    URDF's fixed-axis roll-pitch-yaw, R = Rz(yaw) Ry(pitch) Rx(roll))."""
-
-    frame: str
-    xyz: tuple = (0.0, 0.0, 0.0)
-    rpy: tuple = (0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True)
-class LoopSpec:
-    name: str
-    kind: str  # "spherical", "revolute" or "rigid"
-    sides: tuple  # two LoopSide
-    axis: tuple = (0.0, 0.0, 1.0)
-    """A revolute loop's pin axis, in each side's closure frame (they coincide at assembly up
-    to the turn about it)."""
-
-
-@dataclass(frozen=True)
-class ClosedLoopSpec:
-    """Everything a URDF tree lacks to be a parallel manipulator."""
-
-    source: str
-    loops: tuple
-    actuated: tuple
-    platform: Optional[str] = None
-    motion: Optional[str] = None
-    points: tuple = ()
-    selection: Optional[str] = None
-    home_pose: Optional[dict] = None
-    home_joints: dict = field(default_factory=dict)
-    cones: tuple = ()
-    locked: tuple = ()
-    fixed_base: bool = False
-    closure_tolerance: Optional[float] = None
-    joint_changes: tuple = ()
-    """Gepetto ``joint_name`` / ``joint_type`` pairs (SPHERICAL, FIXED, UJOINT_XY, ...)."""
-    other_actuators: tuple = ()
-    """Actuators that drive no joint (MJCF tendon, site, body actuators), in words."""
-
-
-_EXTERNAL_ENTITY = re.compile(r"external entity '([^']*)'")
-def check_regular_file(path: Path, what: str = "a model") -> None:
-    """``path`` (or the file a link at it names) is a regular file; else a :class:`ModelError`
-    naming it: a FIFO, a device or a folder would block the read, or never end. A missing
-    ``path`` is left to the reader (which says so)."""
-    try:
-        info = os.stat(path)
-    except OSError:
-        return
-    _refuse_irregular(path, info.st_mode, what)
-
-
-def _refuse_irregular(path: Path, mode: int, what: str) -> None:
-    """A :class:`ModelError` naming ``path`` unless ``mode`` is a regular file's."""
-    if not stat.S_ISREG(mode):
-        kind = "a folder" if stat.S_ISDIR(mode) else "a FIFO, a socket or a device"
-        raise ModelError(f"{path}: is {kind}, not a regular file; {what} is read from a file")
-
-
-def read_regular_text(path: Path, what: str, max_bytes: int) -> str:
-    """The UTF-8 text of the regular file at ``path`` (at most ``max_bytes``), opened without
-    blocking and checked on the open descriptor, so that a FIFO (or a device) put there is
-    refused with a :class:`ModelError` instead of hanging the read; ``what`` names the file's
-    role in the message (e.g. "a task file")."""
-    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0)
-    try:
-        fd = os.open(path, flags)
-    except OSError as exc:
-        raise ModelError(f"{path}: cannot read the file ({exc.strerror})") from None
-    info = os.fstat(fd)  # before fdopen, which refuses a folder with a bare errno
-    if not stat.S_ISREG(info.st_mode):
-        os.close(fd)
-        _refuse_irregular(path, info.st_mode, what)
-    with os.fdopen(fd, "rb") as fh:
-        if info.st_size > max_bytes:
-            raise ModelError(f"{path}: {info.st_size:,} bytes; {what} is at most {max_bytes:,}")
-        data = fh.read(max_bytes + 1)
-    if len(data) > max_bytes:
-        raise ModelError(f"{path}: more than {max_bytes:,} bytes; {what} is at most {max_bytes:,}")
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ModelError(f"{path}: not UTF-8 text (byte {exc.start})") from None
-
-
-def read_urdf_tree(path: Path) -> _ElementTree:
-    """Parse the URDF (or MJCF, SDF) at ``path`` with lxml, fetching nothing.
-
-    Entities are never resolved and no DTD is loaded; a file that declares an external
-    entity (``<!ENTITY name SYSTEM "...">``) or an external DTD is refused in one line that
-    names it, before any other reader (yourdfpy) sees the file. Malformed XML -> a
-    :class:`ModelError` naming the file.
-    """
-    path = Path(path)
-    check_regular_file(path, "a URDF")
-    parser = etree.XMLParser(
-        remove_comments=True, resolve_entities=False, load_dtd=False, no_network=True
-    )
-    try:
-        tree = etree.parse(str(path), parser)
-    except OSError as exc:
-        raise ModelError(f"{path}: cannot read the file ({exc})") from None
-    except etree.XMLSyntaxError as exc:
-        found = _EXTERNAL_ENTITY.search(str(exc))
-        if found:
-            raise ModelError(
-                f"{path}: uses the external entity {found.group(1)!r} (line {exc.lineno}); "
-                "external entities are refused, nothing is fetched"
-            ) from None
-        raise ModelError(f"{path}: malformed XML: {exc}") from None
-    _refuse_external_entities(path, tree)
-    return tree
-
-
-def _refuse_external_entities(path, tree):
-    """A ModelError naming the first external entity or external DTD of ``tree``."""
-    docinfo = tree.docinfo
-    if docinfo.system_url:
-        raise ModelError(
-            f"{path}: its DOCTYPE names the external DTD {docinfo.system_url!r}; external "
-            "DTDs are refused, nothing is fetched"
-        )
-    dtd = docinfo.internalDTD
-    for entity in dtd.iterentities() if dtd is not None else ():
-        if entity.system_url is not None:
-            raise ModelError(
-                f"{path}: declares the external entity {entity.name!r} (SYSTEM "
-                f"{entity.system_url!r}); external entities are refused, nothing is fetched"
-            )
-
-
-def read_spec(path: Path, tree: Any) -> ClosedLoopSpec:
-    """The closed-loop declaration of the URDF at ``path``: in-file, else a Gepetto YAML
-    beside it (a task file completes it: :func:`with_task_sidecar`)."""
+def read_spec(path: Path, tree: _ElementTree) -> tuple[Task, ClosedLoopSpec]:
+    """The task and the loops the URDF at ``path`` declares: in-file, else a Gepetto YAML
+    beside it (a task file completes them:
+    :func:`~pm_dhj.formats.task_file.with_task_sidecar`)."""
     path = Path(path)
     root = tree.getroot()
     if root.tag != "robot":
@@ -343,7 +170,7 @@ def _read_home(path, ext):
     home = ext.find(f"{{{NS}}}home")
     if home is None:
         return None, {}
-    pose = {k: _floats(path, home, k, 1, (0.0,))[0] for k in POSE_COORDS}
+    pose = tuple(_floats(path, home, k, 1, (0.0,))[0] for k in POSE_COORDS)
     joints = {}
     for j in home.findall(f"{{{NS}}}joint"):
         joints[_required(path, j, "name")] = _floats(path, j, "value", 1)[0]
@@ -368,23 +195,23 @@ def _read_pm(path, ext):
     cones = tuple(_read_cone(path, e) for e in ext.findall(f"{{{NS}}}cone"))
     locked = tuple(_required(path, e, "joint") for e in ext.findall(f"{{{NS}}}locked"))
     tolerance = ext.get("closure_tolerance")
-    return ClosedLoopSpec(
-        locked=locked,
-        fixed_base=_flag(path, ext, "fixed_base"),
-        closure_tolerance=None
-        if tolerance is None
-        else _floats(path, ext, "closure_tolerance", 1)[0],
-        cones=cones,
-        source=str(path),
-        loops=loops,
+    task = Task(
         actuated=actuated,
         platform=ext.get("platform"),
-        motion=ext.get("motion"),
         points=points,
+        motion=ext.get("motion"),
         selection=ext.get("selection"),
         home_pose=home_pose,
-        home_joints=home_joints,
+        home_q=home_joints,
+        locked=locked,
+        fixed_base=_flag(path, ext, "fixed_base"),
+        closure_tolerance=(
+            _floats(path, ext, "closure_tolerance", 1)[0] if tolerance is not None else 0.0
+        )
+        or CLOSURE_TOLERANCE,
+        cones=cones,
     )
+    return task, ClosedLoopSpec(source=str(path), loops=loops)
 
 
 def _flag(path, element, name):
@@ -394,140 +221,12 @@ def _flag(path, element, name):
     return text in ("true", "1")
 
 
-MAX_YAML_BYTES = 1 << 20
-"""Largest YAML file (a task sidecar, a Gepetto ``robot.yaml``) read: 1 MiB."""
-MAX_YAML_VALUES = 100_000
-"""Most values a YAML file may hold once its aliases are expanded (a 1 KB alias bomb expands
-to billions, and quoting it in a message would never end)."""
-MAX_YAML_DEPTH = 64
-"""Deepest nesting of lists and mappings a YAML file may have (a task is a few levels deep;
-PyYAML builds nested values recursively, so 20,000 levels would exhaust the stack)."""
-
-
-def _too_deep(text, limit=MAX_YAML_DEPTH):
-    """True where the YAML ``text`` nests lists and mappings more than ``limit`` deep, told
-    from PyYAML's event stream (its parser keeps an explicit stack: no recursion)."""
-    import yaml  # only where a YAML file is read
-
-    depth = 0
-    for event in yaml.parse(text, Loader=yaml.SafeLoader):
-        if isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent)):
-            depth += 1
-            if depth > limit:
-                return True
-        elif isinstance(event, (yaml.SequenceEndEvent, yaml.MappingEndEvent)):
-            depth -= 1
-    return False
-
-
-def _expanded_size(data, budget=MAX_YAML_VALUES):
-    """The number of values in ``data`` with aliases counted each time they are used, counted
-    only up to ``budget`` + 1 (so a bomb is measured in bounded time)."""
-    count, stack = 0, [data]
-    while stack and count <= budget:
-        item = stack.pop()
-        count += 1
-        if isinstance(item, dict):
-            stack.extend(item.keys())
-            stack.extend(item.values())
-        elif isinstance(item, (list, tuple)):
-            stack.extend(item)
-    return count
-
-
-def _yaml_mapping(path, keys="closed_loop, type, name_mot", what="a Gepetto YAML"):
-    """A YAML file as a mapping, read by PyYAML (a regular file only — a FIFO there is
-    refused, not waited on — of at most :data:`MAX_YAML_BYTES`, nested at most
-    :data:`MAX_YAML_DEPTH` deep, and :data:`MAX_YAML_VALUES` values with its aliases
-    expanded)."""
-    import yaml  # only where a YAML file is read
-
-    text = read_regular_text(Path(path), what, MAX_YAML_BYTES)
-    try:
-        if _too_deep(text):
-            raise ModelError(
-                f"{path}: nested more than {MAX_YAML_DEPTH} levels deep; a task YAML is a few "
-                "levels of keys, lists and points"
-            )
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
-        raise ModelError(f"{where}: malformed YAML: {getattr(exc, 'problem', exc)}") from None
-    if _expanded_size(data) > MAX_YAML_VALUES:
-        raise ModelError(
-            f"{path}: more than {MAX_YAML_VALUES:,} values once its aliases are expanded"
-        )
-    if not isinstance(data, dict):
-        raise ModelError(f"{path}: expected a mapping ({keys}), got {type(data).__name__}")
-    return data
-
-
-def read_gepetto_yaml(path: Path) -> ClosedLoopSpec:
-    """A Gepetto ``robot.yaml`` (``closed_loop``, ``type``, ``name_mot``) as a
-    :class:`ClosedLoopSpec`."""
-    data = _yaml_mapping(path)
-    pairs, kinds = data.get("closed_loop") or [], data.get("type") or []
-    if not isinstance(pairs, list) or not isinstance(kinds, list):
-        raise ModelError(f"{path}: 'closed_loop' and 'type' must be lists")
-    if not pairs:
-        raise ModelError(f"{path}: no 'closed_loop' entries")
-    if len(kinds) != len(pairs):
-        raise ModelError(
-            f"{path}: {len(pairs)} closed_loop entries but {len(kinds)} 'type' entries"
-        )
-    loops = []
-    for k, (pair, kind) in enumerate(zip(pairs, kinds)):
-        if not (isinstance(pair, (list, tuple)) and len(pair) == 2) or str(kind).lower() not in (
-            "3d",
-            "6d",
-        ):
-            raise ModelError(
-                f"{path}: closed_loop[{k}] = {pair!r} / type {kind!r}: need two frame names "
-                "and type 3d or 6d"
-            )
-        loops.append(
-            LoopSpec(
-                f"loop_{k + 1}",
-                "rigid" if str(kind).lower() == "6d" else "spherical",
-                (LoopSide(str(pair[0])), LoopSide(str(pair[1]))),
-            )
-        )
-    actuated = data.get("name_mot") or []
-    if not isinstance(actuated, list):
-        raise ModelError(f"{path}: 'name_mot' must be a list of joint names")
-    return ClosedLoopSpec(
-        source=str(path),
-        loops=tuple(loops),
-        actuated=tuple(str(a) for a in actuated),
-        joint_changes=_joint_changes(path, data),
-    )
-
-
-GEPETTO_JOINT_TYPES = (
-    "SPHERICAL",
-    "FIXED",
-    "UJOINT_XY",
-    "UJOINT_YZ",
-    "UJOINT_ZX",
-    "UJOINT_ZY",
-    "UJOINT_XZ",
-    "UJOINT_YX",
-)
-
-
-def _joint_changes(path, data):
-    """Gepetto's ``joint_name`` / ``joint_type``: joints of the URDF to make spherical, fixed or
-    universal (two revolute joints about the named axes)."""
-    names, kinds = data.get("joint_name") or [], data.get("joint_type") or []
-    if not isinstance(names, list) or not isinstance(kinds, list) or len(names) != len(kinds):
-        raise ModelError(f"{path}: 'joint_name' and 'joint_type' must be lists of one length")
-    out = []
-    for name, kind in zip(names, kinds):
-        if str(kind).upper() not in GEPETTO_JOINT_TYPES:
-            raise ModelError(
-                f"{path}: joint_type {kind!r} of {name!r} is not one of "
-                f"{', '.join(GEPETTO_JOINT_TYPES)}"
-            )
-        out.append((str(name), str(kind).upper()))
-    return tuple(out)
+__all__ = [
+    "NS",
+    "NSMAP",
+    "format_number",
+    "format_numbers",
+    "numbers_at_stated_precision",
+    "read_spec",
+    "read_urdf_tree",
+]
