@@ -28,6 +28,7 @@ COMMANDS = {
     "compare": "conventional vs dimensionally homogeneous formulations, m vs mm",
     "optimize": "design optimization on unit-free indices (modes grid, de, minimize, nsga2)",
     "robots": "list the robots of example-robot-data usable as --model erd:NAME",
+    "accuracy": "accuracy budget: platform displacement for actuator resolutions, tolerances",
 }
 """Subcommand -> its one-line help; each is the module ``pm_dhj.cli.<name>``, imported only
 when it runs (``pm-dhj --version`` and ``pm-dhj --help`` import no library code)."""
