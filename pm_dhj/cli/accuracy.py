@@ -1,6 +1,6 @@
 """CLI, ``pm-dhj accuracy``: the first-order accuracy budget at one pose or over a grid.
 
-Library: :func:`pm_dhj.differentiation.accuracy.accuracy`. With ``--out FOLDER`` it writes
+Library: :func:`pm_dhj.differentiation.budget.accuracy`. With ``--out FOLDER`` it writes
 ``accuracy.csv`` (per pose: worst case and RMS per point and pose coordinate),
 ``accuracy_summary.json`` (the worst pose, and which source dominates there) and, over a
 grid, ``accuracy_worst.png`` (maps of the worst-case displacement).
@@ -32,7 +32,7 @@ from pm_dhj.cli.sweep import SWEEP_AXES, add_sweep_grid_options, check_bare_grid
 from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import LENGTH_SCALE, check_bare_pose, parse_pose, pose_vector
-from pm_dhj.differentiation.accuracy import AccuracyBudget, accuracy
+from pm_dhj.differentiation.budget import AccuracyBudget, accuracy
 from pm_dhj.io.atomic import atomic_folder, check_output_folder
 from pm_dhj.io.jsonable import dumps, print_json
 from pm_dhj.model.registry import make_engine
@@ -181,8 +181,8 @@ def csv_text(budget: AccuracyBudget) -> str:
         for k in range(len(budget.point_names)):
             line += [repr(float(budget.point_worst_norm[i, k])),
                      repr(float(budget.point_rms_norm[i, k]))]
-        for c in range(6):
-            line += [repr(float(budget.pose_worst[i, c])), repr(float(budget.pose_rms[i, c]))]
+        for j in range(6):
+            line += [repr(float(budget.pose_worst[i, j])), repr(float(budget.pose_rms[i, j]))]
         if rows and budget.row_worst is not None and budget.row_rms is not None:
             for r in range(len(rows)):
                 line += [repr(float(budget.row_worst[i, r])), repr(float(budget.row_rms[i, r]))]

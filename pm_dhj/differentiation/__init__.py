@@ -9,7 +9,8 @@ The package is named for what it does, so that ``pm_dhj.sensitivity`` stays the 
 """
 
 from pm_dhj.differentiation.api import Sensitivity, sensitivities, sensitivity
+from pm_dhj.differentiation.budget import AccuracyBudget, accuracy
 from pm_dhj.differentiation.workspace import WorkspaceGradient, workspace_gradient
 
-__all__ = ["Sensitivity", "WorkspaceGradient", "sensitivities", "sensitivity",
-           "workspace_gradient"]
+__all__ = ["AccuracyBudget", "Sensitivity", "WorkspaceGradient", "accuracy", "sensitivities",
+           "sensitivity", "workspace_gradient"]

@@ -1,6 +1,6 @@
 """Sensitivity stage, accuracy inputs: actuator resolutions and geometric tolerances.
 
-Parses what :func:`pm_dhj.differentiation.accuracy.accuracy` takes as ``resolution`` and
+Parses what :func:`pm_dhj.differentiation.budget.accuracy` takes as ``resolution`` and
 ``tolerance`` into one list of error sources, each a half-width ``e_j`` (errors on
 ``[-e_j, e_j]``) in the model's length unit or in rad.
 """
@@ -117,29 +117,29 @@ def resolution_sources(
         unknown = [k for k in resolution if k not in names]
         if unknown:
             raise InputError(
-                f"resolution: {unknown} are no actuated joints (known: {', '.join(names)})",
+                f"resolution=: {unknown} are no actuated joints (known: {', '.join(names)})",
                 param="resolution",
             )
-        return [Source(n, "actuator", ln, _value(resolution[n], ln, unit, f"resolution {n}",
+        return [Source(n, "actuator", ln, _value(resolution[n], ln, unit, f"resolution= ({n})",
                                                  "resolution"))
                 for n, ln in zip(names, lengths) if n in resolution]
-    values = list(resolution) if isinstance(resolution, (list, tuple, np.ndarray)) else [
-        resolution]
+    values: list[Value] = list(resolution) if isinstance(
+        resolution, (list, tuple, np.ndarray)) else [resolution]  # type: ignore[list-item]
     kinds = [_is_length(v) for v in values]
     if len(values) == f and f > 1 and all(k is None or k == ln for k, ln in zip(kinds, lengths)):
-        return [Source(n, "actuator", ln, _value(v, ln, unit, f"resolution {n}", "resolution"))
+        return [Source(n, "actuator", ln, _value(v, ln, unit, f"resolution= ({n})", "resolution"))
                 for n, ln, v in zip(names, lengths, values)]
     by_type: dict[bool, Value] = {}
     for v, kind in zip(values, kinds):
         if kind is None:
             if len(set(lengths)) != 1 or len(values) != 1:
                 raise InputError(
-                    f"resolution: {v!r} has no unit: give units (1um, 0.01deg) or one value "
+                    f"resolution=: {v!r} has no unit: give units (1um, 0.01deg) or one value "
                     f"per actuator ({f})", param="resolution")
             kind = bool(lengths[0])
         if kind in by_type:
             raise InputError(
-                f"resolution: two {'length' if kind else 'angle'} values ({by_type[kind]!r}, "
+                f"resolution=: two {'length' if kind else 'angle'} values ({by_type[kind]!r}, "
                 f"{v!r}); give one per type, or one per actuator ({f} values)",
                 param="resolution",
             )
@@ -147,11 +147,11 @@ def resolution_sources(
     missing = sorted({("prismatic" if ln else "revolute") for ln in lengths if ln not in by_type})
     if missing:
         raise InputError(
-            f"resolution: no value for the {' and '.join(missing)} actuators (a "
+            f"resolution=: no value for the {' and '.join(missing)} actuators (a "
             f"{'length, e.g. 1um' if 'prismatic' in missing else 'angle, e.g. 0.01deg'})",
             param="resolution",
         )
-    return [Source(n, "actuator", ln, _value(by_type[ln], ln, unit, f"resolution {n}",
+    return [Source(n, "actuator", ln, _value(by_type[ln], ln, unit, f"resolution= ({n})",
                                              "resolution"))
             for n, ln in zip(names, lengths)]
 
@@ -176,23 +176,23 @@ def tolerance_sources(tolerance: Tolerance, actuated: Sequence[str], unit: str) 
                              param="tolerance")
         tolerance = {key.strip(): value.strip() for key, _, value in pairs}
     if not isinstance(tolerance, Mapping):
-        raise InputError(f"tolerance: {type(tolerance).__name__} given; use a mapping or "
+        raise InputError(f"tolerance=: {type(tolerance).__name__} given; use a mapping or "
                          "'NAME=VALUE,...'", param="tolerance")
     out = []
     for name, value in tolerance.items():
         if name in actuated:
             raise InputError(
-                f"tolerance: {name!r} is an actuated joint: give its error as resolution=",
-                param="tolerance")
+                f"tolerance=: {name!r} is an actuated joint: give its error as resolution=",
+                param=("tolerance", "resolution"))
         match = ORIGIN_PARAMETER.match(str(name))
         if match is None and name not in LENGTH_PARAMETERS:
             raise InputError(
-                f"tolerance: {name!r} is no design parameter (JOINT.xyz[k], JOINT.rpy[k], or a "
+                f"tolerance=: {name!r} is no design parameter (JOINT.xyz[k], JOINT.rpy[k], or a "
                 f"bundled mechanism's own: {', '.join(sorted(LENGTH_PARAMETERS))})",
                 param="tolerance")
         length = match is None or match["part"] == "xyz"
         out.append(Source(str(name), "design", length,
-                          _value(value, length, unit, f"tolerance {name}", "tolerance")))
+                          _value(value, length, unit, f"tolerance= ({name})", "tolerance")))
     return out
 
 

@@ -19,7 +19,7 @@ import pytest
 import pm_dhj
 from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.core.rotations import euler_xyz_to_matrix
-from pm_dhj.differentiation.accuracy import accuracy, zonotope_radius
+from pm_dhj.differentiation.budget import accuracy, zonotope_radius
 from pm_dhj.engines.analytic.pm_2pus_2prs import Pm2PUS2PRS
 
 PHI = np.arange(4) * np.pi / 2
@@ -242,7 +242,7 @@ def test_a_singular_pose_has_no_budget():
     ({"resolution": "1um", "tolerance": "slider_1=1um"}, "is an actuated joint"),
     ({"resolution": "1um", "tolerance": "zz=1mm"}, "'zz' is no design parameter"),
     ({"resolution": "1um", "tolerance": "rev_9.xyz[0]=1mm"},
-     "tolerance 'rev_9.xyz\\[0\\]': 'rev_9' is no movable joint"),
+     "tolerance= \\('rev_9.xyz\\[0\\]'\\): 'rev_9' is no movable joint"),
     ({"resolution": "1um", "tolerance": "r_2.rpy[0]=1mm"}, "not an angle unit"),
 ])
 def test_bad_input_is_named(kwargs, match):

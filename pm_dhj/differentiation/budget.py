@@ -255,7 +255,7 @@ def _design_columns(model: Any, ev: Any, i: int, designs: list[Source]) -> tuple
                 *diff.design_direction(source.name), {})
         except InputError as exc:  # the sensitivity API's message names wrt=
             raise InputError(str(exc).replace(f"wrt={source.name!r}",
-                                              f"tolerance {source.name!r}"),
+                                              f"tolerance= ({source.name!r})"),
                              param="tolerance") from None
         dq, residual = diff.tangent("design", -1, xi, moved, shifts)
         if residual > TANGENT_TOL:
