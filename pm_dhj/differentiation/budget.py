@@ -51,6 +51,8 @@ from pm_dhj.differentiation.error_sources import (
 from pm_dhj.differentiation.loops import Direction, LoopDifferential
 from pm_dhj.differentiation.parameters import mechanism_direction
 
+ZONOTOPE_CHUNK = 512
+"""Poses whose zonotope vertices are enumerated at a time (bounds the memory)."""
 TANGENT_TOL = 1e-6
 """Relative residual of the loop tangent beyond which a design column is not determined."""
 
@@ -198,22 +200,38 @@ def zonotope_radius(generators: NDArray[np.float64]) -> NDArray[np.float64]:
     if n == 0:
         return np.zeros(lead)
     flat = g.reshape(-1, 3, n)
-    candidates: list[tuple[NDArray[np.float64], tuple[int, ...]]] = [
-        (flat[..., :, j], ()) for j in range(n)]
-    for a in range(n):
-        for b in range(a + 1, n):
-            cross = np.cross(flat[..., :, a], flat[..., :, b])
-            candidates += [(cross, (a, b)), (np.cross(cross, flat[..., :, a]), (a,)),
-                           (np.cross(cross, flat[..., :, b]), (b,))]
+    pairs = [(a, b) for a in range(n) for b in range(a + 1, n)]
+    # candidate normals: each generator, each pair's cross product and the in-plane normals
+    # of a flat pair; rows: (normal index, free generators, their signs)
+    rows: list[tuple[int, tuple[int, ...], tuple[float, ...]]] = [(j, (), ()) for j in range(n)]
+    for p, (a, b) in enumerate(pairs):
+        base = n + 3 * p
+        rows += [(base, (a, b), combo) for combo in itertools.product((1.0, -1.0), repeat=2)]
+        rows += [(base + 1 + side, (free,), (sign,)) for side, free in enumerate((a, b))
+                 for sign in (1.0, -1.0)]
+    which = np.array([r[0] for r in rows])
+    free = np.zeros((len(rows), n), dtype=bool)
+    value = np.zeros((len(rows), n))
+    for t, (_, ids, signs) in enumerate(rows):
+        free[t, list(ids)] = True
+        value[t, list(ids)] = signs
     best = np.zeros(len(flat))
-    for u, free in candidates:
-        signs = np.sign(np.einsum("pc,pcn->pn", u, flat))
+    for start in range(0, len(flat), ZONOTOPE_CHUNK):
+        chunk = flat[start:start + ZONOTOPE_CHUNK]
+        cols = np.moveaxis(chunk, -1, 1)  # (P, n, 3)
+        normals = [cols]
+        if pairs:
+            ia, ib = np.array(pairs).T
+            cross = np.cross(cols[:, ia], cols[:, ib])
+            normals.append(np.stack([cross, np.cross(cross, cols[:, ia]),
+                                     np.cross(cross, cols[:, ib])], axis=2).reshape(
+                                         len(chunk), -1, 3))
+        u = np.concatenate(normals, axis=1)  # (P, n + 3 pairs, 3)
+        signs = np.sign(np.einsum("pkc,pcn->pkn", u, chunk))
         signs[signs == 0] = 1.0
-        for combo in itertools.product((1.0, -1.0), repeat=len(free)):
-            chosen = signs.copy()
-            chosen[:, list(free)] = combo
-            point = np.einsum("pcn,pn->pc", flat, chosen)
-            best = np.maximum(best, np.linalg.norm(point, axis=-1))
+        chosen = np.where(free[None], value[None], signs[:, which])  # (P, T, n)
+        points = np.einsum("pcn,ptn->ptc", chunk, chosen)
+        best[start:start + len(chunk)] = np.linalg.norm(points, axis=-1).max(axis=1)
     return best.reshape(lead)
 
 
