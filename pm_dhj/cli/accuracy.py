@@ -36,6 +36,7 @@ from pm_dhj.differentiation.budget import AccuracyBudget, accuracy
 from pm_dhj.io.atomic import atomic_folder, check_output_folder
 from pm_dhj.io.jsonable import dumps, print_json
 from pm_dhj.model.registry import make_engine
+from pm_dhj.study.sweep import as_grid, model_grid
 
 CSV_NAME, SUMMARY_NAME, MAP_NAME = "accuracy.csv", "accuracy_summary.json", "accuracy_worst.png"
 MAX_PANELS = 12
@@ -97,8 +98,6 @@ def _target(args: argparse.Namespace, engine: Any) -> dict[str, Any]:
         given = parse_pose(args.pose)
         vector = pose_vector(given, args.units)
         return {"pose": {c: vector[POSE_COORDS.index(c)] for c in given}}
-    from pm_dhj.study.sweep import as_grid, model_grid
-
     check_bare_grid(args)
     return {"grid": as_grid(grid_overrides(args), model_grid(engine))}
 
@@ -193,14 +192,15 @@ def csv_text(budget: AccuracyBudget) -> str:
 def _plot(budget: AccuracyBudget, grid: Any, path: Path) -> None:
     """Maps of the worst-case displacement over the grid's two inner axes, one panel per
     value of its outer axes (at most :data:`MAX_PANELS`)."""
-    from pm_dhj.reports.figures import subplots
+    from matplotlib.figure import Figure  # heavy: only where a map is drawn
 
     shape = grid.shape
     values = budget.worst.reshape(shape)
     outer = [(a, b) for a in range(shape[0]) for b in range(shape[1])][:MAX_PANELS]
     cols = min(len(outer), 3)
     rows = -(-len(outer) // cols)
-    fig, axes = subplots(rows, cols, figsize=(4.2 * cols, 3.6 * rows), squeeze=False)
+    fig = Figure(figsize=(4.2 * cols, 3.6 * rows), layout="constrained")
+    axes = fig.subplots(rows, cols, squeeze=False)
     finite = values[np.isfinite(values)]
     vmax = float(finite.max()) if finite.size else 1.0
     coords = grid.coords

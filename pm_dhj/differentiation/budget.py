@@ -39,6 +39,7 @@ from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.core.readonly import freeze_fields
 from pm_dhj.core.rotations import euler_rate_inverse
 from pm_dhj.core.spatial import skew
+from pm_dhj.core.units import length_scale
 from pm_dhj.core.validate import check_poses
 from pm_dhj.dhj.evaluate import _pose_and_given, evaluate, selection_of
 from pm_dhj.differentiation.error_sources import (
@@ -247,8 +248,6 @@ def _poses(model: Any, pose: Any, grid: Any) -> tuple[NDArray[np.float64], tuple
     if pose is not None:
         return _pose_and_given(pose)[0][None], (1,)
     if hasattr(grid, "poses") and callable(grid.poses):  # a study Grid (SI)
-        from pm_dhj.core.units import length_scale
-
         array = np.asarray(grid.poses(), float) * np.r_[[length_scale(model.length_unit)] * 3,
                                                          [1.0] * 3]
     else:
