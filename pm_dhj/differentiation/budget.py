@@ -386,7 +386,9 @@ def accuracy(
         S = np.asarray(ev.S, float)  # (N, r, 3m)
         row_jac = np.einsum("irk,ikn->irn", S, pts.reshape(n_pose, 3 * m, n))
         row_worst, row_rms = _worst_rms(row_jac, e)
-        rows = tuple(f"row {r + 1}" for r in range(S.shape[1]))
+        texts = [t.strip() for t in str(selection).split(";") if t.strip()]
+        rows = tuple(texts if len(texts) == S.shape[1] else
+                     (f"row {r + 1}" for r in range(S.shape[1])))
     return AccuracyBudget(
         np.asarray(ev.state.pose, float), shape, status.astype(str), tuple(problems),
         tuple(s.name for s in sources), tuple(s.kind for s in sources),

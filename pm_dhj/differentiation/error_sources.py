@@ -147,8 +147,8 @@ def resolution_sources(
     missing = sorted({("prismatic" if ln else "revolute") for ln in lengths if ln not in by_type})
     if missing:
         raise InputError(
-            f"resolution=: no value for the {' and '.join(missing)} actuators (a "
-            f"{'length, e.g. 1um' if 'prismatic' in missing else 'angle, e.g. 0.01deg'})",
+            f"resolution=: no value for the {' and '.join(missing)} actuators ("
+            f"{'a length, e.g. 1um' if 'prismatic' in missing else 'an angle, e.g. 0.01deg'})",
             param="resolution",
         )
     return [Source(n, "actuator", ln, _value(by_type[ln], ln, unit, f"resolution= ({n})",

@@ -196,6 +196,40 @@ def test_joint_origin_tolerance_against_the_regenerated_urdf():
         np.testing.assert_allclose(b.pose_jacobian[0, :, j], fd, atol=1e-5 * scale)
 
 
+def test_selection_rows(budget):
+    """With ``selection=``: the actuators' row columns are J_dh = S V_p J_a (the evaluation's),
+    and a row that selects one point's component has that component's budget."""
+    selection = "y@(1,3); z@1; z@2; z@3"
+    b = accuracy(pm_dhj.load("2pus-2prs"), grid=POSES, resolution=RESOLUTION,
+                 tolerance=TOLERANCE, selection=selection)
+    assert b.rows == ("y@(1,3)", "z@1", "z@2", "z@3")
+    jdh = pm_dhj.evaluate(pm_dhj.load("2pus-2prs"), POSES, selection).Jdh
+    np.testing.assert_allclose(b.row_jacobian[..., :4], jdh, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(b.row_worst[:, 1], budget.point_worst[:, 0, 2], rtol=1e-12)
+    np.testing.assert_allclose(b.row_rms[:, 3], budget.point_rms[:, 2, 2], rtol=1e-12)
+    assert b.summary()["worst_pose"]["rows"]["z@2"]["worst"] == b.row_worst[b.worst_pose(), 2]
+
+
+def test_revolute_actuators_and_per_actuator_values():
+    """An angle applies to revolute actuators (rad); a list gives one value per actuator, and
+    NAME=VALUE only the actuators named; the columns are J_a's."""
+    model = pm_dhj.load("2rus-2rrs")
+    pose = [0, 0.02, 0.16, 0.1, -0.05, 0]
+    ja = pm_dhj.evaluate(model, np.array(pose)[None]).Ja[0]
+    one = accuracy(model, pose=pose, resolution="0.01deg")
+    np.testing.assert_allclose(one.half_widths, np.radians(0.01), rtol=1e-12)
+    np.testing.assert_allclose(one.pose_jacobian[0, :3], ja[:3], rtol=1e-12, atol=1e-15)
+    listed = accuracy(model, pose=pose, resolution="0.01deg,0.02deg,1e-4,0.01deg")
+    np.testing.assert_allclose(listed.half_widths, [np.radians(0.01), np.radians(0.02), 1e-4,
+                                                    np.radians(0.01)], rtol=1e-12)
+    named = accuracy(model, pose=pose, resolution={model.actuated[2]: "0.05deg"})
+    assert named.sources == (model.actuated[2],)
+    np.testing.assert_allclose(named.pose_worst[0, :3],
+                               np.abs(ja[:3, 2]) * np.radians(0.05), rtol=1e-12)
+    with pytest.raises(InputError, match=r"no value for the revolute actuators \(an angle"):
+        accuracy(model, pose=pose, resolution="1um")
+
+
 def test_zonotope_radius_is_the_largest_vertex():
     rng = np.random.default_rng(7)
     for n in range(1, 7):
