@@ -54,6 +54,10 @@ from pm_dhj.differentiation.parameters import mechanism_direction
 
 ZONOTOPE_CHUNK = 512
 """Poses whose zonotope vertices are enumerated at a time (bounds the memory)."""
+BUDGET_STATUSES = ("ok", "singular", "invalid-selection")
+"""Statuses of the evaluation at which the budget is computed where ``G^T`` is regular; the
+budget's status there is ``ok`` (``invalid-selection`` kept with ``selection=``: its rows are
+NaN)."""
 TANGENT_TOL = 1e-6
 """Relative residual of the loop tangent beyond which a design column is not determined."""
 
@@ -364,7 +368,9 @@ def accuracy(
     status = np.array(ev.status, dtype=object)
     problems = list(ev.problems)
     for i in range(n_pose):
-        if status[i] not in ("ok", "invalid-selection"):
+        # the budget needs J_a only: where G^T is regular (finite cond(G)) J_a exists, even
+        # where the selection's J_dh is singular or invalid
+        if status[i] not in BUDGET_STATUSES or not np.isfinite(ev.cond_G[i]):
             continue
         ja = np.asarray(ev.Ja[i], float)
         if not np.isfinite(ja).all():
@@ -376,7 +382,8 @@ def accuracy(
         pts[i][..., act] = cols[:3][None] - skew(a) @ cols[3:][None]
         if des:
             pts[i][..., des], pj[i][:, des] = _design_columns(model, ev, i, designs)
-        status[i] = "ok"
+        if selection is None or status[i] == "singular":
+            status[i], problems[i] = "ok", ""
     worst, rms = _worst_rms(pts, e)
     pose_worst, pose_rms = _worst_rms(pj, e)
     norm_worst = zonotope_radius(pts * e)

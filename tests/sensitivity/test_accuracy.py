@@ -208,6 +208,12 @@ def test_selection_rows(budget):
     np.testing.assert_allclose(b.row_worst[:, 1], budget.point_worst[:, 0, 2], rtol=1e-12)
     np.testing.assert_allclose(b.row_rms[:, 3], budget.point_rms[:, 2, 2], rtol=1e-12)
     assert b.summary()["worst_pose"]["rows"]["z@2"]["worst"] == b.row_worst[b.worst_pose(), 2]
+    # a selection whose J_dh is singular (a repeated row) needs no J_dh: the budget is J_a's
+    repeated = accuracy(pm_dhj.load("2pus-2prs"), grid=POSES, resolution=RESOLUTION,
+                        tolerance=TOLERANCE, selection="z@1; z@1; z@2; z@3")
+    assert (repeated.status == "ok").all()
+    np.testing.assert_allclose(repeated.row_worst[:, 0], repeated.row_worst[:, 1], rtol=1e-12)
+    np.testing.assert_allclose(repeated.point_worst_norm, budget.point_worst_norm, rtol=1e-12)
 
 
 def test_revolute_actuators_and_per_actuator_values():
