@@ -281,8 +281,10 @@ def _design_columns(model: Any, ev: Any, i: int, designs: list[Source]) -> tuple
         dq, residual = diff.tangent("design", -1, xi, moved, shifts)
         if residual > TANGENT_TOL:
             raise ModelError(
-                f"{model.source}: tolerance {source.name!r}: the loops do not determine the "
-                f"configuration's change at pose {i} (residual {residual:.3g})")
+                f"{model.source}: tolerance {source.name!r}: the loops do not absorb this "
+                f"change at pose {i} ({', '.join(f'{v:.6g}' for v in ev.state.pose[i])}; "
+                f"relative residual {residual:.3g}): to first order the mechanism does not "
+                "assemble with it (e.g. a planar loop's axis tilted out of its plane)")
         _, motion = diff.motion_of(Direction(dq, xi, moved, shifts))
         dqa = diff.selector @ dq  # (dq_a/dp)|_x: the inverse-kinematics sensitivity
         dc = motion(diff.platform_joint, diff.centre)
@@ -339,7 +341,8 @@ def accuracy(
     InputError
         Neither or both of ``pose`` and ``grid``; no error source; a malformed half-width.
     ModelError
-        A tolerance on a closed form; a loop whose tangent is not determined.
+        A tolerance on a closed form; a tolerance whose change the loops do not determine at
+        any pose (at some poses only: those get no budget, status ``singular`` and the reason).
     """
     array, shape = _poses(model, pose, grid)
     actuated = tuple(getattr(model, "actuated", ()) or
@@ -367,6 +370,7 @@ def accuracy(
     des = [k for k, s in enumerate(sources) if s.kind == "design"]
     status = np.array(ev.status, dtype=object)
     problems = list(ev.problems)
+    failures: list[ModelError] = []
     for i in range(n_pose):
         # the budget needs J_a only: where G^T is regular (finite cond(G)) J_a exists, even
         # where the selection's J_dh is singular or invalid
@@ -381,9 +385,16 @@ def accuracy(
         pj[i][:, act] = np.concatenate([cols[:3], einv @ cols[3:]])
         pts[i][..., act] = cols[:3][None] - skew(a) @ cols[3:][None]
         if des:
-            pts[i][..., des], pj[i][:, des] = _design_columns(model, ev, i, designs)
+            try:
+                pts[i][..., des], pj[i][:, des] = _design_columns(model, ev, i, designs)
+            except ModelError as exc:  # this pose only: its loops do not absorb the change
+                failures.append(exc)
+                pts[i], pj[i], status[i], problems[i] = np.nan, np.nan, "singular", str(exc)
+                continue
         if selection is None or status[i] == "singular":
             status[i], problems[i] = "ok", ""
+    if failures and not np.any(status == "ok"):
+        raise failures[0]
     worst, rms = _worst_rms(pts, e)
     pose_worst, pose_rms = _worst_rms(pj, e)
     norm_worst = zonotope_radius(pts * e)

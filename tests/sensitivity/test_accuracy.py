@@ -270,6 +270,19 @@ def test_a_singular_pose_has_no_budget():
     assert b.worst_pose() == 1
 
 
+def test_a_tolerance_the_loops_cannot_absorb_is_refused():
+    """Tilting a planar 3-RRR's revolute axis out of the plane: the loops do not close to first
+    order, at any pose: a ModelError naming the parameter and the pose, never a number."""
+    model = pm_dhj.load("3-rrr")
+    with pytest.raises(ModelError, match=r"tolerance 'c_1.rpy\[1\]': the loops do not absorb "
+                                         r"this change at pose 0 \("):
+        accuracy(model, grid=[model.home_pose] * 2, resolution="0.01deg",
+                 tolerance="c_1.rpy[1]=0.01deg")
+    ok = accuracy(model, pose=model.home_pose, resolution="0.01deg",
+                  tolerance="c_1.rpy[2]=0.01deg")  # in the plane: absorbed
+    assert ok.status[0] == "ok" and np.isfinite(ok.point_worst_norm).all()
+
+
 @pytest.mark.parametrize("kwargs, match", [
     ({"resolution": "1um", "grid": POSES[:2]}, "give pose= .* or grid="),
     ({}, "give resolution="),
