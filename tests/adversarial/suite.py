@@ -126,6 +126,8 @@ def base_args(command, tmp):
         "model": ["2pus-2prs", "-o", str(tmp / "m.urdf")],
         "info": [str(MECHANISMS["3-prs"].urdf)],
         "robots": [],
+        "accuracy": ["--pose", "y=5mm,z=150mm,rx=10deg", "--resolution", "1um",
+                     "--tolerance", "l=0.1mm"],
         "compare": ["--engine", "analytic", "--rx", "0:10deg:2", "--ry", "0"],
         "optimize": [
             "--ra",
