@@ -25,6 +25,7 @@ def __dir__() -> list[str]:
 
 
 __all__ = [
+    "AccuracyBudget",
     "ClosedLoopModel",
     "ClosureError",
     "Engine",
@@ -42,6 +43,7 @@ __all__ = [
     "SerialArm",
     "SweepResult",
     "UnreachablePoseError",
+    "accuracy",
     "compile_selection",
     "design_study",
     "evaluate",

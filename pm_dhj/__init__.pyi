@@ -43,7 +43,7 @@ from .dhj import (
     query_arm,
     selections_at,
 )
-from .differentiation import Sensitivity, sensitivities, sensitivity
+from .differentiation import AccuracyBudget, Sensitivity, accuracy, sensitivities, sensitivity
 from .engines import Engine, Pm2PUS2PRS, SerialArm
 from .kinematics import KinematicState
 from .model import ClosedLoopModel, from_pinocchio, load, make_engine
@@ -52,6 +52,7 @@ from .study import Grid, SweepResult, design_study, sweep
 __version__: str
 
 __all__ = [
+    "AccuracyBudget",
     "ClosedLoopModel",
     "ClosureError",
     "Engine",
@@ -69,6 +70,7 @@ __all__ = [
     "SerialArm",
     "SweepResult",
     "UnreachablePoseError",
+    "accuracy",
     "compile_selection",
     "design_study",
     "evaluate",
