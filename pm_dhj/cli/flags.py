@@ -13,6 +13,7 @@ FLAGS = {
     "bounds": "--param",
     "budget": "--budget",
     "cond_range": "--cond-range",
+    "design": "--set",
     "engine": "--engine",
     "format": "--format",
     "h": "--h",

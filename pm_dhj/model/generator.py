@@ -12,6 +12,7 @@ fixed-axis roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), converted by Pinocch
 
 from __future__ import annotations
 
+from dataclasses import fields
 from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
@@ -282,6 +283,41 @@ class _First:
         self.C = None if ik.rod_start is None else ik.rod_start[0]
 
 
+def _comment(model):
+    """What the file's comment records: the closed form's architecture lengths, and any other
+    design field (home height, angles) that differs from its default."""
+    names = list(model.geometry_fields())
+    names += [
+        f.name
+        for f in fields(model)
+        if f.type in (float, "float")
+        and f.name not in names
+        and float(getattr(model, f.name)) != float(f.default)
+    ]
+    angles = any(n in model._not_lengths for n in names)
+    shown = " ".join(f"{n}={float(getattr(model, n))!r}" for n in names)
+    return f"{model.registry_name} {shown} ({'m, rad' if angles else 'm'})"
+
+
+def _builder(model, robot):
+    """The :class:`UrdfBuilder` of closed form ``model``'s URDF (robot ``robot``): its motion,
+    default selection, rings and actuator strokes are the closed form's, and passive joints of a
+    linear PM get :data:`PASSIVE_LIMIT`; and the closed-form IK at its home."""
+    ik = _home(model, model.home_pose)
+    b = UrdfBuilder(
+        robot,
+        _comment(model),
+        model.ra,
+        model.rb,
+        model.motion.name,
+        model.default_selection,
+        model=model,
+    )
+    if model.linear_actuators:
+        b.passive_limit = PASSIVE_LIMIT
+    return b, ik
+
+
 def _slider(b, n, axis_point, length):
     """Actuated prismatic along world z through ``axis_point`` with a carriage link."""
     carriage = b.link(f"carriage_{n}")
@@ -299,26 +335,12 @@ def _slider(b, n, axis_point, length):
     return f"carriage_{n}"
 
 
-def pm_2pus_2prs_urdf(
-    ra: float = Pm2PUS2PRS.ra,
-    rb: float = Pm2PUS2PRS.rb,
-    l: float = Pm2PUS2PRS.l,
-    home_z: float = Pm2PUS2PRS.home_z,
-) -> str:
-    """The reference mechanism (docs: the reference mechanism), SI units."""
-    model = Pm2PUS2PRS(ra, rb, l, home_z)
-    home = model.home_pose
-    ik = _home(model, home)
-    b = UrdfBuilder(
-        "pm_2pus_2prs",
-        f"2pus-2prs ra={ra!r} rb={rb!r} l={l!r} (m)",
-        ra,
-        rb,
-        "TyTzRxRy",
-        "y@(1,3); z@1; z@2; z@3",
-        model=model,
-    )
-    b.passive_limit = PASSIVE_LIMIT
+def pm_2pus_2prs_urdf(**design: float) -> str:
+    """The reference mechanism (docs: the reference mechanism); ``design``: the SI fields of
+    :class:`~pm_dhj.engines.analytic.Pm2PUS2PRS` (``ra``, ``rb``, ``l``, ``home_z``)."""
+    model = Pm2PUS2PRS(**design)
+    b, ik = _builder(model, "pm_2pus_2prs")
+    l = model.l
     for i in range(4):
         n = i + 1
         parent = _slider(b, n, ik.A[i], l)
@@ -332,29 +354,15 @@ def pm_2pus_2prs_urdf(
         b.rod(f"rod_{n}", rod_vec)
         b.actuated(f"slider_{n}", ik.q[i])
         b.spherical_loop(f"sph_{n}", f"rod_{n}", rod_vec, ik.a[i])
-    return b.text(home)
+    return b.text(model.home_pose)
 
 
-def pm_2rus_2rrs_urdf(
-    ra: float = Pm2RUS2RRS.ra,
-    rb: float = Pm2RUS2RRS.rb,
-    h: float = Pm2RUS2RRS.h,
-    l: float = Pm2RUS2RRS.l,
-    home_z: float = Pm2RUS2RRS.home_z,
-) -> str:
-    """The reference mechanism with rotary actuators (paper's case 2): cranks at the base."""
-    model = Pm2RUS2RRS(ra, rb, h, l, home_z)
-    home = model.home_pose
-    ik = _home(model, home)
-    b = UrdfBuilder(
-        "pm_2rus_2rrs",
-        f"2rus-2rrs ra={ra!r} rb={rb!r} h={h!r} l={l!r} (m)",
-        ra,
-        rb,
-        "TyTzRxRy",
-        "y@(1,3); z@1; z@2; z@3",
-        model=model,
-    )
+def pm_2rus_2rrs_urdf(**design: float) -> str:
+    """The reference mechanism with rotary actuators (paper's case 2): cranks at the base;
+    ``design``: the SI fields of :class:`~pm_dhj.engines.analytic.Pm2RUS2RRS`."""
+    model = Pm2RUS2RRS(**design)
+    b, ik = _builder(model, "pm_2rus_2rrs")
+    h = model.h
     axes = model.crank_axes()
     for i in range(4):
         n = i + 1
@@ -374,26 +382,15 @@ def pm_2rus_2rrs_urdf(
         b.rod(f"rod_{n}", rod_vec)
         b.actuated(f"crank_{n}", ik.q[i])
         b.spherical_loop(f"sph_{n}", f"rod_{n}", rod_vec, ik.a[i])
-    return b.text(home)
+    return b.text(model.home_pose)
 
 
-def pm_3prs_urdf(
-    ra: float = Pm3PRS.ra, rb: float = Pm3PRS.rb, l: float = Pm3PRS.l, home_z: float = Pm3PRS.home_z
-) -> str:
-    """3-PRS: sliders along z, revolutes with tangential axes, spherical joints on the platform."""
-    model = Pm3PRS(ra=ra, rb=rb, l=l, home_z=home_z)
-    home = model.home_pose
-    ik = _home(model, home)
-    b = UrdfBuilder(
-        "pm_3prs",
-        f"3-prs ra={ra!r} rb={rb!r} l={l!r} (m)",
-        ra,
-        rb,
-        "TzRxRy",
-        "z@1; z@2; z@3",
-        model=model,
-    )
-    b.passive_limit = PASSIVE_LIMIT
+def pm_3prs_urdf(**design: float) -> str:
+    """3-PRS: sliders along z, revolutes with tangential axes, spherical joints on the platform;
+    ``design``: the SI fields of :class:`~pm_dhj.engines.analytic.Pm3PRS`."""
+    model = Pm3PRS(**design)
+    b, ik = _builder(model, "pm_3prs")
+    l = model.l
     for i in range(3):
         n = i + 1
         parent = _slider(b, n, ik.C[i] - ik.q[i] * np.array([0, 0, 1.0]), l)
@@ -403,23 +400,17 @@ def pm_3prs_urdf(
         b.rod(f"rod_{n}", rod_vec)
         b.actuated(f"slider_{n}", ik.q[i])
         b.spherical_loop(f"sph_{n}", f"rod_{n}", rod_vec, ik.a[i])
-    return b.text(home)
+    return b.text(model.home_pose)
 
 
-def pm_3rps_urdf(
-    ra: float = Pm3RPS.ra, rb: float = Pm3RPS.rb, home_z: float = Pm3RPS.home_z
-) -> str:
-    """3-RPS (Lee & Shah): tangential revolutes at the base, actuated legs, spherical joints."""
-    model = Pm3RPS(ra=ra, rb=rb, home_z=home_z)
-    home = model.home_pose
-    ik = _home(model, home)
-    b = UrdfBuilder(
-        "pm_3rps", f"3-rps ra={ra!r} rb={rb!r} (m)", ra, rb, "TzRxRy", "z@1; z@2; z@3", model=model
-    )
-    b.passive_limit = PASSIVE_LIMIT
+def pm_3rps_urdf(**design: float) -> str:
+    """3-RPS (Lee & Shah): tangential revolutes at the base, actuated legs, spherical joints;
+    ``design``: the SI fields of :class:`~pm_dhj.engines.analytic.Pm3RPS`."""
+    model = Pm3RPS(**design)
+    b, ik = _builder(model, "pm_3rps")
     for i in range(3):
         _leg(b, i + 1, ik.A[i], ik.B[i], ik.a[i], ik.q[i], [np.cross([0, 0, 1.0], ik.A[i])], "r")
-    return b.text(home)
+    return b.text(model.home_pose)
 
 
 def _leg(b, n, base_point, platform_point, offset, length, base_axes, tag):
@@ -449,45 +440,23 @@ def _leg(b, n, base_point, platform_point, offset, length, base_axes, tag):
         b.spherical_loop(f"sph_{n}", f"piston_{n}", (0.0, 0.0, 0.0), offset)
 
 
-def gough_stewart_urdf(
-    ra: float = GoughStewart6UPS.ra,
-    rb: float = GoughStewart6UPS.rb,
-    home_z: float = GoughStewart6UPS.home_z,
-) -> str:
-    """6-UPS Gough-Stewart: universal joints at the base, actuated legs, spherical joints."""
-    model = GoughStewart6UPS(ra, rb, home_z=home_z)
-    home = model.home_pose
-    ik = _home(model, home)
-    b = UrdfBuilder(
-        "pm_6ups",
-        f"6-ups ra={ra!r} rb={rb!r} (m)",
-        ra,
-        rb,
-        "TxTyTzRxRyRz",
-        "x@3; y@1; y@3; z@1; z@3; z@5",
-        model=model,
-    )
-    b.passive_limit = PASSIVE_LIMIT
+def gough_stewart_urdf(**design: float) -> str:
+    """6-UPS Gough-Stewart: universal joints at the base, actuated legs, spherical joints;
+    ``design``: the SI fields of :class:`~pm_dhj.engines.analytic.GoughStewart6UPS` (lengths
+    and the half-angles ``beta_b``, ``beta_p`` of the joint pairs, rad)."""
+    model = GoughStewart6UPS(**design)
+    b, ik = _builder(model, "pm_6ups")
     for i in range(6):
         u = ik.B[i] - ik.A[i]
         first = np.cross([0, 0, 1.0], u)
         _leg(b, i + 1, ik.A[i], ik.B[i], ik.a[i], ik.q[i], [first, np.cross(u, first)], "u")
-    return b.text(home)
+    return b.text(model.home_pose)
 
 
-def _planar_rrr_urdf(model, name, tag):
+def _planar_rrr_urdf(model, name):
     """A planar n-RRR: revolutes about z, frames world-aligned at zero joint values; the
     proximal link's zero points along x, so the actuated value is the absolute arm angle."""
-    ik = _home(model, model.home_pose)
-    b = UrdfBuilder(
-        name,
-        f"{tag} ra={model.ra!r} rb={model.rb!r} l1={model.l1!r} l2={model.l2!r} (m)",
-        model.ra,
-        model.rb,
-        "TxTyRz",
-        model.default_selection,
-        model=model,
-    )
+    b, ik = _builder(model, name)
     z = (0.0, 0.0, 1.0)
     for i in range(model.n_actuated):
         n, q = i + 1, float(ik.q[i])
@@ -504,42 +473,25 @@ def _planar_rrr_urdf(model, name, tag):
     return b.text(model.home_pose)
 
 
-def pm_3rrr_urdf(
-    ra: float = Pm3RRR.ra, rb: float = Pm3RRR.rb, l1: float = Pm3RRR.l1, l2: float = Pm3RRR.l2
-) -> str:
-    """Planar 3-RRR (TxTyRz, over-constrained in 3D): rigid loops onto the platform."""
-    return _planar_rrr_urdf(Pm3RRR(ra=ra, rb=rb, l1=l1, l2=l2), "pm_3rrr", "3-rrr")
+def pm_3rrr_urdf(**design: float) -> str:
+    """Planar 3-RRR (TxTyRz, over-constrained in 3D): rigid loops onto the platform;
+    ``design``: the SI fields of :class:`~pm_dhj.engines.analytic.Pm3RRR`."""
+    return _planar_rrr_urdf(Pm3RRR(**design), "pm_3rrr")
 
 
-def pm_4rrr_urdf(
-    ra: float = Pm4RRR.ra, rb: float = Pm4RRR.rb, l1: float = Pm4RRR.l1, l2: float = Pm4RRR.l2
-) -> str:
-    """Redundantly actuated planar 4-RRR (four actuators, three freedoms)."""
-    return _planar_rrr_urdf(Pm4RRR(ra=ra, rb=rb, l1=l1, l2=l2), "pm_4rrr", "4-rrr")
+def pm_4rrr_urdf(**design: float) -> str:
+    """Redundantly actuated planar 4-RRR (four actuators, three freedoms); ``design``: the SI
+    fields of :class:`~pm_dhj.engines.analytic.Pm4RRR`."""
+    return _planar_rrr_urdf(Pm4RRR(**design), "pm_4rrr")
 
 
-def delta_urdf(
-    ra: float = Delta.ra,
-    rb: float = Delta.rb,
-    l1: float = Delta.l1,
-    l2: float = Delta.l2,
-    w: float = Delta.w,
-    home_z: float = Delta.home_z,
-) -> str:
+def delta_urdf(**design: float) -> str:
     """Clavel's Delta: rotary arms, each forearm a parallelogram of four revolutes (three tree
     revolutes and a spherical loop inside the limb), revolutes about the arm axis at both ends
-    of it, and a rigid loop onto the platform."""
-    model = Delta(ra=ra, rb=rb, l1=l1, l2=l2, w=w, home_z=home_z)
-    ik = _home(model, model.home_pose)
-    b = UrdfBuilder(
-        "pm_delta",
-        f"delta ra={ra!r} rb={rb!r} l1={l1!r} l2={l2!r} w={w!r} (m)",
-        ra,
-        rb,
-        "TxTyTz",
-        model.default_selection,
-        model=model,
-    )
+    of it, and a rigid loop onto the platform; ``design``: the SI fields of
+    :class:`~pm_dhj.engines.analytic.Delta`."""
+    model = Delta(**design)
+    b, ik = _builder(model, "pm_delta")
     for i in range(3):
         _delta_limb(b, i + 1, ik, i, model)
     return b.text(model.home_pose)
@@ -575,23 +527,12 @@ def _delta_limb(b, n, ik, i, model):
     b.rigid_loop(f"weld_{n}", f"end_{n}", ik.a[i], tuple(pin.rpy.matrixToRpy(home)))
 
 
-def pm_3upu_urdf(
-    ra: float = Pm3UPU.ra, rb: float = Pm3UPU.rb, home_z: float = Pm3UPU.home_z
-) -> str:
+def pm_3upu_urdf(**design: float) -> str:
     """Tsai's 3-UPU: base U (tangent first), actuated leg, platform U with the axes parallel to
-    the base U's in reverse order, rigid loops onto the platform."""
-    model = Pm3UPU(ra=ra, rb=rb, home_z=home_z)
-    ik = _home(model, model.home_pose)
-    b = UrdfBuilder(
-        "pm_3upu",
-        f"3-upu ra={ra!r} rb={rb!r} (m)",
-        ra,
-        rb,
-        "TxTyTz",
-        model.default_selection,
-        model=model,
-    )
-    b.passive_limit = PASSIVE_LIMIT
+    the base U's in reverse order, rigid loops onto the platform; ``design``: the SI fields of
+    :class:`~pm_dhj.engines.analytic.Pm3UPU`."""
+    model = Pm3UPU(**design)
+    b, ik = _builder(model, "pm_3upu")
     for i in range(3):
         n = i + 1
         leg = ik.B[i] - ik.A[i]

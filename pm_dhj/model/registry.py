@@ -8,14 +8,20 @@ model options (a name or a path, an engine kind, a length unit, geometry) into a
 
 from __future__ import annotations
 
+import atexit
+import math
+import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Optional
+from typing import Any, Callable, Mapping, Optional
+
+import numpy as np
 
 from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.core.units import parse_quantity
 from pm_dhj.engines.analytic import (
+    AnalyticModel,
     Delta,
     GoughStewart6UPS,
     Pm2PUS2PRS,
@@ -26,13 +32,10 @@ from pm_dhj.engines.analytic import (
     Pm3UPU,
     Pm4RRR,
 )
+from pm_dhj.engines.protocol import Engine
 from pm_dhj.formats import loader, mjcf, robots
 from pm_dhj.formats.bundled import MJCF_DIR, MODELS_DIR
 from pm_dhj.model import generator
-
-if TYPE_CHECKING:  # annotations only
-    pass
-
 
 BUNDLED_MJCF = MJCF_DIR / "pm_2pus_2prs.xml"
 """The 2PUS-2PRS as MJCF (``pm-dhj model 2pus-2prs --format mjcf``)."""
@@ -42,50 +45,264 @@ ENGINE_KINDS = ("generic", "analytic")
 
 
 @dataclass(frozen=True)
-class Mechanism:
-    """A bundled mechanism: closed form, URDF generator (SI geometry keywords) and its file."""
+class DesignParameter:
+    """One design parameter of a bundled mechanism: what ``pm-dhj model NAME --set NAME=VALUE``,
+    ``sweep(design={NAME: VALUE})`` and ``optimize --param NAME=LOW:HIGH`` set.
+
+    Attributes
+    ----------
+    name : str
+        The closed form's field and the generator's keyword (``ra``, ``l2``, ``beta_b``).
+    unit : str
+        ``"length"`` (SI value in m), ``"angle"`` (rad) or ``""`` (a pure number).
+    meaning : str
+        One line: what the value is on the machine.
+    default : float
+        The SI value of the bundled model.
+    """
 
     name: str
-    closed_form: Any  # the AnalyticModel subclass
+    unit: str
+    meaning: str
+    default: float
+
+    def shown(self, value: Optional[float] = None) -> str:
+        """``value`` (default: :attr:`default`) with its unit: ``0.2 m``, ``10 deg``."""
+        v = self.default if value is None else value
+        if self.unit == "angle":
+            return f"{math.degrees(v):.6g} deg"
+        return f"{v:.6g} m" if self.unit == "length" else f"{v:.6g}"
+
+
+def _declare(closed_form: Any, **meanings: str) -> tuple[DesignParameter, ...]:
+    """The parameters named in ``meanings`` (in that order), units and defaults from the
+    closed form's fields (an angle field is one of its ``_not_lengths``)."""
+    return tuple(
+        DesignParameter(
+            name,
+            "angle" if name in closed_form._not_lengths else "length",
+            meaning,
+            float(getattr(closed_form, name)),
+        )
+        for name, meaning in meanings.items()
+    )
+
+
+_RA = "platform radius: platform centre to each platform joint"
+_RB = "base radius: base centre to each base joint (or rail)"
+_HOME = "height of the home pose (platform centre above the base)"
+
+
+@dataclass(frozen=True)
+class BundledMechanism:
+    """A bundled mechanism: closed form, URDF generator (SI keywords: the names of
+    :attr:`parameters`), its generated file and its declared design parameters."""
+
+    name: str
+    closed_form: type[AnalyticModel]
     generate: Callable[..., str]
     urdf_name: str
+    parameters: tuple[DesignParameter, ...] = ()
 
     @property
     def urdf(self) -> Path:
         """Path of the bundled (generated) URDF."""
         return MODELS_DIR / self.urdf_name
 
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        """The names of :attr:`parameters`, in order."""
+        return tuple(p.name for p in self.parameters)
 
+    def parameter(self, name: str, param: str = "design") -> DesignParameter:
+        """The parameter ``name``, or an InputError naming it and listing the known ones."""
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise InputError(
+            f"{param}=: {name!r} is no design parameter of {self.name} "
+            f"(its parameters: {', '.join(self.parameter_names)})",
+            param=param,
+        )
+
+    def design_values(self, design: Optional[Mapping[str, object]] = None) -> dict[str, float]:
+        """``design`` (name -> SI number, or text with a unit such as ``"480mm"``,
+        ``"30deg"``) checked against :attr:`parameters`, in SI.
+
+        Raises
+        ------
+        InputError
+            An unknown name (the message lists the known ones), a value that is not a
+            finite number, a length that is not positive.
+        """
+        values = {}
+        for name, given in (design or {}).items():
+            p = self.parameter(str(name))
+            values[p.name] = _si_value(p, given, f"design {p.name}")
+        return values
+
+
+def _si_value(p: DesignParameter, given: object, what: str) -> float:
+    """One design value in SI: a number as it is, a text through :func:`parse_quantity`."""
+    if isinstance(given, str):
+        kind = "angle" if p.unit == "angle" else "length"
+        value = parse_quantity(given, kind, what=what)
+    elif isinstance(given, bool) or not isinstance(given, (int, float, np.integer, np.floating)):
+        raise InputError(f"{what}: {given!r} is not a number (SI) nor a text with a unit")
+    else:
+        value = float(given)
+    if not math.isfinite(value):
+        raise InputError(f"{what}: {value!r} is not finite")
+    if p.unit == "length" and not value > 0:
+        raise InputError(f"{what}: must be a positive length, got {value:g} m")
+    return value
+
+
+Mechanism = BundledMechanism
+"""The old name of :class:`BundledMechanism` (``pm_dhj.mechanism.Mechanism`` is the record)."""
+
+_RINGS = {"ra": _RA, "rb": _RB}
 MECHANISMS = {
     m.name: m
     for m in (
-        Mechanism("2pus-2prs", Pm2PUS2PRS, generator.pm_2pus_2prs_urdf, "pm_2pus_2prs.urdf"),
-        Mechanism("2rus-2rrs", Pm2RUS2RRS, generator.pm_2rus_2rrs_urdf, "pm_2rus_2rrs.urdf"),
-        Mechanism("3-prs", Pm3PRS, generator.pm_3prs_urdf, "pm_3prs.urdf"),
-        Mechanism("3-rps", Pm3RPS, generator.pm_3rps_urdf, "pm_3rps.urdf"),
-        Mechanism("6-ups", GoughStewart6UPS, generator.gough_stewart_urdf, "pm_6ups.urdf"),
-        Mechanism("3-rrr", Pm3RRR, generator.pm_3rrr_urdf, "pm_3rrr.urdf"),
-        Mechanism("4-rrr", Pm4RRR, generator.pm_4rrr_urdf, "pm_4rrr.urdf"),
-        Mechanism("delta", Delta, generator.delta_urdf, "pm_delta.urdf"),
-        Mechanism("3-upu", Pm3UPU, generator.pm_3upu_urdf, "pm_3upu.urdf"),
+        BundledMechanism(
+            "2pus-2prs",
+            Pm2PUS2PRS,
+            generator.pm_2pus_2prs_urdf,
+            "pm_2pus_2prs.urdf",
+            _declare(
+                Pm2PUS2PRS,
+                **_RINGS,
+                l="rod length: universal or revolute joint on the slider to the spherical joint",
+                home_z=_HOME,
+            ),
+        ),
+        BundledMechanism(
+            "2rus-2rrs",
+            Pm2RUS2RRS,
+            generator.pm_2rus_2rrs_urdf,
+            "pm_2rus_2rrs.urdf",
+            _declare(
+                Pm2RUS2RRS,
+                **_RINGS,
+                h="crank length: actuated revolute at the base to the crank's end",
+                l="rod length: crank's end to the spherical joint",
+                home_z=_HOME,
+            ),
+        ),
+        BundledMechanism(
+            "3-prs",
+            Pm3PRS,
+            generator.pm_3prs_urdf,
+            "pm_3prs.urdf",
+            _declare(
+                Pm3PRS,
+                **_RINGS,
+                l="rod length: revolute on the slider to the spherical joint",
+                home_z=_HOME,
+            ),
+        ),
+        BundledMechanism(
+            "3-rps",
+            Pm3RPS,
+            generator.pm_3rps_urdf,
+            "pm_3rps.urdf",
+            _declare(Pm3RPS, **_RINGS, home_z=_HOME),
+        ),
+        BundledMechanism(
+            "6-ups",
+            GoughStewart6UPS,
+            generator.gough_stewart_urdf,
+            "pm_6ups.urdf",
+            _declare(
+                GoughStewart6UPS,
+                **_RINGS,
+                home_z=_HOME,
+                beta_b="half-angle between the two base joints of a pair (about the base centre)",
+                beta_p="half-angle between the two platform joints of a pair",
+            ),
+        ),
+        BundledMechanism(
+            "3-rrr",
+            Pm3RRR,
+            generator.pm_3rrr_urdf,
+            "pm_3rrr.urdf",
+            _declare(
+                Pm3RRR,
+                **_RINGS,
+                l1="proximal link: actuated revolute to the elbow",
+                l2="distal link: elbow to the platform revolute",
+            ),
+        ),
+        BundledMechanism(
+            "4-rrr",
+            Pm4RRR,
+            generator.pm_4rrr_urdf,
+            "pm_4rrr.urdf",
+            _declare(
+                Pm4RRR,
+                **_RINGS,
+                l1="proximal link: actuated revolute to the elbow",
+                l2="distal link: elbow to the platform revolute",
+            ),
+        ),
+        BundledMechanism(
+            "delta",
+            Delta,
+            generator.delta_urdf,
+            "pm_delta.urdf",
+            _declare(
+                Delta,
+                **_RINGS,
+                l1="arm length: actuated revolute to the elbow",
+                l2="forearm length: the parallelogram's rods",
+                w="parallelogram width: the bars between the two rods",
+                home_z=_HOME,
+            ),
+        ),
+        BundledMechanism(
+            "3-upu",
+            Pm3UPU,
+            generator.pm_3upu_urdf,
+            "pm_3upu.urdf",
+            _declare(Pm3UPU, **_RINGS, home_z=_HOME),
+        ),
     )
 }
-"""name -> :class:`Mechanism` (the names ``pm-dhj model`` and ``--model`` take)."""
+"""name -> :class:`BundledMechanism` (the names ``pm-dhj model`` and ``--model`` take)."""
 
 BUNDLED_MODEL = MECHANISMS[DEFAULT_MECHANISM].urdf
 """The default model (generated by ``pm-dhj model 2pus-2prs``)."""
 
 
-def generate(name: Any, format: str = "urdf", **geometry: Any) -> str:
-    """The text of bundled mechanism ``name`` with SI ``geometry``: its closed-loop URDF, or
-    (``format="mjcf"``) the same machine as MJCF (:func:`pm_dhj.formats.mjcf.mjcf_text`)."""
-    text = mechanism(name).generate(**geometry)
+def generate(
+    name: str,
+    format: str = "urdf",
+    design: Optional[Mapping[str, object]] = None,
+    **geometry: object,
+) -> str:
+    """The text of bundled mechanism ``name`` with its design parameters set: its closed-loop
+    URDF, or (``format="mjcf"``) the same machine as MJCF (:func:`pm_dhj.formats.mjcf.mjcf_text`).
+
+    Parameters
+    ----------
+    name : str
+        A bundled mechanism (:data:`MECHANISMS`).
+    format : {"urdf", "mjcf"}
+    design : mapping, optional
+        Design parameter -> SI number or text with a unit (``{"l2": 0.48}``,
+        ``{"beta_b": "15deg"}``): names of :attr:`BundledMechanism.parameters`.
+    **geometry
+        The same as keywords (``ra=0.25``), as before ``design=`` existed.
+    """
+    entry = mechanism(name)
+    text = entry.generate(**entry.design_values(merged_design(design, geometry)))
     if format == "urdf":
         return text
     if format != "mjcf":
         raise InputError(f"format={format!r}: use {' or '.join(FORMATS)}", param="format")
     with tempfile.TemporaryDirectory(prefix="pm_dhj-model-") as folder:
-        urdf = Path(folder) / mechanism(name).urdf_name
+        urdf = Path(folder) / entry.urdf_name
         urdf.write_text(text)
         try:
             return mjcf.mjcf_text(loader.load_urdf(urdf))
@@ -93,8 +310,29 @@ def generate(name: Any, format: str = "urdf", **geometry: Any) -> str:
             raise ModelError(str(exc).replace(str(urdf), f"mechanism {name!r}")) from None
 
 
-def mechanism(name: Any) -> Mechanism:
-    """The bundled :class:`Mechanism` called ``name``, or an InputError listing the known ones."""
+def merged_design(
+    design: Optional[Mapping[str, object]], legacy: Mapping[str, object]
+) -> dict[str, object]:
+    """``design=`` and the old geometry keywords (``ra=``, ``l=``; ``None`` = not given) as one
+    mapping; a parameter given both ways is an InputError."""
+    if design is not None and not isinstance(design, Mapping):
+        raise InputError(
+            f"design={design!r}: give a mapping parameter -> value, e.g. {{'l': 0.6}}",
+            param="design",
+        )
+    out = dict(design or {})
+    for key, value in legacy.items():
+        if value is None:
+            continue
+        if key in out:
+            raise InputError(f"{key}= and design={{{key!r}: ...}}: give it once", param="design")
+        out[key] = value
+    return out
+
+
+def mechanism(name: object) -> BundledMechanism:
+    """The bundled :class:`BundledMechanism` called ``name``, or an InputError listing the
+    known ones."""
     try:
         return MECHANISMS[str(name)]
     except KeyError:
@@ -103,20 +341,47 @@ def mechanism(name: Any) -> Mechanism:
         ) from None
 
 
-def geometry_values(name: Any, **given: Any) -> dict[str, float]:
-    """Geometry of mechanism ``name`` from option strings (SI or with units), in SI; options
-    that are ``None`` keep the defaults."""
-    known = mechanism(name).closed_form.geometry_fields()
+def design_values(name: str, design: Optional[Mapping[str, object]] = None) -> dict[str, float]:
+    """:meth:`BundledMechanism.design_values` of mechanism ``name``: ``design`` in SI."""
+    return mechanism(name).design_values(design)
+
+
+def geometry_values(name: str, **given: Optional[str]) -> dict[str, float]:
+    """Design values of mechanism ``name`` from the old flags' option strings (``--ra 250mm``;
+    SI or with units), in SI; options that are ``None`` keep the defaults."""
+    entry = mechanism(name)
     values = {}
     for key, text in given.items():
         if text is None:
             continue
-        if key not in known:
-            raise InputError(f"--{key} does not apply to {name} (its geometry: {', '.join(known)})")
-        values[key] = parse_quantity(text, "length", what=f"--{key}")
-        if not values[key] > 0:
-            raise InputError(f"--{key}: must be a positive length, got {values[key]:g} m")
+        if key not in entry.parameter_names:
+            raise InputError(
+                f"--{key} does not apply to {name} (its parameters: "
+                f"{', '.join(entry.parameter_names)})"
+            )
+        values[key] = _si_value(entry.parameter(key), text, f"--{key}")
     return values
+
+
+_DESIGNED: dict[tuple[str, tuple[tuple[str, float], ...]], Path] = {}
+
+
+def designed_urdf(name: str, values: Mapping[str, float]) -> Path:
+    """The URDF of mechanism ``name`` with the SI design ``values``, written once per process
+    into a private temporary folder (removed at exit): what the generic engine loads."""
+    key = (str(name), tuple(sorted((k, float(v)) for k, v in values.items())))
+    if key not in _DESIGNED:
+        if not _DESIGNED:
+            folder = tempfile.mkdtemp(prefix="pm_dhj-design-")
+            atexit.register(shutil.rmtree, folder, True)
+            _FOLDER.append(Path(folder))
+        path = _FOLDER[0] / f"{mechanism(name).urdf_name[:-5]}-{len(_DESIGNED) + 1}.urdf"
+        path.write_text(mechanism(name).generate(**values))
+        _DESIGNED[key] = path
+    return _DESIGNED[key]
+
+
+_FOLDER: list[Path] = []
 
 
 MODEL_SUFFIXES = (".urdf", ".xacro", ".xml")
@@ -182,19 +447,29 @@ def load(
 
 
 def make_engine(
-    kind: Any = "generic",
+    kind: str = "generic",
     unit: str = "m",
-    model: Any = None,
-    xacro_args: Any = None,
-    task: Any = None,
-    **geometry: Any,
-) -> Any:
+    model: object = None,
+    xacro_args: Optional[Mapping[str, object]] = None,
+    task: object = None,
+    *,
+    design: Optional[Mapping[str, object]] = None,
+    **geometry: object,
+) -> Engine:
     """The engine ``kind`` (``"generic"``: the URDF; ``"analytic"``: the closed form) of
     ``model`` (a path or a bundled name; default 2pus-2prs) in length unit ``unit``.
 
-    ``geometry`` (``ra``, ``rb``, ``l``, ``h``: SI numbers or strings with units) applies to
-    the closed forms; for a URDF generate a model with that geometry instead.
+    Parameters
+    ----------
+    design : mapping, optional
+        Design parameters of a bundled mechanism (name -> SI number or text with a unit, e.g.
+        ``{"l2": 0.48}``; :attr:`BundledMechanism.parameters`): the closed form built with
+        them, or (generic) the URDF generated with them (:func:`designed_urdf`), loaded.
+    **geometry
+        The old keywords ``ra``, ``rb``, ``l``, ``h`` (``None``: not given): the same as
+        ``design=``.
     """
+    given = merged_design(design, geometry)
     if kind == "analytic":
         if task is not None:
             raise InputError(
@@ -204,15 +479,29 @@ def make_engine(
             raise InputError(
                 "xacro_args= apply to a xacro model (kind='generic')", param=("xacro_args", "kind")
             )
-        name = str(model or DEFAULT_MECHANISM)
-        cls = mechanism(name).closed_form
-        return cls(**geometry_values(name, **geometry)).in_unit(unit)
+        entry = mechanism(model or DEFAULT_MECHANISM)
+        return entry.closed_form(**entry.design_values(given)).in_unit(unit)
     if kind == "generic":
-        if any(v is not None for v in geometry.values()):
-            raise InputError(
-                "ra=, rb=, l=, h= apply to kind='analytic'; for the URDF generate a model with "
-                "that geometry (pm_dhj.model.registry.generate) and pass its file as model=",
-                param=("ra", "rb", "l", "h", "kind", "model"),
-            )
+        if given:
+            return _designed_engine(model, given, unit, xacro_args, task)
         return load(model, length_unit=unit, xacro_args=xacro_args, task=task)
     raise InputError(f"unknown engine {kind!r}; use {' or '.join(ENGINE_KINDS)}")
+
+
+def _designed_engine(model, given, unit, xacro_args, task):
+    """The generic engine of a bundled mechanism generated with the design ``given``."""
+    name = DEFAULT_MECHANISM if model is None else str(model)
+    if name not in MECHANISMS:
+        raise InputError(
+            f"design= sets the parameters of a bundled mechanism ({', '.join(MECHANISMS)}); "
+            f"model={name!r} is none (a .xacro takes xacro_args=)",
+            param=("design", "model"),
+        )
+    if xacro_args or task is not None:
+        raise InputError(
+            f"{name}: xacro_args= and task= apply to a model file, not to a bundled "
+            "mechanism's design",
+            param=("xacro_args", "task"),
+        )
+    values = mechanism(name).design_values(given)
+    return loader.load(designed_urdf(name, values), length_unit=unit)
