@@ -1,4 +1,5 @@
-"""CLI, ``pm-dhj info``: links, joints, loops, actuation, motion and mobility of a URDF."""
+"""CLI, ``pm-dhj info``: links, joints, loops, actuation, motion and mobility of a URDF, and a
+bundled mechanism's design parameters."""
 
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ from pm_dhj.cli.options import (
 from pm_dhj.formats.robots import is_serial_robot, load_robot
 from pm_dhj.io.jsonable import print_json
 from pm_dhj.model.describe import describe
-from pm_dhj.model.registry import load
+from pm_dhj.model.registry import MECHANISMS, BundledMechanism, load
 
 
 def add_parser(sub: Any) -> None:
@@ -36,6 +37,12 @@ def run(args: argparse.Namespace) -> Any:
     if is_serial_robot(args.path):
         return _run_arm(args)
     info = describe(load(args.path, args.unit, xacro_args_of(args), task_of(args)))
+    entry = MECHANISMS.get(str(args.path))
+    if entry is not None:  # a bundled name: its design parameters (pm-dhj model NAME --set)
+        info["parameters"] = [
+            {"name": p.name, "unit": p.unit, "default": p.default, "meaning": p.meaning}
+            for p in entry.parameters
+        ]
     if args.json:
         print_json(info)
         return
@@ -58,8 +65,18 @@ def run(args: argparse.Namespace) -> Any:
         f"loop-constraint rows at the closed home configuration)"
     )
     _print_topology(info["topology"])
+    if entry is not None:
+        _print_parameters(entry)
     for w in info["warnings"]:
         print(f"warning: {w}")
+
+
+def _print_parameters(entry: BundledMechanism) -> None:
+    """The design parameters of a bundled mechanism (SI defaults), one a line."""
+    print(f"design parameters (pm-dhj model {entry.name} --set NAME=VALUE):")
+    width = max(len(p.name) for p in entry.parameters)
+    for p in entry.parameters:
+        print(f"  {p.name:{width}s}  {p.unit:6s}  {p.shown():12s}  {p.meaning}")
 
 
 def _print_topology(topo):

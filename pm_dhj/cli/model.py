@@ -1,33 +1,60 @@
-"""CLI, ``pm-dhj model``: write a bundled mechanism's closed-loop URDF (or MJCF)."""
+"""CLI, ``pm-dhj model NAME``: write a bundled mechanism's closed-loop URDF (or MJCF) with its
+design parameters set (``--set NAME=VALUE``); ``pm-dhj model NAME --help`` lists NAME's."""
 
 from __future__ import annotations
 
 import argparse
-from typing import Any
 
-from pm_dhj.cli.options import add_geometry_options, geometry_of
+from pm_dhj.cli.options import add_geometry_options, design_epilog, design_texts
+from pm_dhj.core.errors import InputError
 from pm_dhj.io.atomic import atomic_write_text, check_output_file
-from pm_dhj.model.registry import FORMATS, MECHANISMS, generate, geometry_values
+from pm_dhj.model.registry import FORMATS, MECHANISMS, generate, mechanism
 
 
-def add_parser(sub: Any) -> None:
-    p = sub.add_parser("model", help="generate a bundled mechanism's closed-loop URDF")
-    p.add_argument("mechanism", choices=tuple(MECHANISMS), help="bundled mechanism")
-    add_geometry_options(p)
-    p.add_argument("-o", "--output", required=True, help="file to write")
-    p.add_argument(
-        "--format",
-        choices=FORMATS,
-        default="urdf",
-        help="urdf: closed-loop URDF (default); mjcf: MuJoCo XML with <equality> loops",
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """``model`` with one sub-parser per bundled mechanism (its own parameters in its help)."""
+    p = sub.add_parser(
+        "model",
+        help="generate a bundled mechanism's closed-loop URDF",
+        description="Write a bundled mechanism's closed-loop URDF (or MJCF) with your design "
+        "parameters: pm-dhj model NAME --help lists NAME's.",
     )
+    names = p.add_subparsers(dest="mechanism", metavar="MECHANISM", title="bundled mechanisms")
+    names.required = True
+    for name, entry in MECHANISMS.items():
+        m = names.add_parser(
+            name,
+            help=entry.closed_form.name.replace(" (analytic)", ""),
+            description=f"Write the closed-loop URDF (or MJCF) of the bundled {name}.",
+            epilog=design_epilog(entry),
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        m.add_argument("-o", "--output", required=True, help="file to write")
+        m.add_argument(
+            "--format",
+            choices=FORMATS,
+            default="urdf",
+            help="urdf: closed-loop URDF (default); mjcf: MuJoCo XML with <equality> loops",
+        )
+        add_geometry_options(m, entry=entry)
+        m.set_defaults(func=run)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> None:
+    """Write the file: ``wrote FILE (NAME as FORMAT, l2=0.48 m)``."""
     check_output_file(args.output, "output", new_folders=True)
-    values = geometry_values(args.mechanism, **geometry_of(args))
-    text = generate(args.mechanism, args.format, **values)
+    entry = mechanism(args.mechanism)
+    texts = design_texts(args) or {}
+    for name in texts:
+        if name not in entry.parameter_names:
+            flag = f"--{name}" if getattr(args, name, None) is not None else f"--set {name}"
+            raise InputError(
+                f"{flag} does not apply to {entry.name} (its parameters: "
+                f"{', '.join(entry.parameter_names)})"
+            )
+    values = entry.design_values(texts)
+    text = generate(entry.name, args.format, design=values)
     atomic_write_text(args.output, text)
-    shown = ", ".join(f"{k}={v:g} m" for k, v in values.items()) or "default geometry"
-    print(f"wrote {args.output} ({args.mechanism} as {args.format}, {shown})")
+    shown = ", ".join(f"{k}={entry.parameter(k).shown(v)}" for k, v in values.items())
+    print(f"wrote {args.output} ({entry.name} as {args.format}, {shown or 'default geometry'})")

@@ -10,7 +10,12 @@ import numpy as np
 from pm_dhj.cli.parser import Parser  # noqa: F401  (the parser class, re-exported)
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import LENGTH_SCALE, parse_range
-from pm_dhj.model.registry import DEFAULT_MECHANISM, ENGINE_KINDS, MECHANISMS
+from pm_dhj.model.registry import (
+    DEFAULT_MECHANISM,
+    ENGINE_KINDS,
+    MECHANISMS,
+    BundledMechanism,
+)
 from pm_dhj.study.grid import Grid
 
 MODEL_HELP = (
@@ -69,15 +74,72 @@ def xacro_args_of(args: argparse.Namespace) -> Any:
     return out
 
 
-def add_geometry_options(parser: argparse.ArgumentParser, prefix: str = "") -> None:
-    """The architecture lengths of the bundled mechanisms (values with units, SI if bare)."""
-    for name, what in (
-        ("ra", "platform radius (e.g. 200mm)"),
-        ("rb", "base radius (e.g. 450mm)"),
-        ("l", "rod length (e.g. 687mm)"),
-        ("h", "crank length of 2rus-2rrs (e.g. 200mm)"),
-    ):
-        parser.add_argument(f"--{name}", default=None, help=prefix + what)
+LEGACY_GEOMETRY = {
+    "ra": "platform radius (e.g. 200mm)",
+    "rb": "base radius (e.g. 450mm)",
+    "l": "rod length (e.g. 687mm)",
+    "h": "crank length of 2rus-2rrs (e.g. 200mm)",
+}
+"""The old geometry flags: aliases of ``--set NAME=VALUE`` where the mechanism has NAME."""
+
+
+def add_geometry_options(
+    parser: argparse.ArgumentParser, prefix: str = "", entry: Optional[BundledMechanism] = None
+) -> None:
+    """``--set NAME=VALUE`` (repeatable) and the old ``--ra/--rb/--l/--h`` (values with units,
+    SI if bare). With ``entry`` (one mechanism's parser) only its parameters are listed and an
+    old flag it lacks is hidden (it still parses, to be refused by name)."""
+    names = entry.parameter_names if entry is not None else ()
+    listed = f": {', '.join(names)}" if names else " (pm-dhj info NAME lists them)"
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help=f"{prefix}set a design parameter of the bundled mechanism (repeatable; e.g. "
+        f"l=480mm, beta_b=15deg, bare numbers SI){listed}",
+    )
+    for name, what in LEGACY_GEOMETRY.items():
+        shown = entry is None or name in names
+        parser.add_argument(
+            f"--{name}",
+            default=None,
+            help=f"{prefix}{what}; the same as --set {name}=VALUE" if shown else argparse.SUPPRESS,
+        )
+
+
+def design_epilog(entry: BundledMechanism) -> str:
+    """The table of ``entry``'s design parameters for its ``--help``."""
+    width = max(len(p.name) for p in entry.parameters)
+    lines = [
+        f"design parameters of {entry.name} (--set NAME=VALUE; lengths as 480mm or SI 0.48, "
+        "angles as 30deg or rad):"
+    ]
+    for p in entry.parameters:
+        lines.append(f"  {p.name:{width}s}  {p.unit:6s}  default {p.shown():12s}  {p.meaning}")
+    return "\n".join(lines)
+
+
+def design_texts(args: argparse.Namespace) -> Optional[dict[str, str]]:
+    """``--set NAME=VALUE`` options and the old ``--ra/--rb/--l/--h`` as one mapping name ->
+    text (None where none is given); a malformed item or a name given twice is an InputError."""
+    out: dict[str, str] = {}
+    for item in getattr(args, "set", None) or []:
+        name, sep, value = str(item).partition("=")
+        name = name.strip()
+        if not sep or not name or not value.strip():
+            raise InputError(f"--set {item!r}: write NAME=VALUE, e.g. l=480mm")
+        if name in out:
+            raise InputError(f"--set {name}: given twice")
+        out[name] = value.strip()
+    for name in LEGACY_GEOMETRY:
+        text = getattr(args, name, None)
+        if text is None:
+            continue
+        if name in out:
+            raise InputError(f"--{name} and --set {name}=...: give it once")
+        out[name] = text
+    return out or None
 
 
 def add_unit_option(parser: argparse.ArgumentParser) -> None:
@@ -186,6 +248,7 @@ def grid_from_args(
     return Grid(**{c: axes[c] for c in coords}, coords=coords)
 
 
-def geometry_of(args: argparse.Namespace) -> Any:
-    """``--ra/--rb/--l/--h`` as keywords (``None`` where not given)."""
-    return {k: getattr(args, k, None) for k in ("ra", "rb", "l", "h")}
+def geometry_of(args: argparse.Namespace) -> dict[str, Optional[dict[str, str]]]:
+    """``--set`` and ``--ra/--rb/--l/--h`` as the keyword ``design`` of
+    :func:`~pm_dhj.model.registry.make_engine` (``None`` where none is given)."""
+    return {"design": design_texts(args)}

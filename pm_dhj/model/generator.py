@@ -13,7 +13,7 @@ fixed-axis roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), converted by Pinocch
 from __future__ import annotations
 
 from dataclasses import fields
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, TypeVar
 
 import numpy as np
 import pinocchio as pin
@@ -38,6 +38,8 @@ from pm_dhj.formats.urdf_loops import NS, NSMAP, format_numbers, numbers_at_stat
 if TYPE_CHECKING:  # annotations only
     from yourdfpy.urdf import Link
 
+
+_Closed = TypeVar("_Closed")
 
 _COLORS = {
     "base": "0.35 0.35 0.4 0.35",
@@ -292,11 +294,16 @@ def _comment(model):
         for f in fields(model)
         if f.type in (float, "float")
         and f.name not in names
-        and float(getattr(model, f.name)) != float(f.default)
+        and float(getattr(model, f.name)) != float(getattr(type(model), f.name))
     ]
     angles = any(n in model._not_lengths for n in names)
     shown = " ".join(f"{n}={float(getattr(model, n))!r}" for n in names)
     return f"{model.registry_name} {shown} ({'m, rad' if angles else 'm'})"
+
+
+def _model(closed_form: Callable[..., _Closed], design: Mapping[str, float]) -> _Closed:
+    """The closed form built with the SI ``design`` (its fields by name)."""
+    return closed_form(**design)
 
 
 def _builder(model, robot):
@@ -338,7 +345,7 @@ def _slider(b, n, axis_point, length):
 def pm_2pus_2prs_urdf(**design: float) -> str:
     """The reference mechanism (docs: the reference mechanism); ``design``: the SI fields of
     :class:`~pm_dhj.engines.analytic.Pm2PUS2PRS` (``ra``, ``rb``, ``l``, ``home_z``)."""
-    model = Pm2PUS2PRS(**design)
+    model = _model(Pm2PUS2PRS, design)
     b, ik = _builder(model, "pm_2pus_2prs")
     l = model.l
     for i in range(4):
@@ -360,7 +367,7 @@ def pm_2pus_2prs_urdf(**design: float) -> str:
 def pm_2rus_2rrs_urdf(**design: float) -> str:
     """The reference mechanism with rotary actuators (paper's case 2): cranks at the base;
     ``design``: the SI fields of :class:`~pm_dhj.engines.analytic.Pm2RUS2RRS`."""
-    model = Pm2RUS2RRS(**design)
+    model = _model(Pm2RUS2RRS, design)
     b, ik = _builder(model, "pm_2rus_2rrs")
     h = model.h
     axes = model.crank_axes()
@@ -388,7 +395,7 @@ def pm_2rus_2rrs_urdf(**design: float) -> str:
 def pm_3prs_urdf(**design: float) -> str:
     """3-PRS: sliders along z, revolutes with tangential axes, spherical joints on the platform;
     ``design``: the SI fields of :class:`~pm_dhj.engines.analytic.Pm3PRS`."""
-    model = Pm3PRS(**design)
+    model = _model(Pm3PRS, design)
     b, ik = _builder(model, "pm_3prs")
     l = model.l
     for i in range(3):
@@ -406,7 +413,7 @@ def pm_3prs_urdf(**design: float) -> str:
 def pm_3rps_urdf(**design: float) -> str:
     """3-RPS (Lee & Shah): tangential revolutes at the base, actuated legs, spherical joints;
     ``design``: the SI fields of :class:`~pm_dhj.engines.analytic.Pm3RPS`."""
-    model = Pm3RPS(**design)
+    model = _model(Pm3RPS, design)
     b, ik = _builder(model, "pm_3rps")
     for i in range(3):
         _leg(b, i + 1, ik.A[i], ik.B[i], ik.a[i], ik.q[i], [np.cross([0, 0, 1.0], ik.A[i])], "r")
@@ -444,7 +451,7 @@ def gough_stewart_urdf(**design: float) -> str:
     """6-UPS Gough-Stewart: universal joints at the base, actuated legs, spherical joints;
     ``design``: the SI fields of :class:`~pm_dhj.engines.analytic.GoughStewart6UPS` (lengths
     and the half-angles ``beta_b``, ``beta_p`` of the joint pairs, rad)."""
-    model = GoughStewart6UPS(**design)
+    model = _model(GoughStewart6UPS, design)
     b, ik = _builder(model, "pm_6ups")
     for i in range(6):
         u = ik.B[i] - ik.A[i]
@@ -476,13 +483,13 @@ def _planar_rrr_urdf(model, name):
 def pm_3rrr_urdf(**design: float) -> str:
     """Planar 3-RRR (TxTyRz, over-constrained in 3D): rigid loops onto the platform;
     ``design``: the SI fields of :class:`~pm_dhj.engines.analytic.Pm3RRR`."""
-    return _planar_rrr_urdf(Pm3RRR(**design), "pm_3rrr")
+    return _planar_rrr_urdf(_model(Pm3RRR, design), "pm_3rrr")
 
 
 def pm_4rrr_urdf(**design: float) -> str:
     """Redundantly actuated planar 4-RRR (four actuators, three freedoms); ``design``: the SI
     fields of :class:`~pm_dhj.engines.analytic.Pm4RRR`."""
-    return _planar_rrr_urdf(Pm4RRR(**design), "pm_4rrr")
+    return _planar_rrr_urdf(_model(Pm4RRR, design), "pm_4rrr")
 
 
 def delta_urdf(**design: float) -> str:
@@ -490,7 +497,7 @@ def delta_urdf(**design: float) -> str:
     revolutes and a spherical loop inside the limb), revolutes about the arm axis at both ends
     of it, and a rigid loop onto the platform; ``design``: the SI fields of
     :class:`~pm_dhj.engines.analytic.Delta`."""
-    model = Delta(**design)
+    model = _model(Delta, design)
     b, ik = _builder(model, "pm_delta")
     for i in range(3):
         _delta_limb(b, i + 1, ik, i, model)
@@ -531,7 +538,7 @@ def pm_3upu_urdf(**design: float) -> str:
     """Tsai's 3-UPU: base U (tangent first), actuated leg, platform U with the axes parallel to
     the base U's in reverse order, rigid loops onto the platform; ``design``: the SI fields of
     :class:`~pm_dhj.engines.analytic.Pm3UPU`."""
-    model = Pm3UPU(**design)
+    model = _model(Pm3UPU, design)
     b, ik = _builder(model, "pm_3upu")
     for i in range(3):
         n = i + 1

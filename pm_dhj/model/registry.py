@@ -14,7 +14,7 @@ import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Mapping, Optional
+from typing import Any, Callable, Mapping, Optional, Union
 
 import numpy as np
 
@@ -114,15 +114,15 @@ class BundledMechanism:
         """The names of :attr:`parameters`, in order."""
         return tuple(p.name for p in self.parameters)
 
-    def parameter(self, name: str, param: str = "design") -> DesignParameter:
+    def parameter(self, name: str) -> DesignParameter:
         """The parameter ``name``, or an InputError naming it and listing the known ones."""
         for p in self.parameters:
             if p.name == name:
                 return p
         raise InputError(
-            f"{param}=: {name!r} is no design parameter of {self.name} "
+            f"design={name}: no design parameter of {self.name} "
             f"(its parameters: {', '.join(self.parameter_names)})",
-            param=param,
+            param="design",
         )
 
     def design_values(self, design: Optional[Mapping[str, object]] = None) -> dict[str, float]:
@@ -138,23 +138,30 @@ class BundledMechanism:
         values = {}
         for name, given in (design or {}).items():
             p = self.parameter(str(name))
-            values[p.name] = _si_value(p, given, f"design {p.name}")
+            values[p.name] = si_value(p, given, f"design={p.name}")
         return values
 
 
-def _si_value(p: DesignParameter, given: object, what: str) -> float:
-    """One design value in SI: a number as it is, a text through :func:`parse_quantity`."""
+def si_value(p: DesignParameter, given: object, what: str) -> float:
+    """One design value in SI: a number as it is, a text (``"480mm"``, ``"30deg"``, bare: SI)
+    through :func:`~pm_dhj.core.units.parse_quantity`; ``what`` names it in errors."""
+    param = "design" if what.startswith("design=") else None
     if isinstance(given, str):
         kind = "angle" if p.unit == "angle" else "length"
-        value = parse_quantity(given, kind, what=what)
+        try:
+            value = parse_quantity(given, kind, what=what)
+        except InputError as exc:
+            raise InputError(str(exc), param=param) from None
     elif isinstance(given, bool) or not isinstance(given, (int, float, np.integer, np.floating)):
-        raise InputError(f"{what}: {given!r} is not a number (SI) nor a text with a unit")
+        raise InputError(
+            f"{what}: {given!r} is not a number (SI) nor a text with a unit", param=param
+        )
     else:
         value = float(given)
     if not math.isfinite(value):
-        raise InputError(f"{what}: {value!r} is not finite")
+        raise InputError(f"{what}: {value!r} is not finite", param=param)
     if p.unit == "length" and not value > 0:
-        raise InputError(f"{what}: must be a positive length, got {value:g} m")
+        raise InputError(f"{what}: must be a positive length, got {value:g} m", param=param)
     return value
 
 
@@ -359,7 +366,7 @@ def geometry_values(name: str, **given: Optional[str]) -> dict[str, float]:
                 f"--{key} does not apply to {name} (its parameters: "
                 f"{', '.join(entry.parameter_names)})"
             )
-        values[key] = _si_value(entry.parameter(key), text, f"--{key}")
+        values[key] = si_value(entry.parameter(key), text, f"--{key}")
     return values
 
 
@@ -455,7 +462,7 @@ def make_engine(
     *,
     design: Optional[Mapping[str, object]] = None,
     **geometry: object,
-) -> Engine:
+) -> Union[Engine, AnalyticModel]:
     """The engine ``kind`` (``"generic"``: the URDF; ``"analytic"``: the closed form) of
     ``model`` (a path or a bundled name; default 2pus-2prs) in length unit ``unit``.
 
@@ -484,7 +491,7 @@ def make_engine(
     if kind == "generic":
         if given:
             return _designed_engine(model, given, unit, xacro_args, task)
-        return load(model, length_unit=unit, xacro_args=xacro_args, task=task)
+        return load(model, length_unit=unit, xacro_args=dict(xacro_args or {}), task=task)
     raise InputError(f"unknown engine {kind!r}; use {' or '.join(ENGINE_KINDS)}")
 
 

@@ -27,7 +27,7 @@ from pm_dhj.model.registry import mechanism as find_mechanism
 from pm_dhj.study.grid import as_grid
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.engines.analytic.pm_2pus_2prs import Pm2PUS2PRS
+    from pm_dhj.engines.analytic.base import AnalyticModel
 
 
 MAX_DESIGNS = 100_000
@@ -67,10 +67,10 @@ class DesignStudy:
 
 def design_grid(
     name: Any, parameters: Any
-) -> tuple[type[Pm2PUS2PRS], tuple[str, ...], NDArray[Any]]:
+) -> tuple[type[AnalyticModel], tuple[str, ...], NDArray[Any]]:
     """Cartesian product of ``parameters`` (name -> values in SI) for the mechanism ``name``."""
     cls = find_mechanism(name).closed_form
-    allowed = cls.geometry_fields()
+    allowed = find_mechanism(name).parameter_names  # its declared design parameters
     if not parameters:
         raise InputError(
             f"give at least one parameter range to study; {name} has {', '.join(allowed)}"

@@ -1,7 +1,8 @@
 """Study stage, design families: what a design optimization varies, and how a design is built.
 
-* a bundled mechanism (``2pus-2prs``, ...): its closed form's geometry fields are the
-  parameters; a design is the closed form, or the URDF its generator writes, loaded;
+* a bundled mechanism (``2pus-2prs``, ...): its declared design parameters
+  (:attr:`~pm_dhj.model.registry.BundledMechanism.parameters`) are the parameters; a design is
+  the closed form, or the URDF its generator writes, loaded;
 * a user's own parametric mechanism, a closed-loop ``.xacro``: its ``<xacro:arg>`` are the
   parameters (values in SI); a design is the xacro expanded with them and loaded (generic
   engine only: it has no closed form).
@@ -12,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 from lxml import etree
@@ -24,8 +25,9 @@ from pm_dhj.model.registry import mechanism as find_mechanism
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
+    from pm_dhj.engines.analytic.base import AnalyticModel
     from pm_dhj.engines.protocol import Engine
-    from pm_dhj.model.registry import Mechanism
+    from pm_dhj.model.registry import BundledMechanism
 
 
 XACRO_NS = "http://www.ros.org/wiki/xacro"
@@ -39,23 +41,30 @@ class BundledFamily:
     has_closed_form = True
 
     @property
-    def mechanism(self) -> Mechanism:
+    def mechanism(self) -> BundledMechanism:
         return find_mechanism(self.name)
 
     def parameters(self) -> tuple[str, ...]:
-        return self.mechanism.closed_form.geometry_fields()
+        """The mechanism's declared design parameters, by name."""
+        return self.mechanism.parameter_names
+
+    def reference(self) -> AnalyticModel:
+        """The bundled design (default parameters) as its closed form: home, motion, size."""
+        return self.mechanism.closed_form()
 
     def home_pose(self) -> NDArray[Any]:
-        return self.mechanism.closed_form().home_pose
+        return self.reference().home_pose
 
     def independent(self) -> tuple[int, ...]:
         """The indices (into ``x..rz``) of the pose coordinates the mechanism's motion drives."""
-        return tuple(self.mechanism.closed_form().motion.independent)
+        return tuple(self.reference().motion.independent)
 
     def urdf_text(self, params: dict[str, float]) -> str:
         return self.mechanism.generate(**params)
 
-    def engine(self, params: dict[str, float], unit: str, kind: str, folder: str) -> Engine:
+    def engine(
+        self, params: dict[str, float], unit: str, kind: str, folder: str
+    ) -> Union[Engine, AnalyticModel]:
         """The design's closed form (``kind="analytic"``) or its generated URDF, loaded."""
         if kind == "analytic":
             return self.mechanism.closed_form(**params).in_unit(unit)
@@ -91,6 +100,10 @@ class XacroFamily:
     def __getstate__(self) -> dict[str, Any]:
         """Pickled without the loaded reference (an engine does not pickle; it is reloaded)."""
         return {k: v for k, v in self.__dict__.items() if k != "_reference"}
+
+    def reference(self) -> Engine:
+        """The file loaded with its default args: home, motion, size."""
+        return self._reference
 
     def home_pose(self) -> Any:
         return self._reference.home_pose

@@ -13,7 +13,7 @@ from typing import Any, Callable, ClassVar, Optional, Union
 import numpy as np
 from numpy.typing import NDArray
 
-from pm_dhj.core.conventions import euler_xyz_to_matrix
+from pm_dhj.core.conventions import MotionType, euler_xyz_to_matrix
 from pm_dhj.core.errors import InputError, Problem
 from pm_dhj.core.readonly import readonly, readonly_cached_property
 from pm_dhj.core.spatial import line_wrench
@@ -126,6 +126,8 @@ class AnalyticModel:
     name: str
     length_unit: str
     n_actuated: int
+    motion: MotionType
+    default_selection: str
     home_z: float
     ra: float
     rb: float
