@@ -19,6 +19,8 @@ from pm_dhj.cli.options import (
     add_grid_options,
     add_json_option,
     add_selection_option,
+    add_set_option,
+    design_texts,
     grid_from_args,
     task_of,
     xacro_args_of,
@@ -41,6 +43,7 @@ def add_parser(sub: Any) -> None:
         "compare", help="conventional vs dimensionally homogeneous formulations, m vs mm"
     )
     add_engine_options(p, geometry=False)
+    add_set_option(p)
     p.add_argument(
         "--pose",
         default=None,
@@ -72,7 +75,7 @@ def poses_from_args(args: argparse.Namespace, home_si: Any, size_si: Any = None)
 
 
 def _arm_table(args):
-    reject_pm_options(args, "pose", "xacro_arg")
+    reject_pm_options(args, "pose", "xacro_arg", "set")
     arm = arm_of(args)
     q = parse_q(args.q, arm)[None]
     return arm_formulations_table(arm, q, args.selection), q
@@ -85,7 +88,13 @@ def run(args: argparse.Namespace) -> None:
         args.engine = "serial"
     else:
         reject_arm_options(args)
-        recipe = engine_recipe(args.model, args.engine, xacro_args_of(args), task_of(args))
+        recipe = engine_recipe(
+            args.model,
+            args.engine,
+            xacro_args_of(args),
+            task_of(args),
+            design=design_texts(args, legacy=False),
+        )
         probe = require_task(recipe("m"))
         poses = poses_from_args(args, np.asarray(probe.home_pose, float), probe.size)
         table, selection, status = formulations_table(recipe, poses, args.selection)

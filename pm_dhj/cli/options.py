@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any, Optional, Sequence
+from typing import Any, Optional, Sequence, TypedDict
 
 import numpy as np
 
@@ -90,6 +90,21 @@ def add_geometry_options(
     SI if bare). With ``entry`` (one mechanism's parser) only its parameters are listed and an
     old flag it lacks is hidden (it still parses, to be refused by name)."""
     names = entry.parameter_names if entry is not None else ()
+    add_set_option(parser, prefix, names)
+    for name, what in LEGACY_GEOMETRY.items():
+        shown = entry is None or name in names
+        parser.add_argument(
+            f"--{name}",
+            default=None,
+            help=f"{prefix}{what}; the same as --set {name}=VALUE" if shown else argparse.SUPPRESS,
+        )
+
+
+def add_set_option(
+    parser: argparse.ArgumentParser, prefix: str = "", names: Sequence[str] = ()
+) -> None:
+    """``--set NAME=VALUE`` (repeatable): a design parameter of a bundled mechanism (``names``:
+    the one mechanism's, listed in the help)."""
     listed = f": {', '.join(names)}" if names else " (pm-dhj info NAME lists them)"
     parser.add_argument(
         "--set",
@@ -99,13 +114,6 @@ def add_geometry_options(
         help=f"{prefix}set a design parameter of the bundled mechanism (repeatable; e.g. "
         f"l=480mm, beta_b=15deg, bare numbers SI){listed}",
     )
-    for name, what in LEGACY_GEOMETRY.items():
-        shown = entry is None or name in names
-        parser.add_argument(
-            f"--{name}",
-            default=None,
-            help=f"{prefix}{what}; the same as --set {name}=VALUE" if shown else argparse.SUPPRESS,
-        )
 
 
 def design_epilog(entry: BundledMechanism) -> str:
@@ -120,9 +128,10 @@ def design_epilog(entry: BundledMechanism) -> str:
     return "\n".join(lines)
 
 
-def design_texts(args: argparse.Namespace) -> Optional[dict[str, str]]:
-    """``--set NAME=VALUE`` options and the old ``--ra/--rb/--l/--h`` as one mapping name ->
-    text (None where none is given); a malformed item or a name given twice is an InputError."""
+def design_texts(args: argparse.Namespace, legacy: bool = True) -> Optional[dict[str, str]]:
+    """``--set NAME=VALUE`` options (and, with ``legacy``, the old ``--ra/--rb/--l/--h``) as one
+    mapping name -> text (None where none is given); a malformed item or a name given twice is
+    an InputError."""
     out: dict[str, str] = {}
     for item in getattr(args, "set", None) or []:
         name, sep, value = str(item).partition("=")
@@ -132,7 +141,7 @@ def design_texts(args: argparse.Namespace) -> Optional[dict[str, str]]:
         if name in out:
             raise InputError(f"--set {name}: given twice")
         out[name] = value.strip()
-    for name in LEGACY_GEOMETRY:
+    for name in LEGACY_GEOMETRY if legacy else ():
         text = getattr(args, name, None)
         if text is None:
             continue
@@ -248,7 +257,23 @@ def grid_from_args(
     return Grid(**{c: axes[c] for c in coords}, coords=coords)
 
 
-def geometry_of(args: argparse.Namespace) -> dict[str, Optional[dict[str, str]]]:
-    """``--set`` and ``--ra/--rb/--l/--h`` as the keyword ``design`` of
-    :func:`~pm_dhj.model.registry.make_engine` (``None`` where none is given)."""
-    return {"design": design_texts(args)}
+class EngineDesign(TypedDict):
+    """The design keywords of :func:`~pm_dhj.model.registry.make_engine` from the flags."""
+
+    design: Optional[dict[str, str]]
+    ra: Optional[str]
+    rb: Optional[str]
+    l: Optional[str]
+    h: Optional[str]
+
+
+def geometry_of(args: argparse.Namespace) -> EngineDesign:
+    """``--set`` as the keyword ``design`` of :func:`~pm_dhj.model.registry.make_engine` and the
+    old ``--ra/--rb/--l/--h`` as its keywords of those names (``None`` where not given)."""
+    return EngineDesign(
+        design=design_texts(args, legacy=False),
+        ra=getattr(args, "ra", None),
+        rb=getattr(args, "rb", None),
+        l=getattr(args, "l", None),
+        h=getattr(args, "h", None),
+    )

@@ -19,7 +19,9 @@ from pm_dhj.cli.options import (
     add_limits_option,
     add_progress_option,
     add_selection_option,
+    add_set_option,
     add_units_option,
+    design_texts,
     limits_of,
     task_of,
     xacro_args_of,
@@ -43,6 +45,7 @@ def add_parser(sub: Any) -> None:
         "sweep", help="workspace sweep: condition-number maps, mm vs m, selections, report"
     )
     add_engine_options(p, geometry=False)
+    add_set_option(p)
     add_sweep_grid_options(p)
     add_units_option(p)
     add_selection_option(p, "; 'all' studies every valid square selection")
@@ -166,7 +169,7 @@ def _print_summary(summary, result, out):
 
 def run_arm(args: argparse.Namespace) -> Any:
     """``sweep --model erd:NAME --joint ...``: cond(J_dh) and cond(J) over joint ranges."""
-    reject_pm_options(args, "xacro_arg", "meshcat", "html")
+    reject_pm_options(args, "xacro_arg", "set", "meshcat", "html")
     if args.selection == "all":
         raise InputError("--selection all: the selection study is for parallel manipulators")
     arm = arm_of(args)
@@ -244,6 +247,7 @@ def run(args: argparse.Namespace) -> Any:
         args.engine,
         args.jobs,
         not args.no_progress,
+        design=design_texts(args, legacy=False),
         xacro_args=xacro_args_of(args),
         limits=limits_of(args),
         task=task_of(args),

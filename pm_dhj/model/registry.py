@@ -125,27 +125,48 @@ class BundledMechanism:
             param="design",
         )
 
-    def design_values(self, design: Optional[Mapping[str, object]] = None) -> dict[str, float]:
+    def design_values(
+        self, design: Optional[Mapping[str, object]] = None, **legacy: object
+    ) -> dict[str, float]:
         """``design`` (name -> SI number, or text with a unit such as ``"480mm"``,
-        ``"30deg"``) checked against :attr:`parameters`, in SI.
+        ``"30deg"``) checked against :attr:`parameters`, in SI; ``legacy`` are the old
+        keywords (``ra=``, ``l=``; ``None``: not given), which say the same.
 
         Raises
         ------
         InputError
             An unknown name (the message lists the known ones), a value that is not a
-            finite number, a length that is not positive.
+            finite number, a length that is not positive, a parameter given twice.
         """
+        if design is not None and not isinstance(design, Mapping):
+            raise InputError(
+                f"design={design!r}: give a mapping parameter -> value, e.g. "
+                f"{{{self.parameter_names[0]!r}: 0.2}}",
+                param="design",
+            )
         values = {}
         for name, given in (design or {}).items():
             p = self.parameter(str(name))
-            values[p.name] = si_value(p, given, f"design={p.name}")
+            values[p.name] = si_value(p, given, f"design={p.name}", "design")
+        for key, given in legacy.items():
+            if given is None:
+                continue
+            if key not in self.parameter_names:
+                raise InputError(
+                    f"{key}= does not apply to {self.name} (its parameters: "
+                    f"{', '.join(self.parameter_names)})",
+                    param=key,
+                )
+            if key in values:
+                raise InputError(f"{key}= and design={key}: give it once", param=(key, "design"))
+            values[key] = si_value(self.parameter(key), given, f"{key}=", key)
         return values
 
 
-def si_value(p: DesignParameter, given: object, what: str) -> float:
+def si_value(p: DesignParameter, given: object, what: str, param: Optional[str] = None) -> float:
     """One design value in SI: a number as it is, a text (``"480mm"``, ``"30deg"``, bare: SI)
-    through :func:`~pm_dhj.core.units.parse_quantity`; ``what`` names it in errors."""
-    param = "design" if what.startswith("design=") else None
+    through :func:`~pm_dhj.core.units.parse_quantity`; ``what`` names it in errors, which name
+    the API parameter ``param``."""
     if isinstance(given, str):
         kind = "angle" if p.unit == "angle" else "length"
         try:
@@ -303,7 +324,7 @@ def generate(
         The same as keywords (``ra=0.25``), as before ``design=`` existed.
     """
     entry = mechanism(name)
-    text = entry.generate(**entry.design_values(merged_design(design, geometry)))
+    text = entry.generate(**entry.design_values(design, **geometry))
     if format == "urdf":
         return text
     if format != "mjcf":
@@ -317,11 +338,11 @@ def generate(
             raise ModelError(str(exc).replace(str(urdf), f"mechanism {name!r}")) from None
 
 
-def merged_design(
+def with_legacy(
     design: Optional[Mapping[str, object]], legacy: Mapping[str, object]
-) -> dict[str, object]:
-    """``design=`` and the old geometry keywords (``ra=``, ``l=``; ``None`` = not given) as one
-    mapping; a parameter given both ways is an InputError."""
+) -> Optional[dict[str, object]]:
+    """``design=`` and the old keywords (``ra=``, ``l=``; ``None``: not given) as one mapping
+    (``None`` where neither gives anything); a parameter given both ways is an InputError."""
     if design is not None and not isinstance(design, Mapping):
         raise InputError(
             f"design={design!r}: give a mapping parameter -> value, e.g. {{'l': 0.6}}",
@@ -332,9 +353,9 @@ def merged_design(
         if value is None:
             continue
         if key in out:
-            raise InputError(f"{key}= and design={{{key!r}: ...}}: give it once", param="design")
+            raise InputError(f"{key}= and design={key}: give it once", param=(key, "design"))
         out[key] = value
-    return out
+    return out or (None if design is None else out)
 
 
 def mechanism(name: object) -> BundledMechanism:
@@ -476,7 +497,6 @@ def make_engine(
         The old keywords ``ra``, ``rb``, ``l``, ``h`` (``None``: not given): the same as
         ``design=``.
     """
-    given = merged_design(design, geometry)
     if kind == "analytic":
         if task is not None:
             raise InputError(
@@ -487,16 +507,16 @@ def make_engine(
                 "xacro_args= apply to a xacro model (kind='generic')", param=("xacro_args", "kind")
             )
         entry = mechanism(model or DEFAULT_MECHANISM)
-        return entry.closed_form(**entry.design_values(given)).in_unit(unit)
+        return entry.closed_form(**entry.design_values(design, **geometry)).in_unit(unit)
     if kind == "generic":
-        if given:
-            return _designed_engine(model, given, unit, xacro_args, task)
+        if design or any(v is not None for v in geometry.values()):
+            return _designed_engine(model, design, geometry, unit, (xacro_args, task))
         return load(model, length_unit=unit, xacro_args=dict(xacro_args or {}), task=task)
     raise InputError(f"unknown engine {kind!r}; use {' or '.join(ENGINE_KINDS)}")
 
 
-def _designed_engine(model, given, unit, xacro_args, task):
-    """The generic engine of a bundled mechanism generated with the design ``given``."""
+def _designed_engine(model, design, geometry, unit, file_options):
+    """The generic engine of a bundled mechanism generated with its design set."""
     name = DEFAULT_MECHANISM if model is None else str(model)
     if name not in MECHANISMS:
         raise InputError(
@@ -504,11 +524,12 @@ def _designed_engine(model, given, unit, xacro_args, task):
             f"model={name!r} is none (a .xacro takes xacro_args=)",
             param=("design", "model"),
         )
+    xacro_args, task = file_options
     if xacro_args or task is not None:
         raise InputError(
             f"{name}: xacro_args= and task= apply to a model file, not to a bundled "
             "mechanism's design",
             param=("xacro_args", "task"),
         )
-    values = mechanism(name).design_values(given)
+    values = mechanism(name).design_values(design, **geometry)
     return loader.load(designed_urdf(name, values), length_unit=unit)

@@ -13,7 +13,7 @@ import os
 import pickle
 from dataclasses import dataclass
 from functools import partial
-from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,7 +30,7 @@ from pm_dhj.dhj.evaluate import evaluate_state, require_task, selection_of
 from pm_dhj.dhj.selection import check_selection
 from pm_dhj.engines.protocol import Engine
 from pm_dhj.io.tables import write_csv
-from pm_dhj.model.registry import make_engine
+from pm_dhj.model.registry import make_engine, with_legacy
 from pm_dhj.study.grid import Grid, as_grid, default_grid
 from pm_dhj.study.selection_study import study, study_bytes_per_pose
 
@@ -64,12 +64,21 @@ def engine_recipe(
     engine: Any = "generic",
     xacro_args: Any = None,
     task: Any = None,
-    **geometry: Any,
+    *,
+    design: Optional[Mapping[str, object]] = None,
+    **geometry: object,
 ) -> Union[partial, OwnEngine]:
     """``unit -> Engine`` for a model given as an engine (loaded URDF, closed form in any
-    unit: :class:`OwnEngine`), a URDF path or a bundled name (picklable: worker processes
-    rebuild engines from it)."""
+    unit: :class:`OwnEngine`), a URDF path or a bundled name with its ``design``
+    (:func:`~pm_dhj.model.registry.make_engine`; picklable: worker processes rebuild engines
+    from it)."""
     if isinstance(model, Engine):
+        if design or any(v is not None for v in geometry.values()):
+            raise InputError(
+                "design=: the model is an engine already built; give a bundled mechanism's "
+                "name as model= to set its design",
+                param=("design", "model"),
+            )
         return OwnEngine(model)
     return partial(
         make_engine,
@@ -77,7 +86,7 @@ def engine_recipe(
         model=None if model is None else str(model),
         xacro_args=xacro_args,
         task=None if task is None else str(task),
-        **geometry,
+        design=with_legacy(design, geometry),
     )
 
 
@@ -282,16 +291,16 @@ def sweep(
     jobs: int = 1,
     progress: bool = True,
     study_selections: bool = False,
-    ra: Any = None,
-    rb: Any = None,
-    l: Any = None,
-    h: Any = None,
+    *,
+    design: Optional[Mapping[str, object]] = None,
     xacro_args: Any = None,
     limits: bool = True,
     task: Any = None,
     study_after: bool = False,
+    **legacy: object,
 ) -> SweepResult:
-    """Sweep ``grid`` (default: the paper's Table 1) with the model in each of ``units``.
+    """Sweep ``grid`` (default: the model's :func:`~pm_dhj.study.grid.default_grid`; the
+    2PUS-2PRS's is the paper's Table 1) with the model in each of ``units``.
 
     Parameters
     ----------
@@ -300,7 +309,13 @@ def sweep(
         from :func:`pm_dhj.load` (re-loaded in each unit from its file) or a closed-form model
         (converted to each unit); with a name or path ``engine`` picks the kind.
     grid : Grid or dict, optional
-        Default: the paper's Table 1 workspace; a dict gives axes ``y, z, rx, ry`` in SI.
+        Default: :func:`~pm_dhj.study.grid.default_grid` of the model (a grid of its own
+        motion; the paper's Table 1 for the TyTzRxRy family); a dict gives some of that grid's
+        axes by coordinate, in SI.
+    design : mapping, optional
+        Design parameters of a bundled mechanism, name -> SI value (``{"l2": 0.48}``; the names
+        ``pm-dhj info NAME`` lists): its closed form built with them, or (generic engine) the
+        URDF generated with them. The old keywords ``ra=``, ``rb=``, ``l=``, ``h=`` say the same.
     units : tuple of "m" / "mm", or a text such as "m,mm"
     xacro_args : dict, optional
         With a ``.xacro`` model: its ``<xacro:arg>`` values (name -> value).
@@ -332,7 +347,8 @@ def sweep(
         is not propagated; callers decide what to do.
     """
     units = parse_units(units)
-    spec = engine_recipe(model, engine, xacro_args, task, ra=ra, rb=rb, l=l, h=h)
+    spec = engine_recipe(model, engine, xacro_args, task, design=design, **_legacy(legacy))
+    chosen = with_legacy(design, legacy)
     probe = require_task(_engine(spec, units[0]))
     grid = as_grid(grid, model_grid(probe))
     selection = selection_of(probe, selection)
@@ -344,7 +360,7 @@ def sweep(
         tuple(units),
         selection,
         probe.kind,
-        probe.source,
+        _shown_model(probe, model, chosen),
         probe.motion.name,
         probe.n_actuated,
         data,
@@ -365,6 +381,28 @@ def sweep(
     if study_selections and not result.interrupted:
         add_selection_study(result, progress)
     return result
+
+
+LEGACY_DESIGN = ("ra", "rb", "l", "h")
+"""The old geometry keywords of :func:`sweep` (the 2PUS-2PRS family's names): ``design=``."""
+
+
+def _legacy(given: Mapping[str, object]) -> dict[str, object]:
+    """The old keywords ``ra, rb, l, h`` (as ``design=`` says them); any other is a TypeError,
+    as Python raises for an unknown keyword."""
+    unknown = sorted(set(given) - set(LEGACY_DESIGN))
+    if unknown:
+        raise TypeError(f"sweep() got an unexpected keyword argument {unknown[0]!r}")
+    return dict(given)
+
+
+def _shown_model(probe, model, design):
+    """The model as the result names it: the engine's source, or a bundled mechanism with its
+    design (``delta with l2=0.48``) where one is set."""
+    if not design:
+        return probe.source
+    shown = ", ".join(f"{k}={v}" for k, v in design.items())
+    return f"{model or '2pus-2prs'} with {shown}"
 
 
 def add_selection_study(result: Any, progress: bool = True) -> SweepResult:
