@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import os
-from typing import Any
+from typing import Any, Optional
+
+import numpy as np
+from numpy.typing import NDArray
 
 from pm_dhj.cli.options import (
     add_grid_options,
@@ -22,6 +25,7 @@ from pm_dhj.reports.optimize_report import DesignLog, write_pareto_outputs
 from pm_dhj.reports.optimize_report import write_outputs as write_outputs_de
 from pm_dhj.study.designs import design_study
 from pm_dhj.study.families import design_family
+from pm_dhj.study.grid import default_grid
 from pm_dhj.study.optimize import (
     ENGINES,
     OBJECTIVES,
@@ -37,7 +41,7 @@ from pm_dhj.study.optimize import (
 from pm_dhj.study.pareto import MIN_BUDGET, check_objectives, pareto_design
 
 MODES = {
-    "grid": "rank the --ra/--rb/--l/--h grid of designs (the default mode)",
+    "grid": "rank the grid of designs of --param NAME=START:STOP:COUNT (the default mode)",
     "de": "SciPy's differential evolution over the --param bounds",
     "minimize": "SciPy's bounded minimize (Powell): a local search from the bounds' centre",
     "nsga2": "pymoo's NSGA-II: the Pareto front of --objectives over the --param bounds",
@@ -88,7 +92,7 @@ def _add_common(p):
         help="bundled mechanism, or (de/minimize/nsga2) a parametric closed-loop .xacro "
         "(default 2pus-2prs)",
     )
-    add_grid_options(p, rx="-30deg:30deg:13", ry="-30deg:30deg:13", y="0", z=None)
+    add_grid_options(p)  # default: the mechanism's own grid (default_grid, study="design")
     add_units_option(p)
     add_selection_option(p)
     p.add_argument(
@@ -112,6 +116,17 @@ def _add_common(p):
 
 
 def _add_grid_mode(p):
+    """Grid mode's design values: ``--param NAME=start:stop:count`` (any declared parameter of
+    the mechanism: ``pm-dhj info NAME``) and the old ``--ra/--rb/--l/--h``."""
+    if isinstance(p, argparse.ArgumentParser):  # ``optimize grid``; else --param is the search's
+        p.add_argument(
+            "--param",
+            action="append",
+            default=[],
+            metavar="NAME=START:STOP:COUNT",
+            help="values of a design parameter of the mechanism (repeatable; its names: "
+            "pm-dhj info NAME), e.g. l=600mm:750mm:4 or a value",
+        )
     for name, what in (
         ("ra", "platform radius"),
         ("rb", "base radius"),
@@ -121,8 +136,39 @@ def _add_grid_mode(p):
         p.add_argument(
             f"--{name}",
             default=None,
-            help=f"{what}: start:stop:count or a value (e.g. 150mm:250mm:5)",
+            help=f"{what}: start:stop:count or a value (e.g. 150mm:250mm:5); the same as "
+            f"--param {name}=...",
         )
+
+
+def grid_design_values(args: argparse.Namespace, name: str) -> dict[str, NDArray[np.float64]]:
+    """Grid mode's design values of mechanism ``name`` in SI: ``--param NAME=START:STOP:COUNT``
+    and the old ``--ra/--rb/--l/--h``, each checked against its declared parameters."""
+    entry = mechanism(name)
+    texts: dict[str, str] = {}
+    for item in getattr(args, "param", None) or []:
+        key, sep, span = str(item).partition("=")
+        key = key.strip()
+        if not sep or not key or not span.strip():
+            raise InputError(f"--param {item!r}: write NAME=START:STOP:COUNT, e.g. l=0.6:0.75:4")
+        if key in texts:
+            raise InputError(f"--param {key}: given twice")
+        texts[key] = span
+    for key in ("ra", "rb", "l", "h"):
+        if getattr(args, key, None) is not None:
+            if key in texts:
+                raise InputError(f"--{key} and --param {key}=...: give it once")
+            texts[key] = getattr(args, key)
+    values = {}
+    for key, span in texts.items():
+        if key not in entry.parameter_names:
+            raise InputError(
+                f"--param {key}: no design parameter of {name} (its parameters: "
+                f"{', '.join(entry.parameter_names)})"
+            )
+        kind = "angle" if entry.parameter(key).unit == "angle" else "length"
+        values[key] = parse_range(span, kind, f"--param {key}")
+    return values
 
 
 def _add_search(p):
@@ -206,21 +252,16 @@ def run(args: argparse.Namespace) -> Any:
 
 
 def run_grid(args: argparse.Namespace) -> None:
-    """``optimize grid``: every design of the --ra/--rb/--l/--h grid, ranked."""
+    """``optimize grid``: every design of the --param (or --ra/--rb/--l/--h) grid, ranked."""
     if args.model not in MECHANISMS:
         raise InputError(
             f"--model {args.model!r}: design studies use the closed forms: {', '.join(MECHANISMS)}"
         )
-    closed_form = mechanism(args.model).closed_form
     min_reach = 1.0 if args.min_reach is None else args.min_reach
     if not 0 < min_reach <= 1:
         raise InputError(f"--min-reach must be in (0, 1], got {min_reach}")
-    parameters = {
-        k: parse_range(getattr(args, k), "length", f"--{k}")
-        for k in ("ra", "rb", "l", "h")
-        if getattr(args, k) is not None
-    }
-    grid = grid_from_args(args, closed_form().home_pose)
+    parameters = grid_design_values(args, args.model)
+    grid = grid_from_args(args, default=default_grid(args.model, study="design"))
     study = design_study(
         args.model,
         parameters,
@@ -236,7 +277,7 @@ def run_grid(args: argparse.Namespace) -> None:
             shown = (
                 "none reaches the workspace"
                 if item is None
-                else ", ".join(f"{k}={v * 1000:g}mm" for k, v in item["design"].items())
+                else ", ".join(_design_shown(args.model, k, v) for k, v in item["design"].items())
                 + f" (GCI {item[index]:.4g})"
             )
             print(f"[{unit}] best by {index}: {shown}")
@@ -253,8 +294,18 @@ def run_grid(args: argparse.Namespace) -> None:
     )
 
 
-def parse_params(items: Any) -> Any:
-    """``--param NAME=LOW:HIGH`` options -> {name: (low, high)} in SI."""
+def _design_shown(model: str, name: str, value: float) -> str:
+    """A design value as grid mode prints it: a length in mm, an angle in deg."""
+    if mechanism(model).parameter(name).unit == "angle":
+        return f"{name}={np.degrees(value):g}deg"
+    return f"{name}={value * 1000:g}mm"
+
+
+def parse_params(items: Any, model: Optional[str] = None) -> dict[str, tuple[float, ...]]:
+    """``--param NAME=LOW:HIGH`` options -> {name: (low, high)} in SI. With a bundled
+    ``model``, NAME is one of its declared design parameters (an angle's bounds read as angles:
+    ``beta_b=5deg:15deg``)."""
+    entry = MECHANISMS.get(str(model)) if model is not None else None
     bounds = {}
     for item in items:
         name, sep, span = item.partition("=")
@@ -264,7 +315,15 @@ def parse_params(items: Any) -> Any:
         name = name.strip()
         if name in bounds:
             raise InputError(f"--param {name}: given twice")
-        bounds[name] = tuple(parse_quantity(p, "length", f"--param {name}") for p in parts)
+        kind = "length"
+        if entry is not None:
+            if name not in entry.parameter_names:
+                raise InputError(
+                    f"--param {name}: no design parameter of {entry.name} (its parameters: "
+                    f"{', '.join(entry.parameter_names)})"
+                )
+            kind = "angle" if entry.parameter(name).unit == "angle" else "length"
+        bounds[name] = tuple(parse_quantity(p, kind, f"--param {name}") for p in parts)
     return bounds
 
 
@@ -278,8 +337,8 @@ def _search_problem(args, objectives):
     family = design_family(args.model)
     problem = DesignProblem(
         args.model,
-        parse_params(args.param),
-        grid_from_args(args, family.home_pose(), family.independent()),
+        parse_params(args.param, args.model),
+        grid_from_args(args, default=default_grid(family, study="design")),
         objectives[0] if objectives else args.objective,
         args.selection,
         args.engine,

@@ -6,6 +6,7 @@ import argparse
 from typing import Any, Optional, Sequence, TypedDict
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pm_dhj.cli.parser import Parser  # noqa: F401  (the parser class, re-exported)
 from pm_dhj.core.errors import InputError
@@ -201,12 +202,28 @@ def add_progress_option(parser: argparse.ArgumentParser) -> None:
 
 
 def add_grid_options(
-    parser: argparse.ArgumentParser, rx: str, ry: str, y: Optional[str], z: Optional[str]
+    parser: argparse.ArgumentParser,
+    rx: Optional[str] = None,
+    ry: Optional[str] = None,
+    y: Optional[str] = None,
+    z: Optional[str] = None,
 ) -> None:
-    """``--x/--y/--z/--rx/--ry/--rz`` of a required workspace. ``rx``/``ry`` are the default
-    ranges where the model's motion drives that angle (else its home value); ``y``/``z`` the
-    defaults of those coordinates (``None``: the model's home value); ``--x`` and ``--rz``
+    """``--x/--y/--z/--rx/--ry/--rz`` of a required workspace. Without ``rx``/``ry``/``y``/``z``
+    defaults, a coordinate not given follows the model's own default grid (:func:`grid_from_args`
+    with ``default=``; :func:`~pm_dhj.study.grid.default_grid`). Else ``rx``/``ry`` are the
+    default ranges where the model's motion drives that angle (else its home value), ``y``/``z``
+    the defaults of those coordinates (``None``: the model's home value); ``--x`` and ``--rz``
     default to the home value."""
+    if rx is None and ry is None and y is None and z is None:
+        for name in ("x", "y", "z", "rx", "ry", "rz"):
+            kind = "angle, e.g. -30deg:30deg:13" if name.startswith("r") else "length"
+            parser.add_argument(
+                f"--{name}",
+                default=None,
+                help=f"{name} range start:stop:count or a value ({kind}); default: the "
+                "mechanism's own grid (its independent coordinates about its home)",
+            )
+        return
     home = "default: the model's home value"
     for angle, span in (("rx", rx), ("ry", ry)):
         parser.add_argument(
@@ -224,24 +241,56 @@ def add_grid_options(
         )
 
 
+GRID_COORDS = ("x", "y", "z", "rx", "ry", "rz")
+
+
 def grid_from_args(
-    args: argparse.Namespace, home: Any = None, independent: Optional[Sequence[int]] = None
-) -> Any:
-    """The SI :class:`Grid` of ``--x .. --rz``: a missing coordinate at ``home`` (6,), but
-    ``rx``/``ry`` over their default ranges where ``independent`` (the motion's pose
-    indices; None: every coordinate) drives them."""
+    args: argparse.Namespace,
+    home: Optional[NDArray[np.float64]] = None,
+    independent: Optional[Sequence[int]] = None,
+    default: Optional[Grid] = None,
+) -> Grid:
+    """The SI :class:`Grid` of ``--x .. --rz``.
+
+    With ``default`` (the model's :func:`~pm_dhj.study.grid.default_grid`): that grid where no
+    coordinate is given; else each coordinate given replaces the default's axis of it, a
+    coordinate the default does not drive stays at its one value there (or ``home``).
+    Without: a missing coordinate at ``home`` (6,), but ``rx``/``ry`` over their default ranges
+    where ``independent`` (the motion's pose indices; None: every coordinate) drives them."""
+    given = {
+        c: parse_range(getattr(args, c), "angle" if c.startswith("r") else "length", f"--{c}")
+        for c in GRID_COORDS
+        if getattr(args, c, None) is not None
+    }
+    if default is not None:
+        if not given:
+            return default
+        base = default.poses().reshape(-1, 6)[0]
+        axes = {
+            c: given[c] if c in given else default.values_of(c) if c in default.coords else
+            np.array([base[k]])
+            for k, c in enumerate(GRID_COORDS)
+        }
+        return _grid_of_axes(axes)
+    if home is None:
+        raise InputError("grid_from_args: give home= or default=")
     defaults = getattr(args, "angle_defaults", {})
     driven = set(range(6) if independent is None else independent)
 
     def axis(name, index):
-        kind = "angle" if name.startswith("r") else "length"
-        text = getattr(args, name, None)
-        if text is None and name in defaults and index in driven:
-            text = defaults[name]
-        return parse_range(text, kind, f"--{name}") if text is not None else np.array([home[index]])
+        if name in given:
+            return given[name]
+        if name in defaults and index in driven and defaults[name] is not None:
+            return parse_range(defaults[name], "angle", f"--{name}")
+        return np.array([home[index]])
 
-    names = ("x", "y", "z", "rx", "ry", "rz")
-    axes = {name: axis(name, k) for k, name in enumerate(names)}
+    return _grid_of_axes({name: axis(name, k) for k, name in enumerate(GRID_COORDS)})
+
+
+def _grid_of_axes(axes: dict[str, NDArray[np.float64]]) -> Grid:
+    """The four-axis grid of six coordinates' values: the classic ``y, z, rx, ry`` where the
+    others stay 0, else the coordinates that vary or are not 0 (at most 4)."""
+    names = GRID_COORDS
     used = [c for c in names if len(axes[c]) > 1 or axes[c][0] != 0.0]
     classic: tuple[str, ...] = ("y", "z", "rx", "ry")
     if set(used) <= set(classic):

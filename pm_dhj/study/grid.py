@@ -4,22 +4,22 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Iterator, Optional
+from typing import Any, Iterator, Optional, Protocol, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
-from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.conventions import POSE_COORDS, MotionType, scale_poses
 from pm_dhj.core.errors import InputError
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.core.conventions import MotionType
-
+from pm_dhj.core.units import length_scale
+from pm_dhj.model.registry import BundledMechanism, mechanism
 
 PAPER_RX = np.radians(np.linspace(-50, 50, 101))
 PAPER_RY = np.radians(np.linspace(-50, 50, 101))
 PAPER_Y = np.array([0.0])
 PAPER_Z = np.linspace(0.100, 0.200, 3)
+PAPER_HOME_Z = 0.15
+"""The home height of the paper's 2PUS-2PRS, the middle of its z layers."""
 AXES = ("y", "z", "rx", "ry")
 
 
@@ -121,31 +121,122 @@ def _checked_coords(coords):
     return coords
 
 
-def default_grid(motion: MotionType, home: NDArray[Any], size: float) -> Grid:
-    """The default grid of a mechanism: the paper's where its motion drives ``z, rx, ry``
-    (TyTzRxRy, TzRxRy, 6 DoF); else maps over two independent coordinates (41 x 41 values,
-    +-0.2 model sizes or +-20 deg about ``home``) in three layers of a third (+-0.1 sizes or
-    +-15 deg) and, outermost, a coordinate at its home value."""
+STUDIES = {
+    "sweep": {"map": (0.2, 20.0, 41), "layer": (0.1, 15.0, 3)},
+    "design": {"map": (0.2, 30.0, 13), "layer": (0.1, 15.0, 3)},
+}
+"""The default grid's spans per study: (length in model sizes, angle in deg, count) of the two
+map axes and of the layers. A design study evaluates every design over its grid: coarser."""
+
+PAPER_FAMILY = frozenset({"y", "z", "rx", "ry"})
+"""The motion of the paper's mechanism (TyTzRxRy): its default grids are the paper's."""
+
+
+class _Reference(Protocol):
+    """What a default grid reads of a model: its motion, home pose and size (its unit's)."""
+
+    @property
+    def motion(self) -> MotionType: ...
+
+    @property
+    def home_pose(self) -> NDArray[np.float64]: ...
+
+    @property
+    def size(self) -> float: ...
+
+    @property
+    def length_unit(self) -> str: ...
+
+
+def default_grid(
+    source: object,
+    home: Optional[NDArray[Any]] = None,
+    size: Optional[float] = None,
+    *,
+    study: str = "sweep",
+) -> Grid:
+    """The default grid of a mechanism: a grid of its own motion (SI).
+
+    Parameters
+    ----------
+    source : engine, BundledMechanism, str or design family
+        An engine (its motion, home pose and size, in its unit), a bundled mechanism (its
+        registry entry or name: its closed form with the default design), a design family of
+        :mod:`pm_dhj.study.families` (its reference design); or a
+        :class:`~pm_dhj.core.conventions.MotionType` with ``home`` (6,) and ``size`` in SI.
+    study : {"sweep", "design"}
+        ``"sweep"``: maps of 41 x 41 values; ``"design"`` (what ``optimize`` evaluates each
+        design over): 13 x 13 (:data:`STUDIES`).
+
+    Returns
+    -------
+    Grid
+        The TyTzRxRy family (the paper's 2PUS-2PRS): the paper's Table 1 (sweep), or rx, ry
+        at -30..30 deg in 13 values at the home height (design). Any other motion: maps over
+        two of its independent coordinates (rx and ry where it drives both, else its first
+        two; +-0.2 model sizes or +-20 deg about the home, design +-30 deg), three layers of a
+        third (z where it drives z; +-0.1 sizes or +-15 deg) and, outermost, a coordinate at its
+        home value: x, y, z for the Delta and the 3-UPU, x, y, rz for the 3-RRR, z, rx, ry for
+        the 3-PRS.
+    """
+    if isinstance(source, MotionType):
+        if home is None or size is None:
+            raise InputError("default_grid(motion, home, size): give the home pose and size")
+        return motion_grid(source, np.asarray(home, float), float(size), study)
+    ref = _reference(source)
+    scale = length_scale(ref.length_unit)
+    si_home = scale_poses(ref.home_pose, 1.0 / scale)
+    return motion_grid(ref.motion, si_home, ref.size / scale, study)
+
+
+def _reference(source: object) -> _Reference:
+    """The model whose motion, home and size a default grid follows."""
+    if isinstance(source, str):
+        source = mechanism(source)
+    if isinstance(source, BundledMechanism):
+        return cast(_Reference, source.closed_form())
+    reference = getattr(source, "reference", None)
+    if callable(reference):  # a design family
+        return cast(_Reference, reference())
+    if all(hasattr(source, k) for k in ("motion", "home_pose", "size", "length_unit")):
+        return cast(_Reference, source)
+    raise InputError(
+        f"default_grid: {type(source).__name__} is no engine, bundled mechanism or design family"
+    )
+
+
+def motion_grid(motion: MotionType, home: NDArray[Any], size: float, study: str = "sweep") -> Grid:
+    """:func:`default_grid` of ``motion`` about the SI ``home`` (6,), model size ``size`` (m)."""
+    if study not in STUDIES:
+        raise InputError(f"study={study!r}: use {' or '.join(STUDIES)}", param="study")
     names = [POSE_COORDS[k] for k in motion.independent]
-    if {"z", "rx", "ry"} <= set(names):
-        return Grid()
-    free = [c for c in POSE_COORDS if c not in names]
-    coords = (names[2:] + free)[:2][::-1] + names[:2]
-    if len(names) < 3:
-        coords = [free[0], free[1]] + names[:2]
-    spans = {"map": (0.2 * size, np.radians(20.0), 41), "layer": (0.1 * size, np.radians(15.0), 3)}
+    if set(names) == PAPER_FAMILY:
+        if study == "sweep":  # the z layers follow the home height (the paper's: 0.15 m)
+            shift = float(home[2]) - PAPER_HOME_Z
+            return Grid(z=PAPER_Z + (shift if abs(shift) > 1e-12 * PAPER_HOME_Z else 0.0))
+        angles = np.radians(np.linspace(-30.0, 30.0, 13))
+        return Grid([0.0], [home[2]], angles, angles.copy())
+    maps = ["rx", "ry"] if {"rx", "ry"} <= set(names) else names[:2]
+    rest = [c for c in names if c not in maps]
+    layer = ["z"] if "z" in rest else rest[:1]
+    free = [c for c in POSE_COORDS if c not in names] + [c for c in rest if c not in layer]
+    maps = (maps + [c for c in free if c not in maps])[:2]
+    free = [c for c in free if c not in maps]
+    if not layer:
+        layer, free = free[:1], free[1:]
+    coords = (free[0], layer[0], maps[0], maps[1])
+    spans = STUDIES[study]
 
     def values(coord, role):
         k = POSE_COORDS.index(coord)
         if role == "fixed" or coord not in names:
             return np.array([home[k]])
         length, angle, count = spans[role]
-        span = length if k < 3 else angle
+        span = length * size if k < 3 else np.radians(angle)
         return home[k] + np.linspace(-span, span, count)
 
     roles = ("fixed", "layer", "map", "map")
-    axes = [values(c, r) for c, r in zip(coords, roles)]
-    return Grid(*axes, coords=tuple(coords))
+    return Grid(*(values(c, r) for c, r in zip(coords, roles)), coords=coords)
 
 
 def as_grid(grid: Any, default: Optional[Grid] = None) -> Grid:

@@ -234,9 +234,7 @@ class SweepResult:
 
 def model_grid(engine: Engine) -> Grid:
     """The default :func:`~pm_dhj.study.grid.default_grid` of ``engine`` (SI)."""
-    scale = length_scale(engine.length_unit)
-    home = scale_poses(engine.home_pose, 1.0 / scale)
-    return default_grid(engine.motion, home, engine.size / scale)
+    return default_grid(engine)
 
 
 def _empty(grid, units, n_act, n_points, dof=None):

@@ -9,7 +9,7 @@ from pm_dhj.cli import build_parser
 from tests.helpers import run_cli
 
 OWN = {
-    "grid": {"--ra", "--rb", "--l", "--h"},
+    "grid": {"--param", "--ra", "--rb", "--l", "--h"},
     "de": {"--param", "--budget", "--seed", "--engine", "--objective", "--jobs", "--dask"},
     "minimize": {"--param", "--budget", "--seed", "--engine", "--objective"},
     "nsga2": {"--param", "--budget", "--seed", "--engine", "--objectives", "--jobs", "--dask"},
