@@ -1,5 +1,4 @@
-"""CLI, ``pm-dhj info``: links, joints, loops, actuation, motion and mobility of a URDF, and a
-bundled mechanism's design parameters."""
+"""CLI, ``pm-dhj info``: links, joints, loops, motion and mobility; a bundled one's parameters."""
 
 from __future__ import annotations
 

@@ -1,5 +1,7 @@
-"""CLI, ``pm-dhj model NAME``: write a bundled mechanism's closed-loop URDF (or MJCF) with its
-design parameters set (``--set NAME=VALUE``); ``pm-dhj model NAME --help`` lists NAME's."""
+"""CLI, ``pm-dhj model NAME``: a bundled mechanism's URDF (or MJCF) with its design set.
+
+``--set NAME=VALUE`` sets a design parameter; ``pm-dhj model NAME --help`` lists NAME's.
+"""
 
 from __future__ import annotations
 
@@ -19,6 +21,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description="Write a bundled mechanism's closed-loop URDF (or MJCF) with your design "
         "parameters: pm-dhj model NAME --help lists NAME's.",
     )
+    _add_file_options(p, None, "urdf")
     names = p.add_subparsers(dest="mechanism", metavar="MECHANISM", title="bundled mechanisms")
     names.required = True
     for name, entry in MECHANISMS.items():
@@ -29,20 +32,28 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             epilog=design_epilog(entry),
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
-        m.add_argument("-o", "--output", required=True, help="file to write")
-        m.add_argument(
-            "--format",
-            choices=FORMATS,
-            default="urdf",
-            help="urdf: closed-loop URDF (default); mjcf: MuJoCo XML with <equality> loops",
-        )
+        _add_file_options(m, argparse.SUPPRESS, argparse.SUPPRESS)  # given before NAME: stand
         add_geometry_options(m, entry=entry)
         m.set_defaults(func=run)
     p.set_defaults(func=run)
 
 
+def _add_file_options(p: argparse.ArgumentParser, output: object, format: object) -> None:
+    """``-o/--output`` (required: checked in :func:`run`) and ``--format``, on ``model`` and
+    on each mechanism's parser (either place works)."""
+    p.add_argument("-o", "--output", default=output, help="file to write (required)")
+    p.add_argument(
+        "--format",
+        choices=FORMATS,
+        default=format,
+        help="urdf: closed-loop URDF (default); mjcf: MuJoCo XML with <equality> loops",
+    )
+
+
 def run(args: argparse.Namespace) -> None:
     """Write the file: ``wrote FILE (NAME as FORMAT, l2=0.48 m)``."""
+    if args.output is None:
+        raise InputError(f"-o/--output: give the file to write, e.g. -o {args.mechanism}.urdf")
     check_output_file(args.output, "output", new_folders=True)
     entry = mechanism(args.mechanism)
     texts = design_texts(args) or {}
