@@ -303,8 +303,8 @@ def _design_shown(model: str, name: str, value: float) -> str:
 
 def parse_params(items: Any, model: Optional[str] = None) -> dict[str, tuple[float, ...]]:
     """``--param NAME=LOW:HIGH`` options -> {name: (low, high)} in SI. With a bundled
-    ``model``, NAME is one of its declared design parameters (an angle's bounds read as angles:
-    ``beta_b=5deg:15deg``)."""
+    ``model``, the bounds of a declared angle parameter read as angles (``beta_b=5deg:15deg``);
+    the names are checked against its declared parameters by ``check_problem``."""
     entry = MECHANISMS.get(str(model)) if model is not None else None
     bounds = {}
     for item in items:
@@ -315,13 +315,8 @@ def parse_params(items: Any, model: Optional[str] = None) -> dict[str, tuple[flo
         name = name.strip()
         if name in bounds:
             raise InputError(f"--param {name}: given twice")
-        kind = "length"
-        if entry is not None:
-            if name not in entry.parameter_names:
-                raise InputError(
-                    f"--param {name}: no design parameter of {entry.name} (its parameters: "
-                    f"{', '.join(entry.parameter_names)})"
-                )
+        kind = "length"  # an unknown name is refused by check_problem, naming the known ones
+        if entry is not None and name in entry.parameter_names:
             kind = "angle" if entry.parameter(name).unit == "angle" else "length"
         bounds[name] = tuple(parse_quantity(p, kind, f"--param {name}") for p in parts)
     return bounds
