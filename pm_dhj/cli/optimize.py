@@ -92,7 +92,7 @@ def _add_common(p):
         help="bundled mechanism, or (de/minimize/nsga2) a parametric closed-loop .xacro "
         "(default 2pus-2prs)",
     )
-    add_grid_options(p)  # default: the mechanism's own grid (default_grid, study="design")
+    add_grid_options(p, "-30deg:30deg:13", "-30deg:30deg:13", "0", None, own_default=True)
     add_units_option(p)
     add_selection_option(p)
     p.add_argument(
@@ -261,7 +261,8 @@ def run_grid(args: argparse.Namespace) -> None:
     if not 0 < min_reach <= 1:
         raise InputError(f"--min-reach must be in (0, 1], got {min_reach}")
     parameters = grid_design_values(args, args.model)
-    grid = grid_from_args(args, default=default_grid(args.model, study="design"))
+    home = mechanism(args.model).closed_form().home_pose
+    grid = grid_from_args(args, home, default=default_grid(args.model, study="design"))
     study = design_study(
         args.model,
         parameters,
@@ -333,7 +334,12 @@ def _search_problem(args, objectives):
     problem = DesignProblem(
         args.model,
         parse_params(args.param, args.model),
-        grid_from_args(args, default=default_grid(family, study="design")),
+        grid_from_args(
+            args,
+            family.home_pose(),
+            family.independent(),
+            default=default_grid(family, study="design"),
+        ),
         objectives[0] if objectives else args.objective,
         args.selection,
         args.engine,

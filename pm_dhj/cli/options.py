@@ -203,41 +203,34 @@ def add_progress_option(parser: argparse.ArgumentParser) -> None:
 
 def add_grid_options(
     parser: argparse.ArgumentParser,
-    rx: Optional[str] = None,
-    ry: Optional[str] = None,
-    y: Optional[str] = None,
-    z: Optional[str] = None,
+    rx: Optional[str],
+    ry: Optional[str],
+    y: Optional[str],
+    z: Optional[str],
+    own_default: bool = False,
 ) -> None:
-    """``--x/--y/--z/--rx/--ry/--rz`` of a required workspace. Without ``rx``/``ry``/``y``/``z``
-    defaults, a coordinate not given follows the model's own default grid (:func:`grid_from_args`
-    with ``default=``; :func:`~pm_dhj.study.grid.default_grid`). Else ``rx``/``ry`` are the
-    default ranges where the model's motion drives that angle (else its home value), ``y``/``z``
-    the defaults of those coordinates (``None``: the model's home value); ``--x`` and ``--rz``
-    default to the home value."""
-    if rx is None and ry is None and y is None and z is None:
-        for name in ("x", "y", "z", "rx", "ry", "rz"):
-            kind = "angle, e.g. -30deg:30deg:13" if name.startswith("r") else "length"
-            parser.add_argument(
-                f"--{name}",
-                default=None,
-                help=f"{name} range start:stop:count or a value ({kind}); default: the "
-                "mechanism's own grid (its independent coordinates about its home)",
-            )
-        return
+    """``--x/--y/--z/--rx/--ry/--rz`` of a required workspace. ``rx``/``ry`` are the default
+    ranges where the model's motion drives that angle (else its home value); ``y``/``z`` the
+    defaults of those coordinates (``None``: the model's home value); ``--x`` and ``--rz``
+    default to the home value. With ``own_default``, those defaults apply once some workspace
+    flag is given: without any, the workspace is the model's own default grid
+    (:func:`grid_from_args` with ``default=``)."""
     home = "default: the model's home value"
+    own = "; without any workspace flag: the mechanism's own grid" if own_default else ""
     for angle, span in (("rx", rx), ("ry", ry)):
         parser.add_argument(
             f"--{angle}",
             default=None,
             help=f"{angle} range start:stop:count or a value (default {span} where the "
-            f"motion drives {angle}, else the home value)",
+            f"motion drives {angle}, else the home value{own})",
         )
     parser.set_defaults(angle_defaults={"rx": rx, "ry": ry})
+    if own_default:
+        parser.set_defaults(coord_defaults={"y": y, "z": z})
     for name, default in (("x", None), ("y", y), ("z", z), ("rz", None)):
+        text = f"{name} range or value (default {default}{own})" if default else f"{name}: {home}"
         parser.add_argument(
-            f"--{name}",
-            default=default,
-            help=f"{name} range or value (default {default})" if default else f"{name}: {home}",
+            f"--{name}", default=None if own_default else default, help=text + own * (not default)
         )
 
 
@@ -250,39 +243,31 @@ def grid_from_args(
     independent: Optional[Sequence[int]] = None,
     default: Optional[Grid] = None,
 ) -> Grid:
-    """The SI :class:`Grid` of ``--x .. --rz``.
-
-    With ``default`` (the model's :func:`~pm_dhj.study.grid.default_grid`): that grid where no
-    coordinate is given; else each coordinate given replaces the default's axis of it, a
-    coordinate the default does not drive stays at its one value there (or ``home``).
-    Without: a missing coordinate at ``home`` (6,), but ``rx``/``ry`` over their default ranges
-    where ``independent`` (the motion's pose indices; None: every coordinate) drives them."""
+    """The SI :class:`Grid` of ``--x .. --rz``: ``default`` (the model's own
+    :func:`~pm_dhj.study.grid.default_grid`) where no workspace flag is given; else a missing
+    coordinate at ``home`` (6,), but ``rx``/``ry`` over their default ranges where
+    ``independent`` (the motion's pose indices; None: every coordinate) drives them."""
     given = {
         c: parse_range(getattr(args, c), "angle" if c.startswith("r") else "length", f"--{c}")
         for c in GRID_COORDS
         if getattr(args, c, None) is not None
     }
-    if default is not None:
-        if not given:
-            return default
-        base = default.poses().reshape(-1, 6)[0]
-        axes = {
-            c: given[c] if c in given else default.values_of(c) if c in default.coords else
-            np.array([base[k]])
-            for k, c in enumerate(GRID_COORDS)
-        }
-        return _grid_of_axes(axes)
+    if default is not None and not given:
+        return default
     if home is None:
-        raise InputError("grid_from_args: give home= or default=")
+        home = default.poses().reshape(-1, 6)[0] if default is not None else np.zeros(6)
     defaults = getattr(args, "angle_defaults", {})
+    coord_defaults = getattr(args, "coord_defaults", {})
     driven = set(range(6) if independent is None else independent)
 
     def axis(name, index):
+        kind = "angle" if name.startswith("r") else "length"
+        text = coord_defaults.get(name)
         if name in given:
             return given[name]
         if name in defaults and index in driven and defaults[name] is not None:
-            return parse_range(defaults[name], "angle", f"--{name}")
-        return np.array([home[index]])
+            text = defaults[name]
+        return parse_range(text, kind, f"--{name}") if text is not None else np.array([home[index]])
 
     return _grid_of_axes({name: axis(name, k) for k, name in enumerate(GRID_COORDS)})
 
