@@ -214,7 +214,7 @@ def motion_grid(motion: MotionType, home: NDArray[Any], size: float, study: str 
         if study == "sweep":  # the z layers follow the home height (the paper's: 0.15 m)
             shift = float(home[2]) - PAPER_HOME_Z
             return Grid(z=PAPER_Z + (shift if abs(shift) > 1e-12 * PAPER_HOME_Z else 0.0))
-        angles = np.radians(np.linspace(-30.0, 30.0, 13))
+        angles = np.linspace(np.radians(-30.0), np.radians(30.0), 13)  # as -30deg:30deg:13
         return Grid([0.0], [home[2]], angles, angles.copy())
     maps = ["rx", "ry"] if {"rx", "ry"} <= set(names) else names[:2]
     rest = [c for c in names if c not in maps]
