@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import Optional
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pm_dhj.cli.arm_options import (
     add_arm_options,
@@ -38,7 +39,7 @@ from pm_dhj.study.formulation_tables import (
 from pm_dhj.study.sweep import engine_recipe
 
 
-def add_parser(sub: Any) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "compare", help="conventional vs dimensionally homogeneous formulations, m vs mm"
     )
@@ -57,7 +58,9 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def poses_from_args(args: argparse.Namespace, home_si: Any, size_si: Any = None) -> Any:
+def poses_from_args(
+    args: argparse.Namespace, home_si: NDArray[np.float64], size_si: Optional[float] = None
+) -> NDArray[np.float64]:
     """SI poses (N, 6): ``--pose`` (missing z from the home) or the ``--rx/--ry/--y/--z`` grid;
     bare lengths (m) far from the model size ``size_si`` (m) are refused."""
     if size_si is not None:

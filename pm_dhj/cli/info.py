@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
 
 from pm_dhj.cli.arm_options import reject_task
 from pm_dhj.cli.options import (
@@ -19,7 +18,7 @@ from pm_dhj.model.describe import describe
 from pm_dhj.model.registry import MECHANISMS, BundledMechanism, load
 
 
-def add_parser(sub: Any) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "info", help="links, joints, loops, actuation, motion and mobility of a URDF"
     )
@@ -32,7 +31,7 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> Any:
+def run(args: argparse.Namespace) -> None:
     if is_serial_robot(args.path):
         return _run_arm(args)
     info = describe(load(args.path, args.unit, xacro_args_of(args), task_of(args)))

@@ -13,7 +13,7 @@ from pm_dhj.io.atomic import atomic_write_text, check_output_file
 from pm_dhj.model.registry import FORMATS, MECHANISMS, generate, mechanism
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """``model`` with one sub-parser per bundled mechanism (its own parameters in its help)."""
     p = sub.add_parser(
         "model",

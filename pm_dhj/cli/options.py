@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any, Optional, Sequence, TypedDict
+from typing import Optional, Sequence, TypedDict
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,7 +25,7 @@ MODEL_HELP = (
 )
 
 
-def add_engine_options(parser: argparse.ArgumentParser, geometry: Any = True) -> None:
+def add_engine_options(parser: argparse.ArgumentParser, geometry: bool = True) -> None:
     """``--engine``, ``--model`` and (closed forms only) ``--ra/--rb/--l/--h``."""
     parser.add_argument(
         "--engine",
@@ -59,12 +59,12 @@ def add_xacro_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def task_of(args: argparse.Namespace) -> Any:
+def task_of(args: argparse.Namespace) -> Optional[str]:
     """``--task FILE`` (None where not given or not an option of the command)."""
     return getattr(args, "task", None)
 
 
-def xacro_args_of(args: argparse.Namespace) -> Any:
+def xacro_args_of(args: argparse.Namespace) -> dict[str, str]:
     """``--xacro-arg NAME:=VALUE`` options as a dict (an InputError names a malformed one)."""
     out = {}
     for item in getattr(args, "xacro_arg", None) or []:
@@ -169,7 +169,7 @@ def add_units_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def add_selection_option(parser: argparse.ArgumentParser, extra: Any = "") -> None:
+def add_selection_option(parser: argparse.ArgumentParser, extra: str = "") -> None:
     parser.add_argument(
         "--selection",
         default=None,
@@ -178,7 +178,7 @@ def add_selection_option(parser: argparse.ArgumentParser, extra: Any = "") -> No
     )
 
 
-def add_limits_option(parser: argparse.ArgumentParser, default: Any = "on") -> None:
+def add_limits_option(parser: argparse.ArgumentParser, default: str = "on") -> None:
     parser.add_argument(
         "--limits",
         choices=("on", "off"),
@@ -188,7 +188,7 @@ def add_limits_option(parser: argparse.ArgumentParser, default: Any = "on") -> N
     )
 
 
-def limits_of(args: argparse.Namespace) -> Any:
+def limits_of(args: argparse.Namespace) -> bool:
     """``--limits`` as a bool (True where it is not an option of the command)."""
     return getattr(args, "limits", "on") == "on"
 

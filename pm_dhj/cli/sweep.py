@@ -5,7 +5,10 @@ from __future__ import annotations
 import argparse
 import re
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Optional, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
 
 from pm_dhj.cli.arm_options import (
     add_arm_options,
@@ -39,8 +42,11 @@ from pm_dhj.study.joint_sweep import joint_sweep
 from pm_dhj.study.sweep import add_selection_study, sweep
 from pm_dhj.viz.scenes import sweep_scene
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.engines.serial import SerialArm
 
-def add_parser(sub: Any) -> None:
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "sweep", help="workspace sweep: condition-number maps, mm vs m, selections, report"
     )
@@ -110,7 +116,7 @@ def check_bare_grid(args: argparse.Namespace) -> None:
         check_bare_range(text, size, "m", f"--{coord}")
 
 
-def grid_overrides(args: argparse.Namespace) -> Any:
+def grid_overrides(args: argparse.Namespace) -> Optional[dict[str, NDArray[np.float64]]]:
     """The SI arrays of the grid flags given (coordinate -> values), None if none is."""
     given = {
         c: parse_range(getattr(args, c), "angle" if c.startswith("r") else "length", f"--{c}")
@@ -167,7 +173,7 @@ def _print_summary(summary, result, out):
     print(f"wrote {', '.join(summary['files'])} to {out}")
 
 
-def run_arm(args: argparse.Namespace) -> Any:
+def run_arm(args: argparse.Namespace) -> int:
     """``sweep --model erd:NAME --joint ...``: cond(J_dh) and cond(J) over joint ranges."""
     reject_pm_options(args, "xacro_arg", "set", "meshcat", "html")
     if args.selection == "all":
@@ -210,7 +216,7 @@ def run_arm(args: argparse.Namespace) -> Any:
     return 0
 
 
-def parse_joint_ranges(items: Any, arm: Any) -> Any:
+def parse_joint_ranges(items: Sequence[str], arm: SerialArm) -> dict[str, NDArray[np.float64]]:
     """``["shoulder_lift_joint=-2:0:41", "3=0.5:2.5:41"]`` -> name or index -> SI values."""
     axes = {}
     for item in items:
@@ -230,7 +236,7 @@ def parse_joint_ranges(items: Any, arm: Any) -> Any:
     return axes
 
 
-def run(args: argparse.Namespace) -> Any:
+def run(args: argparse.Namespace) -> int:
     _check(args)
     if is_serial_robot(args.model):
         return run_arm(args)

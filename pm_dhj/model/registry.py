@@ -74,7 +74,7 @@ class DesignParameter:
         return f"{v:.6g} m" if self.unit == "length" else f"{v:.6g}"
 
 
-def _declare(closed_form: Any, **meanings: str) -> tuple[DesignParameter, ...]:
+def _declare(closed_form: type[AnalyticModel], **meanings: str) -> tuple[DesignParameter, ...]:
     """The parameters named in ``meanings`` (in that order), units and defaults from the
     closed form's fields (an angle field is one of its ``_not_lengths``)."""
     return tuple(
@@ -415,7 +415,7 @@ _FOLDER: list[Path] = []
 MODEL_SUFFIXES = (".urdf", ".xacro", ".xml")
 
 
-def resolve_model(model: Any) -> Path:
+def resolve_model(model: object) -> Path:
     """A model path, or the name of a bundled mechanism (``3-prs``) -> its file's path.
 
     A name that is neither a file nor a bundled mechanism (and does not look like a path) is an
@@ -424,7 +424,7 @@ def resolve_model(model: Any) -> Path:
         return BUNDLED_MODEL
     if str(model) in MECHANISMS:
         return MECHANISMS[str(model)].urdf
-    path = Path(model)
+    path = Path(str(model))
     looks_like_a_file = path.suffix in MODEL_SUFFIXES or len(path.parts) > 1
     if not path.exists() and not looks_like_a_file:
         raise InputError(

@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Union
+from typing import TYPE_CHECKING, Mapping, Union, cast
 
 import numpy as np
 from lxml import etree
@@ -24,6 +24,7 @@ from pm_dhj.formats.loader import expand_xacro, load
 from pm_dhj.model.registry import mechanism as find_mechanism
 
 if TYPE_CHECKING:  # annotations only
+    from pm_dhj.build.closed_loop import ClosedLoopModel
     from pm_dhj.core.annotations import PathLike
     from pm_dhj.engines.analytic.base import AnalyticModel
     from pm_dhj.engines.protocol import Engine
@@ -52,22 +53,22 @@ class BundledFamily:
         """The bundled design (default parameters) as its closed form: home, motion, size."""
         return self.mechanism.closed_form()
 
-    def home_pose(self) -> NDArray[Any]:
+    def home_pose(self) -> NDArray[np.float64]:
         return self.reference().home_pose
 
     def independent(self) -> tuple[int, ...]:
         """The indices (into ``x..rz``) of the pose coordinates the mechanism's motion drives."""
         return tuple(self.reference().motion.independent)
 
-    def urdf_text(self, params: dict[str, float]) -> str:
+    def urdf_text(self, params: Mapping[str, float]) -> str:
         return self.mechanism.generate(**params)
 
     def engine(
-        self, params: dict[str, float], unit: str, kind: str, folder: str
-    ) -> Union[Engine, AnalyticModel]:
+        self, params: Mapping[str, float], unit: str, kind: str, folder: PathLike
+    ) -> Engine:
         """The design's closed form (``kind="analytic"``) or its generated URDF, loaded."""
-        if kind == "analytic":
-            return self.mechanism.closed_form(**params).in_unit(unit)
+        if kind == "analytic":  # a closed form is an Engine at run time (isinstance holds)
+            return cast("Engine", self.mechanism.closed_form(**params).in_unit(unit))
         path = Path(folder) / f"{self.name}.urdf"
         path.write_text(self.urdf_text(params))
         return load(path, length_unit=unit)
@@ -81,10 +82,10 @@ class XacroFamily:
     has_closed_form = False
 
     @property
-    def name(self) -> Any:
+    def name(self) -> str:
         return str(self.path)
 
-    def parameters(self) -> Any:
+    def parameters(self) -> tuple[str, ...]:
         """The names of the file's ``<xacro:arg>`` elements, in order."""
         try:
             root = etree.parse(str(self.path)).getroot()
@@ -93,11 +94,11 @@ class XacroFamily:
         return tuple(e.get("name") for e in root.iter(f"{{{XACRO_NS}}}arg") if e.get("name"))
 
     @cached_property
-    def _reference(self) -> Any:
+    def _reference(self) -> ClosedLoopModel:
         """The file loaded with its default args, once (its home and motion)."""
         return load(self.path)
 
-    def __getstate__(self) -> dict[str, Any]:
+    def __getstate__(self) -> dict[str, object]:
         """Pickled without the loaded reference (an engine does not pickle; it is reloaded)."""
         return {k: v for k, v in self.__dict__.items() if k != "_reference"}
 
@@ -105,17 +106,19 @@ class XacroFamily:
         """The file loaded with its default args: home, motion, size."""
         return self._reference
 
-    def home_pose(self) -> Any:
+    def home_pose(self) -> NDArray[np.float64]:
         return self._reference.home_pose
 
     def independent(self) -> tuple[int, ...]:
         """The indices (into ``x..rz``) of the pose coordinates the file's motion drives."""
         return tuple(self._reference.motion.independent)
 
-    def urdf_text(self, params: Any) -> Any:
+    def urdf_text(self, params: Mapping[str, float]) -> str:
         return expand_xacro(self.path, _numbers(params))
 
-    def engine(self, params: Any, unit: str, kind: str, folder: PathLike) -> Any:
+    def engine(
+        self, params: Mapping[str, float], unit: str, kind: str, folder: PathLike
+    ) -> ClosedLoopModel:
         if kind != "generic":
             raise InputError(
                 f"{self.path}: a xacro has no closed form; use engine='generic'", param="engine"
@@ -135,10 +138,10 @@ def _numbers(params):
     return out
 
 
-def design_family(model: Any) -> Any:
+def design_family(model: object) -> Union[BundledFamily, XacroFamily]:
     """The family of ``model``: a ``.xacro`` path, else a bundled mechanism's name."""
     if str(model).endswith(".xacro"):
-        path = Path(model)
+        path = Path(str(model))
         if not path.exists():
             raise InputError(f"model={str(model)!r}: no such file", param="model")
         return XacroFamily(path)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import Any, Iterator, Optional, Protocol, cast
+from typing import Iterator, Optional, Protocol, Sequence, cast
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pm_dhj.core.conventions import POSE_COORDS, MotionType, scale_poses
 from pm_dhj.core.errors import InputError
@@ -46,7 +46,9 @@ class Grid:
     axes: tuple
     coords: tuple
 
-    def __init__(self, *axes: Any, coords: Any = AXES, **by_coord: Any) -> None:
+    def __init__(
+        self, *axes: ArrayLike, coords: Sequence[str] = AXES, **by_coord: ArrayLike
+    ) -> None:
         coords = _checked_coords(coords)
         if len(axes) > 4:
             raise InputError(f"Grid: {len(axes)} axes given; a grid has 4 ({', '.join(coords)})")
@@ -75,11 +77,11 @@ class Grid:
             raise AttributeError(f"this grid does not drive {name} (it drives {self.coords})")
         raise AttributeError(name)
 
-    def axis(self, k: int) -> NDArray[Any]:
+    def axis(self, k: int) -> NDArray[np.float64]:
         """Values of axis ``k`` (0..3)."""
         return self.axes[k]
 
-    def values_of(self, coord: str) -> NDArray[Any]:
+    def values_of(self, coord: str) -> NDArray[np.float64]:
         """The values of the axis driving pose coordinate ``coord``."""
         return self.axes[self.coords.index(coord)]
 
@@ -91,7 +93,7 @@ class Grid:
     def size(self) -> int:
         return int(np.prod(self.shape))
 
-    def poses(self) -> NDArray[Any]:
+    def poses(self) -> NDArray[np.float64]:
         """Every pose of the grid, array ``shape + (6,)`` in SI (index order y, z, rx, ry)."""
         axes = np.meshgrid(*self.axes, indexing="ij")
         out = np.zeros(axes[0].shape + (6,))
@@ -99,7 +101,7 @@ class Grid:
             out[..., POSE_COORDS.index(coord)] = values
         return out
 
-    def rows(self) -> Iterator[Any]:
+    def rows(self) -> Iterator[tuple[tuple[int, int, int, bool], NDArray[np.float64]]]:
         """``(index, poses)`` per row; ``index`` = (iy, iz, irx, reversed), poses (n_ry, 6) SI.
 
         Rows run in serpentine order (every other row reversed), so that each pose is next to
@@ -150,7 +152,7 @@ class _Reference(Protocol):
 
 def default_grid(
     source: object,
-    home: Optional[NDArray[Any]] = None,
+    home: Optional[ArrayLike] = None,
     size: Optional[float] = None,
     *,
     study: str = "sweep",
@@ -205,7 +207,9 @@ def _reference(source: object) -> _Reference:
     )
 
 
-def motion_grid(motion: MotionType, home: NDArray[Any], size: float, study: str = "sweep") -> Grid:
+def motion_grid(
+    motion: MotionType, home: NDArray[np.float64], size: float, study: str = "sweep"
+) -> Grid:
     """:func:`default_grid` of ``motion`` about the SI ``home`` (6,), model size ``size`` (m)."""
     if study not in STUDIES:
         raise InputError(f"study={study!r}: use {' or '.join(STUDIES)}", param="study")
@@ -239,7 +243,7 @@ def motion_grid(motion: MotionType, home: NDArray[Any], size: float, study: str 
     return Grid(*(values(c, r) for c, r in zip(coords, roles)), coords=coords)
 
 
-def as_grid(grid: Any, default: Optional[Grid] = None) -> Grid:
+def as_grid(grid: object, default: Optional[Grid] = None) -> Grid:
     """A :class:`Grid` from a Grid, None (``default``, else the paper's workspace) or a mapping
     of SI arrays by pose coordinate, which replace those of ``default``'s axes."""
     default = default or Grid()

@@ -13,10 +13,10 @@ import os
 import pickle
 from dataclasses import dataclass
 from functools import partial
-from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Mapping, Optional, Sequence, Union
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pm_dhj.core.conventions import scale_poses
 from pm_dhj.core.errors import InputError
@@ -60,10 +60,10 @@ class OwnEngine:
 
 
 def engine_recipe(
-    model: Any = None,
-    engine: Any = "generic",
-    xacro_args: Any = None,
-    task: Any = None,
+    model: object = None,
+    engine: str = "generic",
+    xacro_args: Optional[Mapping[str, object]] = None,
+    task: object = None,
     *,
     design: Optional[Mapping[str, object]] = None,
     **geometry: object,
@@ -228,7 +228,7 @@ class SweepResult:
         """Write ``sweep.csv`` (columns in the README) to ``path``."""
         write_csv(self, path)
 
-    def valid(self, unit: str) -> NDArray[Any]:
+    def valid(self, unit: str) -> NDArray[np.bool_]:
         return self.data[unit]["status"] == "ok"
 
 
@@ -281,19 +281,19 @@ def _store(data, problems, index, unit, row):
 
 
 def sweep(
-    model: Any = None,
-    grid: Any = None,
+    model: object = None,
+    grid: Union[Grid, Mapping[str, ArrayLike], None] = None,
     units: Sequence[str] = ("m", "mm"),
-    selection: Any = None,
-    engine: Any = "generic",
+    selection: Optional[str] = None,
+    engine: str = "generic",
     jobs: int = 1,
     progress: bool = True,
     study_selections: bool = False,
     *,
     design: Optional[Mapping[str, object]] = None,
-    xacro_args: Any = None,
+    xacro_args: Optional[Mapping[str, object]] = None,
     limits: bool = True,
-    task: Any = None,
+    task: object = None,
     study_after: bool = False,
     **legacy: object,
 ) -> SweepResult:
@@ -403,7 +403,7 @@ def _shown_model(probe, model, design):
     return f"{model or '2pus-2prs'} with {shown}"
 
 
-def add_selection_study(result: Any, progress: bool = True) -> SweepResult:
+def add_selection_study(result: SweepResult, progress: bool = True) -> SweepResult:
     """Fill ``result.selection_study`` (``--selection all``): ``cond(J_dh)`` of every valid
     square selection over the swept poses. A Ctrl-C (or SIGTERM) during it leaves the sweep's
     numbers as they are, sets ``result.interrupted`` and returns ``result``."""
