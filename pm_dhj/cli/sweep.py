@@ -35,7 +35,7 @@ from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import check_bare_range, parse_range, parse_units
 from pm_dhj.formats.robots import is_serial_robot
 from pm_dhj.io.atomic import check_output_folder
-from pm_dhj.model.registry import load
+from pm_dhj.model.registry import load, make_engine
 from pm_dhj.reports.joint_sweep_report import write_joint_outputs
 from pm_dhj.reports.sweep_report import fmt, write_outputs
 from pm_dhj.study.joint_sweep import joint_sweep
@@ -244,6 +244,7 @@ def run(args: argparse.Namespace) -> int:
     if args.joint:
         raise InputError("--joint sweeps a serial arm's joints (--model erd:NAME)")
     check_bare_grid(args)
+    design = design_texts(args, legacy=False)
     study = args.selection == "all"
     result = sweep(
         args.model,
@@ -253,7 +254,7 @@ def run(args: argparse.Namespace) -> int:
         args.engine,
         args.jobs,
         not args.no_progress,
-        design=design_texts(args, legacy=False),
+        design=design,
         xacro_args=xacro_args_of(args),
         limits=limits_of(args),
         task=task_of(args),
@@ -269,7 +270,9 @@ def run(args: argparse.Namespace) -> int:
             summary = write_outputs(result, args.out)
     _print_summary(summary, result, args.out)
     if args.meshcat and not result.interrupted:
-        clm = load(args.model, xacro_args=xacro_args_of(args), task=task_of(args))
+        clm = make_engine(  # the design's URDF where --set changes it
+            "generic", "m", args.model, xacro_args_of(args), task_of(args), design=design
+        )
         builder, legend = sweep_scene(result, clm, args.meshcat_frames, args.color_by)
         deliver(builder, legend, args.html, "sweep")
     if result.interrupted:

@@ -8,11 +8,11 @@ model options (a name or a path, an engine kind, a length unit, geometry) into a
 
 from __future__ import annotations
 
-import atexit
 import math
 import shutil
 import tempfile
 from dataclasses import dataclass
+from multiprocessing.util import Finalize
 from pathlib import Path
 from typing import Any, Callable, Mapping, Optional, Union
 
@@ -396,12 +396,15 @@ _DESIGNED: dict[tuple[str, tuple[tuple[str, float], ...]], Path] = {}
 
 def designed_urdf(name: str, values: Mapping[str, float]) -> Path:
     """The URDF of mechanism ``name`` with the SI design ``values``, written once per process
-    into a private temporary folder (removed at exit): what the generic engine loads."""
+    into a private temporary folder (``mkdtemp``: random name, this user only; removed at exit):
+    what the generic engine loads, and reloads in another unit."""
     key = (str(name), tuple(sorted((k, float(v)) for k, v in values.items())))
     if key not in _DESIGNED:
-        if not _DESIGNED:
+        if not _FOLDER:
             folder = tempfile.mkdtemp(prefix="pm_dhj-design-")
-            atexit.register(shutil.rmtree, folder, True)
+            # removed at exit, in a worker process too (multiprocessing runs these finalizers
+            # where atexit does not; a forked worker does not inherit its parent's)
+            Finalize(None, shutil.rmtree, args=(folder, True), exitpriority=0)
             _FOLDER.append(Path(folder))
         path = _FOLDER[0] / f"{mechanism(name).urdf_name[:-5]}-{len(_DESIGNED) + 1}.urdf"
         path.write_text(mechanism(name).generate(**values))

@@ -107,3 +107,18 @@ def test_sweep_and_compare_take_set(tmp_path, capsys):
     closed = pm_dhj.engines.analytic.Delta(l2=0.48)
     expected = pm_dhj.evaluate(closed, np.array([[0.01, 0, 0.35, 0, 0, 0]])).cond_Jdh[0]
     assert medians[0] == pytest.approx(expected, rel=1e-9) and medians[1] != medians[0]
+
+
+def test_the_generated_urdf_lives_in_a_private_folder_removed_at_exit():
+    import subprocess
+    import sys
+
+    code = (
+        "import pm_dhj; e = pm_dhj.make_engine('generic', 'mm', 'delta', design={'w': 0.05});"
+        "print(e.source)"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    path = Path(proc.stdout.strip())
+    assert path.name.endswith(".urdf") and path.parent.name.startswith("pm_dhj-design-")
+    assert not path.parent.exists()
