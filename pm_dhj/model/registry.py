@@ -1,14 +1,17 @@
 """Model stage, registry: the one table of bundled mechanisms, and engines built from user options.
 
-Each bundled mechanism has a name (``2pus-2prs``, ...), a closed-form engine, a URDF generator
-and a generated file in ``models/urdf/``. :func:`make_engine` turns the CLI's and the API's
-model options (a name or a path, an engine kind, a length unit, geometry) into an
+Each bundled mechanism has a name (``2pus-2prs``, ...), a closed-form engine, a URDF generator,
+a generated file in ``models/urdf/`` and its declared design parameters
+(:class:`DesignParameter`: name, unit, meaning, default), the names ``--set``, ``design=`` and
+``optimize --param`` take. :func:`make_engine` turns the CLI's and the API's model options (a
+name or a path, an engine kind, a length unit, a design) into an
 :class:`~pm_dhj.engines.protocol.Engine`.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -355,7 +358,7 @@ def with_legacy(
         if key in out:
             raise InputError(f"{key}= and design={key}: give it once", param=(key, "design"))
         out[key] = value
-    return out or (None if design is None else out)
+    return out if out or design is not None else None
 
 
 def mechanism(name: object) -> BundledMechanism:
@@ -406,9 +409,12 @@ def designed_urdf(name: str, values: Mapping[str, float]) -> Path:
             # where atexit does not; a forked worker does not inherit its parent's)
             Finalize(None, shutil.rmtree, args=(folder, True), exitpriority=0)
             _FOLDER.append(Path(folder))
-        path = _FOLDER[0] / f"{mechanism(name).urdf_name[:-5]}-{len(_DESIGNED) + 1}.urdf"
-        path.write_text(mechanism(name).generate(**values))
-        _DESIGNED[key] = path
+        text = mechanism(name).generate(**values)
+        stem = mechanism(name).urdf_name[: -len(".urdf")]
+        fd, made = tempfile.mkstemp(prefix=f"{stem}-", suffix=".urdf", dir=_FOLDER[0])
+        with os.fdopen(fd, "w") as fh:  # a new file of a random name: no link followed
+            fh.write(text)
+        _DESIGNED[key] = Path(made)
     return _DESIGNED[key]
 
 
