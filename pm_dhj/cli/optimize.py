@@ -145,7 +145,7 @@ def grid_design_values(args: argparse.Namespace, name: str) -> dict[str, NDArray
     """Grid mode's design values of mechanism ``name`` in SI: ``--param NAME=START:STOP:COUNT``
     and the old ``--ra/--rb/--l/--h``, each checked against its declared parameters."""
     entry = mechanism(name)
-    texts: dict[str, str] = {}
+    texts: dict[str, tuple[str, str]] = {}  # name -> (range text, the flag that gave it)
     for item in getattr(args, "param", None) or []:
         key, sep, span = str(item).partition("=")
         key = key.strip()
@@ -153,21 +153,21 @@ def grid_design_values(args: argparse.Namespace, name: str) -> dict[str, NDArray
             raise InputError(f"--param {item!r}: write NAME=START:STOP:COUNT, e.g. l=0.6:0.75:4")
         if key in texts:
             raise InputError(f"--param {key}: given twice")
-        texts[key] = span
+        texts[key] = (span, f"--param {key}")
     for key in ("ra", "rb", "l", "h"):
         if getattr(args, key, None) is not None:
             if key in texts:
                 raise InputError(f"--{key} and --param {key}=...: give it once")
-            texts[key] = getattr(args, key)
+            texts[key] = (getattr(args, key), f"--{key}")
     values = {}
-    for key, span in texts.items():
+    for key, (span, flag) in texts.items():
         if key not in entry.parameter_names:
             raise InputError(
-                f"--param {key}: no design parameter of {name} (its parameters: "
+                f"{flag}: no design parameter of {name} (its parameters: "
                 f"{', '.join(entry.parameter_names)})"
             )
         kind = "angle" if entry.parameter(key).unit == "angle" else "length"
-        values[key] = parse_range(span, kind, f"--param {key}")
+        values[key] = parse_range(span, kind, flag)
     return values
 
 
