@@ -23,18 +23,23 @@ order, and no attribute can be set afterwards:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from pm_dhj.build import pinocchio_args
 from pm_dhj.core.conventions import POSE_COORDS, MotionType, euler_xyz_to_matrix
 from pm_dhj.core.errors import ClosureError, InputError, ModelError, UnreachablePoseError
 from pm_dhj.core.grammar import SelectionSpec
+from pm_dhj.core.readonly import readonly, readonly_cached_property
+from pm_dhj.core.units import length_scale
+from pm_dhj.core.validate import MAX_SI
+from pm_dhj.engines.loop_arm import LoopArm
 from pm_dhj.kinematics import closure
 from pm_dhj.kinematics.assembly import RESTARTS, assemble, classify, levenberg_marquardt
 from pm_dhj.kinematics.assembly_mode import assembly_mode as assembly_mode_of
@@ -44,7 +49,6 @@ from pm_dhj.kinematics.joint_values import is_unbounded, set_joint_value, wrappe
 from pm_dhj.kinematics.limbs import decompose
 from pm_dhj.kinematics.limits import TOLERANCE as JOINT_LIMIT_TOLERANCE
 from pm_dhj.kinematics.limits import JointLimit, resolve_cones
-from pm_dhj.engines.loop_arm import LoopArm
 from pm_dhj.kinematics.loop_jacobian import (
     control_ranks,
     home_freedoms,
@@ -57,11 +61,7 @@ from pm_dhj.kinematics.revolute_loop import (
     revolute_from_frame,
 )
 from pm_dhj.kinematics.screws import screw_reference
-from pm_dhj.build import pinocchio_args
 from pm_dhj.mechanism.task import DEFAULT_CLOSURE_TOLERANCE, Loop, Origin, PointSpec, Task
-from pm_dhj.core.readonly import readonly, readonly_cached_property
-from pm_dhj.core.units import length_scale
-from pm_dhj.core.validate import MAX_SI
 
 if TYPE_CHECKING:  # annotations only
     from pinocchio.pinocchio_pywrap_default import (

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import Optional
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pm_dhj.cli.arm_options import (
     add_arm_options,
@@ -19,6 +20,8 @@ from pm_dhj.cli.options import (
     add_grid_options,
     add_json_option,
     add_selection_option,
+    add_set_option,
+    design_texts,
     grid_from_args,
     task_of,
     xacro_args_of,
@@ -36,11 +39,12 @@ from pm_dhj.study.formulation_tables import (
 from pm_dhj.study.sweep import engine_recipe
 
 
-def add_parser(sub: Any) -> None:
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "compare", help="conventional vs dimensionally homogeneous formulations, m vs mm"
     )
     add_engine_options(p, geometry=False)
+    add_set_option(p)
     p.add_argument(
         "--pose",
         default=None,
@@ -54,7 +58,9 @@ def add_parser(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def poses_from_args(args: argparse.Namespace, home_si: Any, size_si: Any = None) -> Any:
+def poses_from_args(
+    args: argparse.Namespace, home_si: NDArray[np.float64], size_si: Optional[float] = None
+) -> NDArray[np.float64]:
     """SI poses (N, 6): ``--pose`` (missing z from the home) or the ``--rx/--ry/--y/--z`` grid;
     bare lengths (m) far from the model size ``size_si`` (m) are refused."""
     if size_si is not None:
@@ -72,7 +78,7 @@ def poses_from_args(args: argparse.Namespace, home_si: Any, size_si: Any = None)
 
 
 def _arm_table(args):
-    reject_pm_options(args, "pose", "xacro_arg")
+    reject_pm_options(args, "pose", "xacro_arg", "set")
     arm = arm_of(args)
     q = parse_q(args.q, arm)[None]
     return arm_formulations_table(arm, q, args.selection), q
@@ -85,7 +91,13 @@ def run(args: argparse.Namespace) -> None:
         args.engine = "serial"
     else:
         reject_arm_options(args)
-        recipe = engine_recipe(args.model, args.engine, xacro_args_of(args), task_of(args))
+        recipe = engine_recipe(
+            args.model,
+            args.engine,
+            xacro_args_of(args),
+            task_of(args),
+            design=design_texts(args, legacy=False),
+        )
         probe = require_task(recipe("m"))
         poses = poses_from_args(args, np.asarray(probe.home_pose, float), probe.size)
         table, selection, status = formulations_table(recipe, poses, args.selection)

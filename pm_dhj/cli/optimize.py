@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import os
-from typing import Any
+from typing import Any, Optional
+
+import numpy as np
+from numpy.typing import NDArray
 
 from pm_dhj.cli.options import (
     add_grid_options,
@@ -16,13 +19,13 @@ from pm_dhj.cli.options import (
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import parse_quantity, parse_range, parse_units
 from pm_dhj.io.atomic import check_output_folder
-from pm_dhj.model.registry import MECHANISMS
+from pm_dhj.model.registry import MECHANISMS, mechanism
 from pm_dhj.reports.design_report import write_outputs
 from pm_dhj.reports.optimize_report import DesignLog, write_pareto_outputs
 from pm_dhj.reports.optimize_report import write_outputs as write_outputs_de
 from pm_dhj.study.designs import design_study
 from pm_dhj.study.families import design_family
-from pm_dhj.study.grid import Grid, as_grid
+from pm_dhj.study.grid import Grid, default_grid
 from pm_dhj.study.optimize import (
     ENGINES,
     OBJECTIVES,
@@ -30,7 +33,6 @@ from pm_dhj.study.optimize import (
     check_budget,
     check_problem,
     check_seed,
-    default_workspace,
     design_executor,
     minimize_design,
     optimize_design,
@@ -38,7 +40,7 @@ from pm_dhj.study.optimize import (
 from pm_dhj.study.pareto import MIN_BUDGET, check_objectives, pareto_design
 
 MODES = {
-    "grid": "rank the --ra/--rb/--l/--h grid of designs (the default mode)",
+    "grid": "rank the grid of designs of --param NAME=START:STOP:COUNT (the default mode)",
     "de": "SciPy's differential evolution over the --param bounds",
     "minimize": "SciPy's bounded minimize (Powell): a local search from the bounds' centre",
     "nsga2": "pymoo's NSGA-II: the Pareto front of --objectives over the --param bounds",
@@ -47,13 +49,6 @@ MODES = {
 ``pm-dhj optimize --method MODE`` (every option in one parser, grouped) keeps working."""
 
 SEARCH_MODES = ("de", "minimize", "nsga2")
-GRID_FLAGS = ("x", "y", "z", "rx", "ry", "rz")
-DEFAULT_WORKSPACE = (
-    "a mechanism whose motion drives rx and ry defaults to rx, ry -30deg:30deg:13 at y 0 and "
-    "its home z; any other to the grid of its own motion (as pm-dhj sweep)"
-)
-
-
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "optimize",
@@ -94,10 +89,7 @@ def _add_common(p):
         help="bundled mechanism, or (de/minimize/nsga2) a parametric closed-loop .xacro "
         "(default 2pus-2prs)",
     )
-    add_grid_options(p, rx="-30deg:30deg:13", ry="-30deg:30deg:13", y=None, z=None)
-    for action in p._actions:  # the workspace's defaults depend on the mechanism's motion
-        if action.dest in GRID_FLAGS:
-            action.help = f"{action.help}; {DEFAULT_WORKSPACE}"
+    add_grid_options(p, "-30deg:30deg:13", "-30deg:30deg:13", "0", None, own_default=True)
     add_units_option(p)
     add_selection_option(p)
     p.add_argument(
@@ -121,6 +113,17 @@ def _add_common(p):
 
 
 def _add_grid_mode(p):
+    """Grid mode's design values: ``--param NAME=start:stop:count`` (any declared parameter of
+    the mechanism: ``pm-dhj info NAME``) and the old ``--ra/--rb/--l/--h``."""
+    if isinstance(p, argparse.ArgumentParser):  # ``optimize grid``; else --param is the search's
+        p.add_argument(
+            "--param",
+            action="append",
+            default=[],
+            metavar="NAME=START:STOP:COUNT",
+            help="values of a design parameter of the mechanism (repeatable; its names: "
+            "pm-dhj info NAME), e.g. l=600mm:750mm:4 or a value",
+        )
     for name, what in (
         ("ra", "platform radius"),
         ("rb", "base radius"),
@@ -130,8 +133,39 @@ def _add_grid_mode(p):
         p.add_argument(
             f"--{name}",
             default=None,
-            help=f"{what}: start:stop:count or a value (e.g. 150mm:250mm:5)",
+            help=f"{what}: start:stop:count or a value (e.g. 150mm:250mm:5); the same as "
+            f"--param {name}=...",
         )
+
+
+def grid_design_values(args: argparse.Namespace, name: str) -> dict[str, NDArray[np.float64]]:
+    """Grid mode's design values of mechanism ``name`` in SI: ``--param NAME=START:STOP:COUNT``
+    and the old ``--ra/--rb/--l/--h``, each checked against its declared parameters."""
+    entry = mechanism(name)
+    texts: dict[str, tuple[str, str]] = {}  # name -> (range text, the flag that gave it)
+    for item in getattr(args, "param", None) or []:
+        key, sep, span = str(item).partition("=")
+        key = key.strip()
+        if not sep or not key or not span.strip():
+            raise InputError(f"--param {item!r}: write NAME=START:STOP:COUNT, e.g. l=0.6:0.75:4")
+        if key in texts:
+            raise InputError(f"--param {key}: given twice")
+        texts[key] = (span, f"--param {key}")
+    for key in ("ra", "rb", "l", "h"):
+        if getattr(args, key, None) is not None:
+            if key in texts:
+                raise InputError(f"--{key} and --param {key}=...: give it once")
+            texts[key] = (getattr(args, key), f"--{key}")
+    values = {}
+    for key, (span, flag) in texts.items():
+        if key not in entry.parameter_names:
+            raise InputError(
+                f"{flag}: no design parameter of {name} (its parameters: "
+                f"{', '.join(entry.parameter_names)})"
+            )
+        kind = "angle" if entry.parameter(key).unit == "angle" else "length"
+        values[key] = parse_range(span, kind, flag)
+    return values
 
 
 def _add_search(p):
@@ -197,30 +231,17 @@ def _add_workers(p):
 
 
 def workspace_from_args(args: argparse.Namespace) -> Grid:
-    """The required workspace of ``--x .. --rz`` for ``--model``: where the mechanism's motion
-    drives rx and ry, rx and ry over -30deg:30deg:13 at y 0 and the home z (each flag given
-    replacing its default); else the grid of the mechanism's own motion
-    (:func:`~pm_dhj.study.optimize.default_workspace`), whose axes the flags given replace."""
+    """The required workspace of ``--x .. --rz`` for ``--model``: with no workspace flag, the
+    design grid of the mechanism's own motion (:func:`~pm_dhj.study.grid.default_grid`,
+    ``study="design"``: the 2PUS-2PRS's rx/ry over -30deg:30deg:13); a flag given replaces its
+    axis."""
     family = design_family(args.model)
-    independent = family.independent()
-    if {3, 4} <= set(independent):
-        given = argparse.Namespace(**vars(args))
-        given.y = "0" if args.y is None else args.y
-        return grid_from_args(given, family.home_pose(), independent)
-    grid = default_workspace(args.model)
-    axes = {}
-    for coord in GRID_FLAGS:
-        text = getattr(args, coord, None)
-        if text is None:
-            continue
-        if coord not in grid.coords:
-            raise InputError(
-                f"--{coord}: the workspace of {args.model} varies {', '.join(grid.coords)} "
-                f"(its motion), not {coord}"
-            )
-        kind = "angle" if coord.startswith("r") else "length"
-        axes[coord] = parse_range(text, kind, f"--{coord}")
-    return as_grid(axes or None, grid)
+    return grid_from_args(
+        args,
+        family.home_pose(),
+        family.independent(),
+        default=default_grid(family, study="design"),
+    )
 
 
 def _mode(args):
@@ -242,7 +263,7 @@ def run(args: argparse.Namespace) -> None:
 
 
 def run_grid(args: argparse.Namespace) -> None:
-    """``optimize grid``: every design of the --ra/--rb/--l/--h grid, ranked."""
+    """``optimize grid``: every design of the --param (or --ra/--rb/--l/--h) grid, ranked."""
     if args.model not in MECHANISMS:
         raise InputError(
             f"--model {args.model!r}: design studies use the closed forms: {', '.join(MECHANISMS)}"
@@ -250,11 +271,7 @@ def run_grid(args: argparse.Namespace) -> None:
     min_reach = 1.0 if args.min_reach is None else args.min_reach
     if not 0 < min_reach <= 1:
         raise InputError(f"--min-reach must be in (0, 1], got {min_reach}")
-    parameters = {
-        k: parse_range(getattr(args, k), "length", f"--{k}")
-        for k in ("ra", "rb", "l", "h")
-        if getattr(args, k) is not None
-    }
+    parameters = grid_design_values(args, args.model)
     grid = workspace_from_args(args)
     study = design_study(
         args.model,
@@ -271,7 +288,7 @@ def run_grid(args: argparse.Namespace) -> None:
             shown = (
                 "none reaches the workspace"
                 if item is None
-                else ", ".join(f"{k}={v * 1000:g}mm" for k, v in item["design"].items())
+                else ", ".join(_design_shown(args.model, k, v) for k, v in item["design"].items())
                 + f" (GCI {item[index]:.4g})"
             )
             print(f"[{unit}] best by {index}: {shown}")
@@ -288,8 +305,18 @@ def run_grid(args: argparse.Namespace) -> None:
     )
 
 
-def parse_params(items: Any) -> Any:
-    """``--param NAME=LOW:HIGH`` options -> {name: (low, high)} in SI."""
+def _design_shown(model: str, name: str, value: float) -> str:
+    """A design value as grid mode prints it: a length in mm, an angle in deg."""
+    if mechanism(model).parameter(name).unit == "angle":
+        return f"{name}={np.degrees(value):g}deg"
+    return f"{name}={value * 1000:g}mm"
+
+
+def parse_params(items: Any, model: Optional[str] = None) -> dict[str, tuple[float, ...]]:
+    """``--param NAME=LOW:HIGH`` options -> {name: (low, high)} in SI. With a bundled
+    ``model``, the bounds of a declared angle parameter read as angles (``beta_b=5deg:15deg``);
+    the names are checked against its declared parameters by ``check_problem``."""
+    entry = MECHANISMS.get(str(model)) if model is not None else None
     bounds = {}
     for item in items:
         name, sep, span = item.partition("=")
@@ -299,7 +326,10 @@ def parse_params(items: Any) -> Any:
         name = name.strip()
         if name in bounds:
             raise InputError(f"--param {name}: given twice")
-        bounds[name] = tuple(parse_quantity(p, "length", f"--param {name}") for p in parts)
+        kind = "length"  # an unknown name is refused by check_problem, naming the known ones
+        if entry is not None and name in entry.parameter_names:
+            kind = "angle" if entry.parameter(name).unit == "angle" else "length"
+        bounds[name] = tuple(parse_quantity(p, kind, f"--param {name}") for p in parts)
     return bounds
 
 
@@ -312,7 +342,7 @@ def _search_problem(args, objectives):
         )
     problem = DesignProblem(
         args.model,
-        parse_params(args.param),
+        parse_params(args.param, args.model),
         workspace_from_args(args),
         objectives[0] if objectives else args.objective,
         args.selection,

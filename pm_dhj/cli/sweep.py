@@ -5,7 +5,10 @@ from __future__ import annotations
 import argparse
 import re
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Optional, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
 
 from pm_dhj.cli.arm_options import (
     add_arm_options,
@@ -19,7 +22,9 @@ from pm_dhj.cli.options import (
     add_limits_option,
     add_progress_option,
     add_selection_option,
+    add_set_option,
     add_units_option,
+    design_texts,
     limits_of,
     task_of,
     xacro_args_of,
@@ -30,19 +35,23 @@ from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import check_bare_range, parse_range, parse_units
 from pm_dhj.formats.robots import is_serial_robot
 from pm_dhj.io.atomic import check_output_folder
-from pm_dhj.model.registry import load
+from pm_dhj.model.registry import load, make_engine
 from pm_dhj.reports.joint_sweep_report import write_joint_outputs
 from pm_dhj.reports.sweep_report import fmt, write_outputs
 from pm_dhj.study.joint_sweep import joint_sweep
 from pm_dhj.study.sweep import add_selection_study, sweep
 from pm_dhj.viz.scenes import sweep_scene
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.engines.serial import SerialArm
 
-def add_parser(sub: Any) -> None:
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "sweep", help="workspace sweep: condition-number maps, mm vs m, selections, report"
     )
     add_engine_options(p, geometry=False)
+    add_set_option(p)
     add_sweep_grid_options(p)
     add_units_option(p)
     add_selection_option(p, "; 'all' studies every valid square selection")
@@ -107,7 +116,7 @@ def check_bare_grid(args: argparse.Namespace) -> None:
         check_bare_range(text, size, "m", f"--{coord}")
 
 
-def grid_overrides(args: argparse.Namespace) -> Any:
+def grid_overrides(args: argparse.Namespace) -> Optional[dict[str, NDArray[np.float64]]]:
     """The SI arrays of the grid flags given (coordinate -> values), None if none is."""
     given = {
         c: parse_range(getattr(args, c), "angle" if c.startswith("r") else "length", f"--{c}")
@@ -164,9 +173,9 @@ def _print_summary(summary, result, out):
     print(f"wrote {', '.join(summary['files'])} to {out}")
 
 
-def run_arm(args: argparse.Namespace) -> Any:
+def run_arm(args: argparse.Namespace) -> int:
     """``sweep --model erd:NAME --joint ...``: cond(J_dh) and cond(J) over joint ranges."""
-    reject_pm_options(args, "xacro_arg", "meshcat", "html")
+    reject_pm_options(args, "xacro_arg", "set", "meshcat", "html")
     if args.selection == "all":
         raise InputError("--selection all: the selection study is for parallel manipulators")
     arm = arm_of(args)
@@ -207,7 +216,7 @@ def run_arm(args: argparse.Namespace) -> Any:
     return 0
 
 
-def parse_joint_ranges(items: Any, arm: Any) -> Any:
+def parse_joint_ranges(items: Sequence[str], arm: SerialArm) -> dict[str, NDArray[np.float64]]:
     """``["shoulder_lift_joint=-2:0:41", "3=0.5:2.5:41"]`` -> name or index -> SI values."""
     axes = {}
     for item in items:
@@ -227,7 +236,7 @@ def parse_joint_ranges(items: Any, arm: Any) -> Any:
     return axes
 
 
-def run(args: argparse.Namespace) -> Any:
+def run(args: argparse.Namespace) -> int:
     _check(args)
     if is_serial_robot(args.model):
         return run_arm(args)
@@ -235,6 +244,7 @@ def run(args: argparse.Namespace) -> Any:
     if args.joint:
         raise InputError("--joint sweeps a serial arm's joints (--model erd:NAME)")
     check_bare_grid(args)
+    design = design_texts(args, legacy=False)
     study = args.selection == "all"
     result = sweep(
         args.model,
@@ -244,6 +254,7 @@ def run(args: argparse.Namespace) -> Any:
         args.engine,
         args.jobs,
         not args.no_progress,
+        design=design,
         xacro_args=xacro_args_of(args),
         limits=limits_of(args),
         task=task_of(args),
@@ -259,7 +270,9 @@ def run(args: argparse.Namespace) -> Any:
             summary = write_outputs(result, args.out)
     _print_summary(summary, result, args.out)
     if args.meshcat and not result.interrupted:
-        clm = load(args.model, xacro_args=xacro_args_of(args), task=task_of(args))
+        clm = make_engine(  # the design's URDF where --set changes it
+            "generic", "m", args.model, xacro_args_of(args), task_of(args), design=design
+        )
         builder, legend = sweep_scene(result, clm, args.meshcat_frames, args.color_by)
         deliver(builder, legend, args.html, "sweep")
     if result.interrupted:

@@ -1,7 +1,8 @@
 """Study stage, design families: what a design optimization varies, and how a design is built.
 
-* a bundled mechanism (``2pus-2prs``, ...): its closed form's geometry fields are the
-  parameters; a design is the closed form, or the URDF its generator writes, loaded;
+* a bundled mechanism (``2pus-2prs``, ...): its declared design parameters
+  (:attr:`~pm_dhj.model.registry.BundledMechanism.parameters`) are the parameters; a design is
+  the closed form, or the URDF its generator writes, loaded;
 * a user's own parametric mechanism, a closed-loop ``.xacro``: its ``<xacro:arg>`` are the
   parameters (values in SI); a design is the xacro expanded with them and loaded (generic
   engine only: it has no closed form).
@@ -12,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Mapping, Union, cast
 
 import numpy as np
 from lxml import etree
@@ -23,9 +24,11 @@ from pm_dhj.formats.loader import expand_xacro, load
 from pm_dhj.model.registry import mechanism as find_mechanism
 
 if TYPE_CHECKING:  # annotations only
+    from pm_dhj.build.closed_loop import ClosedLoopModel
     from pm_dhj.core.annotations import PathLike
+    from pm_dhj.engines.analytic.base import AnalyticModel
     from pm_dhj.engines.protocol import Engine
-    from pm_dhj.model.registry import Mechanism
+    from pm_dhj.model.registry import BundledMechanism
 
 
 XACRO_NS = "http://www.ros.org/wiki/xacro"
@@ -39,26 +42,33 @@ class BundledFamily:
     has_closed_form = True
 
     @property
-    def mechanism(self) -> Mechanism:
+    def mechanism(self) -> BundledMechanism:
         return find_mechanism(self.name)
 
     def parameters(self) -> tuple[str, ...]:
-        return self.mechanism.closed_form.geometry_fields()
+        """The mechanism's declared design parameters, by name."""
+        return self.mechanism.parameter_names
 
-    def home_pose(self) -> NDArray[Any]:
-        return self.mechanism.closed_form().home_pose
+    def reference(self) -> AnalyticModel:
+        """The bundled design (default parameters) as its closed form: home, motion, size."""
+        return self.mechanism.closed_form()
+
+    def home_pose(self) -> NDArray[np.float64]:
+        return self.reference().home_pose
 
     def independent(self) -> tuple[int, ...]:
         """The indices (into ``x..rz``) of the pose coordinates the mechanism's motion drives."""
-        return tuple(self.mechanism.closed_form().motion.independent)
+        return tuple(self.reference().motion.independent)
 
-    def urdf_text(self, params: dict[str, float]) -> str:
+    def urdf_text(self, params: Mapping[str, float]) -> str:
         return self.mechanism.generate(**params)
 
-    def engine(self, params: dict[str, float], unit: str, kind: str, folder: str) -> Engine:
+    def engine(
+        self, params: Mapping[str, float], unit: str, kind: str, folder: PathLike
+    ) -> Engine:
         """The design's closed form (``kind="analytic"``) or its generated URDF, loaded."""
-        if kind == "analytic":
-            return self.mechanism.closed_form(**params).in_unit(unit)
+        if kind == "analytic":  # a closed form is an Engine at run time (isinstance holds)
+            return cast("Engine", self.mechanism.closed_form(**params).in_unit(unit))
         path = Path(folder) / f"{self.name}.urdf"
         path.write_text(self.urdf_text(params))
         return load(path, length_unit=unit)
@@ -72,10 +82,10 @@ class XacroFamily:
     has_closed_form = False
 
     @property
-    def name(self) -> Any:
+    def name(self) -> str:
         return str(self.path)
 
-    def parameters(self) -> Any:
+    def parameters(self) -> tuple[str, ...]:
         """The names of the file's ``<xacro:arg>`` elements, in order."""
         try:
             root = etree.parse(str(self.path)).getroot()
@@ -84,25 +94,31 @@ class XacroFamily:
         return tuple(e.get("name") for e in root.iter(f"{{{XACRO_NS}}}arg") if e.get("name"))
 
     @cached_property
-    def _reference(self) -> Any:
+    def _reference(self) -> ClosedLoopModel:
         """The file loaded with its default args, once (its home and motion)."""
         return load(self.path)
 
-    def __getstate__(self) -> dict[str, Any]:
+    def __getstate__(self) -> dict[str, object]:
         """Pickled without the loaded reference (an engine does not pickle; it is reloaded)."""
         return {k: v for k, v in self.__dict__.items() if k != "_reference"}
 
-    def home_pose(self) -> Any:
+    def reference(self) -> Engine:
+        """The file loaded with its default args: home, motion, size."""
+        return self._reference
+
+    def home_pose(self) -> NDArray[np.float64]:
         return self._reference.home_pose
 
     def independent(self) -> tuple[int, ...]:
         """The indices (into ``x..rz``) of the pose coordinates the file's motion drives."""
         return tuple(self._reference.motion.independent)
 
-    def urdf_text(self, params: Any) -> Any:
+    def urdf_text(self, params: Mapping[str, float]) -> str:
         return expand_xacro(self.path, _numbers(params))
 
-    def engine(self, params: Any, unit: str, kind: str, folder: PathLike) -> Any:
+    def engine(
+        self, params: Mapping[str, float], unit: str, kind: str, folder: PathLike
+    ) -> ClosedLoopModel:
         if kind != "generic":
             raise InputError(
                 f"{self.path}: a xacro has no closed form; use engine='generic'", param="engine"
@@ -122,10 +138,10 @@ def _numbers(params):
     return out
 
 
-def design_family(model: Any) -> Any:
+def design_family(model: object) -> Union[BundledFamily, XacroFamily]:
     """The family of ``model``: a ``.xacro`` path, else a bundled mechanism's name."""
     if str(model).endswith(".xacro"):
-        path = Path(model)
+        path = Path(str(model))
         if not path.exists():
             raise InputError(f"model={str(model)!r}: no such file", param="model")
         return XacroFamily(path)
