@@ -14,9 +14,8 @@ import pytest
 from pm_dhj.cli import build_parser
 from pm_dhj.cli.optimize import workspace_from_args
 from pm_dhj.core.processes import worker_executor
-from pm_dhj.model.registry import MECHANISMS
 from pm_dhj.reports.stats import finite_stats
-from pm_dhj.study.grid import Grid
+from pm_dhj.study.grid import Grid, default_grid
 from pm_dhj.study.optimize import (
     DesignProblem,
     minimize_design,
@@ -24,7 +23,6 @@ from pm_dhj.study.optimize import (
     population_plan,
 )
 from pm_dhj.study.pareto import pareto_design
-from pm_dhj.study.sweep import model_grid
 from tests.helpers import ROOT
 
 GRID = Grid(
@@ -126,11 +124,14 @@ def _parsed(*argv):
 
 def test_the_default_workspace_is_the_mechanisms_own_motion():
     delta = workspace_from_args(_parsed("de", "--model", "delta"))
-    expected = model_grid(MECHANISMS["delta"].closed_form())
-    assert delta.coords == expected.coords and delta.size == expected.size > 1000
+    expected = default_grid("delta", study="design")
+    assert set(expected.coords) >= {"x", "y", "z"} and expected.size > 100
+    assert delta.coords == expected.coords and delta.size == expected.size
     np.testing.assert_allclose(delta.poses(), expected.poses(), rtol=1e-12, atol=0)
-    narrowed = workspace_from_args(_parsed("de", "--model", "delta", "--z", "300mm"))
-    assert narrowed.values_of("z").tolist() == [0.3] and narrowed.size == expected.size // 3
+    # a flag given: the coordinates given, the others at the home (as pm-dhj sweep)
+    flags = ("--z", "300mm", "--x", "-50mm:50mm:5", "--y", "-50mm:50mm:5")
+    narrowed = workspace_from_args(_parsed("de", "--model", "delta", *flags))
+    assert narrowed.values_of("z").tolist() == [0.3] and narrowed.size == 25
     # a mechanism whose motion drives rx and ry keeps the rx/ry grid at y 0 and its home z
     pus = workspace_from_args(_parsed("de", "--model", "2pus-2prs"))
     assert pus.coords == ("y", "z", "rx", "ry") and pus.shape == (1, 1, 13, 13)

@@ -18,8 +18,7 @@ from numpy.typing import NDArray
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.validate import MAX_POSES, MAX_SI, check_count
 from pm_dhj.study.families import design_family
-from pm_dhj.study.grid import Grid, as_grid
-from pm_dhj.study.sweep import model_grid
+from pm_dhj.study.grid import Grid, as_grid, default_grid
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.dhj.evaluate import Evaluation
@@ -210,5 +209,5 @@ def reference_engine(model: str) -> Engine:
 
 def default_workspace(model: str) -> Grid:
     """The required workspace a design optimization of ``model`` takes when none is given:
-    the grid of the mechanism's own motion (:func:`pm_dhj.study.sweep.model_grid`)."""
-    return model_grid(reference_engine(model))
+    the design grid of the mechanism's own motion (:func:`pm_dhj.study.grid.default_grid`)."""
+    return default_grid(reference_engine(model), study="design")
