@@ -8,15 +8,19 @@ names the argument (and whose message names the joint, loop or coordinate), neve
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, Optional
 
 import numpy as np
 import pinocchio as pin
 
+from pm_dhj.build.names import name_list
 from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.validate import MAX_SI
+from pm_dhj.kinematics.revolute_loop import revolute_from_frame
+from pm_dhj.mechanism.record import length_q_mask
+from pm_dhj.mechanism.task import DEFAULT_CLOSURE_TOLERANCE, Origin, PointSpec, Task
 
 LOOP_TYPES = (pin.PointAnchorConstraintModel, pin.FrameAnchorConstraintModel)
 """The Pinocchio 4.1 loop constraints the engine closes (3D: a point, 6D: a frame)."""
@@ -294,6 +298,157 @@ def home_q_mapping(model: pin.Model, value: Any, size: float, mask: np.ndarray) 
         check_configuration("home_q", model, values, size, mask, joint=joint_name)
         out[joint_name] = joint_value
     return out
+
+
+def points_of(label: str, platform: Optional[str], points: Mapping[str, Any]) -> tuple:
+    """``points`` (name -> xyz in the platform frame, or name -> (frame, xyz)) as PointSpecs."""
+    out: list[PointSpec] = []
+    for point_name, value in dict(points or {}).items():
+        frame = platform
+        if isinstance(value, (tuple, list)) and len(value) == 2 and isinstance(value[0], str):
+            frame, value = value
+        try:
+            xyz = tuple(float(v) for v in value)
+        except (TypeError, ValueError):
+            xyz = ()
+        if len(xyz) != 3 or not np.all(np.isfinite(xyz)) or np.max(np.abs(xyz)) > MAX_SI:
+            raise InputError(
+                f"points[{point_name!r}]: {value!r} is not three finite SI coordinates",
+                param="points",
+            )
+        out.append(PointSpec(str(point_name), str(frame), xyz))
+    return tuple(out)
+
+
+def home_of(
+    label: str, model: pin.Model, home: object
+) -> tuple[Optional[tuple], Optional[np.ndarray]]:
+    """``home`` -> (home pose or None, start configuration or None)."""
+    if home is None:
+        return None, None
+    if isinstance(home, Mapping):
+        unknown = set(home) - set(POSE_COORDS)
+        if unknown:
+            raise InputError(
+                f"home: unknown coordinates {sorted(map(str, unknown))}; use "
+                f"{', '.join(POSE_COORDS)}, or give a configuration of nq values",
+                param="home",
+            )
+        return tuple(float(home.get(c, 0.0)) for c in POSE_COORDS), None
+    values = np.asarray(home, dtype=float).ravel()
+    if not np.all(np.isfinite(values)):
+        raise InputError(f"home: {values.tolist()} is not finite", param="home")
+    if values.size == 6:
+        return tuple(values), None
+    if values.size == model.nq:
+        return None, values
+    raise InputError(
+        f"home: {values.size} values; give a pose x..rz (6) or a configuration of nq = {model.nq}",
+        param="home",
+    )
+
+
+def masked_loops(
+    model: pin.Model, constraint_models: Sequence[Any], masks: Mapping[str, Any]
+) -> list[Any]:
+    """``constraint_models`` with the frame loops named in ``masks`` (name -> 6 booleans)
+    replaced by the constraint of that mask: a revolute pin (one rotation row dropped) or a
+    point (the three rotation rows dropped). An InputError names ``loop_masks`` otherwise."""
+    loops = list(constraint_models)
+    names = [getattr(cm, "name", "") or f"loop_{k + 1}" for k, cm in enumerate(loops)]
+    for name, mask in dict(masks).items():
+        if name not in names:
+            raise InputError(
+                f"loop_masks: {name!r} is no loop (loops: {name_list(names)})", param="loop_masks"
+            )
+        k = names.index(name)
+        cm = loops[k]
+        try:
+            keep = [bool(v) for v in mask]
+        except TypeError:
+            keep = []
+        if type(cm).__name__ != "FrameAnchorConstraintModel" or len(keep) != 6:
+            raise InputError(
+                f"loop_masks[{name!r}]: a mask is 6 booleans over a frame loop's rows "
+                f"(v_x v_y v_z w_x w_y w_z); got {mask!r} for a {type(cm).__name__}",
+                param="loop_masks",
+            )
+        dropped = [r for r in range(6) if not keep[r]]
+        if not dropped:
+            continue
+        if dropped == [3, 4, 5]:
+            new = pin.PointAnchorConstraintModel(
+                model, cm.joint1_id, cm.joint1_placement, cm.joint2_id, cm.joint2_placement
+            )
+            new.name = cm.name or name
+        elif len(dropped) == 1 and dropped[0] >= 3:
+            new = revolute_from_frame(model, cm, dropped[0] - 3)
+            new.name = cm.name or name
+        else:
+            raise InputError(
+                f"loop_masks[{name!r}] = {keep}: the masks a loop can have keep the point "
+                "(v rows) and all rotations (a weld), two of them (a revolute pin about the "
+                "third) or none (a point)",
+                param="loop_masks",
+            )
+        loops[k] = new
+    return loops
+
+
+def task_of_keywords(
+    model: pin.Model,
+    constraint_models: Any,
+    *,
+    actuated: Any,
+    platform: Any,
+    points: Any,
+    motion: Optional[str] = None,
+    selection: Optional[str] = None,
+    home: Any = None,
+    locked: Any = None,
+    name: Optional[str] = None,
+    fixed_base: Any = False,
+    home_q: Any = None,
+    closure_tolerance: float = DEFAULT_CLOSURE_TOLERANCE,
+    loop_masks: Any = None,
+) -> tuple[Task, list[Any], Origin]:
+    """:func:`~pm_dhj.from_pinocchio`'s keyword arguments checked and made one :class:`Task`
+    (with the loops, masked, and the :class:`Origin` holding a home configuration); an
+    InputError names the keyword.
+
+    Returns
+    -------
+    (Task, list, Origin)
+    """
+    label = name or model.name or "model"
+    platform = frame_name("platform", platform)
+    fixed_base = flag("fixed_base", fixed_base)
+    loops = constraint_list(model, constraint_models)
+    size = check_placements(model)
+    try:
+        pose, q_start = home_of(label, model, home)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"home: {home!r:.80} is not numbers ({exc})", param="home") from None
+    check_home_pose(pose, size)
+    if q_start is not None:
+        check_configuration("home", model, q_start, size, length_q_mask(model))
+    task = Task(
+        actuated=names("actuated", actuated),
+        platform=platform,
+        points=points_of(label, platform, points_mapping(points)),
+        motion=motion,
+        selection=selection,
+        home_pose=pose,
+        home_q=home_q_mapping(model, home_q, size, length_q_mask(model)),
+        locked=names("locked", locked),
+        fixed_base=bool(fixed_base),
+        closure_tolerance=closure_tolerance,
+    )
+    if loop_masks:
+        loops = masked_loops(model, loops, loop_masks)
+    return task, loops, Origin(q_start=q_start)
 
 
 __all__ = [

@@ -28,11 +28,11 @@ from pm_dhj.kinematics.limits import limit_problems
 from pm_dhj.kinematics.loop_jacobian import screw_free_at
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
+    from pm_dhj.engines.generic import ClosedLoopModel
 
 
 class LoopArm:
-    """The joint-space view of a :class:`~pm_dhj.build.closed_loop.ClosedLoopModel` with a
+    """The joint-space view of a :class:`~pm_dhj.engines.generic.ClosedLoopModel` with a
     platform: the interface of :class:`~pm_dhj.engines.serial.SerialArm` that
     :func:`~pm_dhj.dhj.arm.query_arm` and :func:`~pm_dhj.dhj.arm.evaluate_arm` use."""
 
@@ -76,7 +76,7 @@ class LoopArm:
     def q_reference(self) -> Any:
         """The home's actuator values, SI."""
         s = length_scale(self.length_unit)
-        q = joint_values(self.clm, self.clm.q_home)
+        q = joint_values(self.clm.mechanism, self.clm.q_home)
         return readonly(np.where(self.prismatic, q / s, q))
 
     @property
@@ -134,9 +134,9 @@ class LoopArm:
                 problems[i] = str(exc)
                 continue
             pin.framesForwardKinematics(clm.model, data, configuration)
-            poses[i] = pose_coordinates(clm, data)
+            poses[i] = pose_coordinates(clm.mechanism, data)
             points[i] = _offsets(clm, data)
-            jac[i] = screw_free_at(clm, configuration[None]).Ja[0]
+            jac[i] = screw_free_at(clm.mechanism, configuration[None]).Ja[0]
             configurations[i], reachable[i] = configuration, True
         return ArmState(
             pose=poses,
@@ -146,7 +146,7 @@ class LoopArm:
             configurations=configurations,
             reachable=reachable,
             problems=problems,
-            limits=_limits(clm, configurations, reachable),
+            limits=_limits(clm.mechanism, configurations, reachable),
         )
 
 

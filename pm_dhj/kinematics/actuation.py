@@ -9,7 +9,7 @@ platform's own joint for the limb that carries it), from the configurations the 
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional
+from typing import Any, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -18,9 +18,7 @@ from numpy.typing import NDArray
 from pm_dhj.kinematics.cache import once_per_model
 from pm_dhj.kinematics.compiled import compile_tree
 from pm_dhj.kinematics.state import Actuation
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
+from pm_dhj.mechanism.record import Mechanism
 
 
 def _local_axis(joint):
@@ -58,7 +56,7 @@ def _layout(clm):
     return out
 
 
-def actuation_layout(clm: ClosedLoopModel) -> list:
+def actuation_layout(clm: Mechanism) -> list:
     """Per actuator (cached on the model): ``(joint id, local axis, prismatic, the next joint
     on its limb or None, (platform-side joint, placement))``, the layout
     :func:`generic_actuation` reads its geometry from."""
@@ -82,7 +80,7 @@ def _placements(clm, configurations):
 
 
 def generic_actuation(
-    clm: ClosedLoopModel, configurations: NDArray[Any], reachable: NDArray[Any]
+    clm: Mechanism, configurations: NDArray[Any], reachable: NDArray[Any]
 ) -> Optional[Actuation]:
     """:class:`~pm_dhj.kinematics.state.Actuation` of a loaded model at its solved
     ``configurations`` (N, nq); None where the limbs do not decompose (the screw-free path

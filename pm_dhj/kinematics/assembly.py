@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pm_dhj.core.readonly import freeze_fields
-from pm_dhj.kinematics.closure import POLISH, SANE
+from pm_dhj.kinematics.newton import POLISH, SANE
 
 LM_ITERATIONS = 150
 """Levenberg-Marquardt iterations of one run (each with at most :data:`LM_TRIES` trial steps)."""
@@ -94,7 +94,7 @@ def levenberg_marquardt(
 
     ``problem`` has ``evaluate(q) -> (r, jac)``, ``integrate(q, dq)``, ``weights`` and
     ``step_weights``. Stops at ``max |W (r - offset)| <= tolerance`` (then takes Newton-like
-    steps down to :data:`~pm_dhj.kinematics.closure.POLISH`), when no trial step lowers the
+    steps down to :data:`~pm_dhj.kinematics.newton.POLISH`), when no trial step lowers the
     merit (``stalled``: even a short, heavily damped gradient step does not, so the point is
     a stationary point of the least-squares merit), or after ``max_iterations``. Returns
     ``(q, r, jac, stalled)``."""
@@ -198,7 +198,7 @@ def assemble(problem: Any, q0: NDArray[Any], tolerance: float) -> Assembly:
 POLISH_RCOND = 1e-4
 """Singular values of the unit-free loop Jacobian below this (relative) are left out of the
 polishing steps of :func:`polished`: the rounded-away zeros of CAD-rounded over-constrained
-loops (the same band as :data:`pm_dhj.build.closed_loop.ROUNDING_BAND`)."""
+loops (the same band as the builder's ``ROUNDING_BAND``)."""
 POLISH_STEPS = 3
 
 

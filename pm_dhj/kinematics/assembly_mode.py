@@ -21,7 +21,7 @@ the home's mode.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Optional
+from typing import Any, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -31,10 +31,7 @@ from pm_dhj.core.errors import PmDhjError
 from pm_dhj.kinematics.cache import once_per_model
 from pm_dhj.kinematics.loop_jacobian import screw_free_at
 from pm_dhj.kinematics.working_mode import branch_signs, mode_geometry
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
-
+from pm_dhj.mechanism.record import Mechanism
 
 SINGULAR_COND = 1e9
 """Above this condition number of the unit-free ``J_a[independent]`` its sign is 0."""
@@ -120,7 +117,7 @@ def _home_mode(clm):
 
 
 def assembly_mode(
-    clm: ClosedLoopModel, q: NDArray[Any], ja: Optional[NDArray[Any]] = None
+    clm: Mechanism, q: NDArray[Any], ja: Optional[NDArray[Any]] = None
 ) -> AssemblyMode:
     """The :class:`AssemblyMode` of the closed configuration ``q`` (nq,) of ``clm`` (``ja``:
     its ``J_a`` (6, f) where the caller has it), with the home's."""

@@ -1,4 +1,5 @@
-"""Kinematics stage, batched inverse closure: Gauss-Newton on many poses at once.
+"""Kinematics stage, batched inverse closure: the damped Gauss-Newton of :mod:`.newton` on many
+poses at once.
 
 The kinematics of a batch — joint placements, the world joint Jacobian, the loop residuals and
 their Jacobian — come from the model's compiled tree (:mod:`.compiled`: a few NumPy calls per
@@ -6,16 +7,14 @@ tree level for all poses, no Python call per pose). For a joint type the tree do
 they come from Pinocchio on one configuration at a time (:meth:`PoseClosure._pinocchio_pass`,
 six calls for four loops). The rest — platform pose and Euler angles, the pose rows of the
 residual, weights, convergence tests, the Newton solves (one batched LAPACK call), the line
-search — runs on arrays over the poses.
-Every pose follows exactly the iterations it would follow alone (its own convergence test,
-step and halvings), so a result does not depend on which other poses share the batch.
+search (:func:`~pm_dhj.kinematics.newton.solve_batch`) — runs on arrays over the poses.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-from typing import TYPE_CHECKING, Any, Optional, Union
+from typing import Any, Optional, Union
 
 import numpy as np
 import pinocchio as pin
@@ -24,19 +23,11 @@ from numpy.typing import NDArray
 from pm_dhj.core.conventions import euler_rate_inverse, matrix_to_euler_xyz
 from pm_dhj.core.spatial import skew
 from pm_dhj.kinematics.cache import once_per_model
-from pm_dhj.kinematics.closure import (
-    MAX_ITERATIONS,
-    POLISH,
-    RANK_RCOND,
-    SANE,
-    tolerance_of,
-    unclosed_error,
-)
+from pm_dhj.kinematics.closure import tolerance_of, unclosed_error
 from pm_dhj.kinematics.compiled import CompiledLoops, compile_tree
+from pm_dhj.kinematics.newton import MAX_ITERATIONS, newton_steps, solve_batch
 from pm_dhj.kinematics.working_mode import branch_signs, mode_geometry
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
+from pm_dhj.mechanism.record import Mechanism
 
 
 @dataclass(frozen=True)
@@ -64,7 +55,7 @@ class PoseClosure:
     ``compiled``: use the compiled tree where the model's joints and loops allow it (default);
     ``False`` forces Pinocchio's per-pose pass (the reference; tests and benchmarks)."""
 
-    def __init__(self, clm: ClosedLoopModel, compiled: bool = True) -> None:
+    def __init__(self, clm: Mechanism, compiled: bool = True) -> None:
         self.clm = clm
         self.tolerance, self.rcond = tolerance_of(clm)
         self.tree: Any
@@ -100,6 +91,7 @@ class PoseClosure:
         self.weights = np.concatenate(
             [clm.constraint_weights, np.where(self.indices < 3, 1 / clm.size, 1.0)]
         )
+        self.step_weights = clm.step_weights
 
     @cached_property
     def work(self) -> Any:
@@ -220,87 +212,10 @@ class PoseClosure:
 
         ``rough``: a looser unit-free tolerance, met without the polish step (the stepping
         stones of a continuation, whose only job is to stay in the working mode)."""
-        state = _State(self, np.array(q0, dtype=float), np.asarray(targets, dtype=float), rough)
-        for _ in range(max_iterations):
-            active = state.check()
-            if not active.size:
-                break
-            state.step(active)
-        state.finish()
+        state = solve_batch(self, q0, targets, max_iterations, rough)
         coords, jw, rot, trans = state.kin
         loops = state.jac[:, : self.rows]
         return Solution(state.q, coords, state.r, state.converged, jw, rot, trans, loops)
-
-
-class _State:
-    """The iterate of a batched solve: configurations, residuals, Jacobians, flags."""
-
-    def __init__(
-        self, problem: Any, q: NDArray[Any], targets: NDArray[Any], rough: Optional[float] = None
-    ) -> None:
-        self.p, self.q, self.targets, self.rough = problem, q, targets, rough
-        self.r, self.jac, self.kin = problem.evaluate(q, targets)
-        n = len(q)
-        self.done = np.zeros(n, dtype=bool)
-        self.converged = np.zeros(n, dtype=bool)
-        self.polished = np.zeros(n, dtype=bool)
-
-    def check(self) -> NDArray[Any]:
-        """Mark converged and insane poses done (as :func:`closure.gauss_newton` does);
-        return the indices that take another step."""
-        active = np.flatnonzero(~self.done)
-        w = self.p.weights
-        wr, wj = w * self.r[active], w[:, None] * self.jac[active]
-        size = np.abs(wr).max(axis=-1)
-        sane = (size <= SANE) & (np.abs(wj).max(axis=(-2, -1)) <= SANE)
-        if self.rough is not None:
-            conv = sane & (size <= self.rough)
-        else:
-            conv = sane & ((size <= POLISH) | ((size <= self.p.tolerance) & self.polished[active]))
-        self.done[active[~sane | conv]] = True
-        self.converged[active[conv]] = True
-        self.polished[active] = size <= self.p.tolerance
-        going = sane & ~conv
-        self.weighted = wr[going], wj[going]  # the next step's system
-        return active[going]
-
-    def step(self, active: NDArray[Any]) -> None:
-        """One damped Newton step for the poses ``active`` (those :meth:`check` returned),
-        with backtracking."""
-        w = self.p.weights
-        wr, wj = self.weighted
-        step = newton_steps(wj, -wr, self.p.clm.step_weights, self.p.rcond)
-        merit = np.linalg.norm(wr, axis=-1)
-        alpha = np.ones(len(active))
-        pending = np.arange(len(active))
-        while pending.size:
-            idx = active[pending]
-            q_new = self.p.integrate(self.q[idx], alpha[pending, None] * step[pending])
-            r_new, jac_new, kin_new = self.p.evaluate(q_new, self.targets[idx])
-            accept = (_merit(w * r_new) < merit[pending]) | (alpha[pending] < 1e-3)
-            took = idx[accept]
-            self.q[took], self.r[took], self.jac[took] = (
-                q_new[accept],
-                r_new[accept],
-                jac_new[accept],
-            )
-            for mine, new in zip(self.kin, kin_new):
-                mine[took] = new[accept]
-            alpha[pending[~accept]] *= 0.5
-            pending = pending[~accept]
-
-    def finish(self) -> None:
-        """Poses still iterating after the last step converged if within tolerance."""
-        left = np.flatnonzero(~self.done)
-        size = np.abs(self.p.weights * self.r[left]).max(axis=-1)
-        sane = np.abs(self.jac[left]).max(axis=(-2, -1)) <= SANE
-        self.converged[left] = (size <= self.p.tolerance) & sane
-
-
-def _merit(weighted):
-    """``|W r|`` per pose, inf where not sane (never chosen)."""
-    sane = np.abs(weighted).max(axis=-1) <= SANE
-    return np.where(sane, np.linalg.norm(np.where(sane[:, None], weighted, 0.0), axis=-1), np.inf)
 
 
 def _compiled(clm):
@@ -316,57 +231,7 @@ def _compile(clm):
     return (tree, CompiledLoops(tree, clm.constraint_models))
 
 
-def newton_steps(
-    jac: NDArray[Any], rhs: NDArray[Any], step_weights: NDArray[Any], rcond: float = RANK_RCOND
-) -> NDArray[Any]:
-    """Plain Newton steps of square systems (k, m, m), one batched LAPACK solve; a truncated
-    minimum-norm least-squares step (relative cutoff 1e-9, one batched SVD for all such
-    poses) where the system is not square (redundant loops), singular, or the plain step
-    would move more than one model size or one radian (a singular start)."""
-    k, m, n = jac.shape
-    steps = np.zeros((k, n))
-    fallback = np.ones(k, dtype=bool)
-    if m == n and rcond <= RANK_RCOND:
-        try:
-            steps = np.linalg.solve(jac, rhs[..., None])[..., 0]
-        except np.linalg.LinAlgError:
-            steps = np.array([_solve_one(a, b) for a, b in zip(jac, rhs)])
-        fallback = ~(np.max(np.abs(step_weights * steps), axis=-1) <= 1.0)
-    idx = np.flatnonzero(fallback)
-    if idx.size:
-        steps[idx] = _least_squares(jac[idx], rhs[idx], rcond)
-    return steps
-
-
-def _least_squares(jac, rhs, rcond=RANK_RCOND):
-    """Minimum-norm least-squares solutions (k, n) with singular values below 1e-9 of the
-    largest dropped (``lstsq(rcond=1e-9)``), batched through ``pinv``; zero where not finite."""
-    try:
-        steps = (np.linalg.pinv(jac, rcond=rcond) @ rhs[..., None])[..., 0]
-    except np.linalg.LinAlgError:
-        return np.array([_lstsq_one(a, b, rcond) for a, b in zip(jac, rhs)])
-    steps[~np.all(np.isfinite(steps), axis=-1)] = 0.0
-    return steps
-
-
-def _solve_one(jac, rhs):
-    try:
-        return np.linalg.solve(jac, rhs)
-    except np.linalg.LinAlgError:
-        return np.full(len(rhs), np.nan)
-
-
-def _lstsq_one(jac, rhs, rcond=RANK_RCOND):
-    try:
-        step = np.linalg.lstsq(jac, rhs, rcond=rcond)[0]
-    except np.linalg.LinAlgError:
-        return np.zeros(jac.shape[1])
-    return step if np.all(np.isfinite(step)) else np.zeros(jac.shape[1])
-
-
-def close_at_pose(
-    clm: ClosedLoopModel, pose: NDArray[Any], q0: NDArray[Any]
-) -> tuple[NDArray[Any], ...]:
+def close_at_pose(clm: Mechanism, pose: NDArray[Any], q0: NDArray[Any]) -> tuple[NDArray[Any], ...]:
     """Inverse closure of one pose: joints ``q`` with the platform at ``pose``'s independent
     coordinates (model units, rad; the dependent ones are solved), from the guess ``q0``
     (which sets the working mode). Returns ``(q, pose)`` with the full solved pose; raises

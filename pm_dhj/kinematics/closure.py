@@ -1,6 +1,7 @@
 """Kinematics stage, loop closure: damped Gauss-Newton on Pinocchio's constraint residuals.
 
-Two problems share one solver (:func:`gauss_newton`):
+Two problems share one solver (:func:`~pm_dhj.kinematics.newton.solve_batch`, batched; a
+single closure is a batch of one through :func:`gauss_newton`):
 
 * inverse (:func:`pm_dhj.kinematics.batched.close_at_pose`, batched over poses there): the
   platform's independent pose coordinates are given; every joint and the dependent
@@ -22,6 +23,8 @@ from numpy.typing import NDArray
 from pm_dhj.core.conventions import matrix_to_euler_xyz
 from pm_dhj.core.errors import ClosureError
 from pm_dhj.kinematics.joint_values import is_unbounded, joint_value, wrap_angle
+from pm_dhj.kinematics.newton import MAX_ITERATIONS, SANE, solve_batch
+from pm_dhj.mechanism.record import RANK_RCOND, Mechanism
 from pm_dhj.mechanism.task import CLOSURE_TOLERANCE
 
 if TYPE_CHECKING:  # annotations only
@@ -31,23 +34,13 @@ if TYPE_CHECKING:  # annotations only
         PointAnchorConstraintData,
     )
 
-    from pm_dhj.build.closed_loop import ClosedLoopModel
 
-
-MAX_ITERATIONS = 50
 TOLERANCE = CLOSURE_TOLERANCE
 """Closure tolerance, unit-free (:data:`pm_dhj.mechanism.task.CLOSURE_TOLERANCE`)."""
-POLISH = 1e-12
-"""A solve that meets :data:`TOLERANCE` but not this takes one more Newton step."""
-RANK_RCOND = 1e-9
-"""Relative singular-value threshold of the numerical rank of a unit-free Jacobian."""
-SANE = 1e150
-"""Largest magnitude of a weighted residual or Jacobian entry handed to LAPACK (beyond it, or
-non-finite, the solve stops: LAPACK does not return on non-finite input)."""
 
 
 def constraint_residual(
-    clm: ClosedLoopModel,
+    clm: Mechanism,
     data: Data,
     cdatas: list[Union[PointAnchorConstraintData, FrameAnchorConstraintData]],
     q: NDArray[Any],
@@ -70,7 +63,7 @@ def constraint_residual(
     return res, jac
 
 
-def unit_free_jacobian(clm: ClosedLoopModel, q: NDArray[Any]) -> NDArray[Any]:
+def unit_free_jacobian(clm: Mechanism, q: NDArray[Any]) -> NDArray[Any]:
     """The loop-constraint Jacobian at ``q`` made unit-free, ``W_r J_c W_q^-1`` (length rows and
     length columns divided by / multiplied by the model size): its rank and singular values
     are the same in every length unit. An InputError-free ClosureError if it is not finite."""
@@ -88,65 +81,68 @@ def rank(matrix: NDArray[Any], rcond: float = RANK_RCOND) -> int:
     return int(np.sum(sv > rcond * max(sv[0], 1e-300))) if sv.size else 0
 
 
-def loop_residuals(clm: ClosedLoopModel, residual: NDArray[Any]) -> list[float]:
+def loop_residuals(clm: Mechanism, residual: NDArray[Any]) -> list[float]:
     """Split a stacked residual into one norm per loop."""
     with np.errstate(over="ignore", invalid="ignore"):  # an insane residual: inf, no warning
         return [float(np.linalg.norm(residual[a:b])) for a, b in clm.loop_rows]
 
 
 def gauss_newton(
-    evaluate: Callable,
-    q0: NDArray[Any],
-    integrate: Callable,
-    weights: NDArray[Any],
-    step_weights: NDArray[Any],
+    evaluate: Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]],
+    q0: NDArray[np.float64],
+    integrate: Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]],
+    weights: NDArray[np.float64],
+    step_weights: NDArray[np.float64],
     square: bool = False,
     max_iterations: int = MAX_ITERATIONS,
     tolerance: float = TOLERANCE,
     rcond: float = RANK_RCOND,
-) -> tuple[NDArray[Any], NDArray[Any], bool]:
-    """Minimise ``|W r(q)|`` from ``q0`` by least-squares steps with backtracking.
+) -> tuple[NDArray[np.float64], NDArray[np.float64], bool]:
+    """Minimise ``|W r(q)|`` from ``q0`` by least-squares steps with backtracking: the batched
+    solver (:func:`~pm_dhj.kinematics.newton.solve_batch`) on a batch of one.
 
     ``evaluate(q) -> (r, J)``; ``integrate(q, dq) -> q'``; ``weights`` makes the residual
     unit-free (1/L on length rows, 1 on angle rows) so that mm and m models take the same steps
     and meet the same :data:`TOLERANCE`. ``step_weights`` likewise over the tangent space (1/L
     on lengths). ``square``: the problem is well-posed (as many independent rows as unknowns),
     so plain Newton solves are used; otherwise minimum-norm least-squares steps (redundant
-    loops). At most ``max_iterations`` steps, each with at most 11 halvings. ``tolerance``
-    and ``rcond`` (the least-squares cutoff) are the model's (:func:`tolerance_of`).
+    loops). ``tolerance`` and ``rcond`` (the least-squares cutoff) are the model's
+    (:func:`tolerance_of`).
 
     Returns ``(q, r, converged)``. A residual or Jacobian that is not finite or beyond
     :data:`SANE` ends the solve unconverged before it reaches LAPACK.
     """
-    q = q0
-    r, jac = evaluate(q)
-    polished = False
-    for _ in range(max_iterations):
-        wr, wjac = weights * r, weights[:, None] * jac
-        size = np.abs(wr).max(initial=0.0)  # NaN stays NaN: every comparison below fails
-        if not (size <= SANE and _sane(wjac)):
-            return q, r, False
-        # converged; one more (quadratic) step where it only just made it, so that Jacobians
-        # built at q carry round-off, not the tolerance, whatever start the solve had
-        if size <= POLISH or (size <= tolerance and polished):
-            return q, r, True
-        polished = size <= tolerance
-        step = _newton_step(wjac, -wr, square, step_weights, rcond)
-        alpha, merit = 1.0, float(np.linalg.norm(wr))
-        while True:
-            q_new = integrate(q, alpha * step)
-            r_new, jac_new = evaluate(q_new)
-            if _merit(weights * r_new) < merit or alpha < 1e-3:
-                break
-            alpha *= 0.5
-        q, r, jac = q_new, r_new, jac_new
-    size = np.abs(weights * r).max(initial=0.0)
-    return q, r, bool(size <= tolerance and _sane(jac))
+    problem = _OnePose(evaluate, integrate, weights, step_weights, tolerance, rcond)
+    q = np.asarray(q0, dtype=float)[None]
+    state = solve_batch(problem, q, np.zeros((1, 0)), max_iterations, square=square)
+    return state.q[0], state.r[0], bool(state.converged[0])
 
 
-def _merit(weighted_residual):
-    """``|W r|``, or inf where it is not sane (no overflow warning, never chosen)."""
-    return float(np.linalg.norm(weighted_residual)) if _sane(weighted_residual) else np.inf
+class _OnePose:
+    """One configuration's closure problem as a :class:`~pm_dhj.kinematics.newton.BatchProblem`
+    of one."""
+
+    def __init__(
+        self,
+        evaluate: Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]],
+        integrate: Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]],
+        weights: NDArray[np.float64],
+        step_weights: NDArray[np.float64],
+        tolerance: float,
+        rcond: float,
+    ) -> None:
+        self.one, self.move = evaluate, integrate
+        self.weights, self.step_weights = weights, step_weights
+        self.tolerance, self.rcond = tolerance, rcond
+
+    def evaluate(
+        self, q: NDArray[np.float64], targets: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], tuple[NDArray[np.float64], ...]]:
+        r, jac = self.one(q[0])
+        return np.asarray(r)[None], np.asarray(jac)[None], ()
+
+    def integrate(self, q: NDArray[np.float64], dq: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.asarray(self.move(q[0], dq[0]), dtype=float)[None]
 
 
 def _sane(*arrays):
@@ -154,28 +150,10 @@ def _sane(*arrays):
     return all(np.abs(a).max(initial=0.0) <= SANE for a in arrays)
 
 
-def _newton_step(jac, rhs, square, step_weights, rcond=RANK_RCOND):
-    """A plain solve for a well-posed square system (fast); a truncated minimum-norm lstsq step
-    where the system is redundant, or so ill-conditioned (a singular start) that the plain step
-    would move more than one model size or one radian."""
-    if square and jac.shape[0] == jac.shape[1] and rcond <= RANK_RCOND:
-        try:
-            step = np.linalg.solve(jac, rhs)
-            if np.max(np.abs(step_weights * step)) <= 1.0:
-                return step
-        except np.linalg.LinAlgError:
-            pass
-    try:
-        step = np.linalg.lstsq(jac, rhs, rcond=rcond)[0]
-    except np.linalg.LinAlgError:
-        return np.zeros(jac.shape[1])
-    return step if np.all(np.isfinite(step)) else np.zeros(jac.shape[1])
-
-
-def tolerance_of(clm: ClosedLoopModel) -> tuple[float, ...]:
+def tolerance_of(clm: Mechanism) -> tuple[float, ...]:
     """``(closure tolerance, rank cutoff)`` of a model: 1e-10 model sizes and 1e-9 unless
     the model's loops are over-constrained with rounded numbers (then looser, see
-    :mod:`pm_dhj.build.closed_loop`)."""
+    the build stage's home policy)."""
     return getattr(clm, "closure_tolerance", TOLERANCE), getattr(clm, "rank_rcond", RANK_RCOND)
 
 
@@ -187,7 +165,7 @@ def _fail(clm, r, what):
     raise unclosed_error(clm, r, what)
 
 
-def unclosed_error(clm: ClosedLoopModel, r: NDArray[Any], what: str) -> ClosureError:
+def unclosed_error(clm: Mechanism, r: NDArray[Any], what: str) -> ClosureError:
     """The :class:`ClosureError` of a solve that ended with residual ``r``, naming the worst
     loop and its limb."""
     if not _sane(r):
@@ -210,7 +188,7 @@ def unclosed_error(clm: ClosedLoopModel, r: NDArray[Any], what: str) -> ClosureE
     )
 
 
-def close_loops(clm: ClosedLoopModel, q0: NDArray[Any]) -> NDArray[Any]:
+def close_loops(clm: Mechanism, q0: NDArray[Any]) -> NDArray[Any]:
     """Close every loop from ``q0`` with nothing else imposed (minimum-norm steps)."""
     data, cdatas = clm.new_data()
     tolerance, rcond = tolerance_of(clm)
@@ -228,14 +206,14 @@ def close_loops(clm: ClosedLoopModel, q0: NDArray[Any]) -> NDArray[Any]:
     return q
 
 
-def pose_coordinates(clm: ClosedLoopModel, data: Data) -> NDArray[Any]:
+def pose_coordinates(clm: Mechanism, data: Data) -> NDArray[Any]:
     """``(x, y, z, rx, ry, rz)`` of the platform frame (after frame placements are updated)."""
     placement = data.oMf[clm.platform_frame]
     return np.concatenate([placement.translation, matrix_to_euler_xyz(placement.rotation)])
 
 
 def close_at_actuators(
-    clm: ClosedLoopModel,
+    clm: Mechanism,
     q_actuated: NDArray[Any],
     q0: NDArray[Any],
     work: Optional[tuple[Any, ...]] = None,
@@ -278,7 +256,7 @@ ACTUATOR_STEP = 0.1
 MAX_CONTINUATION_STEPS = 200
 
 
-def actuator_reader(clm: ClosedLoopModel) -> Callable:
+def actuator_reader(clm: Mechanism) -> Callable:
     """``(q, target) -> q_a(q) - target`` (f,): the actuators' values minus ``target``, an
     unbounded revolute (``continuous``) joint's angle from its ``[cos, sin]`` and its difference
     wrapped to (-π, π] (it has no other turn)."""
@@ -296,14 +274,14 @@ def actuator_reader(clm: ClosedLoopModel) -> Callable:
     return difference
 
 
-def actuator_values(clm: ClosedLoopModel, q: NDArray[Any]) -> NDArray[Any]:
+def actuator_values(clm: Mechanism, q: NDArray[Any]) -> NDArray[Any]:
     """The actuated joints' values (f,) in configuration ``q`` (nq,), unwrapped (an unbounded
     joint's angle in (-π, π])."""
     return actuator_reader(clm)(np.asarray(q, dtype=float), np.zeros(clm.n_actuated))
 
 
 def close_by_continuation(
-    clm: ClosedLoopModel, q_actuated: NDArray[Any], q_start: NDArray[Any]
+    clm: Mechanism, q_actuated: NDArray[Any], q_start: NDArray[Any]
 ) -> NDArray[Any]:
     """Forward closure from the closed configuration ``q_start`` to the actuator values
     ``q_actuated`` (f,): the actuators move along a straight line in steps of at most

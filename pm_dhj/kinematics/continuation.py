@@ -12,7 +12,7 @@ the screw layer.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional
+from typing import Any, Optional
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,10 +33,7 @@ from pm_dhj.kinematics.screws import (
 )
 from pm_dhj.kinematics.state import KinematicState
 from pm_dhj.kinematics.working_mode import same_mode
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
-
+from pm_dhj.mechanism.record import Mechanism
 
 SEGMENT = 12
 """Longest run of poses solved in sequence: longer runs are cut, so that a batch without
@@ -53,7 +50,7 @@ mode from the home to a segment's first pose, which is then solved to the full t
 
 
 def evaluate_poses(
-    clm: ClosedLoopModel,
+    clm: Mechanism,
     poses: NDArray[Any],
     progress: Any = None,
     warm_start: Optional[NDArray[Any]] = None,
@@ -67,7 +64,8 @@ def evaluate_poses(
     rows; they sum to N). Without it, runs are cut wherever a pose is not a neighbour of the
     previous one (more than two continuation steps apart). Every run longer than
     :data:`SEGMENT` is cut again (its pieces seeded each on its own, so that a run's numbers
-    still depend on that run alone). ``warm_start`` (nq,), if given, replaces every segment's seed.
+    still depend on that run alone). ``warm_start`` (nq,), if given, replaces every segment's
+    seed ((segments, nq): one each).
     ``compiled=False`` takes the kinematics from Pinocchio pose by pose instead of the compiled
     tree (the reference; same numbers to round-off, slower). ``keep_mode=False`` keeps the
     solution reached from ``warm_start`` whatever its working mode (a forward closure's own
@@ -123,6 +121,8 @@ class _Walk:
         first = poses[[s[0] for s in segments]]
         if warm_start is None:
             self.guess = seed_configurations(problem, first)
+        elif np.ndim(warm_start) == 2:  # one seed per segment
+            self.guess = np.array(warm_start, dtype=float)
         else:
             self.guess = np.tile(np.asarray(warm_start, dtype=float), (len(segments), 1))
         # the segment's last two solutions, and how many of its last poses in a row were solved
@@ -259,7 +259,8 @@ def _inverse_jacobian(problem, kin):
     centre, closures, points = _platform_geometry(problem, rot, trans)
     length = np.full(len(jw), characteristic_length(clm))
     if clm.limbs is None:
-        result = loop_jacobian.screw_free(clm, loops, jw, centre, clm.loop_freedoms.freedoms)
+        freedoms = loop_jacobian.home_freedoms(clm).freedoms
+        result = loop_jacobian.screw_free(clm, loops, jw, centre, freedoms)
         reference = loop_jacobian.home_reference(clm)
         gt = loop_jacobian.inverse_jacobian(result, length, reference)
         return gt, result.changed, np.zeros_like(result.changed), points
@@ -379,7 +380,7 @@ def _problem(clm, residual):
         return exc.problem()
 
 
-def seed_steps(clm: ClosedLoopModel, delta: NDArray[Any]) -> NDArray[Any]:
+def seed_steps(clm: Mechanism, delta: NDArray[Any]) -> NDArray[Any]:
     """How many continuation steps pose changes ``delta`` (..., 6) span (independent
     coordinates; 0.15 rad or 0.05 model sizes a step), shape (...)."""
     step = np.array([SEED_STEP_SIZES * clm.size] * 3 + [SEED_STEP_RAD] * 3)

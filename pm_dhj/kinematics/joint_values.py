@@ -11,13 +11,12 @@ within its limits where it has some, so that what one query prints the next acce
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
+from pm_dhj.mechanism.record import Mechanism
 
 
 def is_unbounded(joint: Any) -> bool:
@@ -76,7 +75,7 @@ def set_joint_value(joint: Any, q: NDArray[Any], value: float) -> None:
         q[joint.idx_q] = value
 
 
-def joint_values(clm: ClosedLoopModel, q: NDArray[Any], names: Any = None) -> NDArray[Any]:
+def joint_values(clm: Mechanism, q: NDArray[Any], names: Any = None) -> NDArray[Any]:
     """The values (..., k) of the joints ``names`` (default: the actuated joints) in
     configurations ``q`` (..., nq), angles wrapped (:func:`wrap_into`), lengths as stored."""
     model = clm.model
@@ -93,7 +92,7 @@ def joint_values(clm: ClosedLoopModel, q: NDArray[Any], names: Any = None) -> ND
     return out
 
 
-def wrapped_configuration(clm: ClosedLoopModel, q: NDArray[Any]) -> NDArray[Any]:
+def wrapped_configuration(clm: Mechanism, q: NDArray[Any]) -> NDArray[Any]:
     """A copy of configurations ``q`` (..., nq) with every bounded revolute joint's angle on the
     turn :func:`wrap_into` reports (the same placements: only whole turns change)."""
     out = np.array(q, dtype=float)

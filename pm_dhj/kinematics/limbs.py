@@ -14,54 +14,16 @@ screw-free ``J_a`` (:mod:`pm_dhj.kinematics.loop_jacobian`) instead.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Optional
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from pm_dhj.core.readonly import freeze_fields, readonly
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
+from pm_dhj.mechanism.parts import Limb
+from pm_dhj.mechanism.record import Mechanism
 
 
-@dataclass(frozen=True)
-class Limb:
-    """One limb: its joints (ids, in tree order), their velocity indices, the loop closing it
-    onto the platform and its internal loops.
-
-    ``path`` (bool per ``idx_v``): the joint lies on the tree path from the base to the
-    closure (only those move the closure point; the others are held by internal loops).
-    ``internal_rows``: rows of the stacked loop residual of its internal loops.
-    """
-
-    def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
-
-    actuated: str
-    joint_ids: tuple
-    idx_v: tuple
-    actuated_column: int
-    loop: Optional[str] = None
-    loop_index: Optional[int] = None
-    platform_side: Optional[int] = None  # 0 or 1: which side of the loop is on the platform
-    closure_kind: str = "rigid"
-    path: Optional[tuple] = None
-    internal_loops: tuple = ()
-    internal_rows: tuple = ()
-
-    @property
-    def n_closure_twists(self) -> int:
-        return 3 if self.closure_kind == "spherical" else 0
-
-    @property
-    def path_mask(self) -> NDArray[Any]:
-        mask = np.ones(len(self.idx_v)) if self.path is None else np.array(self.path, float)
-        return readonly(mask)
-
-
-def decompose(clm: ClosedLoopModel) -> tuple[Any, ...]:
+def decompose(clm: Mechanism) -> tuple[Any, ...]:
     """``(limbs, None)`` where the mechanism decomposes into limbs, else ``(None, reason)``."""
     model = clm.model
     platform = model.frames[clm.platform_frame].parentJoint

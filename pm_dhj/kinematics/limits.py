@@ -15,48 +15,16 @@ are relative (1e-9 of the model size on lengths, 1e-9 rad on angles): the same i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable
+from typing import Any, Callable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from pm_dhj.core.errors import ModelError
-from pm_dhj.core.readonly import freeze_fields
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
-
+from pm_dhj.mechanism.parts import Cone, JointLimit
+from pm_dhj.mechanism.record import Mechanism
 
 TOLERANCE = 1e-9
-
-
-@dataclass(frozen=True)
-class JointLimit:
-    def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
-
-    name: str
-    idx_q: int
-    lower: float
-    upper: float
-    length: bool
-
-
-@dataclass(frozen=True)
-class Cone:
-    """A resolved cone: ``along`` in the frame of joint ``joint1``, ``axis`` in that of
-    ``joint2`` (Pinocchio joint ids), half-angle in rad."""
-
-    def __post_init__(self) -> None:
-        freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
-
-    name: str
-    joint1: int
-    along: np.ndarray
-    joint2: int
-    axis: np.ndarray
-    half_angle: float
 
 
 def urdf_limited_joints(tree: Any) -> tuple[str, ...]:
@@ -98,7 +66,7 @@ def cone_angles(cone: Cone, rotation1: NDArray[Any], rotation2: NDArray[Any]) ->
     return np.arccos(np.clip(np.sum(a * b, axis=-1), -1.0, 1.0))
 
 
-def limit_problems(clm: ClosedLoopModel, q: NDArray[Any], rotation_of: Callable) -> list[str]:
+def limit_problems(clm: Mechanism, q: NDArray[Any], rotation_of: Callable) -> list[str]:
     """Per pose (N,), the first limit a configuration of ``q`` (N, nq) violates, in words
     ("" where none): joint limits, then cones. ``rotation_of(joint_id)`` gives that joint's
     world rotations (N, 3, 3)."""

@@ -27,7 +27,7 @@ constraint-wrench component), so ``cond(G)`` differs from the screw layer's choi
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Optional
+from typing import Any, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -44,10 +44,7 @@ from pm_dhj.kinematics.screws import (
     constraint_basis,
     scale_matrix,
 )
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
-
+from pm_dhj.mechanism.record import Mechanism
 
 RCOND = 1e-9
 """Relative singular-value threshold of every numerical rank here (unit-free matrices)."""
@@ -74,7 +71,7 @@ class LoopFreedoms:
 
 
 def platform_jacobian(
-    clm: ClosedLoopModel, joint_jacobian: NDArray[Any], centre: NDArray[Any]
+    clm: Mechanism, joint_jacobian: NDArray[Any], centre: NDArray[Any]
 ) -> NDArray[Any]:
     """``J_p`` (N, 6, nv): twist of the platform centre (world axes) per joint velocity, from
     Pinocchio's WORLD joint Jacobians ``data.J`` (N, 6, nv) and the centre (N, 3)."""
@@ -126,7 +123,7 @@ class ScrewFree:
 
 
 def screw_free(
-    clm: ClosedLoopModel,
+    clm: Mechanism,
     loop_jacobian: NDArray[Any],
     joint_jacobian: NDArray[Any],
     centre: NDArray[Any],
@@ -154,7 +151,7 @@ def inverse_jacobian(result: Any, length: NDArray[Any], reference: NDArray[Any])
     return np.concatenate([g_a, np.swapaxes(g_c, -1, -2)], axis=-2)
 
 
-def home_reference(clm: ClosedLoopModel) -> NDArray[Any]:
+def home_reference(clm: Mechanism) -> NDArray[Any]:
     """The home configuration's basis (6, 6 - f), in ``[L f; m]`` (``L`` the characteristic
     length of the points), of the wrenches reciprocal to the permitted twists: the reference
     that keeps the screw-free ``G_c`` smooth along a sweep (cached on the model)."""
@@ -168,8 +165,12 @@ def _home_reference(clm):
     return canonical_basis(u[:, clm.motion.dof :])
 
 
-def home_freedoms(clm: ClosedLoopModel) -> LoopFreedoms:
-    """:class:`LoopFreedoms` at the home configuration (unit-free ranks)."""
+def home_freedoms(clm: Mechanism) -> LoopFreedoms:
+    """:class:`LoopFreedoms` at the home configuration (unit-free ranks), once per mechanism."""
+    return once_per_model(clm, "loop_freedoms", _home_freedoms)
+
+
+def _home_freedoms(clm: Mechanism) -> LoopFreedoms:
     data, cdatas = clm.new_data()
     jac = constraint_residual(clm, data, cdatas, clm.q_home)[1]
     kz = jac * clm.constraint_weights[:, None] / clm.step_weights
@@ -185,10 +186,10 @@ def home_freedoms(clm: ClosedLoopModel) -> LoopFreedoms:
     )
 
 
-def control_ranks(clm: ClosedLoopModel, q: NDArray[Any]) -> tuple[int, ...]:
+def control_ranks(clm: Mechanism, q: NDArray[Any]) -> tuple[int, ...]:
     """``(moving, actuated)`` at a closed configuration ``q``: the freedoms that move the platform
     or an actuator, and the rank of the actuator rates (equal where the actuators control it)."""
-    twists, actuators = _unit_free_rates(clm, q, clm.loop_freedoms.freedoms)
+    twists, actuators = _unit_free_rates(clm, q, home_freedoms(clm).freedoms)
     rcond = _rcond(clm)
     return rank(np.concatenate([twists, actuators]), rcond), rank(actuators, rcond)
 
@@ -207,7 +208,7 @@ def _unit_free_rates(clm, q, freedoms):
 
 
 def perturbed_configurations(
-    clm: ClosedLoopModel, count: int = 3, size: float = 0.05, seed: int = 0
+    clm: Mechanism, count: int = 3, size: float = 0.05, seed: int = 0
 ) -> list[NDArray[Any]]:
     """Closed configurations near home, each a step of ``size`` (rad, model sizes) along a random
     direction of the loops' null space, closed again (bounded Gauss-Newton); for checks that
@@ -215,7 +216,7 @@ def perturbed_configurations(
     rng = np.random.default_rng(seed)
     data, cdatas = clm.new_data()
     jac = constraint_residual(clm, data, cdatas, clm.q_home)[1]
-    basis, _ = _null_basis(clm, jac[None], clm.loop_freedoms.freedoms)
+    basis, _ = _null_basis(clm, jac[None], home_freedoms(clm).freedoms)
     out = []
     for _ in range(count):
         z = basis[0] @ rng.normal(size=basis.shape[-1])
@@ -227,7 +228,7 @@ def perturbed_configurations(
     return out
 
 
-def screw_free_at(clm: ClosedLoopModel, configurations: NDArray[Any]) -> ScrewFree:
+def screw_free_at(clm: Mechanism, configurations: NDArray[Any]) -> ScrewFree:
     """:class:`ScrewFree` at closed ``configurations`` (N, nq): one Pinocchio pass each (for
     cross-checks and for ``pm-dhj jacobian --screw-free``)."""
     data, cdatas = clm.new_data()
@@ -236,7 +237,7 @@ def screw_free_at(clm: ClosedLoopModel, configurations: NDArray[Any]) -> ScrewFr
         jac = constraint_residual(clm, data, cdatas, q)[1]
         rows.append((jac, data.J.copy(), data.oMf[clm.platform_frame].translation.copy()))
     loops, jw, centre = (np.array(a) for a in zip(*rows))
-    return screw_free(clm, loops, jw, centre, clm.loop_freedoms.freedoms)
+    return screw_free(clm, loops, jw, centre, home_freedoms(clm).freedoms)
 
 
 __all__ = ["LoopFreedoms", "ScrewFree", "home_freedoms", "inverse_jacobian", "screw_free"]

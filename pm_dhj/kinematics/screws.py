@@ -28,9 +28,9 @@ from pm_dhj.core.readonly import freeze_fields
 from pm_dhj.core.spatial import skew
 from pm_dhj.kinematics.cache import once_per_model
 from pm_dhj.kinematics.closure import constraint_residual, rank
+from pm_dhj.mechanism.record import Mechanism
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
     from pm_dhj.kinematics.limbs import Limb
 
 
@@ -426,7 +426,7 @@ def constraint_basis(
     return u @ (w @ vt)
 
 
-def nominal_constraint_counts(clm: ClosedLoopModel) -> Any:
+def nominal_constraint_counts(clm: Mechanism) -> Any:
     """Constraint wrenches per limb at the home configuration, and the reference basis of their
     span where they outnumber ``6 - f`` (over-constraint; else ``None``).
 
@@ -450,7 +450,7 @@ class ScrewReference:
     freedoms: tuple
 
 
-def screw_reference(clm: ClosedLoopModel) -> ScrewReference:
+def screw_reference(clm: Mechanism) -> ScrewReference:
     """The :class:`ScrewReference` of ``clm`` (computed once per model)."""
     return once_per_model(clm, "screw_reference", _screw_reference)
 
@@ -494,7 +494,7 @@ def canonical_basis(u: NDArray[Any]) -> NDArray[Any]:
 
 
 def internal_loops(
-    clm: ClosedLoopModel, jacobian: NDArray[Any], freedoms: tuple[int, ...]
+    clm: Mechanism, jacobian: NDArray[Any], freedoms: tuple[int, ...]
 ) -> Optional[InternalLoops]:
     """The :class:`InternalLoops` of ``clm`` from the stacked loop Jacobian (N, rows, nv), or
     None where no limb has an internal loop."""
@@ -522,7 +522,7 @@ def _internal_freedoms(clm, limb, jac):
     return len(cols) - rank(kz, NULL_RCOND)
 
 
-def characteristic_length(clm: ClosedLoopModel) -> float:
+def characteristic_length(clm: Mechanism) -> float:
     """The largest offset of a platform point, or the model size where the points coincide
     with the platform origin (a single point there)."""
     length = float(np.max(np.linalg.norm(clm.point_offsets, axis=-1), initial=0.0))

@@ -23,7 +23,7 @@ limb at (or within round-off of) its singularity has sign 0 and matches either s
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, Callable, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -32,10 +32,7 @@ from numpy.typing import NDArray
 from pm_dhj.core.readonly import freeze_fields
 from pm_dhj.core.spatial import point_velocity
 from pm_dhj.kinematics.cache import once_per_model
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
-
+from pm_dhj.mechanism.record import Mechanism
 
 SINGULAR_COS = 1e-9
 """Below this ``|cos|`` of the angle between ``f_i`` and ``v_a,i(B_i)`` a limb is taken as
@@ -64,7 +61,7 @@ class ModeGeometry:
         return tuple(j for pair in zip(self.rod_joint, self.closure_joint) for j in pair if j)
 
 
-def mode_geometry(clm: ClosedLoopModel) -> ModeGeometry:
+def mode_geometry(clm: Mechanism) -> ModeGeometry:
     """The :class:`ModeGeometry` of a loaded model (read at its closed home configuration),
     built once per model."""
     return once_per_model(clm, "mode_geometry", _mode_geometry)
