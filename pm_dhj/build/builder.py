@@ -99,7 +99,8 @@ def build_mechanism(
 ) -> Mechanism:
     """The :class:`Mechanism` of a model, loops, task and origin (the module's steps)."""
     task, origin = task or Task(), origin or Origin()
-    warnings, left = list(origin.warnings), ()
+    warnings: list[str] = list(origin.warnings)
+    left: tuple[str, ...] = ()
     build_task, build_origin, moved = task, origin, False
     for _ in range(ATTEMPTS):
         steps = _Steps(model, list(constraint_models), build_task, length_unit, name, build_origin)
@@ -292,7 +293,7 @@ class _Steps:
             ),
             point_offsets=np.array([p.xyz for p in task.points], dtype=float) * self.scale,
         )
-        couplings = [cm.name for cm in mech.constraint_models if is_coupling(cm)]  # type: ignore[attr-defined]
+        couplings = [getattr(cm, "name", "") for cm in mech.constraint_models if is_coupling(cm)]
         if mech.motion is not None and couplings:  # a joint-space row joins limbs: screw-free
             return replace(mech, limbs=None, limb_note=f"joint couplings ({', '.join(couplings)})")
         if mech.motion is not None:

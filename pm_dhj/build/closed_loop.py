@@ -144,7 +144,20 @@ def from_pinocchio(
                 "(or give task=)"
             )
         built, loops, origin = pinocchio_args.task_of_keywords(
-            model, constraint_models, name=name, loop_masks=loop_masks, **keywords
+            model,
+            constraint_models,
+            actuated=actuated,
+            platform=platform,
+            points=points,
+            motion=motion,
+            selection=selection,
+            home=home,
+            locked=locked,
+            name=name,
+            fixed_base=fixed_base,
+            home_q=home_q,
+            closure_tolerance=closure_tolerance,
+            loop_masks=loop_masks,
         )
         return build_engine(model, loops, built, origin, length_unit, name)
     if not isinstance(task, Task):

@@ -78,6 +78,7 @@ def check_task_mobility(path: str, clm: Mechanism) -> None:
             f"{mech.platform!r} has {fr.platform} DoF, {fr.idle} idle) but the declared motion "
             f"{motion.name} has {motion.dof}{_suggest(fr)}"
         )
+    assert fr.twists is not None  # a platform is declared
     independent = fr.twists[list(motion.independent)]
     if closure.rank(independent, mech.rank_rcond) < motion.dof:
         raise ModelError(
@@ -136,7 +137,7 @@ def _controlled_nearby(mech: Mechanism) -> bool:
 
 def _suggest(fr: LoopFreedoms) -> str:
     """``" (the twists suggest TxTyRz)"``: the motion type of the best-pivoted components."""
-    if not fr.platform:
+    if not fr.platform or fr.twists is None:
         return ""
     import scipy.linalg  # heavy (0.25 s): only for this error's suggestion
 

@@ -11,7 +11,7 @@
 
 from __future__ import annotations
 
-from typing import Optional, Sequence
+from typing import Any, Optional, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -269,7 +269,8 @@ def loop_like(
 ) -> object:
     """A constraint model of ``cm``'s kind on ``model`` between ``side1`` and ``side2``
     (``(joint id, placement)`` each), named ``name`` (default ``cm``'s)."""
-    new = type(cm)(model, *side1, *side2)  # type: ignore[call-arg]
+    kind: Any = type(cm)
+    new = kind(model, *side1, *side2)
     new.name = getattr(cm, "name", "") if name is None else name
     return new
 

@@ -18,7 +18,7 @@ immutable.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any, Callable, Optional, Union
+from typing import Any, Callable, Optional, Union, cast, overload
 
 import numpy as np
 import pinocchio as pin
@@ -28,7 +28,7 @@ from pm_dhj.core.errors import ClosureError, InputError, UnreachablePoseError
 from pm_dhj.core.units import length_scale
 from pm_dhj.core.validate import MAX_SI
 from pm_dhj.engines.loop_arm import LoopArm
-from pm_dhj.engines.protocol import Actuators, Capabilities, Inputs, Poses, as_inputs
+from pm_dhj.engines.protocol import Actuators, Capabilities, Engine, Inputs, Poses, as_inputs
 from pm_dhj.engines.serial import ArmState
 from pm_dhj.kinematics import closure
 from pm_dhj.kinematics.assembly_mode import AssemblyMode
@@ -105,6 +105,26 @@ class ClosedLoopModel:
         return home_freedoms(self.mechanism)
 
     # --- the one door ----------------------------------------------------------------------
+
+    @overload
+    def evaluate(
+        self,
+        inputs: Union[Poses, NDArray[np.float64]],
+        warm_start: Optional[NDArray[np.float64]] = None,
+        progress: Optional[bool] = None,
+        segments: Optional[list[int]] = None,
+        keep_mode: bool = True,
+    ) -> KinematicState: ...
+
+    @overload
+    def evaluate(
+        self,
+        inputs: Union[Inputs, ArrayLike],
+        warm_start: Optional[NDArray[np.float64]] = None,
+        progress: Optional[bool] = None,
+        segments: Optional[list[int]] = None,
+        keep_mode: bool = True,
+    ) -> Union[KinematicState, ArmState]: ...
 
     def evaluate(
         self,
@@ -269,13 +289,13 @@ class ClosedLoopModel:
         ``J`` is the platform twist per actuator rate, queried by actuator values."""
         return LoopArm(self)
 
-    def recipe(self) -> Callable[[str], object]:
+    def recipe(self) -> Callable[[str], Engine]:
         """A picklable ``unit -> engine``: the reader's (it loads the file again), else a
         rebuild from this engine's own SI inputs."""
         recipe = self.mechanism.recipe
         if recipe is None:
             raise InputError(f"{self.source}: this mechanism was built without a recipe")
-        return recipe
+        return cast(Callable[[str], Engine], recipe)
 
 
 __all__ = ["ClosedLoopModel"]

@@ -11,7 +11,7 @@ rate, ``J = J_p N (E N)^+`` of the screw-free layer (6 x n, :mod:`.loop_jacobian
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import pinocchio as pin
@@ -97,7 +97,7 @@ class LoopArm:
         if unit == self.length_unit:
             return self
         rebuild = self.clm.recipe()
-        return LoopArm(rebuild(unit))
+        return LoopArm(cast("ClosedLoopModel", rebuild(unit)))
 
     def check_configurations(self, q: NDArray[Any]) -> Any:
         """``q`` as a finite array (N, n); an InputError names the shape or the joint."""

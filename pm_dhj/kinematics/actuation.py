@@ -65,8 +65,8 @@ def actuation_layout(clm: Mechanism) -> list:
 
 def _placements(clm, configurations):
     """Joint placements ``(rotations (nj, N, 3, 3), translations (nj, N, 3))``."""
-    tree = once_per_model(clm, "actuation_tree", lambda m: compile_tree(m.model) or False)
-    if tree:
+    tree = once_per_model(clm, "actuation_tree", lambda m: compile_tree(m.model) or None)
+    if tree is not None:
         frames = tree.placements(configurations)
         return frames[..., :3], frames[..., 3]
     model, data = clm.model, clm.model.createData()

@@ -76,6 +76,7 @@ class PoseClosure:
             )
         )
         self.frame = model.frames[clm.platform_frame].placement
+        assert clm.motion is not None  # a pose task (the engine refuses motion: joints)
         self.indices = np.array(clm.motion.independent)
         self.angular = self.indices >= 3
         self.rows = clm.n_constraint_rows

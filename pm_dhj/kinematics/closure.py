@@ -88,7 +88,7 @@ def loop_residuals(clm: Mechanism, residual: NDArray[Any]) -> list[float]:
 
 
 def gauss_newton(
-    evaluate: Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]],
+    evaluate: Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], ...]],
     q0: NDArray[np.float64],
     integrate: Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]],
     weights: NDArray[np.float64],
@@ -124,7 +124,7 @@ class _OnePose:
 
     def __init__(
         self,
-        evaluate: Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]],
+        evaluate: Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], ...]],
         integrate: Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]],
         weights: NDArray[np.float64],
         step_weights: NDArray[np.float64],

@@ -385,6 +385,7 @@ def seed_steps(clm: Mechanism, delta: NDArray[Any]) -> NDArray[Any]:
     coordinates; 0.15 rad or 0.05 model sizes a step), shape (...)."""
     step = np.array([SEED_STEP_SIZES * clm.size] * 3 + [SEED_STEP_RAD] * 3)
     spans = np.abs(np.asarray(delta, dtype=float)) / step
+    assert clm.motion is not None  # a pose task (the engine refuses motion: joints)
     return spans[..., list(clm.motion.independent)].max(axis=-1, initial=0.0)
 
 

@@ -171,12 +171,6 @@ def _merit(weighted):
     return np.where(sane, np.linalg.norm(np.where(sane[:, None], weighted, 0.0), axis=-1), np.inf)
 
 
-def _merit(weighted):
-    """``|W r|`` per pose, inf where not sane (never chosen)."""
-    sane = np.abs(weighted).max(axis=-1) <= SANE
-    return np.where(sane, np.linalg.norm(np.where(sane[:, None], weighted, 0.0), axis=-1), np.inf)
-
-
 def newton_steps(
     jac: NDArray[np.float64],
     rhs: NDArray[np.float64],
@@ -189,11 +183,11 @@ def newton_steps(
     poses) where the system is not square (redundant loops, or ``square`` False), singular,
     or the plain step would move more than one model size or one radian (a singular start)."""
     k, m, n = jac.shape
-    steps = np.zeros((k, n))
+    steps: NDArray[np.float64] = np.zeros((k, n))
     fallback = np.ones(k, dtype=bool)
     if square and m == n and rcond <= RANK_RCOND:
         try:
-            steps = np.linalg.solve(jac, rhs[..., None])[..., 0]
+            steps = np.asarray(np.linalg.solve(jac, rhs[..., None])[..., 0], dtype=np.float64)
         except np.linalg.LinAlgError:
             steps = np.array([_solve_one(a, b) for a, b in zip(jac, rhs)])
         fallback = ~(np.max(np.abs(step_weights * steps), axis=-1) <= 1.0)

@@ -17,7 +17,7 @@ Nothing here knows a particular mechanism; the math is batched over poses.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Any, Optional, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -135,7 +135,7 @@ class InternalLoops:
     """Per limb, its first row in :attr:`jacobian`."""
 
     @staticmethod
-    def rows(limbs: list[Limb]) -> list[int]:
+    def rows(limbs: Sequence[Limb]) -> list[int]:
         """The rows of the stacked loop residual that :attr:`jacobian` keeps (limb order)."""
         return [r for limb in limbs for r in limb.internal_rows]
 
@@ -498,10 +498,11 @@ def internal_loops(
 ) -> Optional[InternalLoops]:
     """The :class:`InternalLoops` of ``clm`` from the stacked loop Jacobian (N, rows, nv), or
     None where no limb has an internal loop."""
-    rows = InternalLoops.rows(clm.limbs)
+    limbs = clm.limbs or ()
+    rows = InternalLoops.rows(limbs)
     if not rows:
         return None
-    starts = np.cumsum([0] + [len(lb.internal_rows) for lb in clm.limbs])[:-1]
+    starts = np.cumsum([0, *(len(lb.internal_rows) for lb in limbs)])[:-1]
     return InternalLoops(
         jacobian[:, rows],
         clm.constraint_weights[rows],

@@ -197,7 +197,7 @@ class Mechanism:
     def size(self) -> float:
         """Characteristic length of the model (largest joint offset), for unit-free weighting."""
         offsets = [np.linalg.norm(m.translation) for m in self.model.jointPlacements]
-        return float(max(max(offsets), 1e-300))
+        return max(float(np.max(offsets)), 1e-300)
 
     @readonly_cached_property
     def length_q(self) -> NDArray[np.bool_]:

@@ -20,7 +20,7 @@ def locked_mobility(clm: ClosedLoopModel, q: NDArray[Any]) -> int:
     Computed on the unit-free constraint Jacobian, so the same in every length unit."""
     selector = np.zeros((clm.n_actuated, clm.model.nv))
     selector[np.arange(clm.n_actuated), clm.actuated_idx_v] = 1.0
-    return clm.model.nv - rank(np.vstack([unit_free_jacobian(clm, q), selector]))
+    return clm.model.nv - rank(np.vstack([unit_free_jacobian(clm.mechanism, q), selector]))
 
 
 def mobility_verdict(clm: ClosedLoopModel, locked: int) -> str:
