@@ -154,3 +154,19 @@ def test_from_pinocchio_refuses_a_task_and_keywords_together():
     assert info.value.param == "task"
     with pytest.raises(TypeError, match="'actuated'"):
         pm_dhj.from_pinocchio(model, cms, platform="platform", points={})
+
+
+def test_what_is_derived_beside_the_record_dies_with_it():
+    """The kinematics' cache is keyed weakly by the record: dropping the engine frees both."""
+    import gc
+    import weakref
+
+    from pm_dhj.kinematics.cache import _DERIVED
+
+    engine = load(BUNDLED_MODEL)
+    pm_dhj.query(engine, pose=POSE)
+    record = weakref.ref(engine.mechanism)
+    assert record() in _DERIVED
+    del engine
+    gc.collect()
+    assert record() is None
