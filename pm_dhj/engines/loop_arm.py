@@ -99,7 +99,7 @@ class LoopArm:
         rebuild = self.clm.recipe()
         return LoopArm(cast("ClosedLoopModel", rebuild(unit)))
 
-    def check_configurations(self, q: NDArray[Any]) -> Any:
+    def check_configurations(self, q: NDArray[np.float64]) -> Any:
         """``q`` as a finite array (N, n); an InputError names the shape or the joint."""
         try:
             q = np.atleast_2d(np.array(q, dtype=float))
@@ -114,7 +114,7 @@ class LoopArm:
             self.clm.check_actuators(row)
         return q
 
-    def evaluate(self, q: NDArray[Any]) -> Any:
+    def evaluate(self, q: NDArray[np.float64]) -> Any:
         """The platform at actuator values ``q`` (N, n) (rad; prismatic in the unit): an
         :class:`~pm_dhj.engines.serial.ArmState`; a pose that does not close is marked
         unreachable, never raised."""

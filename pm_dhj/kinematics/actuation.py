@@ -9,7 +9,7 @@ platform's own joint for the limb that carries it), from the configurations the 
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Optional
 
 import numpy as np
 import pinocchio as pin
@@ -80,7 +80,7 @@ def _placements(clm, configurations):
 
 
 def generic_actuation(
-    clm: Mechanism, configurations: NDArray[Any], reachable: NDArray[Any]
+    clm: Mechanism, configurations: NDArray[np.float64], reachable: NDArray[np.float64]
 ) -> Optional[Actuation]:
     """:class:`~pm_dhj.kinematics.state.Actuation` of a loaded model at its solved
     ``configurations`` (N, nq); None where the limbs do not decompose (the screw-free path

@@ -85,11 +85,11 @@ def _sane(*arrays):
 
 def levenberg_marquardt(
     problem: Any,
-    q0: NDArray[Any],
-    offset: NDArray[Any],
+    q0: NDArray[np.float64],
+    offset: NDArray[np.float64],
     tolerance: float,
     max_iterations: int = LM_ITERATIONS,
-) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any], bool]:
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], bool]:
     """Minimise ``|W (r(q) - offset)|`` from ``q0``; returns ``(q, r, jac)`` at the best point.
 
     ``problem`` has ``evaluate(q) -> (r, jac)``, ``integrate(q, dq)``, ``weights`` and
@@ -164,7 +164,7 @@ def _starts(problem, q0):
         yield problem.integrate(q0, dq / problem.step_weights)
 
 
-def assemble(problem: Any, q0: NDArray[Any], tolerance: float) -> Assembly:
+def assemble(problem: Any, q0: NDArray[np.float64], tolerance: float) -> Assembly:
     """Close the loops from ``q0`` (see the module docstring) -> :class:`Assembly`.
 
     ``tolerance`` is unit-free (max of ``|W r|``). The first start that closes is returned;
@@ -203,8 +203,8 @@ POLISH_STEPS = 3
 
 
 def polished(
-    problem: Any, q: NDArray[Any], r: NDArray[Any], jac: NDArray[Any]
-) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any]]:
+    problem: Any, q: NDArray[np.float64], r: NDArray[np.float64], jac: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """The least-squares point near ``q`` where the rounding of over-constrained loops hides it.
 
     Where CAD rounded an over-constrained loop set, the loop Jacobian keeps, in place of its
@@ -243,9 +243,9 @@ SAME_MINIMUM = 0.02
 
 def classify(
     problem: Any,
-    q: NDArray[Any],
-    r: NDArray[Any],
-    jac: NDArray[Any],
+    q: NDArray[np.float64],
+    r: NDArray[np.float64],
+    jac: NDArray[np.float64],
     tolerance: float,
     stalled: bool = False,
 ) -> Assembly:

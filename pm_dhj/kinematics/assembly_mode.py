@@ -117,7 +117,7 @@ def _home_mode(clm):
 
 
 def assembly_mode(
-    clm: Mechanism, q: NDArray[Any], ja: Optional[NDArray[Any]] = None
+    clm: Mechanism, q: NDArray[np.float64], ja: Optional[NDArray[np.float64]] = None
 ) -> AssemblyMode:
     """The :class:`AssemblyMode` of the closed configuration ``q`` (nq,) of ``clm`` (``ja``:
     its ``J_a`` (6, f) where the caller has it), with the home's."""

@@ -1,5 +1,6 @@
-"""Kinematics stage, batched inverse closure: the damped Gauss-Newton of :mod:`.newton` on many
-poses at once.
+"""Kinematics stage, batched inverse closure: Gauss-Newton on many poses at once.
+
+The solver is the one damped Gauss-Newton of every closure (:mod:`.newton`).
 
 The kinematics of a batch — joint placements, the world joint Jacobian, the loop residuals and
 their Jacobian — come from the model's compiled tree (:mod:`.compiled`: a few NumPy calls per
@@ -99,8 +100,8 @@ class PoseClosure:
         return self.clm.new_data()
 
     def branch_signs(
-        self, solution: Solution, which: Union[slice, NDArray[Any]] = slice(None)
-    ) -> NDArray[Any]:
+        self, solution: Solution, which: Union[slice, NDArray[np.float64]] = slice(None)
+    ) -> NDArray[np.float64]:
         """The working-mode signs (k, n_limbs) of ``solution``'s poses ``which``
         (:func:`~pm_dhj.kinematics.working_mode.branch_signs`)."""
         rot, trans = solution.rotations[which], solution.translations[which]
@@ -111,8 +112,8 @@ class PoseClosure:
         )
 
     def evaluate(
-        self, q: NDArray[Any], target: NDArray[Any]
-    ) -> tuple[NDArray[Any], NDArray[Any], tuple[NDArray[Any], ...]]:
+        self, q: NDArray[np.float64], target: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], tuple[NDArray[np.float64], ...]]:
         """Residuals (k, m), Jacobians (k, m, nv) and the kinematics at configurations ``q``
         (k, nq) for target poses ``target`` (k, 6)."""
         if self.tree is not None:
@@ -186,13 +187,13 @@ class PoseClosure:
         rows[:, 3:, 3:] = euler_rate_inverse(angles[:, 0], angles[:, 1])
         return np.concatenate([centre, angles], axis=-1), rows[:, self.indices]
 
-    def integrate(self, q: NDArray[Any], dq: NDArray[Any]) -> NDArray[Any]:
+    def integrate(self, q: NDArray[np.float64], dq: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.tree is not None:
             with np.errstate(all="ignore"):
                 return self.tree.integrate(q, dq)
         return np.array([pin.integrate(self.clm.model, a, b) for a, b in zip(q, dq)])
 
-    def extrapolate(self, q0: NDArray[Any], q1: NDArray[Any]) -> NDArray[Any]:
+    def extrapolate(self, q0: NDArray[np.float64], q1: NDArray[np.float64]) -> NDArray[np.float64]:
         """First-order predictor over a batch: ``q1 + (q1 - q0)`` on the configuration manifold."""
         if self.tree is not None:
             with np.errstate(all="ignore"):
@@ -204,8 +205,8 @@ class PoseClosure:
 
     def solve(
         self,
-        targets: NDArray[Any],
-        q0: NDArray[Any],
+        targets: NDArray[np.float64],
+        q0: NDArray[np.float64],
         max_iterations: int = MAX_ITERATIONS,
         rough: Optional[float] = None,
     ) -> Solution:
@@ -232,7 +233,9 @@ def _compile(clm):
     return (tree, CompiledLoops(tree, clm.constraint_models))
 
 
-def close_at_pose(clm: Mechanism, pose: NDArray[Any], q0: NDArray[Any]) -> tuple[NDArray[Any], ...]:
+def close_at_pose(
+    clm: Mechanism, pose: NDArray[np.float64], q0: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], ...]:
     """Inverse closure of one pose: joints ``q`` with the platform at ``pose``'s independent
     coordinates (model units, rad; the dependent ones are solved), from the guess ``q0``
     (which sets the working mode). Returns ``(q, pose)`` with the full solved pose; raises

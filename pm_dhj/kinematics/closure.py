@@ -43,9 +43,9 @@ def constraint_residual(
     clm: Mechanism,
     data: Data,
     cdatas: list[Union[PointAnchorConstraintData, FrameAnchorConstraintData]],
-    q: NDArray[Any],
+    q: NDArray[np.float64],
     extra_rows: int = 0,
-) -> tuple[NDArray[Any], ...]:
+) -> tuple[NDArray[np.float64], ...]:
     """Stacked loop residuals and their Jacobian (rows: loops in order; columns: nv).
 
     Runs the kinematics that the constraint calls need (joint placements, joint Jacobians,
@@ -63,7 +63,7 @@ def constraint_residual(
     return res, jac
 
 
-def unit_free_jacobian(clm: Mechanism, q: NDArray[Any]) -> NDArray[Any]:
+def unit_free_jacobian(clm: Mechanism, q: NDArray[np.float64]) -> NDArray[np.float64]:
     """The loop-constraint Jacobian at ``q`` made unit-free, ``W_r J_c W_q^-1`` (length rows and
     length columns divided by / multiplied by the model size): its rank and singular values
     are the same in every length unit. An InputError-free ClosureError if it is not finite."""
@@ -75,13 +75,13 @@ def unit_free_jacobian(clm: Mechanism, q: NDArray[Any]) -> NDArray[Any]:
     return free
 
 
-def rank(matrix: NDArray[Any], rcond: float = RANK_RCOND) -> int:
+def rank(matrix: NDArray[np.float64], rcond: float = RANK_RCOND) -> int:
     """Numerical rank: singular values above ``rcond`` times the largest."""
     sv = np.linalg.svd(matrix, compute_uv=False)
     return int(np.sum(sv > rcond * max(sv[0], 1e-300))) if sv.size else 0
 
 
-def loop_residuals(clm: Mechanism, residual: NDArray[Any]) -> list[float]:
+def loop_residuals(clm: Mechanism, residual: NDArray[np.float64]) -> list[float]:
     """Split a stacked residual into one norm per loop."""
     with np.errstate(over="ignore", invalid="ignore"):  # an insane residual: inf, no warning
         return [float(np.linalg.norm(residual[a:b])) for a, b in clm.loop_rows]
@@ -165,7 +165,7 @@ def _fail(clm, r, what):
     raise unclosed_error(clm, r, what)
 
 
-def unclosed_error(clm: Mechanism, r: NDArray[Any], what: str) -> ClosureError:
+def unclosed_error(clm: Mechanism, r: NDArray[np.float64], what: str) -> ClosureError:
     """The :class:`ClosureError` of a solve that ended with residual ``r``, naming the worst
     loop and its limb."""
     if not _sane(r):
@@ -188,7 +188,7 @@ def unclosed_error(clm: Mechanism, r: NDArray[Any], what: str) -> ClosureError:
     )
 
 
-def close_loops(clm: Mechanism, q0: NDArray[Any]) -> NDArray[Any]:
+def close_loops(clm: Mechanism, q0: NDArray[np.float64]) -> NDArray[np.float64]:
     """Close every loop from ``q0`` with nothing else imposed (minimum-norm steps)."""
     data, cdatas = clm.new_data()
     tolerance, rcond = tolerance_of(clm)
@@ -206,7 +206,7 @@ def close_loops(clm: Mechanism, q0: NDArray[Any]) -> NDArray[Any]:
     return q
 
 
-def pose_coordinates(clm: Mechanism, data: Data) -> NDArray[Any]:
+def pose_coordinates(clm: Mechanism, data: Data) -> NDArray[np.float64]:
     """``(x, y, z, rx, ry, rz)`` of the platform frame (after frame placements are updated)."""
     placement = data.oMf[clm.platform_frame]
     return np.concatenate([placement.translation, matrix_to_euler_xyz(placement.rotation)])
@@ -214,10 +214,10 @@ def pose_coordinates(clm: Mechanism, data: Data) -> NDArray[Any]:
 
 def close_at_actuators(
     clm: Mechanism,
-    q_actuated: NDArray[Any],
-    q0: NDArray[Any],
+    q_actuated: NDArray[np.float64],
+    q0: NDArray[np.float64],
     work: Optional[tuple[Any, ...]] = None,
-) -> tuple[NDArray[Any], ...]:
+) -> tuple[NDArray[np.float64], ...]:
     """Forward closure: platform pose and passive joints for given actuated joint values."""
     data, cdatas = work or clm.new_data()
     q0 = np.array(q0, dtype=float)
@@ -274,15 +274,15 @@ def actuator_reader(clm: Mechanism) -> Callable:
     return difference
 
 
-def actuator_values(clm: Mechanism, q: NDArray[Any]) -> NDArray[Any]:
+def actuator_values(clm: Mechanism, q: NDArray[np.float64]) -> NDArray[np.float64]:
     """The actuated joints' values (f,) in configuration ``q`` (nq,), unwrapped (an unbounded
     joint's angle in (-π, π])."""
     return actuator_reader(clm)(np.asarray(q, dtype=float), np.zeros(clm.n_actuated))
 
 
 def close_by_continuation(
-    clm: Mechanism, q_actuated: NDArray[Any], q_start: NDArray[Any]
-) -> NDArray[Any]:
+    clm: Mechanism, q_actuated: NDArray[np.float64], q_start: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """Forward closure from the closed configuration ``q_start`` to the actuator values
     ``q_actuated`` (f,): the actuators move along a straight line in steps of at most
     :data:`ACTUATOR_STEP` (at most :data:`MAX_CONTINUATION_STEPS`), each closed from the last,

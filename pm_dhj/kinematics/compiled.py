@@ -119,7 +119,7 @@ class CompiledTree:
             if kind in ("revolute", "unbounded")
         }
 
-    def placements(self, q: NDArray[Any]) -> NDArray[Any]:
+    def placements(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """Joint placements ``oMi`` at ``q`` (N, nq) as joint-major frames (njoints, N, 3, 4),
         ``[..., :3]`` the rotation and ``[..., 3]`` the translation; joint 0 (the universe)
         is the identity."""
@@ -164,7 +164,7 @@ class CompiledTree:
         turned = coefficients @ self.turns[kind]  # one product: (joints, N, 3) x (joints, 3, 9)
         frames[ids, :, :, :3] = turned.reshape(cos.shape + (3, 3))
 
-    def jacobians(self, frames: NDArray[Any]) -> NDArray[Any]:
+    def jacobians(self, frames: NDArray[np.float64]) -> NDArray[np.float64]:
         """World joint Jacobian ``data.J`` (N, 6, nv) from the placements: the column of a
         joint's DoF is its motion subspace moved to world axes and the world origin."""
         n = frames.shape[1]
@@ -192,7 +192,7 @@ class CompiledTree:
                 jac[:, 3:, angular] = r
         return jac
 
-    def integrate(self, q: NDArray[Any], dq: NDArray[Any]) -> NDArray[Any]:
+    def integrate(self, q: NDArray[np.float64], dq: NDArray[np.float64]) -> NDArray[np.float64]:
         """``pin.integrate`` over a batch: ``q`` (N, nq) moved by the tangent ``dq`` (N, nv)."""
         q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
         out = q.copy()
@@ -213,7 +213,7 @@ class CompiledTree:
             out[:, iq : iq + 4] = quaternion_step(q[:, iq : iq + 4], dq[:, iv : iv + 3])
         return out
 
-    def difference(self, q0: NDArray[Any], q1: NDArray[Any]) -> NDArray[Any]:
+    def difference(self, q0: NDArray[np.float64], q1: NDArray[np.float64]) -> NDArray[np.float64]:
         """``pin.difference`` over a batch: the tangent (N, nv) from ``q0`` to ``q1``."""
         q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
         out = np.zeros((len(q0), self.nv))
@@ -300,7 +300,7 @@ class CompiledLoops:
         names = {"PointAnchorConstraintModel", "FrameAnchorConstraintModel"}
         return all(type(cm).__name__ in names for cm in constraint_models)
 
-    def evaluate(self, frames: NDArray[Any]) -> tuple[NDArray[Any], ...]:
+    def evaluate(self, frames: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
         """Residuals (N, rows) and the rows ``X`` (N, rows, 6) at the placements ``frames``
         (:meth:`CompiledTree.placements`): the loops' Jacobian is ``(X @ data.J) *
         row_sign``, ``row_sign`` (rows, nv) the +1 / -1 of each column on the second / first
@@ -330,7 +330,9 @@ class CompiledLoops:
             rows[:, self.frame_rows] = block.swapaxes(0, 1).reshape(n, -1, 6)
         return res, rows
 
-    def jacobian(self, frames: NDArray[Any], jac: NDArray[Any]) -> tuple[NDArray[Any], ...]:
+    def jacobian(
+        self, frames: NDArray[np.float64], jac: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], ...]:
         """Residuals (N, rows) and Jacobians (N, rows, nv), as Pinocchio's ``calc`` and
         ``jacobian`` of each loop, from the placements and ``data.J`` (N, 6, nv)."""
         res, rows = self.evaluate(frames)
@@ -372,7 +374,7 @@ def _exp_translation(w, v):
     return v + b[..., None] * wv + c[..., None] * np.cross(w, wv)
 
 
-def log6(rot: NDArray[Any], trans: NDArray[Any]) -> tuple[NDArray[Any], ...]:
+def log6(rot: NDArray[np.float64], trans: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
     """``pin.log6`` of placements (rotations (..., 3, 3), translations (..., 3)): the twist
     ``(v, w)`` with ``exp6([v; w])`` the placement, ``v = V(w)^-1 t``."""
     w = log3(rot)

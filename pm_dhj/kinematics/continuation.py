@@ -51,9 +51,9 @@ mode from the home to a segment's first pose, which is then solved to the full t
 
 def evaluate_poses(
     clm: Mechanism,
-    poses: NDArray[Any],
+    poses: NDArray[np.float64],
     progress: Any = None,
-    warm_start: Optional[NDArray[Any]] = None,
+    warm_start: Optional[NDArray[np.float64]] = None,
     segments: Optional[list[int]] = None,
     compiled: bool = True,
     keep_mode: bool = True,
@@ -109,9 +109,9 @@ class _Walk:
     def __init__(
         self,
         problem: Any,
-        poses: NDArray[Any],
-        segments: list[NDArray[Any]],
-        warm_start: Optional[NDArray[Any]],
+        poses: NDArray[np.float64],
+        segments: list[NDArray[np.float64]],
+        warm_start: Optional[NDArray[np.float64]],
         keep_mode: bool = True,
     ) -> None:
         self.problem, self.poses, self.segments = problem, poses, segments
@@ -380,7 +380,7 @@ def _problem(clm, residual):
         return exc.problem()
 
 
-def seed_steps(clm: Mechanism, delta: NDArray[Any]) -> NDArray[Any]:
+def seed_steps(clm: Mechanism, delta: NDArray[np.float64]) -> NDArray[np.float64]:
     """How many continuation steps pose changes ``delta`` (..., 6) span (independent
     coordinates; 0.15 rad or 0.05 model sizes a step), shape (...)."""
     step = np.array([SEED_STEP_SIZES * clm.size] * 3 + [SEED_STEP_RAD] * 3)
@@ -390,8 +390,8 @@ def seed_steps(clm: Mechanism, delta: NDArray[Any]) -> NDArray[Any]:
 
 
 def seed_configurations(
-    problem: Any, targets: NDArray[Any], via: Optional[NDArray[Any]] = None
-) -> NDArray[Any]:
+    problem: Any, targets: NDArray[np.float64], via: Optional[NDArray[np.float64]] = None
+) -> NDArray[np.float64]:
     """Closed configurations (k, nq) near ``targets`` (k, 6), each reached from the home by
     continuation along the straight line of poses (or the two lines home -> ``via`` ->
     target, ``via`` (k, 6)), stepping stones at most 0.3 rad and 0.1 model sizes apart,

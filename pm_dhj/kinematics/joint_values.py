@@ -58,7 +58,7 @@ def wrap_into(value: Any, lower: Any = None, upper: Any = None) -> Any:
     return out if out.ndim else float(out)
 
 
-def joint_value(joint: Any, q: NDArray[Any]) -> Any:
+def joint_value(joint: Any, q: NDArray[np.float64]) -> Any:
     """The one value of 1-DoF ``joint`` in configurations ``q`` (..., nq): the angle of an
     unbounded revolute joint, else its configuration component."""
     q = np.asarray(q, dtype=float)
@@ -67,7 +67,7 @@ def joint_value(joint: Any, q: NDArray[Any]) -> Any:
     return q[..., joint.idx_q]
 
 
-def set_joint_value(joint: Any, q: NDArray[Any], value: float) -> None:
+def set_joint_value(joint: Any, q: NDArray[np.float64], value: float) -> None:
     """Write the one value of 1-DoF ``joint`` into configuration ``q`` (nq,) in place."""
     if is_unbounded(joint):
         q[joint.idx_q : joint.idx_q + 2] = np.cos(value), np.sin(value)
@@ -75,7 +75,7 @@ def set_joint_value(joint: Any, q: NDArray[Any], value: float) -> None:
         q[joint.idx_q] = value
 
 
-def joint_values(clm: Mechanism, q: NDArray[Any], names: Any = None) -> NDArray[Any]:
+def joint_values(clm: Mechanism, q: NDArray[np.float64], names: Any = None) -> NDArray[np.float64]:
     """The values (..., k) of the joints ``names`` (default: the actuated joints) in
     configurations ``q`` (..., nq), angles wrapped (:func:`wrap_into`), lengths as stored."""
     model = clm.model
@@ -92,7 +92,7 @@ def joint_values(clm: Mechanism, q: NDArray[Any], names: Any = None) -> NDArray[
     return out
 
 
-def wrapped_configuration(clm: Mechanism, q: NDArray[Any]) -> NDArray[Any]:
+def wrapped_configuration(clm: Mechanism, q: NDArray[np.float64]) -> NDArray[np.float64]:
     """A copy of configurations ``q`` (..., nq) with every bounded revolute joint's angle on the
     turn :func:`wrap_into` reports (the same placements: only whole turns change)."""
     out = np.array(q, dtype=float)

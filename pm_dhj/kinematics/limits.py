@@ -59,14 +59,16 @@ def resolve_cones(path: str, model: Any, specs: tuple[Any, ...], frame_id: Calla
     return cones
 
 
-def cone_angles(cone: Cone, rotation1: NDArray[Any], rotation2: NDArray[Any]) -> NDArray[Any]:
+def cone_angles(
+    cone: Cone, rotation1: NDArray[np.float64], rotation2: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """The cone's angle (N,) from the joints' world rotations (N, 3, 3)."""
     a = rotation1 @ cone.along
     b = rotation2 @ cone.axis
     return np.arccos(np.clip(np.sum(a * b, axis=-1), -1.0, 1.0))
 
 
-def limit_problems(clm: Mechanism, q: NDArray[Any], rotation_of: Callable) -> list[str]:
+def limit_problems(clm: Mechanism, q: NDArray[np.float64], rotation_of: Callable) -> list[str]:
     """Per pose (N,), the first limit a configuration of ``q`` (N, nq) violates, in words
     ("" where none): joint limits, then cones. ``rotation_of(joint_id)`` gives that joint's
     world rotations (N, 3, 3)."""

@@ -71,8 +71,8 @@ class LoopFreedoms:
 
 
 def platform_jacobian(
-    clm: Mechanism, joint_jacobian: NDArray[Any], centre: NDArray[Any]
-) -> NDArray[Any]:
+    clm: Mechanism, joint_jacobian: NDArray[np.float64], centre: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """``J_p`` (N, 6, nv): twist of the platform centre (world axes) per joint velocity, from
     Pinocchio's WORLD joint Jacobians ``data.J`` (N, 6, nv) and the centre (N, 3)."""
     model = clm.model
@@ -124,9 +124,9 @@ class ScrewFree:
 
 def screw_free(
     clm: Mechanism,
-    loop_jacobian: NDArray[Any],
-    joint_jacobian: NDArray[Any],
-    centre: NDArray[Any],
+    loop_jacobian: NDArray[np.float64],
+    joint_jacobian: NDArray[np.float64],
+    centre: NDArray[np.float64],
     freedoms: int,
 ) -> ScrewFree:
     """:class:`ScrewFree` at N configurations from their stacked loop Jacobians (N, rows, nv),
@@ -138,7 +138,9 @@ def screw_free(
     return ScrewFree(twists @ _pinv(actuators), twists, actuators, changed)
 
 
-def inverse_jacobian(result: Any, length: NDArray[Any], reference: NDArray[Any]) -> NDArray[Any]:
+def inverse_jacobian(
+    result: Any, length: NDArray[np.float64], reference: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """``G^T = [G_a^T; G_c^T]`` (N, n_a + 6 - f, 6) of the screw-free result (module doc);
     ``reference`` (6, 6 - f): the home's basis of ``G_c`` (scaled), kept by Procrustes."""
     d = scale_matrix(length)
@@ -151,7 +153,7 @@ def inverse_jacobian(result: Any, length: NDArray[Any], reference: NDArray[Any])
     return np.concatenate([g_a, np.swapaxes(g_c, -1, -2)], axis=-2)
 
 
-def home_reference(clm: Mechanism) -> NDArray[Any]:
+def home_reference(clm: Mechanism) -> NDArray[np.float64]:
     """The home configuration's basis (6, 6 - f), in ``[L f; m]`` (``L`` the characteristic
     length of the points), of the wrenches reciprocal to the permitted twists: the reference
     that keeps the screw-free ``G_c`` smooth along a sweep (cached on the model)."""
@@ -186,7 +188,7 @@ def _home_freedoms(clm: Mechanism) -> LoopFreedoms:
     )
 
 
-def control_ranks(clm: Mechanism, q: NDArray[Any]) -> tuple[int, ...]:
+def control_ranks(clm: Mechanism, q: NDArray[np.float64]) -> tuple[int, ...]:
     """``(moving, actuated)`` at a closed configuration ``q``: the freedoms that move the platform
     or an actuator, and the rank of the actuator rates (equal where the actuators control it)."""
     twists, actuators = _unit_free_rates(clm, q, home_freedoms(clm).freedoms)
@@ -209,7 +211,7 @@ def _unit_free_rates(clm, q, freedoms):
 
 def perturbed_configurations(
     clm: Mechanism, count: int = 3, size: float = 0.05, seed: int = 0
-) -> list[NDArray[Any]]:
+) -> list[NDArray[np.float64]]:
     """Closed configurations near home, each a step of ``size`` (rad, model sizes) along a random
     direction of the loops' null space, closed again (bounded Gauss-Newton); for checks that
     must not be fooled by a singular home configuration."""
@@ -228,7 +230,7 @@ def perturbed_configurations(
     return out
 
 
-def screw_free_at(clm: Mechanism, configurations: NDArray[Any]) -> ScrewFree:
+def screw_free_at(clm: Mechanism, configurations: NDArray[np.float64]) -> ScrewFree:
     """:class:`ScrewFree` at closed ``configurations`` (N, nq): one Pinocchio pass each (for
     cross-checks and for ``pm-dhj jacobian --screw-free``)."""
     data, cdatas = clm.new_data()

@@ -56,7 +56,7 @@ class TwistSystem:
     """The twists are the passive ones and the actuated one (a limb without internal loops)."""
 
 
-def scale_matrix(length: NDArray[Any]) -> NDArray[Any]:
+def scale_matrix(length: NDArray[np.float64]) -> NDArray[np.float64]:
     """``D = diag(1/L, 1/L, 1/L, 1, 1, 1)`` per pose: makes twists (and wrenches via D^-1)
     unit-free."""
     d = np.ones(length.shape + (6,))
@@ -65,9 +65,9 @@ def scale_matrix(length: NDArray[Any]) -> NDArray[Any]:
 
 
 def limb_twists(
-    joint_jacobian: NDArray[Any],
-    centre: NDArray[Any],
-    closure_points: NDArray[Any],
+    joint_jacobian: NDArray[np.float64],
+    centre: NDArray[np.float64],
+    closure_points: NDArray[np.float64],
     limbs: list[Limb],
     internal: Optional[InternalLoops] = None,
 ) -> list[TwistSystem]:
@@ -140,7 +140,7 @@ class InternalLoops:
         return [r for limb in limbs for r in limb.internal_rows]
 
     def system(
-        self, k: int, limb: Limb, columns: NDArray[Any], closure: NDArray[Any]
+        self, k: int, limb: Limb, columns: NDArray[np.float64], closure: NDArray[np.float64]
     ) -> TwistSystem:
         rows = slice(self.starts[k], self.starts[k] + len(limb.internal_rows))
         cols = list(limb.idx_v)
@@ -164,7 +164,7 @@ class InternalLoops:
         )
 
 
-def null_space(matrix_t: NDArray[Any], count: int) -> NDArray[Any]:
+def null_space(matrix_t: NDArray[np.float64], count: int) -> NDArray[np.float64]:
     """An orthonormal basis (..., 6, count) of the vectors orthogonal to the rows of
     ``matrix_t`` (..., n, 6).
 
@@ -181,8 +181,8 @@ def null_space(matrix_t: NDArray[Any], count: int) -> NDArray[Any]:
 
 
 def householder_complement(
-    a: NDArray[Any], first: Optional[int] = None, diagonal: Any = None
-) -> NDArray[Any]:
+    a: NDArray[np.float64], first: Optional[int] = None, diagonal: Any = None
+) -> NDArray[np.float64]:
     """Columns ``first..5`` of ``Q`` in ``a = Q R`` (Householder), for ``a`` of shape
     (..., 6, n); ``first`` defaults to ``n`` (the complement of the span of ``a``). A list
     given as ``diagonal`` receives ``|R_kk|`` (..., ) for each column ``k``."""
@@ -215,7 +215,9 @@ def householder_complement(
     return q
 
 
-def canonical_constraints(basis_scaled: NDArray[Any], d: NDArray[Any]) -> tuple[NDArray[Any], ...]:
+def canonical_constraints(
+    basis_scaled: NDArray[np.float64], d: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """Constraint wrench basis -> unit forces (or unit couples), largest force component > 0.
 
     ``basis_scaled``: (N, 6, c) orthonormal in scaled wrench coordinates ``[L f; m]``.
@@ -245,12 +247,12 @@ def canonical_constraints(basis_scaled: NDArray[Any], d: NDArray[Any]) -> tuple[
 
 
 def actuation_wrench(
-    passive_null_scaled: NDArray[Any],
-    act_twist_scaled: NDArray[Any],
-    constraints: NDArray[Any],
-    is_force: NDArray[Any],
-    d: NDArray[Any],
-) -> NDArray[Any]:
+    passive_null_scaled: NDArray[np.float64],
+    act_twist_scaled: NDArray[np.float64],
+    constraints: NDArray[np.float64],
+    is_force: NDArray[np.bool_],
+    d: NDArray[np.float64],
+) -> NDArray[np.float64]:
     """Unit-reciprocal actuation wrench, orthogonal to the limb's constraint forces/couples."""
     recip = np.einsum("nij,ni->nj", passive_null_scaled, act_twist_scaled)
     with np.errstate(invalid="ignore", divide="ignore"):  # a limb at a serial singularity
@@ -309,10 +311,10 @@ def _pinv(gram):
 def inverse_jacobian_from_twists(
     systems: list[TwistSystem],
     n_constraints: list[int],
-    length: NDArray[Any],
-    reference: Any = None,
+    length: NDArray[np.float64],
+    reference: Optional[NDArray[np.float64]] = None,
     with_inverse: bool = False,
-) -> tuple[NDArray[Any], ...]:
+) -> tuple[np.ndarray, ...]:
     """``G^T`` (N, n_a + c, 6) from each limb's :class:`TwistSystem`: the generic seed eq.
     irk; and where the constraint wrench system changed rank (N,): a limb's twists losing or
     gaining a dimension against its count at home, or (over-constrained) the span of all
@@ -399,7 +401,9 @@ def _rank_changed(scaled, null, expected, volume=None):
     return changed
 
 
-def limb_constraints(null: NDArray[Any], d: NDArray[Any]) -> tuple[NDArray[Any], ...]:
+def limb_constraints(
+    null: NDArray[np.float64], d: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """A limb's constraint wrenches (N, 6, c) from the orthonormal basis ``null`` of the scaled
     wrenches reciprocal to its twists: unit forces or couples, and which are forces (N, c)."""
     if not null.shape[-1]:
@@ -409,8 +413,8 @@ def limb_constraints(null: NDArray[Any], d: NDArray[Any]) -> tuple[NDArray[Any],
 
 
 def constraint_basis(
-    constraints: NDArray[Any], d: NDArray[Any], reference: NDArray[Any]
-) -> NDArray[Any]:
+    constraints: NDArray[np.float64], d: NDArray[np.float64], reference: NDArray[np.float64]
+) -> NDArray[np.float64]:
     """An orthonormal basis (N, 6, r), in scaled coordinates ``[L f; m]``, of the span of an
     over-constrained mechanism's constraint wrenches (N, 6, K), ``K > r``.
 
@@ -446,7 +450,7 @@ class ScrewReference:
         freeze_fields(self)  # arrays read-only (pm_dhj.core.readonly)
 
     counts: list
-    basis: object
+    basis: Optional[np.ndarray]
     freedoms: tuple
 
 
@@ -483,7 +487,7 @@ def _screw_reference(clm):
     return ScrewReference(counts, canonical_basis(u[:, :need]), freedoms)
 
 
-def canonical_basis(u: NDArray[Any]) -> NDArray[Any]:
+def canonical_basis(u: NDArray[np.float64]) -> NDArray[np.float64]:
     """The orthonormal basis of span ``u`` (6, r) nearest the coordinate axes it is most aligned
     with (orthogonal Procrustes onto those axes): ``f_z, m_x, m_y`` exactly for a planar
     mechanism, whatever order the SVD returned; deterministic in every length unit."""
@@ -494,7 +498,7 @@ def canonical_basis(u: NDArray[Any]) -> NDArray[Any]:
 
 
 def internal_loops(
-    clm: Mechanism, jacobian: NDArray[Any], freedoms: tuple[int, ...]
+    clm: Mechanism, jacobian: NDArray[np.float64], freedoms: tuple[int, ...]
 ) -> Optional[InternalLoops]:
     """The :class:`InternalLoops` of ``clm`` from the stacked loop Jacobian (N, rows, nv), or
     None where no limb has an internal loop."""

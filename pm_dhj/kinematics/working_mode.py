@@ -117,8 +117,8 @@ def _on_path(model, limb, joint):
 
 
 def branch_signs(
-    geometry: ModeGeometry, joint_jacobian: NDArray[Any], placement_of: Callable
-) -> NDArray[Any]:
+    geometry: ModeGeometry, joint_jacobian: NDArray[np.float64], placement_of: Callable
+) -> NDArray[np.float64]:
     """Per pose and limb, the working-mode sign ``s_i`` in {-1, 0, 1} (module docstring).
 
     Parameters
@@ -151,12 +151,14 @@ def branch_signs(
     return out
 
 
-def same_mode(signs: NDArray[Any], home_signs: NDArray[Any]) -> tuple[NDArray[Any], ...]:
+def same_mode(
+    signs: NDArray[np.float64], home_signs: NDArray[np.float64]
+) -> tuple[NDArray[np.bool_], NDArray[np.int_]]:
     """Per pose, whether ``signs`` (N, n_limbs) keep the home's working mode (a 0 on either
     side matches), and the 1-based limb of the first that does not (0 where all do)."""
     clash = signs * np.asarray(home_signs)[None, :] < 0
     first = np.where(clash.any(axis=1), clash.argmax(axis=1) + 1, 0)
-    return ~clash.any(axis=1), first
+    return np.asarray(~clash.any(axis=1)), np.asarray(first, dtype=int)
 
 
 __all__ = ["ModeGeometry", "branch_signs", "mode_geometry", "same_mode"]
