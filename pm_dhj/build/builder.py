@@ -105,8 +105,17 @@ def build_mechanism(
     for _ in range(ATTEMPTS):
         steps = _Steps(model, list(constraint_models), build_task, length_unit, name, build_origin)
         mech = steps.run(warnings)
-        mech = replace(mech, warnings=tuple(dict.fromkeys(warnings)), task=task, left_out=left)
-        check_task(mech)
+        recipe = origin.reload or partial(
+            rebuild, BuildInputs.of(model, constraint_models, task, origin, name)
+        )
+        mech = replace(
+            mech,
+            warnings=tuple(dict.fromkeys(warnings)),
+            task=task,
+            left_out=left,
+            recipe=recipe,
+        )
+        check_task(mech)  # on the record returned, so what it derives is kept
         zero = dead_point.zero_columns(mech)
         if not zero:
             break
@@ -148,10 +157,7 @@ def build_mechanism(
         task = build_task = dead_point.held(task, zero)
     if mech.motion is None and mech.platform is not None:
         mech = checked_joint_selection(mech)  # once the actuators left out are out
-    recipe = origin.reload or partial(
-        rebuild, BuildInputs.of(model, constraint_models, task, origin, name)
-    )
-    return replace(mech, recipe=recipe)
+    return mech
 
 
 class _Steps:
