@@ -155,7 +155,7 @@ def _placement_problem(matrix: np.ndarray) -> str:
     return ""
 
 
-def frame_name(param: str, value: Any) -> Any:
+def frame_name(param: str, value: Any) -> Optional[str]:
     """``value`` (a frame or link name, or None) checked to be a str."""
     if value is not None and not isinstance(value, str):
         raise InputError(
@@ -397,20 +397,20 @@ def masked_loops(
 
 def task_of_keywords(
     model: pin.Model,
-    constraint_models: Any,
+    constraint_models: object,
     *,
-    actuated: Any,
-    platform: Any,
-    points: Any,
+    actuated: object,
+    platform: object,
+    points: object,
     motion: Optional[str] = None,
     selection: Optional[str] = None,
-    home: Any = None,
-    locked: Any = None,
+    home: object = None,
+    locked: object = None,
     name: Optional[str] = None,
-    fixed_base: Any = False,
-    home_q: Any = None,
+    fixed_base: object = False,
+    home_q: object = None,
     closure_tolerance: float = DEFAULT_CLOSURE_TOLERANCE,
-    loop_masks: Any = None,
+    loop_masks: Optional[Mapping[str, Sequence[bool]]] = None,
 ) -> tuple[Task, list[Any], Origin]:
     """:func:`~pm_dhj.from_pinocchio`'s keyword arguments checked and made one :class:`Task`
     (with the loops, masked, and the :class:`Origin` holding a home configuration); an
