@@ -11,7 +11,7 @@ rate, ``J = J_p N (E N)^+`` of the screw-free layer (6 x n, :mod:`.loop_jacobian
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import pinocchio as pin
@@ -28,11 +28,11 @@ from pm_dhj.kinematics.limits import limit_problems
 from pm_dhj.kinematics.loop_jacobian import screw_free_at
 
 if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
+    from pm_dhj.engines.generic import ClosedLoopModel
 
 
 class LoopArm:
-    """The joint-space view of a :class:`~pm_dhj.build.closed_loop.ClosedLoopModel` with a
+    """The joint-space view of a :class:`~pm_dhj.engines.generic.ClosedLoopModel` with a
     platform: the interface of :class:`~pm_dhj.engines.serial.SerialArm` that
     :func:`~pm_dhj.dhj.arm.query_arm` and :func:`~pm_dhj.dhj.arm.evaluate_arm` use."""
 
@@ -76,7 +76,7 @@ class LoopArm:
     def q_reference(self) -> Any:
         """The home's actuator values, SI."""
         s = length_scale(self.length_unit)
-        q = joint_values(self.clm, self.clm.q_home)
+        q = joint_values(self.clm.mechanism, self.clm.q_home)
         return readonly(np.where(self.prismatic, q / s, q))
 
     @property
@@ -97,9 +97,9 @@ class LoopArm:
         if unit == self.length_unit:
             return self
         rebuild = self.clm.recipe()
-        return LoopArm(rebuild(unit))
+        return LoopArm(cast("ClosedLoopModel", rebuild(unit)))
 
-    def check_configurations(self, q: NDArray[Any]) -> Any:
+    def check_configurations(self, q: NDArray[np.float64]) -> Any:
         """``q`` as a finite array (N, n); an InputError names the shape or the joint."""
         try:
             q = np.atleast_2d(np.array(q, dtype=float))
@@ -114,7 +114,7 @@ class LoopArm:
             self.clm.check_actuators(row)
         return q
 
-    def evaluate(self, q: NDArray[Any]) -> Any:
+    def evaluate(self, q: NDArray[np.float64]) -> Any:
         """The platform at actuator values ``q`` (N, n) (rad; prismatic in the unit): an
         :class:`~pm_dhj.engines.serial.ArmState`; a pose that does not close is marked
         unreachable, never raised."""
@@ -134,9 +134,9 @@ class LoopArm:
                 problems[i] = str(exc)
                 continue
             pin.framesForwardKinematics(clm.model, data, configuration)
-            poses[i] = pose_coordinates(clm, data)
+            poses[i] = pose_coordinates(clm.mechanism, data)
             points[i] = _offsets(clm, data)
-            jac[i] = screw_free_at(clm, configuration[None]).Ja[0]
+            jac[i] = screw_free_at(clm.mechanism, configuration[None]).Ja[0]
             configurations[i], reachable[i] = configuration, True
         return ArmState(
             pose=poses,
@@ -146,7 +146,7 @@ class LoopArm:
             configurations=configurations,
             reachable=reachable,
             problems=problems,
-            limits=_limits(clm, configurations, reachable),
+            limits=_limits(clm.mechanism, configurations, reachable),
         )
 
 

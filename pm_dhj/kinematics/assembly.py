@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pm_dhj.core.readonly import freeze_fields
-from pm_dhj.kinematics.closure import POLISH, SANE
+from pm_dhj.kinematics.newton import POLISH, SANE
 
 LM_ITERATIONS = 150
 """Levenberg-Marquardt iterations of one run (each with at most :data:`LM_TRIES` trial steps)."""
@@ -85,16 +85,16 @@ def _sane(*arrays):
 
 def levenberg_marquardt(
     problem: Any,
-    q0: NDArray[Any],
-    offset: NDArray[Any],
+    q0: NDArray[np.float64],
+    offset: NDArray[np.float64],
     tolerance: float,
     max_iterations: int = LM_ITERATIONS,
-) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any], bool]:
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], bool]:
     """Minimise ``|W (r(q) - offset)|`` from ``q0``; returns ``(q, r, jac)`` at the best point.
 
     ``problem`` has ``evaluate(q) -> (r, jac)``, ``integrate(q, dq)``, ``weights`` and
     ``step_weights``. Stops at ``max |W (r - offset)| <= tolerance`` (then takes Newton-like
-    steps down to :data:`~pm_dhj.kinematics.closure.POLISH`), when no trial step lowers the
+    steps down to :data:`~pm_dhj.kinematics.newton.POLISH`), when no trial step lowers the
     merit (``stalled``: even a short, heavily damped gradient step does not, so the point is
     a stationary point of the least-squares merit), or after ``max_iterations``. Returns
     ``(q, r, jac, stalled)``."""
@@ -164,7 +164,7 @@ def _starts(problem, q0):
         yield problem.integrate(q0, dq / problem.step_weights)
 
 
-def assemble(problem: Any, q0: NDArray[Any], tolerance: float) -> Assembly:
+def assemble(problem: Any, q0: NDArray[np.float64], tolerance: float) -> Assembly:
     """Close the loops from ``q0`` (see the module docstring) -> :class:`Assembly`.
 
     ``tolerance`` is unit-free (max of ``|W r|``). The first start that closes is returned;
@@ -198,13 +198,13 @@ def assemble(problem: Any, q0: NDArray[Any], tolerance: float) -> Assembly:
 POLISH_RCOND = 1e-4
 """Singular values of the unit-free loop Jacobian below this (relative) are left out of the
 polishing steps of :func:`polished`: the rounded-away zeros of CAD-rounded over-constrained
-loops (the same band as :data:`pm_dhj.build.closed_loop.ROUNDING_BAND`)."""
+loops (the same band as the builder's ``ROUNDING_BAND``)."""
 POLISH_STEPS = 3
 
 
 def polished(
-    problem: Any, q: NDArray[Any], r: NDArray[Any], jac: NDArray[Any]
-) -> tuple[NDArray[Any], NDArray[Any], NDArray[Any]]:
+    problem: Any, q: NDArray[np.float64], r: NDArray[np.float64], jac: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """The least-squares point near ``q`` where the rounding of over-constrained loops hides it.
 
     Where CAD rounded an over-constrained loop set, the loop Jacobian keeps, in place of its
@@ -243,9 +243,9 @@ SAME_MINIMUM = 0.02
 
 def classify(
     problem: Any,
-    q: NDArray[Any],
-    r: NDArray[Any],
-    jac: NDArray[Any],
+    q: NDArray[np.float64],
+    r: NDArray[np.float64],
+    jac: NDArray[np.float64],
     tolerance: float,
     stalled: bool = False,
 ) -> Assembly:

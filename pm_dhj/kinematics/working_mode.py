@@ -23,7 +23,7 @@ limb at (or within round-off of) its singularity has sign 0 and matches either s
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any, Callable, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -32,10 +32,7 @@ from numpy.typing import NDArray
 from pm_dhj.core.readonly import freeze_fields
 from pm_dhj.core.spatial import point_velocity
 from pm_dhj.kinematics.cache import once_per_model
-
-if TYPE_CHECKING:  # annotations only
-    from pm_dhj.build.closed_loop import ClosedLoopModel
-
+from pm_dhj.mechanism.record import Mechanism
 
 SINGULAR_COS = 1e-9
 """Below this ``|cos|`` of the angle between ``f_i`` and ``v_a,i(B_i)`` a limb is taken as
@@ -64,7 +61,7 @@ class ModeGeometry:
         return tuple(j for pair in zip(self.rod_joint, self.closure_joint) for j in pair if j)
 
 
-def mode_geometry(clm: ClosedLoopModel) -> ModeGeometry:
+def mode_geometry(clm: Mechanism) -> ModeGeometry:
     """The :class:`ModeGeometry` of a loaded model (read at its closed home configuration),
     built once per model."""
     return once_per_model(clm, "mode_geometry", _mode_geometry)
@@ -120,8 +117,8 @@ def _on_path(model, limb, joint):
 
 
 def branch_signs(
-    geometry: ModeGeometry, joint_jacobian: NDArray[Any], placement_of: Callable
-) -> NDArray[Any]:
+    geometry: ModeGeometry, joint_jacobian: NDArray[np.float64], placement_of: Callable
+) -> NDArray[np.float64]:
     """Per pose and limb, the working-mode sign ``s_i`` in {-1, 0, 1} (module docstring).
 
     Parameters
@@ -154,12 +151,14 @@ def branch_signs(
     return out
 
 
-def same_mode(signs: NDArray[Any], home_signs: NDArray[Any]) -> tuple[NDArray[Any], ...]:
+def same_mode(
+    signs: NDArray[np.float64], home_signs: NDArray[np.float64]
+) -> tuple[NDArray[np.bool_], NDArray[np.int_]]:
     """Per pose, whether ``signs`` (N, n_limbs) keep the home's working mode (a 0 on either
     side matches), and the 1-based limb of the first that does not (0 where all do)."""
     clash = signs * np.asarray(home_signs)[None, :] < 0
     first = np.where(clash.any(axis=1), clash.argmax(axis=1) + 1, 0)
-    return ~clash.any(axis=1), first
+    return np.asarray(~clash.any(axis=1)), np.asarray(first, dtype=int)
 
 
 __all__ = ["ModeGeometry", "branch_signs", "mode_geometry", "same_mode"]
