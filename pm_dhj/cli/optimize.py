@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
-from typing import Any, Optional
+from typing import Optional, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -312,7 +312,9 @@ def _design_shown(model: str, name: str, value: float) -> str:
     return f"{name}={value * 1000:g}mm"
 
 
-def parse_params(items: Any, model: Optional[str] = None) -> dict[str, tuple[float, ...]]:
+def parse_params(
+    items: Sequence[str], model: Optional[str] = None
+) -> dict[str, tuple[float, float]]:
     """``--param NAME=LOW:HIGH`` options -> {name: (low, high)} in SI. With a bundled
     ``model``, the bounds of a declared angle parameter read as angles (``beta_b=5deg:15deg``);
     the names are checked against its declared parameters by ``check_problem``."""
@@ -329,7 +331,8 @@ def parse_params(items: Any, model: Optional[str] = None) -> dict[str, tuple[flo
         kind = "length"  # an unknown name is refused by check_problem, naming the known ones
         if entry is not None and name in entry.parameter_names:
             kind = "angle" if entry.parameter(name).unit == "angle" else "length"
-        bounds[name] = tuple(parse_quantity(p, kind, f"--param {name}") for p in parts)
+        low, high = (parse_quantity(p, kind, f"--param {name}") for p in parts)
+        bounds[name] = (low, high)
     return bounds
 
 

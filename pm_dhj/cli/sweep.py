@@ -33,6 +33,7 @@ from pm_dhj.cli.show import add_color_by_option, check_html, deliver
 from pm_dhj.core.conventions import LENGTH_COORDS
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import check_bare_range, parse_range, parse_units
+from pm_dhj.engines.generic import ClosedLoopModel
 from pm_dhj.formats.robots import is_serial_robot
 from pm_dhj.io.atomic import check_output_folder
 from pm_dhj.model.registry import load, make_engine
@@ -273,6 +274,7 @@ def run(args: argparse.Namespace) -> int:
         clm = make_engine(  # the design's URDF where --set changes it
             "generic", "m", args.model, xacro_args_of(args), task_of(args), design=design
         )
+        assert isinstance(clm, ClosedLoopModel)  # the generic engine, as asked
         builder, legend = sweep_scene(result, clm, args.meshcat_frames, args.color_by)
         deliver(builder, legend, args.html, "sweep")
     if result.interrupted:

@@ -107,7 +107,7 @@ def lti_derivative(
     if transmission.couples is not None and np.any(transmission.couples[i]):
         return value, nan, "a transmission wrench is a couple (a spherical limb): its " \
             "derivative is not implemented"
-    layout = actuation_layout(clm)
+    layout = actuation_layout(clm.mechanism)
     data = diff.data
     p = diff.centre
     motions = [diff.motion_of(d)[1] for d in directions]

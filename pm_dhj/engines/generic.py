@@ -111,7 +111,7 @@ class ClosedLoopModel:
         self,
         inputs: Union[Poses, NDArray[np.float64]],
         warm_start: Optional[NDArray[np.float64]] = None,
-        progress: Optional[bool] = None,
+        progress: Optional[Callable[[int], object]] = None,
         segments: Optional[list[int]] = None,
         keep_mode: bool = True,
     ) -> KinematicState: ...
@@ -121,7 +121,7 @@ class ClosedLoopModel:
         self,
         inputs: Union[Inputs, ArrayLike],
         warm_start: Optional[NDArray[np.float64]] = None,
-        progress: Optional[bool] = None,
+        progress: Optional[Callable[[int], object]] = None,
         segments: Optional[list[int]] = None,
         keep_mode: bool = True,
     ) -> Union[KinematicState, ArmState]: ...
@@ -130,7 +130,7 @@ class ClosedLoopModel:
         self,
         inputs: Union[Inputs, ArrayLike],
         warm_start: Optional[NDArray[np.float64]] = None,
-        progress: Optional[bool] = None,
+        progress: Optional[Callable[[int], object]] = None,
         segments: Optional[list[int]] = None,
         keep_mode: bool = True,
     ) -> Union[KinematicState, ArmState]:
@@ -162,7 +162,7 @@ class ClosedLoopModel:
         self,
         poses: NDArray[np.float64],
         warm_start: Optional[NDArray[np.float64]] = None,
-        progress: Optional[bool] = None,
+        progress: Optional[Callable[[int], object]] = None,
         segments: Optional[list[int]] = None,
         keep_mode: bool = True,
     ) -> KinematicState:
@@ -181,7 +181,7 @@ class ClosedLoopModel:
         return evaluate_poses(mech, poses, progress, warm_start, segments, keep_mode=keep_mode)
 
     def _at_actuators(
-        self, values: NDArray[np.float64], progress: Optional[bool]
+        self, values: NDArray[np.float64], progress: Optional[Callable[[int], object]]
     ) -> Union[KinematicState, ArmState]:
         """The door's actuator branch (:meth:`evaluate`)."""
         if self.mechanism.joint_space:

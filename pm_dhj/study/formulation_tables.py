@@ -43,7 +43,7 @@ def formulations_table(
     out, status, used = {}, None, None
     for unit in units:
         engine = recipe(unit)
-        used = selection_of(engine, selection)
+        used = str(selection_of(engine, selection))  # a SelectionSpec as its text
         ev = evaluate(engine, scale_poses(poses_si, length_scale(unit)), used)
         if len(poses_si) == 1:
             ev.require_reachable()

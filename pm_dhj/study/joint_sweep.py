@@ -68,7 +68,11 @@ class JointSweepResult:
         return out
 
 
-def check_axes(arm: SerialArm, axes: Mapping[Union[str, int], object]) -> Axes:
+JointAxes = Union[Mapping[str, object], Mapping[int, object], Mapping[Union[str, int], object]]
+"""Joint name or 1-based index -> its SI values (a mapping keyed by names, numbers or both)."""
+
+
+def check_axes(arm: SerialArm, axes: JointAxes) -> Axes:
     """``axes`` (joint name or 1-based index -> SI values) as ``((name, array), ...)``."""
     if not axes:
         raise InputError(
@@ -109,7 +113,7 @@ def _joint_name(arm, key):
 
 def joint_sweep(
     arm: SerialArm,
-    axes: Mapping[Union[str, int], object],
+    axes: JointAxes,
     base: Optional[np.ndarray] = None,
     units: Sequence[str] = ("m", "mm"),
     selection: Optional[str] = None,

@@ -350,7 +350,7 @@ def sweep(
     chosen = with_legacy(design, legacy)
     probe = require_task(_engine(spec, units[0]))
     grid = as_grid(grid, model_grid(probe))
-    selection = selection_of(probe, selection)
+    selection = str(selection_of(probe, selection))  # a SelectionSpec as its text
     _check_inputs(probe, grid, units, selection, study_selections or study_after)
     jobs = _check_jobs(jobs, grid.size // max(len(grid.axis(3)), 1))
     data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names), probe.motion.dof)

@@ -201,10 +201,7 @@ def stroke_used(
 def reference_engine(model: str) -> Engine:
     """The engine of ``model``'s default design (a bundled mechanism's closed form, or the
     user's xacro loaded with its default args): its motion, home pose and size."""
-    family = design_family(model)
-    if family.has_closed_form:
-        return family.mechanism.closed_form()
-    return family._reference  # the file loaded once (cached by the family)
+    return design_family(model).reference()  # a xacro: the file loaded once by the family
 
 
 def default_workspace(model: str) -> Grid:
