@@ -21,7 +21,7 @@ from pm_dhj.engines.analytic import (
     Pm3UPU,
     Pm4RRR,
 )
-from pm_dhj.engines.loop_arm import LoopArm
+from pm_dhj.engines.generic import ClosedLoopModel, LoopArm
 from pm_dhj.engines.protocol import (
     Actuators,
     Capabilities,
@@ -37,6 +37,7 @@ from pm_dhj.engines.states import ArmState
 __all__ = [
     "Actuators",
     "AnalyticModel",
+    "ClosedLoopModel",
     "ArmState",
     "Capabilities",
     "Inputs",
