@@ -158,7 +158,7 @@ class ClosedLoopModel:
         """
         given = as_inputs(inputs, self.capabilities)
         if isinstance(given, Actuators):
-            return self._at_actuators(np.asarray(given.values, dtype=float), progress)
+            return self._at_actuators(np.asarray(given.values, dtype=float), progress, warm_start)
         return self.evaluate_poses(given.values, warm_start, progress, segments, keep_mode)
 
     def evaluate_poses(
@@ -184,9 +184,14 @@ class ClosedLoopModel:
         return evaluate_poses(mech, poses, progress, warm_start, segments, keep_mode=keep_mode)
 
     def _at_actuators(
-        self, values: NDArray[np.float64], progress: Optional[Callable[[int], object]]
+        self,
+        values: NDArray[np.float64],
+        progress: Optional[Callable[[int], object]],
+        warm_start: Optional[NDArray[np.float64]] = None,
     ) -> Union[KinematicState, ArmState]:
-        """The door's actuator branch (:meth:`evaluate`)."""
+        """The door's actuator branch (:meth:`evaluate`): each row closed by forward
+        continuation from the previous row's configuration (the first from ``warm_start``, a
+        closed configuration (nq,), else the home's assembly)."""
         if self.mechanism.joint_space:
             return LoopArm(self).evaluate(values)
         rows = np.atleast_2d(values)
@@ -196,7 +201,7 @@ class ClosedLoopModel:
         poses = np.tile(np.asarray(mech.home_pose, dtype=float), (len(rows), 1))
         starts = np.tile(np.asarray(mech.q_home, dtype=float), (len(rows), 1))
         problems = [""] * len(rows)
-        previous: Optional[NDArray[np.float64]] = None
+        previous = None if warm_start is None else np.asarray(warm_start, dtype=float)
         for i, row in enumerate(rows):
             try:
                 q = self.configuration_at_actuators(row, previous)
@@ -311,6 +316,10 @@ class LoopArm:
 
     kind = "generic"
     jacobian_source = "loop-constraints"
+    capabilities = Capabilities(
+        inputs=frozenset({"actuators"}), joint_space=True, jacobian_source="loop-constraints"
+    )
+    """Queried by actuator values only; ``J`` from the loop constraints."""
 
     def __init__(self, clm: ClosedLoopModel) -> None:
         if clm.platform_frame is None:
@@ -387,11 +396,24 @@ class LoopArm:
             self.clm.check_actuators(row)
         return q
 
-    def evaluate(self, q: NDArray[np.float64]) -> Any:
-        """The platform at actuator values ``q`` (N, n) (rad; prismatic in the unit): an
-        :class:`~pm_dhj.engines.serial.ArmState`; a pose that does not close is marked
-        unreachable, never raised."""
-        q = self.check_configurations(q)
+    def evaluate(
+        self,
+        inputs: Union[Inputs, ArrayLike],
+        warm_start: Optional[NDArray[np.float64]] = None,
+        progress: Optional[Callable[[int], object]] = None,
+        segments: Optional[list[int]] = None,
+    ) -> ArmState:
+        """The one door: the platform at actuator values (:class:`Actuators` or an array
+        (N, n); rad, prismatic in the unit): an :class:`~pm_dhj.engines.serial.ArmState`; a
+        pose that does not close is marked unreachable, never raised. Poses are refused."""
+        given = as_inputs(inputs, self.capabilities)
+        if isinstance(given, Poses):
+            raise InputError(
+                f"{self.source}: the task declares no motion type (motion: joints); query it "
+                "by actuated joint values (query(model, actuated=...))",
+                param="pose",
+            )
+        q = self.check_configurations(np.asarray(given.values, dtype=float))
         clm, n = self.clm, len(q)
         poses = np.full((n, 6), np.nan)
         jac = np.zeros((n, 6, self.n_joints))  # unreachable: zero (singular), never NaN
@@ -411,6 +433,8 @@ class LoopArm:
             points[i] = _offsets(clm, data)
             jac[i] = screw_free_at(clm.mechanism, configuration[None]).Ja[0]
             configurations[i], reachable[i] = configuration, True
+        if progress is not None:
+            progress(n)
         return ArmState(
             pose=poses,
             q=q,

@@ -21,12 +21,12 @@ at an engine's attributes).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Optional, Protocol, Union, runtime_checkable
+from typing import Callable, Optional, Protocol, Union, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pm_dhj.core.conventions import JointMotion, MotionType
+from pm_dhj.core.conventions import MotionType
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.readonly import freeze_fields
 from pm_dhj.engines.states import ArmState
@@ -101,11 +101,6 @@ class Capabilities:
     jacobian_source : str
         How ``G^T`` (or ``J``) is built: ``"closed form"``, ``"screws"`` or
         ``"loop-constraints"`` (the JSON's ``G_source``).
-    one_door : bool
-        False only for an engine that predates the one door (its ``evaluate`` takes a bare
-        array of poses; :func:`capabilities_of` derives its capabilities and
-        :func:`evaluate_inputs` adapts the call). Transitional: every engine declares
-        ``capabilities`` and has ``one_door`` True.
     """
 
     inputs: frozenset[str] = field(default_factory=lambda: frozenset({"poses"}))
@@ -114,7 +109,6 @@ class Capabilities:
     assembly_mode: bool = False
     differentiable: bool = False
     jacobian_source: str = "closed form"
-    one_door: bool = True
 
 
 def as_inputs(inputs: Union[Inputs, ArrayLike], capabilities: Capabilities) -> Inputs:
@@ -126,31 +120,15 @@ def as_inputs(inputs: Union[Inputs, ArrayLike], capabilities: Capabilities) -> I
 
 
 def capabilities_of(engine: object) -> Capabilities:
-    """The :class:`Capabilities` an engine declares (``engine.capabilities``).
+    """The :class:`Capabilities` an engine declares (``engine.capabilities``); an object
+    that declares none (an engine of a user's own, written to the protocol before it had
+    ``capabilities``) gets the defaults: poses in, ``G^T`` in closed form.
 
-    This is the ONE place that may look at an engine with ``getattr``/``hasattr``: everything
-    above the engines reads the declared capabilities. An engine that declares none (the
-    generic engine before its one door) gets capabilities derived from the attributes it has
-    (transitional: ``one_door`` False, so that :func:`evaluate_inputs` adapts its calls).
+    This is the ONE place that looks at an engine with ``getattr``: everything above the
+    engines reads the declared capabilities, never which engine it holds.
     """
     declared = getattr(engine, "capabilities", None)
-    if isinstance(declared, Capabilities):
-        return declared
-    joint_space = bool(getattr(engine, "joint_space", False)) or isinstance(
-        getattr(engine, "motion", None), JointMotion
-    )  # a closed-loop model's joint-space view has a JointMotion
-    forward = hasattr(engine, "configuration_at_actuators")
-    inputs = {"actuators"} if joint_space else {"poses", "actuators"} if forward else {"poses"}
-    source = getattr(engine, "jacobian_source", "closed form")
-    return Capabilities(
-        inputs=frozenset(inputs),
-        joint_space=joint_space,
-        configurations=forward,
-        assembly_mode=hasattr(engine, "assembly_mode"),
-        differentiable=hasattr(engine, "constraint_models"),
-        jacobian_source="loop-constraints" if joint_space else str(source),
-        one_door=False,
-    )
+    return declared if isinstance(declared, Capabilities) else Capabilities()
 
 
 class ModeRecord(Protocol):
@@ -272,32 +250,10 @@ def evaluate_inputs(
     segments: Optional[list[int]] = None,
 ) -> State:
     """``engine.evaluate(inputs, ...)``, the one door (``capabilities``: the engine's,
-    :func:`capabilities_of`).
-
-    Transitional: an engine that predates the door (``one_door`` False: the generic engine
-    whose ``evaluate`` takes a bare array of poses) is called as it was: poses directly,
-    actuator values of a joint-space model through its joint-space view, those of a pose
-    model by its forward closure (one configuration, from ``warm_start`` or the home), in that
-    closure's own working mode."""
-    if capabilities.one_door:
-        return engine.evaluate(inputs, warm_start=warm_start, progress=progress, segments=segments)
-    legacy: Any = engine  # its own old interface (see the docstring)
-    if isinstance(inputs, Poses):
-        return legacy.evaluate(
-            inputs.values, warm_start=warm_start, progress=progress, segments=segments
-        )
-    if capabilities.joint_space:
-        arm = legacy.joint_arm() if legacy.motion is None else legacy  # a view is its own arm
-        return arm.evaluate(inputs.values)
-    if len(inputs.values) != 1:
-        raise InputError(
-            f"actuated: {len(inputs.values)} configurations given; the forward closure takes "
-            "one at a time",
-            param="actuated",
-        )
-    configuration = legacy.configuration_at_actuators(inputs.values[0], start=warm_start)
-    pose = legacy.pose_at_configuration(configuration)
-    return legacy.evaluate(pose[None], warm_start=configuration, keep_mode=False)
+    :func:`capabilities_of`; each engine refuses, with its own message, an input kind it
+    does not take)."""
+    del capabilities  # declared; the engine itself knows what it takes
+    return engine.evaluate(inputs, warm_start=warm_start, progress=progress, segments=segments)
 
 
 __all__ = [

@@ -111,11 +111,14 @@ def test_a_serial_arm_is_not_queried_by_poses(ur5):
         query(ur5, actuated=np.tile(Q_UR5, (2, 1)))
 
 
-def test_an_engine_without_declared_capabilities_gets_the_defaults_named_by_its_attributes():
-    class Bare:
+def test_an_engine_without_declared_capabilities_gets_the_defaults_whatever_it_has():
+    class Bare:  # written to the protocol before it had capabilities: nothing is guessed
         motion = None
+        joint_space = True
+        configuration_at_actuators = None
 
-    assert capabilities_of(Bare()) == Capabilities(one_door=False, inputs=frozenset({"poses"}))
+    assert capabilities_of(Bare()) == Capabilities()
+    assert capabilities_of(Bare()).inputs == frozenset({"poses"})
 
 
 ASKING = {"getattr", "hasattr"}
