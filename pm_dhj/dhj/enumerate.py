@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import TYPE_CHECKING, Any, Optional, Union
+from typing import TYPE_CHECKING, Any, Optional, TypedDict, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,6 +19,16 @@ from pm_dhj.dhj.selection import RANK_RCOND, ZERO_TOL, column_scale, term_weight
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.conventions import MotionType
     from pm_dhj.engines.protocol import Engine
+
+
+class SelectionsFound(TypedDict):
+    """What :func:`selections_at` and :func:`arm_selections_at` return."""
+
+    pose: NDArray[np.float64]
+    rows: list[str]
+    note: str
+    selections: list[dict[str, Union[str, float, NDArray[np.float64]]]]
+    singular: bool
 
 
 def candidate_rows(
@@ -142,7 +152,7 @@ def square_selections(
     motion: MotionType,
     forward_jac: Optional[NDArray[Any]] = None,
     candidates: Optional[list[tuple[str, NDArray[Any]]]] = None,
-) -> list[dict[str, Union[ArrayLike, str]]]:
+) -> list[dict[str, Union[str, float, NDArray[np.float64]]]]:
     """Every valid square selection built from :func:`candidate_rows` at one pose.
 
     Parameters
@@ -181,7 +191,7 @@ def square_selections(
     return out
 
 
-def selections_at(engine: Engine, pose: dict[str, float]) -> dict[str, Union[ArrayLike, str, bool]]:
+def selections_at(engine: Engine, pose: dict[str, float]) -> SelectionsFound:
     """Every valid row and square selection of ``engine`` at one pose (dict or (6,), as for
     :func:`~pm_dhj.dhj.evaluate.query`), best ``cond(J_dh)`` first.
 
@@ -192,14 +202,14 @@ def selections_at(engine: Engine, pose: dict[str, float]) -> dict[str, Union[Arr
     return _selections(query(engine, pose=pose, allow_singular=True), engine.motion)
 
 
-def arm_selections_at(arm: Any, q: NDArray[Any]) -> Any:
+def arm_selections_at(arm: Engine, q: ArrayLike) -> SelectionsFound:
     """:func:`selections_at` for a serial arm at joint values ``q`` (n,): the rows and square
     selections of its end-effector points (``pose`` is the frame's)."""
     at = evaluate_arm(arm, np.asarray(q, dtype=float)[None], allow_singular=True).at(0)
     return _selections(at, arm.motion)
 
 
-def _selections(at, motion):
+def _selections(at, motion) -> SelectionsFound:
     rows = [text for text, _ in candidate_rows(at.points, motion)]
     cands, note = selection_candidates(at.points, motion)
     found = square_selections(at.points, motion, None if at.singular else at.Ja, cands)

@@ -8,7 +8,7 @@ not depend on which basis of the constraint rows ``G_c^T`` is used.
 
 from __future__ import annotations
 
-from typing import Any, Union
+from typing import Any, Optional, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -86,7 +86,9 @@ def unit_free_singular(
 
 
 def forward_jacobian(
-    inverse_jacobian_t: NDArray[Any], n_actuated: int, singular: Any = None
+    inverse_jacobian_t: NDArray[Any],
+    n_actuated: int,
+    singular: Optional[NDArray[np.bool_]] = None,
 ) -> NDArray[Any]:
     """``J_a`` = first ``n_actuated`` columns of ``(G^T)^-1`` (seed eq. frk_std, frk_simp).
 
@@ -105,14 +107,15 @@ def forward_jacobian(
         ``x_dot = J_a q_dot``.
     """
     gt = np.asarray(inverse_jacobian_t, dtype=float)
-    if singular is None:
-        singular = is_singular(singular_values(gt))
+    mask = np.asarray(
+        is_singular(singular_values(gt)) if singular is None else singular, dtype=bool
+    )
     if gt.shape[-2] != 6:
-        return redundant_forward_jacobian(gt, n_actuated, singular)
-    safe = np.where(singular[..., None, None], np.eye(6), gt)
+        return redundant_forward_jacobian(gt, n_actuated, mask)
+    safe = np.where(mask[..., None, None], np.eye(6), gt)
     rhs = np.broadcast_to(np.eye(6)[:, :n_actuated], gt.shape[:-2] + (6, n_actuated))
     ja = np.linalg.solve(safe, rhs)
-    ja[singular] = np.nan
+    ja[mask] = np.nan
     return ja
 
 
@@ -126,7 +129,7 @@ def permitted_twists(inverse_jacobian_t: NDArray[Any], n_actuated: int) -> NDArr
 
 
 def redundant_forward_jacobian(
-    inverse_jacobian_t: NDArray[Any], n_actuated: int, singular: Any
+    inverse_jacobian_t: NDArray[Any], n_actuated: int, singular: NDArray[np.bool_]
 ) -> NDArray[Any]:
     """``J_a = T (G_a^T T)^+`` (..., 6, n_a) where more actuators than freedoms (``n_a > f``,
     ``G^T`` has ``n_a + 6 - f`` rows): ``T`` spans the permitted twists and ``G_a^T T`` (n_a x

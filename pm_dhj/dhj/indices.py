@@ -9,11 +9,11 @@ from __future__ import annotations
 from typing import Any, Optional
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 
 def dimensionally_homogeneous_jacobian(
-    selection: Any, point_velocity: NDArray[Any], forward_jac: NDArray[Any]
+    selection: NDArray[Any], point_velocity: NDArray[Any], forward_jac: NDArray[Any]
 ) -> NDArray[Any]:
     """``J_dh = S V_p J_a`` (seed eq. jdh), shape ``(..., f, f)``.
 
@@ -55,7 +55,7 @@ def frobenius_condition_number(sv: NDArray[Any]) -> NDArray[Any]:
     return np.where(sv[..., -1] > 0, out, np.inf)
 
 
-def local_conditioning_index(cond: Any) -> NDArray[Any]:
+def local_conditioning_index(cond: ArrayLike) -> NDArray[Any]:
     """LCI = ``1 / cond`` in ``[0, 1]`` (0 at a singularity, 1 isotropic)."""
     with np.errstate(divide="ignore"):
         return 1.0 / np.asarray(cond, dtype=float)

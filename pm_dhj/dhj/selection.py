@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Any, Optional, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -91,7 +91,7 @@ def column_scale(points: NDArray[Any]) -> NDArray[Any]:
 
 
 def virtual_point_weights(
-    points: NDArray[Any], term: Term, dependent: tuple[Any, ...]
+    points: NDArray[Any], term: Term, dependent: tuple[int, ...]
 ) -> tuple[NDArray[Any], ...]:
     """Weights ``lambda`` (N, n) of the virtual point of ``term`` (sum 1, dependent columns 0).
 
@@ -135,7 +135,7 @@ def _minimum_norm_solution(system, rhs):
     return out
 
 
-def check_selection(spec: Any, n_points: int, motion: MotionType) -> SelectionSpec:
+def check_selection(spec: Union[str, SelectionSpec], n_points: int, motion: MotionType) -> SelectionSpec:
     """``spec`` (text or :class:`SelectionSpec`) parsed for ``n_points`` platform points, with
     exactly ``motion.dof`` rows; else a :class:`SelectionError` naming the row. Cheap: call it
     before a sweep so that a bad spec fails at once, not pose by pose."""
@@ -150,7 +150,7 @@ def check_selection(spec: Any, n_points: int, motion: MotionType) -> SelectionSp
 
 
 def compile_selection(
-    spec: Any,
+    spec: Union[str, SelectionSpec],
     points: NDArray[Any],
     motion: MotionType,
     allow_singular: bool = False,
@@ -205,7 +205,7 @@ def compile_selection(
 
 
 def term_weights(
-    points: NDArray[Any], term: Term, dependent: tuple[Any, ...]
+    points: NDArray[Any], term: Term, dependent: tuple[int, ...]
 ) -> tuple[NDArray[Any], ...]:
     if len(term.points) == 1:
         return np.ones((points.shape[0], 1)), np.ones(points.shape[0], dtype=bool)

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any, Mapping, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.core.errors import InputError, ModelError
@@ -20,6 +20,9 @@ from pm_dhj.differentiation.parameters import LENGTH_PARAMETERS, mechanism_direc
 from pm_dhj.differentiation.projection import INDICES, index_derivatives, jdh_and_derivative
 from pm_dhj.differentiation.transmission import lti_derivative
 from pm_dhj.engines.protocol import Engine, Poses, capabilities_of
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.build.closed_loop import ClosedLoopModel
 
 JA_TOL = 1e-8
 """Relative agreement required between the differentiated ``J_a`` and the engine's."""
@@ -52,7 +55,7 @@ class Sensitivity:
     """Per ``wrt`` entry: True where the parameter is a length (its derivatives are per
     length unit and scale as 1/length)."""
 
-    def of(self, index: str, parameter: str) -> Any:
+    def of(self, index: str, parameter: str) -> Union[float, NDArray[np.float64]]:
         """The derivative of ``index`` with respect to ``parameter`` (an entry of ``wrt``)."""
         if index not in self.gradient:
             raise InputError(f"index: {index!r} is not one of {sorted(self.gradient)}")
@@ -60,10 +63,12 @@ class Sensitivity:
             raise InputError(f"wrt: {parameter!r} is not one of {list(self.wrt)}")
         return self.gradient[index][self.wrt.index(parameter)]
 
-    def as_dict(self, scalars_only: bool = True) -> dict[str, dict[str, Any]]:
+    def as_dict(
+        self, scalars_only: bool = True
+    ) -> dict[str, dict[str, Union[float, None, list]]]:
         """``{index: {parameter: derivative}}`` (JSON-ready: None for NaN); only the scalar
         indices unless ``scalars_only`` is False."""
-        out: dict[str, dict[str, Any]] = {}
+        out: dict[str, dict[str, Union[float, None, list]]] = {}
         for index, grad in self.gradient.items():
             if scalars_only and np.ndim(grad) != 1:
                 continue
@@ -91,7 +96,7 @@ def _classify(clm: Any, name: str) -> tuple[str, int]:
     return "design", -1
 
 
-def check_wrt(wrt: Any) -> tuple[str, ...]:
+def check_wrt(wrt: Union[str, Sequence[str], None]) -> tuple[str, ...]:
     """``wrt`` as a tuple of names (a comma-separated string, or a sequence of strings)."""
     if isinstance(wrt, str):
         wrt = [w.strip() for w in wrt.split(",") if w.strip()]
@@ -132,9 +137,9 @@ def _require_generic(model: Any) -> Any:
 
 
 def sensitivity(
-    model: Any,
-    pose: Any,
-    wrt: Any,
+    model: Union[Engine, ClosedLoopModel],
+    pose: Union[ArrayLike, dict[str, float]],
+    wrt: Union[str, Sequence[str]],
     indices: Optional[Sequence[str]] = None,
     selection: Optional[str] = None,
 ) -> Sensitivity:
@@ -179,9 +184,9 @@ def sensitivity(
 
 
 def sensitivities(
-    model: Any,
-    poses: Any,
-    wrt: Any,
+    model: Union[Engine, ClosedLoopModel],
+    poses: ArrayLike,
+    wrt: Union[str, Sequence[str]],
     indices: Optional[Sequence[str]] = None,
     selection: Optional[str] = None,
 ) -> list[Sensitivity]:

@@ -19,6 +19,7 @@ from pm_dhj.dhj.indices import global_conditioning_index
 from pm_dhj.study.formulations import FORMULATIONS, compare
 
 if TYPE_CHECKING:  # annotations only
+    from pm_dhj.core.grammar import SelectionSpec
     from pm_dhj.engines.protocol import Engine
     from pm_dhj.engines.serial import SerialArm
 
@@ -33,7 +34,11 @@ def formulations_table(
     poses_si: NDArray[np.float64],
     selection: Optional[str] = None,
     units: Sequence[str] = ("m", "mm"),
-) -> tuple[dict[str, dict[str, NDArray[np.float64]]], Optional[str], Optional[np.ndarray]]:
+) -> tuple[
+    dict[str, dict[str, NDArray[np.float64]]],
+    Optional[Union[str, SelectionSpec]],
+    Optional[np.ndarray],
+]:
     """Condition numbers of every formulation at ``poses_si`` (N, 6) in each unit.
 
     ``recipe`` is a ``unit -> Engine`` callable (:func:`pm_dhj.study.sweep.engine_recipe`).

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import fields, replace
 from functools import partial
-from typing import Any, Callable, ClassVar, Optional, Union
+from typing import Any, Callable, ClassVar, Optional, Union, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -91,7 +91,9 @@ def nonzero_lever(lever: NDArray[Any], size: float) -> NDArray[Any]:
     return np.where(np.abs(lever) < floor, np.where(lever < 0, -floor, floor), lever)
 
 
-def actuation_force_rows(force: NDArray[Any], a: NDArray[Any], scale: Any) -> NDArray[Any]:
+def actuation_force_rows(
+    force: NDArray[Any], a: NDArray[Any], scale: NDArray[np.float64]
+) -> NDArray[Any]:
     """``[f, a x f] / scale`` per limb (seed eq. irk): wrench rows (N, k, 6) at the platform
     centre of forces ``f`` (N, k, 3) through the points at offsets ``a`` (N, k, 3)."""
     with np.errstate(divide="ignore", invalid="ignore"):  # singular poses: marked later
@@ -250,11 +252,11 @@ class AnalyticModel:
     along :meth:`input_axes`) or ``"crank"`` (revolute about :meth:`input_axes` through
     ``A_i``, crank tip ``C_i`` = ``rod_start``)."""
 
-    def input_axes(self, ik: Any) -> Any:
+    def input_axes(self, ik: ClosedFormIK) -> NDArray[np.float64]:
         """Unit axes (N, m, 3) of the actuated joints (sliders and cranks)."""
         raise NotImplementedError
 
-    def actuation(self, ik: Any) -> Actuation:
+    def actuation(self, ik: ClosedFormIK) -> Actuation:
         """:class:`~pm_dhj.kinematics.state.Actuation` of a closed-form IK."""
         n, m = ik.q.shape
         if self.input_joint == "leg":
@@ -264,7 +266,8 @@ class AnalyticModel:
         else:
             axis = np.broadcast_to(self.input_axes(ik), (n, m, 3))
         crank = self.input_joint == "crank"
-        tip = ik.rod_start if crank else np.full((n, m, 3), np.nan)
+        # a crank's limb always has its rod start C_i (the crank tip)
+        tip = cast(NDArray[Any], ik.rod_start) if crank else np.full((n, m, 3), np.nan)
         prismatic = np.full(m, not crank)
         start = ik.base if ik.rod_start is None else ik.rod_start
         rod = ik.platform - start  # the leg, or the rod from the slider or crank to B_i

@@ -80,6 +80,6 @@ class GoughStewart6UPS(AnalyticModel):
         """Leg lengths ``|B_i - A_i|`` for points ``b`` (N, 6, 3)."""
         return np.linalg.norm(b - self.base_points(), axis=-1)
 
-    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
+    def inverse_jacobian_t(self, ik: ClosedFormIK) -> NDArray[Any]:
         leg = ik.platform - ik.base
         return actuation_force_rows(leg, ik.offsets, np.linalg.norm(leg, axis=-1))

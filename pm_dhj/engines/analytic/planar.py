@@ -56,7 +56,7 @@ class _PlanarRRR(RingLayout, AnalyticModel):
 
     input_joint = "crank"
 
-    def input_axes(self, ik: Any) -> NDArray[Any]:
+    def input_axes(self, ik: ClosedFormIK) -> NDArray[Any]:
         return np.array([0.0, 0.0, 1.0])
 
     @property
@@ -97,7 +97,7 @@ class _PlanarRRR(RingLayout, AnalyticModel):
             rod_start=elbow,
         )
 
-    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
+    def inverse_jacobian_t(self, ik: ClosedFormIK) -> NDArray[Any]:
         u = (ik.platform - ik.rod_start) / self.l2
         arm = ik.rod_start - batched(self.base_points(), len(u))
         scale = nonzero_lever(arm[..., 0] * u[..., 1] - arm[..., 1] * u[..., 0], self.l1)

@@ -94,7 +94,7 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
 
     input_joint = "slider"
 
-    def input_axes(self, ik: Any) -> NDArray[Any]:
+    def input_axes(self, ik: ClosedFormIK) -> NDArray[Any]:
         return _E_Z
 
     def inverse_kinematics(self, pose: NDArray[Any]) -> ClosedFormIK:
@@ -137,7 +137,7 @@ class Pm2PUS2PRS(_TyTzRxRyFamily):
         with np.errstate(invalid="ignore"):
             return b[..., 2] - np.sqrt(rise_sq), rise_sq
 
-    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
+    def inverse_jacobian_t(self, ik: ClosedFormIK) -> NDArray[Any]:
         """Analytic ``G^T`` (N, 6, 6) at the platform centre (reference mechanism, erratum 1).
 
         Actuation row of limb i: ``[l_i, a_i x l_i] / (l_i . e_z)`` (force along the rod through
@@ -171,7 +171,7 @@ class Pm2RUS2RRS(_TyTzRxRyFamily):
 
     input_joint = "crank"
 
-    def input_axes(self, ik: Any) -> NDArray[Any]:
+    def input_axes(self, ik: ClosedFormIK) -> NDArray[Any]:
         return self.crank_axes()
 
     def crank_axes(self) -> NDArray[Any]:
@@ -213,7 +213,7 @@ class Pm2RUS2RRS(_TyTzRxRyFamily):
             angle = np.arctan2(d_z, d_r) - np.arccos(k / rho)
         return (angle + np.pi) % (2 * np.pi) - np.pi, rho - np.abs(k)  # in [-pi, pi)
 
-    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
+    def inverse_jacobian_t(self, ik: ClosedFormIK) -> NDArray[Any]:
         """Actuation row: the rod force ``[l_i, a_i x l_i]`` over its moment about the crank
         axis, ``k_i . ((C_i - A_i) x l_i)``; constraint rows as for the 2PUS-2PRS."""
         rod = ik.platform - ik.rod_start

@@ -80,7 +80,7 @@ class Delta(_Translational):
 
     input_joint = "crank"
 
-    def input_axes(self, ik: Any) -> NDArray[Any]:
+    def input_axes(self, ik: ClosedFormIK) -> NDArray[Any]:
         """``s_i = e_r x e_z``: the arms' revolute axes."""
         return np.cross(self.radial(), [0.0, 0.0, 1.0])
 
@@ -114,7 +114,7 @@ class Delta(_Translational):
             rod_start=elbow,
         )
 
-    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
+    def inverse_jacobian_t(self, ik: ClosedFormIK) -> NDArray[Any]:
         n = len(ik.pose)
         u = (ik.platform - ik.rod_start) / self.l2
         s = batched(np.cross(self.radial(), [0.0, 0.0, 1.0]), n)  # s_i = e_r x e_z
@@ -154,7 +154,7 @@ class Pm3UPU(_Translational):
             [lambda i, limb: f"limb {limb}: a leg would pass below its base joint (B_z <= 0)"],
         )
 
-    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
+    def inverse_jacobian_t(self, ik: ClosedFormIK) -> NDArray[Any]:
         leg = ik.platform - ik.base
         u = leg / np.linalg.norm(leg, axis=-1, keepdims=True)
         t = batched(tangents(self.ring_angles), len(u))

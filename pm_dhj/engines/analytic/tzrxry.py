@@ -78,7 +78,7 @@ class Pm3PRS(_ThreeLegs):
 
     input_joint = "slider"
 
-    def input_axes(self, ik: Any) -> NDArray[Any]:
+    def input_axes(self, ik: ClosedFormIK) -> NDArray[Any]:
         return np.array([0.0, 0.0, 1.0])
 
     def inverse_kinematics(self, pose: NDArray[Any]) -> ClosedFormIK:
@@ -107,7 +107,7 @@ class Pm3PRS(_ThreeLegs):
         with np.errstate(invalid="ignore"):
             return b[..., 2] - np.sqrt(rise_sq), rise_sq
 
-    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
+    def inverse_jacobian_t(self, ik: ClosedFormIK) -> NDArray[Any]:
         rod = ik.platform - ik.rod_start
         actuation = actuation_force_rows(rod, ik.offsets, rod[..., 2])
         return np.concatenate([actuation, _constraint_rows(tangents(_PHI), ik.offsets)], axis=1)
@@ -141,7 +141,7 @@ class Pm3RPS(_ThreeLegs):
         """Leg lengths ``|B_i - A_i|`` for points ``b`` (N, 3, 3)."""
         return np.linalg.norm(b - self.base_points(), axis=-1)
 
-    def inverse_jacobian_t(self, ik: Any) -> NDArray[Any]:
+    def inverse_jacobian_t(self, ik: ClosedFormIK) -> NDArray[Any]:
         leg = ik.platform - ik.base
         actuation = actuation_force_rows(leg, ik.offsets, np.linalg.norm(leg, axis=-1))
         return np.concatenate([actuation, _constraint_rows(tangents(_PHI), ik.offsets)], axis=1)
