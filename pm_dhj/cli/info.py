@@ -84,7 +84,7 @@ def _run_arm(args):
     """``info erd:NAME``: the serial arm's file, frame, joints, points and selection."""
     reject_task(args, args.path)
     arm = load_robot(args.path, length_unit=args.unit)
-    info = {
+    info: dict[str, Any] = {
         "model": arm.source,
         "urdf": str(arm.urdf),
         "unit": arm.length_unit,

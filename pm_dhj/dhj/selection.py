@@ -135,7 +135,9 @@ def _minimum_norm_solution(system, rhs):
     return out
 
 
-def check_selection(spec: Union[str, SelectionSpec], n_points: int, motion: MotionType) -> SelectionSpec:
+def check_selection(
+    spec: Union[str, SelectionSpec], n_points: int, motion: MotionType
+) -> SelectionSpec:
     """``spec`` (text or :class:`SelectionSpec`) parsed for ``n_points`` platform points, with
     exactly ``motion.dof`` rows; else a :class:`SelectionError` naming the row. Cheap: call it
     before a sweep so that a bad spec fails at once, not pose by pose."""

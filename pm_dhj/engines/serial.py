@@ -11,14 +11,14 @@ and its index comes from its six singular values). Pinocchio computes it on the 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any, Callable, Optional, Union
+from typing import Any, Callable, Mapping, Optional, Union
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from pm_dhj.core.conventions import MotionType, matrix_to_euler_xyz
-from pm_dhj.core.errors import InputError
+from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.core.readonly import freeze_fields, readonly
 from pm_dhj.core.units import length_scale
 from pm_dhj.core.validate import MAX_SI
@@ -55,7 +55,7 @@ class SerialArm:
     package_dirs: tuple
     urdf: object
     reach: float
-    rebuild: Optional[Callable] = None
+    rebuild: Optional[Callable[[str], SerialArm]] = None
 
     kind = "serial"
     motion = FULL_MOTION
@@ -64,25 +64,43 @@ class SerialArm:
     @classmethod
     def build(
         cls,
-        model: Any,
+        model: pin.Model,
         frame: str,
         frame_id: int,
-        points: Optional[dict[str, tuple[Any, ...]]],
+        points: Optional[Mapping[str, ArrayLike]],
         point_share: float,
-        **fields: Any,
+        *,
+        name: str,
+        source: str,
+        q_reference: NDArray[np.float64],
+        full_reference: NDArray[np.float64],
+        default_selection: str,
+        length_unit: str,
+        package_dirs: tuple[str, ...],
+        urdf: object,
+        rebuild: Optional[Callable[[str], SerialArm]] = None,
     ) -> SerialArm:
-        """Check the points, then the arm (``points`` None: the scaled triangle)."""
-        reach = _reach(model, frame_id, fields["q_reference"])
+        """Check the points, then the arm (``points`` None: the scaled triangle); the
+        keywords are the dataclass's fields."""
+        reach = _reach(model, frame_id, q_reference)
         named = points if points else _triangle(point_share * reach)
-        names, xyz = _check_points(fields["source"], frame, named)
+        names, xyz = _check_points(source, frame, named)
         return cls(
+            name=name,
+            source=source,
             model=model,
             frame=frame,
             frame_id=frame_id,
             point_names=names,
             points_in_frame=xyz,
+            q_reference=q_reference,
+            full_reference=full_reference,
+            default_selection=default_selection,
+            length_unit=length_unit,
+            package_dirs=package_dirs,
+            urdf=urdf,
             reach=reach,
-            **fields,
+            rebuild=rebuild,
         )
 
     @property
@@ -103,7 +121,7 @@ class SerialArm:
         return self.reach * length_scale(self.length_unit)
 
     @property
-    def usability(self) -> Any:
+    def usability(self) -> str:
         n = self.n_joints
         return "ok" if n >= 6 else f"{n} joints: fewer than the 6 of a full end-effector twist"
 
@@ -135,8 +153,10 @@ class SerialArm:
         """Forward kinematics: the end-effector pose (6,) at joint values ``q_actuated`` (n,)."""
         return self.evaluate(Actuators(q_actuated)).pose[0]
 
-    def recipe(self) -> Any:
+    def recipe(self) -> Callable[[str], SerialArm]:
         """A picklable ``unit -> SerialArm`` (the loader's, with this arm's frame and points)."""
+        if self.rebuild is None:  # only an arm built by hand, not by the loader
+            raise ModelError(f"{self.source}: an arm built without rebuild= has no recipe")
         return self.rebuild
 
     capabilities = Capabilities(
