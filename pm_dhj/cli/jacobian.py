@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, cast
 
 import numpy as np
+from numpy.typing import NDArray
 
 from pm_dhj.cli.arm_options import (
     add_arm_options,
@@ -38,16 +39,17 @@ from pm_dhj.core.units import (
 )
 from pm_dhj.dhj.api import query, query_arm
 from pm_dhj.differentiation import sensitivity
-from pm_dhj.engines.protocol import capabilities_of
+from pm_dhj.engines.protocol import JointSpaceModel, capabilities_of
 from pm_dhj.formats.robots import is_serial_robot
 from pm_dhj.io.jsonable import print_json
 from pm_dhj.model.registry import make_engine
 
 if TYPE_CHECKING:  # annotations only
+    from pm_dhj.cli.parser import Subcommands
     from pm_dhj.engines.protocol import Engine
 
 
-def add_parser(sub: Any) -> None:
+def add_parser(sub: Subcommands) -> None:
     p = sub.add_parser("jacobian", help="G, J_a, S, J_dh and indices at one pose")
     add_engine_options(p)
     add_unit_option(p)
@@ -89,7 +91,9 @@ def add_pose_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def engine_and_pose(args: argparse.Namespace) -> Any:
+def engine_and_pose(
+    args: argparse.Namespace,
+) -> tuple[Engine, Optional[dict[str, float]]]:
     """The engine of ``--engine/--model/--unit`` and ``--pose`` as a dict in that unit (None
     where ``--q`` gives the actuated joint values instead)."""
     reject_arm_options(args, allow_q=True)
@@ -116,7 +120,7 @@ def engine_and_pose(args: argparse.Namespace) -> Any:
     return engine, {c: vector[POSE_COORDS.index(c)] for c in given}
 
 
-def parse_actuated(text: str, engine: Engine) -> Any:
+def parse_actuated(text: str, engine: Engine) -> NDArray[np.float64]:
     """``--q`` of a PM -> actuated joint values (f,) in the engine's unit (rad for revolute
     actuators, the length unit for prismatic ones; units allowed, e.g. ``10deg,150mm``).
 
@@ -147,7 +151,7 @@ def parse_actuated(text: str, engine: Engine) -> Any:
     )
 
 
-def run(args: argparse.Namespace) -> Any:
+def run(args: argparse.Namespace) -> None:
     if is_serial_robot(args.model):
         return run_arm(args)
     engine, pose = engine_and_pose(args)
@@ -155,19 +159,23 @@ def run(args: argparse.Namespace) -> Any:
     if pose is not None and joint_space:
         raise InputError(
             f"--pose: {engine.source} declares motion joints (no pose coordinates): give --q "
-            f"with one value per actuated joint ({', '.join(engine.actuated)})"
+            f"with one value per actuated joint "
+            f"({', '.join(cast(JointSpaceModel, engine).actuated)})"
         )
-    target = {"pose": pose} if pose is not None else {"actuated": parse_actuated(args.q, engine)}
+    actuated = parse_actuated(args.q, engine) if pose is None else None
     near = getattr(args, "near", None)
+    near_pose = None
     if near is not None:
         if pose is not None:
             raise InputError("--near goes with --q (it picks the forward closure's assembly)")
         given = parse_pose(near)
         vector = pose_vector(given, args.unit)
-        target["near"] = {c: vector[POSE_COORDS.index(c)] for c in given}
+        near_pose = {c: vector[POSE_COORDS.index(c)] for c in given}
     result = query(
         engine,
-        **target,
+        pose=pose,
+        actuated=actuated,
+        near=near_pose,
         selection=args.selection,
         allow_singular=args.allow_singular,
         limits=limits_of(args),
@@ -175,9 +183,10 @@ def run(args: argparse.Namespace) -> Any:
     warning = mode_warning(result.assembly_mode) if pose is None and near is None else None
     if warning:
         print(f"pm-dhj: warning: {warning}", file=sys.stderr)
-    record = result.as_record(engine.joint_arm() if joint_space else engine)
+    joints = cast(JointSpaceModel, engine)  # its attributes read only where joint_space
+    record = result.as_record(joints.joint_arm() if joint_space else engine)
     if joint_space:
-        record.update(joints=list(engine.actuated), frame=engine.platform)
+        record.update(joints=list(joints.actuated), frame=joints.platform)
     gradient = getattr(args, "gradient", None)
     if gradient is not None:
         record.update(_gradient_record(engine, result.pose, gradient, args.selection))
@@ -210,7 +219,7 @@ def _gradient_text(record: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def mode_warning(mode: Any) -> Any:
+def mode_warning(mode: Optional[Mapping[str, object]]) -> Optional[str]:
     """The warning of a forward closure (``--q`` without ``--near``) whose assembly mode is
     not known to be the home's: it crossed a singularity, or the home is at one (then the
     closure may take either side); None otherwise."""
@@ -222,7 +231,7 @@ def mode_warning(mode: Any) -> Any:
             "a pose in another assembly mode than the home's; other poses have these actuator "
             "values: give --near POSE to choose the assembly"
         )
-    if mode["home"]["direct"] == 0:
+    if _map(mode, "home")["direct"] == 0:
         return (
             "the home is at a direct singularity, where assembly modes meet: the forward "
             "closure returns one of them (direct sign "
@@ -232,17 +241,21 @@ def mode_warning(mode: Any) -> Any:
     return None
 
 
-def format_joint_report(r: Any) -> Any:
+def format_joint_report(r: Mapping[str, object]) -> str:
     """Human-readable text of a joint-space model's record (``motion: joints``)."""
     u = r["unit"]
     return "\n".join(
         [
             f"model: {r['model']} ({r['engine']} engine), motion joints, lengths in {u}",
             "q: "
-            + ", ".join(f"{n}={v:.6g} {qu}" for n, v, qu in zip(r["joints"], r["q"], r["q_units"])),
+            + ", ".join(
+                f"{n}={v:.6g} {qu}"
+                for n, v, qu in zip(_seq(r, "joints"), _seq(r, "q"), _seq(r, "q_units"))
+            ),
             "platform pose: "
             + ", ".join(
-                f"{k}={v:.6g}{u if k in LENGTH_COORDS else 'rad'}" for k, v in r["pose"].items()
+                f"{k}={v:.6g}{u if k in LENGTH_COORDS else 'rad'}"
+                for k, v in _map(r, "pose").items()
             ),
             f"selection: {r['selection']}",
             _matrix_text(
@@ -252,7 +265,8 @@ def format_joint_report(r: Any) -> Any:
             ),
             _matrix_text("J_dh = S V_p J", r["Jdh"]),
             f"cond(J_dh) = {r['cond_Jdh']:.6g}   (unit-free); LCI {r['lci_Jdh']:.6g}",
-            "singular values of J_dh: " + ", ".join(f"{v:.6g}" for v in r["singular_values_Jdh"]),
+            "singular values of J_dh: "
+            + ", ".join(f"{v:.6g}" for v in _seq(r, "singular_values_Jdh")),
             f"status: {r['status']}" + (f" ({r['problem']})" if r["problem"] else ""),
         ]
     )
@@ -269,16 +283,17 @@ def run_arm(args: argparse.Namespace) -> None:
         print(format_arm_report(record))
 
 
-def format_arm_report(r: Any) -> Any:
+def format_arm_report(r: Mapping[str, object]) -> str:
     """Human-readable text of a :func:`~pm_dhj.dhj.arm.query_arm` record."""
-    u, by_unit = r["unit"], r["cond_J_by_unit"]
+    u, by_unit = r["unit"], _map(r, "cond_J_by_unit")
     return "\n".join(
         [
             f"robot: {r['model']} (example-robot-data), frame {r['frame']}, lengths in {u}",
-            "q: " + ", ".join(f"{n}={v:.6g}" for n, v in zip(r["joints"], r["q"])),
+            "q: " + ", ".join(f"{n}={v:.6g}" for n, v in zip(_seq(r, "joints"), _seq(r, "q"))),
             "points (frame axes): "
             + "; ".join(
-                f"{n}={_triple(p)}" for n, p in zip(r["point_names"], r["points_in_frame"])
+                f"{n}={_triple(p)}"
+                for n, p in zip(_seq(r, "point_names"), _seq(r, "points_in_frame"))
             ),
             f"selection: {r['selection']}",
             _matrix_text(
@@ -290,6 +305,17 @@ def format_arm_report(r: Any) -> Any:
             f"status: {r['status']}" + (f" ({r['problem']})" if r["problem"] else ""),
         ]
     )
+
+
+def _seq(record: Mapping[str, object], key: str) -> Sequence[object]:
+    """``record[key]``, a list or array of the record (as :meth:`PoseJacobians.as_record`
+    writes it)."""
+    return cast("Sequence[object]", record[key])
+
+
+def _map(record: Mapping[str, object], key: str) -> Mapping[str, float]:
+    """``record[key]``, a dict of the record (``pose``, ``cond_J_by_unit``, ``home``)."""
+    return cast("Mapping[str, float]", record[key])
 
 
 def _triple(values):
@@ -318,11 +344,11 @@ def _inverse_form_lines(r):
     return lines
 
 
-def format_report(r: Any) -> Any:
+def format_report(r: Mapping[str, object]) -> str:
     """Human-readable text of a :meth:`PoseJacobians.as_record` dict."""
     u = r["unit"]
     tiny = 1e-12 * max(
-        abs(v) for v in r["pose"].values()
+        abs(v) for v in _map(r, "pose").values()
     )  # round-off of solved dependent coordinates
 
     def shown(name, value):
@@ -332,8 +358,9 @@ def format_report(r: Any) -> Any:
     return "\n".join(
         [
             f"model: {r['model']} ({r['engine']} engine), motion {r['motion']}, lengths in {u}",
-            "pose: " + ", ".join(shown(k, v) for k, v in r["pose"].items()),
-            "q: " + ", ".join(f"{v:.6g} {q_unit}" for v, q_unit in zip(r["q"], r["q_units"])),
+            "pose: " + ", ".join(shown(k, v) for k, v in _map(r, "pose").items()),
+            "q: "
+            + ", ".join(f"{v:.6g} {q_unit}" for v, q_unit in zip(_seq(r, "q"), _seq(r, "q_units"))),
             f"selection: {r['selection']}",
             _matrix_text(
                 "G^T (rows: actuation, then constraint; columns v, w at the platform centre)",
@@ -347,7 +374,8 @@ def format_report(r: Any) -> Any:
             f"cond(G)    = {r['cond_G']:.6g}   (depends on the length unit)",
             f"cond(J_dh) = {r['cond_Jdh']:.6g}   (unit-free); Frobenius {r['cond_fro_Jdh']:.6g}, "
             f"LCI {r['lci_Jdh']:.6g}",
-            "singular values of J_dh: " + ", ".join(f"{v:.6g}" for v in r["singular_values_Jdh"]),
+            "singular values of J_dh: "
+            + ", ".join(f"{v:.6g}" for v in _seq(r, "singular_values_Jdh")),
             *_transmission_lines(r),
             *_mode_lines(r),
             f"status: {r['status']}" + (f" ({r['problem']})" if r["problem"] else ""),

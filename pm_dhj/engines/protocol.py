@@ -169,6 +169,21 @@ class AssemblyModes(Protocol):
         """The assembly mode of the closed configuration ``q`` (nq,) against the home's."""
 
 
+class JointSpaceModel(Protocol):
+    """What an engine with :attr:`Capabilities.joint_space` offers beside :class:`Engine`
+    (a closed-loop model whose motion is its joints)."""
+
+    actuated: tuple
+    """The actuated joints' names."""
+
+    @property
+    def platform(self) -> str:
+        """The frame whose twist ``J`` is."""
+
+    def joint_arm(self) -> Engine:
+        """The joint-space view of the model (:class:`~pm_dhj.engines.loop_arm.LoopArm`)."""
+
+
 @runtime_checkable
 class Engine(Protocol):
     """The interface of a kinematic engine (in the spirit of Pinocchio's ``BaseVisualizer``).
