@@ -13,7 +13,7 @@ import csv
 import io
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 
@@ -32,18 +32,22 @@ from pm_dhj.cli.sweep import SWEEP_AXES, add_sweep_grid_options, check_bare_grid
 from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import LENGTH_SCALE, check_bare_pose, parse_pose, pose_vector
-from pm_dhj.differentiation.budget import AccuracyBudget, accuracy
+from pm_dhj.differentiation.budget import AccuracyBudget, BudgetSummary, accuracy
 from pm_dhj.io.atomic import atomic_folder, check_output_folder
 from pm_dhj.io.jsonable import dumps, print_json
 from pm_dhj.model.registry import make_engine
 from pm_dhj.study.sweep import as_grid, model_grid
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.cli.parser import Subcommands
+    from pm_dhj.study.grid import Grid
 
 CSV_NAME, SUMMARY_NAME, MAP_NAME = "accuracy.csv", "accuracy_summary.json", "accuracy_worst.png"
 MAX_PANELS = 12
 """Maps drawn at most (one per value of the grid's two outer axes)."""
 
 
-def add_parser(sub: Any) -> None:
+def add_parser(sub: Subcommands) -> None:
     p = sub.add_parser(
         "accuracy",
         help="accuracy budget: worst-case and RMS platform displacement for actuator "
@@ -102,7 +106,7 @@ def _target(args: argparse.Namespace, engine: Any) -> dict[str, Any]:
     return {"grid": as_grid(grid_overrides(args), model_grid(engine))}
 
 
-def run(args: argparse.Namespace) -> Any:
+def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         check_output_folder(args.out)
     if args.resolution is None and args.tolerance is None:
@@ -131,7 +135,7 @@ def _g(value: float) -> str:
     return f"{value:.4g}"
 
 
-def format_summary(budget: AccuracyBudget, summary: dict[str, Any]) -> str:
+def format_summary(budget: AccuracyBudget, summary: BudgetSummary) -> str:
     """The text report: the sources, and at the worst pose each point's and pose
     coordinate's worst case and RMS, and the dominant source."""
     unit = budget.unit
@@ -189,7 +193,7 @@ def csv_text(budget: AccuracyBudget) -> str:
     return text.getvalue()
 
 
-def _plot(budget: AccuracyBudget, grid: Any, path: Path) -> None:
+def _plot(budget: AccuracyBudget, grid: Grid, path: Path) -> None:
     """Maps of the worst-case displacement over the grid's two inner axes, one panel per
     value of its outer axes (at most :data:`MAX_PANELS`)."""
     from matplotlib.figure import Figure  # heavy: only where a map is drawn
@@ -228,7 +232,7 @@ def _plot(budget: AccuracyBudget, grid: Any, path: Path) -> None:
     fig.savefig(path)
 
 
-def write_outputs(budget: AccuracyBudget, grid: Any, out: str) -> list[str]:
+def write_outputs(budget: AccuracyBudget, grid: Optional[Grid], out: str) -> list[str]:
     """Write the CSV, the summary and (over a grid) the maps into ``out`` atomically."""
     files = [CSV_NAME, SUMMARY_NAME]
     with atomic_folder(out, prefix=".accuracy-") as tmp:

@@ -29,10 +29,10 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional, Protocol, TypedDict, Union
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.core.errors import InputError, ModelError
@@ -52,6 +52,9 @@ from pm_dhj.differentiation.error_sources import (
 from pm_dhj.differentiation.loops import Direction, LoopDifferential
 from pm_dhj.differentiation.parameters import mechanism_direction
 
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.engines.protocol import Engine
+
 ZONOTOPE_CHUNK = 512
 """Poses whose zonotope vertices are enumerated at a time (bounds the memory)."""
 BUDGET_STATUSES = ("ok", "singular", "invalid-selection")
@@ -60,6 +63,70 @@ budget's status there is ``ok`` (``invalid-selection`` kept with ``selection=``:
 NaN)."""
 TANGENT_TOL = 1e-6
 """Relative residual of the loop tangent beyond which a design column is not determined."""
+
+
+class PoseGrid(Protocol):
+    """A grid of SI poses (:class:`~pm_dhj.study.grid.Grid`): ``accuracy(grid=)`` scales it."""
+
+    def poses(self) -> NDArray[np.float64]:
+        """The poses (..., 6), SI."""
+
+
+class Spread(TypedDict):
+    """Worst case and RMS of one displacement (model unit or rad)."""
+
+    worst: float
+    rms: float
+
+
+class Dominant(TypedDict):
+    """What :meth:`AccuracyBudget.dominant` returns."""
+
+    component: str
+    worst: float
+    source: str
+    term: float
+    share: float
+    terms: dict[str, float]
+
+
+class SourceRecord(TypedDict):
+    """One error source in :meth:`AccuracyBudget.summary`."""
+
+    name: str
+    kind: str
+    half_width: float
+    unit: str
+
+
+class _WorstPose(TypedDict):
+    index: int
+    pose: dict[str, float]
+    worst: float
+    points: dict[str, Spread]
+    pose_coordinates: dict[str, Spread]
+    dominant: Dominant
+
+
+class WorstPose(_WorstPose, total=False):
+    """The worst pose of :meth:`AccuracyBudget.summary`; ``rows`` with ``selection=``."""
+
+    rows: dict[str, Spread]
+
+
+class _BudgetSummary(TypedDict):
+    unit: str
+    angle_unit: str
+    n_poses: int
+    n_ok: int
+    sources: list[SourceRecord]
+    worst_pose: Optional[WorstPose]
+
+
+class BudgetSummary(_BudgetSummary, total=False):
+    """What :meth:`AccuracyBudget.summary` returns (JSON-ready); ``files`` is the CLI's."""
+
+    files: list[str]
 
 
 @dataclass(frozen=True)
@@ -136,7 +203,7 @@ class AccuracyBudget:
         w = self.worst
         return int(np.nanargmax(w)) if np.isfinite(w).any() else None
 
-    def dominant(self, i: int) -> dict[str, Any]:
+    def dominant(self, i: int) -> Dominant:
         """At pose ``i``: the displacement component with the largest worst case
         (``component``), the source with the largest term ``|J_ij| e_j`` there
         (``source``, ``term``, ``share`` of the worst case) and every source's term."""
@@ -158,10 +225,10 @@ class AccuracyBudget:
             "terms": {s: float(t) for s, t in zip(self.sources, terms[row])},
         }
 
-    def summary(self) -> dict[str, Any]:
+    def summary(self) -> BudgetSummary:
         """JSON-ready: the worst pose, its displacements and the dominant source there."""
         i = self.worst_pose()
-        out: dict[str, Any] = {
+        return {
             "unit": self.unit,
             "angle_unit": "rad",
             "n_poses": int(len(self.status)),
@@ -171,11 +238,11 @@ class AccuracyBudget:
                  "unit": self.unit if ln else "rad"}
                 for s, k, ln, e in zip(self.sources, self.kinds, self.lengths, self.half_widths)
             ],
+            "worst_pose": None if i is None else self._worst_pose_record(i),
         }
-        if i is None:
-            out["worst_pose"] = None
-            return out
-        out["worst_pose"] = {
+
+    def _worst_pose_record(self, i: int) -> WorstPose:
+        out: WorstPose = {
             "index": i,
             "pose": dict(zip(POSE_COORDS, map(float, self.poses[i]))),
             "worst": float(self.worst[i]),
@@ -186,7 +253,7 @@ class AccuracyBudget:
             "dominant": self.dominant(i),
         }
         if self.rows is not None and self.row_worst is not None and self.row_rms is not None:
-            out["worst_pose"]["rows"] = {
+            out["rows"] = {
                 name: {"worst": float(w), "rms": float(r)}
                 for name, w, r in zip(self.rows, self.row_worst[i], self.row_rms[i])}
         return out
@@ -299,9 +366,9 @@ def _design_columns(model: Any, ev: Any, i: int, designs: list[Source]) -> tuple
 
 
 def accuracy(
-    model: Any,
-    pose: Any = None,
-    grid: Any = None,
+    model: Engine,
+    pose: Union[ArrayLike, dict[str, float], None] = None,
+    grid: Union[ArrayLike, PoseGrid, None] = None,
     resolution: Resolution = None,
     tolerance: Tolerance = None,
     selection: Optional[str] = None,
