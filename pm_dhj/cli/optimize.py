@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
-from typing import Any
+from typing import Iterable
 
 from pm_dhj.cli.options import (
     add_grid_options,
@@ -288,9 +288,9 @@ def run_grid(args: argparse.Namespace) -> None:
     )
 
 
-def parse_params(items: Any) -> Any:
+def parse_params(items: Iterable[str]) -> dict[str, tuple[float, float]]:
     """``--param NAME=LOW:HIGH`` options -> {name: (low, high)} in SI."""
-    bounds = {}
+    bounds: dict[str, tuple[float, float]] = {}
     for item in items:
         name, sep, span = item.partition("=")
         parts = span.split(":")
@@ -299,7 +299,8 @@ def parse_params(items: Any) -> Any:
         name = name.strip()
         if name in bounds:
             raise InputError(f"--param {name}: given twice")
-        bounds[name] = tuple(parse_quantity(p, "length", f"--param {name}") for p in parts)
+        low, high = (parse_quantity(p, "length", f"--param {name}") for p in parts)
+        bounds[name] = (low, high)
     return bounds
 
 

@@ -6,7 +6,7 @@ name, which the API reference then lost.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Callable, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Callable, Optional, Sequence, TypedDict, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -84,6 +84,22 @@ def _platform_radius(ev, fallback):
     return float(np.max(np.linalg.norm(ev.state.points[reach][0], axis=-1)))
 
 
+class FormulationRow(TypedDict):
+    """One row of :func:`summarize_formulations` (``pm-dhj compare --json``)."""
+
+    formulation: str
+    median_m: float
+    median_mm: float
+    gci_m: float
+    gci_mm: float
+    max_rel_diff_mm_vs_m: float
+    unit_invariant_measured: Optional[bool]
+    unit_invariant_expected: bool
+    formula: str
+    units: str
+    invariant_to: str
+
+
 ARM_CONVENTIONAL = "J (the arm's 6 x n geometric Jacobian; a serial arm has no G)"
 
 
@@ -91,14 +107,14 @@ def summarize_formulations(
     table: dict[str, dict[str, NDArray[np.float64]]],
     status: np.ndarray,
     arm: Union[bool, SerialArm] = False,
-) -> list[dict[str, Any]]:  # JSON rows
+) -> list[FormulationRow]:  # JSON rows
     """One row per formulation; medians over the regular poses (over all reachable ones where
     none is regular, so that a singular pose shows its ``inf``). ``arm``: the conventional
     matrix is a serial arm's ``J``."""
     ok = status == "ok"
     if not ok.any():
         ok = status != "unreachable"
-    rows = []
+    rows: list[FormulationRow] = []
     for name, spec in FORMULATIONS.items():
         m, mm = table["m"][name][ok], table["mm"][name][ok]
         both = np.isfinite(m) & np.isfinite(mm)
@@ -114,10 +130,12 @@ def summarize_formulations(
                 "unit_invariant_measured": bool(rel <= INVARIANCE_RTOL)
                 if np.isfinite(rel)
                 else None,
-                "unit_invariant_expected": spec["unit_invariant"],
-                "formula": ARM_CONVENTIONAL if arm and name == "conventional" else spec["formula"],
-                "units": spec["units"],
-                "invariant_to": spec["invariant_to"],
+                "unit_invariant_expected": bool(spec["unit_invariant"]),
+                "formula": ARM_CONVENTIONAL
+                if arm and name == "conventional"
+                else str(spec["formula"]),
+                "units": str(spec["units"]),
+                "invariant_to": str(spec["invariant_to"]),
             }
         )
     return rows

@@ -40,7 +40,7 @@ def reference_index(result: SweepData, unit: str) -> Optional[tuple[int, ...]]:
     return tuple(int(i) for i in np.unravel_index(np.argmin(cond), cond.shape))
 
 
-def study(result: SweepData, progress: bool = False) -> list[dict[str, Any]]:
+def study(result: SweepData, progress: bool = False) -> list[dict[str, object]]:
     """Per selection and unit: min / median / max cond(J_dh) and GCI over the ok poses (a
     progress bar over selections x units with ``progress``)."""
     motion = MotionType.parse(result.motion)
