@@ -6,10 +6,11 @@
 from __future__ import annotations
 
 import csv
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Optional, TypedDict
 
 import numpy as np
 from matplotlib.colors import LogNorm
+from numpy.typing import NDArray
 
 from pm_dhj.dhj.indices import global_conditioning_index
 from pm_dhj.io.atomic import atomic_folder
@@ -31,11 +32,53 @@ CSV_NAME, SUMMARY_NAME, PLOT_NAME, REPORT_NAME = (
 )
 
 
-def summarize(result: JointSweepResult) -> dict[str, Any]:
+class UnitSummary(TypedDict):
+    """Per unit of :func:`summarize`: counts, ``cond`` statistics (``min``/``median``/``max``,
+    None where no configuration is regular) and the GCI."""
+
+    n_configurations: int
+    n_finished: int
+    n_skipped: int
+    n_ok: int
+    cond_Jdh: dict[str, Optional[float]]
+    cond_J: dict[str, Optional[float]]
+    gci: float
+
+
+class _Invariance(TypedDict):
+    cond_Jdh_max_rel_diff_mm_vs_m: Optional[float]
+    cond_J_ratio_mm_over_m: Optional[dict[str, float]]
+
+
+class Invariance(_Invariance, total=False):
+    """m against mm (``same_status_m_and_mm`` where some configuration is ok in both)."""
+
+    same_status_m_and_mm: bool
+
+
+class _JointSweepSummary(TypedDict):
+    interrupted: str
+    model: str
+    frame: str
+    selection: str
+    joints: list[str]
+    base_q: NDArray[np.float64]
+    axes: dict[str, NDArray[np.float64]]
+    per_unit: dict[str, UnitSummary]
+
+
+class JointSweepSummary(_JointSweepSummary, total=False):
+    """What :func:`summarize` returns (``summary.json``); ``files`` once written."""
+
+    unit_invariance: Invariance
+    files: list[str]
+
+
+def summarize(result: JointSweepResult) -> JointSweepSummary:
     """Per unit counts, ``cond(J_dh)`` / ``cond(J)`` statistics and GCI; the unit invariance.
     ``n_finished`` counts the configurations computed (the rest ``n_skipped``, after an
     interruption: ``interrupted`` names the signal); the GCI is over the finished ones."""
-    per_unit = {}
+    per_unit: dict[str, UnitSummary] = {}
     for unit, d in result.data.items():
         ok = d["status"] == "ok"
         computed = d["status"] != "skipped"
@@ -50,7 +93,7 @@ def summarize(result: JointSweepResult) -> dict[str, Any]:
             "cond_J": finite_stats(d["cond_J"][ok]),
             "gci": float(global_conditioning_index(lci.ravel(), computed.ravel())),
         }
-    summary = {
+    summary: JointSweepSummary = {
         "interrupted": result.interrupted,
         "model": result.source,
         "frame": result.frame,
@@ -65,7 +108,7 @@ def summarize(result: JointSweepResult) -> dict[str, Any]:
     return summary
 
 
-def _invariance(m, mm):
+def _invariance(m, mm) -> Invariance:
     ok = (m["status"] == "ok") & (mm["status"] == "ok")
     both = (m["status"] != "skipped") & (mm["status"] != "skipped")
     if not ok.any():
@@ -144,7 +187,7 @@ def plot(result: JointSweepResult, path: PathLike) -> None:
     fig.savefig(path)
 
 
-def report_markdown(summary: dict[str, Any]) -> str:
+def report_markdown(summary: JointSweepSummary) -> str:
     lines = [f"# Joint sweep of {summary['model']} (frame {summary['frame']})", ""]
     lines.append(f"Selection `{summary['selection']}`; swept: {', '.join(summary['axes'])}.")
     lines.append("")
@@ -173,7 +216,7 @@ def report_markdown(summary: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def write_joint_outputs(result: JointSweepResult, out: PathLike) -> dict[str, Any]:
+def write_joint_outputs(result: JointSweepResult, out: PathLike) -> JointSweepSummary:
     """Write the files into ``out`` atomically; returns the summary (with ``files``)."""
     with atomic_folder(out, prefix=".sweep-") as tmp:
         write_csv(result, tmp / CSV_NAME)
