@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
-from typing import Iterable
+from typing import Iterable, Mapping, cast
 
 from pm_dhj.cli.options import (
     add_grid_options,
@@ -272,7 +272,7 @@ def run_grid(args: argparse.Namespace) -> None:
                 "none reaches the workspace"
                 if item is None
                 else ", ".join(f"{k}={v * 1000:g}mm" for k, v in item["design"].items())
-                + f" (GCI {item[index]:.4g})"
+                + f" (GCI {cast('Mapping[str, float]', item)[index]:.4g})"
             )
             print(f"[{unit}] best by {index}: {shown}")
     dep = summary.get("unit_dependence")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from pm_dhj.io.atomic import atomic_folder
 from pm_dhj.io.jsonable import dumps
@@ -14,13 +14,13 @@ if TYPE_CHECKING:  # annotations only
     from pathlib import Path
 
     from pm_dhj.core.annotations import PathLike
-    from pm_dhj.study.designs import DesignStudy
+    from pm_dhj.study.designs import DesignStudy, DesignSummary
 
 
 FILES = ["designs.csv", "designs.png", "design_summary.json"]
 
 
-def write_outputs(study: DesignStudy, out: PathLike, min_reach: float = 1.0) -> dict[str, Any]:
+def write_outputs(study: DesignStudy, out: PathLike, min_reach: float = 1.0) -> DesignSummary:
     """Write the design study's files into ``out`` atomically. Returns the summary."""
     with atomic_folder(out, prefix=".designs-") as tmp:
         write_design_csv(study, tmp / "designs.csv")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Mapping, Optional, Sequence, TypedDict, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -34,6 +34,43 @@ MAX_DESIGNS = 100_000
 """Most designs one grid study evaluates."""
 
 METRICS = ("gci_Jdh", "gci_G", "median_cond_Jdh", "reach", "singular")
+
+
+class BestDesign(TypedDict):
+    """A best design of :func:`summarize`: its parameters (SI) and its :data:`METRICS`."""
+
+    design: dict[str, float]
+    gci_Jdh: float
+    gci_G: float
+    median_cond_Jdh: float
+    reach: float
+    singular: float
+
+
+class UnitDependence(TypedDict):
+    """Whether the first two units pick the same best design."""
+
+    best_by_gci_Jdh_same_in_both_units: bool
+    best_by_gci_G_same_in_both_units: bool
+    gci_Jdh_max_rel_diff: Optional[float]
+
+
+class _DesignSummary(TypedDict):
+    mechanism: str
+    parameters: list[str]
+    n_designs: int
+    n_poses: int
+    selection: str
+    min_reach: float
+    best: dict[str, dict[str, Optional[BestDesign]]]
+
+
+class DesignSummary(_DesignSummary, total=False):
+    """What :func:`summarize` returns (``design_summary.json``): ``unit_dependence`` with two
+    units or more, ``files`` once written."""
+
+    unit_dependence: UnitDependence
+    files: list[str]
 
 
 @dataclass
@@ -148,9 +185,9 @@ def design_study(
     return DesignStudy(mechanism, names, designs, tuple(units), metrics, len(poses), str(used))
 
 
-def summarize(study: DesignStudy, min_reach: float = 1.0) -> dict[str, Any]:  # JSON
+def summarize(study: DesignStudy, min_reach: float = 1.0) -> DesignSummary:  # JSON
     """Best designs by each index in each unit, and whether the unit changes them."""
-    out: dict[str, Any] = {
+    out: DesignSummary = {
         "mechanism": study.mechanism,
         "parameters": list(study.parameters),
         "n_designs": len(study.designs),
@@ -163,14 +200,7 @@ def summarize(study: DesignStudy, min_reach: float = 1.0) -> dict[str, Any]:  # 
         out["best"][unit] = {}
         for index in ("gci_Jdh", "gci_G"):
             k = study.best(unit, index, min_reach)
-            out["best"][unit][index] = (
-                None
-                if k is None
-                else {
-                    "design": study.design(k),
-                    **{m: float(study.metrics[unit][m][k]) for m in METRICS},
-                }
-            )
+            out["best"][unit][index] = None if k is None else _best_design(study, unit, k)
     if len(study.units) > 1:
         a, b = study.units[:2]
         pick = {i: [study.best(u, i, min_reach) for u in (a, b)] for i in ("gci_Jdh", "gci_G")}
@@ -184,3 +214,16 @@ def summarize(study: DesignStudy, min_reach: float = 1.0) -> dict[str, Any]:  # 
             "gci_Jdh_max_rel_diff": float(rel.max()) if rel.size else None,
         }
     return out
+
+
+def _best_design(study: DesignStudy, unit: str, k: int) -> BestDesign:
+    """Design ``k`` and its :data:`METRICS` in ``unit`` (in that order)."""
+    metrics = study.metrics[unit]
+    return {
+        "design": study.design(k),
+        "gci_Jdh": float(metrics["gci_Jdh"][k]),
+        "gci_G": float(metrics["gci_G"][k]),
+        "median_cond_Jdh": float(metrics["median_cond_Jdh"][k]),
+        "reach": float(metrics["reach"][k]),
+        "singular": float(metrics["singular"][k]),
+    }
