@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Optional, Sequence, TypedDict, Union, cast
 
 import numpy as np
 
@@ -30,13 +30,59 @@ from pm_dhj.study.optimize import (
     unit_independence,
     urdf_check,
 )
-from pm_dhj.study.pareto import ParetoResult
+from pm_dhj.study.optimize.checks import EngineCheck, UnitIndependence
+from pm_dhj.study.optimize.problem import Best
+from pm_dhj.study.pareto import FrontDesign, ParetoResult
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
 
 PARTIAL = "designs.partial.csv"
 FILES = ("designs.csv", "design_summary.json", "best.urdf", "convergence.png", "report.md")
+
+
+class WorkspaceVerdict(TypedDict):
+    """Per unit of :func:`workspace_verdict`."""
+
+    best_share: float
+    best_feasible: float
+    min_reach: float
+    verdict: str
+
+
+class _OptimizeSummary(TypedDict):
+    mechanism: str
+    engine: str
+    objective: str
+    objective_means: str
+    parameters: dict[str, list[float]]
+    n_poses: int
+    best: dict[str, Best]
+    unit_independence: Optional[UnitIndependence]
+    engine_check: Optional[dict[str, EngineCheck]]
+    workspace: dict[str, WorkspaceVerdict]
+
+
+class OptimizeSummary(_OptimizeSummary, total=False):
+    """What :func:`summarize` returns (``design_summary.json``), then the keys of ``extra``
+    (the run's facts) and, once written, ``files``."""
+
+    files: list[str]
+
+
+class ParetoSummary(TypedDict):
+    """What :func:`write_pareto_outputs` returns (``design_summary.json``); the keys of
+    ``extra`` (the run's facts) come before ``files``."""
+
+    mechanism: str
+    engine: str
+    objectives: list[str]
+    objectives_mean: dict[str, str]
+    parameters: dict[str, list[float]]
+    n_poses: int
+    pareto: dict[str, list[FrontDesign]]
+    evaluations: dict[str, int]
+    files: list[str]
 
 
 class DesignLog:
@@ -96,11 +142,11 @@ def design_row(
 
 def summarize(
     result: OptimizationResult, extra: Optional[dict[str, object]] = None
-) -> dict[str, Any]:
+) -> OptimizeSummary:
     """The numbers of ``design_summary.json``: the best design per unit (SI) and whether the
     unit changed it."""
     problem = result.problem
-    return {
+    summary: OptimizeSummary = {
         "mechanism": problem.mechanism,
         "engine": problem.engine,
         "objective": problem.objective,
@@ -111,16 +157,17 @@ def summarize(
         "unit_independence": unit_independence(result),
         "engine_check": urdf_check(result),
         "workspace": workspace_verdict(result),
-        **(extra or {}),
     }
+    # the run's facts after the numbers (keys of their own: the summary's keys stay as typed)
+    return cast(OptimizeSummary, {**summary, **(extra or {})})
 
 
 def workspace_verdict(
     result: Union[OptimizationResult, ParetoResult],
-) -> dict[str, dict[str, Union[float, str]]]:
+) -> dict[str, WorkspaceVerdict]:
     """Per unit: the best ``share`` and ``feasible`` share any design reached, the constraint,
     and a sentence where no design reaches the required workspace or meets the constraint."""
-    out: dict[str, dict[str, Union[float, str]]] = {}
+    out: dict[str, WorkspaceVerdict] = {}
     need = result.problem.min_feasible
     for unit, history in result.history.items():
         share = max((h[3].get("share", 0.0) for h in history), default=0.0)
@@ -133,8 +180,12 @@ def workspace_verdict(
                 f"no design meets min_reach {need:g}; the best feasible share found is "
                 f"{feasible:.4g}"
             )
-        out[unit] = {"best_share": share, "best_feasible": feasible, "min_reach": need}
-        out[unit]["verdict"] = verdict
+        out[unit] = {
+            "best_share": share,
+            "best_feasible": feasible,
+            "min_reach": need,
+            "verdict": verdict,
+        }
     return out
 
 
@@ -143,7 +194,7 @@ def write_outputs(
     out: PathLike,
     extra: Optional[dict[str, object]] = None,
     log: Optional[DesignLog] = None,
-) -> dict[str, Any]:
+) -> OptimizeSummary:
     """Write the optimization's files into ``out`` atomically, then remove the partial file of
     ``log`` (the run's :class:`DesignLog`, if any). Returns the summary."""
     out = output_folder(out)
@@ -184,7 +235,7 @@ def _plot_convergence(result, path):
     fig.savefig(path)
 
 
-def report_markdown(summary: dict[str, Any]) -> str:
+def report_markdown(summary: OptimizeSummary) -> str:
     """``report.md`` of a summary of :func:`summarize`."""
     lines = [
         f"# Design optimization of {summary['mechanism']} ({summary['engine']} engine)",
@@ -236,24 +287,28 @@ def write_pareto_outputs(
     out: PathLike,
     extra: Optional[dict[str, object]] = None,
     log: Optional[DesignLog] = None,
-) -> dict[str, Any]:
+) -> ParetoSummary:
     """The files of an NSGA-II run, atomically: every design, the front per unit
     (``pareto.csv``), the summary (``pareto.<unit>``), the front design best in the first
     objective as ``best.urdf``, the front plot and the report. Returns the summary."""
     out = output_folder(out)
     problem = result.problem
-    summary = {
-        "mechanism": problem.mechanism,
-        "engine": problem.engine,
-        "objectives": list(result.objectives),
-        "objectives_mean": {o: OBJECTIVES[o] for o in result.objectives},
-        "parameters": {n: list(b) for n, b in problem.bounds.items()},
-        "n_poses": as_grid(problem.grid).size,
-        "pareto": result.front,
-        "evaluations": {u: len(h) for u, h in result.history.items()},
-        **(extra or {}),
-        "files": list(PARETO_FILES),
-    }
+    # the keys of extra are the run's facts, their own (not those of ParetoSummary)
+    summary = cast(
+        ParetoSummary,
+        {
+            "mechanism": problem.mechanism,
+            "engine": problem.engine,
+            "objectives": list(result.objectives),
+            "objectives_mean": {o: OBJECTIVES[o] for o in result.objectives},
+            "parameters": {n: list(b) for n, b in problem.bounds.items()},
+            "n_poses": as_grid(problem.grid).size,
+            "pareto": result.front,
+            "evaluations": {u: len(h) for u, h in result.history.items()},
+            **(extra or {}),
+            "files": list(PARETO_FILES),
+        },
+    )
     with atomic_folder(out, prefix=".optimize-") as tmp:
         _write_designs(result, tmp / "designs.csv")
         _write_pareto(result, tmp / "pareto.csv")

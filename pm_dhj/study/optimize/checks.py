@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import tempfile
 from dataclasses import replace
-from typing import Optional, Union
+from typing import Optional, TypedDict
 
 import numpy as np
 
@@ -18,9 +18,27 @@ SAME_DESIGN = 1e-6
 """Largest relative parameter difference of two optima that are the same design."""
 
 
+class EngineCheck(TypedDict):
+    """One unit's optimum on the other engine (:func:`urdf_check`)."""
+
+    engine: str
+    objective: float
+    rel_diff: float
+    agrees: bool
+
+
+class UnitIndependence(TypedDict):
+    """The optima of the first two units compared (:func:`unit_independence`)."""
+
+    units: list[str]
+    max_rel_param_diff: float
+    objective_rel_diff: float
+    same_design: bool
+
+
 def urdf_check(
     result: OptimizationResult,
-) -> Optional[dict[str, dict[str, Union[str, float, bool]]]]:
+) -> Optional[dict[str, EngineCheck]]:
     """The best design of every unit re-evaluated on the other engine (the closed form's optimum
     through generator -> URDF -> generic engine, or the reverse): its objective on both and
     their relative difference, which must stay within 1e-8 (seed's pipeline, two engines)."""
@@ -29,7 +47,7 @@ def urdf_check(
         return None  # a user's xacro: one engine only
     other = "generic" if problem.engine == "analytic" else "analytic"
     twin = replace(problem, engine=other)
-    out: dict[str, dict[str, Union[str, float, bool]]] = {}
+    out: dict[str, EngineCheck] = {}
     with tempfile.TemporaryDirectory(prefix="pm_dhj-check-") as folder:
         for unit, best in result.best.items():
             objective = best["objective"]
@@ -49,7 +67,7 @@ def urdf_check(
 
 def unit_independence(
     result: OptimizationResult,
-) -> Optional[dict[str, Union[list[str], float, bool]]]:
+) -> Optional[UnitIndependence]:
     """Whether the best design is the same in the first two units, in numbers."""
     if len(result.units) < 2:
         return None
