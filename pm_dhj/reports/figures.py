@@ -7,7 +7,7 @@ were.
 
 from __future__ import annotations
 
-from typing import Any, Literal, Optional
+from typing import Any, Literal, Optional, Union
 
 from matplotlib.figure import Figure
 
@@ -19,8 +19,10 @@ def subplots(
     figsize: tuple[float, float],
     dpi: float = 100,
     layout: Optional[Literal["constrained", "compressed", "tight"]] = "constrained",
-    **grid: Any,  # matplotlib's subplots keywords, of several kinds
-) -> tuple[Any, ...]:  # (Figure, Axes or an array of them: matplotlib's kinds)
+    squeeze: bool = True,
+    sharex: Union[bool, Literal["none", "all", "row", "col"]] = False,
+    sharey: Union[bool, Literal["none", "all", "row", "col"]] = False,
+) -> tuple[Figure, Any]:  # the axes: one Axes or an array of them (matplotlib's Any)
     """``(figure, axes)`` as :func:`matplotlib.pyplot.subplots` returns them, pyplot-free.
 
     Parameters
@@ -31,11 +33,11 @@ def subplots(
     dpi : float
     layout : str
         Matplotlib's layout engine.
-    **grid
-        :meth:`matplotlib.figure.Figure.subplots` keywords (``squeeze``, ``sharex``, ...).
+    squeeze, sharex, sharey
+        As :meth:`matplotlib.figure.Figure.subplots` takes them.
     """
     figure = Figure(figsize=figsize, dpi=dpi, layout=layout)
-    return figure, figure.subplots(nrows, ncols, **grid)
+    return figure, figure.subplots(nrows, ncols, squeeze=squeeze, sharex=sharex, sharey=sharey)
 
 
 __all__ = ["subplots"]

@@ -16,7 +16,7 @@ from pm_dhj.dhj.indices import global_conditioning_index
 from pm_dhj.io.atomic import atomic_folder
 from pm_dhj.io.jsonable import dumps
 from pm_dhj.reports.figures import subplots
-from pm_dhj.reports.stats import finite_stats
+from pm_dhj.reports.stats import Stats, finite_stats
 from pm_dhj.reports.sweep_report import fmt
 
 if TYPE_CHECKING:  # annotations only
@@ -40,8 +40,8 @@ class UnitSummary(TypedDict):
     n_finished: int
     n_skipped: int
     n_ok: int
-    cond_Jdh: dict[str, Optional[float]]
-    cond_J: dict[str, Optional[float]]
+    cond_Jdh: Stats
+    cond_J: Stats
     gci: float
 
 

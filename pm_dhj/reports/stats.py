@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
-from typing import Optional
+from typing import Optional, TypedDict
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 
-def finite_stats(values: ArrayLike) -> dict[str, Optional[float]]:
+class Stats(TypedDict):
+    """``min``, ``median`` and ``max`` (None where no value is finite)."""
+
+    min: Optional[float]
+    median: Optional[float]
+    max: Optional[float]
+
+
+def finite_stats(values: ArrayLike) -> Stats:
     """``{"min", "median", "max"}`` of the finite entries of ``values``; each ``None`` where
     there is none (a map with no regular pose)."""
     array = np.asarray(values, dtype=float)

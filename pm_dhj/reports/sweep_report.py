@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional
+from typing import TYPE_CHECKING, Optional, cast
 
 import numpy as np
 from matplotlib.colors import LogNorm, Normalize, to_rgba
@@ -21,6 +21,14 @@ from pm_dhj.io.jsonable import dumps
 from pm_dhj.io.tables import CSV_NAME, SELECTIONS_NAME, write_csv, write_selection_csv
 from pm_dhj.reports.figures import subplots
 from pm_dhj.reports.stats import finite_stats
+from pm_dhj.reports.sweep_summary import (
+    GridSummary,
+    SelectionSummary,
+    SweepSummary,
+    Transmission,
+    UnitInvariance,
+    UnitSweep,
+)
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.core.annotations import PathLike
@@ -50,11 +58,11 @@ def _classed(status, singularity):
     return out
 
 
-def summarize(result: SweepResult) -> dict[str, Any]:
+def summarize(result: SweepResult) -> SweepSummary:
     """The numbers ``summary.json`` and ``report.md`` state. ``n_poses`` counts the grid,
     ``n_finished`` the poses computed (the rest ``n_skipped``, after an interruption); the
     shares are of the finished poses."""
-    per_unit = {}
+    per_unit: dict[str, UnitSweep] = {}
     for unit in result.units:
         d, status = result.data[unit], result.data[unit]["status"]
         ok = status == "ok"
@@ -79,7 +87,7 @@ def summarize(result: SweepResult) -> dict[str, Any]:
             ),
             **_transmission_summary(d, computed, status, n),
         }
-    out = {
+    out: SweepSummary = {
         "model": result.model,
         "engine": result.engine,
         "motion": result.motion,
@@ -104,7 +112,7 @@ def summarize(result: SweepResult) -> dict[str, Any]:
     return out
 
 
-def _transmission_summary(d, computed, status, n):
+def _transmission_summary(d, computed, status, n) -> Transmission:
     """``gti`` (mean LTI over the reachable workspace: closed poses within the limits),
     LTI statistics of the ok poses and the share of each singularity class."""
     reachable = computed & (status != "unreachable") & (status != "limit")
@@ -127,15 +135,20 @@ def _is_angle(coord):
     return coord.startswith("r")
 
 
-def _grid_summary(grid):
+def _grid_summary(grid) -> GridSummary:
     """Per axis ``<coord>_m`` or ``<coord>_deg``: min, max, count (the paper's grid: ``y_m``,
     ``z_m``, ``rx_deg``, ``ry_deg``), the axes' coordinates and the pose count."""
-    out = {}
+    out: GridSummary = {}
     for k, coord in enumerate(grid.coords):
         values = grid.axis(k) * (180 / np.pi if _is_angle(coord) else 1.0)
         key = f"{coord}_{'deg' if _is_angle(coord) else 'm'}"
         out[key] = {"min": float(values.min()), "max": float(values.max()), "count": len(values)}
     return {**out, "coords": list(grid.coords), "n_poses": grid.size}
+
+
+def _grid_coords(grid: GridSummary) -> list[str]:
+    """The ``coords`` of a grid summary (the list :func:`_grid_summary` writes)."""
+    return cast("list[str]", grid["coords"])
 
 
 def _axis_text(coord, axis):
@@ -145,7 +158,7 @@ def _axis_text(coord, axis):
     return f"{coord} {axis['min'] * 1000:g}..{axis['max'] * 1000:g} mm ({axis['count']})"
 
 
-def _unit_invariance(result):
+def _unit_invariance(result) -> UnitInvariance:
     m, mm = result.data["m"], result.data["mm"]
     both = (m["status"] == "ok") & (mm["status"] == "ok")
     rel = np.abs(mm["cond_Jdh"][both] - m["cond_Jdh"][both]) / m["cond_Jdh"][both]
@@ -175,7 +188,7 @@ def _z_invariance(result):
     return float(np.nanmax(rel)) if np.isfinite(rel).any() else None
 
 
-def _selection_summary(result):
+def _selection_summary(result) -> SelectionSummary:
     unit = result.units[0]
     study = result.selection_study
     gcis = np.array([s[unit]["gci"] for s in study])
@@ -428,7 +441,7 @@ def _maps_caption(summary):
     )
 
 
-def report_markdown(summary: dict[str, Any], files: list[str]) -> str:
+def report_markdown(summary: SweepSummary, files: list[str]) -> str:
     """``report.md``: the figures and the numbers of the study in words."""
     lines = [
         f"# Workspace sweep of {Path(summary['model']).name}",
@@ -438,7 +451,7 @@ def report_markdown(summary: dict[str, Any], files: list[str]) -> str:
         "Grid: "
         + ", ".join(
             _axis_text(c, summary["grid"][f"{c}_{'deg' if _is_angle(c) else 'm'}"])
-            for c in reversed(summary["grid"]["coords"])
+            for c in reversed(_grid_coords(summary["grid"]))
         )
         + f": {summary['grid']['n_poses']} poses per unit.",
     ]
@@ -535,7 +548,7 @@ def report_markdown(summary: dict[str, Any], files: list[str]) -> str:
     return "\n".join(lines)
 
 
-def write_outputs(result: SweepResult, out: PathLike) -> dict[str, Any]:
+def write_outputs(result: SweepResult, out: PathLike) -> SweepSummary:
     """Write CSV, summary.json, PNGs and report.md into ``out`` atomically. Returns the summary."""
     with atomic_folder(out, prefix=".sweep-") as tmp:
         # the CSV is formatted by Arrow's kernels, which release the GIL: it is written in a
