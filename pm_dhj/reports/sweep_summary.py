@@ -1,5 +1,7 @@
-"""Output stage, the shape of a workspace sweep's ``summary.json``
-(:func:`pm_dhj.reports.sweep_report.summarize`): JSON-ready, keys as written."""
+"""Output stage, sweep summary types: the keys of a workspace sweep's ``summary.json``.
+
+What :func:`pm_dhj.reports.sweep_report.summarize` returns: JSON-ready, keys as written.
+"""
 
 from __future__ import annotations
 
