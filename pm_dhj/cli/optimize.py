@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
-from typing import Optional, Sequence
+from typing import Mapping, Optional, Sequence, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -289,7 +289,7 @@ def run_grid(args: argparse.Namespace) -> None:
                 "none reaches the workspace"
                 if item is None
                 else ", ".join(_design_shown(args.model, k, v) for k, v in item["design"].items())
-                + f" (GCI {item[index]:.4g})"
+                + f" (GCI {cast('Mapping[str, float]', item)[index]:.4g})"
             )
             print(f"[{unit}] best by {index}: {shown}")
     dep = summary.get("unit_dependence")
@@ -319,7 +319,7 @@ def parse_params(
     ``model``, the bounds of a declared angle parameter read as angles (``beta_b=5deg:15deg``);
     the names are checked against its declared parameters by ``check_problem``."""
     entry = MECHANISMS.get(str(model)) if model is not None else None
-    bounds = {}
+    bounds: dict[str, tuple[float, float]] = {}
     for item in items:
         name, sep, span = item.partition("=")
         parts = span.split(":")
