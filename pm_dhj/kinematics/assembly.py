@@ -24,7 +24,7 @@ over-constrained loops whose numbers do not agree, such as CAD-rounded ones); or
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -49,6 +49,24 @@ STATIONARY = 1e-6
 """A least-squares point is stationary where ``|A^T b| <= STATIONARY |A| |b|`` (the residual
 is orthogonal to every direction the joints can move it in)."""
 RANK_RCOND = 1e-9
+
+
+class AssemblyProblem(Protocol):
+    """What the assembly solves: the loops' residual and its Jacobian at a configuration, a
+    way to move on the configuration manifold, and the unit-free weights of both."""
+
+    weights: NDArray[np.float64]
+    """Per residual row: 1 / model size for a length, 1 for an angle (``W``)."""
+    step_weights: NDArray[np.float64]
+    """Per tangent direction: 1 / model size for a length, 1 for an angle (``S``)."""
+
+    def evaluate(self, q: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        """``(r, jac)``: the raw residual (m,) and its Jacobian (m, nv) at ``q`` (nq,)."""
+        ...
+
+    def integrate(self, q: NDArray[np.float64], dq: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The configuration ``q`` moved by the tangent step ``dq`` (nv,)."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -84,7 +102,7 @@ def _sane(*arrays):
 
 
 def levenberg_marquardt(
-    problem: Any,
+    problem: AssemblyProblem,
     q0: NDArray[np.float64],
     offset: NDArray[np.float64],
     tolerance: float,
@@ -164,7 +182,7 @@ def _starts(problem, q0):
         yield problem.integrate(q0, dq / problem.step_weights)
 
 
-def assemble(problem: Any, q0: NDArray[np.float64], tolerance: float) -> Assembly:
+def assemble(problem: AssemblyProblem, q0: NDArray[np.float64], tolerance: float) -> Assembly:
     """Close the loops from ``q0`` (see the module docstring) -> :class:`Assembly`.
 
     ``tolerance`` is unit-free (max of ``|W r|``). The first start that closes is returned;
@@ -203,7 +221,10 @@ POLISH_STEPS = 3
 
 
 def polished(
-    problem: Any, q: NDArray[np.float64], r: NDArray[np.float64], jac: NDArray[np.float64]
+    problem: AssemblyProblem,
+    q: NDArray[np.float64],
+    r: NDArray[np.float64],
+    jac: NDArray[np.float64],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """The least-squares point near ``q`` where the rounding of over-constrained loops hides it.
 
@@ -242,7 +263,7 @@ SAME_MINIMUM = 0.02
 
 
 def classify(
-    problem: Any,
+    problem: AssemblyProblem,
     q: NDArray[np.float64],
     r: NDArray[np.float64],
     jac: NDArray[np.float64],
@@ -270,4 +291,4 @@ def classify(
     return Assembly(q, r, jac, size, status, rank, len(b), stationary)
 
 
-__all__ = ["Assembly", "assemble", "classify", "levenberg_marquardt"]
+__all__ = ["Assembly", "AssemblyProblem", "assemble", "classify", "levenberg_marquardt"]

@@ -21,7 +21,7 @@ the home's mode.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Optional
 
 import numpy as np
 import pinocchio as pin
@@ -64,7 +64,7 @@ class AssemblyMode:
             clash |= self.direct * self.home_direct < 0
         return not clash
 
-    def as_record(self) -> dict[str, Any]:
+    def as_record(self) -> dict[str, object]:
         """``{"signs", "direct", "home": {"signs", "direct"}, "same_as_home"}`` (JSON)."""
         return {
             "signs": list(self.signs),

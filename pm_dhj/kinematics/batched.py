@@ -28,7 +28,7 @@ from pm_dhj.kinematics.closure import tolerance_of, unclosed_error
 from pm_dhj.kinematics.compiled import CompiledLoops, compile_tree
 from pm_dhj.kinematics.newton import MAX_ITERATIONS, newton_steps, solve_batch
 from pm_dhj.kinematics.working_mode import branch_signs, mode_geometry
-from pm_dhj.mechanism.record import Mechanism
+from pm_dhj.mechanism.record import ConstraintData, Mechanism
 
 
 @dataclass(frozen=True)
@@ -96,7 +96,7 @@ class PoseClosure:
         self.step_weights = clm.step_weights
 
     @cached_property
-    def work(self) -> Any:
+    def work(self) -> tuple[pin.Data, list[ConstraintData]]:
         return self.clm.new_data()
 
     def branch_signs(

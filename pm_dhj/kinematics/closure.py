@@ -14,7 +14,7 @@ The working mode is the one of the initial guess (warm start from a neighbouring
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Callable, Optional, Union
+from typing import TYPE_CHECKING, Callable, Optional, Union
 
 import numpy as np
 import pinocchio as pin
@@ -24,7 +24,7 @@ from pm_dhj.core.conventions import matrix_to_euler_xyz
 from pm_dhj.core.errors import ClosureError
 from pm_dhj.kinematics.joint_values import is_unbounded, joint_value, wrap_angle
 from pm_dhj.kinematics.newton import MAX_ITERATIONS, SANE, solve_batch
-from pm_dhj.mechanism.record import RANK_RCOND, Mechanism
+from pm_dhj.mechanism.record import RANK_RCOND, ConstraintData, Mechanism
 from pm_dhj.mechanism.task import CLOSURE_TOLERANCE
 
 if TYPE_CHECKING:  # annotations only
@@ -216,7 +216,7 @@ def close_at_actuators(
     clm: Mechanism,
     q_actuated: NDArray[np.float64],
     q0: NDArray[np.float64],
-    work: Optional[tuple[Any, ...]] = None,
+    work: Optional[tuple[Data, list[ConstraintData]]] = None,
 ) -> tuple[NDArray[np.float64], ...]:
     """Forward closure: platform pose and passive joints for given actuated joint values."""
     data, cdatas = work or clm.new_data()

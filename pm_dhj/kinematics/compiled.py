@@ -23,8 +23,9 @@ against Pinocchio to 1e-12.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any, Optional, Union
 
 import numpy as np
 import pinocchio as pin
@@ -94,7 +95,12 @@ class CompiledTree:
     product per joint and tree level composes a whole batch (the cost of NumPy's stacked 3x3
     products, not of a Python call per pose)."""
 
-    def __init__(self, model: Any, groups: dict[str, _Group], levels: list[Any]) -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        groups: dict[str, _Group],
+        levels: list[tuple[NDArray[np.int_], NDArray[np.int_]]],
+    ) -> None:
         self.nq, self.nv, self.njoints = model.nq, model.nv, model.njoints
         self.parents = np.array(model.parents)
         self.levels = levels
@@ -237,7 +243,7 @@ class CompiledTree:
         return out
 
 
-def compile_tree(model: Any) -> Optional[CompiledTree]:
+def compile_tree(model: pin.Model) -> Optional[CompiledTree]:
     """A :class:`CompiledTree` of ``model``, or ``None`` if a joint type is not compiled."""
     members: dict = {}
     neutral = pin.neutral(model)
@@ -272,7 +278,13 @@ class CompiledLoops:
     """The loop-closure constraints of a loaded model (Pinocchio 4.1 anchor constraints),
     batched over configurations: residuals (N, rows) and Jacobians (N, rows, nv)."""
 
-    def __init__(self, tree: Any, constraint_models: Any) -> None:
+    def __init__(
+        self,
+        tree: CompiledTree,
+        constraint_models: Sequence[
+            Union[pin.PointAnchorConstraintModel, pin.FrameAnchorConstraintModel]
+        ],
+    ) -> None:
         self.tree = tree
         self.kinds = []
         start = 0
@@ -295,7 +307,7 @@ class CompiledLoops:
         self.row_sign = np.repeat(self.sign, [rows for rows, _ in self.kinds], axis=0)
 
     @classmethod
-    def supported(cls, constraint_models: Any) -> bool:
+    def supported(cls, constraint_models: Iterable[object]) -> bool:
         """Whether every loop is an anchor constraint this class evaluates."""
         names = {"PointAnchorConstraintModel", "FrameAnchorConstraintModel"}
         return all(type(cm).__name__ in names for cm in constraint_models)

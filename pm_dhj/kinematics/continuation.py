@@ -12,7 +12,7 @@ the screw layer.
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Callable, Optional
 
 import numpy as np
 from numpy.typing import NDArray
@@ -52,7 +52,7 @@ mode from the home to a segment's first pose, which is then solved to the full t
 def evaluate_poses(
     clm: Mechanism,
     poses: NDArray[np.float64],
-    progress: Any = None,
+    progress: Optional[Callable[[int], object]] = None,
     warm_start: Optional[NDArray[np.float64]] = None,
     segments: Optional[list[int]] = None,
     compiled: bool = True,
@@ -108,7 +108,7 @@ class _Walk:
 
     def __init__(
         self,
-        problem: Any,
+        problem: PoseClosure,
         poses: NDArray[np.float64],
         segments: list[NDArray[np.float64]],
         warm_start: Optional[NDArray[np.float64]],
@@ -186,6 +186,7 @@ class _Walk:
     def state(self) -> KinematicState:
         """The KinematicState: actuated joints, platform points and ``G^T`` of the poses."""
         clm, reach = self.problem.clm, self.reachable
+        assert clm.motion is not None  # a pose task (the engine refuses motion: joints)
         n = len(self.poses)
         gt = np.full((n, clm.n_actuated + 6 - clm.motion.dof, 6), np.nan)
         rank_changed = np.zeros(n, dtype=bool)
@@ -390,7 +391,7 @@ def seed_steps(clm: Mechanism, delta: NDArray[np.float64]) -> NDArray[np.float64
 
 
 def seed_configurations(
-    problem: Any, targets: NDArray[np.float64], via: Optional[NDArray[np.float64]] = None
+    problem: PoseClosure, targets: NDArray[np.float64], via: Optional[NDArray[np.float64]] = None
 ) -> NDArray[np.float64]:
     """Closed configurations (k, nq) near ``targets`` (k, 6), each reached from the home by
     continuation along the straight line of poses (or the two lines home -> ``via`` ->

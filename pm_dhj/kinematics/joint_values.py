@@ -11,20 +11,30 @@ within its limits where it has some, so that what one query prints the next acce
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Optional, Union, overload
 
 import numpy as np
 from numpy.typing import NDArray
 
 from pm_dhj.mechanism.record import Mechanism
 
+if TYPE_CHECKING:
+    import pinocchio as pin
 
-def is_unbounded(joint: Any) -> bool:
+Angles = Union[float, NDArray[np.float64]]
+"""One angle (rad), or an array of them."""
+
+Bound = Union[float, NDArray[np.float64], None]
+"""A lower or upper bound: a float, an array that broadcasts against the values, or none."""
+
+
+def is_unbounded(joint: pin.JointModel) -> bool:
     """True for an unbounded revolute joint (a URDF ``continuous`` joint): nv 1, nq 2."""
     return joint.nv == 1 and joint.nq == 2
 
 
-def is_revolute(joint: Any) -> bool:
+def is_revolute(joint: pin.JointModel) -> bool:
     """True for a 1-DoF rotation, bounded or not (its value is an angle)."""
     name = joint.shortname()
     return joint.nv == 1 and (
@@ -32,13 +42,23 @@ def is_revolute(joint: Any) -> bool:
     )
 
 
-def wrap_angle(value: Any) -> Any:
+@overload
+def wrap_angle(value: float) -> float: ...
+@overload
+def wrap_angle(value: NDArray[np.float64]) -> NDArray[np.float64]: ...
+def wrap_angle(value: Angles) -> Angles:
     """``value`` (rad) wrapped to ``(-π, π]``."""
     wrapped = np.pi - np.mod(np.pi - np.asarray(value, dtype=float), 2 * np.pi)
     return wrapped if np.ndim(wrapped) else float(wrapped)
 
 
-def wrap_into(value: Any, lower: Any = None, upper: Any = None) -> Any:
+@overload
+def wrap_into(value: float, lower: Bound = None, upper: Bound = None) -> float: ...
+@overload
+def wrap_into(
+    value: NDArray[np.float64], lower: Bound = None, upper: Bound = None
+) -> NDArray[np.float64]: ...
+def wrap_into(value: Angles, lower: Bound = None, upper: Bound = None) -> Angles:
     """The turn of angle(s) ``value`` to report: in ``[lower, upper]`` where one turn of it
     lies there (the one nearest ``(-π, π]``), else wrapped to ``(-π, π]``. NaN stays NaN.
     ``lower`` and ``upper`` are floats, or arrays that broadcast against ``value`` (one bound a
@@ -58,7 +78,7 @@ def wrap_into(value: Any, lower: Any = None, upper: Any = None) -> Any:
     return out if out.ndim else float(out)
 
 
-def joint_value(joint: Any, q: NDArray[np.float64]) -> Any:
+def joint_value(joint: pin.JointModel, q: NDArray[np.float64]) -> Angles:
     """The one value of 1-DoF ``joint`` in configurations ``q`` (..., nq): the angle of an
     unbounded revolute joint, else its configuration component."""
     q = np.asarray(q, dtype=float)
@@ -67,7 +87,7 @@ def joint_value(joint: Any, q: NDArray[np.float64]) -> Any:
     return q[..., joint.idx_q]
 
 
-def set_joint_value(joint: Any, q: NDArray[np.float64], value: float) -> None:
+def set_joint_value(joint: pin.JointModel, q: NDArray[np.float64], value: float) -> None:
     """Write the one value of 1-DoF ``joint`` into configuration ``q`` (nq,) in place."""
     if is_unbounded(joint):
         q[joint.idx_q : joint.idx_q + 2] = np.cos(value), np.sin(value)
@@ -75,7 +95,9 @@ def set_joint_value(joint: Any, q: NDArray[np.float64], value: float) -> None:
         q[joint.idx_q] = value
 
 
-def joint_values(clm: Mechanism, q: NDArray[np.float64], names: Any = None) -> NDArray[np.float64]:
+def joint_values(
+    clm: Mechanism, q: NDArray[np.float64], names: Optional[Sequence[str]] = None
+) -> NDArray[np.float64]:
     """The values (..., k) of the joints ``names`` (default: the actuated joints) in
     configurations ``q`` (..., nq), angles wrapped (:func:`wrap_into`), lengths as stored."""
     model = clm.model

@@ -14,7 +14,7 @@ screw-free ``J_a`` (:mod:`pm_dhj.kinematics.loop_jacobian`) instead.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Optional
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,7 +23,7 @@ from pm_dhj.mechanism.parts import Limb
 from pm_dhj.mechanism.record import Mechanism
 
 
-def decompose(clm: Mechanism) -> tuple[Any, ...]:
+def decompose(clm: Mechanism) -> tuple[Optional[tuple[Limb, ...]], Optional[str]]:
     """``(limbs, None)`` where the mechanism decomposes into limbs, else ``(None, reason)``."""
     model = clm.model
     platform = model.frames[clm.platform_frame].parentJoint
@@ -62,7 +62,7 @@ def decompose(clm: Mechanism) -> tuple[Any, ...]:
     if len(limbs) != clm.n_actuated:
         return None, "an actuated joint lies on no limb reaching the platform"
     order = {name: k for k, name in enumerate(clm.actuated)}
-    return sorted(limbs, key=lambda lb: order[lb.actuated]), None
+    return tuple(sorted(limbs, key=lambda lb: order[lb.actuated])), None
 
 
 def component_labels(n: int, pairs: list) -> NDArray[np.int_]:

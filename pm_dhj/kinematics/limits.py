@@ -15,7 +15,7 @@ are relative (1e-9 of the model size on lengths, 1e-9 rad on angles): the same i
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,11 +23,16 @@ from numpy.typing import NDArray
 from pm_dhj.core.errors import ModelError
 from pm_dhj.mechanism.parts import Cone, JointLimit
 from pm_dhj.mechanism.record import Mechanism
+from pm_dhj.mechanism.task import ConeSpec
+
+if TYPE_CHECKING:  # annotations only
+    import pinocchio as pin
+    from lxml.etree import _ElementTree
 
 TOLERANCE = 1e-9
 
 
-def urdf_limited_joints(tree: Any) -> tuple[str, ...]:
+def urdf_limited_joints(tree: _ElementTree) -> tuple[str, ...]:
     """Names of the revolute and prismatic joints of the URDF ``tree`` (lxml) whose
     ``<limit>`` has both bounds: their Pinocchio bounds are limits (a ``<limit>`` without
     ``lower``, which urdfdom reads as 0, is none)."""
@@ -42,8 +47,13 @@ def urdf_limited_joints(tree: Any) -> tuple[str, ...]:
     return tuple(out)
 
 
-def resolve_cones(path: str, model: Any, specs: tuple[Any, ...], frame_id: Callable) -> list[Cone]:
-    """:class:`Cone` objects of ``specs`` (:class:`~pm_dhj.formats.urdf_loops.ConeSpec`); the links
+def resolve_cones(
+    path: str,
+    model: pin.Model,
+    specs: tuple[ConeSpec, ...],
+    frame_id: Callable[[str, pin.Model, str, str], int],
+) -> list[Cone]:
+    """:class:`Cone` objects of ``specs`` (:class:`~pm_dhj.mechanism.task.ConeSpec`); the links
     are looked up with ``frame_id(path, model, name, what)``."""
     cones = []
     for spec in specs:

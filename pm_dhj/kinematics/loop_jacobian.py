@@ -27,7 +27,7 @@ constraint-wrench component), so ``cond(G)`` differs from the screw layer's choi
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Optional
 
 import numpy as np
 import pinocchio as pin
@@ -139,7 +139,7 @@ def screw_free(
 
 
 def inverse_jacobian(
-    result: Any, length: NDArray[np.float64], reference: NDArray[np.float64]
+    result: ScrewFree, length: NDArray[np.float64], reference: NDArray[np.float64]
 ) -> NDArray[np.float64]:
     """``G^T = [G_a^T; G_c^T]`` (N, n_a + 6 - f, 6) of the screw-free result (module doc);
     ``reference`` (6, 6 - f): the home's basis of ``G_c`` (scaled), kept by Procrustes."""

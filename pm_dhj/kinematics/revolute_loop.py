@@ -23,10 +23,9 @@ It needs ``pin.computeJointJacobians`` at the configuration (as every caller her
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
 
 REVOLUTE_ROWS = 5
 
@@ -53,11 +52,11 @@ class RevoluteAnchorConstraintModel:
 
     def __init__(
         self,
-        model: Any,
+        model: pin.Model,
         joint1_id: int,
-        joint1_placement: Any,
+        joint1_placement: pin.SE3,
         joint2_id: int,
-        joint2_placement: Any,
+        joint2_placement: pin.SE3,
     ) -> None:
         self.joint1_id, self.joint2_id = int(joint1_id), int(joint2_id)
         self.joint1_placement = pin.SE3(joint1_placement)
@@ -81,7 +80,7 @@ class RevoluteAnchorConstraintModel:
         c2 = data.oMi[self.joint2_id] * self.joint2_placement
         return c1, c2
 
-    def calc(self, model: Any, data: Any, cdata: RevoluteAnchorData) -> None:
+    def calc(self, model: pin.Model, data: pin.Data, cdata: RevoluteAnchorData) -> None:
         """The residual at the placements in ``data`` (``data.oMi`` up to date)."""
         c1, c2 = self._frames(data)
         r1, z2 = c1.rotation, c2.rotation[:, 2]
@@ -92,7 +91,9 @@ class RevoluteAnchorConstraintModel:
         cdata.normals[0] = np.cross(z2, r1[:, 0])
         cdata.normals[1] = np.cross(z2, r1[:, 1])
 
-    def jacobian(self, model: Any, data: Any, cdata: RevoluteAnchorData) -> np.ndarray:
+    def jacobian(
+        self, model: pin.Model, data: pin.Data, cdata: RevoluteAnchorData
+    ) -> NDArray[np.float64]:
         """The residual's Jacobian (5, nv) (after :meth:`calc`, ``data.J`` up to date)."""
         c1, c2 = self._frames(data)
         out = np.zeros((REVOLUTE_ROWS, model.nv))
@@ -114,7 +115,7 @@ def _skew(p):
     return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
 
 
-def axis_frame(axis: Any) -> Any:
+def axis_frame(axis: ArrayLike) -> NDArray[np.float64]:
     """A rotation (3, 3) whose z column is the unit ``axis`` (its x, y any completion): the
     anchor frame of a pin about ``axis`` given in a link's frame."""
     z = np.asarray(axis, dtype=float)
@@ -125,7 +126,9 @@ def axis_frame(axis: Any) -> Any:
     return np.column_stack([x, np.cross(z, x), z])
 
 
-def revolute_from_frame(model: Any, frame_loop: Any, axis: int) -> RevoluteAnchorConstraintModel:
+def revolute_from_frame(
+    model: pin.Model, frame_loop: pin.FrameAnchorConstraintModel, axis: int
+) -> RevoluteAnchorConstraintModel:
     """The revolute loop of a frame (weld) loop with its rotation about the anchors' local
     axis ``axis`` (0, 1, 2: x, y, z) left free (the weld's mask without that row)."""
     turn = pin.SE3(axis_frame(np.eye(3)[axis]), np.zeros(3))

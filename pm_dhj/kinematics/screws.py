@@ -17,7 +17,7 @@ Nothing here knows a particular mechanism; the math is batched over poses.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Optional, Sequence
+from typing import TYPE_CHECKING, Optional, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -181,7 +181,9 @@ def null_space(matrix_t: NDArray[np.float64], count: int) -> NDArray[np.float64]
 
 
 def householder_complement(
-    a: NDArray[np.float64], first: Optional[int] = None, diagonal: Any = None
+    a: NDArray[np.float64],
+    first: Optional[int] = None,
+    diagonal: Optional[list[NDArray[np.float64]]] = None,
 ) -> NDArray[np.float64]:
     """Columns ``first..5`` of ``Q`` in ``a = Q R`` (Householder), for ``a`` of shape
     (..., 6, n); ``first`` defaults to ``n`` (the complement of the span of ``a``). A list
@@ -430,7 +432,7 @@ def constraint_basis(
     return u @ (w @ vt)
 
 
-def nominal_constraint_counts(clm: Mechanism) -> Any:
+def nominal_constraint_counts(clm: Mechanism) -> tuple[list[int], Optional[NDArray[np.float64]]]:
     """Constraint wrenches per limb at the home configuration, and the reference basis of their
     span where they outnumber ``6 - f`` (over-constraint; else ``None``).
 

@@ -23,7 +23,7 @@ limb at (or within round-off of) its singularity has sign 0 and matches either s
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any, Callable, Optional
+from typing import Callable, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -56,7 +56,7 @@ class ModeGeometry:
     home_signs: Optional[np.ndarray] = None
 
     @property
-    def joints(self) -> tuple[Any, ...]:
+    def joints(self) -> tuple[int, ...]:
         """The joints whose placements the signs need."""
         return tuple(j for pair in zip(self.rod_joint, self.closure_joint) for j in pair if j)
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable, Optional, Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -30,6 +30,13 @@ from pm_dhj.mechanism.task import CLOSURE_TOLERANCE, Loop, Origin, Task
 
 RANK_RCOND = 1e-9
 """Relative singular-value threshold of the numerical rank of a unit-free Jacobian."""
+
+class ConstraintData(Protocol):
+    """The per-evaluation data of one loop constraint (Pinocchio's ``*ConstraintData``, or
+    pm_dhj's revolute and coupling data): its residual after ``calc``."""
+
+    constraint_position_error: NDArray[np.float64]
+
 
 _LENGTH_Q = {"JointModelFreeFlyer": 3, "JointModelPlanar": 2, "JointModelTranslation": 3}
 
@@ -231,7 +238,7 @@ class Mechanism:
         screw-free path where the limbs do not decompose."""
         return self.limbs is None or any(lb.internal_rows for lb in self.limbs)
 
-    def new_data(self) -> tuple[pin.Data, list[object]]:
+    def new_data(self) -> tuple[pin.Data, list[ConstraintData]]:
         """Fresh scratch space: Pinocchio's ``Data`` and one data per constraint model."""
         return self.model.createData(), [cm.createData() for cm in self.constraint_models]
 
@@ -243,4 +250,4 @@ class Mechanism:
         return None
 
 
-__all__ = ["RANK_RCOND", "Mechanism", "length_mask", "length_q_mask"]
+__all__ = ["RANK_RCOND", "ConstraintData", "Mechanism", "length_mask", "length_q_mask"]
