@@ -27,7 +27,7 @@ from pm_dhj.build.home import (
 )
 from pm_dhj.build.mobility import check_joint_control, check_task_mobility, mobility
 from pm_dhj.build.names import frame_id_of
-from pm_dhj.build.pinocchio_args import masked_loops
+from pm_dhj.build.pinocchio_args import PinocchioLoop, masked_loops
 from pm_dhj.core.errors import InputError
 from pm_dhj.engines.generic import ClosedLoopModel
 from pm_dhj.mechanism.record import length_q_mask
@@ -47,7 +47,7 @@ _REQUIRED = ("actuated", "platform", "points")
 
 def from_pinocchio(
     model: pin.Model,
-    constraint_models: Sequence[Any],
+    constraint_models: Sequence[PinocchioLoop],
     task: Optional[Task] = None,
     *,
     actuated: Sequence[str] = _MISSING,

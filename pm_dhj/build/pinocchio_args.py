@@ -8,22 +8,29 @@ names the argument (and whose message names the joint, loop or coordinate), neve
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import Any, Optional
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Optional, Union, cast
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from pm_dhj.build.names import name_list
 from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.validate import MAX_SI
-from pm_dhj.kinematics.revolute_loop import revolute_from_frame
+from pm_dhj.kinematics.revolute_loop import RevoluteAnchorConstraintModel, revolute_from_frame
 from pm_dhj.mechanism.record import length_q_mask
 from pm_dhj.mechanism.task import DEFAULT_CLOSURE_TOLERANCE, Origin, PointSpec, Task
 
 LOOP_TYPES = (pin.PointAnchorConstraintModel, pin.FrameAnchorConstraintModel)
 """The Pinocchio 4.1 loop constraints the engine closes (3D: a point, 6D: a frame)."""
+PinocchioLoop = Union[pin.PointAnchorConstraintModel, pin.FrameAnchorConstraintModel]
+"""One of :data:`LOOP_TYPES`: what a caller gives ``from_pinocchio`` as ``constraint_models``."""
+MaskedLoop = Union[
+    pin.PointAnchorConstraintModel, pin.FrameAnchorConstraintModel, RevoluteAnchorConstraintModel
+]
+"""A loop after ``loop_masks``: a point, a frame, or a revolute pin (a frame less one row)."""
 HOME_REACH = 1e3
 """Largest home length (a pose coordinate, a prismatic or free-flyer value), in model sizes:
 beyond it a home is no placement of this model (1e300 would only overflow the solver)."""
@@ -31,11 +38,11 @@ MAX_ANGLE = 1e3
 """Largest home angle (rad): far beyond any turn, where ``cos`` keeps no digit."""
 
 
-def _kind(value: Any) -> str:
+def _kind(value: object) -> str:
     return type(value).__name__
 
 
-def constraint_list(model: pin.Model, constraint_models: Any) -> list:
+def constraint_list(model: pin.Model, constraint_models: object) -> list[PinocchioLoop]:
     """``constraint_models`` as a list of Pinocchio 4.1 loop constraints built for ``model``.
 
     Parameters
@@ -62,7 +69,7 @@ def constraint_list(model: pin.Model, constraint_models: Any) -> list:
             param=param,
         )
     try:
-        items = list(constraint_models)
+        items = list(cast(Iterable[object], constraint_models))  # else the TypeError below
     except TypeError:
         raise InputError(
             f"constraint_models: a list of loop constraints is needed, got "
@@ -155,7 +162,7 @@ def _placement_problem(matrix: np.ndarray) -> str:
     return ""
 
 
-def frame_name(param: str, value: Any) -> Optional[str]:
+def frame_name(param: str, value: object) -> Optional[str]:
     """``value`` (a frame or link name, or None) checked to be a str."""
     if value is not None and not isinstance(value, str):
         raise InputError(
@@ -165,14 +172,14 @@ def frame_name(param: str, value: Any) -> Optional[str]:
     return value
 
 
-def flag(param: str, value: Any) -> bool:
+def flag(param: str, value: object) -> bool:
     """``value`` a bool (``True``/``False``): a str such as 'no' would read as True."""
     if not isinstance(value, (bool, np.bool_)):
         raise InputError(f"{param}={value!r}: give True or False", param=param)
     return bool(value)
 
 
-def names(param: str, value: Any) -> tuple:
+def names(param: str, value: object) -> tuple[str, ...]:
     """``value`` (a list of joint names, or None) as a tuple of str; a str alone is refused
     (it would be read letter by letter)."""
     if value is None:
@@ -190,7 +197,7 @@ def names(param: str, value: Any) -> tuple:
             param=param,
         )
     try:
-        out = tuple(value)
+        out = tuple(cast(Iterable[object], value))  # else the TypeError below
     except TypeError:
         raise InputError(
             f"{param}: a list of joint names is needed, got {_kind(value)}", param=param
@@ -200,10 +207,10 @@ def names(param: str, value: Any) -> tuple:
         raise InputError(
             f"{param}: joint names are str; {bad[0]!r} ({_kind(bad[0])}) is not", param=param
         )
-    return out
+    return tuple(v for v in out if isinstance(v, str))  # all of them (none is bad)
 
 
-def points_mapping(value: Any) -> dict:
+def points_mapping(value: object) -> dict[object, object]:
     """``points`` as a dict (name -> xyz or (frame, xyz)); a list is refused with the form."""
     if value is None:
         return {}
@@ -265,7 +272,9 @@ def check_configuration(
             )
 
 
-def home_q_mapping(model: pin.Model, value: Any, size: float, mask: np.ndarray) -> dict:
+def home_q_mapping(
+    model: pin.Model, value: object, size: float, mask: NDArray[np.bool_]
+) -> dict[str, object]:
     """``home_q`` (joint name -> value) checked: a mapping of existing joints to finite values
     of sane magnitude (an InputError, ``param="home_q"``, names the joint)."""
     if value is None:
@@ -300,7 +309,9 @@ def home_q_mapping(model: pin.Model, value: Any, size: float, mask: np.ndarray) 
     return out
 
 
-def points_of(label: str, platform: Optional[str], points: Mapping[str, Any]) -> tuple:
+def points_of(
+    label: str, platform: Optional[str], points: Mapping[object, object]
+) -> tuple[PointSpec, ...]:
     """``points`` (name -> xyz in the platform frame, or name -> (frame, xyz)) as PointSpecs."""
     out: list[PointSpec] = []
     for point_name, value in dict(points or {}).items():
@@ -308,7 +319,7 @@ def points_of(label: str, platform: Optional[str], points: Mapping[str, Any]) ->
         if isinstance(value, (tuple, list)) and len(value) == 2 and isinstance(value[0], str):
             frame, value = value
         try:
-            xyz = tuple(float(v) for v in value)
+            xyz = tuple(float(v) for v in cast(Iterable[float], value))  # else the except
         except (TypeError, ValueError):
             xyz = ()
         if len(xyz) != 3 or not np.all(np.isfinite(xyz)) or np.max(np.abs(xyz)) > MAX_SI:
@@ -349,8 +360,10 @@ def home_of(
 
 
 def masked_loops(
-    model: pin.Model, constraint_models: Sequence[Any], masks: Mapping[str, Any]
-) -> list[Any]:
+    model: pin.Model,
+    constraint_models: Sequence[MaskedLoop],
+    masks: Mapping[str, Sequence[bool]],
+) -> list[MaskedLoop]:
     """``constraint_models`` with the frame loops named in ``masks`` (name -> 6 booleans)
     replaced by the constraint of that mask: a revolute pin (one rotation row dropped) or a
     point (the three rotation rows dropped). An InputError names ``loop_masks`` otherwise."""
@@ -411,7 +424,7 @@ def task_of_keywords(
     home_q: object = None,
     closure_tolerance: float = DEFAULT_CLOSURE_TOLERANCE,
     loop_masks: Optional[Mapping[str, Sequence[bool]]] = None,
-) -> tuple[Task, list[Any], Origin]:
+) -> tuple[Task, list[MaskedLoop], Origin]:
     """:func:`~pm_dhj.from_pinocchio`'s keyword arguments checked and made one :class:`Task`
     (with the loops, masked, and the :class:`Origin` holding a home configuration); an
     InputError names the keyword.
@@ -455,6 +468,8 @@ __all__ = [
     "HOME_REACH",
     "LOOP_TYPES",
     "MAX_ANGLE",
+    "MaskedLoop",
+    "PinocchioLoop",
     "check_configuration",
     "check_home_pose",
     "check_placements",

@@ -15,10 +15,9 @@ coupling is a constraint row instead.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 
 class CouplingData:
@@ -47,7 +46,7 @@ class JointCoupling:
     joint2_placement = pin.SE3.Identity()
 
     def __init__(
-        self, model: Any, joint1_id: int, joint2_id: int, c0: float, c1: float, name: str
+        self, model: pin.Model, joint1_id: int, joint2_id: int, c0: float, c1: float, name: str
     ) -> None:
         self.joint1_id, self.joint2_id = int(joint1_id), int(joint2_id)
         self.c0, self.c1, self.name = float(c0), float(c1), name
@@ -60,20 +59,22 @@ class JointCoupling:
     def createData(self) -> CouplingData:  # noqa: N802 - Pinocchio's constraint-model interface
         return CouplingData()
 
-    def calc(self, model: Any, data: Any, cdata: CouplingData) -> None:
+    def calc(self, model: pin.Model, data: pin.Data, cdata: CouplingData) -> None:
         """The residual ``q1 - c0 - c1 q2`` from the joint values kinematics left in ``data``."""
         q1 = float(data.joints[self.joint1_id].joint_q[0])
         q2 = float(data.joints[self.joint2_id].joint_q[0])
         cdata.constraint_position_error = np.array([q1 - self.c0 - self.c1 * q2])
 
-    def jacobian(self, model: Any, data: Any, cdata: CouplingData) -> np.ndarray:
+    def jacobian(
+        self, model: pin.Model, data: pin.Data, cdata: CouplingData
+    ) -> NDArray[np.float64]:
         """The residual's row over ``v`` (1, nv)."""
         row = np.zeros((1, model.nv))
         row[0, self._v[0]] += 1.0
         row[0, self._v[1]] -= self.c1
         return row
 
-    def on(self, model: Any, scale1: float = 1.0, scale2: float = 1.0) -> JointCoupling:
+    def on(self, model: pin.Model, scale1: float = 1.0, scale2: float = 1.0) -> JointCoupling:
         """The same coupling on ``model`` (joints found by name), with joint 1's lengths times
         ``scale1`` and joint 2's times ``scale2``; a KeyError names a joint ``model`` lacks."""
         ids = []
@@ -85,13 +86,13 @@ class JointCoupling:
             model, ids[0], ids[1], self.c0 * scale1, self.c1 * scale1 / scale2, self.name
         )
 
-    def length_rows(self, model: Any) -> bool:
+    def length_rows(self, model: pin.Model) -> bool:
         """Whether the residual is a length (joint 1 prismatic)."""
         name = model.joints[self.joint1_id].shortname()
         return "Prismatic" in name or name.startswith("JointModelP") and "Planar" not in name
 
 
-def is_coupling(cm: Any) -> bool:
+def is_coupling(cm: object) -> bool:
     """True for a :class:`JointCoupling` among constraint models."""
     return isinstance(cm, JointCoupling)
 
