@@ -31,6 +31,7 @@ from pm_dhj.mechanism.task import CLOSURE_TOLERANCE, Loop, Origin, Task
 RANK_RCOND = 1e-9
 """Relative singular-value threshold of the numerical rank of a unit-free Jacobian."""
 
+
 class ConstraintData(Protocol):
     """The per-evaluation data of one loop constraint (Pinocchio's ``*ConstraintData``, or
     pm_dhj's revolute and coupling data): its residual after ``calc``."""
