@@ -341,7 +341,7 @@ class LoopArm:
     actuated_lengths = property(lambda self: self.clm.actuated_lengths)
 
     @property
-    def default_selection(self) -> Any:
+    def default_selection(self) -> str:
         if not self.clm.default_selection:
             raise InputError(
                 f"{self.source}: motion joints: give a selection of {self.n_joints} rows (the "
@@ -351,18 +351,18 @@ class LoopArm:
         return self.clm.default_selection
 
     @property
-    def prismatic(self) -> Any:
+    def prismatic(self) -> NDArray[np.bool_]:
         return readonly(np.array(self.clm.actuated_lengths, dtype=bool))
 
     @property
-    def q_reference(self) -> Any:
+    def q_reference(self) -> NDArray[np.float64]:
         """The home's actuator values, SI."""
         s = length_scale(self.length_unit)
         q = joint_values(self.clm.mechanism, self.clm.q_home)
         return readonly(np.where(self.prismatic, q / s, q))
 
     @property
-    def points_in_frame(self) -> Any:
+    def points_in_frame(self) -> NDArray[np.float64]:
         """The points in the platform frame at home, SI (m, 3)."""
         data = self.clm.model.createData()
         pin.framesForwardKinematics(self.clm.model, data, self.clm.q_home)
@@ -374,14 +374,14 @@ class LoopArm:
         pin.framesForwardKinematics(self.clm.model, data, self.clm.q_home)
         return _offsets(self.clm, data)
 
-    def in_unit(self, unit: str) -> Any:
+    def in_unit(self, unit: str) -> LoopArm:
         length_scale(unit)
         if unit == self.length_unit:
             return self
         rebuild = self.clm.recipe()
         return LoopArm(cast("ClosedLoopModel", rebuild(unit)))
 
-    def check_configurations(self, q: NDArray[np.float64]) -> Any:
+    def check_configurations(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """``q`` as a finite array (N, n); an InputError names the shape or the joint."""
         try:
             q = np.atleast_2d(np.array(q, dtype=float))

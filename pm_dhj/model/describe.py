@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional, Union
+from typing import TYPE_CHECKING, Optional, TypedDict, Union
 
 import numpy as np
 import pinocchio as pin
@@ -14,7 +14,56 @@ if TYPE_CHECKING:  # annotations only
     from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
-def locked_mobility(clm: ClosedLoopModel, q: NDArray[Any]) -> int:
+Topology = dict[str, Optional[Union[str, list[dict[str, Union[str, list[str]]]], int]]]
+"""What :func:`topology` reports (``G_source``, ``limbs``, ``not_decomposed_because``, ...)."""
+
+
+class JointRecord(TypedDict):
+    """One joint of :func:`describe`: its name, Pinocchio type (without ``JointModel``), nq, nv."""
+
+    name: str
+    type: str
+    nq: int
+    nv: int
+
+
+class LoopRecord(TypedDict):
+    """One loop of :func:`describe`: its name, type and the two frames it joins."""
+
+    name: str
+    type: str
+    frames: list[str]
+
+
+class _Description(TypedDict):
+    file: str
+    name: str
+    unit: str
+    links: list[str]
+    joints: list[JointRecord]
+    loops: list[LoopRecord]
+    actuated: list[str]
+    platform: Optional[str]
+    motion: Optional[str]
+    points: list[str]
+    nv: int
+    constraint_rows: int
+    mobility: int
+    mobility_with_actuators_locked: int
+    mobility_check: str
+    home_pose: Optional[tuple[float, ...]]
+    topology: Optional[Topology]
+    warnings: list[str]
+
+
+class Description(_Description, total=False):
+    """What :func:`describe` returns (``pm-dhj info --json``); ``parameters``: the design
+    parameters of a bundled mechanism, which ``pm-dhj info`` adds."""
+
+    parameters: list[dict[str, object]]
+
+
+def locked_mobility(clm: ClosedLoopModel, q: NDArray[np.float64]) -> int:
     """DoF left at ``q`` when the actuated joints are locked: 0 for a well-actuated mechanism
     away from singularities; > 0 at a parallel (type II) singularity or with idle joints.
     Computed on the unit-free constraint Jacobian, so the same in every length unit."""
@@ -48,7 +97,7 @@ def mobility_verdict(clm: ClosedLoopModel, locked: int) -> str:
     return verdict
 
 
-def describe(clm: Any) -> dict[str, Any]:
+def describe(clm: ClosedLoopModel) -> Description:
     """A dict describing a loaded model: links, joints, loops, actuation, task and mobility."""
     model = clm.model
     locked = locked_mobility(clm, clm.q_home)
@@ -86,7 +135,7 @@ def describe(clm: Any) -> dict[str, Any]:
 
 def topology(
     clm: ClosedLoopModel,
-) -> dict[str, Optional[Union[str, list[dict[str, Union[str, list[str]]]], int]]]:
+) -> Topology:
     """How the generic path builds ``G^T`` for this model (README "Topologies"): the limbs of
     the screw layer (joints, closure, internal loops) or why they do not decompose."""
     model = clm.model

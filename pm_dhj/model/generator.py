@@ -13,7 +13,7 @@ fixed-axis roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), converted by Pinocch
 from __future__ import annotations
 
 from dataclasses import fields
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, TypeVar
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, TypeVar, Union
 
 import numpy as np
 import pinocchio as pin
@@ -38,8 +38,16 @@ from pm_dhj.formats.urdf_loops import NS, NSMAP, format_numbers, numbers_at_stat
 if TYPE_CHECKING:  # annotations only
     from yourdfpy.urdf import Link
 
+    from pm_dhj.engines.analytic.base import AnalyticModel
+
 
 _Closed = TypeVar("_Closed")
+
+Geometry = tuple[str, Mapping[str, object]]
+"""A visual's shape: ``("cylinder", {"radius", "length"})``, ``("sphere", {"radius"})`` or
+``("box", {"size"})``."""
+LoopSide = Union[tuple[str, ArrayLike], tuple[str, ArrayLike, ArrayLike]]
+"""One side of a loop: ``(link, xyz)`` or ``(link, xyz, rpy)`` in that link's frame."""
 
 _COLORS = {
     "base": "0.35 0.35 0.4 0.35",
@@ -83,13 +91,13 @@ class UrdfBuilder:
 
     def __init__(
         self,
-        name: Any,
+        name: str,
         comment: str,
         platform_radius: float,
         base_radius: float,
         motion: str,
-        selection: Any,
-        model: Any = None,
+        selection: str,
+        model: Optional[AnalyticModel] = None,
     ) -> None:
         from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
 
@@ -115,7 +123,7 @@ class UrdfBuilder:
         self.points: list = []
         self.home_joints: list = []
 
-    def link(self, name: Any, mass: float = 0.1) -> Link:
+    def link(self, name: str, mass: float = 0.1) -> Link:
         from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
 
         link = urdf.Link(
@@ -128,10 +136,10 @@ class UrdfBuilder:
     @staticmethod
     def visual(
         link: Link,
-        geometry: tuple[Any, ...],
+        geometry: Geometry,
         color: str,
         xyz: ArrayLike = (0, 0, 0),
-        rpy: tuple[Any, ...] = (0, 0, 0),
+        rpy: ArrayLike = (0, 0, 0),
     ) -> None:
         from yourdfpy import urdf  # heavy (trimesh): only when a URDF is written
 
@@ -147,7 +155,7 @@ class UrdfBuilder:
 
     def joint(
         self,
-        name: Any,
+        name: str,
         kind: str,
         parent: str,
         child: str,
@@ -174,14 +182,14 @@ class UrdfBuilder:
         )
 
     def revolute(
-        self, name: Any, parent: str, child: str, axis: ArrayLike, xyz: ArrayLike = (0, 0, 0)
+        self, name: str, parent: str, child: str, axis: ArrayLike, xyz: ArrayLike = (0, 0, 0)
     ) -> None:
         """A revolute joint with the passive range +- :attr:`passive_limit` (an actuated one
         gets the actuator's range in :meth:`actuated`)."""
         limit = (-self.passive_limit, self.passive_limit)
         self.joint(name, "revolute", parent, child, xyz, axis, limit=limit)
 
-    def rod(self, name: Any, vector: ArrayLike, radius: float = 0.006) -> Link:
+    def rod(self, name: str, vector: ArrayLike, radius: float = 0.006) -> Link:
         """A link drawn as a cylinder from its origin along ``vector``."""
         link = self.link(name)
         self.visual(
@@ -211,7 +219,7 @@ class UrdfBuilder:
         self.home_joints.append((joint, home_value))
 
     def spherical_loop(
-        self, name: Any, link: str, xyz_on_link: ArrayLike, xyz_on_platform: NDArray[Any]
+        self, name: str, link: str, xyz_on_link: ArrayLike, xyz_on_platform: NDArray[Any]
     ) -> None:
         self.loop(name, "spherical", (link, xyz_on_link), ("platform", xyz_on_platform))
         self.points.append(xyz_on_platform)
@@ -219,10 +227,10 @@ class UrdfBuilder:
 
     def rigid_loop(
         self,
-        name: Any,
+        name: str,
         link: str,
         xyz_on_platform: NDArray[Any],
-        rpy_on_platform: tuple[Any, ...] = (0, 0, 0),
+        rpy_on_platform: ArrayLike = (0, 0, 0),
     ) -> None:
         """``link``'s frame welded to the platform at ``xyz_on_platform`` (platform point), the
         two frames coinciding at home (``rpy_on_platform``: the link frame's home rotation)."""
@@ -230,7 +238,7 @@ class UrdfBuilder:
         self.points.append(xyz_on_platform)
         self.visual(self.platform, ("sphere", {"radius": 0.012}), "joint", xyz_on_platform)
 
-    def loop(self, name: Any, kind: str, *sides: Any) -> None:
+    def loop(self, name: str, kind: str, *sides: LoopSide) -> None:
         """A loop between two (link, xyz[, rpy]) sides, e.g. one inside a limb."""
         loop = etree.SubElement(self.ext, f"{{{NS}}}loop", name=name, type=kind)
         for link, xyz, *rpy in sides:

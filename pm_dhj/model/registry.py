@@ -17,7 +17,7 @@ import tempfile
 from dataclasses import dataclass
 from multiprocessing.util import Finalize
 from pathlib import Path
-from typing import Any, Callable, Mapping, Optional, Union
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Union, cast
 
 import numpy as np
 
@@ -39,6 +39,9 @@ from pm_dhj.engines.protocol import Engine
 from pm_dhj.formats import loader, mjcf_write, robots
 from pm_dhj.formats.bundled import MJCF_DIR, MODELS_DIR
 from pm_dhj.model import generator
+
+if TYPE_CHECKING:  # annotations only
+    from pm_dhj.core.annotations import PathLike
 
 BUNDLED_MJCF = MJCF_DIR / "pm_2pus_2prs.xml"
 """The 2PUS-2PRS as MJCF (``pm-dhj model 2pus-2prs --format mjcf``)."""
@@ -446,12 +449,12 @@ def resolve_model(model: object) -> Path:
 
 
 def load(
-    model: Any = None,
+    model: object = None,
     length_unit: str = "m",
-    xacro_args: Optional[dict[Any, Any]] = None,
-    task: Any = None,
-    **arm: Any,
-) -> Any:
+    xacro_args: Optional[Mapping[str, object]] = None,
+    task: Optional[PathLike] = None,
+    **arm: object,
+) -> Any:  # ClosedLoopModel or SerialArm: the callers check which before they use it
     """Load a closed-loop URDF, xacro, MJCF or SDF given by path, or a bundled mechanism by
     name (``"3-prs"``; default the 2PUS-2PRS), as the URDF engine in ``length_unit``; or a
     robot of example-robot-data: a closed-loop one (``"erd:cassie"``) as the URDF engine, a
@@ -476,7 +479,8 @@ def load(
                 "models",
                 param="task",
             )
-        return robots.load_robot(model, length_unit=length_unit, **arm)
+        # frame= and points=, load_robot's keywords (it refuses others)
+        return robots.load_robot(model, length_unit=length_unit, **cast(dict[str, Any], arm))
     if arm:
         raise InputError(f"{sorted(arm)} apply to a serial arm (erd:NAME), not to {model}")
     return loader.load(
@@ -489,7 +493,7 @@ def make_engine(
     unit: str = "m",
     model: object = None,
     xacro_args: Optional[Mapping[str, object]] = None,
-    task: object = None,
+    task: Optional[PathLike] = None,
     *,
     design: Optional[Mapping[str, object]] = None,
     **geometry: object,
