@@ -13,6 +13,7 @@ from pm_dhj.cli.options import (
     task_of,
     xacro_args_of,
 )
+from pm_dhj.engines.generic import ClosedLoopModel
 from pm_dhj.formats.robots import is_serial_robot, load_robot
 from pm_dhj.io.jsonable import print_json
 from pm_dhj.model.describe import describe
@@ -35,7 +36,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 def run(args: argparse.Namespace) -> None:
     if is_serial_robot(args.path):
         return _run_arm(args)
-    info = describe(load(args.path, args.unit, xacro_args_of(args), task_of(args)))
+    model = load(args.path, args.unit, xacro_args_of(args), task_of(args))
+    assert isinstance(model, ClosedLoopModel)  # a serial robot took the branch above
+    info = describe(model)
     entry = MECHANISMS.get(str(args.path))
     if entry is not None:  # a bundled name: its design parameters (pm-dhj model NAME --set)
         info["parameters"] = [

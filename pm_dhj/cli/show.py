@@ -22,6 +22,7 @@ from pm_dhj.cli.options import (
 )
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import check_bare_pose, parse_pose, pose_vector
+from pm_dhj.engines.generic import ClosedLoopModel
 from pm_dhj.formats.robots import is_serial_robot
 from pm_dhj.io.atomic import check_output_file
 from pm_dhj.model.registry import load
@@ -115,6 +116,7 @@ def run(args: argparse.Namespace) -> None:
             "one value per actuated joint)"
         )
     clm = load(args.model, xacro_args=xacro_args_of(args), task=task_of(args))
+    assert isinstance(clm, ClosedLoopModel)  # a serial robot is drawn by its own branch
     if args.q is not None:
         builder, legend, cond, status = actuated_scene(
             clm, parse_actuated(args.q, clm), args.selection, scale, args.q, args.color_by

@@ -35,7 +35,9 @@ from pm_dhj.engines.analytic import (
     Pm3UPU,
     Pm4RRR,
 )
+from pm_dhj.engines.generic import ClosedLoopModel
 from pm_dhj.engines.protocol import Engine
+from pm_dhj.engines.serial import SerialArm
 from pm_dhj.formats import loader, mjcf_write, robots
 from pm_dhj.formats.bundled import MJCF_DIR, MODELS_DIR
 from pm_dhj.model import generator
@@ -454,7 +456,7 @@ def load(
     xacro_args: Optional[Mapping[str, object]] = None,
     task: Optional[PathLike] = None,
     **arm: object,
-) -> Any:  # ClosedLoopModel or SerialArm: the callers check which before they use it
+) -> Union[ClosedLoopModel, SerialArm]:
     """Load a closed-loop URDF, xacro, MJCF or SDF given by path, or a bundled mechanism by
     name (``"3-prs"``; default the 2PUS-2PRS), as the URDF engine in ``length_unit``; or a
     robot of example-robot-data: a closed-loop one (``"erd:cassie"``) as the URDF engine, a
