@@ -35,6 +35,13 @@ from pm_dhj.study.optimize import (
     minimize_design,
     optimize_design,
 )
+from pm_dhj.study.optimize.gradient import (
+    DEFAULT_STARTS,
+    check_gradient_problem,
+    check_starts,
+    gradient_cost,
+    gradient_design,
+)
 from pm_dhj.study.pareto import MIN_BUDGET, check_objectives, pareto_design
 
 MODES = {
@@ -42,11 +49,13 @@ MODES = {
     "de": "SciPy's differential evolution over the --param bounds",
     "minimize": "SciPy's bounded minimize (Powell): a local search from the bounds' centre",
     "nsga2": "pymoo's NSGA-II: the Pareto front of --objectives over the --param bounds",
+    "gradient": "SciPy's SLSQP with exact gradients (gci_Jdh, worst_lci_Jdh, gti) over the "
+    "--param bounds, from --starts seeded starts",
 }
 """Optimization modes: ``pm-dhj optimize MODE`` shows that mode's options only;
 ``pm-dhj optimize --method MODE`` (every option in one parser, grouped) keeps working."""
 
-SEARCH_MODES = ("de", "minimize", "nsga2")
+SEARCH_MODES = ("de", "minimize", "nsga2", "gradient")
 GRID_FLAGS = ("x", "y", "z", "rx", "ry", "rz")
 DEFAULT_WORKSPACE = (
     "a mechanism whose motion drives rx and ry defaults to rx, ry -30deg:30deg:13 at y 0 and "
@@ -57,7 +66,8 @@ DEFAULT_WORKSPACE = (
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "optimize",
-        help="design optimization on unit-free indices (modes grid, de, minimize, nsga2)",
+        help="design optimization on unit-free indices (modes grid, de, minimize, nsga2, "
+        "gradient)",
         description="Design optimization of architecture parameters on unit-free indices. "
         "Give a mode (pm-dhj optimize de --help shows de's options only), or --method.",
     )
@@ -68,6 +78,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     _add_objective(p.add_argument_group("de and minimize modes"))
     _add_objectives(p.add_argument_group("nsga2 mode"))
     _add_workers(p.add_argument_group("de and nsga2 modes"))
+    _add_starts(p.add_argument_group("gradient mode"))
     modes = p.add_subparsers(dest="mode", metavar="MODE", title="modes")
     for mode, text in MODES.items():
         m = modes.add_parser(mode, help=text, description=text)
@@ -77,6 +88,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "de": (_add_search, _add_objective, _add_workers),
             "minimize": (_add_search, _add_objective),
             "nsga2": (_add_search, _add_objectives, _add_workers),
+            "gradient": (_add_search, _add_objective, _add_starts),
         }[mode]
         for add in adders:
             add(m)
@@ -193,6 +205,16 @@ def _add_workers(p):
         metavar="ADDRESS|local:N",
         help="evaluate designs on a Dask cluster (a scheduler address, or local:N for a "
         "LocalCluster of N workers on this machine)",
+    )
+
+
+def _add_starts(p):
+    p.add_argument(
+        "--starts",
+        type=int,
+        default=DEFAULT_STARTS,
+        help="starting designs of the gradient search: a Latin hypercube in the --param "
+        f"bounds drawn with --seed (default {DEFAULT_STARTS}); each costs about as much again",
     )
 
 
@@ -323,8 +345,11 @@ def _search_problem(args, objectives):
     check_problem(problem)
     check_budget(args.budget, low=MIN_BUDGET if objectives else 1)
     check_seed(args.seed)
-    if args.method == "minimize" and (args.dask or args.jobs > 1):
-        raise InputError("--method minimize is a sequential local search: no --dask/--jobs")
+    if args.method in ("minimize", "gradient") and (args.dask or args.jobs > 1):
+        raise InputError(f"--method {args.method} is a sequential local search: no --dask/--jobs")
+    if args.method == "gradient":
+        check_gradient_problem(problem)
+        check_starts(args.starts)
     return problem
 
 
@@ -354,6 +379,13 @@ def _report_search(args, result, log):
             f"[{unit}] best by {args.objective}: {shown} ({args.objective} "
             f"{best['objective']:.6g}, {best['evaluations']} designs)"
         )
+    for unit, count in summary["index_evaluations"].items():
+        if args.method == "gradient":
+            print(
+                f"[{unit}] index evaluations: {count:g} ({len(result.history[unit])} designs + "
+                f"{summary['gradient_evaluations'][unit]} gradients x "
+                f"{gradient_cost(len(result.problem.names)):g})"
+            )
     for unit, verdict in summary["workspace"].items():
         if verdict["verdict"] != "ok":
             print(f"[{unit}] {verdict['verdict']}")
@@ -381,6 +413,9 @@ def _optimize(args, problem, objectives, units, executor, chunks, log):
         return pareto_design(problem, objectives, chunks=chunks, **how)
     if args.method == "minimize":
         return minimize_design(problem, **how)
+    if args.method == "gradient":
+        how.pop("executor")
+        return gradient_design(problem, starts=args.starts, **how)
     return optimize_design(problem, chunks=chunks, **how)
 
 

@@ -111,6 +111,11 @@ def summarize(
         "unit_independence": unit_independence(result),
         "engine_check": urdf_check(result),
         "workspace": workspace_verdict(result),
+        # designs evaluated + gradients x their cost (method gradient), else the designs
+        "index_evaluations": getattr(result, "index_evaluations", None)
+        or {u: float(len(h)) for u, h in result.history.items()},
+        "gradient_evaluations": getattr(result, "gradient_evaluations", None)
+        or dict.fromkeys(result.history, 0),
         **(extra or {}),
     }
 
@@ -200,6 +205,11 @@ def report_markdown(summary: dict[str, Any]) -> str:
     for unit, best in summary["best"].items():
         design = ", ".join(f"{n}={v:.6g}" for n, v in best["params"].items())
         lines.append(f"| {unit} | {design} | {best['objective']:.6g} | {best['evaluations']} |")
+    counts = summary.get("index_evaluations") or {}
+    if counts:
+        lines += ["", "Index evaluations (a design over the workspace = 1, a gradient = its cost): "
+                  + ", ".join(f"{u} {n:g} ({summary['gradient_evaluations'][u]} gradients)"
+                              for u, n in counts.items()) + "."]
     ui = summary.get("unit_independence")
     if ui:
         lines += [
