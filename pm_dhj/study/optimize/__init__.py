@@ -11,6 +11,8 @@ One concept a module:
 * :mod:`~pm_dhj.study.optimize.executors`: the one :class:`concurrent.futures.Executor` the
   drivers evaluate on (in this process, local worker processes or a Dask cluster);
 * :mod:`~pm_dhj.study.optimize.drivers`: SciPy's differential evolution and Powell;
+* :mod:`~pm_dhj.study.optimize.gradient`: SciPy's SLSQP on the exact workspace gradients
+  (:func:`gradient_design`), and :func:`optimize` (``method="de" | "minimize" | "gradient"``);
 * :mod:`~pm_dhj.study.optimize.checks`: the optimum on the other engine and in two units.
 """
 
@@ -36,6 +38,13 @@ from pm_dhj.study.optimize.executors import (
     design_executor,
     local_pool,
 )
+from pm_dhj.study.optimize.gradient import (
+    GRADIENT_OBJECTIVES,
+    GradientResult,
+    gradient_cost,
+    gradient_design,
+    optimize,
+)
 from pm_dhj.study.optimize.problem import (
     ENGINES,
     MAX_BUDGET,
@@ -53,6 +62,8 @@ from pm_dhj.study.optimize.problem import (
 
 __all__ = [
     "ENGINES",
+    "GRADIENT_OBJECTIVES",
+    "GradientResult",
     "MAX_BUDGET",
     "OBJECTIVES",
     "PENALTY",
@@ -74,8 +85,11 @@ __all__ = [
     "evaluate_design",
     "evaluate_generation",
     "generation_runner",
+    "gradient_cost",
+    "gradient_design",
     "local_pool",
     "minimize_design",
+    "optimize",
     "optimize_design",
     "population_plan",
     "stroke_used",

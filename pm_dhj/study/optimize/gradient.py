@@ -70,7 +70,7 @@ if TYPE_CHECKING:  # annotations only
 
 GRADIENT_OBJECTIVES = {"gci_Jdh": "lci_Jdh", "worst_lci_Jdh": "lci_Jdh", "gti": "lti"}
 """The objectives with an exact gradient, and the per-pose index each is made of."""
-DEFAULT_STARTS = 2
+DEFAULT_STARTS = 1
 MAX_STARTS = 64
 MAX_ITER = 30
 """SLSQP iterations a start at most (``maxiter``)."""
@@ -415,7 +415,7 @@ def optimize(
     if method not in drivers:
         raise InputError(f"method={method!r}: use one of {', '.join(drivers)}", param="method")
     driver = drivers[method]
-    return driver(problem, **options)  # type: ignore[operator, no-any-return]
+    return driver(problem, **options)  # type: ignore[operator]
 
 
 __all__ = [
