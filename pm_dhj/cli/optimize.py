@@ -384,7 +384,7 @@ def _report_search(args, result, log):
             print(
                 f"[{unit}] index evaluations: {count:g} ({len(result.history[unit])} designs + "
                 f"{summary['gradient_evaluations'][unit]} gradients x "
-                f"{gradient_cost(len(result.problem.names)):g})"
+                f"{gradient_cost(len(result.problem.names), summary['n_poses']):g})"
             )
     for unit, verdict in summary["workspace"].items():
         if verdict["verdict"] != "ok":

@@ -72,7 +72,7 @@ def test_every_design_within_the_bounds_and_counts_honest(run):
         assert len(set(ls)) == len(ls)  # each design evaluated once
         grads = run.gradient_evaluations[unit]
         assert 0 < grads <= len(ls)
-        assert run.index_evaluations[unit] == pytest.approx(len(ls) + grads * gradient_cost(1))
+        assert run.index_evaluations[unit] == pytest.approx(len(ls) + grads * gradient_cost(1, 9))
 
 
 def test_optimum_at_a_bound_stays_on_it():

@@ -27,8 +27,8 @@ infeasible is not searched from; the best design is the best *feasible* one eval
 (deterministic), each searched for at most ``maxiter`` SLSQP iterations.
 
 **Counting.** One design evaluated over the required workspace = 1 index evaluation; one
-gradient = :func:`gradient_cost` index evaluations (its cost measured against the plain
-evaluation, as ``benchmarks/bench_sensitivity.py`` measures it). ``budget`` bounds their sum
+gradient = :func:`gradient_cost` index evaluations (above its cost measured against the plain
+evaluation of the same grid, as ``benchmarks/bench_sensitivity.py`` measures it at a pose). ``budget`` bounds their sum
 per unit.
 """
 
@@ -80,16 +80,19 @@ FIRST_STEP = 0.1
 """The length of SLSQP's first step, as a share of the bounds' box."""
 
 
-def gradient_cost(k: int) -> float:
-    """Index evaluations one workspace gradient with respect to ``k`` parameters counts.
+def gradient_cost(k: int, poses: int) -> float:
+    """Index evaluations one workspace gradient with respect to ``k`` parameters over ``poses``
+    required poses counts: ``3 + 0.5 k + poses / 20``, rounded up to a half.
 
-    ``pm_dhj.sensitivities`` over the required grid (it closes the loops itself, then
-    differentiates) measured against the plain evaluation of the same grid, as
-    ``benchmarks/bench_sensitivity.py`` does: 3.1 to 3.5 for k = 1, 4.0 to 4.2 for k = 3 on the
-    2PUS-2PRS (shared 2-core machine); counted as ``3 + 0.5 k``, rounded up to a half, so that
-    no measured gradient costs more than it counts.
+    ``pm_dhj.sensitivities`` over the grid (it closes the loops itself, then differentiates
+    pose by pose) timed against the plain evaluation of the same grid on the same URDF, as
+    ``benchmarks/bench_sensitivity.py`` times one pose (1.4 there, k = 1): on the 2PUS-2PRS
+    (shared 2-core machine) 2.5 to 3.5 for k = 1 over 9 poses, 4.0 to 4.2 for k = 3, 3.3 over
+    25 poses and 9.8 over 169 (the plain evaluation is batched over the poses, the derivatives
+    are not). The count is above every measured cost; ``benchmarks/bench_optimize.py``
+    measures it again on its grid.
     """
-    return float(np.ceil(2 * (3.0 + 0.5 * k)) / 2)
+    return float(np.ceil(2 * (3.0 + 0.5 * k + poses / 20)) / 2)
 
 
 @dataclass
@@ -187,7 +190,7 @@ class _Search:
         self.scale = length_scale(unit)
         self.poses = scale_poses(as_grid(problem.grid).poses().reshape(-1, 6), self.scale)
         self.history: list[Entry] = []
-        self.cost = gradient_cost(len(problem.names))
+        self.cost = gradient_cost(len(problem.names), len(self.poses))
         self.evaluations = 0.0
         self.gradients = 0
         self._seen: dict[tuple[float, ...], _Design] = {}
