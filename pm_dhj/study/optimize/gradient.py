@@ -49,7 +49,7 @@ from pm_dhj.dhj.evaluate import evaluate
 from pm_dhj.differentiation.api import sensitivities
 from pm_dhj.differentiation.parameters import MECHANISM_PARAMETERS
 from pm_dhj.study.grid import as_grid
-from pm_dhj.study.optimize.drivers import PENALTY
+from pm_dhj.study.optimize.drivers import PENALTY, minimize_design, optimize_design
 from pm_dhj.study.optimize.evaluation import OnDesign, design_engine
 from pm_dhj.study.optimize.problem import (
     OBJECTIVES,
@@ -141,12 +141,15 @@ def check_starts(starts: int) -> int:
 
 
 def start_points(problem: DesignProblem, starts: int, seed: int) -> NDArray[np.float64]:
-    """``starts`` designs (S, P) in SI: a Latin hypercube in the bounds drawn with ``seed``."""
-    from scipy.stats import qmc  # heavy: only when it runs
-
-    unit = qmc.LatinHypercube(d=len(problem.names), rng=np.random.default_rng(seed))
+    """``starts`` designs (S, P) in SI: a Latin hypercube in the bounds drawn with ``seed``
+    (each parameter's range cut into ``starts`` equal strata, one design in each, the strata
+    of the parameters paired at random)."""
+    rng = np.random.default_rng(seed)
+    k = len(problem.names)
+    strata = np.array([rng.permutation(starts) for _ in range(k)]).T
+    unit = (strata + rng.random((starts, k))) / starts
     low, high = _bounds(problem)
-    return np.asarray(low + unit.random(starts) * (high - low), dtype=float)
+    return np.asarray(low + unit * (high - low), dtype=float)
 
 
 def _bounds(problem: DesignProblem) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -412,8 +415,6 @@ def optimize(
     (:func:`~pm_dhj.study.optimize.drivers.optimize_design`), ``"minimize"`` (Powell,
     :func:`~pm_dhj.study.optimize.drivers.minimize_design`) or ``"gradient"``
     (:func:`gradient_design`); ``options`` are that driver's keywords."""
-    from pm_dhj.study.optimize.drivers import minimize_design, optimize_design
-
     drivers = {"de": optimize_design, "minimize": minimize_design, "gradient": gradient_design}
     if method not in drivers:
         raise InputError(f"method={method!r}: use one of {', '.join(drivers)}", param="method")
