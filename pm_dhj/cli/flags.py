@@ -34,6 +34,7 @@ FLAGS = {
     "resolution": "--resolution",
     "seed": "--seed",
     "selection": "--selection",
+    "starts": "--starts",
     "task": "--task",
     "tolerance": "--tolerance",
     "wrt": "--gradient",

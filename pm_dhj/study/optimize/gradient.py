@@ -366,7 +366,7 @@ def _run_start(search: _Search, x0: NDArray[np.float64], maxiter: int) -> dict[s
             outcome["message"] = f"not searched: the start is {start.entry[2]}"
             return outcome
         if reference <= 0.0:
-            outcome["message"] = "not searched: the start scores 0 (no pose counts)"
+            outcome["message"] = "not searched: the start scores 0 (the objective is flat there)"
             return outcome
         # SLSQP minimizes -log(objective) (the same optimum; GCI falls like 1/l^2 on the
         # long-rod side, convex, where its log is concave), scaled so that its first step (its
