@@ -171,3 +171,13 @@ def test_cli_gradient_mode(tmp_path):
     lines = bad.stderr.strip().splitlines()
     assert len(lines) == 1 and "--objective 'gci_G': no exact gradient" in lines[0]
     assert not (tmp_path / "bad").exists()
+
+
+def test_report_counts_of_de_are_its_designs(tmp_path):
+    from pm_dhj.reports.optimize_report import write_outputs
+
+    de = optimize_design(problem(), units="m", budget=12, seed=0, progress=False)
+    summary = write_outputs(de, tmp_path / "de")
+    assert summary["index_evaluations"] == {"m": float(len(de.history["m"]))}
+    assert summary["gradient_evaluations"] == {"m": 0}
+    assert "Index evaluations" in (tmp_path / "de" / "report.md").read_text()

@@ -23,13 +23,17 @@ one whose share is below ``min_feasible`` scores :data:`~pm_dhj.study.optimize.d
 (a rejected step: the line search backtracks towards the last feasible design); a start that is
 infeasible is not searched from; the best design is the best *feasible* one evaluated.
 
+SLSQP minimizes ``-log`` of the objective (the same optimum, where the objective is positive),
+scaled so that its first step (its Hessian starts as the identity) spans :data:`FIRST_STEP` of
+the bounds' box.
+
 **Starts.** ``starts`` points of a Latin hypercube in the bounds drawn with ``seed``
 (deterministic), each searched for at most ``maxiter`` SLSQP iterations.
 
 **Counting.** One design evaluated over the required workspace = 1 index evaluation; one
 gradient = :func:`gradient_cost` index evaluations (above its cost measured against the plain
-evaluation of the same grid, as ``benchmarks/bench_sensitivity.py`` measures it at a pose). ``budget`` bounds their sum
-per unit.
+evaluation of the same grid, as ``benchmarks/bench_sensitivity.py`` measures it at a pose).
+``budget`` bounds their sum per unit.
 """
 
 from __future__ import annotations
@@ -46,7 +50,7 @@ from pm_dhj.core.errors import InputError, PmDhjError
 from pm_dhj.core.progress import progress_bar
 from pm_dhj.core.units import length_scale, parse_units
 from pm_dhj.dhj.evaluate import evaluate
-from pm_dhj.differentiation.api import sensitivities
+from pm_dhj.differentiation.api import Sensitivity, sensitivities
 from pm_dhj.differentiation.parameters import MECHANISM_PARAMETERS
 from pm_dhj.study.grid import as_grid
 from pm_dhj.study.optimize.drivers import PENALTY, minimize_design, optimize_design
@@ -250,38 +254,39 @@ class _Search:
         self.gradients += 1
         problem = self.problem
         engine = found.engine
-        if engine is None:  # the closed forms have no design derivatives: the generated URDF
-            generic = replace(problem, engine="generic")
-            engine = design_engine(generic, found.entry[0], self.unit, self.folder)
         index = GRADIENT_OBJECTIVES[problem.objective]
-        records = sensitivities(engine, self.poses, problem.names, indices=(index,),
-                                selection=problem.selection)
+        try:
+            if engine is None:  # the closed forms have no design derivatives: the URDF's
+                generic = replace(problem, engine="generic")
+                engine = design_engine(generic, found.entry[0], self.unit, self.folder)
+            records = sensitivities(engine, self.poses, problem.names, indices=(index,),
+                                    selection=problem.selection)
+        except PmDhjError as exc:
+            raise _NoGradient(f"no gradient of {problem.objective} here ({exc})") from None
         found.gradient = self.scale * _objective_gradient(problem.objective, records, found.ok)
         return found.gradient
 
 
 def _objective_gradient(
-    objective: str, records: Sequence[object], ok: NDArray[np.bool_]
+    objective: str, records: Sequence[Sensitivity], ok: NDArray[np.bool_]
 ) -> NDArray[np.float64]:
     """The gradient (per model unit) of ``objective`` over the records of every required pose;
     ``ok`` the poses that count (limits applied). Raises :class:`_NoGradient` at a kink."""
     index = GRADIENT_OBJECTIVES[objective]
     n = len(records)
-    use = [r for r, good in zip(records, ok) if good and getattr(r, "status") == "ok"]
-    values = np.array([getattr(r, "values")[index] for r in use], dtype=float)
-    grads = np.array([getattr(r, "gradient")[index] for r in use], dtype=float)
-    k = len(getattr(records[0], "wrt")) if n else 0
-    grads = grads.reshape(-1, k)
+    k = len(records[0].wrt) if n else 0
+    use = [r for r, good in zip(records, ok) if good and r.status == "ok"]
+    values = np.array([r.values[index] for r in use], dtype=float)
+    grads = np.array([r.gradient[index] for r in use], dtype=float).reshape(-1, k)
     if objective == "worst_lci_Jdh":
-        if len(use) < n or not len(use):
+        if len(use) < n or not use:
             return np.zeros(k)  # a pose counts 0: the minimum is flat there
         out = grads[int(np.argmin(values))]
     else:
-        defined = np.isfinite(values)
-        out = grads[defined].sum(axis=0) / max(n, 1)
+        out = grads[np.isfinite(values)].sum(axis=0) / max(n, 1)
     if not np.all(np.isfinite(out)):
-        why = next((getattr(r, "reasons").get(index, "") for r in use
-                    if not np.all(np.isfinite(getattr(r, "gradient")[index]))), "")
+        why = next((r.reasons.get(index, "") for r in use
+                    if not np.all(np.isfinite(r.gradient[index]))), "")
         raise _NoGradient(f"no derivative of {objective} here ({why})")
     return np.asarray(out, dtype=float)
 
