@@ -181,3 +181,22 @@ def test_report_counts_of_de_are_its_designs(tmp_path):
     assert summary["index_evaluations"] == {"m": float(len(de.history["m"]))}
     assert summary["gradient_evaluations"] == {"m": 0}
     assert "Index evaluations" in (tmp_path / "de" / "report.md").read_text()
+
+
+@pytest.mark.parametrize("unit", ["m", "mm"])
+def test_the_gradient_stepped_on_is_the_objective_s_derivative(unit):
+    """Against central differences of the objective itself (closed form, SI step), in m and
+    mm: the gradient is per m in both."""
+    from pm_dhj.study.optimize.gradient import objective_gradient
+
+    p = problem(bounds={"l": (0.3, 0.7), "ra": (0.15, 0.25)})
+    value, grad = objective_gradient(p, {"l": 0.36, "ra": 0.2}, unit)
+    with tempfile.TemporaryDirectory() as folder:
+        def at(l, ra):
+            return evaluate_design(p, [l, ra], "m", folder)[0]
+
+        h = 1e-6
+        fd = np.array([(at(0.36 + h, 0.2) - at(0.36 - h, 0.2)) / (2 * h),
+                       (at(0.36, 0.2 + h) - at(0.36, 0.2 - h)) / (2 * h)])
+        assert value == pytest.approx(at(0.36, 0.2), rel=1e-10)
+    np.testing.assert_allclose(grad, fd, rtol=1e-5)

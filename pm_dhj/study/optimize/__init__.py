@@ -43,6 +43,7 @@ from pm_dhj.study.optimize.gradient import (
     GradientResult,
     gradient_cost,
     gradient_design,
+    objective_gradient,
     optimize,
 )
 from pm_dhj.study.optimize.problem import (
@@ -88,6 +89,7 @@ __all__ = [
     "gradient_cost",
     "gradient_design",
     "local_pool",
+    "objective_gradient",
     "minimize_design",
     "optimize",
     "optimize_design",

@@ -46,7 +46,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pm_dhj.core.conventions import scale_poses
-from pm_dhj.core.errors import InputError, PmDhjError
+from pm_dhj.core.errors import InputError, ModelError, PmDhjError
 from pm_dhj.core.progress import progress_bar
 from pm_dhj.core.units import length_scale, parse_units
 from pm_dhj.dhj.evaluate import evaluate
@@ -291,6 +291,31 @@ def _objective_gradient(
     return np.asarray(out, dtype=float)
 
 
+def objective_gradient(
+    problem: DesignProblem, params: dict[str, float], unit: str = "m"
+) -> tuple[float, NDArray[np.float64]]:
+    """The objective of the design ``params`` (SI) of ``problem`` in ``unit`` and its exact
+    gradient per SI unit (per m of each length), as :func:`gradient_design` steps on them.
+
+    Raises
+    ------
+    InputError
+        A problem without exact gradient (:func:`check_gradient_problem`).
+    ModelError
+        The gradient is undefined there (a kink), or the design cannot be differentiated.
+    """
+    check_gradient_problem(problem)
+    x = np.array([float(params[n]) for n in problem.names])
+    with tempfile.TemporaryDirectory(prefix="pm_dhj-gradient-") as folder:
+        bar = progress_bar(total=1, disable=True)
+        search = _Search(problem, parse_units(unit)[0], folder, 10**9, bar, None)
+        value = float(search.design(x).entry[1])
+        try:
+            return value, search.gradient(x).copy()
+        except _NoGradient as exc:
+            raise ModelError(f"{problem.mechanism}: {exc}") from None
+
+
 def gradient_design(
     problem: DesignProblem,
     units: Sequence[str] = ("m", "mm"),
@@ -437,6 +462,7 @@ __all__ = [
     "check_starts",
     "gradient_cost",
     "gradient_design",
+    "objective_gradient",
     "optimize",
     "start_points",
 ]
