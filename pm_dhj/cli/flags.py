@@ -35,6 +35,7 @@ FLAGS = {
     "resolution": "--resolution",
     "seed": "--seed",
     "selection": "--selection",
+    "starts": "--starts",
     "task": "--task",
     "tolerance": "--tolerance",
     "wrt": "--gradient",

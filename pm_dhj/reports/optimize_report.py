@@ -61,6 +61,10 @@ class _OptimizeSummary(TypedDict):
     unit_independence: Optional[UnitIndependence]
     engine_check: Optional[dict[str, EngineCheck]]
     workspace: dict[str, WorkspaceVerdict]
+    index_evaluations: dict[str, float]
+    """Per unit: designs evaluated over the workspace (1 each) plus gradients times their
+    cost in evaluations (method gradient)."""
+    gradient_evaluations: dict[str, int]
 
 
 class OptimizeSummary(_OptimizeSummary, total=False):
@@ -157,6 +161,11 @@ def summarize(
         "unit_independence": unit_independence(result),
         "engine_check": urdf_check(result),
         "workspace": workspace_verdict(result),
+        # designs evaluated + gradients x their cost (method gradient), else the designs
+        "index_evaluations": getattr(result, "index_evaluations", None)
+        or {u: float(len(h)) for u, h in result.history.items()},
+        "gradient_evaluations": getattr(result, "gradient_evaluations", None)
+        or dict.fromkeys(result.history, 0),
     }
     # the run's facts after the numbers (keys of their own: the summary's keys stay as typed)
     return cast(OptimizeSummary, {**summary, **(extra or {})})
@@ -251,6 +260,11 @@ def report_markdown(summary: OptimizeSummary) -> str:
     for unit, best in summary["best"].items():
         design = ", ".join(f"{n}={v:.6g}" for n, v in best["params"].items())
         lines.append(f"| {unit} | {design} | {best['objective']:.6g} | {best['evaluations']} |")
+    counts = summary.get("index_evaluations") or {}
+    if counts:
+        lines += ["", "Index evaluations (a design over the workspace = 1, a gradient = its cost): "
+                  + ", ".join(f"{u} {n:g} ({summary['gradient_evaluations'][u]} gradients)"
+                              for u, n in counts.items()) + "."]
     ui = summary.get("unit_independence")
     if ui:
         lines += [
