@@ -128,14 +128,14 @@ def parse_actuated(text: str, engine: Engine) -> NDArray[np.float64]:
     with ``--unit mm`` (where ``--json`` prints ``q`` in mm: written back bare, it read as
     metres)."""
     parts = [p for p in str(text).split(",") if p.strip()]
-    names = list(getattr(engine, "actuated", ()))
+    names = list(engine.actuator_names)
     if len(parts) != engine.n_actuated:
+        named = capabilities_of(engine).configurations  # a loaded model: its joints' names
         raise InputError(
             f"--q: {len(parts)} values given; {engine.source} has {engine.n_actuated} actuated "
-            f"joints{': ' + ', '.join(names) if names else ''}"
+            f"joints{': ' + ', '.join(names) if named else ''}"
         )
     lengths = engine.actuated_lengths
-    names = names or [f"q{k + 1}" for k in range(engine.n_actuated)]
     unit = engine.length_unit
     scale = length_scale(unit)
     for p, n, length in zip(parts, names, lengths):

@@ -51,6 +51,7 @@ from pm_dhj.differentiation.error_sources import (
 )
 from pm_dhj.differentiation.loops import Direction, LoopDifferential
 from pm_dhj.differentiation.parameters import mechanism_direction
+from pm_dhj.engines.protocol import capabilities_of
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.engines.protocol import Engine
@@ -412,8 +413,7 @@ def accuracy(
         any pose (at some poses only: those get no budget, status ``singular`` and the reason).
     """
     array, shape = _poses(model, pose, grid)
-    actuated = tuple(getattr(model, "actuated", ()) or
-                     (f"q{k + 1}" for k in range(model.n_actuated)))
+    actuated = model.actuator_names
     unit = model.length_unit
     sources = resolution_sources(actuated, tuple(model.actuated_lengths), resolution, unit) + \
         tolerance_sources(tolerance, actuated, unit)
@@ -421,8 +421,7 @@ def accuracy(
         raise InputError("give resolution= (actuators) or tolerance= (design parameters)",
                          param=("resolution", "tolerance"))
     designs = [s for s in sources if s.kind == "design"]
-    generic = getattr(model, "kind", None) == "generic" and hasattr(model, "constraint_models")
-    if designs and not generic:
+    if designs and not capabilities_of(model).differentiable:
         raise ModelError(
             f"{model.source}: tolerance: design tolerances are differentiated on a loaded "
             "closed-loop model (pm_dhj.load: URDF, xacro, MJCF, SDF), not on a closed form")

@@ -103,6 +103,11 @@ class ClosedLoopModel:
         return f"ClosedLoopModel({self.name!r}, {self.source}, {self.length_unit})"
 
     @property
+    def actuator_names(self) -> tuple[str, ...]:
+        """The actuated joints' names, in the order of ``q``."""
+        return tuple(self.mechanism.actuated)
+
+    @property
     def loop_freedoms(self) -> LoopFreedoms:
         """:class:`~pm_dhj.kinematics.loop_jacobian.LoopFreedoms` at the home configuration."""
         return home_freedoms(self.mechanism)
@@ -337,6 +342,7 @@ class LoopArm:
     joint_names = property(lambda self: tuple(self.clm.actuated))
     n_joints = property(lambda self: self.clm.n_actuated)
     n_actuated = property(lambda self: self.clm.n_actuated)
+    actuator_names = property(lambda self: tuple(self.clm.actuated))
     point_names = property(lambda self: tuple(self.clm.point_names))
     actuated_lengths = property(lambda self: self.clm.actuated_lengths)
 

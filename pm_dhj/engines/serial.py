@@ -116,6 +116,11 @@ class SerialArm:
         return tuple(self.model.names[1:])
 
     @property
+    def actuator_names(self) -> tuple[str, ...]:
+        """Every joint of the arm is driven: its joint names."""
+        return self.joint_names
+
+    @property
     def size(self) -> float:
         """Characteristic length (the reach) in the arm's unit: makes tolerances unit-free."""
         return self.reach * length_scale(self.length_unit)

@@ -207,6 +207,11 @@ class AnalyticModel:
         return max(getattr(self, name) for name in self.geometry_fields())
 
     @property
+    def actuator_names(self) -> tuple[str, ...]:
+        """``q1 .. qn``: a closed form's actuators are numbered, in the order of ``q``."""
+        return tuple(f"q{k + 1}" for k in range(self.n_actuated))
+
+    @property
     def capabilities(self) -> Capabilities:
         """Poses; actuator values too where the subclass has forward kinematics
         (:meth:`pose_from_actuators`); ``G^T`` in closed form."""
