@@ -14,7 +14,7 @@ NAMES_SHOWN = 12
 
 
 def name_list(names: Iterable[str], shown: int = NAMES_SHOWN) -> str:
-    """``a, b, c`` of the first ``shown`` names, then ``... and N more`` (never cut silently)."""
+    """``a, b, c`` of the first ``shown`` names, then ``and N more`` (never cut silently)."""
     names = list(names)
     more = len(names) - shown
     return ", ".join(names[:shown]) + (f", ... and {more} more" if more > 0 else "")

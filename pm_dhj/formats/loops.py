@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Union
 import numpy as np
 import pinocchio as pin
 
+from pm_dhj.build.names import name_list
 from pm_dhj.core.errors import ModelError
 from pm_dhj.kinematics.revolute_loop import REVOLUTE_ROWS, RevoluteAnchorConstraintModel, axis_frame
 
@@ -43,9 +44,6 @@ if TYPE_CHECKING:  # annotations only
 LOOP_TYPES = {"spherical": 3, "rigid": 6, "revolute": REVOLUTE_ROWS, "3d": 3, "6d": 6}
 """Loop type -> residual rows: a point (spherical joint), a point and an axis (a revolute
 pin, :mod:`pm_dhj.kinematics.revolute_loop`), a frame (a weld)."""
-
-NAMES_SHOWN = 12
-"""Names a message lists before it says how many more there are."""
 
 LOOKUP_ORDER = (
     pin.FrameType.BODY,
@@ -88,13 +86,6 @@ class ClosedLoopSpec:
     loops: tuple[LoopSpec, ...] = ()
     joint_changes: tuple[tuple[str, str], ...] = ()
     """Gepetto ``joint_name`` / ``joint_type`` pairs (SPHERICAL, FIXED, UJOINT_XY, ...)."""
-
-
-def name_list(names: Iterable[str], shown: int = NAMES_SHOWN) -> str:
-    """``a, b, c`` of the first ``shown`` names, then ``... and N more`` (never cut silently)."""
-    names = list(names)
-    more = len(names) - shown
-    return ", ".join(names[:shown]) + (f", ... and {more} more" if more > 0 else "")
 
 
 def unknown_frame(
@@ -217,7 +208,6 @@ __all__ = [
     "declared_constraints",
     "loop_constraint",
     "loop_frame",
-    "name_list",
     "same_body",
     "side_placement",
     "unknown_frame",

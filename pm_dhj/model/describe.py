@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Optional, TypedDict, Union
+from typing import TYPE_CHECKING, Dict, List, Optional, TypedDict, Union
 
 import numpy as np
 import pinocchio as pin
@@ -14,7 +14,7 @@ if TYPE_CHECKING:  # annotations only
     from pm_dhj.build.closed_loop import ClosedLoopModel
 
 
-Topology = dict[str, Optional[Union[str, list[dict[str, Union[str, list[str]]]], int]]]
+Topology = Dict[str, Optional[Union[str, List[Dict[str, Union[str, List[str]]]], int]]]
 """What :func:`topology` reports (``G_source``, ``limbs``, ``not_decomposed_because``, ...)."""
 
 

@@ -13,7 +13,7 @@ fixed-axis roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), converted by Pinocch
 from __future__ import annotations
 
 from dataclasses import fields
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, TypeVar, Union
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Tuple, TypeVar, Union
 
 import numpy as np
 import pinocchio as pin
@@ -43,7 +43,7 @@ if TYPE_CHECKING:  # annotations only
 
 _Closed = TypeVar("_Closed")
 
-Geometry = tuple[str, Mapping[str, object]]
+Geometry = Tuple[str, Mapping[str, object]]
 """A visual's shape: ``("cylinder", {"radius", "length"})``, ``("sphere", {"radius"})`` or
 ``("box", {"size"})``."""
 LoopSide = Union[tuple[str, ArrayLike], tuple[str, ArrayLike, ArrayLike]]

@@ -5,7 +5,7 @@ What :func:`pm_dhj.reports.sweep_report.summarize` returns: JSON-ready, keys as 
 
 from __future__ import annotations
 
-from typing import Optional, TypedDict, Union
+from typing import Dict, List, Optional, TypedDict, Union
 
 from pm_dhj.reports.stats import Stats
 
@@ -50,7 +50,7 @@ class AxisSummary(TypedDict):
     count: int
 
 
-GridSummary = dict[str, Union[AxisSummary, list[str], int]]
+GridSummary = Dict[str, Union[AxisSummary, List[str], int]]
 """Per axis ``<coord>_m`` or ``<coord>_deg`` an :class:`AxisSummary`, then ``coords`` (list of
 str) and ``n_poses`` (int)."""
 

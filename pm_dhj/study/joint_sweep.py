@@ -11,7 +11,7 @@ keeps: the finished chunks stay, the others are ``skipped``, as in the pose swee
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Optional, Sequence, Union
+from typing import Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from pm_dhj.dhj.pipeline import selection_of
 from pm_dhj.engines.protocol import Actuators
 from pm_dhj.engines.serial import SerialArm
 
-Axes = tuple[tuple[str, np.ndarray], ...]
+Axes = Tuple[Tuple[str, np.ndarray], ...]
 """The swept joints: ``((name, SI values), ...)``."""
 
 CHUNK = 2000

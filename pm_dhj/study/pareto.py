@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Dict, Optional, Sequence, Union
 
 import numpy as np
 
@@ -42,7 +42,7 @@ MIN_BUDGET = 8
 """Fewest evaluations NSGA-II is run with (two generations of the smallest population)."""
 
 
-FrontDesign = dict[str, dict[str, float]]
+FrontDesign = Dict[str, Dict[str, float]]
 """A design of a Pareto front: ``{"params": {name: SI value}, "scores": {objective: value}}``."""
 
 

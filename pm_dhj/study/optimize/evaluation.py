@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import tempfile
 from concurrent.futures import Executor
-from typing import TYPE_CHECKING, Callable, Optional, Protocol, Sequence
+from typing import TYPE_CHECKING, Callable, Dict, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,7 +29,7 @@ if TYPE_CHECKING:  # annotations only
     from pm_dhj.engines.protocol import Engine
 
 
-Scored = tuple[float, str, dict[str, float]]
+Scored = Tuple[float, str, Dict[str, float]]
 """What a design scores: ``(objective, status, scores)`` (``scores``: every objective)."""
 Runner = Callable[[NDArray[np.float64]], list[Scored]]
 """``designs (S, P) -> [(objective, status, scores)]``: how a generation is scored."""

@@ -10,7 +10,7 @@ which is the artefact the project exists to show).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Optional, Sequence, TypedDict, Union
+from typing import TYPE_CHECKING, Dict, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -46,7 +46,7 @@ Every one is written for every design (``designs.csv``); ``--objective`` picks t
 ENGINES = ("analytic", "generic")
 MAX_BUDGET = 100_000
 
-Entry = tuple[dict[str, float], float, str, dict[str, float]]
+Entry = Tuple[Dict[str, float], float, str, Dict[str, float]]
 """One evaluated design: ``(params (SI), objective, status, scores)``."""
 
 
