@@ -15,6 +15,12 @@ from pm_dhj.core.errors import InputError, ModelError
 from pm_dhj.core.readonly import readonly
 from pm_dhj.dhj.api import evaluate_checked
 from pm_dhj.dhj.pipeline import check_poses_at, pose_and_given, require_task, selection_of
+from pm_dhj.differentiation.generated import (
+    NotDifferentiable,
+    generated_direction,
+    is_parameter,
+    parameter_is_length,
+)
 from pm_dhj.differentiation.loops import Direction, LoopDifferential
 from pm_dhj.differentiation.parameters import LENGTH_PARAMETERS, mechanism_direction
 from pm_dhj.differentiation.projection import INDICES, index_derivatives, jdh_and_derivative
@@ -207,6 +213,8 @@ def _lengths(clm, names):
             out.append(index < 3)
         elif kind == "actuator":
             out.append(bool(clm.actuated_lengths[index]))
+        elif is_parameter(clm, name):
+            out.append(parameter_is_length(clm, name))
         else:
             out.append(".xyz[" in name or name in LENGTH_PARAMETERS)
     return tuple(out)
@@ -238,17 +246,22 @@ def _at_state(clm, ev, i, names, chosen, spec):
     for k, name in enumerate(names):
         kind, index = _classify(clm, name)
         shifts: dict = {}
-        if kind == "design":
+        columns = None
+        xi, moved = np.zeros(6), np.zeros(clm.model.njoints)
+        if kind == "design" and is_parameter(clm, name):
+            try:
+                xi, moved, columns, shifts = generated_direction(diff, name)
+            except NotDifferentiable as exc:
+                bad[k] = str(exc)
+        elif kind == "design":
             own = mechanism_direction(diff, name)
             xi, moved, shifts = own if own is not None else (*diff.design_direction(name), {})
-        else:
-            xi, moved = np.zeros(6), np.zeros(clm.model.njoints)
-        tangent, residual = diff.tangent(kind, index, xi, moved, shifts)
+        tangent, residual = diff.tangent(kind, index, xi, moved, shifts, columns)
         if residual > 1e-6:
             bad[k] = f"{name}: the loops do not determine the closed configuration's tangent"
-        dirs.append(diff.derivatives(Direction(tangent, xi, moved, shifts), Q))
+        dirs.append(diff.derivatives(Direction(tangent, xi, moved, shifts, columns), Q))
         dq.append(tangent)
-        moves.append((xi, moved, shifts))
+        moves.append((xi, moved, shifts, columns))
     a = diff.points - diff.centre
     dja = np.array([d["Ja"] for d in dirs])
     da = np.array([d["a"] for d in dirs])

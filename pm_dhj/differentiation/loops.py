@@ -61,12 +61,16 @@ class Direction:
     (s, 6) each acting on the joints in its row of ``moved`` (njoints,) or (s, njoints)
     (zeros where none), and ``shifts``: world displacements (3,) of body-fixed points that
     are parameters themselves, keyed ``("loop", c, side)`` (side 1 or 2 of constraint ``c``)
-    or ``("point", k)`` (the ``k``-th selected point)."""
+    or ``("point", k)`` (the ``k``-th selected point), and ``("frame", c, side)``: the world
+    rotation (3,) of a frame loop's anchor frame about its origin. ``columns`` (as ``moved``,
+    default ``moved``) says which joints' own columns each screw moves (a joint axis' turn
+    moves the joint's body but, for its second screw, not its column)."""
 
     dq: NDArray[np.float64]
     xi: NDArray[np.float64]
     moved: NDArray[np.float64]
     shifts: Mapping[tuple, NDArray[np.float64]] = field(default_factory=dict)
+    columns: Optional[NDArray[np.float64]] = None
 
 
 class PointMotion(Protocol):
@@ -177,9 +181,7 @@ class LoopDifferential:
                     r1 = _at(dS, p1) + np.cross(J[3:], d1[:, None], axis=0)
                     r2 = _at(dS, p2) + np.cross(J[3:], d2[:, None], axis=0)
                     rows.append(np.where(s1, r1, 0.0) - np.where(s2, r2, 0.0))
-            elif cm.residualSize() == 6:
-                if dirn is not None:
-                    _no_shift(dirn[1], c, cm)
+            elif cm.residualSize() == 6:  # world twists: independent of the anchors
                 src = J if dirn is None else dirn[0]
                 rows.append(np.where(s1, src, 0.0) - np.where(s2, src, 0.0))
             else:
@@ -206,8 +208,9 @@ class LoopDifferential:
         """``(dS (6, nv), motion)``: the columns' derivative and ``motion(j, p)``, the velocity
         of a point ``p`` fixed to joint ``j``'s body, along direction ``d``."""
         xi, moved = np.atleast_2d(d.xi), np.atleast_2d(d.moved)  # (s, 6), (s, njoints)
+        columns = moved if d.columns is None else np.atleast_2d(d.columns)
         X = self.J @ (self.influence * d.dq[None, :]).T  # (6, nv): motion before each column
-        X = X + xi.T @ moved[:, self.owner]
+        X = X + xi.T @ columns[:, self.owner]
         dS = ad(X, self.J)
 
         def body(j: int) -> NDArray[np.float64]:
@@ -286,6 +289,7 @@ class LoopDifferential:
         xi: NDArray[np.float64],
         moved: NDArray[np.float64],
         shifts: Optional[Mapping[tuple, NDArray[np.float64]]] = None,
+        columns: Optional[NDArray[np.float64]] = None,
     ) -> tuple:
         """``(dq, residual)`` of one direction: ``kind`` "pose" (independent coordinate
         ``index``), "actuator" (actuator ``index``) or "design" (``xi``, ``moved``, ``shifts``
@@ -301,7 +305,7 @@ class LoopDifferential:
             if kind == "pose":
                 rhs[nk + self.independent.index(index)] = 1.0
             else:
-                zero = Direction(np.zeros(self.model.nv), xi, moved, dict(shifts or {}))
+                zero = Direction(np.zeros(self.model.nv), xi, moved, dict(shifts or {}), columns)
                 dS, motion = self.motion_of(zero)
                 rhs[:nk] = -self._loop_residual_change(motion)
                 t = motion.body(self.platform_joint)
@@ -319,9 +323,10 @@ class LoopDifferential:
                 out.append(motion(cm.joint1_id, p1) + motion.shift(("loop", c, 1))
                            - motion(cm.joint2_id, p2) - motion.shift(("loop", c, 2)))
             else:
-                _no_shift(motion, c, cm)
                 b = motion.body
-                out.append(b(cm.joint1_id) - b(cm.joint2_id))
+                p1, p2 = self._anchors(cm)
+                out.append(b(cm.joint1_id) + _frame_shift(motion, c, 1, p1)
+                           - b(cm.joint2_id) - _frame_shift(motion, c, 2, p2))
         return np.concatenate(out)
 
     def forward_jacobian(self) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
@@ -350,12 +355,12 @@ class LoopDifferential:
         return {"Ja": dJa, "a": dB.reshape(-1, 3) - dc, "pose": dpose}
 
 
-def _no_shift(motion: PointMotion, c: int, cm: Any) -> None:
-    for side in (1, 2):
-        if np.any(motion.shift(("loop", c, side))):
-            raise ModelError(
-                f"loop {cm.name!r}: the anchor of a frame (6-D) loop is not differentiated"
-            )
+def _frame_shift(motion: PointMotion, c: int, side: int, p: NDArray[np.float64]
+                 ) -> NDArray[np.float64]:
+    """The world twist (6,) of a frame loop's anchor frame moved on its body (its origin
+    ``p`` displaced by ``("loop", c, side)``, turned by ``("frame", c, side)``)."""
+    d, w = motion.shift(("loop", c, side)), motion.shift(("frame", c, side))
+    return np.concatenate([d + np.cross(p, w), w])
 
 
 def _rot(axis: int, angle: float) -> NDArray[np.float64]:

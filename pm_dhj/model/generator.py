@@ -12,8 +12,11 @@ fixed-axis roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), converted by Pinocch
 
 from __future__ import annotations
 
-from dataclasses import fields
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, TypeVar, Union
+import contextlib
+import math
+import threading
+from dataclasses import fields, replace
+from typing import TYPE_CHECKING, Any, Callable, Iterator, Mapping, Optional, TypeVar, Union
 
 import numpy as np
 import pinocchio as pin
@@ -62,6 +65,39 @@ _COLORS = {
 PASSIVE_LIMIT = np.pi / 4
 """Range of the passive revolutes of the universal and revolute joints of the linear PMs
 (+-45 deg); the others keep +-3 rad. Actuated joints get the closed form's stroke."""
+
+
+def _real(x):
+    """A number as a float, or (placements recorded with dual numbers) as it is."""
+    return x if _recording() else float(x)
+
+
+def _exp3(v):
+    """``pin.exp3`` (Rodrigues), also for a vector of dual numbers (:func:`placements`)."""
+    if not _recording():
+        return pin.exp3(np.asarray(v, float))
+    v = np.asarray(v, dtype=object)
+    angle = _sqrt(sum(v * v))
+    if float(getattr(angle, "value", angle)) < 1e-300:
+        return np.eye(3)
+    k = v / angle
+    cross = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]], dtype=object)
+    return np.eye(3) + np.sin(angle) * cross + (1.0 - np.cos(angle)) * (cross @ cross)
+
+
+def _matrix_to_rpy(rotation):
+    """``pin.rpy.matrixToRpy``, also for a rotation of dual numbers (away from pitch +-90
+    deg, where the generator's rotations are)."""
+    if not _recording():
+        return tuple(pin.rpy.matrixToRpy(np.asarray(rotation, float)))
+    r = np.asarray(rotation, dtype=object)
+    pitch = np.arctan2(-r[2, 0] + 0.0 * r[0, 0], _sqrt(r[0, 0] ** 2 + r[1, 0] ** 2))
+    return (np.arctan2(r[2, 1] + 0.0 * r[2, 2], r[2, 2]), pitch,
+            np.arctan2(r[1, 0] + 0.0 * r[0, 0], r[0, 0]))
+
+
+def _sqrt(x):
+    return x.sqrt() if hasattr(x, "sqrt") else math.sqrt(x)
 
 
 def _rpy_z_onto(vector):
@@ -274,9 +310,82 @@ class UrdfBuilder:
         ).decode()
 
 
+_STATE = threading.local()
+"""While :func:`placements` records: ``lift(field, value)``, the recorder's number type."""
+
+
+def _recording() -> bool:
+    return getattr(_STATE, "lift", None) is not None
+
+
+class PlacementRecorder(UrdfBuilder):
+    """A :class:`UrdfBuilder` that writes nothing and records what the generator places, in
+    the generator's own number type (dual numbers under :func:`placements`): per joint
+    ``(kind, parent, child, xyz, unit axis or None)``, per loop its sides ``(link, xyz, rpy)``,
+    and the platform points."""
+
+    def __init__(self) -> None:  # noqa: D107 (nothing of UrdfBuilder's is built)
+        self.joints: dict[str, tuple] = {}
+        self.loops: dict[str, tuple] = {}
+        self.points: list = []
+        self.actuator_limits = None
+        self.passive_limit = 3.0
+        self.base, self.platform = "base", "platform"
+
+    def link(self, name: str, mass: float = 0.1) -> Any:
+        return name
+
+    @staticmethod
+    def visual(*args: object, **kwargs: object) -> None:
+        return None
+
+    def joint(self, name: str, kind: str, parent: str, child: str, xyz: ArrayLike = (0, 0, 0),
+              axis: Optional[ArrayLike] = None, limit: Optional[tuple[float, ...]] = None) -> None:
+        unit = None
+        if axis is not None:
+            a = np.asarray(axis, dtype=object)
+            unit = a / _sqrt(sum(a * a))
+        self.joints[name] = (kind, parent, child, np.asarray(xyz, dtype=object), unit)
+
+    def rod(self, name: str, vector: ArrayLike, radius: float = 0.006) -> Any:
+        return name
+
+    def actuated(self, joint: str, home_value: float) -> None:
+        return None
+
+    def loop(self, name: str, kind: str, *sides: LoopSide) -> None:
+        self.loops[name] = tuple(
+            (link, np.asarray(xyz, dtype=object),
+             np.asarray(rpy[0] if rpy else (0.0, 0.0, 0.0), dtype=object))
+            for link, xyz, *rpy in sides
+        )
+
+    def text(self, home_pose: NDArray[Any]) -> Any:  # type: ignore[override]
+        return self
+
+
+@contextlib.contextmanager
+def placements(lift: Callable[[str, object], object]) -> Iterator[None]:
+    """While the block runs, a generator function (``pm_3rrr_urdf(**design)``) returns a
+    :class:`PlacementRecorder` instead of a URDF: the closed form's float fields are
+    ``lift(field, value)`` (e.g. dual numbers, one field's derivative 1) and its home
+    inverse kinematics and every placement are computed in that number type, by the same
+    formulas that write the file. Thread-local."""
+    _STATE.lift = lift
+    try:
+        yield
+    finally:
+        _STATE.lift = None
+
+
 def _home(model, home_pose):
     """The closed-form IK at the home pose, unbatched: arrays (m, 3) and (m,)."""
-    ik = model.inverse_kinematics(np.asarray(home_pose, float)[None])
+    if _recording():  # positions lifted (the dual arithmetic), angles plain
+        pose = np.array([_STATE.lift("", x) if k < 3 else float(x)
+                         for k, x in enumerate(home_pose)], dtype=object)
+    else:
+        pose = np.asarray(home_pose, float)
+    ik = model.inverse_kinematics(pose[None])
     if not ik.reachable[0]:
         raise InputError(
             f"{model.name}: home pose {home_pose.tolist()} is unreachable with this "
@@ -310,8 +419,18 @@ def _comment(model):
 
 
 def _model(closed_form: Callable[..., _Closed], design: Mapping[str, float]) -> _Closed:
-    """The closed form built with the SI ``design`` (its fields by name)."""
-    return closed_form(**design)
+    """The closed form built with the SI ``design`` (its fields by name); while
+    :func:`placements` records, its float fields are lifted by the recorder's ``lift``."""
+    model = closed_form(**design)
+    state = getattr(_STATE, "lift", None)
+    if state is None:
+        return model
+    lifted = {f.name: state(f.name, getattr(model, f.name)) for f in fields(model)  # type: ignore[arg-type]
+              if isinstance(getattr(model, f.name), float)}
+    out = replace(model)
+    for name, value in lifted.items():
+        object.__setattr__(out, name, value)  # frozen closed form: the dual fields bypass its checks
+    return out
 
 
 def _builder(model, robot):
@@ -319,6 +438,8 @@ def _builder(model, robot):
     default selection, rings and actuator strokes are the closed form's, and passive joints of a
     linear PM get :data:`PASSIVE_LIMIT`; and the closed-form IK at its home."""
     ik = _home(model, model.home_pose)
+    if _recording():
+        return PlacementRecorder(), ik
     b = UrdfBuilder(
         robot,
         _comment(model),
@@ -385,7 +506,7 @@ def pm_2rus_2rrs_urdf(**design: float) -> str:
         b.revolute(f"crank_{n}", "base", f"crank_{n}", axes[i], xyz=ik.A[i])
         b.rod(f"crank_{n}", h * radial, radius=0.012)
         # the crank frame at its home angle q0: express the rod in it (a turn about the crank axis)
-        to_crank = pin.exp3(ik.q[i] * axes[i] / np.linalg.norm(axes[i])).T
+        to_crank = _exp3(ik.q[i] * axes[i] / np.linalg.norm(axes[i])).T
         rod_vec = to_crank @ (ik.B[i] - ik.C[i])
         if i in (0, 2):
             second = np.cross(axes[i], rod_vec)
@@ -474,8 +595,8 @@ def _planar_rrr_urdf(model, name):
     b, ik = _builder(model, name)
     z = (0.0, 0.0, 1.0)
     for i in range(model.n_actuated):
-        n, q = i + 1, float(ik.q[i])
-        turn = pin.exp3(-q * np.array(z))  # world -> arm frame at home
+        n, q = i + 1, _real(ik.q[i])
+        turn = _exp3(-q * np.array(z))  # world -> arm frame at home
         b.revolute(f"a_{n}", "base", f"proximal_{n}", z, xyz=ik.A[i])
         b.rod(f"proximal_{n}", (model.l1, 0.0, 0.0), radius=0.01)
         b.revolute(f"c_{n}", f"proximal_{n}", f"distal_{n}", z, xyz=(model.l1, 0.0, 0.0))
@@ -515,8 +636,8 @@ def delta_urdf(**design: float) -> str:
 def _delta_limb(b, n, ik, i, model):
     radial = ik.A[i] / np.linalg.norm(ik.A[i])
     s = np.cross(radial, [0.0, 0.0, 1.0])
-    q = float(ik.q[i])
-    home = pin.exp3(q * s)  # arm, bars and rods frames at home
+    q = _real(ik.q[i])
+    home = _exp3(q * s)  # arm, bars and rods frames at home
     u = home.T @ (ik.B[i] - ik.C[i]) / model.l2  # rods' direction in those frames
     normal = np.cross(s, u)
     half = 0.5 * model.w * s
@@ -539,7 +660,7 @@ def _delta_limb(b, n, ik, i, model):
     b.revolute(f"wrist_{n}", f"lower_bar_{n}", f"end_{n}", s, xyz=-half)
     b.link(f"end_{n}", mass=0.01)
     b.actuated(f"arm_{n}", q)
-    b.rigid_loop(f"weld_{n}", f"end_{n}", ik.a[i], tuple(pin.rpy.matrixToRpy(home)))
+    b.rigid_loop(f"weld_{n}", f"end_{n}", ik.a[i], _matrix_to_rpy(home))
 
 
 def pm_3upu_urdf(**design: float) -> str:
@@ -563,6 +684,8 @@ def pm_3upu_urdf(**design: float) -> str:
 
 
 __all__ = [
+    "PlacementRecorder",
+    "placements",
     "UrdfBuilder",
     "delta_urdf",
     "pm_3rrr_urdf",
