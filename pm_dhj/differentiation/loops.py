@@ -273,13 +273,14 @@ class LoopDifferential:
         return np.concatenate([twists[:3], self.euler_inverse @ twists[3:]])
 
     def solve(
-        self, matrix: NDArray[np.float64], rhs: NDArray[np.float64]
+        self, matrix: NDArray[np.float64], rhs: NDArray[np.float64], floor: float = 1e-300
     ) -> tuple[NDArray[np.float64], float]:
-        """Least-norm (unit-free) solution of ``matrix @ x = rhs`` and its relative residual."""
+        """Least-norm (unit-free) solution of ``matrix @ x = rhs`` and its residual relative
+        to ``max(|rhs|, floor)``."""
         scaled = matrix / self.weights[None, :]
         z, *_ = np.linalg.lstsq(scaled, rhs, rcond=1e-10)
         x = z / (self.weights[:, None] if z.ndim == 2 else self.weights)
-        res = np.linalg.norm(matrix @ x - rhs) / max(np.linalg.norm(rhs), 1e-300)
+        res = np.linalg.norm(matrix @ x - rhs) / max(np.linalg.norm(rhs), floor)
         return x, float(res)
 
     def tangent(
@@ -311,6 +312,10 @@ class LoopDifferential:
                 t = motion.body(self.platform_joint)
                 twist = np.concatenate([t[:3] + np.cross(t[3:], self.centre), t[3:]])
                 rhs[nk:] = -self._pose_rates(twist[:, None])[self.independent, 0]
+                # a design change the loops absorb (rhs ~ 0): relative to the change's size
+                size = max([float(np.abs(xi).max(initial=0.0))] +
+                           [float(np.abs(v).max()) for v in (shifts or {}).values()])
+                return self.solve(matrix, rhs, 1e-6 * max(size, 1e-300))
         return self.solve(matrix, rhs)
 
     def _loop_residual_change(self, motion: PointMotion) -> NDArray[np.float64]:

@@ -23,15 +23,20 @@ from pm_dhj.engines.protocol import Actuators, Capabilities, Inputs, as_inputs
 from pm_dhj.kinematics.state import Actuation, ClosedFormIK, KinematicState
 
 
+def _exact(values: object) -> type:
+    """``object`` for an object array (dual numbers: pm_dhj.differentiation.dual), else float."""
+    return object if getattr(np.asarray(values), "dtype", None) == object else float
+
+
 def ring(radius: float, angles: NDArray[Any]) -> NDArray[Any]:
     """Points ``radius (cos a, sin a, 0)``, shape (len(angles), 3)."""
-    angles = np.asarray(angles, dtype=float)
+    angles = np.asarray(angles, dtype=_exact(angles))
     return radius * np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=-1)
 
 
 def tangents(angles: NDArray[Any]) -> NDArray[Any]:
     """Unit tangents ``(-sin a, cos a, 0)`` of a ring, shape (len(angles), 3)."""
-    angles = np.asarray(angles, dtype=float)
+    angles = np.asarray(angles, dtype=_exact(angles))
     return np.stack([-np.sin(angles), np.cos(angles), np.zeros_like(angles)], axis=-1)
 
 
@@ -55,7 +60,7 @@ def solve_planar_legs(
 
     Returns the full poses (N, 6).
     """
-    pose = np.array(pose, dtype=float)
+    pose = np.array(pose, dtype=_exact(pose))
     pose[:, [0, 1, 5]] = 0.0
     for _ in range(iterations):
         a, b = platform_points(pose, local)
