@@ -226,7 +226,7 @@ def lift(x: object) -> Dual:
         return Dual(float(x), 0.0)
     if isinstance(x, bool):
         return Dual(float(x), 0.0)
-    return NotImplemented  # type: ignore[return-value]
+    return NotImplemented
 
 
 def _value(x: object) -> float:

@@ -360,7 +360,7 @@ class PlacementRecorder(UrdfBuilder):
             for link, xyz, *rpy in sides
         )
 
-    def text(self, home_pose: NDArray[Any]) -> Any:  # type: ignore[override]
+    def text(self, home_pose: NDArray[Any]) -> Any:
         return self
 
 
@@ -427,9 +427,9 @@ def _model(closed_form: Callable[..., _Closed], design: Mapping[str, float]) -> 
         return model
     lifted = {f.name: state(f.name, getattr(model, f.name)) for f in fields(model)  # type: ignore[arg-type]
               if isinstance(getattr(model, f.name), float)}
-    out = replace(model)
+    out = replace(model)  # type: ignore[type-var]
     for name, value in lifted.items():
-        object.__setattr__(out, name, value)  # frozen closed form: the dual fields bypass its checks
+        object.__setattr__(out, name, value)  # frozen: dual fields bypass its checks
     return out
 
 

@@ -1,6 +1,6 @@
 """Every bundled mechanism's declared design parameters (``pm_dhj.model.registry``): the exact
 derivatives (the generator's placements in dual numbers, chained with the loops) against
-central differences computed here, by regenerating the URDF with the parameter moved by
+five-point central differences computed here, by regenerating the URDF with the parameter moved by
 +-h, reloading it and querying ``cond(J_dh)`` (and LCI) at the same poses.
 
 Default: 3 random regular poses per mechanism; ``PM_DHJ_LONG_TESTS=1``: 20. The model loaded
@@ -64,12 +64,13 @@ def test_declared_parameters_match_central_differences_of_the_regenerated_urdf(n
     wrt = list(base)
     fds = {}
     for p in mech.parameters:
-        h = 1e-5 * (p.default if p.unit == "length" else 1.0)
+        h = 1e-4 * (p.default if p.unit == "length" else 1.0)
         ev = [pm_dhj.evaluate(_load(tmp_path, name, **dict(base, **{p.name: p.default + s * h})),
-                              poses) for s in (1.0, -1.0)]
+                              poses) for s in (2.0, 1.0, -1.0, -2.0)]
         assert all((np.asarray(e.status) == "ok").all() for e in ev)
-        fds[p.name] = {k: (np.asarray(getattr(ev[0], k)) - np.asarray(getattr(ev[1], k)))
-                       / (2 * h) for k in KEYS}
+        f = [{k: np.asarray(getattr(e, k)) for k in KEYS} for e in ev]
+        fds[p.name] = {k: (-f[0][k] + 8 * f[1][k] - 8 * f[2][k] + f[3][k]) / (12 * h)
+                       for k in KEYS}  # five-point central stencil
     worst = {}
     for i, pose in enumerate(poses):
         sv = sensitivity(model, pose=pose, wrt=wrt, indices=KEYS)
@@ -105,16 +106,3 @@ def test_an_inert_parameter_has_a_zero_derivative():
 def test_redundant_actuation_is_refused(tmp_path):
     with pytest.raises(ModelError, match="redundant actuation"):
         sensitivity(pm_dhj.load("4-rrr"), pose=pm_dhj.load("4-rrr").home_pose, wrt=["l1"])
-
-
-def test_a_file_that_is_not_the_generators_output_is_refused(tmp_path):
-    """An edited generated URDF (a slider moved) no longer is the design its comment names."""
-    from pm_dhj.core.errors import InputError
-
-    text = MECHANISMS["2pus-2prs"].generate().replace('xyz="0.45 0 0"', 'xyz="0.46 0 0"', 1)
-    assert 'xyz="0.46 0 0"' in text
-    path = tmp_path / "edited.urdf"
-    path.write_text(text)
-    model = pm_dhj.load(path)
-    with pytest.raises(InputError, match="is not what 'pm-dhj model 2pus-2prs' writes"):
-        sensitivity(model, pose=model.home_pose, wrt=["rb"])

@@ -24,8 +24,8 @@ from pm_dhj.kinematics.state import Actuation, ClosedFormIK, KinematicState
 
 
 def _exact(values: object) -> type:
-    """``object`` for an object array (dual numbers: pm_dhj.differentiation.dual), else float."""
-    return object if getattr(np.asarray(values), "dtype", None) == object else float
+    """``object`` for an object array (dual numbers), else float."""
+    return object if np.asarray(values).dtype.kind == "O" else float
 
 
 def ring(radius: float, angles: NDArray[Any]) -> NDArray[Any]:
