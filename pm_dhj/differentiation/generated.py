@@ -36,6 +36,8 @@ from numpy.typing import NDArray
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.units import length_scale
 from pm_dhj.differentiation.dual import Dual, tangents, values
+from pm_dhj.model.placements import placements
+from pm_dhj.model.registry import MECHANISMS
 
 if TYPE_CHECKING:  # annotations only
     from pm_dhj.differentiation.loops import LoopDifferential
@@ -72,8 +74,6 @@ def generated_design(source: object) -> Optional[tuple[str, dict[str, float]]]:
 
 def is_parameter(clm: object, name: str) -> bool:
     """True where ``name`` is a declared design parameter of the generated model ``clm``."""
-    from pm_dhj.model.registry import MECHANISMS
-
     found = generated_design(getattr(clm, "source", ""))
     return found is not None and found[0] in MECHANISMS and \
         name in MECHANISMS[found[0]].parameter_names
@@ -81,17 +81,12 @@ def is_parameter(clm: object, name: str) -> bool:
 
 def parameter_is_length(clm: object, name: str) -> bool:
     """True where the declared parameter ``name`` of the generated model ``clm`` is a length."""
-    from pm_dhj.model.registry import MECHANISMS
-
     found = generated_design(getattr(clm, "source", ""))
     assert found is not None
     return MECHANISMS[found[0]].parameter(name).unit == "length"
 
 
 def _record(mechanism: str, design: dict[str, float], name: str) -> object:
-    from pm_dhj.model import generator
-    from pm_dhj.model.registry import MECHANISMS
-
     def lift(field: str, value: object) -> object:
         if isinstance(value, Dual):
             return value
@@ -99,7 +94,7 @@ def _record(mechanism: str, design: dict[str, float], name: str) -> object:
 
     mech = MECHANISMS[mechanism]
     try:
-        with generator.placements(lift):
+        with placements(lift):
             return mech.generate(**design)
     except (TypeError, AttributeError, ValueError) as exc:
         raise NotDifferentiable(
@@ -129,8 +124,6 @@ def generated_direction(diff: LoopDifferential, name: str) -> tuple:
     NotDifferentiable
         The generator's code does not carry the parameter in dual numbers.
     """
-    from pm_dhj.model.registry import MECHANISMS
-
     clm, model, data = diff.clm, diff.model, diff.data
     found = generated_design(clm.source)
     assert found is not None

@@ -12,11 +12,8 @@ fixed-axis roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), converted by Pinocch
 
 from __future__ import annotations
 
-import contextlib
-import math
-import threading
 from dataclasses import fields, replace
-from typing import TYPE_CHECKING, Any, Callable, Iterator, Mapping, Optional, TypeVar, Union
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, TypeVar, Union
 
 import numpy as np
 import pinocchio as pin
@@ -37,6 +34,7 @@ from pm_dhj.engines.analytic import (
     Pm4RRR,
 )
 from pm_dhj.formats.urdf_loops import NS, NSMAP, format_numbers, numbers_at_stated_precision
+from pm_dhj.model.numbers import _STATE, _exp3, _matrix_to_rpy, _real, _recording
 
 if TYPE_CHECKING:  # annotations only
     from yourdfpy.urdf import Link
@@ -65,39 +63,6 @@ _COLORS = {
 PASSIVE_LIMIT = np.pi / 4
 """Range of the passive revolutes of the universal and revolute joints of the linear PMs
 (+-45 deg); the others keep +-3 rad. Actuated joints get the closed form's stroke."""
-
-
-def _real(x):
-    """A number as a float, or (placements recorded with dual numbers) as it is."""
-    return x if _recording() else float(x)
-
-
-def _exp3(v):
-    """``pin.exp3`` (Rodrigues), also for a vector of dual numbers (:func:`placements`)."""
-    if not _recording():
-        return pin.exp3(np.asarray(v, float))
-    v = np.asarray(v, dtype=object)
-    angle = _sqrt(sum(v * v))
-    if float(getattr(angle, "value", angle)) < 1e-300:
-        return np.eye(3)
-    k = v / angle
-    cross = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]], dtype=object)
-    return np.eye(3) + np.sin(angle) * cross + (1.0 - np.cos(angle)) * (cross @ cross)
-
-
-def _matrix_to_rpy(rotation):
-    """``pin.rpy.matrixToRpy``, also for a rotation of dual numbers (away from pitch +-90
-    deg, where the generator's rotations are)."""
-    if not _recording():
-        return tuple(pin.rpy.matrixToRpy(np.asarray(rotation, float)))
-    r = np.asarray(rotation, dtype=object)
-    pitch = np.arctan2(-r[2, 0] + 0.0 * r[0, 0], _sqrt(r[0, 0] ** 2 + r[1, 0] ** 2))
-    return (np.arctan2(r[2, 1] + 0.0 * r[2, 2], r[2, 2]), pitch,
-            np.arctan2(r[1, 0] + 0.0 * r[0, 0], r[0, 0]))
-
-
-def _sqrt(x):
-    return x.sqrt() if hasattr(x, "sqrt") else math.sqrt(x)
 
 
 def _rpy_z_onto(vector):
@@ -310,74 +275,6 @@ class UrdfBuilder:
         ).decode()
 
 
-_STATE = threading.local()
-"""While :func:`placements` records: ``lift(field, value)``, the recorder's number type."""
-
-
-def _recording() -> bool:
-    return getattr(_STATE, "lift", None) is not None
-
-
-class PlacementRecorder(UrdfBuilder):
-    """A :class:`UrdfBuilder` that writes nothing and records what the generator places, in
-    the generator's own number type (dual numbers under :func:`placements`): per joint
-    ``(kind, parent, child, xyz, unit axis or None)``, per loop its sides ``(link, xyz, rpy)``,
-    and the platform points."""
-
-    def __init__(self) -> None:  # noqa: D107 (nothing of UrdfBuilder's is built)
-        self.joints: dict[str, tuple] = {}
-        self.loops: dict[str, tuple] = {}
-        self.points: list = []
-        self.actuator_limits = None
-        self.passive_limit = 3.0
-        self.base, self.platform = "base", "platform"
-
-    def link(self, name: str, mass: float = 0.1) -> Any:
-        return name
-
-    @staticmethod
-    def visual(*args: object, **kwargs: object) -> None:
-        return None
-
-    def joint(self, name: str, kind: str, parent: str, child: str, xyz: ArrayLike = (0, 0, 0),
-              axis: Optional[ArrayLike] = None, limit: Optional[tuple[float, ...]] = None) -> None:
-        unit = None
-        if axis is not None:
-            a = np.asarray(axis, dtype=object)
-            unit = a / _sqrt(sum(a * a))
-        self.joints[name] = (kind, parent, child, np.asarray(xyz, dtype=object), unit)
-
-    def rod(self, name: str, vector: ArrayLike, radius: float = 0.006) -> Any:
-        return name
-
-    def actuated(self, joint: str, home_value: float) -> None:
-        return None
-
-    def loop(self, name: str, kind: str, *sides: LoopSide) -> None:
-        self.loops[name] = tuple(
-            (link, np.asarray(xyz, dtype=object),
-             np.asarray(rpy[0] if rpy else (0.0, 0.0, 0.0), dtype=object))
-            for link, xyz, *rpy in sides
-        )
-
-    def text(self, home_pose: NDArray[Any]) -> Any:
-        return self
-
-
-@contextlib.contextmanager
-def placements(lift: Callable[[str, object], object]) -> Iterator[None]:
-    """While the block runs, a generator function (``pm_3rrr_urdf(**design)``) returns a
-    :class:`PlacementRecorder` instead of a URDF: the closed form's float fields are
-    ``lift(field, value)`` (e.g. dual numbers, one field's derivative 1) and its home
-    inverse kinematics and every placement are computed in that number type, by the same
-    formulas that write the file. Thread-local."""
-    _STATE.lift = lift
-    try:
-        yield
-    finally:
-        _STATE.lift = None
-
-
 def _home(model, home_pose):
     """The closed-form IK at the home pose, unbatched: arrays (m, 3) and (m,)."""
     if _recording():  # positions lifted (the dual arithmetic), angles plain
@@ -439,7 +336,7 @@ def _builder(model, robot):
     linear PM get :data:`PASSIVE_LIMIT`; and the closed-form IK at its home."""
     ik = _home(model, model.home_pose)
     if _recording():
-        return PlacementRecorder(), ik
+        return _STATE.recorder(), ik
     b = UrdfBuilder(
         robot,
         _comment(model),
@@ -684,8 +581,6 @@ def pm_3upu_urdf(**design: float) -> str:
 
 
 __all__ = [
-    "PlacementRecorder",
-    "placements",
     "UrdfBuilder",
     "delta_urdf",
     "pm_3rrr_urdf",
