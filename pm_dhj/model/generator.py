@@ -12,7 +12,7 @@ fixed-axis roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), converted by Pinocch
 
 from __future__ import annotations
 
-from dataclasses import fields
+from dataclasses import fields, replace
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Tuple, TypeVar, Union
 
 import numpy as np
@@ -34,6 +34,7 @@ from pm_dhj.engines.analytic import (
     Pm4RRR,
 )
 from pm_dhj.formats.urdf_loops import NS, NSMAP, format_numbers, numbers_at_stated_precision
+from pm_dhj.model.numbers import _STATE, _exp3, _matrix_to_rpy, _real, _recording
 
 if TYPE_CHECKING:  # annotations only
     from yourdfpy.urdf import Link
@@ -276,7 +277,12 @@ class UrdfBuilder:
 
 def _home(model, home_pose):
     """The closed-form IK at the home pose, unbatched: arrays (m, 3) and (m,)."""
-    ik = model.inverse_kinematics(np.asarray(home_pose, float)[None])
+    if _recording():  # positions lifted (the dual arithmetic), angles plain
+        pose = np.array([_STATE.lift("", x) if k < 3 else float(x)
+                         for k, x in enumerate(home_pose)], dtype=object)
+    else:
+        pose = np.asarray(home_pose, float)
+    ik = model.inverse_kinematics(pose[None])
     if not ik.reachable[0]:
         raise InputError(
             f"{model.name}: home pose {home_pose.tolist()} is unreachable with this "
@@ -310,8 +316,18 @@ def _comment(model):
 
 
 def _model(closed_form: Callable[..., _Closed], design: Mapping[str, float]) -> _Closed:
-    """The closed form built with the SI ``design`` (its fields by name)."""
-    return closed_form(**design)
+    """The closed form built with the SI ``design`` (its fields by name); while
+    :func:`placements` records, its float fields are lifted by the recorder's ``lift``."""
+    model = closed_form(**design)
+    state = getattr(_STATE, "lift", None)
+    if state is None:
+        return model
+    lifted = {f.name: state(f.name, getattr(model, f.name)) for f in fields(model)  # type: ignore[arg-type]
+              if isinstance(getattr(model, f.name), float)}
+    out = replace(model)  # type: ignore[type-var]
+    for name, value in lifted.items():
+        object.__setattr__(out, name, value)  # frozen: dual fields bypass its checks
+    return out
 
 
 def _builder(model, robot):
@@ -319,6 +335,8 @@ def _builder(model, robot):
     default selection, rings and actuator strokes are the closed form's, and passive joints of a
     linear PM get :data:`PASSIVE_LIMIT`; and the closed-form IK at its home."""
     ik = _home(model, model.home_pose)
+    if _recording():
+        return _STATE.recorder(), ik
     b = UrdfBuilder(
         robot,
         _comment(model),
@@ -385,7 +403,7 @@ def pm_2rus_2rrs_urdf(**design: float) -> str:
         b.revolute(f"crank_{n}", "base", f"crank_{n}", axes[i], xyz=ik.A[i])
         b.rod(f"crank_{n}", h * radial, radius=0.012)
         # the crank frame at its home angle q0: express the rod in it (a turn about the crank axis)
-        to_crank = pin.exp3(ik.q[i] * axes[i] / np.linalg.norm(axes[i])).T
+        to_crank = _exp3(ik.q[i] * axes[i] / np.linalg.norm(axes[i])).T
         rod_vec = to_crank @ (ik.B[i] - ik.C[i])
         if i in (0, 2):
             second = np.cross(axes[i], rod_vec)
@@ -474,8 +492,8 @@ def _planar_rrr_urdf(model, name):
     b, ik = _builder(model, name)
     z = (0.0, 0.0, 1.0)
     for i in range(model.n_actuated):
-        n, q = i + 1, float(ik.q[i])
-        turn = pin.exp3(-q * np.array(z))  # world -> arm frame at home
+        n, q = i + 1, _real(ik.q[i])
+        turn = _exp3(-q * np.array(z))  # world -> arm frame at home
         b.revolute(f"a_{n}", "base", f"proximal_{n}", z, xyz=ik.A[i])
         b.rod(f"proximal_{n}", (model.l1, 0.0, 0.0), radius=0.01)
         b.revolute(f"c_{n}", f"proximal_{n}", f"distal_{n}", z, xyz=(model.l1, 0.0, 0.0))
@@ -515,8 +533,8 @@ def delta_urdf(**design: float) -> str:
 def _delta_limb(b, n, ik, i, model):
     radial = ik.A[i] / np.linalg.norm(ik.A[i])
     s = np.cross(radial, [0.0, 0.0, 1.0])
-    q = float(ik.q[i])
-    home = pin.exp3(q * s)  # arm, bars and rods frames at home
+    q = _real(ik.q[i])
+    home = _exp3(q * s)  # arm, bars and rods frames at home
     u = home.T @ (ik.B[i] - ik.C[i]) / model.l2  # rods' direction in those frames
     normal = np.cross(s, u)
     half = 0.5 * model.w * s
@@ -539,7 +557,7 @@ def _delta_limb(b, n, ik, i, model):
     b.revolute(f"wrist_{n}", f"lower_bar_{n}", f"end_{n}", s, xyz=-half)
     b.link(f"end_{n}", mass=0.01)
     b.actuated(f"arm_{n}", q)
-    b.rigid_loop(f"weld_{n}", f"end_{n}", ik.a[i], tuple(pin.rpy.matrixToRpy(home)))
+    b.rigid_loop(f"weld_{n}", f"end_{n}", ik.a[i], _matrix_to_rpy(home))
 
 
 def pm_3upu_urdf(**design: float) -> str:
