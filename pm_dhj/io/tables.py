@@ -324,7 +324,7 @@ def _joined_bytes(lines: pyarrow.StringArray) -> bytes:
     return lines.buffers()[2].to_pybytes()[start:stop]
 
 
-def _unit_rows(result: SweepTable, unit: str) -> tuple:
+def unit_rows(result: SweepTable, unit: str) -> tuple:
     """``(asked, data, problems)`` of ``unit``'s rows in the CSV's order (the grid's C order)."""
     shape = result.grid.shape
     n = int(np.prod(shape))
@@ -358,7 +358,7 @@ def write_csv(result: SweepTable, path: Path) -> None:
     dof = result.data[result.units[0]]["sv_Jdh"].shape[-1]
     jobs = []
     for unit in result.units:
-        asked, data, problems = _unit_rows(result, unit)
+        asked, data, problems = unit_rows(result, unit)
         for a in range(0, len(asked), CSV_BLOCK_ROWS):
             part = slice(a, a + CSV_BLOCK_ROWS)
             block = {name: value[part] for name, value in data.items()}

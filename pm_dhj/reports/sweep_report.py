@@ -535,15 +535,24 @@ def report_markdown(summary: dict[str, Any], files: list[str]) -> str:
     return "\n".join(lines)
 
 
+def _tables(result, tmp):
+    """Write ``sweep.csv``; a chunked sweep's parts merged instead, or its Parquet dataset
+    (already in place) named."""
+    if result.written is not None:
+        return result.written.install(tmp)
+    write_csv(result, tmp / CSV_NAME)
+    return [CSV_NAME]
+
+
 def write_outputs(result: SweepResult, out: PathLike) -> dict[str, Any]:
     """Write CSV, summary.json, PNGs and report.md into ``out`` atomically. Returns the summary."""
     with atomic_folder(out, prefix=".sweep-") as tmp:
         # the CSV is formatted by Arrow's kernels, which release the GIL: it is written in a
         # thread while the maps are drawn (two cores: the CSV costs no wall time)
         with ThreadPoolExecutor(1) as pool:
-            table = pool.submit(write_csv, result, tmp / CSV_NAME)
-            files = [CSV_NAME] + plot_maps(result, tmp)
-            table.result()
+            table = pool.submit(_tables, result, tmp)
+            maps = plot_maps(result, tmp)
+            files = table.result() + maps
         if result.selection_study:
             write_selection_csv(result, tmp / SELECTIONS_NAME)
             files.append(SELECTIONS_NAME)

@@ -13,6 +13,7 @@ import os
 import pickle
 from dataclasses import dataclass
 from functools import partial
+from pathlib import Path
 from typing import TYPE_CHECKING, Mapping, Optional, Sequence, Union
 
 import numpy as np
@@ -30,13 +31,18 @@ from pm_dhj.dhj.enumerate import selection_candidates
 from pm_dhj.dhj.pipeline import require_task, selection_of
 from pm_dhj.dhj.selection import check_selection
 from pm_dhj.engines.protocol import Engine, Poses
+from pm_dhj.io.atomic import check_output_folder
+from pm_dhj.io.parquet import write_parquet
 from pm_dhj.io.tables import write_csv
 from pm_dhj.model.registry import make_engine, with_legacy
 from pm_dhj.study.grid import Grid, as_grid, default_grid
 from pm_dhj.study.selection_study import study, study_bytes_per_pose
 
 if TYPE_CHECKING:  # annotations only
-    from pathlib import Path
+    from distributed import Client
+
+    from pm_dhj.core.annotations import PathLike
+    from pm_dhj.study.chunks import ChunkedTables
 
 
 STATUS_SKIPPED = Status.SKIPPED
@@ -224,10 +230,26 @@ class SweepResult:
     problems: dict
     interrupted: str = ""
     selection_study: Optional[list] = None
+    written: Optional[ChunkedTables] = None
+    """A chunked sweep (``out=``): its tables, already written; ``data`` then holds only the
+    columns the summary and maps read (:data:`~pm_dhj.study.chunks.LIGHT`)."""
 
     def to_csv(self, path: Path) -> None:
         """Write ``sweep.csv`` (columns in the README) to ``path``."""
+        self._whole("to_csv")
         write_csv(self, path)
+
+    def to_parquet(self, folder: Path) -> list[str]:
+        """Write the table as a Parquet dataset (a new folder; :mod:`pm_dhj.io.parquet`)."""
+        self._whole("to_parquet")
+        return write_parquet(self, folder)
+
+    def _whole(self, what: str) -> None:
+        if self.written is not None:
+            raise InputError(
+                f"{what}: this sweep wrote its table as it ran (out=); read it from there",
+                param="out",
+            )
 
     def valid(self, unit: str) -> NDArray[np.bool_]:
         return self.data[unit]["status"] == "ok"
@@ -296,6 +318,12 @@ def sweep(
     limits: bool = True,
     task: object = None,
     study_after: bool = False,
+    out: Optional[PathLike] = None,
+    format: str = "csv",
+    client: Optional[Client] = None,
+    dask: Optional[str] = None,
+    resume: bool = False,
+    chunk_size: Optional[int] = None,
     **legacy: object,
 ) -> SweepResult:
     """Sweep ``grid`` (default: the model's :func:`~pm_dhj.study.grid.default_grid`; the
@@ -328,6 +356,14 @@ def sweep(
         Worker processes (rows are shared out); 1 runs in this process.
     study_selections : bool
         Also evaluate ``cond(J_dh)`` of every valid square selection (``--selection all``).
+    out : str or Path, optional
+        A chunked sweep (:mod:`pm_dhj.study.chunks`): chunks computed and written where they
+        run (``jobs`` processes, a Dask cluster), the table streamed into ``out``; the result
+        holds the summary's columns only (``written``: the tables).
+    format, client, dask, resume, chunk_size
+        With ``out``: ``"csv"`` or ``"parquet"`` (``sweep.parquet/``); a Dask client (left
+        open) or ``dask=`` ``"local:N"``/an address; keep an earlier run's chunks of the same
+        sweep; poses a chunk holds (whole rows, default 4096).
     study_after : bool
         The caller runs :func:`add_selection_study` on the result afterwards (the CLI does, once
         the sweep's files are written): its memory counts in the check below.
@@ -353,7 +389,19 @@ def sweep(
     selection = str(selection_of(probe, selection))  # a SelectionSpec as its text
     _check_inputs(probe, grid, units, selection, study_selections or study_after)
     jobs = _check_jobs(jobs, grid.size // max(len(grid.axis(3)), 1))
-    data, problems = _empty(grid, units, probe.n_actuated, len(probe.point_names), probe.motion.dof)
+    chunked = out is not None
+    if not chunked and (format != "csv" or client or dask or resume or chunk_size):
+        raise InputError(
+            "format=, client=, dask=, resume=, chunk_size=: a chunked sweep writes its table "
+            "as it runs: give out= too",
+            param=("out", "format", "resume"),
+        )
+    shape = (probe.n_actuated, len(probe.point_names), probe.motion.dof)
+    data, problems = _empty(grid, units, *shape)
+    if chunked:
+        from pm_dhj.study.chunks import LIGHT
+
+        data = {u: {k: data[u][k] for k in LIGHT} for u in units}
     result = SweepResult(
         grid,
         tuple(units),
@@ -365,6 +413,15 @@ def sweep(
         data,
         problems,
     )
+    if chunked:
+        from pm_dhj.study.chunks import chunked_sweep
+
+        if isinstance(spec, OwnEngine) and (jobs > 1 or dask or client):
+            spec = spec.rebuild  # workers cannot share the caller's object: they rebuild it
+        where = (jobs, dask, client)
+        run = (Path(check_output_folder(out)), format, resume, chunk_size, shape, progress)
+        result.written = chunked_sweep(result, spec, (selection, limits), where, *run)
+        return result
     rows = list(grid.rows())
     bar = progress_bar(
         total=len(rows) * len(units), unit="row", desc="sweep", disable=not progress, leave=False
