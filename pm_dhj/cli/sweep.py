@@ -70,6 +70,29 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--jobs", type=int, default=1, help="worker processes sharing the rows (default 1)"
     )
     p.add_argument("--out", default="sweep_out", help="output folder (default ./sweep_out)")
+    p.add_argument(
+        "--format",
+        choices=("csv", "parquet"),
+        default="csv",
+        help="the table: sweep.csv (default) or a Parquet dataset sweep.parquet/",
+    )
+    p.add_argument(
+        "--dask",
+        default=None,
+        metavar="ADDRESS|local:N",
+        help="send chunks of poses to a Dask cluster (a scheduler address, or local:N workers)",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the chunks an interrupted run of this sweep wrote in --out; compute the rest",
+    )
+    p.add_argument(
+        "--chunk-size",
+        type=int,
+        default=None,
+        help="poses a chunk holds (whole rows; default 4096)",
+    )
     add_progress_option(p)
     p.add_argument(
         "--meshcat",
@@ -134,8 +157,22 @@ def _check(args):
         raise InputError(f"--jobs must be at least 1, got {args.jobs}")
     if args.html is not None and not args.meshcat:
         raise InputError("--html writes the Meshcat view of the sweep: give --meshcat too")
+    if args.chunk_size is not None and args.chunk_size < 1:
+        raise InputError(f"--chunk-size must be at least 1, got {args.chunk_size}")
+    if _chunked(args) and (args.meshcat or args.selection == "all"):
+        raise InputError(
+            "--format parquet, --dask, --resume and --chunk-size stream the table to --out: "
+            "--meshcat and --selection all need the whole sweep in memory"
+        )
     if args.meshcat_frames < 1:
         raise InputError(f"--meshcat-frames must be at least 1, got {args.meshcat_frames}")
+
+
+def _chunked(args: argparse.Namespace) -> bool:
+    """The sweep runs in chunks written where they run: any of the streaming flags, or
+    ``--jobs`` above 1 (the workers write their own parts)."""
+    streaming = args.format != "csv" or args.dask or args.resume or args.chunk_size
+    return bool(streaming) or (args.jobs > 1 and not args.meshcat and args.selection != "all")
 
 
 def _first_problem(result, unit):
@@ -237,6 +274,16 @@ def parse_joint_ranges(items: Sequence[str], arm: SerialArm) -> dict[str, NDArra
     return axes
 
 
+def _stream_options(args: argparse.Namespace) -> dict[str, object]:
+    return {
+        "out": args.out,
+        "format": args.format,
+        "dask": args.dask,
+        "resume": args.resume,
+        "chunk_size": args.chunk_size,
+    }
+
+
 def run(args: argparse.Namespace) -> int:
     _check(args)
     if is_serial_robot(args.model):
@@ -260,6 +307,7 @@ def run(args: argparse.Namespace) -> int:
         limits=limits_of(args),
         task=task_of(args),
         study_after=study,
+        **(_stream_options(args) if _chunked(args) else {}),
     )
     summary = write_outputs(result, args.out)
     swept = not result.interrupted

@@ -18,6 +18,7 @@ import hashlib
 import json
 import os
 import pickle
+import re
 import shutil
 import stat
 import tempfile
@@ -51,6 +52,8 @@ MANIFEST_NAME = "manifest.json"
 CHUNK_POSES = 4096
 """Poses a chunk holds by default (whole rows: at least one row)."""
 FORMATS = ("csv", "parquet")
+CHUNK_FILE = re.compile(r"(part-[a-z]+|light)-\d{8}-[\w-]+\.(csv|parquet|npz)")
+"""The names of the files chunks are written to (a random part: :func:`tempfile.mkstemp`)."""
 
 
 @dataclass(frozen=True)
@@ -261,7 +264,7 @@ class ChunkStore:
             ]
             if all(_plain(f.name) and _regular(f) for f in files):
                 self.chunks[int(key_text)] = entry
-        self._remove_unlisted(old)
+        self._remove_unlisted()
         self._save()
 
     def _manifest(self) -> dict:
@@ -274,19 +277,18 @@ class ChunkStore:
             return {}
         return found if isinstance(found, dict) and isinstance(found.get("chunks"), dict) else {}
 
-    def _remove_unlisted(self, old: dict) -> None:
-        """Remove the files the old manifest lists and this run does not keep (regular files
-        with plain names only)."""
+    def _remove_unlisted(self) -> None:
+        """Remove the chunk files this run does not keep: those the old manifest lists, and
+        files named as a chunk's (``part-*``, ``light-*``) that no manifest lists (a worker's,
+        finished after an interruption): regular files only, never a link or a folder."""
         keep = {e["light"] for e in self.chunks.values()}
         keep |= {n for e in self.chunks.values() for n in e["parts"].values()}
-        for entry in old.get("chunks", {}).values():
-            if not isinstance(entry, dict):
-                continue
-            names = [(self.folder, entry.get("light"))]
-            names += [(self.dataset, n) for n in dict(entry.get("parts", {})).values()]
-            for folder, name in names:
-                if _plain(name) and name not in keep and _regular(folder / name):
-                    (folder / name).unlink()
+        for folder in {self.folder, self.dataset}:
+            for path in folder.iterdir():
+                name = path.name
+                ours = CHUNK_FILE.fullmatch(name) is not None
+                if ours and name not in keep and _regular(path):
+                    path.unlink()
 
     def _save(self) -> None:
         manifest = {"fingerprint": self.key, "format": self.format, "chunks": self.chunks}
@@ -434,13 +436,13 @@ def run_chunks(
         todo = iter(pending)
         for chunk in todo:
             running.add(executor.submit(run_chunk, job(chunk)))
-            if len(running) >= window:
-                running = _drain(running, store, put, bar, FIRST_COMPLETED)
+            running = _drain(running, store, put, bar, len(running) >= window)
         while running:
-            running = _drain(running, store, put, bar, FIRST_COMPLETED)
+            running = _drain(running, store, put, bar, True)
     except KeyboardInterrupt as exc:
         for future in running:
             future.cancel()
+        _drain(running, store, put, bar, False, errors=False)  # keep what finished
         result.interrupted = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
     finally:
         bar.close()
@@ -455,10 +457,13 @@ def run_chunks(
     return ChunkedTables(store, units, len(bounds) - 1, header, skipped)
 
 
-def _drain(running, store, put, bar, when):
-    """Take in the chunks done (at least one), as they complete; the rest keep running."""
-    done, rest = wait(running, return_when=when)
+def _drain(running, store, put, bar, block, errors=True):
+    """Take in the chunks done (with ``block``, at least one: the first to complete); the rest
+    keep running. ``errors=False``: a chunk that failed or was cancelled is left out."""
+    done, rest = wait(running, timeout=None if block else 0, return_when=FIRST_COMPLETED)
     for future in done:
+        if not errors and (future.cancelled() or future.exception() is not None):
+            continue
         outcome = future.result()
         put(outcome.chunk, outcome.light, outcome.problems)
         store.record(outcome)
