@@ -23,6 +23,7 @@ COMMANDS = {
     "jacobian": "G, J_a, S, J_dh and indices at one pose",
     "selections": "valid selection rows and square selections at a pose",
     "sweep": "workspace sweep: condition-number maps, mm vs m, selections, report",
+    "plot": "maps of a sweep's Parquet dataset, one slice of its grid at a time",
     "show": "Meshcat view of the PM at a pose, platform coloured by cond(J_dh)",
     "model": "generate a bundled mechanism's closed-loop URDF",
     "info": "links, joints, loops, actuation, motion and mobility of a URDF",

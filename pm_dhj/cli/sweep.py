@@ -274,16 +274,6 @@ def parse_joint_ranges(items: Sequence[str], arm: SerialArm) -> dict[str, NDArra
     return axes
 
 
-def _stream_options(args: argparse.Namespace) -> dict[str, object]:
-    return {
-        "out": args.out,
-        "format": args.format,
-        "dask": args.dask,
-        "resume": args.resume,
-        "chunk_size": args.chunk_size,
-    }
-
-
 def run(args: argparse.Namespace) -> int:
     _check(args)
     if is_serial_robot(args.model):
@@ -307,7 +297,11 @@ def run(args: argparse.Namespace) -> int:
         limits=limits_of(args),
         task=task_of(args),
         study_after=study,
-        **(_stream_options(args) if _chunked(args) else {}),
+        out=args.out if _chunked(args) else None,
+        format=args.format,
+        dask=args.dask,
+        resume=args.resume,
+        chunk_size=args.chunk_size,
     )
     summary = write_outputs(result, args.out)
     swept = not result.interrupted

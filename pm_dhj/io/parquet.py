@@ -12,18 +12,19 @@ order (every ``m`` row, then every ``mm`` row)::
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
-from typing import TYPE_CHECKING, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Mapping, Optional, Sequence
 
 import numpy as np
 
 from pm_dhj.core.conventions import POSE_COORDS
+from pm_dhj.core.errors import InputError
 from pm_dhj.io.tables import csv_columns, unit_rows
 
 if TYPE_CHECKING:  # annotations only
-    from pathlib import Path
-
     import pyarrow
     from numpy.typing import NDArray
 
@@ -34,6 +35,8 @@ PARQUET_NAME = "sweep.parquet"
 PARQUET_BLOCK_ROWS = 1 << 16
 """Rows a file holds at most where a whole in-memory result is written (:func:`write_parquet`)."""
 TEXT_COLUMNS = ("unit", "status", "singularity", "problem")
+GRID_KEY = b"pm_dhj.grid"
+"""Schema metadata key of a file's grid (coordinates and axes, SI)."""
 
 
 def parquet_table(
@@ -42,6 +45,7 @@ def parquet_table(
     data: Mapping[str, NDArray[np.generic]],
     problems: Sequence[str] | NDArray[np.object_],
     driven: Sequence[int],
+    grid: Optional[Mapping[str, object]] = None,
 ) -> pyarrow.Table:
     """Rows of the sweep's table as a pyarrow table (the CSV's columns, typed).
 
@@ -57,6 +61,9 @@ def parquet_table(
         Each row's problem text (``""`` if none).
     driven : sequence of int
         Pose coordinates (0..5) the grid drives.
+    grid : dict, optional
+        ``{"coords": [...], "axes": [[...], ...]}`` (SI): kept in the file's metadata
+        (:data:`GRID_KEY`), where ``pm-dhj plot`` finds the grid to slice.
     """
     import pyarrow as pa
 
@@ -107,7 +114,15 @@ def parquet_table(
         c if isinstance(c, pa.Array) else pa.array(np.ascontiguousarray(c, float), pa.float64())
         for c in (cols[name] for name in names)
     ]
-    return pa.Table.from_arrays(arrays, names=names)
+    table = pa.Table.from_arrays(arrays, names=names)
+    if grid is not None:
+        table = table.replace_schema_metadata({GRID_KEY: json.dumps(dict(grid))})
+    return table
+
+
+def grid_metadata(coords: Sequence[str], axes: Sequence[NDArray[np.float64]]) -> dict:
+    """The grid as :func:`parquet_table` keeps it (floats as JSON: exact round trip)."""
+    return {"coords": list(coords), "axes": [np.asarray(a, float).tolist() for a in axes]}
 
 
 def part_name(unit: str, chunk: int) -> str:
@@ -132,12 +147,53 @@ def write_parquet(result: SweepTable, folder: Path) -> list[str]:
     file names."""
     os.makedirs(folder, exist_ok=False)
     driven = [k for k in range(6) if POSE_COORDS[k] in result.grid.coords]
-    names = []
+    names, meta = [], grid_metadata(result.grid.coords, result.grid.axes)
     for unit in result.units:
         asked, data, problems = unit_rows(result, unit)
         for k, a in enumerate(range(0, len(asked), PARQUET_BLOCK_ROWS)):
             part = slice(a, a + PARQUET_BLOCK_ROWS)
             block = {name: value[part] for name, value in data.items()}
-            table = parquet_table(unit, asked[part], block, problems[part], driven)
+            table = parquet_table(unit, asked[part], block, problems[part], driven, meta)
             names.append(write_part(table, folder, unit, k))
     return names
+
+
+def dataset_grid(folder: Path) -> dict:
+    """The grid a sweep's Parquet dataset covers (:func:`grid_metadata`), from its files'
+    metadata; an InputError naming ``folder`` where it is no such dataset."""
+    import pyarrow.parquet as pq
+
+    files = sorted(p for p in Path(folder).glob("*.parquet") if p.is_file())
+    meta = pq.read_schema(files[0]).metadata if files else None
+    if not meta or GRID_KEY not in meta:
+        raise InputError(
+            f"dataset={str(folder)!r}: no sweep's Parquet dataset (write one with "
+            "format='parquet')",
+            param="dataset",
+        )
+    return dict(json.loads(meta[GRID_KEY]))
+
+
+def read_slice(
+    folder: Path, fixed: Mapping[str, float], names: Sequence[str], unit: str
+) -> dict[str, NDArray[np.generic]]:
+    """The columns ``names`` of the rows of ``unit`` where each coordinate of ``fixed`` has
+    its value (SI, exactly a grid value), in the table's order: only those rows are read
+    (a filter pushed into the Parquet scan)."""
+    import pyarrow.dataset as ds
+
+    scale = 1000.0 if unit == "mm" else 1.0
+    where = ds.field("unit") == unit
+    for coord, value in fixed.items():
+        written = float(value) * (scale if coord in ("x", "y", "z") else 1.0)
+        where = where & (ds.field(coord) == written)
+    files = sorted(str(p) for p in Path(folder).glob("*.parquet") if p.is_file())
+    table = ds.dataset(files, format="parquet").to_table(columns=list(names), filter=where)
+    out = {}
+    for name in names:
+        column = table.column(name)
+        if name in TEXT_COLUMNS:
+            out[name] = np.array(column.to_pylist(), dtype=object)
+        else:
+            out[name] = column.to_numpy(zero_copy_only=False).astype(float)
+    return out

@@ -35,6 +35,10 @@ class TableGrid(Protocol):
     def coords(self) -> tuple[str, ...]:
         """The pose coordinates the grid drives."""
 
+    @property
+    def axes(self) -> tuple[NDArray[np.float64], ...]:
+        """The values of each axis (SI)."""
+
     def poses(self) -> NDArray[np.float64]:
         """The poses (SI), shape ``shape + (6,)``."""
 

@@ -14,6 +14,7 @@ the same function as an in-memory sweep: the same numbers.
 
 from __future__ import annotations
 
+import csv
 import hashlib
 import json
 import os
@@ -25,7 +26,7 @@ import tempfile
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable, Optional
+from typing import TYPE_CHECKING, Callable, Optional, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,9 +35,11 @@ from pm_dhj.core.conventions import POSE_COORDS
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.processes import Terminated
 from pm_dhj.core.progress import progress_bar
+from pm_dhj.core.statuses import Status
 from pm_dhj.io.atomic import atomic_write_text
-from pm_dhj.io.parquet import PARQUET_NAME, parquet_table, write_part
+from pm_dhj.io.parquet import PARQUET_NAME, grid_metadata, parquet_table, write_part
 from pm_dhj.io.tables import CSV_NAME, csv_block, csv_columns
+from pm_dhj.study.executors import design_executor
 
 if TYPE_CHECKING:  # annotations only
     from distributed import Client
@@ -72,6 +75,11 @@ class ChunkJob:
     driven: tuple[int, ...]
     shape: tuple[int, int, int]
     """``(n_act, n_points, dof)`` of the engine: the columns' widths."""
+    evaluate: Callable[..., list]
+    """The sweep's row evaluation (:class:`Plan`)."""
+    block: int
+    grid: Optional[dict] = None
+    """The grid's coordinates and axes (:func:`~pm_dhj.io.parquet.grid_metadata`)."""
 
 
 @dataclass
@@ -104,14 +112,13 @@ def chunk_rows(grid: Grid, first: int, stop: int) -> list:
 
 def _arrays(n, units, n_act, n_points, dof):
     """NaN columns of ``n`` poses (the sweep's :func:`~pm_dhj.study.sweep._empty`, flat)."""
-    from pm_dhj.study.sweep import STATUS_SKIPPED
 
     def nan(*tail):
         return np.full((n,) + tail, np.nan)
 
     return {
         unit: {
-            "status": np.full(n, STATUS_SKIPPED, dtype=object),
+            "status": np.full(n, Status.SKIPPED, dtype=object),
             "pose": nan(6),
             "q": nan(n_act),
             "sv_Jdh": nan(dof),
@@ -128,18 +135,17 @@ def _arrays(n, units, n_act, n_points, dof):
 
 
 def run_chunk(job: ChunkJob) -> ChunkOutcome:
-    """Evaluate a chunk's rows (:data:`~pm_dhj.study.sweep.ROW_BLOCK` at a time, as a sweep in
-    one process does: the same numbers), write its file per unit and its columns; return them."""
-    from pm_dhj.study.sweep import ROW_BLOCK, _worker_rows
+    """Evaluate a chunk's rows (``job.block`` at a time, as a sweep in one process does: the
+    same numbers), write its file per unit and its columns; return them."""
 
     n_ry = len(job.rows[0][1])
     n = len(job.rows) * n_ry
     data = _arrays(n, job.units, *job.shape)
     problems: dict[str, dict[int, str]] = {unit: {} for unit in job.units}
     position = {index[:3]: j for j, (index, _) in enumerate(job.rows)}
-    for start in range(0, len(job.rows), ROW_BLOCK):
-        block = job.rows[start : start + ROW_BLOCK]
-        for index, unit, row in _worker_rows(job.spec, job.units, job.task, block):
+    for start in range(0, len(job.rows), job.block):
+        block = job.rows[start : start + job.block]
+        for index, unit, row in job.evaluate(job.spec, job.units, job.task, block):
             at, reverse = position[index[:3]] * n_ry, index[3]
             order = slice(None, None, -1) if reverse else slice(None)
             for name, value in row.items():
@@ -155,7 +161,7 @@ def run_chunk(job: ChunkJob) -> ChunkOutcome:
         for k, msg in problems[unit].items():
             text[k] = msg
         if job.format == "parquet":
-            table = parquet_table(unit, asked, data[unit], text, job.driven)
+            table = parquet_table(unit, asked, data[unit], text, job.driven, job.grid)
             parts[unit] = write_part(table, Path(job.dataset), unit, job.chunk)
         else:
             parts[unit] = _write_bytes(
@@ -204,15 +210,15 @@ def _read_light(folder, name, units):
     return light, problems
 
 
-def fingerprint(spec: object, grid: Grid, units, task, chunk: int, fmt: str) -> str:
+def fingerprint(
+    spec: object, files: tuple, grid: Grid, units: tuple, task: tuple, chunk: int, fmt: str
+) -> str:
     """SHA-256 of what a sweep's numbers depend on: the engine's recipe (and the content of the
     files it reads), the grid's axes, units, selection and limits, the chunking and format."""
-    from pm_dhj.study.sweep import _fingerprints
-
     digest = hashlib.sha256()
     for part in (
         pickle.dumps(spec),
-        pickle.dumps(_fingerprints(spec)),
+        pickle.dumps(files),
         *(np.ascontiguousarray(a, float).tobytes() for a in grid.axes),
         pickle.dumps((grid.coords, tuple(units), tuple(task), int(chunk), fmt)),
     ):
@@ -252,7 +258,7 @@ class ChunkStore:
         old = self._manifest()
         if resume and old.get("fingerprint") not in (None, key):
             raise InputError(
-                f"resume=True: the chunks in {self.out} are of another sweep (model, grid, "
+                f"resume=: the chunks in {self.out} are of another sweep (model, grid, "
                 "units, selection, limits, chunk size or format differ); run without resume",
                 param="resume",
             )
@@ -299,7 +305,7 @@ class ChunkStore:
         self.chunks[outcome.chunk] = {"parts": outcome.parts, "light": outcome.light_file}
         self._save()
 
-    def light(self, chunk: int, units) -> tuple[dict, dict]:
+    def light(self, chunk: int, units: tuple[str, ...]) -> tuple[dict, dict]:
         """The columns and problems of a chunk kept from an earlier run."""
         return _read_light(self.folder, self.chunks[chunk]["light"], units)
 
@@ -333,8 +339,6 @@ class ChunkedTables:
         ``skipped`` rows), or the Parquet dataset left where it is; the names to list."""
         if self.store.format == "parquet":
             return [PARQUET_NAME]
-        import csv
-
         with open(folder / CSV_NAME, "x", newline="") as fh:
             csv.writer(fh).writerow(self.header)
             fh.flush()
@@ -352,47 +356,66 @@ class ChunkedTables:
         return [CSV_NAME]
 
 
+class Sweeping(Protocol):
+    """The sweep result a chunked sweep fills (:class:`~pm_dhj.study.sweep.SweepResult`)."""
+
+    grid: Grid
+    units: tuple
+    data: dict
+    problems: dict
+    interrupted: str
+
+
+@dataclass(frozen=True)
+class Plan:
+    """How a chunked sweep runs: where it writes, in which format, with what chunks, and the
+    sweep's row evaluation (``evaluate(spec, units, task, rows)``: picklable, run by workers,
+    ``block`` rows at a time; ``files``: fingerprints of the files the engine reads)."""
+
+    out: Path
+    format: str
+    resume: bool
+    chunk_size: Optional[int]
+    shape: tuple[int, int, int]
+    progress: bool
+    evaluate: Callable[..., list]
+    block: int
+    files: tuple
+
+
 def chunked_sweep(
-    result: object,
+    result: Sweeping,
     spec: object,
     task: tuple[str, bool],
     where: tuple[int, Optional[str], Optional[Client]],
-    *run: object,
+    plan: Plan,
 ) -> ChunkedTables:
     """:func:`run_chunks` on the executor of ``where = (jobs, dask, client)``
     (:func:`~pm_dhj.study.executors.design_executor`, the optimizer's)."""
-    from pm_dhj.study.executors import design_executor
-
     jobs, dask, client = where
     with design_executor(jobs, dask, client=client) as (executor, workers):
-        out, fmt, resume, chunk_size, shape, progress = run
-        return run_chunks(
-            result, spec, task, out, fmt, executor, workers, resume, chunk_size, shape, progress
-        )
+        return run_chunks(result, spec, task, plan, executor, workers)
 
 
 def run_chunks(
-    result: object,
+    result: Sweeping,
     spec: object,
     task: tuple[str, bool],
-    out: Path,
-    fmt: str,
+    plan: Plan,
     executor: Executor,
     workers: int,
-    resume: bool,
-    chunk_size: Optional[int],
-    shape: tuple[int, int, int],
-    progress: bool,
 ) -> ChunkedTables:
-    """Compute the chunks of ``result.grid`` not yet in ``out`` on ``executor`` (at most
+    """Compute the chunks of ``result.grid`` not yet in ``plan.out`` on ``executor`` (at most
     ``2 * workers + 1`` in flight: the client holds only those), write the columns each sends
     into ``result.data`` as it arrives, record it in the manifest. A Ctrl-C or SIGTERM keeps
     the chunks finished (``result.interrupted``)."""
+    out, fmt, resume, shape = plan.out, plan.format, plan.resume, plan.shape
+    chunk_size, progress = plan.chunk_size, plan.progress
     grid, units = result.grid, tuple(result.units)
     n_rows = int(np.prod(grid.shape[:3]))
     per = max(1, int(chunk_size or CHUNK_POSES) // max(grid.shape[3], 1))
     bounds = list(range(0, n_rows, per)) + [n_rows]
-    key = fingerprint(spec, grid, units, task, per, fmt)
+    key = fingerprint(spec, plan.files, grid, units, task, per, fmt)
     store = ChunkStore(out, fmt, key, resume)
     driven = tuple(k for k in range(6) if POSE_COORDS[k] in grid.coords)
     n_ry = grid.shape[3]
@@ -412,6 +435,8 @@ def run_chunks(
         put(chunk, *store.light(chunk, units))
     pending = [c for c in range(len(bounds) - 1) if c not in store.chunks]
 
+    meta = grid_metadata(grid.coords, grid.axes) if fmt == "parquet" else None
+
     def job(chunk):
         rows = chunk_rows(grid, bounds[chunk], bounds[chunk + 1])
         return ChunkJob(
@@ -425,6 +450,9 @@ def run_chunks(
             fmt,
             driven,
             shape,
+            plan.evaluate,
+            plan.block,
+            meta,
         )
 
     bar = progress_bar(

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Mapping, Optional, Sequence, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from pm_dhj.core.conventions import scale_poses
+from pm_dhj.core.conventions import POSE_COORDS, scale_poses
 from pm_dhj.core.errors import InputError
 from pm_dhj.core.processes import Terminated, deferred_signals, worker_pool
 from pm_dhj.core.progress import progress_bar
@@ -27,7 +27,6 @@ from pm_dhj.core.statuses import Status
 from pm_dhj.core.units import length_scale, parse_units
 from pm_dhj.core.validate import MAX_POSES, check_count, check_pose_magnitudes
 from pm_dhj.dhj.api import evaluate_checked
-from pm_dhj.dhj.enumerate import selection_candidates
 from pm_dhj.dhj.pipeline import require_task, selection_of
 from pm_dhj.dhj.selection import check_selection
 from pm_dhj.engines.protocol import Engine, Poses
@@ -35,14 +34,15 @@ from pm_dhj.io.atomic import check_output_folder
 from pm_dhj.io.parquet import write_parquet
 from pm_dhj.io.tables import write_csv
 from pm_dhj.model.registry import make_engine, with_legacy
+from pm_dhj.study.chunks import LIGHT, ChunkedTables, Plan, chunked_sweep
 from pm_dhj.study.grid import Grid, as_grid, default_grid
-from pm_dhj.study.selection_study import study, study_bytes_per_pose
+from pm_dhj.study.memory import _gib, memory_estimate
+from pm_dhj.study.selection_study import study
 
 if TYPE_CHECKING:  # annotations only
     from distributed import Client
 
     from pm_dhj.core.annotations import PathLike
-    from pm_dhj.study.chunks import ChunkedTables
 
 
 STATUS_SKIPPED = Status.SKIPPED
@@ -260,28 +260,23 @@ def model_grid(engine: Engine) -> Grid:
     return default_grid(engine)
 
 
-def _empty(grid, units, n_act, n_points, dof=None):
+def _empty(grid, units, n_act, n_points, dof=None, only=None):
     """NaN arrays over the grid; ``dof`` (default ``n_act``) freedoms: ``J_dh`` has ``dof``
-    singular values and ``G^T`` ``n_act + 6 - dof`` rows (redundant actuation: more)."""
-    shape = grid.shape
+    singular values and ``G^T`` ``n_act + 6 - dof`` rows (redundant actuation: more).
+    ``only``: those columns alone (a chunked sweep's: the summary's)."""
     dof = n_act if dof is None else dof
-    data = {}
-    for unit in units:
-        data[unit] = {
-            "status": np.full(shape, STATUS_SKIPPED, dtype=object),
-            "pose": np.full(shape + (6,), np.nan),
-            "q": np.full(shape + (n_act,), np.nan),
-            "sv_Jdh": np.full(shape + (dof,), np.nan),
-            "GT": np.full(shape + (n_act + 6 - dof, 6), np.nan),
-            "points": np.full(shape + (n_points, 3), np.nan),
-            "iti": np.full(shape + (n_act,), np.nan),
-            "oti": np.full(shape + (n_act,), np.nan),
-            "singularity": np.full(shape, "", dtype=object),
-            **{
-                k: np.full(shape, np.nan)
-                for k in ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability", "lti")
-            },
-        }
+    tails = {"pose": (6,), "q": (n_act,), "sv_Jdh": (dof,), "GT": (n_act + 6 - dof, 6)}
+    tails.update({"points": (n_points, 3), "iti": (n_act,), "oti": (n_act,)})
+    scalars = ("cond_G", "cond_Jdh", "cond_fro_Jdh", "lci", "manipulability", "lti")
+    texts = {"status": STATUS_SKIPPED, "singularity": ""}
+    names = only or ["status", *tails, "singularity", *scalars]
+
+    def column(name):
+        if name in texts:
+            return np.full(grid.shape, texts[name], dtype=object)
+        return np.full(grid.shape + tails.get(name, ()), np.nan)
+
+    data = {unit: {name: column(name) for name in names} for unit in units}
     return data, {unit: {} for unit in units}
 
 
@@ -387,8 +382,6 @@ def sweep(
     probe = require_task(_engine(spec, units[0]))
     grid = as_grid(grid, model_grid(probe))
     selection = str(selection_of(probe, selection))  # a SelectionSpec as its text
-    _check_inputs(probe, grid, units, selection, study_selections or study_after)
-    jobs = _check_jobs(jobs, grid.size // max(len(grid.axis(3)), 1))
     chunked = out is not None
     if not chunked and (format != "csv" or client or dask or resume or chunk_size):
         raise InputError(
@@ -396,12 +389,10 @@ def sweep(
             "as it runs: give out= too",
             param=("out", "format", "resume"),
         )
+    _check_inputs(probe, grid, units, selection, study_selections or study_after, chunked)
+    jobs = _check_jobs(jobs, grid.size // max(len(grid.axis(3)), 1))
     shape = (probe.n_actuated, len(probe.point_names), probe.motion.dof)
-    data, problems = _empty(grid, units, *shape)
-    if chunked:
-        from pm_dhj.study.chunks import LIGHT
-
-        data = {u: {k: data[u][k] for k in LIGHT} for u in units}
+    data, problems = _empty(grid, units, *shape, only=LIGHT if chunked else None)
     result = SweepResult(
         grid,
         tuple(units),
@@ -413,14 +404,14 @@ def sweep(
         data,
         problems,
     )
-    if chunked:
-        from pm_dhj.study.chunks import chunked_sweep
-
+    if out is not None:
+        run_spec: object = spec
         if isinstance(spec, OwnEngine) and (jobs > 1 or dask or client):
-            spec = spec.rebuild  # workers cannot share the caller's object: they rebuild it
+            run_spec = spec.rebuild  # workers rebuild the caller's object
+        options = (format, resume, chunk_size, shape, progress, _worker_rows, ROW_BLOCK)
+        plan = Plan(Path(check_output_folder(out)), *options, _fingerprints(run_spec))
         where = (jobs, dask, client)
-        run = (Path(check_output_folder(out)), format, resume, chunk_size, shape, progress)
-        result.written = chunked_sweep(result, spec, (selection, limits), where, *run)
+        result.written = chunked_sweep(result, run_spec, (selection, limits), where, plan)
         return result
     rows = list(grid.rows())
     bar = progress_bar(
@@ -472,49 +463,22 @@ def add_selection_study(result: SweepResult, progress: bool = True) -> SweepResu
     return result
 
 
-def _check_inputs(probe, grid, units, selection, with_study=False):
+def _check_inputs(probe, grid, units, selection, with_study=False, chunked=False):
     """Refuse at once what would fail pose by pose: a selection of the wrong shape, a grid too
     large for memory, poses far outside the model."""
     check_selection(selection, len(probe.point_names), probe.motion)
-    check_count(grid.size, MAX_POSES, "grid poses")
-    check_memory(probe, grid.size, len(units), with_study)
-    extremes = np.abs(grid.poses().reshape(-1, 6)).max(axis=0)[None]
+    check_count(grid.size, MAX_CHUNKED_POSES if chunked else MAX_POSES, "grid poses")
+    check_memory(probe, grid.size, len(units), with_study, chunked)
+    extremes = np.zeros((1, 6))  # the largest magnitude of each coordinate: its axis's
+    for coord, values in zip(grid.coords, grid.axes):
+        extremes[0, POSE_COORDS.index(coord)] = np.abs(values).max()
     check_pose_magnitudes(scale_poses(extremes, length_scale(units[0])), probe.size, units[0])
 
 
+MAX_CHUNKED_POSES = 100_000_000
+"""Most poses per unit of a chunked sweep (``out=``): its result holds the summary's columns."""
 MEMORY_SHARE = 0.8
 """Share of the memory available when a sweep starts that it may plan to hold."""
-
-
-def sweep_bytes_per_pose(n_actuated: int, n_points: int, dof: int) -> int:
-    """Bytes the result arrays of :func:`sweep` hold per pose and unit (:func:`_empty`): pose,
-    q, singular values, ``G^T``, points, ITI, OTI, six scalars, and two object columns."""
-    floats = 6 + n_actuated + dof + (n_actuated + 6 - dof) * 6 + 3 * n_points
-    floats += 2 * n_actuated + 6
-    return 8 * (floats + 2)
-
-
-def memory_estimate(probe: Engine, n_poses: int, n_units: int, with_study: bool) -> dict:
-    """Bytes a sweep of ``n_poses`` poses in ``n_units`` units holds: ``sweep`` (the result
-    arrays, and the grid's poses row by row) and ``study`` (the selection study's candidate
-    rows and temporaries, with ``with_study``; 0 otherwise)."""
-    dof, n_act, n_points = probe.motion.dof, probe.n_actuated, len(probe.point_names)
-    per_pose = n_units * sweep_bytes_per_pose(n_act, n_points, dof) + 6 * 8
-    out = {"sweep": n_poses * per_pose, "study": 0}
-    if with_study:
-        n_rows = _candidate_count(probe)
-        out["study"] = n_poses * study_bytes_per_pose(n_act, n_points, dof, n_rows, n_units)
-    return out
-
-
-def _candidate_count(probe):
-    """The selection study's candidate rows at the model's home pose (an upper bound of the
-    rows it keeps); at most one per point and coordinate where the home pose cannot say."""
-    try:
-        points = probe.evaluate(probe.home_pose[None]).points[0]
-        return len(selection_candidates(points, probe.motion)[0])
-    except Exception:  # any failure: the bound of every point's every coordinate
-        return 6 * len(probe.point_names)
 
 
 def available_memory() -> Optional[int]:
@@ -529,11 +493,13 @@ def available_memory() -> Optional[int]:
     return None
 
 
-def check_memory(probe: Engine, n_poses: int, n_units: int, with_study: bool = False) -> dict:
+def check_memory(
+    probe: Engine, n_poses: int, n_units: int, with_study: bool = False, chunked: bool = False
+) -> dict:
     """Refuse (InputError) a sweep whose arrays (:func:`memory_estimate`) would take more than
     :data:`MEMORY_SHARE` of the memory available, before anything is allocated; the message
     gives the estimate and how to reduce it. Returns the estimate."""
-    need = memory_estimate(probe, n_poses, n_units, with_study)
+    need = memory_estimate(probe, n_poses, n_units, with_study, chunked)
     available = available_memory()
     total = need["sweep"] + need["study"]
     if available is None or total <= MEMORY_SHARE * available:
@@ -550,10 +516,6 @@ def check_memory(probe: Engine, n_poses: int, n_units: int, with_study: bool = F
         + f" (about {_gib(total / n_poses * 1000)} per 1,000 poses)",
         param=("grid", "units", "selection"),
     )
-
-
-def _gib(n):
-    return f"{n / 2**30:.2f} GiB" if n >= 2**28 else f"{n / 2**20:.1f} MiB"
 
 
 def _check_jobs(jobs, n_rows):

@@ -25,7 +25,7 @@ def test_every_option_of_every_subcommand_has_help():
         if not a.help and not isinstance(a, argparse._SubParsersAction)
     ]
     assert missing == []
-    assert len(subs) == 10
+    assert len(subs) == 11
 
 
 def test_description_is_plain_text_and_version_is_printed():

@@ -1,5 +1,7 @@
-"""Design optimization, executors: the study's one :class:`concurrent.futures.Executor`
-(:mod:`pm_dhj.study.executors`, shared with the chunked sweep), under its old import path."""
+"""Design optimization, executors: :mod:`pm_dhj.study.executors` under its old import path.
+
+The study's one :class:`concurrent.futures.Executor`, shared with the chunked sweep.
+"""
 
 from pm_dhj.study.executors import (
     MAX_DASK_WORKERS,
