@@ -17,11 +17,18 @@ shared, loaded machine they are what the part costs. Last line:
 engines' ratios with / without, minus 1), then ``sweep_s csv_s csv_rows_s png_s jobs1_s
 jobs2_s jobs_ratio main_over_sweep`` (``main_over_sweep``: the ``--jobs 1`` main job over the
 sweep's own computation).
+
+``--jobs 2`` runs the chunked sweep (workers compute AND write their chunks, the parent merges
+the parts: pm_dhj.study.chunks). On a shared machine its wall time says little, so the CPU
+seconds of the parent and of the workers are measured too (library calls, same run) and the
+wall time two quiet cores would take is estimated from them: ``quiet_ratio`` = (jobs 1 CPU) /
+(parent CPU + workers' CPU / 2). ``parquet_s``: the main job with ``--format parquet``.
 """
 
 import argparse
 import contextlib
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -93,15 +100,36 @@ def outputs(repeat):
     return parts, same
 
 
-def main_job(jobs):
+def main_job(jobs, *extra):
     """Wall seconds of ``pm-dhj sweep --out DIR --jobs N`` in a fresh process."""
     with tempfile.TemporaryDirectory() as folder:
         cmd = [sys.executable, "-m", "pm_dhj.cli", "sweep", "--out", folder, "--no-progress"]
         start = time.perf_counter()
         subprocess.run(
-            cmd + ["--jobs", str(jobs)], check=True, stdout=subprocess.DEVNULL, env=os.environ
+            cmd + ["--jobs", str(jobs), *extra],
+            check=True,
+            stdout=subprocess.DEVNULL,
+            env=os.environ,
         )
         return time.perf_counter() - start
+
+
+def _cpu(who):
+    usage = resource.getrusage(who)
+    return usage.ru_utime + usage.ru_stime
+
+
+def jobs_cpu(jobs):
+    """``(parent CPU s, workers' CPU s)`` of the default sweep and all its outputs (library
+    calls; ``jobs`` > 1: the chunked sweep into a folder). Each call's workers have ended when
+    it returns, so the children's CPU is theirs."""
+    from pm_dhj.reports.sweep_report import write_outputs
+
+    with tempfile.TemporaryDirectory() as folder:
+        own, children = _cpu(resource.RUSAGE_SELF), _cpu(resource.RUSAGE_CHILDREN)
+        extra = {"out": folder} if jobs > 1 else {}
+        write_outputs(pm_dhj.sweep(progress=False, jobs=jobs, **extra), folder)
+        return _cpu(resource.RUSAGE_SELF) - own, _cpu(resource.RUSAGE_CHILDREN) - children
 
 
 def main():
@@ -124,11 +152,21 @@ def main():
     print("main job --jobs 1: " + ", ".join(f"{t:.2f}" for t in times[1]) + " s")
     print("main job --jobs 2: " + ", ".join(f"{t:.2f}" for t in times[2]) + " s")
     j1, j2 = min(times[1]), min(times[2])
+    parquet = main_job(1, "--format", "parquet")
+    print(f"main job --format parquet (chunked, one process): {parquet:.2f} s")
+    one, (parent, workers) = sum(jobs_cpu(1)), jobs_cpu(2)
+    quiet = one / (parent + workers / 2)
+    print(
+        f"CPU: --jobs 1 {one:.2f} s; --jobs 2 parent {parent:.2f} s + workers {workers:.2f} s: "
+        f"on two quiet cores {quiet:.2f}x (wall measured here {j1 / j2:.2f}x, load "
+        f"{os.getloadavg()[0]:.1f})"
+    )
     tail = (
         f"sweep_s={parts['sweep'][0]:.2f} csv_s={parts['csv'][0]:.3f} "
         f"csv_rows_s={parts['csv_rows'][0]:.2f} png_s={parts['png'][0]:.3f} "
         f"jobs1_s={j1:.2f} jobs2_s={j2:.2f} jobs_ratio={j1 / j2:.2f} "
-        f"main_over_sweep={j1 / parts['sweep'][0]:.2f}"
+        f"main_over_sweep={j1 / parts['sweep'][0]:.2f} parquet_s={parquet:.2f} "
+        f"quiet_ratio={quiet:.2f}"
     )
     if args.outputs_only:
         print(tail)

@@ -414,6 +414,8 @@ def run_chunks(
     grid, units = result.grid, tuple(result.units)
     n_rows = int(np.prod(grid.shape[:3]))
     per = max(1, int(chunk_size or CHUNK_POSES) // max(grid.shape[3], 1))
+    if per > plan.block:  # whole blocks of rows: the batches a sweep in one process solves
+        per -= per % plan.block
     bounds = list(range(0, n_rows, per)) + [n_rows]
     key = fingerprint(spec, plan.files, grid, units, task, per, fmt)
     store = ChunkStore(out, fmt, key, resume)

@@ -410,6 +410,8 @@ def sweep(
             run_spec = spec.rebuild  # workers rebuild the caller's object
         options = (format, resume, chunk_size, shape, progress, _worker_rows, ROW_BLOCK)
         plan = Plan(Path(check_output_folder(out)), *options, _fingerprints(run_spec))
+        for unit in units:  # built once here: forked workers inherit them
+            _engine(run_spec, unit)
         where = (jobs, dask, client)
         result.written = chunked_sweep(result, run_spec, (selection, limits), where, plan)
         return result
