@@ -457,22 +457,29 @@ def run_chunks(
             meta,
         )
 
-    bar = progress_bar(
-        total=len(pending), unit="chunk", desc="sweep", disable=not progress, leave=False
+    rows_of = {c: (bounds[c + 1] - bounds[c]) * len(units) for c in pending}
+    bar = progress_bar(  # in rows (of each unit), as a sweep in one process counts
+        total=sum(rows_of.values()), unit="row", desc="sweep", disable=not progress, leave=False
     )
+
+    def done(outcome):
+        put(outcome.chunk, outcome.light, outcome.problems)
+        store.record(outcome)
+        bar.update(rows_of[outcome.chunk])
+
     window = 2 * max(1, workers) + 1
     running: set[Future] = set()
     try:
         todo = iter(pending)
         for chunk in todo:
             running.add(executor.submit(run_chunk, job(chunk)))
-            running = _drain(running, store, put, bar, len(running) >= window)
+            running = _drain(running, done, len(running) >= window)
         while running:
-            running = _drain(running, store, put, bar, True)
+            running = _drain(running, done, True)
     except KeyboardInterrupt as exc:
         for future in running:
             future.cancel()
-        _drain(running, store, put, bar, False, errors=False)  # keep what finished
+        _drain(running, done, False, errors=False)  # keep what finished
         result.interrupted = "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
     finally:
         bar.close()
@@ -487,15 +494,12 @@ def run_chunks(
     return ChunkedTables(store, units, len(bounds) - 1, header, skipped)
 
 
-def _drain(running, store, put, bar, block, errors=True):
+def _drain(running, take, block, errors=True):
     """Take in the chunks done (with ``block``, at least one: the first to complete); the rest
     keep running. ``errors=False``: a chunk that failed or was cancelled is left out."""
     done, rest = wait(running, timeout=None if block else 0, return_when=FIRST_COMPLETED)
     for future in done:
         if not errors and (future.cancelled() or future.exception() is not None):
             continue
-        outcome = future.result()
-        put(outcome.chunk, outcome.light, outcome.problems)
-        store.record(outcome)
-        bar.update(1)
+        take(future.result())
     return rest
