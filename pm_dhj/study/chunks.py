@@ -26,7 +26,7 @@ import tempfile
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable, Optional, Protocol
+from typing import TYPE_CHECKING, Callable, ContextManager, Optional, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -55,6 +55,9 @@ MANIFEST_NAME = "manifest.json"
 CHUNK_POSES = 4096
 """Poses a chunk holds by default (whole rows: at least one row)."""
 FORMATS = ("csv", "parquet")
+MIN_CHUNKS = 8
+"""A grid is cut into at least this many chunks (if it has the rows): work to share, progress
+to show, something finished to keep on Ctrl-C."""
 CHUNK_FILE = re.compile(r"(part-[a-z]+|light)-\d{8}-[\w-]+\.(csv|parquet|npz)")
 """The names of the files chunks are written to (a random part: :func:`tempfile.mkstemp`)."""
 
@@ -393,8 +396,7 @@ def chunked_sweep(
     """:func:`run_chunks` on the executor of ``where = (jobs, dask, client)``
     (:func:`~pm_dhj.study.executors.design_executor`, the optimizer's)."""
     jobs, dask, client = where
-    with design_executor(jobs, dask, client=client) as (executor, workers):
-        return run_chunks(result, spec, task, plan, executor, workers)
+    return run_chunks(result, spec, task, plan, design_executor(jobs, dask, client=client))
 
 
 def run_chunks(
@@ -402,18 +404,19 @@ def run_chunks(
     spec: object,
     task: tuple[str, bool],
     plan: Plan,
-    executor: Executor,
-    workers: int,
+    executor: ContextManager[tuple[Executor, int]],
 ) -> ChunkedTables:
-    """Compute the chunks of ``result.grid`` not yet in ``plan.out`` on ``executor`` (at most
-    ``2 * workers + 1`` in flight: the client holds only those), write the columns each sends
-    into ``result.data`` as it arrives, record it in the manifest. A Ctrl-C or SIGTERM keeps
-    the chunks finished (``result.interrupted``)."""
+    """Compute the chunks of ``result.grid`` not yet in ``plan.out`` on the executor that
+    ``executor`` opens, with its number of workers (at most ``2 * workers + 1`` chunks in
+    flight: the client holds only those), write the columns each sends into ``result.data``
+    as it arrives, record it in the manifest. A Ctrl-C or SIGTERM, also while the workers
+    start or end, keeps the chunks finished (``result.interrupted``)."""
     out, fmt, resume, shape = plan.out, plan.format, plan.resume, plan.shape
     chunk_size, progress = plan.chunk_size, plan.progress
     grid, units = result.grid, tuple(result.units)
     n_rows = int(np.prod(grid.shape[:3]))
     per = max(1, int(chunk_size or CHUNK_POSES) // max(grid.shape[3], 1))
+    per = min(per, -(-n_rows // MIN_CHUNKS))  # a small grid: still several chunks
     if per > plan.block:  # whole blocks of rows: the batches a sweep in one process solves
         per -= per % plan.block
     bounds = list(range(0, n_rows, per)) + [n_rows]
@@ -467,15 +470,15 @@ def run_chunks(
         store.record(outcome)
         bar.update(rows_of[outcome.chunk])
 
-    window = 2 * max(1, workers) + 1
     running: set[Future] = set()
     try:
-        todo = iter(pending)
-        for chunk in todo:
-            running.add(executor.submit(run_chunk, job(chunk)))
-            running = _drain(running, done, len(running) >= window)
-        while running:
-            running = _drain(running, done, True)
+        with executor as (pool, workers):
+            window = 2 * max(1, workers) + 1
+            for chunk in pending:
+                running.add(pool.submit(run_chunk, job(chunk)))
+                running = _drain(running, done, len(running) >= window)
+            while running:
+                running = _drain(running, done, True)
     except KeyboardInterrupt as exc:
         for future in running:
             future.cancel()
