@@ -191,3 +191,19 @@ def test_chunk_rows_are_the_grid_rows():
     got = chunks.chunk_rows(grid, 3, 9)
     for (i, p), (j, q) in zip(rows[3:9], got):
         assert i == j and np.array_equal(p, q)
+
+
+def test_cli_jobs_2_writes_the_bytes_of_jobs_1(tmp_path):
+    from tests.helpers import run_cli
+
+    flags = ["sweep", "--engine", "analytic", "--z", "150mm", "--rx", "-40deg:40deg:9"]
+    flags += ["--ry", "-40deg:40deg:11", "--no-progress"]
+    one = run_cli(*flags, "--jobs", "1", "--out", str(tmp_path / "one"))
+    two = run_cli(*flags, "--jobs", "2", "--out", str(tmp_path / "two"))
+    assert one.returncode == 0 and two.returncode == 0, two.stderr
+    assert one.stdout.replace("one", "two") == two.stdout
+    a, b = (tmp_path / "one/sweep.csv").read_bytes(), (tmp_path / "two/sweep.csv").read_bytes()
+    assert a == b
+    assert not (tmp_path / "two" / chunks.STORE_NAME).exists()
+    bad = run_cli(*flags, "--format", "parquet", "--selection", "all", "--out", str(tmp_path))
+    assert bad.returncode == 2 and "--selection all" in bad.stderr
