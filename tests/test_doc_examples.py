@@ -164,9 +164,30 @@ def test_a_skipped_transcript_gives_its_reason():
                 assert NOT_RUN.search(line), (page.name, line)
 
 
+RUN_HERE: set = set()
+"""Examples already run in this process's ``workdir`` (pytest-xdist spreads a page's examples
+over workers: each has a workdir of its own)."""
+
+
+def _writes(example):
+    return "--out" in shlex.split(example.command, comments=True)
+
+
+def _earlier_outputs(example, workdir):
+    """Run the page's earlier examples that write an output folder, where this process has not
+    run them: a page reads as one session (its ``pm-dhj plot`` reads the sweep above it)."""
+    for before in EXAMPLES:
+        if before.page == example.page and before.line < example.line:
+            if _writes(before) and before.name not in RUN_HERE:
+                run(before.command, workdir)
+                RUN_HERE.add(before.name)
+
+
 @pytest.mark.parametrize("example", EXAMPLES, ids=lambda e: e.name)
 def test_the_example_prints_what_the_page_shows(example, workdir):
+    _earlier_outputs(example, workdir)
     actual = run(example.command, workdir).splitlines()
+    RUN_HERE.add(example.name)
     assert matches(actual, list(example.expected)), (
         f"{example.name}: $ {example.command}\n--- shown:\n"
         + "\n".join(example.expected)
