@@ -72,31 +72,19 @@ def _wide_grid(name, n=7):
     return Grid(*values, *(axis(c, n) for c in maps), coords=tuple(coords))
 
 
-def _angle_difference(name, g, a):
-    """``g - a`` of the actuated joints, revolute ones to the nearest turn."""
-    rotary = ~np.array(MECHANISMS[name].closed_form().actuated_lengths)
-    diff = g - a
-    diff[..., rotary] = (diff[..., rotary] + np.pi) % (2 * np.pi) - np.pi
-    return diff
-
-
 @pytest.mark.parametrize("name", list(MECHANISMS))
 def test_generic_equals_the_closed_form_over_a_wide_grid(name):
     # 5 x 5 maps over the full span (7 x 7 doubled the time, most of it on unreachable poses)
     a, g, both, _ = _compare(name, _wide_grid(name, n=5))
     assert both.sum() >= 20, name
     assert np.allclose(g["cond_Jdh"][both], a["cond_Jdh"][both], rtol=1e-7), name
-    # the same configuration (a revolute actuator to the turn: see the Delta's winding below)
-    assert np.allclose(_angle_difference(name, g["q"], a["q"])[both], 0, atol=1e-8), name
+    # the same configuration, revolute actuators on the same turn: along a z line of the
+    # Delta's wide grid the generic sweep's q1 once wound up by whole turns (-0.65 + 8 pi, ...
+    # 126 rad); revolute values are now reported on one turn. (This raw comparison was a
+    # separate test on a 7 x 7 Delta grid: 20 s for a check that this grid makes as well.)
+    assert np.allclose(g["q"][both], a["q"][both], rtol=0, atol=1e-8), name
     ok_a_only = (a["status"] == "ok") & (g["status"] != "ok")
     assert ok_a_only.sum() <= 0.05 * (a["status"] == "ok").sum(), name
-
-
-def test_the_delta_actuator_angles_do_not_wind_up_along_a_sweep():
-    """Along a z line of the Delta's wide grid the generic sweep's q1 once wound up by whole
-    turns (-0.65 + 8 pi, ... 126 rad); revolute values are now reported on one turn."""
-    a, g, both, _ = _compare("delta", _wide_grid("delta"))
-    assert np.allclose(g["q"][both], a["q"][both], rtol=0, atol=1e-8)
 
 
 def test_the_branch_sign_flips_where_the_delta_arm_is_stretched():

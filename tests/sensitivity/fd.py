@@ -3,6 +3,7 @@ sensitivity tests (never used by the library)."""
 
 from __future__ import annotations
 
+import functools
 import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -55,8 +56,13 @@ def central(f, h):
     return {k: (np.asarray(plus[k]) - np.asarray(minus[k])) / (2 * h) for k in plus}
 
 
+@functools.lru_cache(maxsize=256)
 def with_origin(urdf: Path, joint: str, part: str, k: int, delta_si: float, unit: str):
-    """The URDF with ``joint``'s origin component moved by ``delta_si`` (m or rad), loaded."""
+    """The URDF with ``joint``'s origin component moved by ``delta_si`` (m or rad), loaded.
+
+    Cached: a test's poses share the same four perturbed models of a finite difference (the
+    steps do not depend on the pose), and a loaded model is immutable, so that each is loaded
+    once per process instead of once per pose."""
     tree = ET.parse(urdf)
     for j in tree.getroot().iter("joint"):
         if j.get("name") == joint:
