@@ -104,10 +104,12 @@ def test_with_jdh_the_optimum_is_the_same_design_in_m_and_mm(contract):
 
 def test_with_g_the_optimum_moves_with_the_unit():
     problem = DesignProblem("2pus-2prs", {"l": (0.25, 0.5), "ra": (0.15, 0.25)}, GRID, "gci_G")
-    result = optimize_design(problem, budget=120, seed=1, progress=False)
+    # 40 designs (were 120, 4x the time): the G optima already differ by 50 % in ra, while the
+    # J_dh optima agree to the last digit; a budget only has to be large enough to tell them
+    result = optimize_design(problem, budget=40, seed=1, progress=False)
     assert result.best["m"]["params"] != result.best["mm"]["params"]
     jdh = optimize_design(
-        DesignProblem("2pus-2prs", problem.bounds, GRID), budget=120, seed=1, progress=False
+        DesignProblem("2pus-2prs", problem.bounds, GRID), budget=40, seed=1, progress=False
     )
     assert jdh.best["m"]["params"] == pytest.approx(jdh.best["mm"]["params"], rel=1e-9)
 

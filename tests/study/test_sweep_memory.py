@@ -48,7 +48,8 @@ def _study_peak(n_rx):
 
 def test_the_selection_study_holds_what_the_estimate_says_per_pose():
     _study_peak(3)  # the first study in a process also allocates what is cached: not per pose
-    (n1, p1), (n2, p2) = _study_peak(11), _study_peak(41)  # 451 and 1681 poses
+    # 287 and 861 poses (were 451 and 1681, twice the time): the slope is the same to 6 %
+    (n1, p1), (n2, p2) = _study_peak(7), _study_peak(21)
     measured = (p2 - p1) / (n2 - n1)  # per pose: the fixed costs cancel
     estimate = SWEEP.memory_estimate(make_engine("analytic"), 1, 2, True)["study"]
     # 321 selections: keeping every selection's cond(J_dh) took 8.7 kB a pose, 5.3x this
