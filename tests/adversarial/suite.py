@@ -115,6 +115,19 @@ MODEL_VALUES = HOSTILE + [
 """Values a fuzzed model file's attributes take: hostile numbers and names of its own kind."""
 
 
+def _plot_dataset(tmp):
+    """A tiny Parquet sweep for ``pm-dhj plot`` (made once per folder)."""
+    folder = tmp / "dataset"
+    if not folder.exists():
+        from pm_dhj.reports.sweep_report import write_outputs
+        from pm_dhj.study.sweep import sweep
+
+        grid = {"z": [0.15], "rx": [-0.17, 0.0, 0.17], "ry": [-0.1, 0.0, 0.1]}
+        result = sweep(grid=grid, engine="analytic", progress=False, out=folder, format="parquet")
+        write_outputs(result, folder)
+    return folder
+
+
 def base_args(command, tmp):
     """A valid, quick invocation of each subcommand (tiny grids, pages instead of servers)."""
     small = ["--rx", "-10deg:10deg:3", "--ry", "0", "--z", "150mm"]
@@ -126,6 +139,7 @@ def base_args(command, tmp):
         "model": ["2pus-2prs", "-o", str(tmp / "m.urdf")],
         "info": [str(MECHANISMS["3-prs"].urdf)],
         "robots": [],
+        "plot": [str(_plot_dataset(tmp)), "--slice", "z=150mm", "--out", str(tmp / "maps")],
         "accuracy": ["--pose", "y=5mm,z=150mm,rx=10deg", "--resolution", "1um",
                      "--tolerance", "l=0.1mm"],
         "compare": ["--engine", "analytic", "--rx", "0:10deg:2", "--ry", "0"],
