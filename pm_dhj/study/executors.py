@@ -154,7 +154,9 @@ def dask_client(address: str, workers: int = 2) -> tuple[Client, int]:
                 security=security,
                 scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
                 dashboard_address=None,
-                silence_logs=logging.ERROR,  # a cancelled chunk on Ctrl-C/SIGTERM is no warning
+                # a cancelled chunk or a lost heartbeat while Ctrl-C/SIGTERM tears the cluster
+                # down is no message for the user (a failing task raises in the client anyway)
+                silence_logs=logging.CRITICAL,
             )
         return Client(cluster, security=security), n
     try:
