@@ -37,12 +37,10 @@ from pm_dhj.dhj.results import Evaluation, PoseJacobians, motion_of
 from pm_dhj.engines.protocol import (
     Actuators,
     AssemblyModes,
-    Capabilities,
     Engine,
     Inputs,
     Poses,
     capabilities_of,
-    evaluate_inputs,
 )
 from pm_dhj.engines.serial import SerialArm
 from pm_dhj.engines.states import ArmState
@@ -59,7 +57,6 @@ def evaluate_checked(
     limits: bool = True,
     segments: Optional[list[int]] = None,
     warm_start: Optional[NDArray[np.float64]] = None,
-    capabilities: Optional[Capabilities] = None,
 ) -> Evaluation:
     """The pipeline at inputs already validated (the one way in, for the front doors and the
     studies): ``inputs`` checked (poses finite and of a sane magnitude,
@@ -68,10 +65,8 @@ def evaluate_checked(
     (:func:`~pm_dhj.dhj.pipeline.require_task`) by the caller.
 
     ``segments``: runs of poses that continue one another (a sweep's rows); ``warm_start``: the
-    configuration an actuator query's forward closure starts from; ``capabilities``: the
-    engine's, where the caller has them."""
-    capabilities = capabilities or capabilities_of(engine)
-    state = evaluate_inputs(engine, inputs, capabilities, warm_start, segments=segments)
+    configuration an actuator query's forward closure starts from."""
+    state = engine.evaluate(inputs, warm_start=warm_start, segments=segments)
     motion = motion_of(engine)
     if isinstance(state, ArmState):
         return evaluate_joint_state(state, motion, selection, allow_singular, limits)
@@ -121,9 +116,7 @@ def evaluate(
         else:
             raw = inputs.values if isinstance(inputs, Poses) else inputs
             given = Poses(check_poses_at(engine, raw))
-    return evaluate_checked(
-        engine, given, chosen, allow_singular, limits, capabilities=capabilities
-    )
+    return evaluate_checked(engine, given, chosen, allow_singular, limits)
 
 
 def query(
@@ -181,9 +174,7 @@ def query(
     array, given = pose_and_given(pose)  # type: ignore[arg-type]  # not None: checked above
     chosen = selection_of(require_task(engine), selection)
     poses = check_poses_at(engine, array[None])
-    ev = evaluate_checked(
-        engine, Poses(poses), chosen, allow_singular, limits, capabilities=capabilities
-    )
+    ev = evaluate_checked(engine, Poses(poses), chosen, allow_singular, limits)
     ev.require_reachable()
     check_dependent_coordinates(engine, poses[0], ev.state.pose[0], given)
     require_valid_selection(ev, "pose")
@@ -216,7 +207,7 @@ def _actuated_query(engine, capabilities, actuated, selection, allow_singular, l
                 "near= needs the URDF engine",
                 param="near",
             )
-        start = _configuration_near(engine, capabilities, near)
+        start = _configuration_near(engine, near)
     ev = evaluate_checked(
         engine,
         _one_configuration(actuated),
@@ -224,19 +215,18 @@ def _actuated_query(engine, capabilities, actuated, selection, allow_singular, l
         allow_singular,
         limits,
         warm_start=start,
-        capabilities=capabilities,
     )
     ev.require_reachable()
     require_valid_selection(ev, "pose")
     return _with_mode(engine, capabilities, ev, ev.at(0))
 
 
-def _configuration_near(engine, capabilities, near):
+def _configuration_near(engine, near):
     """The closed configuration (nq,) at the guessed pose ``near`` (home's working mode); an
     InputError (``near=``) where it does not close."""
     guess, _ = pose_and_given(near)
     poses = check_poses_at(engine, guess[None])
-    state = evaluate_inputs(engine, Poses(poses), capabilities)
+    state = engine.evaluate(Poses(poses))
     if not state.reachable[0] or state.configurations is None:
         raise InputError(
             f"near=: the pose {poses[0].tolist()} does not close: {state.problems[0]}",

@@ -258,21 +258,6 @@ class Engine(Protocol):
         """A picklable callable ``unit -> Engine`` that rebuilds this engine (worker processes)."""
 
 
-def evaluate_inputs(
-    engine: Engine,
-    inputs: Inputs,
-    capabilities: Capabilities,
-    warm_start: Optional[NDArray[np.float64]] = None,
-    progress: Optional[Callable[[int], object]] = None,
-    segments: Optional[list[int]] = None,
-) -> State:
-    """``engine.evaluate(inputs, ...)``, the one door (``capabilities``: the engine's,
-    :func:`capabilities_of`; each engine refuses, with its own message, an input kind it
-    does not take)."""
-    del capabilities  # declared; the engine itself knows what it takes
-    return engine.evaluate(inputs, warm_start=warm_start, progress=progress, segments=segments)
-
-
 __all__ = [
     "Actuators",
     "AssemblyModes",
@@ -284,5 +269,4 @@ __all__ = [
     "State",
     "as_inputs",
     "capabilities_of",
-    "evaluate_inputs",
 ]
