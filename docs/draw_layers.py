@@ -1,10 +1,9 @@
 """Draw the layers of pm_dhj (docs/images/layers.png) from the import contract in pyproject.
 
 The layers are read from ``pyproject.toml``'s ``[tool.importlinter]`` ``layers`` contract (the
-one the test command checks), top first as import-linter lists them; where pyproject holds no
-such contract yet, from :data:`FALLBACK`, the order of issue 31. The list drawn is written into
-the PNG's metadata (``Layers``), so that ``tests/test_docs_layers.py`` can tell a figure that
-was not redrawn after the contract changed.
+one the test command checks), top first as import-linter lists them. The list drawn is
+written into the PNG's metadata (``Layers``), so that ``tests/test_docs_layers.py`` can tell
+a figure that was not redrawn after the contract changed.
 
 Run from the repository's root: ``python docs/draw_layers.py`` (Matplotlib, no pyplot).
 """
@@ -23,24 +22,6 @@ except ModuleNotFoundError:  # Python 3.10: no contract is read, the fallback or
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "images" / "layers.png"
-
-FALLBACK = (
-    "core",
-    "mechanism",
-    "kinematics",
-    "engines",
-    "build",
-    "formats",
-    "model",
-    "io",
-    "dhj",
-    "differentiation",
-    "study",
-    "reports",
-    "viz",
-    "cli",
-)
-"""Bottom to top: the layer order of issue 31 (docs/guide/overview.md)."""
 
 OWNS = {
     "core": "errors, statuses, units, conventions, rotations, spatial algebra, validation",
@@ -80,8 +61,14 @@ def contract_layers(pyproject: Path = ROOT / "pyproject.toml") -> tuple[str, ...
 
 
 def layers() -> tuple[str, ...]:
-    """The layers to draw, bottom to top: the contract's, else :data:`FALLBACK`."""
-    return contract_layers() or FALLBACK
+    """The layers to draw, bottom to top: the contract's (a RuntimeError where pyproject has
+    none, or on Python 3.10, which cannot read TOML)."""
+    names = contract_layers()
+    if names is None:
+        raise RuntimeError(
+            "pyproject.toml: no import-linter layers contract read (Python >= 3.11)"
+        )
+    return names
 
 
 def draw(names: tuple[str, ...], out: Path = OUT) -> Path:

@@ -1,8 +1,8 @@
 """The layers figure of docs/guide/overview.md, its table and pyproject's import contract agree.
 
 ``docs/draw_layers.py`` draws ``docs/images/layers.png`` from the ``layers`` contract of
-import-linter in ``pyproject.toml`` (or, until that contract exists, from its fallback order)
-and stores the list it drew in the PNG; the page's table has one row per layer folder.
+import-linter in ``pyproject.toml`` and stores the list it drew in the PNG; the page's table
+has one row per layer folder.
 """
 
 import importlib.util
@@ -11,6 +11,8 @@ import re
 import pytest
 
 from tests.helpers import ROOT
+
+pytest.importorskip("tomllib")  # Python >= 3.11 reads pyproject's contract (3.10: skipped)
 
 DOCS = ROOT / "docs"
 FIGURE = DOCS / "images" / "layers.png"
@@ -46,10 +48,8 @@ def test_the_contract_reader_takes_import_linters_layers_top_first(tmp_path):
 
 
 def test_the_figure_draws_pyprojects_contract():
-    script = _script()
-    contract = script.contract_layers()
-    if contract is None:
-        pytest.skip("pyproject.toml has no import-linter layers contract yet")
+    contract = _script().contract_layers()
+    assert contract is not None, "pyproject.toml holds the import-linter layers contract"
     assert _drawn() == contract, "redraw it: python docs/draw_layers.py"
 
 
