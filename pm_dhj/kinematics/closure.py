@@ -154,7 +154,7 @@ def tolerance_of(clm: Mechanism) -> tuple[float, ...]:
     """``(closure tolerance, rank cutoff)`` of a model: 1e-10 model sizes and 1e-9 unless
     the model's loops are over-constrained with rounded numbers (then looser, see
     the build stage's home policy)."""
-    return getattr(clm, "closure_tolerance", TOLERANCE), getattr(clm, "rank_rcond", RANK_RCOND)
+    return clm.closure_tolerance, clm.rank_rcond
 
 
 def _integrate(clm):

@@ -212,7 +212,7 @@ class _Walk:
             inverse_singular=inverse,
             limits=self._limits(),
             actuation=generic_actuation(clm, self.q, reach),
-            leak_tolerance=getattr(clm, "leak_tolerance", None),
+            leak_tolerance=clm.leak_tolerance,
         )
 
     def _limits(self):

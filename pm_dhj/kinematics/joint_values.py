@@ -102,7 +102,7 @@ def joint_values(
     configurations ``q`` (..., nq), angles wrapped (:func:`wrap_into`), lengths as stored."""
     model = clm.model
     names = clm.actuated if names is None else names
-    limits = {lim.name: (lim.lower, lim.upper) for lim in getattr(clm, "joint_limits", ())}
+    limits = {lim.name: (lim.lower, lim.upper) for lim in clm.joint_limits}
     q = np.asarray(q, dtype=float)
     out = np.empty(q.shape[:-1] + (len(names),))
     for k, name in enumerate(names):
@@ -118,7 +118,7 @@ def wrapped_configuration(clm: Mechanism, q: NDArray[np.float64]) -> NDArray[np.
     """A copy of configurations ``q`` (..., nq) with every bounded revolute joint's angle on the
     turn :func:`wrap_into` reports (the same placements: only whole turns change)."""
     out = np.array(q, dtype=float)
-    limits = {lim.idx_q: (lim.lower, lim.upper) for lim in getattr(clm, "joint_limits", ())}
+    limits = {lim.idx_q: (lim.lower, lim.upper) for lim in clm.joint_limits}
     columns = [
         joint.idx_q for joint in clm.model.joints[1:] if joint.nq == 1 and is_revolute(joint)
     ]

@@ -99,7 +99,7 @@ def _null_basis(clm, loop_jacobian, freedoms):
 
 def _rcond(clm):
     """The model's rank cutoff: :data:`RCOND`, or looser for rounded over-constrained loops."""
-    return max(RCOND, getattr(clm, "rank_rcond", RCOND))
+    return max(RCOND, clm.rank_rcond)
 
 
 def _pinv(matrices):
